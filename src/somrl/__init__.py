@@ -1,0 +1,21 @@
+"""somrl: Hougen's connectionist reinforcement-learning system (SOM partitions + saturating
+eligibility traces) and the truck-backing tasks it was demonstrated on.
+
+Importing somrl registers the Gymnasium environment ``somrl/TruckBacking-v0``.
+"""
+
+from importlib.metadata import PackageNotFoundError, version
+
+import gymnasium as _gym
+
+try:
+    __version__ = version("somrl")
+except PackageNotFoundError:  # pragma: no cover - running from a source tree
+    __version__ = "0.0.0"
+
+ENV_ID = "somrl/TruckBacking-v0"
+
+if ENV_ID not in _gym.registry:
+    _gym.register(id=ENV_ID, entry_point="somrl.env.truck_backing:TruckBackingEnv")
+
+__all__ = ["ENV_ID", "__version__"]

@@ -1,0 +1,5 @@
+import sys
+
+from somrl.cli import main
+
+sys.exit(main())

@@ -1,0 +1,210 @@
+"""Gymnasium environment for the thesis's truck-backing tasks."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from somrl.rig.kinematics import step_inplace_sc
+from somrl.tasks.kernels import FAILURE, RUNNING, SUCCESS, observe, outcome, start_state
+from somrl.tasks.tasks import Task, get_task
+
+__all__ = ["TruckBackingEnv", "LEFT", "RIGHT"]
+
+LEFT = 0
+"""Action 0: hard left, steering angle u = +30 deg (counterclockwise)."""
+RIGHT = 1
+"""Action 1: hard right, steering angle u = -30 deg (clockwise). The thesis turns right
+when the responding output weight is positive (§4.1.3), so action = int(w > 0)."""
+
+
+class TruckBackingEnv(gym.Env):
+    """Back a truck with one or two trailers to a goal (Hougen, thesis §5.1 and Appendix A).
+
+    ## Description
+    A truck cab pushes one trailer (tasks ``small-angles``, ``large-angles``) or two
+    (``two-trailers``) backwards at a constant 0.25 in per step of its front wheels. On each
+    step the controller chooses hard left or hard right (±30 deg). It sees only angles: the
+    hitch angle(s) and the goal angle, never the distance or position. A trial ends in
+    success when the rear bumper of the last trailer touches the goal, and in failure when
+    the rig jack-knifes (a hitch angle past 90 deg), misses the goal (the goal angle past
+    90 deg, except for ``large-angles``) or, for ``large-angles``, after 1000 steps.
+
+    ## Equations (Appendix A)
+    With ``A = r cos u``, ``B = A cos(theta_c - theta_1)``, ``C = A sin(theta_c - theta_1)``
+    (and for two trailers ``D = B cos(theta_1 - theta_2)``, ``E = B sin(theta_1 - theta_2)``)::
+
+        x' = x - B cos theta_1           y' = y - B sin theta_1     (D, theta_2 for two trailers)
+        theta_c' = atan2(l_c sin theta_c - r cos theta_c sin u, l_c cos theta_c + r sin theta_c sin u)
+        theta_1' = atan2(l_1 sin theta_1 - C cos theta_1, l_1 cos theta_1 + C sin theta_1)
+        theta_2' = atan2(l_2 sin theta_2 - E cos theta_2, l_2 cos theta_2 + E sin theta_2)
+
+    with l_c = 7, l_1 = 11 in (one trailer) or l_c = 8, l_1 = l_2 = 16 in (two trailers).
+
+    ## Action space
+    ``Discrete(2)``: ``0`` = hard left (u = +30 deg), ``1`` = hard right (u = -30 deg).
+
+    ## Observation space
+    ``Box(float64)`` of the task's inputs in radians, ordered ``[hitch_1, ..., hitch_n, goal]``:
+
+    | task           | inputs                    | bounds (rad)                  |
+    |----------------|---------------------------|-------------------------------|
+    | small-angles   | hitch, goal               | ±pi/2, ±pi/2                  |
+    | large-angles   | hitch, goal               | ±pi/2, ±pi (goal wraps)       |
+    | two-trailers   | hitch_1, hitch_2, goal    | ±pi/2, ±pi/2, ±pi/2           |
+
+    Hitch angle k is the angle of the body in front of trailer k measured from trailer k;
+    the goal angle is the direction of the goal seen from the rear of the last trailer,
+    measured from its spine pointing backwards; counterclockwise positive, in (-pi, pi].
+    On a failing step an angle may lie just past its bound; the observation is then
+    clipped to the bounds and ``info["inputs"]`` holds the unclipped values.
+
+    ## Rewards
+    +1 on success, -1 on failure, 0 on every other step: the learner is told nothing until
+    the trial ends (§5).
+
+    ## Starting state
+    The rear of the last trailer starts at the task's distance from the goal (6 ft; 2-5 ft
+    for two trailers) with goal and hitch angles drawn uniformly from the task's ranges
+    (small: ±45 / ±15 deg; large: ±180 / ±65 deg; two trailers: ±6 deg each).
+    ``reset(options={"distance": in, "goal_angle": deg, "hitch_angles": deg or [deg, deg]})``
+    sets any of them explicitly; values are checked against the task's start ranges.
+
+    ## Episode end
+    ``terminated`` on success or failure (the 1000-step limit of ``large-angles`` is a
+    failure of the task). The environment never truncates; ``info["is_success"]`` tells the
+    outcome, ``info["state"]`` is ``[x, y, theta_c, theta_1, ..., theta_n]`` (inches, radians).
+
+    ## Arguments
+    ``gymnasium.make("somrl/TruckBacking-v0", task="small-angles", render_mode=None)``;
+    ``task`` is a task name or a :class:`somrl.tasks.Task` (e.g. two trailers from ±5 deg:
+    ``somrl.tasks.two_trailers(start_angle=5)``). ``render_mode`` is ``"rgb_array"`` (an
+    ``(H, W, 3)`` uint8 frame drawn with matplotlib's Agg backend, no display needed) or
+    ``"human"`` (the same frames in a pygame window; ``pip install 'somrl[human]'``). ``render_size`` is
+    ``(width, height)`` in pixels.
+
+    ## Version history
+    * v0: first version.
+
+    >>> import gymnasium as gym, somrl
+    >>> env = gym.make("somrl/TruckBacking-v0", task="small-angles")
+    >>> obs, info = env.reset(seed=0)
+    >>> obs.shape
+    (2,)
+    """
+
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 30}
+
+    def __init__(
+        self,
+        task: str | Task = "small-angles",
+        render_mode: str | None = None,
+        render_size: tuple[int, int] = (480, 480),
+    ) -> None:
+        self.task = get_task(task)
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode: must be one of {self.metadata['render_modes']} or None, got {render_mode!r}"
+            )
+        w, h = render_size
+        if not (isinstance(w, int) and isinstance(h, int) and w >= 16 and h >= 16):
+            raise ValueError(f"render_size: must be two integers >= 16 (width, height), got {render_size!r}")
+        self.render_mode = render_mode
+        self.render_size = (w, h)
+        rig = self.task.rig
+        self._lengths = rig.lengths_array
+        self._sin_steer = math.sin(rig.steer)
+        self._cos_steer = math.cos(rig.steer)
+        bounds = self.task.input_bounds
+        self.observation_space = spaces.Box(bounds[:, 0].copy(), bounds[:, 1].copy(), dtype=np.float64)
+        self.action_space = spaces.Discrete(2)
+        self.state = np.zeros(rig.state_size)
+        self._inputs = np.zeros(self.task.n_inputs)
+        self._t = 0
+        self._status = RUNNING
+        self._u: float | None = None
+        self._renderer = None
+
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        return self.task.rig.state_names
+
+    def _obs(self) -> np.ndarray:
+        return np.clip(self._inputs, self.observation_space.low, self.observation_space.high)
+
+    def _info(self) -> dict[str, Any]:
+        return {
+            "is_success": self._status == SUCCESS,
+            "state": self.state.copy(),
+            "inputs": self._inputs.copy(),
+            "t": self._t,
+        }
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        if options:
+            values = self.task.start_from_options(options, self.np_random)
+        else:
+            values = self.task.sample_start(self.np_random)
+        start_state(values[0], values[1], values[2:], self.state)
+        observe(self.state, self._inputs)
+        self._t = 0
+        self._status = RUNNING
+        self._u = None
+        if self._renderer is not None:
+            self._renderer.reset(self.state)
+        if self.render_mode == "human":
+            self.render()
+        return self._obs(), self._info()
+
+    def step(self, action):
+        if not self.action_space.contains(action):
+            raise ValueError(f"action: must be 0 (left) or 1 (right), got {action!r}")
+        if self._status != RUNNING:
+            raise RuntimeError("step() called after the trial ended; call reset() first")
+        right = int(action) == RIGHT
+        self._u = -self.task.rig.steer if right else self.task.rig.steer
+        sin_u = -self._sin_steer if right else self._sin_steer
+        step_inplace_sc(self.state, self._lengths, self.task.rig.r, sin_u, self._cos_steer)
+        self._t += 1
+        observe(self.state, self._inputs)
+        task = self.task
+        self._status = outcome(
+            self.state, self._inputs, self._t, task.hitch_limit_rad, task.goal_limit_rad,
+            task.max_steps_int, task.target_radius, task.half_width,
+        )
+        reward = 1.0 if self._status == SUCCESS else (-1.0 if self._status == FAILURE else 0.0)
+        terminated = self._status != RUNNING
+        if self.render_mode == "human":
+            self.render()
+        return self._obs(), reward, terminated, False, self._info()
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn(
+                "render() called without a render_mode; pass render_mode='rgb_array' to gymnasium.make"
+            )
+            return None
+        if self._renderer is None:
+            from somrl.env.render import Renderer
+
+            self._renderer = Renderer(
+                self.task, self.render_size, human=self.render_mode == "human", fps=self.metadata["render_fps"]
+            )
+            self._renderer.reset(self.state)
+        title = f"{self.task.name}  t={self._t}"
+        if self._status == SUCCESS:
+            title += "  success"
+        elif self._status == FAILURE:
+            title += "  failure"
+        frame = self._renderer.draw(self.state, self._u, title)
+        return frame if self.render_mode == "rgb_array" else None
+
+    def close(self):
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None

@@ -1,0 +1,1 @@
+"""Figures (matplotlib). Imported only when something is drawn."""

@@ -1,0 +1,90 @@
+"""The two simulated rigs of Appendix A: dimensions and body geometry."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["Rig", "ONE_TRAILER", "TWO_TRAILERS"]
+
+
+@dataclass(frozen=True)
+class Rig:
+    """A truck cab pulling (backing) ``n_trailers`` trailers.
+
+    Attributes
+    ----------
+    name:
+        Short name.
+    lengths:
+        ``(l_c, l_1, ..., l_n)`` in inches: cab length (hitch to front axle), then each
+        trailer's length (rear to the hitch in front of it). A.1: 7, 11; A.2: 8, 16, 16.
+    r:
+        Distance moved by the truck's front wheels per time step, inches (0.25, A.1/A.2).
+    steer:
+        Magnitude of a hard turn, radians (30 deg, §5 "a hard turn as 30 deg").
+    width:
+        Trailer width, inches (4.4, A.1/A.2). It is the width of the rear bumper in the
+        success test (see :mod:`somrl.tasks`) and of the drawn bodies.
+    """
+
+    name: str
+    lengths: tuple[float, ...]
+    r: float = 0.25
+    steer: float = math.radians(30.0)
+    width: float = 4.4
+
+    def __post_init__(self) -> None:
+        if len(self.lengths) < 2:
+            raise ValueError("lengths: need the cab length and at least one trailer length")
+        for i, v in enumerate(self.lengths):
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"lengths[{i}]: must be a finite positive number of inches, got {v!r}")
+        if not (math.isfinite(self.r) and 0 < self.r < min(self.lengths)):
+            raise ValueError(f"r: must be in (0, {min(self.lengths)}) inches, got {self.r!r}")
+        if not (math.isfinite(self.steer) and 0 < self.steer < math.pi / 2):
+            raise ValueError(f"steer: must be in (0, pi/2) radians, got {self.steer!r}")
+        if not (math.isfinite(self.width) and self.width >= 0):
+            raise ValueError(f"width: must be a finite number >= 0 inches, got {self.width!r}")
+
+    @property
+    def n_trailers(self) -> int:
+        return len(self.lengths) - 1
+
+    @property
+    def state_size(self) -> int:
+        """Length of the state vector ``[x, y, theta_c, theta_1, ..., theta_n]``."""
+        return len(self.lengths) + 2
+
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        return ("x", "y", "theta_c") + tuple(f"theta_{k}" for k in range(1, self.n_trailers + 1))
+
+    @property
+    def lengths_array(self) -> np.ndarray:
+        return np.asarray(self.lengths, dtype=np.float64)
+
+    def joints(self, state: np.ndarray) -> np.ndarray:
+        """Points along the rig's spine, from the rear of the last trailer to the cab's front axle.
+
+        Returns an array of shape ``(n_trailers + 2, 2)``: the rear of trailer n, the hitch in
+        front of it, ..., the hitch at the cab's rear, the cab's front axle.
+        """
+        state = np.asarray(state, dtype=np.float64)
+        pts = np.empty((self.n_trailers + 2, 2))
+        pts[0] = state[0], state[1]
+        # walk forward: trailer n, ..., trailer 1, cab
+        angles = state[2:][::-1]  # theta_n, ..., theta_1, theta_c
+        lengths = self.lengths[::-1]
+        for i, (a, length) in enumerate(zip(angles, lengths)):
+            pts[i + 1] = pts[i] + length * np.array([math.cos(a), math.sin(a)])
+        return pts
+
+
+ONE_TRAILER = Rig("one-trailer", (7.0, 11.0))
+"""Appendix A.1: 7 in cab, 11 in trailer."""
+
+TWO_TRAILERS = Rig("two-trailers", (8.0, 16.0, 16.0))
+"""Appendix A.2: 8 in cab, two 16 in trailers."""

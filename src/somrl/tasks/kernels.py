@@ -1,0 +1,129 @@
+"""Compiled pieces of a task: the learner's inputs, the success/failure test and the start state.
+
+These are the only implementations of these rules; :class:`somrl.env.TruckBackingEnv`
+calls them step by step and the learning system's batch runner calls them from its
+compiled loop. Conventions (documented for users in :mod:`somrl.tasks`):
+
+* the goal is the origin ``(0, 0)``;
+* hitch angle ``k`` (k = 1..n) is ``wrap(theta_{k-1} - theta_k)`` with ``theta_0 = theta_c``:
+  the angle of the body in front measured from the body behind, counterclockwise
+  positive (so the cab turned counterclockwise of trailer 1 gives a positive hitch 1);
+* the goal angle is ``wrap(atan2(-y, -x) - (theta_n + pi))``: the direction of the ray
+  from the rear of the last trailer to the goal, measured from the last trailer's spine
+  pointing backwards, counterclockwise positive; 0 means the trailer backs straight at
+  the goal;
+* all angles are in radians in (-pi, pi].
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from somrl.rig.kinematics import wrap_angle
+
+RUNNING = 0
+SUCCESS = 1
+FAILURE = -1
+
+__all__ = [
+    "RUNNING",
+    "SUCCESS",
+    "FAILURE",
+    "observe",
+    "bumper_distance",
+    "outcome",
+    "start_state",
+]
+
+
+@njit(cache=True)
+def observe(state: np.ndarray, out: np.ndarray) -> None:
+    """Write the learner's inputs ``[hitch_1, ..., hitch_n, goal]`` (radians) into ``out``.
+
+    ``state`` is ``[x, y, theta_c, theta_1, ..., theta_n]`` (see :mod:`somrl.rig.kinematics`);
+    ``out`` has length ``n + 1``.
+    """
+    n = state.shape[0] - 3
+    for k in range(1, n + 1):
+        out[k - 1] = wrap_angle(state[1 + k] - state[2 + k])
+    theta_n = state[2 + n]
+    out[n] = wrap_angle(math.atan2(-state[1], -state[0]) - (theta_n + math.pi))
+
+
+@njit(cache=True)
+def bumper_distance(state: np.ndarray, half_width: float) -> float:
+    """Distance from the goal (origin) to the rear bumper of the last trailer.
+
+    The bumper is the segment of length ``2 * half_width`` centred on ``(x, y)`` and
+    perpendicular to the last trailer's spine. ``half_width = 0`` gives the distance from
+    the rear point itself.
+    """
+    n = state.shape[0] - 3
+    theta_n = state[2 + n]
+    # unit vector along the bumper (perpendicular to the spine)
+    bx = -math.sin(theta_n)
+    by = math.cos(theta_n)
+    gx = -state[0]
+    gy = -state[1]  # goal minus rear centre
+    s = gx * bx + gy * by
+    if s > half_width:
+        s = half_width
+    elif s < -half_width:
+        s = -half_width
+    dx = gx - s * bx
+    dy = gy - s * by
+    return math.sqrt(dx * dx + dy * dy)
+
+
+@njit(cache=True)
+def outcome(
+    state: np.ndarray,
+    inputs: np.ndarray,
+    t: int,
+    hitch_limit: float,
+    goal_limit: float,
+    max_steps: int,
+    target_radius: float,
+    half_width: float,
+) -> int:
+    """Classify the state reached after ``t`` steps: ``SUCCESS``, ``FAILURE`` or ``RUNNING``.
+
+    Success is tested first: the rear bumper is within ``target_radius`` of the goal.
+    Failure (§5.1.1-5.1.3): any ``|hitch_k| > hitch_limit``, or ``|goal| > goal_limit``
+    (``goal_limit = inf`` when the goal angle wraps), or ``max_steps > 0`` steps taken
+    without success (§5.1.2: "a trial length in excess of 1000 time steps").
+    """
+    reach = target_radius + half_width  # no bumper point is farther than this from (x, y)
+    if state[0] * state[0] + state[1] * state[1] <= reach * reach:
+        if bumper_distance(state, half_width) <= target_radius:
+            return SUCCESS
+    n = inputs.shape[0] - 1
+    for k in range(n):
+        if abs(inputs[k]) > hitch_limit:
+            return FAILURE
+    if abs(inputs[n]) > goal_limit:
+        return FAILURE
+    if max_steps > 0 and t >= max_steps:
+        return FAILURE
+    return RUNNING
+
+
+@njit(cache=True)
+def start_state(distance: float, goal_angle: float, hitch_angles: np.ndarray, out: np.ndarray) -> None:
+    """Write the start state for a distance and start angles (radians) into ``out``.
+
+    The rear of the last trailer is put at ``(distance, 0)``, the goal being the origin, so
+    the ray to the goal points along -x; the last trailer's angle is then ``-goal_angle``
+    and each body in front is turned by its hitch angle: ``theta_{k-1} = theta_k + hitch_k``.
+    """
+    n = hitch_angles.shape[0]
+    out[0] = distance
+    out[1] = 0.0
+    theta = wrap_angle(-goal_angle)
+    out[2 + n] = theta
+    for k in range(n, 0, -1):
+        theta = wrap_angle(theta + hitch_angles[k - 1])
+        out[1 + k] = theta

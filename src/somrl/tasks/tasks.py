@@ -1,0 +1,331 @@
+"""The three simulated truck-backing tasks of thesis §5.1.
+
+Each :class:`Task` fixes a rig (Appendix A), a start distribution, the learner's inputs
+and their bounds, and the success and failure tests.
+
+Readings of the text (thesis README, gaps 2-4)
+----------------------------------------------
+* **Sign conventions** (not given in the thesis): hitch angle k is the angle of the body
+  in front (the cab for k = 1) measured from trailer k, counterclockwise positive; the
+  goal angle is the direction of the ray from the rear of the last trailer to the goal,
+  measured from that trailer's spine pointing backwards, counterclockwise positive. All
+  angles are in (-180 deg, 180 deg]. Inputs are ordered ``[hitch_1, ..., hitch_n, goal]``.
+* **Success** ("the rear of the trailer reaches the goal", §4.1; the robot succeeds when
+  "the trailer's bumper touches the light bulb", §B.1): with ``success_test="bumper"``
+  (default) the goal is a disc of the target radius (1.5 in) and the trailer's rear
+  bumper a segment as wide as the trailer (4.4 in) across the end of its spine; success
+  is the bumper touching the disc, i.e. the distance from the goal to the bumper segment
+  is at most the target radius. ``success_test="point"`` ignores the width: the rear
+  centre point within the target radius. The rear moves at most r = 0.25 in per step,
+  less than the radius, so no step can jump over the goal.
+* **Order of tests**: after each step success is tested first, then failure.
+* **Failure**: a magnitude *exceeding* the limit, so exactly 90 deg is not yet a failure.
+  For ``two-trailers`` we read §5.1.3 as "either hitch angle or the goal angle exceeds
+  90 deg". For ``large-angles`` the step limit (§5.1.2, "a trial length in excess of 1000
+  time steps") means a trial may take at most 1000 steps; if step 1000 does not reach the
+  goal, the trial fails there.
+* **Two-trailer start angles**: ±6 deg in the §5.1.3 text (the default), ±5 deg in the
+  figure captions: :func:`two_trailers` takes the range as a parameter.
+* **Start pose**: the rear of the last trailer is placed at ``(distance, 0)`` with the goal
+  at the origin; the learner sees only angles, so the absolute orientation is irrelevant.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from somrl.rig.rigs import ONE_TRAILER, TWO_TRAILERS, Rig
+
+__all__ = ["Task", "TASKS", "get_task", "task_names", "small_angles", "large_angles", "two_trailers"]
+
+FOOT = 12.0  # inches
+
+
+def _check_range(field_name: str, rng: tuple[float, float], lo: float, hi: float, unit: str) -> None:
+    a, b = rng
+    if not (math.isfinite(a) and math.isfinite(b)):
+        raise ValueError(f"{field_name}: bounds must be finite, got {rng!r}")
+    if a > b:
+        raise ValueError(f"{field_name}: lower bound {a} exceeds upper bound {b}")
+    if a < lo or b > hi:
+        raise ValueError(f"{field_name}: must lie within [{lo:g}, {hi:g}] {unit}, got [{a:g}, {b:g}]")
+
+
+@dataclass(frozen=True)
+class Task:
+    """One simulated task: rig, start distribution, inputs, success and failure.
+
+    Attributes
+    ----------
+    name:
+        Registry name, e.g. ``"small-angles"``.
+    section:
+        Where the thesis defines it.
+    rig:
+        The simulated rig (Appendix A.1 or A.2).
+    distance_range:
+        Start distance of the rear of the last trailer from the goal, inches (uniform).
+    goal_angle_range:
+        Start goal angle, degrees (uniform).
+    hitch_angle_ranges:
+        Start range of each hitch angle, degrees (uniform), one pair per trailer.
+    hitch_limit:
+        Failure when ``|hitch| > hitch_limit`` degrees (90 in every task).
+    goal_limit:
+        Failure when ``|goal| > goal_limit`` degrees; ``None``: no goal-angle failure and
+        the goal angle wraps at ±180 deg (``large-angles``).
+    max_steps:
+        Failure when this many steps end without success; ``None``: no step limit.
+    target_radius:
+        Radius of the goal, inches (1.5, Appendix A).
+    success_test:
+        ``"bumper"`` (the rear bumper, as wide as the trailer, touches the goal disc) or
+        ``"point"`` (the rear centre point is inside the goal disc); see the module notes.
+    trials:
+        Trials per run in the thesis's experiments (500 for §5.1.1-5.1.2, 1000 for §5.1.3).
+    case:
+        Case number in Tables 5.2-5.4 (1, 2, 3).
+    """
+
+    name: str
+    section: str
+    rig: Rig
+    distance_range: tuple[float, float]
+    goal_angle_range: tuple[float, float]
+    hitch_angle_ranges: tuple[tuple[float, float], ...]
+    hitch_limit: float = 90.0
+    goal_limit: float | None = 90.0
+    max_steps: int | None = None
+    target_radius: float = 1.5
+    success_test: Literal["bumper", "point"] = "bumper"
+    trials: int = 500
+    case: int = 0
+    description: str = field(default="", compare=False)
+
+    def __post_init__(self) -> None:
+        if len(self.hitch_angle_ranges) != self.rig.n_trailers:
+            raise ValueError(
+                f"hitch_angle_ranges: need one range per trailer ({self.rig.n_trailers}), "
+                f"got {len(self.hitch_angle_ranges)}"
+            )
+        if not (math.isfinite(self.hitch_limit) and 0 < self.hitch_limit <= 180):
+            raise ValueError(f"hitch_limit: must be in (0, 180] degrees, got {self.hitch_limit!r}")
+        if self.goal_limit is not None and not (math.isfinite(self.goal_limit) and 0 < self.goal_limit <= 180):
+            raise ValueError(f"goal_limit: must be in (0, 180] degrees or None, got {self.goal_limit!r}")
+        if self.max_steps is not None and (not isinstance(self.max_steps, int) or self.max_steps < 1):
+            raise ValueError(f"max_steps: must be an integer >= 1 or None, got {self.max_steps!r}")
+        if not (math.isfinite(self.target_radius) and self.target_radius > 0):
+            raise ValueError(f"target_radius: must be a finite positive number of inches, got {self.target_radius!r}")
+        if self.success_test not in ("bumper", "point"):
+            raise ValueError(f"success_test: must be 'bumper' or 'point', got {self.success_test!r}")
+        if not isinstance(self.trials, int) or self.trials < 1:
+            raise ValueError(f"trials: must be an integer >= 1, got {self.trials!r}")
+        _check_range("distance_range", self.distance_range, self.target_radius + self.rig.r, math.inf, "inches")
+        g = 180.0 if self.goal_limit is None else self.goal_limit
+        _check_range("goal_angle_range", self.goal_angle_range, -g, g, "degrees")
+        for k, rng in enumerate(self.hitch_angle_ranges, start=1):
+            _check_range(f"hitch_angle_ranges[{k}]", rng, -self.hitch_limit, self.hitch_limit, "degrees")
+
+    # ------------------------------------------------------------------ derived
+    @property
+    def n_inputs(self) -> int:
+        """Input dimension d: one hitch angle per trailer plus the goal angle."""
+        return self.rig.n_trailers + 1
+
+    @property
+    def input_names(self) -> tuple[str, ...]:
+        n = self.rig.n_trailers
+        hitches = ("hitch",) if n == 1 else tuple(f"hitch_{k}" for k in range(1, n + 1))
+        return hitches + ("goal",)
+
+    @property
+    def input_bounds(self) -> np.ndarray:
+        """Bounds of each input for fixed partitioning, radians, shape ``(d, 2)``.
+
+        The failure bounds (±90 deg), and ±180 deg for a wrapping goal angle
+        ("the goal angle partitions are now twice as far apart", §4.3.2).
+        """
+        h = math.radians(self.hitch_limit)
+        g = math.pi if self.goal_limit is None else math.radians(self.goal_limit)
+        rows = [(-h, h)] * self.rig.n_trailers + [(-g, g)]
+        return np.array(rows, dtype=np.float64)
+
+    @property
+    def half_width(self) -> float:
+        """Half the bumper width used by the success test, inches."""
+        return self.rig.width / 2.0 if self.success_test == "bumper" else 0.0
+
+    @property
+    def hitch_limit_rad(self) -> float:
+        return math.radians(self.hitch_limit)
+
+    @property
+    def goal_limit_rad(self) -> float:
+        return math.inf if self.goal_limit is None else math.radians(self.goal_limit)
+
+    @property
+    def max_steps_int(self) -> int:
+        """``max_steps`` as the compiled kernels take it (0 = no limit)."""
+        return 0 if self.max_steps is None else self.max_steps
+
+    @property
+    def start_low_high(self) -> tuple[np.ndarray, np.ndarray]:
+        """Lower and upper ends of the start draws ``[distance, goal, hitch_1..n]`` (inches, radians)."""
+        rows = [self.distance_range, tuple(map(math.radians, self.goal_angle_range))]
+        rows += [tuple(map(math.radians, r)) for r in self.hitch_angle_ranges]
+        arr = np.array(rows, dtype=np.float64)
+        return arr[:, 0].copy(), arr[:, 1].copy()
+
+    def sample_start(self, rng: np.random.Generator) -> np.ndarray:
+        """Draw ``[distance, goal, hitch_1..n]`` (inches, radians) uniformly from the start ranges.
+
+        One uniform draw per entry, in that order, even where a range is a single value.
+        """
+        lo, hi = self.start_low_high
+        return lo + (hi - lo) * rng.random(lo.shape[0])
+
+    START_OPTIONS = ("distance", "goal_angle", "hitch_angles")
+
+    def start_from_options(self, options: dict, rng: np.random.Generator) -> np.ndarray:
+        """Start values from an explicit ``options`` dict (inches and degrees), validated.
+
+        Keys: ``distance`` (inches), ``goal_angle`` (degrees), ``hitch_angles`` (degrees; a
+        sequence with one entry per trailer, or a number for one trailer). A missing key is
+        drawn from the start distribution. Each value must be finite and lie in the task's
+        start range (which the task's validation keeps inside the failure bounds).
+        """
+        unknown = set(options) - set(self.START_OPTIONS)
+        if unknown:
+            raise ValueError(
+                f"options: unknown key(s) {sorted(unknown)}; allowed: {', '.join(self.START_OPTIONS)}"
+            )
+        values = self.sample_start(rng)
+        if "distance" in options:
+            values[0] = _checked("distance", options["distance"], self.distance_range, "inches")
+        if "goal_angle" in options:
+            values[1] = math.radians(_checked("goal_angle", options["goal_angle"], self.goal_angle_range, "degrees"))
+        if "hitch_angles" in options:
+            h = np.atleast_1d(np.asarray(options["hitch_angles"], dtype=object))
+            n = self.rig.n_trailers
+            if h.ndim != 1 or h.shape[0] != n:
+                raise ValueError(f"hitch_angles: need {n} value(s) in degrees, got {options['hitch_angles']!r}")
+            for k in range(n):
+                rng_k = self.hitch_angle_ranges[k]
+                values[2 + k] = math.radians(_checked(f"hitch_angles[{k + 1}]", h[k], rng_k, "degrees"))
+        return values
+
+    def replace(self, **changes) -> Task:
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    def summary(self) -> dict:
+        """Plain-data description (degrees and inches), as printed by ``somrl tasks``."""
+        return {
+            "name": self.name,
+            "case": self.case,
+            "section": self.section,
+            "rig": {"name": self.rig.name, "lengths_in": list(self.rig.lengths), "r_in": self.rig.r,
+                    "steer_deg": math.degrees(self.rig.steer), "width_in": self.rig.width},
+            "inputs": list(self.input_names),
+            "input_bounds_deg": [[math.degrees(a), math.degrees(b)] for a, b in self.input_bounds],
+            "start": {
+                "distance_in": list(self.distance_range),
+                "goal_angle_deg": list(self.goal_angle_range),
+                "hitch_angle_deg": [list(r) for r in self.hitch_angle_ranges],
+            },
+            "failure": {
+                "hitch_limit_deg": self.hitch_limit,
+                "goal_limit_deg": self.goal_limit,
+                "max_steps": self.max_steps,
+            },
+            "success": {"test": self.success_test, "target_radius_in": self.target_radius,
+                        "bumper_width_in": 2 * self.half_width},
+            "trials_per_run": self.trials,
+        }
+
+
+def _checked(name: str, value, rng: tuple[float, float], unit: str) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: must be a number in [{rng[0]:g}, {rng[1]:g}] {unit}, got {value!r}") from None
+    if not math.isfinite(v) or v < rng[0] or v > rng[1]:
+        raise ValueError(f"{name}: must be a finite number in [{rng[0]:g}, {rng[1]:g}] {unit}, got {value!r}")
+    return v
+
+
+def small_angles() -> Task:
+    """§5.1.1: one trailer, 6 ft out, goal angle U(-45, 45) deg, hitch U(-15, 15) deg."""
+    return Task(
+        name="small-angles",
+        section="5.1.1",
+        rig=ONE_TRAILER,
+        distance_range=(6 * FOOT, 6 * FOOT),
+        goal_angle_range=(-45.0, 45.0),
+        hitch_angle_ranges=((-15.0, 15.0),),
+        goal_limit=90.0,
+        max_steps=None,
+        trials=500,
+        case=1,
+        description="One trailer from small angles; fails past 90 deg of hitch or goal angle.",
+    )
+
+
+def large_angles() -> Task:
+    """§5.1.2: one trailer, 6 ft out, goal angle U(-180, 180) deg (wrapping), hitch U(-65, 65) deg."""
+    return Task(
+        name="large-angles",
+        section="5.1.2",
+        rig=ONE_TRAILER,
+        distance_range=(6 * FOOT, 6 * FOOT),
+        goal_angle_range=(-180.0, 180.0),
+        hitch_angle_ranges=((-65.0, 65.0),),
+        goal_limit=None,
+        max_steps=1000,
+        trials=500,
+        case=2,
+        description="One trailer from any heading; fails past 90 deg of hitch or after 1000 steps.",
+    )
+
+
+def two_trailers(start_angle: float = 6.0) -> Task:
+    """§5.1.3: two trailers, 2-5 ft out, all three angles U(-start_angle, start_angle) deg.
+
+    The text gives ±6 deg (default); the figure captions say ±5 deg.
+    """
+    a = float(start_angle)
+    return Task(
+        name="two-trailers",
+        section="5.1.3",
+        rig=TWO_TRAILERS,
+        distance_range=(2 * FOOT, 5 * FOOT),
+        goal_angle_range=(-a, a),
+        hitch_angle_ranges=((-a, a), (-a, a)),
+        goal_limit=90.0,
+        max_steps=None,
+        trials=1000,
+        case=3,
+        description="Two trailers from small angles; fails past 90 deg of either hitch or the goal angle.",
+    )
+
+
+TASKS: dict[str, Task] = {t.name: t for t in (small_angles(), large_angles(), two_trailers())}
+
+
+def task_names() -> list[str]:
+    return list(TASKS)
+
+
+def get_task(task: str | Task) -> Task:
+    """Look a task up by name (or pass a :class:`Task` through)."""
+    if isinstance(task, Task):
+        return task
+    try:
+        return TASKS[task]
+    except (KeyError, TypeError):
+        raise ValueError(f"task: unknown task {task!r}; allowed: {', '.join(TASKS)}") from None

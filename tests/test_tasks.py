@@ -1,0 +1,175 @@
+"""Tasks of §5.1: inputs, conventions, success and failure at their boundaries."""
+
+import math
+
+import numpy as np
+import pytest
+
+from reference import degrees_between, goal_angle_deg, point_to_segment
+from somrl.tasks import (FAILURE, RUNNING, SUCCESS, TASKS, bumper_distance, get_task, observe, outcome,
+                         start_state, two_trailers)
+
+SMALL, LARGE, TWO = TASKS["small-angles"], TASKS["large-angles"], TASKS["two-trailers"]
+
+
+def _outcome(task, state, t=1):
+    inputs = np.zeros(task.n_inputs)
+    observe(state, inputs)
+    return outcome(state, inputs, t, task.hitch_limit_rad, task.goal_limit_rad, task.max_steps_int,
+                   task.target_radius, task.half_width)
+
+
+def test_registry_and_unknown_task():
+    assert list(TASKS) == ["small-angles", "large-angles", "two-trailers"]
+    assert get_task("large-angles") is LARGE
+    with pytest.raises(ValueError, match=r"task: unknown task 'nope'; allowed: small-angles"):
+        get_task("nope")
+
+
+def test_parameters_as_the_thesis_states():
+    assert SMALL.rig.lengths == (7.0, 11.0) and TWO.rig.lengths == (8.0, 16.0, 16.0)
+    assert SMALL.distance_range == (72.0, 72.0) and TWO.distance_range == (24.0, 60.0)
+    assert SMALL.goal_angle_range == (-45, 45) and SMALL.hitch_angle_ranges == ((-15, 15),)
+    assert LARGE.goal_angle_range == (-180, 180) and LARGE.hitch_angle_ranges == ((-65, 65),)
+    assert TWO.goal_angle_range == (-6, 6) and two_trailers(5).hitch_angle_ranges == ((-5, 5), (-5, 5))
+    assert LARGE.goal_limit is None and LARGE.max_steps == 1000 and SMALL.max_steps is None
+    assert (SMALL.trials, LARGE.trials, TWO.trials) == (500, 500, 1000)
+    np.testing.assert_allclose(np.degrees(SMALL.input_bounds), [[-90, 90], [-90, 90]])
+    np.testing.assert_allclose(np.degrees(LARGE.input_bounds), [[-90, 90], [-180, 180]])
+    np.testing.assert_allclose(np.degrees(TWO.input_bounds), [[-90, 90]] * 3)
+
+
+@pytest.mark.parametrize("task", list(TASKS.values()), ids=lambda t: t.name)
+def test_start_state_gives_the_requested_inputs(task):
+    """Compare with the reference conventions computed in degrees from the body angles."""
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        v = task.sample_start(rng)
+        s = np.zeros(task.rig.state_size)
+        start_state(v[0], v[1], v[2:], s)
+        assert math.hypot(s[0], s[1]) == pytest.approx(v[0])
+        inputs = np.zeros(task.n_inputs)
+        observe(s, inputs)
+        deg = np.degrees(s[2:])  # theta_c, theta_1, ..., theta_n
+        for k in range(task.rig.n_trailers):
+            assert degrees_between(deg[k], deg[k + 1]) == pytest.approx(math.degrees(inputs[k]), abs=1e-9)
+        assert goal_angle_deg(s[0], s[1], deg[-1]) == pytest.approx(math.degrees(inputs[-1]), abs=1e-9)
+        np.testing.assert_allclose(inputs[:-1], v[2:], atol=1e-12)
+        assert inputs[-1] == pytest.approx(v[1], abs=1e-12)
+        assert _outcome(task, s, 0) == RUNNING
+
+
+def test_sign_conventions_by_hand():
+    # trailer along +x from its rear at (72, 0): it backs straight at the goal
+    s = np.array([72.0, 0.0, 0.0, 0.0])
+    out = np.zeros(2)
+    observe(s, out)
+    assert out == pytest.approx([0.0, 0.0])
+    # cab turned 20 deg counterclockwise of the trailer: hitch +20 deg
+    s = np.array([72.0, 0.0, math.radians(20), 0.0])
+    observe(s, out)
+    assert math.degrees(out[0]) == pytest.approx(20.0)
+    # goal up and to the left of the backward spine (rear at (72, -10), backing along -x):
+    # the goal is counterclockwise of the backward direction when seen from above? The ray to
+    # the goal points up-left (angle < 180), so it is clockwise of 180: negative goal angle.
+    s = np.array([72.0, -10.0, 0.0, 0.0])
+    observe(s, out)
+    assert math.degrees(out[1]) == pytest.approx(-math.degrees(math.atan2(10, 72)))
+    # goal straight ahead of the cab: goal angle 180 (the upper end of (-180, 180])
+    s = np.array([-72.0, 0.0, 0.0, 0.0])
+    observe(s, out)
+    assert out[1] == math.pi
+
+
+def test_bumper_distance_matches_point_to_segment():
+    rng = np.random.default_rng(5)
+    for _ in range(2000):
+        x, y = rng.uniform(-10, 10, 2)
+        th = rng.uniform(-math.pi, math.pi)
+        s = np.array([x, y, th, th])
+        h = 2.2
+        ax, ay = x - h * -math.sin(th), y - h * math.cos(th)
+        bx, by = x + h * -math.sin(th), y + h * math.cos(th)
+        assert bumper_distance(s, h) == pytest.approx(point_to_segment(0, 0, ax, ay, bx, by), abs=1e-12)
+        assert bumper_distance(s, 0.0) == pytest.approx(math.hypot(x, y), abs=1e-12)
+
+
+def test_success_at_the_target_radius():
+    r = SMALL.target_radius
+    eps = 1e-9
+    # goal straight behind the bumper
+    assert _outcome(SMALL, np.array([r, 0.0, 0.0, 0.0])) == SUCCESS
+    assert _outcome(SMALL, np.array([r + eps, 0.0, 0.0, 0.0])) == RUNNING
+    # goal off the bumper's corner: lateral 2.2 + r exactly, level with the bumper
+    assert _outcome(SMALL, np.array([0.0, -(2.2 + r), 0.0, 0.0])) == SUCCESS
+    assert _outcome(SMALL, np.array([0.0, -(2.2 + r + eps), 0.0, 0.0])) != SUCCESS
+    point = SMALL.replace(success_test="point")
+    assert _outcome(point, np.array([0.0, -(r + 0.1), 0.0, 0.0])) != SUCCESS
+    assert _outcome(point, np.array([0.0, -r, 0.0, 0.0])) == SUCCESS
+
+
+def test_success_is_tested_before_failure():
+    # at the goal, but jack-knifed past 90 deg
+    s = np.array([1.0, 0.0, math.radians(95), 0.0])
+    assert _outcome(SMALL, s) == SUCCESS
+
+
+@pytest.mark.parametrize("task", [SMALL, TWO], ids=lambda t: t.name)
+def test_failure_bounds(task):
+    n = task.rig.n_trailers
+    eps = 1e-9
+    # every hitch exactly at the limit: not yet a failure
+    for k in range(n):
+        for sign in (1, -1):
+            h = np.zeros(n)
+            h[k] = sign * math.pi / 2
+            s = np.zeros(task.rig.state_size)
+            start_state(50.0, 0.0, h, s)
+            assert _outcome(task, s) == RUNNING
+            h[k] = sign * (math.pi / 2 + eps)
+            start_state(50.0, 0.0, h, s)
+            assert _outcome(task, s) == FAILURE
+    for sign in (1, -1):
+        s = np.zeros(task.rig.state_size)
+        start_state(50.0, sign * math.pi / 2, np.zeros(n), s)
+        assert _outcome(task, s) == RUNNING
+        start_state(50.0, sign * (math.pi / 2 + eps), np.zeros(n), s)
+        assert _outcome(task, s) == FAILURE
+
+
+def test_large_angles_goal_wraps_and_step_limit():
+    s = np.zeros(4)
+    start_state(72.0, math.radians(179.9), np.zeros(1), s)
+    assert _outcome(LARGE, s, t=999) == RUNNING
+    assert _outcome(LARGE, s, t=1000) == FAILURE
+    start_state(72.0, math.pi / 2 + 0.1, np.array([math.pi / 2 + 0.01]), s)
+    assert _outcome(LARGE, s, t=1) == FAILURE  # the hitch still fails
+    assert _outcome(SMALL, s, t=10**6) == FAILURE
+
+
+def test_task_validation_names_the_field():
+    with pytest.raises(ValueError, match=r"hitch_angle_ranges\[1\]: must lie within \[-90, 90\]"):
+        SMALL.replace(hitch_angle_ranges=((-95.0, 15.0),))
+    with pytest.raises(ValueError, match="goal_angle_range: lower bound"):
+        SMALL.replace(goal_angle_range=(10.0, -10.0))
+    with pytest.raises(ValueError, match="max_steps"):
+        SMALL.replace(max_steps=0)
+    with pytest.raises(ValueError, match="success_test"):
+        SMALL.replace(success_test="area")
+    with pytest.raises(ValueError, match="distance_range: bounds must be finite"):
+        SMALL.replace(distance_range=(float("nan"), 72.0))
+
+
+@pytest.mark.parametrize("options, match", [
+    ({"goal_angle": 50.0}, r"goal_angle: must be a finite number in \[-45, 45\] degrees"),
+    ({"hitch_angles": [20.0]}, r"hitch_angles\[1\]: must be a finite number in \[-15, 15\] degrees"),
+    ({"hitch_angles": float("nan")}, r"hitch_angles\[1\]"),
+    ({"goal_angle": float("inf")}, r"goal_angle"),
+    ({"distance": 10.0}, r"distance: must be a finite number in \[72, 72\] inches"),
+    ({"hitch_angles": [1.0, 2.0]}, r"hitch_angles: need 1 value"),
+    ({"goal_angle": "x"}, r"goal_angle: must be a number"),
+    ({"speed": 3}, r"options: unknown key"),
+])
+def test_bad_start_options(options, match):
+    with pytest.raises(ValueError, match=match):
+        SMALL.start_from_options(options, np.random.default_rng(0))
