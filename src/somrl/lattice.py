@@ -1,0 +1,70 @@
+"""Lattice topology of the networks (§4.1.2, §4.2, eq 4.5).
+
+Units of a d-dimensional network of eta units per dimension carry labels (c_1, ..., c_d),
+0 <= c_i < eta here (the thesis counts from 1). The flat index of a unit is its label read
+as a base-eta number with c_1 most significant, so flat order is the thesis's label order
+(ties in eq 4.2 go to the lowest). The lattice distance is the largest coordinate
+difference, D(n, u) = max_i |n_i - u_i| (§4.2), and the neighbourhood of width W is
+
+    N_n(W) = {u : D(n, u) <= W/2}                                          (eq 4.5)
+
+an edge-clipped hypercube of half-side floor(W/2) around n. Neighbourhoods are found from
+the coordinates directly, never by scanning every unit.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+__all__ = ["unit_coords", "neighbourhood", "radius_of_width"]
+
+
+@njit(cache=True, inline="always")
+def radius_of_width(width: float) -> int:
+    """Largest integer lattice distance D with D <= W/2."""
+    if width <= 0.0:
+        return 0
+    return int(np.floor(width / 2.0 + 1e-12))
+
+
+@njit(cache=True)
+def unit_coords(u: int, eta: int, d: int, out: np.ndarray) -> None:
+    """Write the lattice coordinates of flat unit ``u`` into ``out[:d]``."""
+    for i in range(d - 1, -1, -1):
+        out[i] = u % eta
+        u //= eta
+
+
+@njit(cache=True)
+def neighbourhood(u: int, radius: int, eta: int, d: int, ibuf: np.ndarray, out: np.ndarray) -> int:
+    """Flat indices of N_u (eq 4.5) with half-side ``radius``, edge-clipped, in label order.
+
+    Writes them to ``out`` and returns their number m. ``ibuf`` is int64 scratch of length >= 4d.
+    """
+    coords = ibuf[0:d]
+    lo = ibuf[d : 2 * d]
+    hi = ibuf[2 * d : 3 * d]
+    cur = ibuf[3 * d : 4 * d]
+    unit_coords(u, eta, d, coords)
+    for i in range(d):
+        lo[i] = max(coords[i] - radius, 0)
+        hi[i] = min(coords[i] + radius, eta - 1)
+        cur[i] = lo[i]
+    m = 0
+    while True:
+        flat = 0
+        for i in range(d):
+            flat = flat * eta + cur[i]
+        out[m] = flat
+        m += 1
+        # odometer: advance the last coordinate first
+        i = d - 1
+        while i >= 0:
+            if cur[i] < hi[i]:
+                cur[i] += 1
+                break
+            cur[i] = lo[i]
+            i -= 1
+        if i < 0:
+            return m

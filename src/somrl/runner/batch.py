@@ -1,0 +1,217 @@
+"""The compiled batch runner: many independent runs of a thesis task, in parallel.
+
+Each run is one call of the compiled ``run_task`` (no Python per step), with its own two
+random generators (:mod:`somrl.runner.seeds`); runs are spread over threads (the kernel
+releases the GIL). A run's results depend only on the seed and its index, so they are
+bitwise identical whatever the number of threads, and identical to driving
+:class:`somrl.Agent` through :class:`somrl.env.TruckBackingEnv` step by step with the same
+seeds: both call the same compiled ``act``/``end_trial``, ``step_inplace_sc``, ``observe``,
+``outcome`` and ``start_state``, and draw start values the same way (``Task.sample_start``).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from somrl.learner.config import KernelParams, LearnerConfig
+from somrl.learner.system import SystemArrays, act, allocate, end_trial, init_system
+from somrl.rig.kinematics import step_inplace_sc
+from somrl.runner.seeds import generators
+from somrl.tasks.kernels import FAILURE, RUNNING, SUCCESS, observe, outcome, start_state
+from somrl.tasks.tasks import Task, get_task
+
+__all__ = ["BatchResult", "run_batch", "STEP_CAP"]
+
+STEP_CAP = 100_000
+"""Safety cap for tasks without a step limit: a trial still running after this many steps
+is a failure. The thesis's tasks end long before (the rear approaches the goal whenever the
+goal angle is within 90 deg); the cap only guards compiled loops against endless trials."""
+
+
+@njit(cache=True, nogil=True)
+def run_task(
+    p: KernelParams,
+    s: SystemArrays,
+    rng_agent,
+    rng_env,
+    bounds_lo: np.ndarray,
+    bounds_hi: np.ndarray,
+    lengths: np.ndarray,
+    r: float,
+    sin_steer: float,
+    cos_steer: float,
+    hitch_limit: float,
+    goal_limit: float,
+    max_steps: int,
+    target_radius: float,
+    half_width: float,
+    start_lo: np.ndarray,
+    start_hi: np.ndarray,
+    trials: int,
+    learn: bool,
+    init: bool,
+    step_cap: int,
+    success_out: np.ndarray,
+    length_out: np.ndarray,
+) -> None:
+    """Run ``trials`` trials of a task with one learning system (see the module docstring)."""
+    if init:
+        init_system(rng_agent, p, bounds_lo, bounds_hi, s)
+    state = np.zeros(lengths.shape[0] + 2)
+    inputs = np.zeros(p.d)
+    k = start_lo.shape[0]
+    starts = np.zeros(k)
+    for trial in range(trials):
+        for j in range(k):  # Task.sample_start: one uniform per entry, in order
+            starts[j] = rng_env.random()
+        for j in range(k):
+            starts[j] = start_lo[j] + (start_hi[j] - start_lo[j]) * starts[j]
+        start_state(starts[0], starts[1], starts[2:], state)
+        observe(state, inputs)
+        t = 0
+        status = RUNNING
+        while status == RUNNING:
+            a = act(p, s, inputs, learn)
+            step_inplace_sc(state, lengths, r, -sin_steer if a == 1 else sin_steer, cos_steer)
+            t += 1
+            observe(state, inputs)
+            status = outcome(state, inputs, t, hitch_limit, goal_limit, max_steps, target_radius, half_width)
+            if status == RUNNING and t >= step_cap:
+                status = FAILURE
+        success_out[trial] = status == SUCCESS
+        length_out[trial] = t
+        if learn:
+            end_trial(p, s, status == SUCCESS)
+
+
+@dataclass
+class BatchResult:
+    """Outcomes of a batch: ``success[run, trial]`` (bool) and ``lengths[run, trial]`` (steps)."""
+
+    task: str
+    config: LearnerConfig
+    seed: int
+    success: np.ndarray
+    lengths: np.ndarray
+    first_system: SystemArrays | None = None
+
+    @property
+    def runs(self) -> int:
+        return self.success.shape[0]
+
+    @property
+    def trials(self) -> int:
+        return self.success.shape[1]
+
+    def success_rate_by_trial(self) -> np.ndarray:
+        """Percent success on each trial, averaged over runs."""
+        return 100.0 * self.success.mean(axis=0)
+
+    def ultimate_success_rate(self, last: int = 50) -> float:
+        """Mean success over the last ``last`` trials of each run, averaged over runs, percent (§5.1)."""
+        return float(100.0 * self.success[:, -min(last, self.trials):].mean())
+
+    def block_rates(self, block: int = 50) -> list[tuple[int, int, float]]:
+        """``(first_trial, last_trial, percent)`` for consecutive blocks of trials (1-based)."""
+        out = []
+        for start in range(0, self.trials, block):
+            stop = min(start + block, self.trials)
+            out.append((start + 1, stop, float(100.0 * self.success[:, start:stop].mean())))
+        return out
+
+
+def task_arguments(task: Task) -> tuple:
+    """The task as ``run_task`` takes it (after the system arguments)."""
+    bounds = task.input_bounds
+    rig = task.rig
+    start_lo, start_hi = task.start_low_high
+    return (
+        np.ascontiguousarray(bounds[:, 0]), np.ascontiguousarray(bounds[:, 1]), rig.lengths_array, rig.r,
+        math.sin(rig.steer), math.cos(rig.steer), task.hitch_limit_rad, task.goal_limit_rad,
+        task.max_steps_int, task.target_radius, task.half_width, start_lo, start_hi,
+    )
+
+
+def _check_count(name: str, value) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise ValueError(f"{name}: must be an integer >= 1, got {value!r}")
+    return int(value)
+
+
+def run_batch(
+    task: str | Task,
+    config: LearnerConfig,
+    runs: int = 100,
+    trials: int | None = None,
+    seed: int = 0,
+    threads: int | None = None,
+    progress: Callable[[int], None] | None = None,
+    keep_first: bool = False,
+    first_run: int = 0,
+) -> BatchResult:
+    """Run ``runs`` independent runs of ``trials`` trials (default: the task's) of ``task``.
+
+    Run ``i`` (``first_run <= i < first_run + runs``) uses the generators of
+    ``somrl.runner.seeds.run_seeds(seed, i)``. ``progress(n)`` is called with the number of
+    runs finished. ``keep_first`` keeps the first run's trained system.
+    """
+    task = get_task(task)
+    runs = _check_count("runs", runs)
+    trials = task.trials if trials is None else _check_count("trials", trials)
+    if threads is None:
+        threads = os.cpu_count() or 1
+    threads = _check_count("threads", threads)
+    p = config.kernel_params(task.n_inputs)
+    targs = task_arguments(task)
+    success = np.zeros((runs, trials), dtype=np.bool_)
+    lengths = np.zeros((runs, trials), dtype=np.int64)
+    first: list[SystemArrays] = []
+
+    def one(i: int) -> int:
+        s = allocate(p)
+        rng_agent, rng_env = generators(seed, first_run + i)
+        run_task(p, s, rng_agent, rng_env, *targs, trials, True, True, STEP_CAP, success[i], lengths[i])
+        if keep_first and i == 0:
+            first.append(s)
+        return i
+
+    done = 0
+    if threads == 1 or runs == 1:
+        for i in range(runs):
+            one(i)
+            done += 1
+            if progress:
+                progress(done)
+    else:
+        with ThreadPoolExecutor(max_workers=min(threads, runs)) as pool:
+            for _ in pool.map(one, range(runs)):
+                done += 1
+                if progress:
+                    progress(done)
+    return BatchResult(task.name, config, int(seed), success, lengths, first[0] if first else None)
+
+
+def evaluate_system(
+    task: str | Task, config: LearnerConfig, system: SystemArrays, trials: int, seed: int = 0
+) -> BatchResult:
+    """Run a trained system on ``trials`` trials without learning (env stream of run 0 of ``seed``)."""
+    task = get_task(task)
+    trials = _check_count("trials", trials)
+    p = config.kernel_params(task.n_inputs)
+    if system.out_w.shape != (p.n_units,) or system.in_w.shape != allocate(p).in_w.shape:
+        raise ValueError(
+            f"system: its networks do not fit task {task.name!r} with {config.units} units per input"
+        )
+    success = np.zeros((1, trials), dtype=np.bool_)
+    lengths = np.zeros((1, trials), dtype=np.int64)
+    rng_agent, rng_env = generators(seed, 0)
+    run_task(p, system, rng_agent, rng_env, *task_arguments(task), trials, False, False, STEP_CAP,
+             success[0], lengths[0])
+    return BatchResult(task.name, config, int(seed), success, lengths, None)
