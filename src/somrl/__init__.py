@@ -18,4 +18,18 @@ ENV_ID = "somrl/TruckBacking-v0"
 if ENV_ID not in _gym.registry:
     _gym.register(id=ENV_ID, entry_point="somrl.env.truck_backing:TruckBackingEnv")
 
-__all__ = ["ENV_ID", "__version__"]
+
+def __getattr__(name: str):
+    # the learner pulls in numba-compiled code: import it on first use, not with `import somrl`
+    if name in ("Agent", "LearnerConfig", "run_agent"):
+        from somrl import learner
+
+        return getattr(learner, name)
+    if name in ("run_batch",):
+        from somrl import runner
+
+        return getattr(runner, name)
+    raise AttributeError(f"module 'somrl' has no attribute {name!r}")
+
+
+__all__ = ["ENV_ID", "__version__", "Agent", "LearnerConfig", "run_agent", "run_batch"]

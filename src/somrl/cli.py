@@ -92,6 +92,146 @@ def tasks(
         console.print(table)
 
 
+def _task(name: str):
+    from somrl.tasks import get_task
+
+    return get_task(name)
+
+
+def _config(version: int, units: int, overrides: list[str] | None):
+    """A LearnerConfig from --version/--units and --set FIELD=VALUE (JSON values)."""
+    from somrl.learner import LearnerConfig
+
+    fields: dict = {"version": version, "units": units}
+    for item in overrides or []:
+        key, sep, raw = item.partition("=")
+        if not sep or not key:
+            raise ValueError(f"--set: expected FIELD=VALUE, got {item!r}")
+        try:
+            fields[key] = json.loads(raw)
+        except json.JSONDecodeError:
+            fields[key] = raw  # bare strings such as decay=exact
+    return LearnerConfig.from_dict(fields)
+
+
+def _progress(total: int, description: str, enabled: bool):
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+    return Progress(
+        TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+        TimeRemainingColumn(), transient=True, disable=not enabled,
+        console=__import__("rich.console", fromlist=["Console"]).Console(stderr=True),
+    )
+
+
+@app.command()
+def train(
+    task: str = typer.Option("small-angles", "--task", help="Task name (see `somrl tasks`)."),
+    version: int = typer.Option(6, "--version", "-v", help="Learning-system version 1-6 (Table 5.1)."),
+    units: int = typer.Option(6, "--units", "-u", help="Units per input dimension (>= 2)."),
+    trials: int = typer.Option(None, "--trials", help="Trials per run [default: the task's, 500 or 1000]."),
+    runs: int = typer.Option(20, "--runs", help="Independent runs."),
+    seed: int = typer.Option(0, "--seed", help="Seed of the batch (run i uses SeedSequence(seed) child i)."),
+    threads: int = typer.Option(None, "--threads", help="Worker threads [default: all cores]."),
+    overrides: list[str] = typer.Option(None, "--set", help="Override a config field: --set half_life=40."),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object instead of a table."),
+    save: str = typer.Option(None, "--save", help="Write the first run's trained system to this .npz file."),
+    no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
+) -> None:
+    """Train the learning system on a task: many independent runs, compiled and in parallel."""
+    import time
+    from pathlib import Path
+
+    t = _task(task)
+    config = _config(version, units, overrides)
+    if trials is not None and trials < 1:
+        raise ValueError(f"trials: must be an integer >= 1, got {trials}")
+    if runs < 1:
+        raise ValueError(f"runs: must be an integer >= 1, got {runs}")
+    if threads is not None and threads < 1:
+        raise ValueError(f"threads: must be an integer >= 1, got {threads}")
+    if seed < 0:
+        raise ValueError(f"seed: must be an integer >= 0, got {seed}")
+    if save is not None:
+        parent = Path(save).resolve().parent
+        if not parent.is_dir():
+            raise ValueError(f"save: folder {parent} does not exist")
+    from somrl.runner import run_batch
+
+    start = time.perf_counter()
+    with _progress(runs, "runs", not no_progress and not as_json) as bar:
+        job = bar.add_task(f"{t.name} v{config.version} η={config.units}", total=runs)
+        result = run_batch(t, config, runs=runs, trials=trials, seed=seed, threads=threads,
+                           progress=lambda n: bar.update(job, completed=n), keep_first=save is not None)
+    wall = time.perf_counter() - start
+    if save is not None:
+        from somrl.learner.agent import save_system
+
+        save_system(save, config, t.input_bounds, result.first_system, task=t.name, seed=seed, run=0)
+    usr = result.ultimate_success_rate()
+    if as_json:
+        typer.echo(json.dumps({
+            "task": t.name, "version": config.version, "units": config.units, "runs": result.runs,
+            "trials": result.trials, "seed": seed, "ultimate_success_rate": usr,
+            "success_rate_by_block": [{"first": a, "last": b, "percent": r} for a, b, r in result.block_rates()],
+            "success_rate_by_trial": result.success_rate_by_trial().tolist(),
+            "mean_trial_length": float(result.lengths.mean()), "wall_seconds": wall,
+            "config": config.to_dict(),
+        }))
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    console = Console()
+    console.print(f"[bold]{t.name}[/bold], version {config.version} ({config.partition} partitioning, "
+                  f"{config.response} response learning), {config.units} units/dim, {result.runs} runs of "
+                  f"{result.trials} trials, seed {seed}")
+    table = Table()
+    table.add_column("trials", justify="right")
+    table.add_column("success %", justify="right")
+    for a, b, r in result.block_rates():
+        table.add_row(f"{a}-{b}", f"{r:.1f}")
+    console.print(table)
+    console.print(f"ultimate success rate (last 50 trials, mean over runs): [bold]{usr:.2f} %[/bold]"
+                  f"   ({wall:.1f} s)")
+    if save is not None:
+        console.print(f"saved the first run's system to {save}")
+
+
+@app.command()
+def evaluate(
+    file: str = typer.Argument(..., help="A system saved by `somrl train --save`."),
+    task: str = typer.Option(None, "--task", help="Task name [default: the task it was trained on]."),
+    trials: int = typer.Option(100, "--trials", help="Trials to run."),
+    seed: int = typer.Option(0, "--seed", help="Seed of the start draws."),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+) -> None:
+    """Run a saved system on a task without learning and report its success rate."""
+    from somrl.learner.agent import load_system
+    from somrl.runner import evaluate_system
+
+    config, bounds, system, meta = load_system(file)
+    name = task if task is not None else meta.get("task")
+    if name is None:
+        raise ValueError("task: the file names no task; give --task")
+    t = _task(name)
+    if trials < 1:
+        raise ValueError(f"trials: must be an integer >= 1, got {trials}")
+    if seed < 0:
+        raise ValueError(f"seed: must be an integer >= 0, got {seed}")
+    if bounds.shape != t.input_bounds.shape or not __import__("numpy").allclose(bounds, t.input_bounds):
+        raise ValueError(f"task: {t.name!r} has other inputs than the system in {file} was trained on")
+    result = evaluate_system(t, config, system, trials, seed)
+    rate = 100.0 * float(result.success.mean())
+    if as_json:
+        typer.echo(json.dumps({"task": t.name, "version": config.version, "units": config.units,
+                               "trials": trials, "seed": seed, "success_rate": rate,
+                               "mean_trial_length": float(result.lengths.mean())}))
+    else:
+        typer.echo(f"{t.name}: {rate:.1f} % success over {trials} trials (version {config.version}, "
+                   f"{config.units} units/dim, no learning)")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Console-script entry point: usage errors and bad input become one line and exit code 2."""
     try:

@@ -1,0 +1,262 @@
+"""The step-by-step learner for any Gymnasium environment with a Box observation and two actions."""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from somrl.learner.config import LearnerConfig
+from somrl.learner.system import SystemArrays, act, allocate, end_trial, init_system
+
+__all__ = ["Agent", "run_agent", "Outcomes", "FORMAT"]
+
+FORMAT = "somrl-system"
+FORMAT_VERSION = 1
+
+
+def _check_bounds(bounds) -> np.ndarray:
+    try:
+        b = np.asarray(bounds, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"bounds: must be a sequence of (lo, hi) pairs, got {bounds!r}") from None
+    if b.ndim != 2 or b.shape[1] != 2 or b.shape[0] < 1:
+        raise ValueError(f"bounds: must be a sequence of (lo, hi) pairs, one per input, got shape {b.shape}")
+    for i, (lo, hi) in enumerate(b):
+        if not (math.isfinite(lo) and math.isfinite(hi)):
+            raise ValueError(f"bounds[{i}]: must be finite, got ({lo}, {hi})")
+        if not lo < hi:
+            raise ValueError(f"bounds[{i}]: lo must be < hi, got ({lo}, {hi})")
+    return b
+
+
+class Agent:
+    """Hougen's learning system as a step-by-step agent.
+
+    >>> import gymnasium as gym, somrl
+    >>> env = gym.make("somrl/TruckBacking-v0", task="small-angles")
+    >>> agent = somrl.Agent(version=6, units=6, observation_space=env.observation_space, seed=0)
+    >>> obs, _ = env.reset(seed=1)
+    >>> agent.act(obs) in (0, 1)
+    True
+
+    Parameters
+    ----------
+    version, units:
+        Table 5.1 version (1-6) and units per input dimension (eta >= 2).
+    bounds:
+        ``[(lo, hi), ...]`` per input: the range split by fixed partitioning and the range of
+        the SOMs' random initial weights. Defaults to ``observation_space``'s bounds when
+        they are finite.
+    observation_space:
+        A 1-D ``gymnasium.spaces.Box``, used for the bounds when ``bounds`` is not given.
+    seed:
+        Seeds the generator of the initial weights (the only random draws the learner makes).
+    config:
+        A full :class:`LearnerConfig`; ``version``/``units``/``overrides`` replace its fields.
+    **overrides:
+        Any other :class:`LearnerConfig` field, e.g. ``half_life=40``.
+
+    ``act(obs)`` returns 1 (the output weight is positive: "right" in the truck task) or 0;
+    ``end_trial(success)`` applies the end-of-trial learning. Set ``learning = False`` to use
+    the trained system without changing it.
+    """
+
+    def __init__(self, version: int | None = None, units: int | None = None, bounds=None, *,
+                 observation_space=None, seed: int | None = None, config: LearnerConfig | None = None,
+                 **overrides) -> None:
+        base = config if config is not None else LearnerConfig()
+        changes = dict(overrides)
+        if version is not None:
+            changes["version"] = version
+        if units is not None:
+            changes["units"] = units
+        self.config = base.replace(**changes) if changes else base
+        if bounds is None:
+            if observation_space is None:
+                raise ValueError("bounds: give bounds=[(lo, hi), ...] or an observation_space with finite bounds")
+            low = np.asarray(getattr(observation_space, "low", None), dtype=np.float64)
+            high = np.asarray(getattr(observation_space, "high", None), dtype=np.float64)
+            if low.ndim != 1:
+                raise ValueError("observation_space: must be a 1-D Box; give bounds=[(lo, hi), ...] instead")
+            if not (np.all(np.isfinite(low)) and np.all(np.isfinite(high))):
+                raise ValueError(
+                    "bounds: the observation space is unbounded; give bounds=[(lo, hi), ...] explicitly"
+                )
+            bounds = np.stack([low, high], axis=1)
+        self.bounds = _check_bounds(bounds)
+        self.d = self.bounds.shape[0]
+        self._p = self.config.kernel_params(self.d)
+        self.system: SystemArrays = allocate(self._p)
+        self.learning = True
+        self.seed = seed
+        self._rng = np.random.default_rng(seed)
+        init_system(self._rng, self._p, self._lo, self._hi, self.system)
+
+    @property
+    def _lo(self) -> np.ndarray:
+        return np.ascontiguousarray(self.bounds[:, 0])
+
+    @property
+    def _hi(self) -> np.ndarray:
+        return np.ascontiguousarray(self.bounds[:, 1])
+
+    @classmethod
+    def for_env(cls, env, **kwargs) -> Agent:
+        """An agent for ``env``: bounds from its observation space; checks two discrete actions."""
+        n = getattr(env.action_space, "n", None)
+        if n != 2:
+            raise ValueError(f"env: the action space must be Discrete(2), got {env.action_space}")
+        return cls(observation_space=env.observation_space, **kwargs)
+
+    @property
+    def trials_done(self) -> int:
+        return int(self.system.counters[4])
+
+    def act(self, obs) -> int:
+        """The action for observation ``obs`` (and, when learning, log and fire; §4.1)."""
+        x = np.asarray(obs, dtype=np.float64).reshape(-1)
+        if x.shape[0] != self.d:
+            raise ValueError(f"obs: expected {self.d} inputs, got {x.shape[0]}")
+        if not np.all(np.isfinite(x)):
+            raise ValueError(f"obs: inputs must be finite, got {x}")
+        return int(act(self._p, self.system, x, self.learning))
+
+    def end_trial(self, success: bool) -> None:
+        """End the current trial with the critic's signal (success or failure) and learn."""
+        if self.learning:
+            end_trial(self._p, self.system, bool(success))
+
+    def actions(self, points) -> np.ndarray:
+        """Actions for many input points ``(n, d)`` without learning (e.g. for partition plots)."""
+        pts = np.asarray(points, dtype=np.float64).reshape(-1, self.d)
+        return np.array([act(self._p, self.system, np.ascontiguousarray(x), False) for x in pts], dtype=np.int64)
+
+    # ------------------------------------------------------------------ persistence
+    def save(self, path: str | os.PathLike, **metadata) -> None:
+        """Write the trained system to ``path`` (npz: arrays plus a JSON header), atomically."""
+        save_system(path, self.config, self.bounds, self.system, **metadata)
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> Agent:
+        """An agent with the system saved at ``path`` (learning continues from it)."""
+        config, bounds, system, meta = load_system(path)
+        agent = cls(config=config, bounds=bounds, seed=0)
+        for name in ("out_w", "in_w"):
+            getattr(agent.system, name)[...] = getattr(system, name)
+        agent.system.counters[4] = system.counters[4]
+        agent.metadata = meta
+        return agent
+
+
+def save_system(path, config: LearnerConfig, bounds: np.ndarray, system: SystemArrays, **metadata) -> None:
+    header = {
+        "format": FORMAT,
+        "format_version": FORMAT_VERSION,
+        "config": config.to_dict(),
+        "bounds": np.asarray(bounds).tolist(),
+        "trials_done": int(system.counters[4]),
+        **metadata,
+    }
+    buf = io.BytesIO()
+    np.savez(buf, header=np.array(json.dumps(header)), out_w=system.out_w, in_w=system.in_w)
+    write_atomic(path, buf.getvalue())
+
+
+def write_atomic(path, data: bytes) -> None:
+    """Write ``data`` to ``path`` through a temporary file in the same folder and a rename."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+
+
+def load_system(path) -> tuple[LearnerConfig, np.ndarray, SystemArrays, dict]:
+    """Read a file written by :func:`save_system`; ``ValueError`` if it is not one."""
+    path = Path(path)
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            header = json.loads(str(z["header"][()]))
+            out_w = np.array(z["out_w"], dtype=np.float64)
+            in_w = np.array(z["in_w"], dtype=np.float64)
+    except FileNotFoundError:
+        raise ValueError(f"file: {path} does not exist") from None
+    except Exception as e:  # zip/npz/JSON errors of every kind
+        raise ValueError(f"file: {path} is not a saved somrl system ({type(e).__name__})") from None
+    if not isinstance(header, dict) or header.get("format") != FORMAT:
+        raise ValueError(f"file: {path} is not a saved somrl system (no '{FORMAT}' header)")
+    if header.get("format_version") != FORMAT_VERSION:
+        raise ValueError(f"file: {path} has format version {header.get('format_version')!r}; "
+                         f"this somrl reads {FORMAT_VERSION}")
+    config = LearnerConfig.from_dict(header.get("config"))
+    bounds = _check_bounds(header.get("bounds"))
+    p = config.kernel_params(bounds.shape[0])
+    system = allocate(p)
+    if out_w.shape != system.out_w.shape or in_w.shape != system.in_w.shape:
+        raise ValueError(f"file: {path} has networks of the wrong shape for its config")
+    if not (np.all(np.isfinite(out_w)) and np.all(np.isfinite(in_w))):
+        raise ValueError(f"file: {path} holds non-finite weights")
+    system.out_w[...] = out_w
+    system.in_w[...] = in_w
+    system.counters[4] = int(header.get("trials_done", 0))
+    meta = {k: v for k, v in header.items() if k not in ("config", "bounds")}
+    return config, bounds, system, meta
+
+
+@dataclass
+class Outcomes:
+    """Per-trial results of :func:`run_agent`."""
+
+    success: np.ndarray  # bool, one per trial
+    lengths: np.ndarray  # steps per trial
+
+    @property
+    def success_rate(self) -> float:
+        return float(100.0 * self.success.mean()) if self.success.size else float("nan")
+
+
+def run_agent(agent: Agent, env, trials: int, seed: int | None = None, max_steps: int | None = None) -> Outcomes:
+    """Run ``agent`` on ``env`` for ``trials`` trials (episodes) and return their outcomes.
+
+    The environment is reset with ``seed`` once, before the first trial. A trial ends when the
+    env terminates or truncates (or after ``max_steps`` steps, counted as truncation):
+    ``terminated`` is a success only if ``info["is_success"]`` is true, otherwise a failure;
+    truncation is a success, as for plants whose goal is to survive (e.g. CartPole reaching
+    its time limit). With ``agent.learning`` the agent learns at the end of each trial.
+    """
+    if isinstance(trials, bool) or not isinstance(trials, (int, np.integer)) or trials < 1:
+        raise ValueError(f"trials: must be an integer >= 1, got {trials!r}")
+    success = np.zeros(trials, dtype=bool)
+    lengths = np.zeros(trials, dtype=np.int64)
+    obs, _ = env.reset(seed=seed)
+    for k in range(trials):
+        t = 0
+        while True:
+            obs, _, terminated, truncated, info = env.step(agent.act(obs))
+            t += 1
+            if max_steps is not None and t >= max_steps:
+                truncated = True
+            if terminated or truncated:
+                break
+        ok = bool(info.get("is_success", False)) if terminated else True
+        agent.end_trial(ok)
+        success[k] = ok
+        lengths[k] = t
+        obs, _ = env.reset()
+    return Outcomes(success, lengths)
