@@ -4,6 +4,8 @@ import json
 import subprocess
 import sys
 
+import pytest
+
 from somrl.cli import main
 
 
@@ -33,3 +35,52 @@ def test_console_script_runs():
     r = subprocess.run([sys.executable, "-m", "somrl", "tasks", "--bogus"], capture_output=True, text=True)
     assert r.returncode == 2
     assert r.stderr.count("\n") == 1 and "Traceback" not in r.stderr
+
+
+def test_train_json_and_save_then_evaluate(tmp_path, capsys):
+    path = tmp_path / "sys.npz"
+    rc = main(["train", "--task", "small-angles", "--version", "2", "--units", "5", "--trials", "60",
+               "--runs", "3", "--seed", "4", "--json", "--save", str(path)])
+    assert rc == 0
+    out = json.loads(capsys.readouterr().out)
+    for key in ("task", "version", "units", "runs", "trials", "seed", "ultimate_success_rate",
+                "success_rate_by_trial"):
+        assert key in out
+    assert (out["task"], out["version"], out["units"], out["runs"], out["trials"], out["seed"]) == \
+        ("small-angles", 2, 5, 3, 60, 4)
+    assert len(out["success_rate_by_trial"]) == 60
+    assert 0 <= out["ultimate_success_rate"] <= 100
+    assert path.exists()
+    assert main(["evaluate", str(path), "--trials", "20", "--seed", "1", "--json"]) == 0
+    ev = json.loads(capsys.readouterr().out)
+    assert ev["task"] == "small-angles" and ev["trials"] == 20 and 0 <= ev["success_rate"] <= 100
+    assert main(["evaluate", str(path), "--task", "two-trailers"]) == 2
+    assert "task" in capsys.readouterr().err
+
+
+def test_train_table_output(capsys):
+    assert main(["train", "--task", "small-angles", "--version", "1", "--units", "3", "--trials", "100",
+                 "--runs", "2", "--no-progress"]) == 0
+    out = capsys.readouterr().out
+    assert "51-100" in out and "ultimate success rate" in out
+
+
+
+@pytest.mark.parametrize("args, field", [
+    (["--version", "7"], "version"), (["--version", "0"], "version"), (["--units", "1"], "units"),
+    (["--trials", "0"], "trials"), (["--runs", "0"], "runs"), (["--task", "nope"], "task"),
+    (["--set", "half_life=0"], "half_life"), (["--set", "nonsense"], "--set"), (["--seed", "-2"], "seed"),
+])
+def test_train_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, capsys, args, field):
+    path = tmp_path / "out.npz"
+    assert main(["train", "--runs", "1", "--trials", "2", *args, "--save", str(path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("somrl: error:") and "\n" not in err and field in err
+    assert not path.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_evaluate_rejects_corrupt_file(tmp_path, capsys):
+    bad = tmp_path / "x.npz"
+    bad.write_text("garbage")
+    assert main(["evaluate", str(bad)]) == 2
+    assert "not a saved somrl system" in capsys.readouterr().err

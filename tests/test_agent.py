@@ -1,0 +1,99 @@
+"""The step-by-step agent on any Gymnasium env; saving and loading."""
+
+import json
+import zipfile
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import somrl
+from somrl.learner import Agent, LearnerConfig, run_agent
+from somrl.learner.agent import load_system
+
+
+def test_agent_defaults_to_the_observation_space_bounds():
+    env = gym.make(somrl.ENV_ID, task="large-angles")
+    agent = Agent(version=6, units=6, observation_space=env.observation_space, seed=0)
+    np.testing.assert_allclose(agent.bounds, [[-np.pi / 2, np.pi / 2], [-np.pi, np.pi]])
+    assert agent.system.out_w.shape == (36,) and agent.system.in_w.shape == (2, 6)
+    assert Agent.for_env(env, version=3, units=4, seed=0).system.in_w.shape == (16, 2)
+
+
+def test_agent_errors():
+    cart = gym.make("CartPole-v1")
+    with pytest.raises(ValueError, match="bounds: the observation space is unbounded"):
+        Agent.for_env(cart)
+    with pytest.raises(ValueError, match=r"bounds\[1\]: lo must be < hi"):
+        Agent(bounds=[(0, 1), (2, 2)])
+    with pytest.raises(ValueError, match="bounds: give bounds"):
+        Agent()
+    with pytest.raises(ValueError, match="env: the action space must be Discrete"):
+        Agent.for_env(gym.make("MountainCarContinuous-v0"))
+    a = Agent(bounds=[(0, 1)], version=1, units=3, seed=0)
+    with pytest.raises(ValueError, match="obs: expected 1 inputs"):
+        a.act([0.1, 0.2])
+    with pytest.raises(ValueError, match="obs: inputs must be finite"):
+        a.act([np.nan])
+    with pytest.raises(ValueError, match="version"):
+        Agent(bounds=[(0, 1)], version=9)
+
+
+def test_agent_on_cartpole_truncation_counts_as_success():
+    env = gym.make("CartPole-v1", max_episode_steps=30)
+    bounds = [(-2.4, 2.4), (-3.0, 3.0), (-0.21, 0.21), (-3.0, 3.0)]
+    agent = Agent(version=2, units=3, bounds=bounds, seed=0)
+    out = run_agent(agent, env, 40, seed=0)
+    assert out.success.shape == (40,)
+    assert np.all(out.success == (out.lengths == 30))  # survived to the time limit <=> success
+    assert out.success.any() and agent.trials_done == 40
+
+
+def test_same_seed_same_agent_different_seed_different_agent():
+    a = Agent(bounds=[(-1, 1), (-1, 1)], version=4, units=4, seed=3)
+    b = Agent(bounds=[(-1, 1), (-1, 1)], version=4, units=4, seed=3)
+    c = Agent(bounds=[(-1, 1), (-1, 1)], version=4, units=4, seed=4)
+    np.testing.assert_array_equal(a.system.in_w, b.system.in_w)
+    assert not np.array_equal(a.system.out_w, c.system.out_w)
+
+
+@pytest.mark.parametrize("version", [1, 4, 6])
+def test_save_load_evaluate_round_trip(tmp_path, version):
+    env = gym.make(somrl.ENV_ID, task="small-angles")
+    agent = Agent.for_env(env, version=version, units=5, seed=1)
+    run_agent(agent, env, 30, seed=2)
+    path = tmp_path / "sys.npz"
+    agent.save(path, task="small-angles")
+    loaded = Agent.load(path)
+    assert loaded.config == agent.config and loaded.trials_done == 30
+    pts = np.random.default_rng(0).uniform(agent.bounds[:, 0], agent.bounds[:, 1], (500, 2))
+    np.testing.assert_array_equal(agent.actions(pts), loaded.actions(pts))
+    agent.learning = loaded.learning = False
+    a = run_agent(agent, env, 20, seed=5)
+    b = run_agent(loaded, env, 20, seed=5)
+    np.testing.assert_array_equal(a.success, b.success)
+    np.testing.assert_array_equal(a.lengths, b.lengths)
+    # the file is an open format: a zip of .npy arrays and a JSON header, no pickle
+    with zipfile.ZipFile(path) as z:
+        assert sorted(z.namelist()) == ["header.npy", "in_w.npy", "out_w.npy"]
+    with np.load(path, allow_pickle=False) as z:
+        assert json.loads(str(z["header"][()]))["format"] == "somrl-system"
+
+
+def test_load_rejects_corrupt_and_foreign_files(tmp_path):
+    bad = tmp_path / "bad.npz"
+    bad.write_bytes(b"not a zip")
+    with pytest.raises(ValueError, match="is not a saved somrl system"):
+        load_system(bad)
+    foreign = tmp_path / "foreign.npz"
+    np.savez(foreign, header=np.array(json.dumps({"format": "other"})), out_w=np.zeros(4), in_w=np.zeros((2, 2)))
+    with pytest.raises(ValueError, match="no 'somrl-system' header"):
+        load_system(foreign)
+    wrong = tmp_path / "wrong.npz"
+    hdr = {"format": "somrl-system", "format_version": 1, "config": LearnerConfig(units=3).to_dict(),
+           "bounds": [[-1, 1], [-1, 1]]}
+    np.savez(wrong, header=np.array(json.dumps(hdr)), out_w=np.zeros(4), in_w=np.zeros((2, 3)))
+    with pytest.raises(ValueError, match="wrong shape"):
+        load_system(wrong)
+    with pytest.raises(ValueError, match="does not exist"):
+        load_system(tmp_path / "missing.npz")

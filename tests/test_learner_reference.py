@@ -1,0 +1,61 @@
+"""The compiled batch runner against the independent plain-Python reference learner."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import somrl
+from reference_learner import ReferenceLearner
+from somrl.learner import LearnerConfig
+from somrl.runner import run_batch, run_seeds
+from somrl.tasks import TASKS
+
+LARGE_NEAR = TASKS["large-angles"].replace(distance_range=(24.0, 24.0))
+
+CASES = [
+    # (task, units, trials, seed, extra config)
+    ("small-angles", 4, 40, 0, {}),
+    # large angles from 2 ft, so that both outcomes occur within a short run
+    (LARGE_NEAR, 4, 40, 1, {"som_width_trials": 8, "coop_trials": 12, "half_life": 7}),
+    ("two-trailers", 3, 25, 2, {"fire_on": "entry", "decay": "exact", "schedule": "staircase",
+                                "saturation": 2.5, "som_width_start": 2.0}),
+]
+
+
+def _reference_run(task, cfg, seed, run, trials):
+    agent_seed, env_seed = run_seeds(seed, run)
+    env = gym.make(somrl.ENV_ID, task=task)
+    learner = ReferenceLearner(cfg, env.unwrapped.task.input_bounds, agent_seed)
+    obs, _ = env.reset(seed=env_seed)
+    success, lengths = [], []
+    for _ in range(trials):
+        t = 0
+        while True:
+            obs, _, term, trunc, info = env.step(learner.act(obs))
+            t += 1
+            if term or trunc:
+                break
+        learner.end_trial(info["is_success"])
+        success.append(info["is_success"])
+        lengths.append(t)
+        obs, _ = env.reset()
+    return np.array(success), np.array(lengths), learner
+
+
+@pytest.mark.parametrize("version", [1, 2, 3, 4, 5, 6])
+@pytest.mark.parametrize("task, units, trials, seed, extra", CASES, ids=["small-angles", "large-angles-near", "two-trailers"])
+def test_runner_reproduces_the_reference_trial_by_trial(version, task, units, trials, seed, extra):
+    cfg = LearnerConfig(version=version, units=units, **extra)
+    batch = run_batch(task, cfg, runs=2, trials=trials, seed=seed, threads=1, keep_first=True)
+    for run in range(2):
+        success, lengths, ref = _reference_run(task, cfg, seed, run, trials)
+        np.testing.assert_array_equal(batch.lengths[run], lengths)
+        np.testing.assert_array_equal(batch.success[run], success)
+        if run == 0:
+            np.testing.assert_allclose(batch.first_system.out_w, ref.w, rtol=1e-9, atol=1e-12)
+            in_w = np.array(ref.v)
+            np.testing.assert_allclose(batch.first_system.in_w, in_w, rtol=1e-9, atol=1e-12)
+            if cfg.partition != "fixed":  # the replay of eq 4.6 did run
+                assert not np.allclose(ref.v, ref.v0)
+    # both branches of eq 4.3 (f = +1 and f = -1) were exercised
+    assert batch.success.any() and not batch.success.all()

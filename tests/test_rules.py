@@ -1,0 +1,251 @@
+"""Closed-form checks of each rule of the learning system (eq 4.1-4.11, 6.2-6.3)."""
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+from somrl.lattice import neighbourhood, radius_of_width
+from somrl.learner import LearnerConfig
+from somrl.learner.system import act, allocate, end_trial, init_system
+from somrl.partition import DIRECT, FIXED, INDEXED, classify, init_input_weights, learn_partition, som_width
+from somrl.response import beta, cooperate, decay, fire, learn_responses, sigma
+
+
+# ---------------------------------------------------------------- eq 4.3, 4.4, 4.11
+def _learn(w, e, T, success, t_final=0):
+    out_w = np.array([w])
+    elig = np.array([e])
+    last_t = np.array([t_final], dtype=np.int64)  # fired at the end: no further decay
+    learn_responses(out_w, elig, last_t, np.array([0]), 1, t_final, T, success, 10, False, False)
+    assert elig[0] == 0 and last_t[0] == -1  # traces reset for the next trial
+    return out_w[0]
+
+
+def test_eq_4_3_sign_flip_when_e_sigma_exceeds_w():
+    assert _learn(0.5, 1.0, 1, False) == pytest.approx(-0.5)  # 0.5 - 1 -> flips to -0.5
+    assert _learn(-0.5, 1.0, 1, False) == pytest.approx(0.5)
+    assert _learn(1.5, 1.0, 1, False) == pytest.approx(0.5)  # e sigma < |w|: no flip
+    assert _learn(0.5, 1.0, 1, True) == pytest.approx(1.5)  # success reinforces the sign
+    assert _learn(-0.5, 1.0, 1, True) == pytest.approx(-1.5)
+    # sigma(11) = 1/2: e sigma = 0.5 < 0.6
+    assert _learn(0.6, 1.0, 11, False) == pytest.approx(0.1)
+    # sign(0) = -1: a zero weight (acting left) moves away from 0 on success
+    assert _learn(0.0, 1.0, 1, True) == pytest.approx(-1.0)
+    assert _learn(0.0, 1.0, 1, False) == pytest.approx(1.0)
+
+
+def test_sigma_and_beta_schedules():
+    assert sigma(1, False) == 1.0 and sigma(11, False) == pytest.approx(0.5) and sigma(6, False) == pytest.approx(1 / 1.5)
+    assert sigma(10, True) == 1.0 and sigma(11, True) == 0.5 and sigma(21, True) == pytest.approx(1 / 3)
+    assert beta(1, False) == 0.5 and beta(11, False) == pytest.approx(1 / 3)
+    assert beta(10, True) == 0.5 and beta(11, True) == pytest.approx(1 / 3)
+
+
+# ---------------------------------------------------------------- saturating trace, eq 6.2-6.3
+def test_saturating_trace_caps_at_the_saturation_value():
+    elig, last_t = np.zeros(3), np.full(3, -1, dtype=np.int64)
+    seq = []
+    for t in range(1, 8):
+        first = fire(elig, last_t, 1, t, 1.0, 2.5, 10**6, True)
+        assert first == (t == 1)
+        seq.append(elig[1])
+    # 1, then +1 per step (decay over one step with L = 1e6 is negligible), capped at 2.5
+    assert seq[0] == 1.0 and seq[1] == pytest.approx(2.0, abs=1e-5)
+    assert all(v == 2.5 for v in seq[2:])
+    assert elig[0] == 0 and elig[2] == 0  # only the firing unit is touched
+
+
+def test_trace_decays_between_firings():
+    elig, last_t = np.zeros(1), np.full(1, -1, dtype=np.int64)
+    fire(elig, last_t, 0, 1, 1.0, 10.0, 4, True)
+    fire(elig, last_t, 0, 9, 1.0, 10.0, 4, True)  # 8 steps = two half-lives later: 1/4 + 1
+    assert elig[0] == pytest.approx(1.25)
+
+
+@pytest.mark.parametrize("L", [1, 2, 5, 6, 20, 150])
+def test_half_life_approximation_against_exact_decay(L):
+    for n in range(0, 6 * L + 1):
+        approx = decay(1.0, n, L, False)
+        exact = decay(1.0, n, L, True)
+        assert exact == pytest.approx(2.0 ** (-n / L))
+        # eq 6.2-6.3 is the chord of 2^(-x) between whole half-lives: exact at multiples of L,
+        # never below the exact decay and at most max (1 - x/2) 2^x - 1 = 6.15 % above it
+        assert exact * (1 - 1e-12) <= approx <= exact * 1.0615
+        if n % L == 0:
+            assert approx == pytest.approx(exact, rel=1e-12)
+        k, m = divmod(n, L)
+        assert approx == pytest.approx(2.0**-k * (1 - m / (2 * L)), rel=1e-12)
+    # the thesis's example: rate 0.9 has a half-life of about 6 steps
+    assert 0.9**6 == pytest.approx(decay(1.0, 6, 6, True), abs=0.04)
+
+
+# ---------------------------------------------------------------- eq 4.10
+def test_eq_4_10_on_a_3x3_lattice():
+    w = np.arange(1.0, 10.0)  # row-major: (r, c) -> 3r + c + 1
+    cooperate(w, 1, 0.5, 3, 2, np.zeros(9), np.zeros(8, dtype=np.int64), np.zeros(9, dtype=np.int64))
+    # by hand: corner (0,0) averages {1,2,4,5} = 3 -> 0.5*1 + 0.5*3 = 2; edge (0,1) averages
+    # {1..6} = 3.5 -> 2.75; centre averages all nine = 5 -> 5; and so on
+    np.testing.assert_allclose(w, [2.0, 2.75, 3.5, 4.25, 5.0, 5.75, 6.5, 7.25, 8.0])
+
+
+def test_eq_4_10_neighbourhood_size_m_is_edge_clipped_in_3d():
+    w = np.zeros(27)
+    w[0] = 8.0  # corner of a 3x3x3 cube
+    cooperate(w, 1, 1.0, 3, 3, np.zeros(27), np.zeros(12, dtype=np.int64), np.zeros(27, dtype=np.int64))
+    assert w[0] == pytest.approx(8.0 / 8)  # a corner's neighbourhood has 2*2*2 units
+    assert w[13] == pytest.approx(8.0 / 27)  # the centre's has all 27
+    assert w[26] == 0.0  # the far corner is not a neighbour
+
+
+# ---------------------------------------------------------------- eq 4.5 and the lattice
+def test_neighbourhood_matches_brute_force():
+    rng = np.random.default_rng(0)
+    for _ in range(300):
+        d = int(rng.integers(1, 4))
+        eta = int(rng.integers(2, 7))
+        radius = int(rng.integers(0, 5))
+        u = int(rng.integers(eta**d))
+        labels = list(itertools.product(range(eta), repeat=d))
+        expected = [i for i, lab in enumerate(labels) if max(abs(a - b) for a, b in zip(lab, labels[u])) <= radius]
+        out = np.zeros(eta**d, dtype=np.int64)
+        m = neighbourhood(u, radius, eta, d, np.zeros(4 * d, dtype=np.int64), out)
+        assert list(out[:m]) == expected
+
+
+def test_width_to_radius():
+    assert [radius_of_width(w) for w in (0, 0.5, 1, 1.99, 2, 3, 4, 17.9)] == [0, 0, 0, 0, 1, 1, 2, 8]
+
+
+def test_som_width_schedule():
+    assert som_width(1, 10.0, 11) == 10.0
+    assert som_width(6, 10.0, 11) == pytest.approx(5.0)
+    assert som_width(11, 10.0, 11) == 0.0 and som_width(500, 10.0, 11) == 0.0
+
+
+# ---------------------------------------------------------------- eq 4.1-4.2, ties
+def test_fixed_classification_is_the_manhattan_winner_over_the_product_grid():
+    rng = np.random.default_rng(1)
+    lo, hi = np.array([-1.0, -2.0, 0.0]), np.array([1.0, 2.0, 3.0])
+    for eta in (2, 3, 5):
+        in_w = np.zeros((3, eta))
+        init_input_weights(np.random.default_rng(0), FIXED, eta, lo, hi, in_w)
+        labels = list(itertools.product(range(eta), repeat=3))
+        grid = lo[:, None] + (np.arange(eta + 1)[None, :] / eta) * (hi - lo)[:, None]
+        pts = [rng.uniform(lo, hi) for _ in range(300)]
+        # points exactly on region boundaries, where ties must go to the lower label
+        pts += [np.array([grid[0, j], grid[1, k], grid[2, m]]) for j in range(eta + 1)
+                for k in range(eta + 1) for m in range(eta + 1)]
+        for x in pts:
+            dists = [sum(abs(in_w[i, lab[i]] - x[i]) for i in range(3)) for lab in labels]
+            assert classify(FIXED, in_w, x) == min(range(len(labels)), key=lambda u: (dists[u], u))
+
+
+def test_ties_go_to_the_lowest_label():
+    # direct: units 1 and 3 equally near, unit 3 first in distance order but not in label order
+    in_w = np.array([[5.0, 5.0], [1.0, 0.0], [9.0, 9.0], [-1.0, 0.0]])
+    assert classify(DIRECT, in_w, np.array([0.0, 0.0])) == 1
+    # indexed: each dimension's tie goes to the lower index
+    in_w = np.array([[-1.0, 1.0, 3.0], [0.0, 2.0, 2.0]])
+    assert classify(INDEXED, in_w, np.array([0.0, 2.0])) == 0 * 3 + 1
+    # fixed: a point on the boundary between regions 1 and 2 of [-3, 3] in thirds -> region 0|1
+    in_w = np.zeros((1, 3))
+    init_input_weights(np.random.default_rng(0), FIXED, 3, np.array([-3.0]), np.array([3.0]), in_w)
+    assert classify(FIXED, in_w, np.array([-1.0])) == 0
+    assert classify(FIXED, in_w, np.array([1.0])) == 1
+
+
+# ---------------------------------------------------------------- eq 4.6-4.8
+def test_eq_4_6_moves_only_units_inside_the_neighbourhood():
+    eta, d = 4, 2
+    labels = list(itertools.product(range(eta), repeat=d))
+    in_w = np.array([[float(a), float(b)] for a, b in labels])  # a tidy 4x4 map on the grid 0..3
+    before = in_w.copy()
+    x = np.array([0.2, 0.9])  # nearest unit (0, 1), flat 1
+    log = x[None, :].copy()
+    # T = 1, t_final = 4: alpha gamma = 1 * 2/4 = 0.5; W = 2 for every trial -> radius 1
+    learn_partition(DIRECT, eta, in_w, log, 1, 1, 4, True, 2.0, 10**6,
+                    np.zeros(4 * d, dtype=np.int64), np.zeros(eta**d, dtype=np.int64))
+    for u, lab in enumerate(labels):
+        if max(abs(lab[0] - 0), abs(lab[1] - 1)) <= 1:
+            np.testing.assert_allclose(in_w[u], before[u] + 0.5 * (x - before[u]))
+        else:
+            np.testing.assert_array_equal(in_w[u], before[u])
+
+
+def test_eq_4_6_alpha_and_gamma_and_success_leaves_partition_unchanged():
+    in_w = np.array([[0.0, 1.0, 2.0, 3.0]])
+    log = np.array([[0.0], [3.0], [1.0], [2.0], [1.5]])
+    buf_i, buf_u = np.zeros(4, dtype=np.int64), np.zeros(4, dtype=np.int64)
+    same = in_w.copy()
+    learn_partition(INDEXED, 4, same, log, 5, 3, 10, False, 0.0, 5, buf_i, buf_u)  # success: f' = 0
+    np.testing.assert_array_equal(same, in_w)
+    learn_partition(FIXED, 4, same, log, 5, 3, 10, True, 0.0, 5, buf_i, buf_u)  # fixed: never learns
+    np.testing.assert_array_equal(same, in_w)
+    # indexed, W = 0: only each input's winner moves, by alpha(3) gamma(10) = (1/3)(2/10)
+    w = np.array([[0.0, 1.0, 2.0, 3.0]])
+    learn_partition(INDEXED, 4, w, np.array([[1.3]]), 1, 3, 10, True, 0.0, 5, buf_i, buf_u)
+    np.testing.assert_allclose(w, [[0.0, 1.0 + 0.3 / 15, 2.0, 3.0]])
+    # gamma is capped at 1: t_final = 1 on trial 1 moves the winner onto the input
+    w = np.array([[0.0, 1.0, 2.0, 3.0]])
+    learn_partition(INDEXED, 4, w, np.array([[1.3]]), 1, 1, 1, True, 0.0, 5, buf_i, buf_u)
+    np.testing.assert_allclose(w, [[0.0, 1.3, 2.0, 3.0]])
+
+
+# ---------------------------------------------------------------- the assembled system
+def test_fire_on_entry_adds_eligibility_only_when_the_selection_changes():
+    cfg = LearnerConfig(version=1, units=2, fire_on="entry", half_life=10**6, decay="exact")
+    p = cfg.kernel_params(1)
+    s = allocate(p)
+    init_system(np.random.default_rng(0), p, np.array([-1.0]), np.array([1.0]), s)
+    for x in (-0.5, -0.5, -0.5, 0.5, -0.5):
+        act(p, s, np.array([x]), True)
+    assert s.elig[0] == pytest.approx(2.0, rel=1e-4) and s.elig[1] == 1.0
+    every = cfg.replace(fire_on="every-step", saturation=10.0).kernel_params(1)
+    s2 = allocate(every)
+    init_system(np.random.default_rng(0), every, np.array([-1.0]), np.array([1.0]), s2)
+    for x in (-0.5, -0.5, -0.5, 0.5, -0.5):
+        act(every, s2, np.array([x]), True)
+    assert s2.elig[0] == pytest.approx(4.0, rel=1e-4)
+
+
+def test_cooperation_stops_after_coop_trials():
+    cfg = LearnerConfig(version=2, units=3, coop_trials=2)
+    p = cfg.kernel_params(2)
+    s = allocate(p)
+    lo, hi = np.array([-1.0, -1.0]), np.array([1.0, 1.0])
+    init_system(np.random.default_rng(0), p, lo, hi, s)
+    for T in range(1, 5):
+        before = s.out_w.copy()
+        end_trial(p, s, False)  # no unit fired: only cooperation can change weights
+        changed = not np.array_equal(before, s.out_w)
+        assert changed == (T <= 2)
+    assert s.counters[4] == 4
+
+
+def test_versions_are_two_switches():
+    expected = {1: ("fixed", "individual"), 2: ("fixed", "cooperative"), 3: ("direct", "individual"),
+                4: ("direct", "cooperative"), 5: ("indexed", "individual"), 6: ("indexed", "cooperative")}
+    for v, (part, resp) in expected.items():
+        c = LearnerConfig(version=v)
+        assert (c.partition, c.response) == (part, resp)
+
+
+@pytest.mark.parametrize("field, value, match", [
+    ("version", 0, "version: must be an integer 1-6"), ("version", 7, "version"), ("units", 1, "units: must be"),
+    ("half_life", 0, "half_life"), ("saturation", 0.5, "saturation: must be >= base_eligibility"),
+    ("decay", "linear", "decay"), ("fire_on", "never", "fire_on"), ("output_init", math.nan, "output_init"),
+    ("som_width_trials", 0, "som_width_trials"), ("schedule", "x", "schedule"), ("log_length", 0, "log_length"),
+    ("units", 2.5, "units"), ("version", True, "version"),
+])
+def test_config_validation(field, value, match):
+    with pytest.raises(ValueError, match=match):
+        LearnerConfig(**{field: value})
+
+
+def test_config_round_trip_and_unknown_field():
+    c = LearnerConfig(version=3, units=7, half_life=33, decay="exact")
+    assert LearnerConfig.from_dict(c.to_dict()) == c
+    with pytest.raises(ValueError, match=r"config: unknown field\(s\) \['gamma'\]"):
+        LearnerConfig.from_dict({"gamma": 1})
