@@ -17,7 +17,7 @@ from somrl.lattice import radius_of_width
 from somrl.partition.kernels import classify, init_input_weights, learn_partition
 from somrl.response.kernels import beta, cooperate, fire, learn_responses
 
-__all__ = ["SystemArrays", "allocate", "init_system", "act", "end_trial"]
+__all__ = ["SystemArrays", "allocate", "init_system", "act", "act_arrays", "end_trial"]
 
 # counters[...]
 N_FIRED, STEP, N_LOG, PREV_UNIT, TRIALS_DONE = 0, 1, 2, 3, 4
@@ -77,27 +77,36 @@ def init_system(rng, p: KernelParams, lo: np.ndarray, hi: np.ndarray, s: SystemA
     s.counters[TRIALS_DONE] = 0
 
 
-@njit(cache=True)
-def act(p: KernelParams, s: SystemArrays, x: np.ndarray, learn: bool) -> int:
+@njit(cache=True, inline="always")
+def act_arrays(p: KernelParams, in_w: np.ndarray, out_w: np.ndarray, elig: np.ndarray, last_t: np.ndarray,
+               log: np.ndarray, fired: np.ndarray, c: np.ndarray, x: np.ndarray, learn: bool) -> int:
     """One time step: the winning unit for ``x`` selects the responding output unit, whose
     weight's sign is the action (1 = right if w > 0, else 0 = left; §4.1.3).
 
     With ``learn``: log ``x`` for partition learning (direct/indexed) and fire the unit.
+    (The arrays are passed one by one so that compiled loops can hoist them; see ``act``.)
     """
-    unit = classify(p.partition, s.in_w, x)
+    unit = classify(p.partition, in_w, x)
     if learn:
-        c = s.counters
         t = c[STEP] + 1
         c[STEP] = t
         if p.partition != FIXED and c[N_LOG] < p.log_length:
-            s.log[c[N_LOG], :] = x
-            c[N_LOG] += 1
+            row = c[N_LOG]
+            for i in range(x.shape[0]):
+                log[row, i] = x[i]
+            c[N_LOG] = row + 1
         if not (p.fire_on_entry and unit == c[PREV_UNIT]):
-            if fire(s.elig, s.last_t, unit, t, p.base, p.saturation, p.half_life, p.exact_decay):
-                s.fired[c[N_FIRED]] = unit
+            if fire(elig, last_t, unit, t, p.base, p.saturation, p.half_life, p.exact_decay):
+                fired[c[N_FIRED]] = unit
                 c[N_FIRED] += 1
         c[PREV_UNIT] = unit
-    return 1 if s.out_w[unit] > 0.0 else 0
+    return 1 if out_w[unit] > 0.0 else 0
+
+
+@njit(cache=True)
+def act(p: KernelParams, s: SystemArrays, x: np.ndarray, learn: bool) -> int:
+    """:func:`act_arrays` on a system's arrays (the step-by-step agent's entry point)."""
+    return act_arrays(p, s.in_w, s.out_w, s.elig, s.last_t, s.log, s.fired, s.counters, x, learn)
 
 
 @njit(cache=True)

@@ -59,7 +59,7 @@ def _nearest_1d(w_row: np.ndarray, x: float) -> int:
     return c
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def classify(partition: int, in_w: np.ndarray, x: np.ndarray) -> int:
     """The winning unit's flat label for input ``x`` (eq 4.1-4.2; indexed: §4.2.3)."""
     d = x.shape[0]

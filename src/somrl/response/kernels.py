@@ -22,6 +22,8 @@ def decay(e: float, n: int, half_life: int, exact: bool) -> float:
         return e
     if exact:
         return e * 2.0 ** (-n / half_life)
+    if n < half_life:  # no whole half-life has passed: eq 6.2 divides by 2^0
+        return e - e * n / (2.0 * half_life)
     halvings = n // half_life
     e1 = e / 2.0**halvings
     return e1 - e1 * (n % half_life) / (2.0 * half_life)

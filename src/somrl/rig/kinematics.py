@@ -83,7 +83,7 @@ def step_inplace(state: np.ndarray, lengths: np.ndarray, r: float, u: float) -> 
     step_inplace_sc(state, lengths, r, math.sin(u), math.cos(u))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def step_inplace_sc(state: np.ndarray, lengths: np.ndarray, r: float, sin_u: float, cos_u: float) -> None:
     """:func:`step_inplace` with ``sin u`` and ``cos u`` given (compiled loops whose controls
     take only the two values ±30 deg compute them once)."""

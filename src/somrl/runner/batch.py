@@ -21,7 +21,7 @@ import numpy as np
 from numba import njit
 
 from somrl.learner.config import KernelParams, LearnerConfig
-from somrl.learner.system import SystemArrays, act, allocate, end_trial, init_system
+from somrl.learner.system import SystemArrays, act_arrays, allocate, end_trial, init_system
 from somrl.rig.kinematics import step_inplace_sc
 from somrl.runner.seeds import generators
 from somrl.tasks.kernels import FAILURE, RUNNING, SUCCESS, observe, outcome, start_state
@@ -68,6 +68,8 @@ def run_task(
     inputs = np.zeros(p.d)
     k = start_lo.shape[0]
     starts = np.zeros(k)
+    # the system's arrays, hoisted out of the tuple for the per-step loop
+    in_w, out_w, elig, last_t, log, fired, counters = s.in_w, s.out_w, s.elig, s.last_t, s.log, s.fired, s.counters
     for trial in range(trials):
         for j in range(k):  # Task.sample_start: one uniform per entry, in order
             starts[j] = rng_env.random()
@@ -78,7 +80,7 @@ def run_task(
         t = 0
         status = RUNNING
         while status == RUNNING:
-            a = act(p, s, inputs, learn)
+            a = act_arrays(p, in_w, out_w, elig, last_t, log, fired, counters, inputs, learn)
             step_inplace_sc(state, lengths, r, -sin_steer if a == 1 else sin_steer, cos_steer)
             t += 1
             observe(state, inputs)

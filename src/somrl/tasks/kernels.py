@@ -39,7 +39,7 @@ __all__ = [
 ]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def observe(state: np.ndarray, out: np.ndarray) -> None:
     """Write the learner's inputs ``[hitch_1, ..., hitch_n, goal]`` (radians) into ``out``.
 
@@ -53,7 +53,7 @@ def observe(state: np.ndarray, out: np.ndarray) -> None:
     out[n] = wrap_angle(math.atan2(-state[1], -state[0]) - (theta_n + math.pi))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def bumper_distance(state: np.ndarray, half_width: float) -> float:
     """Distance from the goal (origin) to the rear bumper of the last trailer.
 
@@ -78,7 +78,7 @@ def bumper_distance(state: np.ndarray, half_width: float) -> float:
     return math.sqrt(dx * dx + dy * dy)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def outcome(
     state: np.ndarray,
     inputs: np.ndarray,
