@@ -18,7 +18,7 @@ CASES = [
     # large angles from 2 ft, so that both outcomes occur within a short run
     (LARGE_NEAR, 4, 40, 1, {"som_width_trials": 8, "coop_trials": 12, "half_life": 7}),
     ("two-trailers", 3, 25, 2, {"fire_on": "entry", "decay": "exact", "schedule": "staircase",
-                                "saturation": 2.5, "som_width_start": 2.0}),
+                                "saturation": 2.5, "som_width_start": 2.0, "half_life": 20, "output_init": 1.0}),
 ]
 
 

@@ -249,3 +249,17 @@ def test_config_round_trip_and_unknown_field():
     assert LearnerConfig.from_dict(c.to_dict()) == c
     with pytest.raises(ValueError, match=r"config: unknown field\(s\) \['gamma'\]"):
         LearnerConfig.from_dict({"gamma": 1})
+
+
+def test_direct_winner_does_not_depend_on_the_guess():
+    """The guess (previous winner) only prunes the search: same winner, ties to the lowest label."""
+    rng = np.random.default_rng(4)
+    for _ in range(200):
+        n, d = int(rng.integers(2, 40)), int(rng.integers(1, 4))
+        # coarse weights make exact ties frequent
+        in_w = rng.integers(-3, 4, (n, d)).astype(float)
+        x = rng.integers(-3, 4, d).astype(float)
+        dists = np.abs(in_w - x).sum(axis=1)
+        expected = int(np.flatnonzero(dists == dists.min())[0])
+        for guess in [-1, *range(n)]:
+            assert classify(DIRECT, in_w, x, guess) == expected

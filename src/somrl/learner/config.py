@@ -7,8 +7,16 @@ The six versions of Table 5.1 are two switches on one system::
     direct  (§4.2.1)       3              4
     indexed (§4.2.3)       5              6
 
-Parameters the thesis does not state (thesis README, gap 1) are marked **ours**: their
-defaults are our choice, to be calibrated against Tables 5.2-5.4.
+Parameters the thesis does not state (thesis README, gap 1) are marked **ours**. Their
+defaults (saturation 4 x base, L = 250, output weights U(-0.1, 0.1), W(1) = 4 falling to 0 at
+trial 50) come from a first search against Tables 5.2-5.3: a random search and one-at-a-time
+refinement over these five parameters, one set for all versions and sizes, scored by the mean
+absolute deviation (MAD) from the thesis over cases 1-2 at 4, 6, 8 and 10 units (48 cells,
+10 runs per cell, seeds 1000+). It reached a MAD of 13.0 points (10.4 case 1, 15.7 case 2);
+the previous guesses (L = 20, U(-1, 1), whole-map W(1) over 100 trials) scored 32.9. The
+half-life mattered most (longer was better up to the 300 tried), then a small initial
+output range and a small initial SOM width. The full calibration is documented in
+docs/calibration.md once done.
 """
 
 from __future__ import annotations
@@ -122,12 +130,12 @@ class LearnerConfig:
     units: int = 6
     base_eligibility: float = 1.0
     saturation: float = 4.0
-    half_life: int = 20
+    half_life: int = 250
     decay: Literal["half-life", "exact"] = "half-life"
     fire_on: Literal["every-step", "entry"] = "every-step"
-    output_init: float = 1.0
-    som_width_start: float | None = None
-    som_width_trials: int = 100
+    output_init: float = 0.1
+    som_width_start: float | None = 4.0
+    som_width_trials: int = 50
     coop_width: int = 2
     coop_trials: int = 250
     schedule: Literal["smooth", "staircase"] = "smooth"

@@ -86,7 +86,7 @@ def act_arrays(p: KernelParams, in_w: np.ndarray, out_w: np.ndarray, elig: np.nd
     With ``learn``: log ``x`` for partition learning (direct/indexed) and fire the unit.
     (The arrays are passed one by one so that compiled loops can hoist them; see ``act``.)
     """
-    unit = classify(p.partition, in_w, x)
+    unit = classify(p.partition, in_w, x, c[PREV_UNIT] if learn else -1)
     if learn:
         t = c[STEP] + 1
         c[STEP] = t

@@ -60,22 +60,45 @@ def _nearest_1d(w_row: np.ndarray, x: float) -> int:
 
 
 @njit(cache=True, inline="always")
-def classify(partition: int, in_w: np.ndarray, x: np.ndarray) -> int:
-    """The winning unit's flat label for input ``x`` (eq 4.1-4.2; indexed: §4.2.3)."""
+def _nearest_unit(in_w: np.ndarray, x: np.ndarray, guess: int) -> int:
+    """Direct SOM: the Manhattan winner over all units, ties to the lowest label (eq 4.1-4.2).
+
+    ``guess`` (a unit, or -1) only speeds the search up: starting from its distance, most
+    units are rejected after their first components. The result is the same for any guess.
+    """
     d = x.shape[0]
+    best = math.inf
+    s = 0
+    if guess >= 0:
+        s = guess
+        best = 0.0
+        for i in range(d):
+            best += abs(in_w[guess, i] - x[i])
+    for u in range(in_w.shape[0]):
+        if u == guess:
+            continue
+        later = u > s  # a later label must be strictly nearer; an earlier one may tie
+        dist = 0.0
+        for i in range(d):
+            dist += abs(in_w[u, i] - x[i])
+            if dist > best or (later and dist == best):
+                break
+        if dist < best or (dist == best and u < s):
+            best = dist
+            s = u
+    return s
+
+
+@njit(cache=True, inline="always")
+def classify(partition: int, in_w: np.ndarray, x: np.ndarray, guess: int = -1) -> int:
+    """The winning unit's flat label for input ``x`` (eq 4.1-4.2; indexed: §4.2.3).
+
+    ``guess`` is a likely winner (e.g. the previous step's) for the direct search; it never
+    changes the result.
+    """
     if partition == DIRECT:
-        best = math.inf
-        s = 0
-        for u in range(in_w.shape[0]):
-            dist = 0.0
-            for i in range(d):
-                dist += abs(in_w[u, i] - x[i])
-                if dist >= best:
-                    break
-            if dist < best:
-                best = dist
-                s = u
-        return s
+        return _nearest_unit(in_w, x, guess)
+    d = x.shape[0]
     s = 0
     eta = in_w.shape[1]
     for i in range(d):
@@ -119,10 +142,11 @@ def learn_partition(
     rate = (1.0 / T) * min(1.0, 2.0 / t_final)
     radius = radius_of_width(som_width(T, w_start, w_trials))
     d = log.shape[1]
+    s = -1
     for k in range(n_log):
         x = log[k]
         if partition == DIRECT:
-            s = classify(DIRECT, in_w, x)
+            s = _nearest_unit(in_w, x, s)
             m = neighbourhood(s, radius, eta, d, ibuf, units_buf)
             for j in range(m):
                 u = units_buf[j]
