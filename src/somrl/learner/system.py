@@ -15,7 +15,7 @@ from numba import njit
 from somrl.learner.config import DIRECT, FIXED, KernelParams
 from somrl.lattice import radius_of_width
 from somrl.partition.kernels import classify, init_input_weights, learn_partition
-from somrl.response.kernels import beta, cooperate, fire, learn_responses
+from somrl.response.kernels import beta, cooperate, fired_trace, learn_responses
 
 __all__ = ["SystemArrays", "allocate", "init_system", "act", "act_arrays", "end_trial"]
 
@@ -96,9 +96,13 @@ def act_arrays(p: KernelParams, in_w: np.ndarray, out_w: np.ndarray, elig: np.nd
                 log[row, i] = x[i]
             c[N_LOG] = row + 1
         if not (p.fire_on_entry and unit == c[PREV_UNIT]):
-            if fire(elig, last_t, unit, t, p.base, p.saturation, p.half_life, p.exact_decay):
+            last = last_t[unit]
+            if last < 0:  # first firing this trial
                 fired[c[N_FIRED]] = unit
                 c[N_FIRED] += 1
+            elig[unit] = fired_trace(elig[unit], t - last, last < 0, p.base, p.saturation, p.half_life,
+                                     p.exact_decay)
+            last_t[unit] = t
         c[PREV_UNIT] = unit
     return 1 if out_w[unit] > 0.0 else 0
 

@@ -7,7 +7,7 @@ from numba import njit
 
 from somrl.lattice import neighbourhood
 
-__all__ = ["decay", "fire", "sigma", "beta", "learn_responses", "cooperate"]
+__all__ = ["decay", "fire", "fired_trace", "sigma", "beta", "learn_responses", "cooperate"]
 
 
 @njit(cache=True, inline="always")
@@ -30,20 +30,29 @@ def decay(e: float, n: int, half_life: int, exact: bool) -> float:
 
 
 @njit(cache=True, inline="always")
-def fire(elig: np.ndarray, last_t: np.ndarray, unit: int, t: int, base: float, saturation: float,
-         half_life: int, exact: bool) -> bool:
-    """Unit ``unit`` fires at step ``t``: decay its trace since its last firing, add the base
-    eligibility and cap at the saturation value (the saturating trace, §4.1.3).
-
-    Only the firing unit is touched (the lazy update of §6.3.3). Returns True if this is the
-    unit's first firing of the trial (``last_t < 0``).
-    """
-    first = last_t[unit] < 0
-    e = 0.0 if first else decay(elig[unit], t - last_t[unit], half_life, exact)
+def fired_trace(e: float, n: int, first: bool, base: float, saturation: float, half_life: int,
+                exact: bool) -> float:
+    """A unit's eligibility just after it fires: its trace decayed over the ``n`` steps since
+    its last firing (0 if ``first``), plus the base eligibility, capped at the saturation
+    value (the saturating trace, §4.1.3)."""
+    if first:
+        e = 0.0
+    else:
+        e = decay(e, n, half_life, exact)
     e += base
     if e > saturation:
         e = saturation
-    elig[unit] = e
+    return e
+
+
+@njit(cache=True, inline="always")
+def fire(elig: np.ndarray, last_t: np.ndarray, unit: int, t: int, base: float, saturation: float,
+         half_life: int, exact: bool) -> bool:
+    """Unit ``unit`` fires at step ``t`` (:func:`fired_trace`). Only the firing unit is touched
+    (the lazy update of §6.3.3). Returns True on the unit's first firing of the trial."""
+    last = last_t[unit]
+    first = last < 0
+    elig[unit] = fired_trace(elig[unit], t - last, first, base, saturation, half_life, exact)
     last_t[unit] = t
     return first
 
