@@ -232,6 +232,82 @@ def evaluate(
                    f"{config.units} units/dim, no learning)")
 
 
+@app.command()
+def reproduce(
+    out: str = typer.Option(..., "--out", help="Result store folder (created; re-running resumes)."),
+    case: str = typer.Option("all", "--case", help="Cases: 1, 2, 3, a list like 1,3, or 'all'."),
+    runs: int = typer.Option(100, "--runs", help="Runs per cell (the thesis: 100)."),
+    units: str = typer.Option("2-10", "--units", help="Units per dimension: a range like 2-10 or a list."),
+    versions: str = typer.Option("1-6", "--versions", help="Versions: a range like 1-6 or a list."),
+    seed: int = typer.Option(0, "--seed", help="Seed of every cell (run i of each cell uses child i)."),
+    trials: int = typer.Option(None, "--trials", help="Trials per run [default: the task's, 500 or 1000]."),
+    threads: int = typer.Option(None, "--threads", help="Worker threads [default: all cores]."),
+    overrides: list[str] = typer.Option(None, "--set", help="Override a config field in every cell."),
+    overwrite: bool = typer.Option(False, "--overwrite", help="Recompute cells stored with another request."),
+    no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
+) -> None:
+    """Run the Chapter 5 grid (cases x units x versions) into a resumable result store."""
+    import time
+
+    from somrl.runner.grid import grid_requests, parse_int_set, run_grid
+    from somrl.store import ResultStore
+
+    cases = parse_int_set(case, "case", 1, 3)
+    unit_list = parse_int_set(units, "units", 2, 1000)
+    version_list = parse_int_set(versions, "versions", 1, 6)
+    if threads is not None and threads < 1:
+        raise ValueError(f"threads: must be an integer >= 1, got {threads}")
+    extra = _config(1, 2, overrides).to_dict()
+    extra = {k: v for k, v in extra.items() if k not in ("version", "units") and k in _override_keys(overrides)}
+    requests = grid_requests(cases, unit_list, version_list, runs, seed, trials, extra)
+    store = ResultStore(out)
+    start = time.perf_counter()
+    with _progress(0, "cells", not no_progress) as bar:
+        state = {}
+
+        def on_start(todo):
+            state["total"] = bar.add_task(f"{len(todo)} cells to run", total=sum(r.runs for r in todo) or 1)
+            state["done"] = 0
+            state["cell"] = None
+
+        def on_runs(req, n):
+            if state["cell"] != req.key:
+                if state["cell"] is not None:
+                    state["done"] += state["last_runs"]
+                state["cell"] = req.key
+            state["last_runs"] = req.runs
+            bar.update(state["total"], completed=state["done"] + n, description=f"cell {req.key}")
+
+        computed, reused = run_grid(store, requests, threads=threads, overwrite=overwrite,
+                                    on_start=on_start, on_runs=on_runs)
+    wall = time.perf_counter() - start
+    typer.echo(f"{len(computed)} cells computed, {len(reused)} reused from {out} ({wall:.1f} s); "
+               f"`somrl report {out}` writes the tables and figures")
+
+
+def _override_keys(overrides: list[str] | None) -> set[str]:
+    return {item.partition("=")[0] for item in overrides or []}
+
+
+@app.command()
+def report(
+    store_dir: str = typer.Argument(..., help="A result store written by `somrl reproduce`."),
+    out: str = typer.Option(None, "--out", help="Where to write [default: the store folder]."),
+    thesis: str = typer.Option(None, "--thesis", help="Thesis CSV [default: the copy shipped with somrl]."),
+    no_curves: bool = typer.Option(False, "--no-curves", help="Skip the learning-curve pages."),
+) -> None:
+    """Tables 5.2-5.4 (CSV), a markdown report against the thesis, and learning-curve pages."""
+    from pathlib import Path
+
+    from somrl.report import write_report
+
+    if thesis is not None and not Path(thesis).is_file():
+        raise ValueError(f"thesis: {thesis} is not a file")
+    paths = write_report(store_dir, out, thesis, curves=not no_curves)
+    for p in paths:
+        typer.echo(str(p))
+
+
 def main(argv: list[str] | None = None) -> int:
     """Console-script entry point: usage errors and bad input become one line and exit code 2."""
     try:

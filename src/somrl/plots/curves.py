@@ -1,0 +1,77 @@
+"""Learning curves: success rate against trial, averaged over runs (Figures 5.3-5.30)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["learning_curve_pages", "six_panel_page"]
+
+LAYOUT = {1: (0, 0), 2: (0, 1), 3: (1, 0), 4: (1, 1), 5: (2, 0), 6: (2, 1)}  # Table 5.1
+NAMES = {1: "fixed & individual", 2: "fixed & cooperative", 3: "direct & individual",
+         4: "direct & cooperative", 5: "indexed & individual", 6: "indexed & cooperative"}
+CASE_NAMES = {1: "small angles", 2: "large angles", 3: "two trailers"}
+
+
+def six_panel_page(curves: dict[int, np.ndarray], title: str, path: Path, thesis: dict[int, float] | None = None) -> Path:
+    """One page of six panels in the layout of Table 5.1; ``curves[v]`` is (runs, trials) success."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from somrl.learner.agent import write_atomic
+
+    fig = Figure(figsize=(8.5, 10.0), dpi=100)
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(3, 2, sharex=True, sharey=True)
+    for v, (r, c) in LAYOUT.items():
+        ax = axes[r, c]
+        ax.set_ylim(0, 100)
+        ax.grid(alpha=0.3)
+        if v not in curves:
+            ax.text(0.5, 0.5, "not computed", ha="center", va="center", transform=ax.transAxes, color="grey")
+            ax.set_title(f"{v}. {NAMES[v]}", fontsize=9)
+            continue
+        s = np.asarray(curves[v], dtype=np.float64)
+        trials = np.arange(1, s.shape[1] + 1)
+        ax.plot(trials, 100 * s.mean(axis=0), lw=0.8, color="#1f5fa8")
+        ult = 100 * s[:, -50:].mean()
+        label = f"{v}. {NAMES[v]}  ({ult:.1f} %"
+        if thesis and v in thesis:
+            label += f"; thesis {thesis[v]:.1f} %"
+            ax.axhline(thesis[v], color="#c0392b", lw=0.8, ls="--")
+        ax.set_title(label + ")", fontsize=9)
+        if r == 2:
+            ax.set_xlabel("trial")
+        if c == 0:
+            ax.set_ylabel("success rate (%)")
+    fig.suptitle(title, fontsize=11)
+    fig.tight_layout(rect=(0, 0, 1, 0.97))
+    import io
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format=path.suffix.lstrip(".") or "png")
+    write_atomic(path, buf.getvalue())
+    return path
+
+
+def learning_curve_pages(cells, out_dir: Path, fmt: str = "png") -> list[Path]:
+    """One page per experiment set (case, units) found among ``cells``."""
+    from somrl.report.tables import thesis_values
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    thesis = thesis_values()
+    sets: dict[tuple[int, int], dict[int, np.ndarray]] = {}
+    runs: dict[tuple[int, int], int] = {}
+    for c in cells:
+        r = c.request
+        sets.setdefault((r.case, r.units), {})[r.version] = c.success
+        runs[(r.case, r.units)] = r.runs
+    pages = []
+    for (case, units), curves in sorted(sets.items()):
+        th = {v: thesis[(case, units, v)] for v in range(1, 7) if (case, units, v) in thesis}
+        title = (f"Case {case} ({CASE_NAMES.get(case, '')}), {units} units per dimension: success rate vs trial, "
+                 f"mean of {runs[(case, units)]} runs (dashed: thesis ultimate success rate)")
+        pages.append(six_panel_page(curves, title, out_dir / f"case{case}-u{units:02d}.{fmt}", th))
+    return pages

@@ -1,0 +1,40 @@
+"""Reports from a result store: Tables 5.2-5.4 next to the thesis, learning-curve pages."""
+
+from somrl.report.tables import TABLES, bootstrap_ci, mad, markdown_report, summarise, table_csv, thesis_values
+
+__all__ = ["thesis_values", "summarise", "bootstrap_ci", "mad", "table_csv", "markdown_report", "TABLES",
+           "write_report"]
+
+
+def write_report(store_dir, out_dir=None, thesis_csv=None, curves: bool = True) -> list:
+    """Write ``table-5.x.csv``, ``report.md`` and the learning-curve pages; return the paths."""
+    from pathlib import Path
+
+    from somrl.learner.agent import write_atomic
+    from somrl.store import ResultStore
+
+    store = ResultStore(store_dir, create=False)
+    cells = store.cells()
+    if not cells:
+        raise ValueError(f"dir: {store_dir} holds no finished cells")
+    out = Path(out_dir) if out_dir is not None else Path(store_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    summary = summarise(cells, thesis_values(thesis_csv))
+    written = []
+    for case, table in TABLES.items():
+        if any(k[0] == case for k in summary):
+            p = out / f"table-{table}.csv"
+            write_atomic(p, table_csv(summary, case).encode())
+            written.append(p)
+    p = out / "report.md"
+    text = markdown_report(summary)
+    if curves:
+        from somrl.plots.curves import learning_curve_pages
+
+        pages = learning_curve_pages(cells, out / "curves")
+        written += pages
+        text += "\n## Learning curves\n\n" + "\n".join(
+            f"- [{pg.stem}](curves/{pg.name})" for pg in pages) + "\n"
+    write_atomic(p, text.encode())
+    written.append(p)
+    return written

@@ -1,0 +1,131 @@
+"""Tables 5.2-5.4 from a result store, next to the thesis's values.
+
+The thesis's values (Tables 5.2, 5.3, 5.4: ultimate success rate in percent per case, units
+per dimension and version) ship with somrl as ``somrl/data/thesis-ultimate-success-rates.csv``
+(the last row of Table 5.2, misaligned in the text, taken as 92.82, 98.70, 73.80, 86.26,
+91.38, 96.32; thesis README gap 5).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from somrl.store.store import Cell
+
+__all__ = ["thesis_values", "TABLES", "CellSummary", "summarise", "bootstrap_ci", "mad", "table_csv",
+           "markdown_report"]
+
+TABLES = {1: "5.2", 2: "5.3", 3: "5.4"}
+VERSIONS = range(1, 7)
+
+
+def thesis_values(path: str | Path | None = None) -> dict[tuple[int, int, int], float]:
+    """``{(case, units, version): percent}`` from the thesis CSV (the shipped copy by default)."""
+    if path is None:
+        text = resources.files("somrl.data").joinpath("thesis-ultimate-success-rates.csv").read_text()
+    else:
+        text = Path(path).read_text()
+    out = {}
+    for row in csv.DictReader(io.StringIO(text)):
+        for v in VERSIONS:
+            out[(int(row["case"]), int(row["units_per_dim"]), v)] = float(row[f"v{v}"])
+    return out
+
+
+def bootstrap_ci(values: np.ndarray, level: float = 0.95, resamples: int = 2000, seed: int = 0) -> tuple[float, float]:
+    """Percentile bootstrap interval of the mean of ``values`` (scipy.stats.bootstrap, seeded)."""
+    from scipy.stats import bootstrap
+
+    values = np.asarray(values, dtype=np.float64)
+    if values.size < 2 or np.all(values == values[0]):
+        m = float(values.mean()) if values.size else math.nan
+        return m, m
+    res = bootstrap((values,), np.mean, confidence_level=level, n_resamples=resamples, method="percentile",
+                    rng=np.random.default_rng(seed))
+    return float(res.confidence_interval.low), float(res.confidence_interval.high)
+
+
+def mad(pairs: list[tuple[float, float]]) -> float:
+    """Mean absolute deviation |ours - thesis| over cells, percentage points."""
+    if not pairs:
+        return math.nan
+    return float(np.mean([abs(a - b) for a, b in pairs]))
+
+
+@dataclass
+class CellSummary:
+    case: int
+    units: int
+    version: int
+    runs: int
+    ours: float
+    ci: tuple[float, float]
+    thesis: float | None
+
+    @property
+    def diff(self) -> float | None:
+        return None if self.thesis is None else self.ours - self.thesis
+
+
+def summarise(cells: list[Cell], thesis: dict | None = None) -> dict[tuple[int, int, int], CellSummary]:
+    thesis = thesis_values() if thesis is None else thesis
+    out = {}
+    for c in cells:
+        r = c.request
+        per_run = c.per_run_ultimate()
+        key = (r.case, r.units, r.version)
+        out[key] = CellSummary(r.case, r.units, r.version, r.runs, float(per_run.mean()), bootstrap_ci(per_run),
+                               thesis.get(key))
+    return out
+
+
+def table_csv(summary: dict, case: int) -> str:
+    """One table in the layout of the thesis CSV: ``case,units_per_dim,v1,...,v6`` (percent)."""
+    lines = ["case,units_per_dim," + ",".join(f"v{v}" for v in VERSIONS)]
+    for u in sorted({k[1] for k in summary if k[0] == case}):
+        row = [f"{summary[(case, u, v)].ours:.2f}" if (case, u, v) in summary else "" for v in VERSIONS]
+        lines.append(f"{case},{u}," + ",".join(row))
+    return "\n".join(lines) + "\n"
+
+
+def case_mad(summary: dict, case: int) -> tuple[float, int]:
+    pairs = [(s.ours, s.thesis) for k, s in summary.items() if k[0] == case and s.thesis is not None]
+    return mad(pairs), len(pairs)
+
+
+def markdown_report(summary: dict, title: str = "Chapter 5 reproduction") -> str:
+    out = [f"# {title}", ""]
+    out.append("Ultimate success rate (mean success over the last 50 trials of each run, averaged over runs, "
+               "percent). Each cell: **ours** [95 % bootstrap interval over runs] / thesis (difference).")
+    out.append("")
+    for case, table in TABLES.items():
+        keys = [k for k in summary if k[0] == case]
+        if not keys:
+            continue
+        m, n = case_mad(summary, case)
+        runs = sorted({summary[k].runs for k in keys})
+        out.append(f"## Table {table} — case {case}")
+        out.append("")
+        out.append(f"MAD over {n} cells: **{m:.2f} pp**; runs per cell: {', '.join(map(str, runs))}.")
+        out.append("")
+        out.append("| units | " + " | ".join(f"v{v}" for v in VERSIONS) + " |")
+        out.append("|---|" + "---|" * 6)
+        for u in sorted({k[1] for k in keys}):
+            cells = []
+            for v in VERSIONS:
+                s = summary.get((case, u, v))
+                if s is None:
+                    cells.append("")
+                    continue
+                th = "–" if s.thesis is None else f"{s.thesis:.2f} ({s.diff:+.2f})"
+                cells.append(f"**{s.ours:.2f}** [{s.ci[0]:.1f}, {s.ci[1]:.1f}] / {th}")
+            out.append(f"| {u} | " + " | ".join(cells) + " |")
+        out.append("")
+    return "\n".join(out) + "\n"

@@ -1,0 +1,101 @@
+"""The Chapter 5 experiment grid (§5.1): cases x units per dimension x versions."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+
+from somrl.learner.config import LearnerConfig
+from somrl.runner.batch import run_batch
+from somrl.store.store import CellRequest, ResultStore
+from somrl.tasks.tasks import get_task
+
+__all__ = ["CASE_TASKS", "grid_requests", "run_grid", "parse_int_set"]
+
+CASE_TASKS = {1: "small-angles", 2: "large-angles", 3: "two-trailers"}
+"""Case numbers of Tables 5.2-5.4 and their tasks (§5.1.1-5.1.3)."""
+
+
+def parse_int_set(text: str, name: str, lo: int, hi: int) -> list[int]:
+    """``"2-10"``, ``"2,4,6"``, ``"3"`` or ``"all"`` -> sorted integers within [lo, hi]."""
+    text = str(text).strip()
+    if text == "all":
+        return list(range(lo, hi + 1))
+    values: set[int] = set()
+    try:
+        for part in text.split(","):
+            a, sep, b = part.strip().partition("-")
+            if sep:
+                start, stop = int(a), int(b)
+                if start > stop:
+                    raise ValueError
+                values.update(range(start, stop + 1))
+            else:
+                values.add(int(a))
+    except ValueError:
+        raise ValueError(f"{name}: expected a number, a range like {lo}-{hi}, a list like {lo},{hi} "
+                         f"or 'all', got {text!r}") from None
+    bad = sorted(v for v in values if v < lo or v > hi)
+    if bad:
+        raise ValueError(f"{name}: values must lie in {lo}-{hi}, got {bad}")
+    return sorted(values)
+
+
+def grid_requests(
+    cases: Sequence[int], units: Sequence[int], versions: Sequence[int], runs: int, seed: int,
+    trials: int | None = None, overrides: dict | None = None,
+) -> list[CellRequest]:
+    """One request per cell. Every cell of a grid uses the same ``seed``: run i of every cell
+    draws its start positions from the same stream (common random numbers across versions
+    and sizes), and its initial weights from the same seed."""
+    if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
+        raise ValueError(f"runs: must be an integer >= 1, got {runs!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ValueError(f"seed: must be an integer >= 0, got {seed!r}")
+    if trials is not None and (isinstance(trials, bool) or not isinstance(trials, int) or trials < 1):
+        raise ValueError(f"trials: must be an integer >= 1, got {trials!r}")
+    out = []
+    for case in cases:
+        if case not in CASE_TASKS:
+            raise ValueError(f"case: must be 1, 2 or 3, got {case!r}")
+        task = get_task(CASE_TASKS[case])
+        for u in units:
+            for v in versions:
+                cfg = LearnerConfig(version=v, units=u, **(overrides or {}))
+                out.append(CellRequest(case, task.summary(), cfg.to_dict(), runs,
+                                       task.trials if trials is None else trials, seed))
+    return out
+
+
+def run_grid(
+    store: ResultStore,
+    requests: Sequence[CellRequest],
+    threads: int | None = None,
+    overwrite: bool = False,
+    on_start: Callable[[list[CellRequest]], None] | None = None,
+    on_runs: Callable[[CellRequest, int], None] | None = None,
+) -> tuple[list[str], list[str]]:
+    """Compute every request not already finished in ``store``; return (computed, reused) keys.
+
+    All requests are checked first, so a stored cell with another request stops the grid
+    before anything is computed (:class:`somrl.store.ConfigMismatch`), unless ``overwrite``.
+    """
+    todo, reused = [], []
+    for req in requests:
+        try:
+            state = store.status(req)
+        except ValueError:
+            if not overwrite:
+                raise
+            state = "missing"
+        (reused if state == "finished" else todo).append(req)
+    if on_start:
+        on_start(todo)
+    for req in todo:
+        task = get_task(CASE_TASKS[req.case])
+        cfg = LearnerConfig.from_dict(req.config)
+        t0 = time.perf_counter()
+        result = run_batch(task, cfg, runs=req.runs, trials=req.trials, seed=req.seed, threads=threads,
+                           progress=(lambda n, r=req: on_runs(r, n)) if on_runs else None)
+        store.write(req, result.success, result.lengths, time.perf_counter() - t0)
+    return [r.key for r in todo], [r.key for r in reused]
