@@ -1,0 +1,175 @@
+"""The result store (resume, crash safety, config mismatch) and the report."""
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from somrl.cli import main
+from somrl.report import bootstrap_ci, mad, markdown_report, summarise, table_csv, thesis_values
+from somrl.runner.grid import grid_requests, parse_int_set, run_grid
+from somrl.store import ConfigMismatch, ResultStore
+
+
+def _small(seed=0, **over):
+    return grid_requests([1], [2, 3], [1, 4], runs=2, seed=seed, trials=20, overrides=over or None)
+
+
+def test_resume_redoes_only_unfinished_cells(tmp_path):
+    store = ResultStore(tmp_path / "s")
+    computed, reused = run_grid(store, _small(), threads=1)
+    assert len(computed) == 4 and reused == []
+    cells_dir = tmp_path / "s" / "cells"
+    # a crash after the .npz and before the .json: that cell is redone, the rest reused
+    (cells_dir / "case1-u02-v4.json").unlink()
+    # a crash that left a half-written, corrupt .npz behind a stale marker: redone too
+    npz = cells_dir / "case1-u03-v1.npz"
+    npz.write_bytes(npz.read_bytes()[:50])
+    (cells_dir / ".case1-u03-v4.npz.123.tmp").write_bytes(b"partial")
+    store2 = ResultStore(tmp_path / "s")
+    computed, reused = run_grid(store2, _small(), threads=1)
+    assert sorted(computed) == ["case1-u02-v4", "case1-u03-v1"]
+    assert sorted(reused) == ["case1-u02-v1", "case1-u03-v4"]
+    assert not list(cells_dir.glob(".*.tmp"))
+    # the redone cells equal a fresh computation (results depend on the request alone)
+    fresh = ResultStore(tmp_path / "fresh")
+    run_grid(fresh, _small(), threads=2)
+    a = {c.request.key: c for c in store2.cells()}
+    b = {c.request.key: c for c in fresh.cells()}
+    assert a.keys() == b.keys()
+    for k in a:
+        np.testing.assert_array_equal(a[k].success, b[k].success)
+        np.testing.assert_array_equal(a[k].lengths, b[k].lengths)
+
+
+def test_changed_config_is_detected(tmp_path):
+    store = ResultStore(tmp_path / "s")
+    run_grid(store, _small(), threads=1)
+    with pytest.raises(ConfigMismatch, match=r"cell case1-u02-v1: .*config\.half_life: stored 250, requested 10"):
+        run_grid(store, _small(half_life=10), threads=1)
+    with pytest.raises(ConfigMismatch, match="seed"):
+        run_grid(store, _small(seed=5), threads=1)
+    # nothing was recomputed by the refused requests
+    assert {c.request.config["half_life"] for c in store.cells()} == {250}
+    computed, _ = run_grid(store, _small(half_life=10), threads=1, overwrite=True)
+    assert len(computed) == 4
+    assert {c.request.config["half_life"] for c in store.cells()} == {10}
+
+
+def test_cli_mismatch_is_one_line_exit_2(tmp_path, capsys):
+    out = str(tmp_path / "s")
+    args = ["reproduce", "--out", out, "--case", "1", "--units", "2", "--versions", "1", "--runs", "1",
+            "--trials", "5", "--no-progress"]
+    assert main(args) == 0
+    capsys.readouterr()
+    assert main(args + ["--set", "saturation=2"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("somrl: error: cell case1-u02-v1") and "\n" not in err
+
+
+@pytest.mark.parametrize("args, field", [
+    (["--case", "4"], "case"), (["--units", "1-3"], "units"), (["--versions", "0-6"], "versions"),
+    (["--units", "x"], "units"), (["--runs", "0"], "runs"), (["--trials", "0"], "trials"),
+])
+def test_reproduce_bad_input(tmp_path, capsys, args, field):
+    assert main(["reproduce", "--out", str(tmp_path / "s"), "--no-progress", *args]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("somrl: error:") and field in err and "\n" not in err
+
+
+def test_kill_9_leaves_no_cell_that_reads_as_finished_but_is_not(tmp_path):
+    out = tmp_path / "s"
+    cmd = [sys.executable, "-m", "somrl", "reproduce", "--out", str(out), "--case", "1,2", "--units", "2-4",
+           "--runs", "3", "--trials", "60", "--no-progress", "--threads", "1"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 60
+    while time.time() < deadline and len(list((out / "cells").glob("*.json"))) < 3:
+        time.sleep(0.02)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    store = ResultStore(out)
+    finished = {c.request.key for c in store.cells()}
+    assert 3 <= len(finished) < 36
+    for c in store.cells():  # every cell that reads as finished is complete
+        assert c.success.shape == (3, 60) and c.lengths.min() > 0
+    computed, reused = run_grid(store, grid_requests([1, 2], [2, 3, 4], range(1, 7), 3, 0, 60), threads=1)
+    assert set(reused) == finished and len(computed) + len(reused) == 36
+
+
+def test_report_layout_matches_the_thesis_csv(tmp_path):
+    store = ResultStore(tmp_path / "s")
+    run_grid(store, grid_requests([1, 3], [2, 3], range(1, 7), 2, 0, 10), threads=2)
+    assert main(["report", str(tmp_path / "s"), "--out", str(tmp_path / "r")]) == 0
+    thesis_csv = Path(__file__).resolve().parents[2] / "shared" / "thesis" / "ultimate-success-rates.csv"
+    shipped = thesis_values()
+    if thesis_csv.exists():
+        assert thesis_values(thesis_csv) == shipped
+    for table, case in (("5.2", 1), ("5.4", 3)):
+        rows = list(csv.reader((tmp_path / "r" / f"table-{table}.csv").open()))
+        assert rows[0] == ["case", "units_per_dim", "v1", "v2", "v3", "v4", "v5", "v6"]
+        assert [r[:2] for r in rows[1:]] == [[str(case), "2"], [str(case), "3"]]
+        assert all(0 <= float(x) <= 100 for r in rows[1:] for x in r[2:])
+    assert not (tmp_path / "r" / "table-5.3.csv").exists()  # case 2 was not run
+    md = (tmp_path / "r" / "report.md").read_text()
+    assert "Table 5.2" in md and "MAD over 12 cells" in md and "Table 5.3" not in md
+    pages = sorted((tmp_path / "r" / "curves").glob("*.png"))
+    assert [p.name for p in pages] == ["case1-u02.png", "case1-u03.png", "case3-u02.png", "case3-u03.png"]
+
+
+def test_mad_and_bootstrap_on_hand_made_data():
+    assert mad([(1.0, 2.0), (5.0, 3.0), (10.0, 10.0)]) == pytest.approx(1.0)
+    assert bootstrap_ci(np.full(10, 40.0)) == (40.0, 40.0)
+    vals = np.array([0.0] * 50 + [100.0] * 50)
+    lo, hi = bootstrap_ci(vals, seed=1)
+    # the mean of 100 fair coin flips x 100: standard error 5, so the 95 % interval is about 50 +- 10
+    assert 38 < lo < 45 and 55 < hi < 62
+    assert bootstrap_ci(vals, seed=1) == (lo, hi)  # seeded
+
+
+def test_summary_and_markdown_from_synthetic_cells():
+    from somrl.store.store import Cell, CellRequest
+
+    cells = []
+    for v in (1, 2):
+        success = np.zeros((4, 100), dtype=bool)
+        success[:, -50:] = [[True] * 50, [True] * 25 + [False] * 25, [False] * 50, [True] * 50]  # 62.5 %
+        req = CellRequest(2, {}, {"units": 8, "version": v}, 4, 100, 0)
+        cells.append(Cell(req, success, np.ones((4, 100), dtype=np.int32), {}))
+    s = summarise(cells)
+    assert s[(2, 8, 1)].ours == pytest.approx(62.5)
+    assert s[(2, 8, 1)].thesis == 62.44 and s[(2, 8, 2)].diff == pytest.approx(62.5 - 62.36)
+    assert table_csv(s, 2) == "case,units_per_dim,v1,v2,v3,v4,v5,v6\n2,8,62.50,62.50,,,,\n"
+    md = markdown_report(s)
+    assert "MAD over 2 cells: **0.10 pp**" in md
+
+
+def test_parse_int_set():
+    assert parse_int_set("2-4,7", "units", 2, 10) == [2, 3, 4, 7]
+    assert parse_int_set("all", "case", 1, 3) == [1, 2, 3]
+    with pytest.raises(ValueError, match="units: values must lie in 2-10"):
+        parse_int_set("1-3", "units", 2, 10)
+    with pytest.raises(ValueError, match="case: expected"):
+        parse_int_set("3-1", "case", 1, 3)
+
+
+def test_small_grid_end_to_end(tmp_path, capsys):
+    """The whole pipeline on a small grid: all cases, all versions, 2 sizes, 2 runs, full-length runs."""
+    out = tmp_path / "grid"
+    assert main(["reproduce", "--out", str(out), "--runs", "2", "--units", "2,3", "--no-progress"]) == 0
+    assert "36 cells computed, 0 reused" in capsys.readouterr().out
+    assert main(["reproduce", "--out", str(out), "--runs", "2", "--units", "2,3", "--no-progress"]) == 0
+    assert "0 cells computed, 36 reused" in capsys.readouterr().out
+    assert main(["report", str(out)]) == 0
+    for table in ("5.2", "5.3", "5.4"):
+        assert (out / f"table-{table}.csv").exists()
+    meta = json.loads((out / "cells" / "case3-u03-v6.json").read_text())
+    assert meta["request"]["trials"] == 1000 and meta["request"]["runs"] == 2
+    assert meta["request"]["config"]["version"] == 6 and "somrl_version" in meta
+    assert len(list((out / "curves").glob("*.png"))) == 6
