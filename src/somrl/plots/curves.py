@@ -46,7 +46,7 @@ def six_panel_page(curves: dict[int, np.ndarray], title: str, path: Path, thesis
         if c == 0:
             ax.set_ylabel("success rate (%)")
     fig.suptitle(title, fontsize=11)
-    fig.tight_layout(rect=(0, 0, 1, 0.97))
+    fig.tight_layout(rect=(0, 0, 1, 0.95))
     import io
 
     buf = io.BytesIO()
@@ -71,7 +71,7 @@ def learning_curve_pages(cells, out_dir: Path, fmt: str = "png") -> list[Path]:
     pages = []
     for (case, units), curves in sorted(sets.items()):
         th = {v: thesis[(case, units, v)] for v in range(1, 7) if (case, units, v) in thesis}
-        title = (f"Case {case} ({CASE_NAMES.get(case, '')}), {units} units per dimension: success rate vs trial, "
-                 f"mean of {runs[(case, units)]} runs (dashed: thesis ultimate success rate)")
+        title = (f"Case {case} ({CASE_NAMES.get(case, '')}), {units} units per dimension\n"
+                 f"success rate vs trial, mean of {runs[(case, units)]} runs (dashed: the thesis's ultimate success rate)")
         pages.append(six_panel_page(curves, title, out_dir / f"case{case}-u{units:02d}.{fmt}", th))
     return pages
