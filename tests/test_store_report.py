@@ -173,3 +173,21 @@ def test_small_grid_end_to_end(tmp_path, capsys):
     assert meta["request"]["trials"] == 1000 and meta["request"]["runs"] == 2
     assert meta["request"]["config"]["version"] == 6 and "somrl_version" in meta
     assert len(list((out / "curves").glob("*.png"))) == 6
+
+
+def test_claims_are_judged_by_their_stated_criteria():
+    from somrl.report.claims import check_claims
+    from somrl.report.tables import CellSummary
+
+    def summ(values):
+        return {k: CellSummary(*k, 10, x, (x, x), None) for k, x in values.items()}
+
+    thesis = thesis_values()
+    small = {(2, u, v): x for u in range(2, 6) for v, x in ((1, 1.0), (2, 4.9))}
+    claims = {name: (holds, detail) for name, holds, detail in check_claims(summ(small), [], thesis)}
+    holds, detail = next(v for k, v in claims.items() if k.startswith("v1 and v2 learn nothing"))
+    assert holds is True and "v2@5: 4.9" in detail
+    small[(2, 5, 2)] = 6.0
+    claims = {name: holds for name, holds, _ in check_claims(summ(small), [], thesis)}
+    assert claims[next(k for k in claims if k.startswith("v1 and v2 learn nothing"))] is False
+    assert claims[next(k for k in claims if k.startswith("v2 oscillates"))] is None  # case 3 not computed

@@ -27,7 +27,9 @@ def write_report(store_dir, out_dir=None, thesis_csv=None, curves: bool = True) 
             write_atomic(p, table_csv(summary, case).encode())
             written.append(p)
     p = out / "report.md"
-    text = markdown_report(summary)
+    from somrl.report.claims import claims_markdown
+
+    text = markdown_report(summary) + "\n" + claims_markdown(summary, cells, thesis_values(thesis_csv))
     if curves:
         from somrl.plots.curves import learning_curve_pages
 
