@@ -10,7 +10,7 @@ from somrl.lattice import neighbourhood, radius_of_width
 from somrl.learner import LearnerConfig
 from somrl.learner.system import act, allocate, end_trial, init_system
 from somrl.partition import DIRECT, FIXED, INDEXED, classify, init_input_weights, learn_partition, som_width
-from somrl.response import beta, cooperate, decay, fire, learn_responses, sigma
+from somrl.response import beta, cooperate, decay, fired_trace, learn_responses, sigma
 
 
 # ---------------------------------------------------------------- eq 4.3, 4.4, 4.11
@@ -45,23 +45,28 @@ def test_sigma_and_beta_schedules():
 
 # ---------------------------------------------------------------- saturating trace, eq 6.2-6.3
 def test_saturating_trace_caps_at_the_saturation_value():
-    elig, last_t = np.zeros(3), np.full(3, -1, dtype=np.int64)
-    seq = []
+    seq, e = [], 0.0
     for t in range(1, 8):
-        first = fire(elig, last_t, 1, t, 1.0, 2.5, 10**6, True)
-        assert first == (t == 1)
-        seq.append(elig[1])
+        e = fired_trace(e, 1, t == 1, 1.0, 2.5, 10**6, True)
+        seq.append(e)
     # 1, then +1 per step (decay over one step with L = 1e6 is negligible), capped at 2.5
     assert seq[0] == 1.0 and seq[1] == pytest.approx(2.0, abs=1e-5)
     assert all(v == 2.5 for v in seq[2:])
-    assert elig[0] == 0 and elig[2] == 0  # only the firing unit is touched
+    assert fired_trace(7.0, 3, True, 1.0, 2.5, 10, False) == 1.0  # a first firing starts from 0
 
 
-def test_trace_decays_between_firings():
-    elig, last_t = np.zeros(1), np.full(1, -1, dtype=np.int64)
-    fire(elig, last_t, 0, 1, 1.0, 10.0, 4, True)
-    fire(elig, last_t, 0, 9, 1.0, 10.0, 4, True)  # 8 steps = two half-lives later: 1/4 + 1
-    assert elig[0] == pytest.approx(1.25)
+def test_trace_decays_between_firings_and_only_the_firing_unit_changes():
+    cfg = LearnerConfig(version=1, units=2, half_life=4, decay="exact", saturation=10.0)
+    p = cfg.kernel_params(1)
+    s = allocate(p)
+    init_system(np.random.default_rng(0), p, np.array([-1.0]), np.array([1.0]), s)
+    act(p, s, np.array([-0.5]), True)  # unit 0 fires at t = 1
+    for _ in range(7):
+        act(p, s, np.array([0.5]), True)  # unit 1 fires at t = 2..8
+    assert s.elig[0] == 1.0 and s.last_t[0] == 1  # untouched since its firing (lazy update)
+    act(p, s, np.array([-0.5]), True)  # t = 9: 8 steps = two half-lives later -> 1/4 + 1
+    assert s.elig[0] == pytest.approx(1.25)
+    assert list(s.fired[: s.counters[0]]) == [0, 1]
 
 
 @pytest.mark.parametrize("L", [1, 2, 5, 6, 20, 150])

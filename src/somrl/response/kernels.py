@@ -7,7 +7,7 @@ from numba import njit
 
 from somrl.lattice import neighbourhood
 
-__all__ = ["decay", "fire", "fired_trace", "sigma", "beta", "learn_responses", "cooperate"]
+__all__ = ["decay", "fired_trace", "sigma", "beta", "learn_responses", "cooperate"]
 
 
 @njit(cache=True, inline="always")
@@ -43,18 +43,6 @@ def fired_trace(e: float, n: int, first: bool, base: float, saturation: float, h
     if e > saturation:
         e = saturation
     return e
-
-
-@njit(cache=True, inline="always")
-def fire(elig: np.ndarray, last_t: np.ndarray, unit: int, t: int, base: float, saturation: float,
-         half_life: int, exact: bool) -> bool:
-    """Unit ``unit`` fires at step ``t`` (:func:`fired_trace`). Only the firing unit is touched
-    (the lazy update of §6.3.3). Returns True on the unit's first firing of the trial."""
-    last = last_t[unit]
-    first = last < 0
-    elig[unit] = fired_trace(elig[unit], t - last, first, base, saturation, half_life, exact)
-    last_t[unit] = t
-    return first
 
 
 @njit(cache=True, inline="always")

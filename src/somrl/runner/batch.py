@@ -6,7 +6,7 @@ releases the GIL). A run's results depend only on the seed and its index, so the
 bitwise identical whatever the number of threads, and identical to driving
 :class:`somrl.Agent` through :class:`somrl.env.TruckBackingEnv` step by step with the same
 seeds: both call the same compiled ``act``/``end_trial``, ``step_inplace_sc``, ``observe``,
-``outcome`` and ``start_state``, and draw start values the same way (``Task.sample_start``).
+``outcome`` and ``start_state``, and draw start values with the same ``sample_start``.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from somrl.learner.config import KernelParams, LearnerConfig
 from somrl.learner.system import SystemArrays, act_arrays, allocate, end_trial, init_system
 from somrl.rig.kinematics import step_inplace_sc
 from somrl.runner.seeds import generators
-from somrl.tasks.kernels import FAILURE, RUNNING, SUCCESS, observe, outcome, start_state
+from somrl.tasks.kernels import FAILURE, RUNNING, SUCCESS, observe, outcome, sample_start, start_state
 from somrl.tasks.tasks import Task, get_task
 
 __all__ = ["BatchResult", "run_batch", "STEP_CAP"]
@@ -71,10 +71,7 @@ def run_task(
     # the system's arrays, hoisted out of the tuple for the per-step loop
     in_w, out_w, elig, last_t, log, fired, counters = s.in_w, s.out_w, s.elig, s.last_t, s.log, s.fired, s.counters
     for trial in range(trials):
-        for j in range(k):  # Task.sample_start: one uniform per entry, in order
-            starts[j] = rng_env.random()
-        for j in range(k):
-            starts[j] = start_lo[j] + (start_hi[j] - start_lo[j]) * starts[j]
+        sample_start(rng_env, start_lo, start_hi, starts)
         start_state(starts[0], starts[1], starts[2:], state)
         observe(state, inputs)
         t = 0

@@ -36,6 +36,7 @@ __all__ = [
     "bumper_distance",
     "outcome",
     "start_state",
+    "sample_start",
 ]
 
 
@@ -127,3 +128,12 @@ def start_state(distance: float, goal_angle: float, hitch_angles: np.ndarray, ou
     for k in range(n, 0, -1):
         theta = wrap_angle(theta + hitch_angles[k - 1])
         out[1 + k] = theta
+
+
+@njit(cache=True)
+def sample_start(rng, lo: np.ndarray, hi: np.ndarray, out: np.ndarray) -> None:
+    """Uniform start draws ``[distance, goal, hitch_1..n]`` (§5.1: "uniform within the given
+    range"): one ``rng.random()`` per entry, in that order, even where a range is one value.
+    ``rng`` is a ``numpy.random.Generator`` (numba draws the same stream as numpy)."""
+    for j in range(lo.shape[0]):
+        out[j] = lo[j] + (hi[j] - lo[j]) * rng.random()

@@ -186,8 +186,12 @@ class Task:
 
         One uniform draw per entry, in that order, even where a range is a single value.
         """
+        from somrl.tasks.kernels import sample_start
+
         lo, hi = self.start_low_high
-        return lo + (hi - lo) * rng.random(lo.shape[0])
+        out = np.empty(lo.shape[0])
+        sample_start(rng, lo, hi, out)
+        return out
 
     START_OPTIONS = ("distance", "goal_angle", "hitch_angles")
 
