@@ -26,8 +26,12 @@ class ReferenceLearner:
         self.labels = list(itertools.product(range(self.eta), repeat=self.d))
         rng = np.random.default_rng(seed)
         self.w = [cfg.output_init * (2.0 * rng.random() - 1.0) for _ in self.labels]
-        if self.partition == "fixed":
-            self.v = [[lo + (j + 0.5) * (hi - lo) / self.eta for j in range(self.eta)] for lo, hi in self.bounds]
+        centres = [[lo + (j + 0.5) * (hi - lo) / self.eta for j in range(self.eta)] for lo, hi in self.bounds]
+        grid = getattr(cfg, "som_init", "random") == "grid"
+        if self.partition == "fixed" or (grid and self.partition == "indexed"):
+            self.v = centres
+        elif grid:
+            self.v = [[centres[i][lab[i]] for i in range(self.d)] for lab in self.labels]
         elif self.partition == "direct":
             self.v = [[lo + (hi - lo) * rng.random() for (lo, hi) in self.bounds] for _ in self.labels]
         else:
@@ -93,7 +97,12 @@ class ReferenceLearner:
         T, t_final, cfg = self.T, self.t, self.cfg
         if self.partition != "fixed" and not success and t_final > 0:
             W0 = 2 * (self.eta - 1) if cfg.som_width_start is None else cfg.som_width_start
-            W = max(0.0, W0 * (1 - (T - 1) / (cfg.som_width_trials - 1))) if cfg.som_width_trials > 1 else 0.0
+            if cfg.som_width_trials <= 1 or T >= cfg.som_width_trials:
+                W = 0.0
+            elif cfg.som_width_shape == "exponential":
+                W = W0 * 0.5 ** (5 * (T - 1) / (cfg.som_width_trials - 1))
+            else:
+                W = W0 * (1 - (T - 1) / (cfg.som_width_trials - 1))
             gain = (1 / T) * min(1.0, 2 / t_final)  # alpha (4.7) * gamma (4.8), f' = 1
             for x in self.log:
                 if self.partition == "direct":

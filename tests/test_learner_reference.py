@@ -17,6 +17,8 @@ CASES = [
     ("small-angles", 4, 40, 0, {}),
     # large angles from 2 ft, so that both outcomes occur within a short run
     (LARGE_NEAR, 4, 40, 1, {"som_width_trials": 8, "coop_trials": 12, "half_life": 7}),
+    (LARGE_NEAR, 4, 40, 1, {"som_width_trials": 20, "som_width_shape": "exponential", "som_init": "grid",
+                            "som_width_start": 6.0}),
     ("two-trailers", 3, 25, 2, {"fire_on": "entry", "decay": "exact", "schedule": "staircase",
                                 "saturation": 2.5, "som_width_start": 2.0, "half_life": 20, "output_init": 1.0}),
 ]
@@ -43,7 +45,7 @@ def _reference_run(task, cfg, seed, run, trials):
 
 
 @pytest.mark.parametrize("version", [1, 2, 3, 4, 5, 6])
-@pytest.mark.parametrize("task, units, trials, seed, extra", CASES, ids=["small-angles", "large-angles-near", "two-trailers"])
+@pytest.mark.parametrize("task, units, trials, seed, extra", CASES, ids=["small-angles", "large-angles-near", "large-near-grid-exp", "two-trailers"])
 def test_runner_reproduces_the_reference_trial_by_trial(version, task, units, trials, seed, extra):
     cfg = LearnerConfig(version=version, units=units, **extra)
     batch = run_batch(task, cfg, runs=2, trials=trials, seed=seed, threads=1, keep_first=True)

@@ -127,6 +127,10 @@ def test_som_width_schedule():
     assert som_width(1, 10.0, 11) == 10.0
     assert som_width(6, 10.0, 11) == pytest.approx(5.0)
     assert som_width(11, 10.0, 11) == 0.0 and som_width(500, 10.0, 11) == 0.0
+    assert som_width(1, 8.0, 11, True) == 8.0
+    assert som_width(3, 8.0, 11, True) == pytest.approx(4.0)  # halves every (11 - 1)/5 = 2 trials
+    assert som_width(10, 8.0, 11, True) == pytest.approx(8.0 / 2**4.5)
+    assert som_width(11, 8.0, 11, True) == 0.0
 
 
 # ---------------------------------------------------------------- eq 4.1-4.2, ties
@@ -170,7 +174,7 @@ def test_eq_4_6_moves_only_units_inside_the_neighbourhood():
     x = np.array([0.2, 0.9])  # nearest unit (0, 1), flat 1
     log = x[None, :].copy()
     # T = 1, t_final = 4: alpha gamma = 1 * 2/4 = 0.5; W = 2 for every trial -> radius 1
-    learn_partition(DIRECT, eta, in_w, log, 1, 1, 4, True, 2.0, 10**6,
+    learn_partition(DIRECT, eta, in_w, log, 1, 1, 4, True, 2.0, 10**6, False,
                     np.zeros(4 * d, dtype=np.int64), np.zeros(eta**d, dtype=np.int64))
     for u, lab in enumerate(labels):
         if max(abs(lab[0] - 0), abs(lab[1] - 1)) <= 1:
@@ -184,17 +188,17 @@ def test_eq_4_6_alpha_and_gamma_and_success_leaves_partition_unchanged():
     log = np.array([[0.0], [3.0], [1.0], [2.0], [1.5]])
     buf_i, buf_u = np.zeros(4, dtype=np.int64), np.zeros(4, dtype=np.int64)
     same = in_w.copy()
-    learn_partition(INDEXED, 4, same, log, 5, 3, 10, False, 0.0, 5, buf_i, buf_u)  # success: f' = 0
+    learn_partition(INDEXED, 4, same, log, 5, 3, 10, False, 0.0, 5, False, buf_i, buf_u)  # success: f' = 0
     np.testing.assert_array_equal(same, in_w)
-    learn_partition(FIXED, 4, same, log, 5, 3, 10, True, 0.0, 5, buf_i, buf_u)  # fixed: never learns
+    learn_partition(FIXED, 4, same, log, 5, 3, 10, True, 0.0, 5, False, buf_i, buf_u)  # fixed: never learns
     np.testing.assert_array_equal(same, in_w)
     # indexed, W = 0: only each input's winner moves, by alpha(3) gamma(10) = (1/3)(2/10)
     w = np.array([[0.0, 1.0, 2.0, 3.0]])
-    learn_partition(INDEXED, 4, w, np.array([[1.3]]), 1, 3, 10, True, 0.0, 5, buf_i, buf_u)
+    learn_partition(INDEXED, 4, w, np.array([[1.3]]), 1, 3, 10, True, 0.0, 5, False, buf_i, buf_u)
     np.testing.assert_allclose(w, [[0.0, 1.0 + 0.3 / 15, 2.0, 3.0]])
     # gamma is capped at 1: t_final = 1 on trial 1 moves the winner onto the input
     w = np.array([[0.0, 1.0, 2.0, 3.0]])
-    learn_partition(INDEXED, 4, w, np.array([[1.3]]), 1, 1, 1, True, 0.0, 5, buf_i, buf_u)
+    learn_partition(INDEXED, 4, w, np.array([[1.3]]), 1, 1, 1, True, 0.0, 5, False, buf_i, buf_u)
     np.testing.assert_allclose(w, [[0.0, 1.3, 2.0, 3.0]])
 
 

@@ -52,6 +52,8 @@ class KernelParams(NamedTuple):
     exact_decay: bool
     fire_on_entry: bool
     output_init: float
+    som_grid_init: bool
+    som_width_exponential: bool
     som_width_start: float
     som_width_trials: int
     coop_width: int
@@ -103,9 +105,15 @@ class LearnerConfig:
         **Ours.** W(1), the SOM neighbourhood width on trial 1 (eq 4.5); ``None``: 2(eta - 1),
         the whole map (the largest width the text names, §4.2).
     som_width_trials:
-        **Ours.** W(T) falls linearly from ``som_width_start`` at T = 1 to 0 at T =
-        ``som_width_trials`` and stays 0 ("starts large and subsequently decreasing", §4.2);
-        the neighbourhood holds the units within floor(W(T)/2) in lattice distance.
+        **Ours.** W(T) falls from ``som_width_start`` at T = 1 to 0 at T = ``som_width_trials``
+        and stays 0 ("starts large and subsequently decreasing", §4.2); the neighbourhood holds
+        the units within floor(W(T)/2) in lattice distance.
+    som_width_shape:
+        **Ours.** ``"linear"`` (default): W(T) = W(1) (1 - (T-1)/(som_width_trials-1));
+        ``"exponential"``: W(T) = W(1) 2^(-5 (T-1)/(som_width_trials-1)) (W(1)/32 at the end), then 0.
+    som_init:
+        ``"random"`` (default): SOM weights uniformly random within the input bounds (Figure 4.9);
+        ``"grid"``: the fixed partition's region centres (an ordered start, for comparison).
     coop_width:
         Neighbourhood width of cooperative response learning, 2 (§4.3.1).
     coop_trials:
@@ -136,6 +144,8 @@ class LearnerConfig:
     output_init: float = 0.1
     som_width_start: float | None = 4.0
     som_width_trials: int = 50
+    som_width_shape: Literal["linear", "exponential"] = "linear"
+    som_init: Literal["random", "grid"] = "random"
     coop_width: int = 2
     coop_trials: int = 250
     schedule: Literal["smooth", "staircase"] = "smooth"
@@ -162,6 +172,10 @@ class LearnerConfig:
                     or not math.isfinite(self.som_width_start) or self.som_width_start < 0:
                 raise ValueError(f"som_width_start: must be a finite number >= 0 or None, got {self.som_width_start!r}")
         _int("som_width_trials", self.som_width_trials, 1, "an integer >= 1 (trials)")
+        if self.som_width_shape not in ("linear", "exponential"):
+            raise ValueError(f"som_width_shape: must be 'linear' or 'exponential', got {self.som_width_shape!r}")
+        if self.som_init not in ("random", "grid"):
+            raise ValueError(f"som_init: must be 'random' or 'grid', got {self.som_init!r}")
         _int("coop_width", self.coop_width, 0, "an integer >= 0")
         _int("coop_trials", self.coop_trials, 0, "an integer >= 0 (trials)")
         if self.schedule not in ("smooth", "staircase"):
@@ -213,6 +227,8 @@ class LearnerConfig:
             exact_decay=self.decay == "exact",
             fire_on_entry=self.fire_on == "entry",
             output_init=float(self.output_init),
+            som_grid_init=self.som_init == "grid",
+            som_width_exponential=self.som_width_shape == "exponential",
             som_width_start=w0,
             som_width_trials=int(self.som_width_trials),
             coop_width=int(self.coop_width),

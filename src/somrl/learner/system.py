@@ -67,7 +67,7 @@ def init_system(rng, p: KernelParams, lo: np.ndarray, hi: np.ndarray, s: SystemA
     w0 = p.output_init
     for u in range(p.n_units):
         s.out_w[u] = w0 * (2.0 * rng.random() - 1.0)
-    init_input_weights(rng, p.partition, p.eta, lo, hi, s.in_w)
+    init_input_weights(rng, p.partition, p.eta, lo, hi, s.in_w, p.som_grid_init)
     s.elig[:] = 0.0
     s.last_t[:] = -1
     s.counters[N_FIRED] = 0
@@ -121,7 +121,7 @@ def end_trial(p: KernelParams, s: SystemArrays, success: bool) -> None:
     T = c[TRIALS_DONE] + 1
     t_final = c[STEP]
     learn_partition(p.partition, p.eta, s.in_w, s.log, c[N_LOG], T, t_final, not success,
-                    p.som_width_start, p.som_width_trials, s.ibuf, s.units_buf)
+                    p.som_width_start, p.som_width_trials, p.som_width_exponential, s.ibuf, s.units_buf)
     learn_responses(s.out_w, s.elig, s.last_t, s.fired, c[N_FIRED], t_final, T, success,
                     p.half_life, p.exact_decay, p.staircase)
     if p.cooperative and T <= p.coop_trials:

@@ -28,15 +28,24 @@ __all__ = ["init_input_weights", "classify", "som_width", "learn_partition"]
 
 
 @njit(cache=True)
-def init_input_weights(rng, partition: int, eta: int, lo: np.ndarray, hi: np.ndarray, in_w: np.ndarray) -> None:
-    """Fixed: region centres. Direct/indexed: uniformly random within the bounds (Figure 4.9),
-    drawn unit by unit, component by component, in label order."""
+def init_input_weights(rng, partition: int, eta: int, lo: np.ndarray, hi: np.ndarray, in_w: np.ndarray,
+                       grid: bool = False) -> None:
+    """Fixed (or ``grid``): the centres of eta equal regions per input. Direct/indexed:
+    uniformly random within the bounds (Figure 4.9), drawn unit by unit, component by
+    component, in label order."""
     d = lo.shape[0]
-    if partition == FIXED:
+    if partition == FIXED or (grid and partition == INDEXED):
         for i in range(d):
             width = (hi[i] - lo[i]) / eta
             for j in range(eta):
                 in_w[i, j] = lo[i] + (j + 0.5) * width
+    elif grid:  # direct map on the grid of region centres
+        for u in range(in_w.shape[0]):
+            rest = u
+            for i in range(d - 1, -1, -1):
+                c = rest % eta
+                rest //= eta
+                in_w[u, i] = lo[i] + (c + 0.5) * (hi[i] - lo[i]) / eta
     elif partition == DIRECT:
         for u in range(in_w.shape[0]):
             for i in range(d):
@@ -107,12 +116,15 @@ def classify(partition: int, in_w: np.ndarray, x: np.ndarray, guess: int = -1) -
 
 
 @njit(cache=True, inline="always")
-def som_width(T: int, w_start: float, w_trials: int) -> float:
-    """W(T): linear from ``w_start`` at T = 1 to 0 at T = ``w_trials`` (ours; see LearnerConfig)."""
-    if w_trials <= 1:
+def som_width(T: int, w_start: float, w_trials: int, exponential: bool = False) -> float:
+    """W(T) from ``w_start`` at T = 1 to 0 at T = ``w_trials`` (ours; see LearnerConfig):
+    linear, or exponential (halving every (w_trials - 1)/5 trials) and 0 from ``w_trials`` on."""
+    if w_trials <= 1 or T >= w_trials:
         return 0.0
-    frac = 1.0 - (T - 1) / (w_trials - 1)
-    return w_start * frac if frac > 0.0 else 0.0
+    frac = (T - 1) / (w_trials - 1)
+    if exponential:
+        return w_start * 2.0 ** (-5.0 * frac)
+    return w_start * (1.0 - frac)
 
 
 @njit(cache=True)
@@ -127,6 +139,7 @@ def learn_partition(
     failure: bool,
     w_start: float,
     w_trials: int,
+    w_exponential: bool,
     ibuf: np.ndarray,
     units_buf: np.ndarray,
 ) -> None:
@@ -140,7 +153,7 @@ def learn_partition(
     if partition == FIXED or not failure or t_final <= 0:
         return
     rate = (1.0 / T) * min(1.0, 2.0 / t_final)
-    radius = radius_of_width(som_width(T, w_start, w_trials))
+    radius = radius_of_width(som_width(T, w_start, w_trials, w_exponential))
     d = log.shape[1]
     s = -1
     for k in range(n_log):
