@@ -114,13 +114,14 @@ def _config(version: int, units: int, overrides: list[str] | None):
     return LearnerConfig.from_dict(fields)
 
 
-def _progress(total: int, description: str, enabled: bool):
+def _progress(enabled: bool):
+    """A rich progress bar on stderr (stdout stays clean for --json)."""
+    from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
     return Progress(
         TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-        TimeRemainingColumn(), transient=True, disable=not enabled,
-        console=__import__("rich.console", fromlist=["Console"]).Console(stderr=True),
+        TimeRemainingColumn(), transient=True, disable=not enabled, console=Console(stderr=True),
     )
 
 
@@ -159,7 +160,7 @@ def train(
     from somrl.runner import run_batch
 
     start = time.perf_counter()
-    with _progress(runs, "runs", not no_progress and not as_json) as bar:
+    with _progress(not no_progress and not as_json) as bar:
         job = bar.add_task(f"{t.name} v{config.version} η={config.units}", total=runs)
         result = run_batch(t, config, runs=runs, trials=trials, seed=seed, threads=threads,
                            progress=lambda n: bar.update(job, completed=n), keep_first=save is not None)
@@ -262,7 +263,7 @@ def reproduce(
     requests = grid_requests(cases, unit_list, version_list, runs, seed, trials, extra)
     store = ResultStore(out)
     start = time.perf_counter()
-    with _progress(0, "cells", not no_progress) as bar:
+    with _progress(not no_progress) as bar:
         state = {}
 
         def on_start(todo):
