@@ -309,6 +309,105 @@ def report(
         typer.echo(str(p))
 
 
+plot_app = typer.Typer(help="Figures of one trial: trajectories and animations.", no_args_is_help=True)
+app.add_typer(plot_app, name="plot")
+
+
+def _trained_agent(system: str | None, task: str, version: int, units: int, trials: int | None, seed: int,
+                   overrides: list[str] | None):
+    """The agent to plot: a saved system, or the first run of a fresh `train` with these options."""
+    from somrl.learner import Agent
+
+    if system is not None:
+        agent = Agent.load(system)
+        name = task or agent.metadata.get("task")
+        if name is None:
+            raise ValueError("task: the file names no task; give --task")
+        t = _task(name)
+        if agent.bounds.shape != t.input_bounds.shape:
+            raise ValueError(f"task: {t.name!r} has other inputs than the system in {system}")
+        return agent, t
+    from somrl.runner import run_batch
+
+    t = _task(task or "small-angles")
+    config = _config(version, units, overrides)
+    result = run_batch(t, config, runs=1, trials=trials, seed=seed, keep_first=True)
+    return Agent.from_system(config, t.input_bounds, result.first_system), t
+
+
+def _start_options(distance, goal_angle, hitch_angles) -> dict:
+    opts = {}
+    if distance is not None:
+        opts["distance"] = distance
+    if goal_angle is not None:
+        opts["goal_angle"] = goal_angle
+    if hitch_angles is not None:
+        try:
+            opts["hitch_angles"] = [float(x) for x in hitch_angles.split(",")]
+        except ValueError:
+            raise ValueError(f"hitch-angles: expected degrees separated by commas, got {hitch_angles!r}") from None
+    return opts
+
+
+_SYSTEM = typer.Option(None, "--system", help="A system saved by `somrl train --save` [default: train one now].")
+_TASK = typer.Option(None, "--task", help="Task [default: the system's, or small-angles].")
+_VERSION = typer.Option(6, "--version", "-v", help="Version to train when no --system is given.")
+_UNITS = typer.Option(6, "--units", "-u", help="Units per input to train when no --system is given.")
+_TRIALS = typer.Option(None, "--trials", help="Training trials [default: the task's].")
+_SEED = typer.Option(0, "--seed", help="Training seed.")
+_SET = typer.Option(None, "--set", help="Override a config field for training.")
+_TRIAL_SEED = typer.Option(0, "--trial-seed", help="Seed of the plotted trial's start.")
+_DIST = typer.Option(None, "--distance", help="Explicit start distance (inches).")
+_GOAL = typer.Option(None, "--goal-angle", help="Explicit start goal angle (degrees).")
+_HITCH = typer.Option(None, "--hitch-angles", help="Explicit start hitch angle(s), degrees, comma-separated.")
+
+
+@plot_app.command("trajectory")
+def plot_trajectory(
+    out: str = typer.Option(..., "--out", help="Output file (.png, .svg or .pdf)."),
+    system: str = _SYSTEM, task: str = _TASK, version: int = _VERSION, units: int = _UNITS,
+    trials: int = _TRIALS, seed: int = _SEED, overrides: list[str] = _SET, trial_seed: int = _TRIAL_SEED,
+    distance: float = _DIST, goal_angle: float = _GOAL, hitch_angles: str = _HITCH,
+    every: int = typer.Option(None, "--every", help="Draw the rig every k steps [default: 10; 15 for two trailers]."),
+) -> None:
+    """One trial of a trained system: the rig every k-th step from start to end (Figures 4.6, 5.21)."""
+    from pathlib import Path
+
+    from somrl.plots.trajectory import rollout, trajectory_figure
+
+    if Path(out).suffix.lower() not in (".png", ".svg", ".pdf"):
+        raise ValueError(f"out: the file name must end in .png, .svg or .pdf, got {out!r}")
+    if every is not None and every < 1:
+        raise ValueError(f"every: must be an integer >= 1, got {every}")
+    agent, t = _trained_agent(system, task, version, units, trials, seed, overrides)
+    trial = rollout(t, agent, seed=trial_seed, options=_start_options(distance, goal_angle, hitch_angles))
+    typer.echo(str(trajectory_figure(trial, out, every=every)))
+
+
+@plot_app.command("animate")
+def plot_animate(
+    out: str = typer.Option(..., "--out", help="Output file (.gif)."),
+    system: str = _SYSTEM, task: str = _TASK, version: int = _VERSION, units: int = _UNITS,
+    trials: int = _TRIALS, seed: int = _SEED, overrides: list[str] = _SET, trial_seed: int = _TRIAL_SEED,
+    distance: float = _DIST, goal_angle: float = _GOAL, hitch_angles: str = _HITCH,
+    fps: int = typer.Option(30, "--fps", help="Frames per second."),
+    every: int = typer.Option(2, "--every", help="Keep every k-th step's frame."),
+) -> None:
+    """One trial of a trained system as a GIF, from the environment's rgb_array frames."""
+    from pathlib import Path
+
+    from somrl.plots.trajectory import animate_trial, rollout
+
+    if Path(out).suffix.lower() != ".gif":
+        raise ValueError(f"out: an animation is written as .gif, got {out!r}")
+    if fps < 1 or every < 1:
+        raise ValueError("fps, every: must be integers >= 1")
+    agent, t = _trained_agent(system, task, version, units, trials, seed, overrides)
+    trial = rollout(t, agent, seed=trial_seed, options=_start_options(distance, goal_angle, hitch_angles),
+                    frames=True, render_size=(400, 400))
+    typer.echo(str(animate_trial(trial, out, fps=fps, every=every)))
+
+
 def main(argv: list[str] | None = None) -> int:
     """Console-script entry point: usage errors and bad input become one line and exit code 2."""
     try:

@@ -144,13 +144,19 @@ class Agent:
         save_system(path, self.config, self.bounds, self.system, **metadata)
 
     @classmethod
-    def load(cls, path: str | os.PathLike) -> Agent:
-        """An agent with the system saved at ``path`` (learning continues from it)."""
-        config, bounds, system, meta = load_system(path)
+    def from_system(cls, config: LearnerConfig, bounds, system: SystemArrays) -> Agent:
+        """An agent holding a copy of a trained system's weights (e.g. a batch run's first system)."""
         agent = cls(config=config, bounds=bounds, seed=0)
         for name in ("out_w", "in_w"):
             getattr(agent.system, name)[...] = getattr(system, name)
         agent.system.counters[4] = system.counters[4]
+        return agent
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> Agent:
+        """An agent with the system saved at ``path`` (learning continues from it)."""
+        config, bounds, system, meta = load_system(path)
+        agent = cls.from_system(config, bounds, system)
         agent.metadata = meta
         return agent
 

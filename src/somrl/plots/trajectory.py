@@ -1,0 +1,119 @@
+"""One trial of a (trained) system: the rig drawn every k-th step (Figures 4.6, 4.14, 4.26, 5.21),
+and the same trial as an animation built from the environment's ``rgb_array`` frames."""
+
+from __future__ import annotations
+
+import io
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["Trial", "rollout", "trajectory_figure", "animate_trial"]
+
+
+@dataclass
+class Trial:
+    task: object
+    states: np.ndarray  # (t_final + 1, state_size)
+    controls: np.ndarray  # (t_final,) steering angles, radians
+    success: bool
+    frames: list | None = None
+
+
+def rollout(task, agent, seed: int | None = 0, options: dict | None = None, frames: bool = False,
+            render_size: tuple[int, int] = (480, 480)) -> Trial:
+    """Run one trial of ``task`` with ``agent`` (not learning) from a seeded or explicit start."""
+    from somrl.env.truck_backing import RIGHT, TruckBackingEnv
+
+    env = TruckBackingEnv(task, render_mode="rgb_array" if frames else None, render_size=render_size)
+    learning = agent.learning
+    agent.learning = False
+    try:
+        obs, info = env.reset(seed=seed, options=options)
+        states, controls, images = [info["state"]], [], []
+        if frames:
+            images.append(env.render())
+        while True:
+            a = agent.act(obs)
+            obs, _, terminated, truncated, info = env.step(a)
+            states.append(info["state"])
+            controls.append(-env.task.rig.steer if a == RIGHT else env.task.rig.steer)
+            if frames:
+                images.append(env.render())
+            if terminated or truncated:
+                break
+    finally:
+        agent.learning = learning
+        env.close()
+    return Trial(env.task, np.array(states), np.array(controls), bool(info["is_success"]), images or None)
+
+
+def _save(fig, path: Path) -> Path:
+    from somrl.learner.agent import write_atomic
+
+    fmt = path.suffix.lstrip(".").lower()
+    if fmt not in ("png", "svg", "pdf"):
+        raise ValueError(f"out: the file name must end in .png, .svg or .pdf, got {path.name!r}")
+    buf = io.BytesIO()
+    fig.savefig(buf, format=fmt)
+    write_atomic(path, buf.getvalue())
+    return path
+
+
+def trajectory_figure(trial: Trial, path: str | Path, every: int | None = None, title: str | None = None,
+                      size: tuple[float, float] = (7.0, 6.0), dpi: int = 100) -> Path:
+    """The rig every ``every`` steps (default 10; 15 for two trailers), start and end emphasised."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from somrl.plots.scene import draw_goal, draw_rig, scene_limits
+
+    path = Path(path)
+    rig = trial.task.rig
+    every = every or (15 if rig.n_trailers > 1 else 10)
+    if every < 1:
+        raise ValueError(f"every: must be an integer >= 1, got {every}")
+    fig = Figure(figsize=size, dpi=dpi)
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot(1, 1, 1)
+    x0, x1, y0, y1 = scene_limits(rig, trial.states, margin=6.0)
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_aspect("equal")
+    draw_goal(ax, trial.task.target_radius)
+    for k in range(every, len(trial.states) - 1, every):
+        draw_rig(ax, rig, trial.states[k], alpha=0.35, lw=0.6, filled=False)
+    ax.plot(trial.states[:, 0], trial.states[:, 1], color="black", lw=0.6, alpha=0.6)  # rear of the last trailer
+    draw_rig(ax, rig, trial.states[0], u=None)
+    draw_rig(ax, rig, trial.states[-1], u=trial.controls[-1] if len(trial.controls) else None)
+    outcome = "success" if trial.success else "failure"
+    ax.set_title(title or f"{trial.task.name}: {outcome} after {len(trial.controls)} steps "
+                          f"(rig every {every} steps)", fontsize=10)
+    ax.set_xlabel("x (in)")
+    ax.set_ylabel("y (in)")
+    ax.grid(alpha=0.2)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def animate_trial(trial: Trial, path: str | Path, fps: int = 30, every: int = 2) -> Path:
+    """A GIF of the trial from the environment's frames (every ``every``-th frame, last one held)."""
+    from PIL import Image
+
+    from somrl.learner.agent import write_atomic
+
+    path = Path(path)
+    if path.suffix.lower() != ".gif":
+        raise ValueError(f"out: an animation is written as .gif, got {path.name!r}")
+    if not trial.frames:
+        raise ValueError("trial: has no frames; roll it out with frames=True")
+    picked = trial.frames[::every]
+    if picked[-1] is not trial.frames[-1]:
+        picked.append(trial.frames[-1])
+    images = [Image.fromarray(f) for f in picked]
+    durations = [int(1000 * every / fps)] * (len(images) - 1) + [1500]
+    buf = io.BytesIO()
+    images[0].save(buf, format="GIF", save_all=True, append_images=images[1:], duration=durations, loop=0)
+    write_atomic(path, buf.getvalue())
+    return path

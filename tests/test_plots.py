@@ -1,0 +1,58 @@
+"""Figures of one trial: trajectory (PNG/SVG/PDF) and animation (GIF)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from somrl.cli import main
+from somrl.learner import Agent
+from somrl.plots.trajectory import rollout, trajectory_figure
+from somrl.tasks import get_task
+
+
+def _agent(task):
+    return Agent(version=2, units=6, bounds=get_task(task).input_bounds, seed=0)
+
+
+@pytest.mark.parametrize("task", ["small-angles", "two-trailers"])
+def test_trajectory_png_is_not_blank_and_has_the_requested_size(tmp_path, task):
+    import matplotlib.image as mpimg
+
+    trial = rollout(get_task(task), _agent(task), seed=0)
+    assert trial.states.shape[0] == len(trial.controls) + 1
+    path = trajectory_figure(trial, tmp_path / "t.png", size=(5.0, 4.0), dpi=80)
+    img = mpimg.imread(path)
+    assert img.shape[:2] == (320, 400)
+    assert img[..., :3].std() > 0.05  # drawn, not blank
+
+
+def test_explicit_start_and_formats(tmp_path):
+    task = get_task("small-angles")
+    trial = rollout(task, _agent("small-angles"), seed=0, options={"goal_angle": 20.0, "hitch_angles": -5.0})
+    x, y = trial.states[0][:2]
+    assert math.hypot(x, y) == pytest.approx(72.0)
+    for ext, magic in ((".svg", b"<?xml"), (".pdf", b"%PDF-")):
+        p = trajectory_figure(trial, tmp_path / f"t{ext}")
+        assert p.read_bytes()[:5] == magic
+    with pytest.raises(ValueError, match="out: the file name must end in"):
+        trajectory_figure(trial, tmp_path / "t.jpg")
+
+
+def test_cli_trajectory_and_animation(tmp_path, capsys):
+    from PIL import Image
+
+    out = tmp_path / "t.png"
+    assert main(["plot", "trajectory", "--task", "small-angles", "--version", "1", "--units", "4",
+                 "--trials", "20", "--out", str(out)]) == 0
+    assert out.exists() and out.stat().st_size > 1000
+    gif = tmp_path / "a.gif"
+    assert main(["plot", "animate", "--task", "small-angles", "--version", "1", "--units", "4", "--trials", "20",
+                 "--every", "10", "--out", str(gif)]) == 0
+    with Image.open(gif) as im:
+        assert im.size == (400, 400) and im.n_frames > 2
+        frame = np.asarray(im.convert("RGB"))
+        assert frame.std() > 5
+    capsys.readouterr()
+    assert main(["plot", "animate", "--out", str(tmp_path / "a.mp4")]) == 2
+    assert "out: an animation is written as .gif" in capsys.readouterr().err
