@@ -56,3 +56,48 @@ def test_cli_trajectory_and_animation(tmp_path, capsys):
     capsys.readouterr()
     assert main(["plot", "animate", "--out", str(tmp_path / "a.mp4")]) == 2
     assert "out: an animation is written as .gif" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("version, task", [(2, "small-angles"), (4, "small-angles"), (6, "large-angles"),
+                                           (3, "two-trailers")])
+def test_partition_colours_are_the_policy(tmp_path, version, task):
+    """The figure colours each point by Agent.actions, which must equal agent.act point by point."""
+    import matplotlib.image as mpimg
+
+    from somrl.learner import LearnerConfig
+    from somrl.plots.partitions import partition_figure, train_snapshots
+
+    t = get_task(task)
+    cfg = LearnerConfig(version=version, units=4)
+    snaps = train_snapshots(t, cfg, [0, 30])
+    assert snaps[0][0] == 0 and snaps[1][0] == 30
+    assert not np.array_equal(snaps[0][1].out_w, snaps[1][1].out_w)  # learning happened between snapshots
+    agent = Agent.from_system(cfg, t.input_bounds, snaps[1][1])
+    agent.learning = False
+    rng = np.random.default_rng(0)
+    pts = rng.uniform(t.input_bounds[:, 0], t.input_bounds[:, 1], (400, t.n_inputs))
+    np.testing.assert_array_equal(agent.actions(pts), [agent.act(p) for p in pts])
+    path = partition_figure(t, cfg, snaps, tmp_path / "p.png", resolution=60)
+    img = mpimg.imread(path)
+    assert img.shape[1] > img.shape[0] and img[..., :3].std() > 0.05
+
+
+def test_snapshots_continue_one_run():
+    """Snapshots taken in chunks equal one uninterrupted batch run."""
+    from somrl.learner import LearnerConfig
+    from somrl.plots.partitions import train_snapshots
+    from somrl.runner import run_batch
+
+    cfg = LearnerConfig(version=6, units=4)
+    snaps = train_snapshots(get_task("small-angles"), cfg, [0, 7, 40], seed=3)
+    full = run_batch("small-angles", cfg, runs=1, trials=40, seed=3, keep_first=True)
+    np.testing.assert_array_equal(snaps[-1][1].out_w, full.first_system.out_w)
+    np.testing.assert_array_equal(snaps[-1][1].in_w, full.first_system.in_w)
+
+
+def test_cli_partitions(tmp_path):
+    out = tmp_path / "p.svg"
+    assert main(["plot", "partitions", "--task", "two-trailers", "--version", "5", "--units", "3",
+                 "--after", "0,10", "--slice", "2", "--out", str(out)]) == 0
+    assert out.read_bytes()[:5] == b"<?xml"
+    assert main(["plot", "partitions", "--after", "x", "--out", str(tmp_path / "x.png")]) == 2

@@ -309,7 +309,7 @@ def report(
         typer.echo(str(p))
 
 
-plot_app = typer.Typer(help="Figures of one trial: trajectories and animations.", no_args_is_help=True)
+plot_app = typer.Typer(help="Figures: trajectories, animations, partitions.", no_args_is_help=True)
 app.add_typer(plot_app, name="plot")
 
 
@@ -406,6 +406,31 @@ def plot_animate(
     trial = rollout(t, agent, seed=trial_seed, options=_start_options(distance, goal_angle, hitch_angles),
                     frames=True, render_size=(400, 400))
     typer.echo(str(animate_trial(trial, out, fps=fps, every=every)))
+
+
+@plot_app.command("partitions")
+def plot_partitions(
+    out: str = typer.Option(..., "--out", help="Output file (.png, .svg or .pdf)."),
+    task: str = typer.Option("small-angles", "--task", help="Task name."),
+    version: int = typer.Option(6, "--version", "-v", help="Version 1-6."),
+    units: int = typer.Option(6, "--units", "-u", help="Units per input."),
+    after: str = typer.Option("0,50,500", "--after", help="Snapshots after these trial counts."),
+    seed: int = typer.Option(0, "--seed", help="Seed of the run (run 0 of this seed)."),
+    slice_at: float = typer.Option(0.0, "--slice", help="Two trailers: the hitch-2 angle of the slice (degrees)."),
+    overrides: list[str] = typer.Option(None, "--set", help="Override a config field."),
+) -> None:
+    """The partition of the input space after chosen trials, coloured by the learned action."""
+    from pathlib import Path
+
+    from somrl.plots.partitions import partition_figure, train_snapshots
+    from somrl.runner.grid import parse_int_set
+
+    if Path(out).suffix.lower() not in (".png", ".svg", ".pdf"):
+        raise ValueError(f"out: the file name must end in .png, .svg or .pdf, got {out!r}")
+    t = _task(task)
+    config = _config(version, units, overrides)
+    snaps = train_snapshots(t, config, parse_int_set(after, "after", 0, 10**6), seed=seed)
+    typer.echo(str(partition_figure(t, config, snaps, out, slice_at=slice_at)))
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -133,10 +133,18 @@ class Agent:
         if self.learning:
             end_trial(self._p, self.system, bool(success))
 
+    def units_of(self, points) -> np.ndarray:
+        """The responding unit (flat label) for each input point ``(n, d)``, without learning."""
+        from somrl.partition.kernels import classify_many
+
+        pts = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, self.d))
+        out = np.empty(pts.shape[0], dtype=np.int64)
+        classify_many(self._p.partition, self.system.in_w, pts, out)
+        return out
+
     def actions(self, points) -> np.ndarray:
-        """Actions for many input points ``(n, d)`` without learning (e.g. for partition plots)."""
-        pts = np.asarray(points, dtype=np.float64).reshape(-1, self.d)
-        return np.array([act(self._p, self.system, np.ascontiguousarray(x), False) for x in pts], dtype=np.int64)
+        """Actions for many input points ``(n, d)`` without learning: 1 where the unit's weight > 0."""
+        return (self.system.out_w[self.units_of(points)] > 0.0).astype(np.int64)
 
     # ------------------------------------------------------------------ persistence
     def save(self, path: str | os.PathLike, **metadata) -> None:

@@ -24,7 +24,7 @@ from somrl.lattice import neighbourhood, radius_of_width
 
 FIXED, DIRECT, INDEXED = 0, 1, 2
 
-__all__ = ["init_input_weights", "classify", "som_width", "learn_partition"]
+__all__ = ["init_input_weights", "classify", "classify_many", "som_width", "learn_partition"]
 
 
 @njit(cache=True)
@@ -113,6 +113,15 @@ def classify(partition: int, in_w: np.ndarray, x: np.ndarray, guess: int = -1) -
     for i in range(d):
         s = s * eta + _nearest_1d(in_w[i], x[i])
     return s
+
+
+@njit(cache=True)
+def classify_many(partition: int, in_w: np.ndarray, points: np.ndarray, out: np.ndarray) -> None:
+    """``classify`` for each row of ``points`` (n, d), into ``out`` (n,) (for figures and analysis)."""
+    guess = -1
+    for k in range(points.shape[0]):
+        guess = classify(partition, in_w, points[k], guess)
+        out[k] = guess
 
 
 @njit(cache=True, inline="always")

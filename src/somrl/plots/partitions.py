@@ -1,0 +1,129 @@
+"""Learned partitions of the input space (Figures 4.9-4.12, 4.16, 6.1), coloured by the action.
+
+Each panel shows, over the first two inputs (for three inputs: a slice at a fixed value of the
+third), the action the system takes at every point — the colour is computed by the system's own
+classification, so it is the policy exactly — with the boundaries between partition regions
+(Manhattan-distance cells for a direct map, rectangles for indexed and fixed partitions), and
+the units: a direct map's lattice with its topology lines, an indexed or fixed partition's unit
+positions along each axis.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["train_snapshots", "partition_figure"]
+
+LEFT_COLOR, RIGHT_COLOR = "#9ecae1", "#fdae6b"
+
+
+def train_snapshots(task, config, after: list[int], seed: int = 0, run: int = 0):
+    """Copies of run ``run``'s system after each trial count in ``after`` (0 = the initial weights).
+
+    Training is one run of the batch runner continued chunk by chunk with the same generators,
+    so the snapshots are those of an uninterrupted run.
+    """
+    from somrl.learner.system import allocate, init_system
+    from somrl.runner.batch import STEP_CAP, run_task, task_arguments
+    from somrl.runner.seeds import generators
+
+    if sorted(set(after)) != list(after) or any(a < 0 for a in after):
+        raise ValueError(f"after: must be increasing trial counts >= 0, got {after}")
+    p = config.kernel_params(task.n_inputs)
+    s = allocate(p)
+    rng_agent, rng_env = generators(seed, run)
+    targs = task_arguments(task)
+    init_system(rng_agent, p, targs[0], targs[1], s)
+    done, out = 0, []
+    for a in after:
+        n = a - done
+        if n > 0:
+            run_task(p, s, rng_agent, rng_env, *targs, n, True, False, STEP_CAP, np.zeros(n, np.bool_),
+                     np.zeros(n, np.int64))
+            done = a
+        out.append((a, type(s)(*(x.copy() for x in s))))
+    return out
+
+
+def _edges(labels: np.ndarray) -> np.ndarray:
+    e = np.zeros(labels.shape, dtype=bool)
+    e[:-1, :] |= labels[:-1, :] != labels[1:, :]
+    e[:, :-1] |= labels[:, :-1] != labels[:, 1:]
+    return e
+
+
+def partition_figure(task, config, snaps, path: str | Path, resolution: int = 240, slice_at: float = 0.0,
+                     size_per_panel: float = 3.6, dpi: int = 100) -> Path:
+    """One panel per snapshot ``(trials, SystemArrays)``; written by the file's extension."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.colors import ListedColormap
+    from matplotlib.figure import Figure
+    from matplotlib.patches import Patch
+
+    from somrl.learner.agent import Agent, write_atomic
+
+    path = Path(path)
+    fmt = path.suffix.lstrip(".").lower()
+    if fmt not in ("png", "svg", "pdf"):
+        raise ValueError(f"out: the file name must end in .png, .svg or .pdf, got {path.name!r}")
+    bounds = task.input_bounds
+    d = bounds.shape[0]
+    names = task.input_names
+    xs = np.linspace(bounds[0, 0], bounds[0, 1], resolution)
+    ys = np.linspace(bounds[-1, 0], bounds[-1, 1], resolution)  # the goal angle on the vertical axis
+    gx, gy = np.meshgrid(xs, ys)
+    pts = np.zeros((gx.size, d))
+    pts[:, 0] = gx.ravel()
+    pts[:, -1] = gy.ravel()
+    if d == 3:
+        pts[:, 1] = math.radians(slice_at)
+    n = len(snaps)
+    fig = Figure(figsize=(size_per_panel * n, size_per_panel + 0.6), dpi=dpi)
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(1, n, squeeze=False)[0]
+    deg = np.degrees
+    extent = (deg(xs[0]), deg(xs[-1]), deg(ys[0]), deg(ys[-1]))
+    for ax, (trials, system) in zip(axes, snaps):
+        agent = Agent.from_system(config, bounds, system)
+        units = agent.units_of(pts).reshape(gx.shape)
+        acts = (system.out_w[units] > 0).astype(float)
+        ax.imshow(acts, origin="lower", extent=extent, aspect="auto", cmap=ListedColormap([LEFT_COLOR, RIGHT_COLOR]),
+                  vmin=0, vmax=1, interpolation="nearest")
+        edges = np.ma.masked_where(~_edges(units), np.ones(units.shape))
+        ax.imshow(edges, origin="lower", extent=extent, aspect="auto", cmap=ListedColormap(["#333333"]),
+                  interpolation="nearest", alpha=0.8)
+        w = system.in_w
+        if config.partition == "direct":
+            eta = config.units
+            lattice = deg(w).reshape((eta,) * d + (d,))
+            if d == 2:
+                for i in range(eta):
+                    ax.plot(lattice[i, :, 0], lattice[i, :, 1], color="black", lw=0.7)
+                    ax.plot(lattice[:, i, 0], lattice[:, i, 1], color="black", lw=0.7)
+            ax.plot(deg(w[:, 0]), deg(w[:, -1]), "o", color="black", ms=2.5)
+        else:
+            for v in deg(w[0]):
+                ax.axvline(v, color="black", lw=0.5, ls=":")
+            for v in deg(w[-1]):
+                ax.axhline(v, color="black", lw=0.5, ls=":")
+            ax.plot(deg(w[0]), np.full(w.shape[1], extent[2]), "^", color="black", ms=5, clip_on=False)
+            ax.plot(np.full(w.shape[1], extent[0]), deg(w[-1]), ">", color="black", ms=5, clip_on=False)
+        ax.set_xlim(extent[0], extent[1])
+        ax.set_ylim(extent[2], extent[3])
+        ax.set_xlabel(f"{names[0]} angle (deg)")
+        ax.set_ylabel(f"{names[-1]} angle (deg)")
+        ax.set_title(f"after {trials} trials", fontsize=10)
+    sl = f", slice {names[1]} = {slice_at:g} deg" if d == 3 else ""
+    fig.suptitle(f"{task.name}, version {config.version} ({config.partition}, {config.response}), "
+                 f"{config.units} units/input{sl}", fontsize=10)
+    fig.legend(handles=[Patch(color=LEFT_COLOR, label="left (w <= 0)"), Patch(color=RIGHT_COLOR, label="right (w > 0)")],
+               loc="lower center", ncol=2, fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0, 0.06, 1, 0.94))
+    buf = io.BytesIO()
+    fig.savefig(buf, format=fmt)
+    write_atomic(path, buf.getvalue())
+    return path
