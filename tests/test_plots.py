@@ -101,3 +101,32 @@ def test_cli_partitions(tmp_path):
                  "--after", "0,10", "--slice", "2", "--out", str(out)]) == 0
     assert out.read_bytes()[:5] == b"<?xml"
     assert main(["plot", "partitions", "--after", "x", "--out", str(tmp_path / "x.png")]) == 2
+
+
+def test_bootstrap_band_brackets_the_mean_and_narrows_with_runs():
+    from somrl.plots.curves import bootstrap_band
+
+    rng = np.random.default_rng(0)
+    few = rng.random((10, 50)) < 0.5
+    many = rng.random((400, 50)) < 0.5
+    lo, hi = bootstrap_band(few)
+    m = 100 * few.mean(axis=0)
+    assert np.all(lo <= m + 1e-9) and np.all(m <= hi + 1e-9)
+    lo2, hi2 = bootstrap_band(many)
+    assert (hi2 - lo2).mean() < (hi - lo).mean() / 3  # about sqrt(40) narrower
+    assert np.all(bootstrap_band(np.ones((5, 4), bool))[0] == 100)
+
+
+def test_cli_curves_from_a_store(tmp_path, capsys):
+    import matplotlib.image as mpimg
+
+    store = tmp_path / "s"
+    assert main(["reproduce", "--out", str(store), "--case", "1", "--units", "3", "--runs", "3", "--trials", "30",
+                 "--no-progress"]) == 0
+    out = tmp_path / "c.png"
+    assert main(["plot", "curves", str(store), "--case", "1", "--units", "3", "--out", str(out)]) == 0
+    img = mpimg.imread(out)
+    assert img.shape[:2] == (1000, 850) and img[..., :3].std() > 0.05
+    capsys.readouterr()
+    assert main(["plot", "curves", str(store), "--case", "2", "--units", "3", "--out", str(out)]) == 2
+    assert "no cell of case 2" in capsys.readouterr().err

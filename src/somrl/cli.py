@@ -433,6 +433,29 @@ def plot_partitions(
     typer.echo(str(partition_figure(t, config, snaps, out, slice_at=slice_at)))
 
 
+@plot_app.command("curves")
+def plot_curves(
+    store_dir: str = typer.Argument(..., help="A result store written by `somrl reproduce`."),
+    case: int = typer.Option(..., "--case", help="Case 1, 2 or 3."),
+    units: int = typer.Option(..., "--units", help="Units per input."),
+    out: str = typer.Option(..., "--out", help="Output file (.png, .svg or .pdf)."),
+) -> None:
+    """The six-panel learning-curve page of one experiment set, with 95 % bootstrap bands."""
+    from pathlib import Path
+
+    from somrl.plots.curves import learning_curve_pages
+    from somrl.store import ResultStore
+
+    if Path(out).suffix.lower() not in (".png", ".svg", ".pdf"):
+        raise ValueError(f"out: the file name must end in .png, .svg or .pdf, got {out!r}")
+    cells = [c for c in ResultStore(store_dir, create=False).cells()
+             if (c.request.case, c.request.units) == (case, units)]
+    if not cells:
+        raise ValueError(f"case, units: {store_dir} holds no cell of case {case} with {units} units")
+    pages = learning_curve_pages(cells, Path(out).parent, only=(case, units), path=Path(out))
+    typer.echo(str(pages[0]))
+
+
 def main(argv: list[str] | None = None) -> int:
     """Console-script entry point: usage errors and bad input become one line and exit code 2."""
     try:

@@ -6,12 +6,30 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["learning_curve_pages", "six_panel_page"]
+__all__ = ["learning_curve_pages", "six_panel_page", "bootstrap_band"]
 
 LAYOUT = {1: (0, 0), 2: (0, 1), 3: (1, 0), 4: (1, 1), 5: (2, 0), 6: (2, 1)}  # Table 5.1
 NAMES = {1: "fixed & individual", 2: "fixed & cooperative", 3: "direct & individual",
          4: "direct & cooperative", 5: "indexed & individual", 6: "indexed & cooperative"}
 CASE_NAMES = {1: "small angles", 2: "large angles", 3: "two trailers"}
+
+
+def bootstrap_band(success: np.ndarray, level: float = 0.95, resamples: int = 1000, seed: int = 0):
+    """Per-trial percentile bootstrap band (percent) of the mean over runs of ``success`` (runs, trials).
+
+    Each resample draws runs with replacement; its per-trial mean is a multinomial count vector
+    times the success matrix, so all trials are resampled together.
+    """
+    s = np.asarray(success, dtype=np.float64)
+    runs = s.shape[0]
+    if runs < 2:
+        m = 100 * s.mean(axis=0)
+        return m, m
+    rng = np.random.default_rng(seed)
+    counts = rng.multinomial(runs, np.full(runs, 1.0 / runs), size=resamples).astype(np.float64)
+    means = 100.0 * (counts @ s) / runs  # (resamples, trials)
+    a = (1 - level) / 2
+    return np.quantile(means, a, axis=0), np.quantile(means, 1 - a, axis=0)
 
 
 def six_panel_page(curves: dict[int, np.ndarray], title: str, path: Path, thesis: dict[int, float] | None = None) -> Path:
@@ -34,6 +52,8 @@ def six_panel_page(curves: dict[int, np.ndarray], title: str, path: Path, thesis
             continue
         s = np.asarray(curves[v], dtype=np.float64)
         trials = np.arange(1, s.shape[1] + 1)
+        lo, hi = bootstrap_band(s)
+        ax.fill_between(trials, lo, hi, color="#1f5fa8", alpha=0.25, lw=0)
         ax.plot(trials, 100 * s.mean(axis=0), lw=0.8, color="#1f5fa8")
         ult = 100 * s[:, -50:].mean()
         label = f"{v}. {NAMES[v]}  ({ult:.1f} %"
@@ -55,8 +75,9 @@ def six_panel_page(curves: dict[int, np.ndarray], title: str, path: Path, thesis
     return path
 
 
-def learning_curve_pages(cells, out_dir: Path, fmt: str = "png") -> list[Path]:
-    """One page per experiment set (case, units) found among ``cells``."""
+def learning_curve_pages(cells, out_dir: Path, fmt: str = "png", only: tuple[int, int] | None = None,
+                         path: Path | None = None) -> list[Path]:
+    """One page per experiment set (case, units) found among ``cells`` (or just ``only``, to ``path``)."""
     from somrl.report.tables import thesis_values
 
     out_dir = Path(out_dir)
@@ -70,8 +91,12 @@ def learning_curve_pages(cells, out_dir: Path, fmt: str = "png") -> list[Path]:
         runs[(r.case, r.units)] = r.runs
     pages = []
     for (case, units), curves in sorted(sets.items()):
+        if only is not None and (case, units) != only:
+            continue
         th = {v: thesis[(case, units, v)] for v in range(1, 7) if (case, units, v) in thesis}
         title = (f"Case {case} ({CASE_NAMES.get(case, '')}), {units} units per dimension\n"
-                 f"success rate vs trial, mean of {runs[(case, units)]} runs (dashed: the thesis's ultimate success rate)")
-        pages.append(six_panel_page(curves, title, out_dir / f"case{case}-u{units:02d}.{fmt}", th))
+                 f"success rate vs trial, mean of {runs[(case, units)]} runs with a 95 % bootstrap band "
+                 f"(dashed: the thesis's ultimate success rate)")
+        target = path if path is not None else out_dir / f"case{case}-u{units:02d}.{fmt}"
+        pages.append(six_panel_page(curves, title, Path(target), th))
     return pages
