@@ -95,8 +95,8 @@ def learning_curve_pages(cells, out_dir: Path, fmt: str = "png", only: tuple[int
             continue
         th = {v: thesis[(case, units, v)] for v in range(1, 7) if (case, units, v) in thesis}
         title = (f"Case {case} ({CASE_NAMES.get(case, '')}), {units} units per dimension\n"
-                 f"success rate vs trial, mean of {runs[(case, units)]} runs with a 95 % bootstrap band "
-                 f"(dashed: the thesis's ultimate success rate)")
+                 f"success rate vs trial: mean of {runs[(case, units)]} runs, 95 % bootstrap band; "
+                 f"dashed: the thesis's ultimate success rate")
         target = path if path is not None else out_dir / f"case{case}-u{units:02d}.{fmt}"
         pages.append(six_panel_page(curves, title, Path(target), th))
     return pages
