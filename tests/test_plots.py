@@ -130,3 +130,20 @@ def test_cli_curves_from_a_store(tmp_path, capsys):
     capsys.readouterr()
     assert main(["plot", "curves", str(store), "--case", "2", "--units", "3", "--out", str(out)]) == 2
     assert "no cell of case 2" in capsys.readouterr().err
+
+
+def test_run_figure(tmp_path, capsys):
+    import matplotlib.image as mpimg
+
+    store = tmp_path / "s"
+    assert main(["reproduce", "--out", str(store), "--case", "1", "--units", "4", "--versions", "2", "--runs", "3",
+                 "--trials", "60", "--no-progress"]) == 0
+    out = tmp_path / "r.png"
+    assert main(["plot", "run", str(store), "--case", "1", "--units", "4", "--version", "2", "--run", "1",
+                 "--out", str(out)]) == 0
+    img = mpimg.imread(out)
+    assert img.shape[:2] == (380, 650) and img[..., :3].std() > 0.05
+    capsys.readouterr()
+    assert main(["plot", "run", str(store), "--case", "1", "--units", "4", "--version", "2", "--run", "3",
+                 "--out", str(out)]) == 2
+    assert "run: must be in 0-2" in capsys.readouterr().err

@@ -456,6 +456,35 @@ def plot_curves(
     typer.echo(str(pages[0]))
 
 
+@plot_app.command("run")
+def plot_run(
+    store_dir: str = typer.Argument(..., help="A result store written by `somrl reproduce`."),
+    case: int = typer.Option(..., "--case", help="Case 1, 2 or 3."),
+    units: int = typer.Option(..., "--units", help="Units per input."),
+    version: int = typer.Option(..., "--version", "-v", help="Version 1-6."),
+    run: int = typer.Option(0, "--run", help="Which run of the cell to draw."),
+    block: int = typer.Option(10, "--block", help="Trials per block."),
+    out: str = typer.Option(..., "--out", help="Output file (.png, .svg or .pdf)."),
+) -> None:
+    """One run over blocks of trials, on the background of its cell's average (as Figures 5.31-5.42)."""
+    from pathlib import Path
+
+    from somrl.plots.curves import robot_run_figure
+    from somrl.store import ResultStore
+
+    if Path(out).suffix.lower() not in (".png", ".svg", ".pdf"):
+        raise ValueError(f"out: the file name must end in .png, .svg or .pdf, got {out!r}")
+    cells = [c for c in ResultStore(store_dir, create=False).cells()
+             if (c.request.case, c.request.units, c.request.version) == (case, units, version)]
+    if not cells:
+        raise ValueError(f"case, units, version: {store_dir} holds no such cell")
+    cell = cells[0]
+    if not 0 <= run < cell.success.shape[0]:
+        raise ValueError(f"run: must be in 0-{cell.success.shape[0] - 1}, got {run}")
+    title = f"case {case}, version {version}, {units} units/input: run {run}"
+    typer.echo(str(robot_run_figure(cell.success[run], cell.success, Path(out), block=block, title=title)))
+
+
 def main(argv: list[str] | None = None) -> int:
     """Console-script entry point: usage errors and bad input become one line and exit code 2."""
     try:

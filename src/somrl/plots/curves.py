@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["learning_curve_pages", "six_panel_page", "bootstrap_band"]
+__all__ = ["learning_curve_pages", "six_panel_page", "bootstrap_band", "robot_run_figure"]
 
 LAYOUT = {1: (0, 0), 2: (0, 1), 3: (1, 0), 4: (1, 1), 5: (2, 0), 6: (2, 1)}  # Table 5.1
 NAMES = {1: "fixed & individual", 2: "fixed & cooperative", 3: "direct & individual",
@@ -100,3 +100,45 @@ def learning_curve_pages(cells, out_dir: Path, fmt: str = "png", only: tuple[int
         target = path if path is not None else out_dir / f"case{case}-u{units:02d}.{fmt}"
         pages.append(six_panel_page(curves, title, Path(target), th))
     return pages
+
+
+def robot_run_figure(run_success: np.ndarray, background: np.ndarray, path: Path, block: int = 10,
+                     title: str = "") -> Path:
+    """One run's success rate over blocks of ``block`` trials, over the per-trial average of many
+    simulated runs (``background``: (runs, trials) success), as Figures 5.31-5.42."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from somrl.learner.agent import write_atomic
+
+    run = np.asarray(run_success, dtype=np.float64).ravel()
+    bg = np.asarray(background, dtype=np.float64)
+    if block < 1:
+        raise ValueError(f"block: must be an integer >= 1, got {block}")
+    n_blocks = run.shape[0] // block
+    if n_blocks < 1:
+        raise ValueError(f"run: needs at least {block} trials, got {run.shape[0]}")
+    fig = Figure(figsize=(6.5, 3.8), dpi=100)
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot(1, 1, 1)
+    trials = np.arange(1, bg.shape[1] + 1)
+    ax.plot(trials, 100 * bg.mean(axis=0), color="#bbbbbb", lw=0.8,
+            label=f"simulation, mean of {bg.shape[0]} runs")
+    rates = 100 * run[: n_blocks * block].reshape(n_blocks, block).mean(axis=1)
+    edges = np.arange(n_blocks + 1) * block + 0.5
+    ax.stairs(rates, edges, color="#1f5fa8", lw=1.5, label=f"this run, blocks of {block} trials")
+    ax.set_ylim(0, 100)
+    ax.set_xlim(0.5, max(run.shape[0], bg.shape[1]) + 0.5)
+    ax.set_xlabel("trial")
+    ax.set_ylabel("success rate (%)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="lower right")
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    import io
+
+    path = Path(path)
+    buf = io.BytesIO()
+    fig.savefig(buf, format=path.suffix.lstrip(".") or "png")
+    write_atomic(path, buf.getvalue())
+    return path
