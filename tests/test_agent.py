@@ -97,3 +97,16 @@ def test_load_rejects_corrupt_and_foreign_files(tmp_path):
         load_system(wrong)
     with pytest.raises(ValueError, match="does not exist"):
         load_system(tmp_path / "missing.npz")
+
+
+def test_saved_files_get_the_usual_permissions(tmp_path):
+    import os
+    import stat
+
+    agent = Agent(bounds=[(0, 1)], version=1, units=2, seed=0)
+    path = tmp_path / "a.npz"
+    agent.save(path)
+    umask = os.umask(0)
+    os.umask(umask)
+    assert stat.S_IMODE(path.stat().st_mode) == 0o666 & ~umask
+    assert [p.name for p in tmp_path.iterdir()] == ["a.npz"]  # no temporary file left
