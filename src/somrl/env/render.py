@@ -59,7 +59,7 @@ class Renderer:
         ax = self.ax
         ax.clear()
         x0, x1, y0, y1 = self.limits
-        nx0, nx1, ny0, ny1 = scene_limits(self.task.rig, state, margin=4.0)
+        nx0, nx1, ny0, ny1 = scene_limits(self.task.rig, state, margin=2.0, square=False)
         if nx0 < x0 or nx1 > x1 or ny0 < y0 or ny1 > y1:  # the rig left the view: widen it
             self.limits = scene_limits(self.task.rig, state, margin=max(x1 - x0, y1 - y0) / 2)
             x0, x1, y0, y1 = self.limits

@@ -78,8 +78,10 @@ def draw_rig(
                     alpha=alpha, solid_capstyle="butt")
 
 
-def scene_limits(rig: Rig, states: np.ndarray, margin: float = 6.0) -> tuple[float, float, float, float]:
-    """Square axis limits holding the goal and every rig position in ``states`` (n, state_size)."""
+def scene_limits(rig: Rig, states: np.ndarray, margin: float = 6.0, square: bool = True
+                 ) -> tuple[float, float, float, float]:
+    """Axis limits holding the goal and every rig position in ``states`` (n, state_size):
+    a square around them, or (``square=False``) their bounding box plus the margin."""
     states = np.atleast_2d(np.asarray(states, dtype=np.float64))
     pts = [np.zeros((1, 2))]
     for s in states:
@@ -88,6 +90,8 @@ def scene_limits(rig: Rig, states: np.ndarray, margin: float = 6.0) -> tuple[flo
     allp = np.concatenate(pts)
     lo = allp.min(axis=0) - margin
     hi = allp.max(axis=0) + margin
+    if not square:
+        return lo[0], hi[0], lo[1], hi[1]
     c = (lo + hi) / 2
     half = max(hi - lo) / 2
     return c[0] - half, c[0] + half, c[1] - half, c[1] + half
