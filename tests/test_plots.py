@@ -147,3 +147,48 @@ def test_run_figure(tmp_path, capsys):
     assert main(["plot", "run", str(store), "--case", "1", "--units", "4", "--version", "2", "--run", "3",
                  "--out", str(out)]) == 2
     assert "run: must be in 0-2" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("task", ["small-angles", "large-angles", "two-trailers"])
+@pytest.mark.parametrize("version", [1, 3, 5])
+def test_partition_panels_cover_the_input_bounds(task, version):
+    """The drawn regions (rectangles or direct-map cells) span the bounds edge to edge, every point
+    of the panel belongs to a unit, and every region met is a valid output unit."""
+    from somrl.learner import LearnerConfig
+    from somrl.plots.partitions import panel_points, train_snapshots
+
+    t = get_task(task)
+    xs, ys, pts = panel_points(t, resolution=50)
+    assert (xs[0], xs[-1]) == tuple(t.input_bounds[0]) and (ys[0], ys[-1]) == tuple(t.input_bounds[-1])
+    cfg = LearnerConfig(version=version, units=4)
+    snaps = train_snapshots(t, cfg, [0, 20])
+    agent = Agent.from_system(cfg, t.input_bounds, snaps[-1][1])
+    units = agent.units_of(pts)
+    assert units.min() >= 0 and units.max() < 4 ** t.n_inputs
+    if version in (1, 5):  # rectangles: the first input's coordinate depends on the column alone and
+        lab = units.reshape(50, 50)  # the goal angle's on the row alone (rows: goal, columns: first input)
+        first = lab // 4 ** (t.n_inputs - 1)
+        last = lab % 4
+        assert np.all(first == first[:1, :]) and np.all(last == last[:, :1])
+        assert len(np.unique(first)) > 1 and len(np.unique(last)) > 1
+
+
+def test_curves_from_train_json(tmp_path, capsys):
+    import json as _json
+
+    import matplotlib.image as mpimg
+
+    assert main(["train", "--task", "small-angles", "--version", "2", "--units", "4", "--runs", "3",
+                 "--trials", "40", "--json"]) == 0
+    data = _json.loads(capsys.readouterr().out)
+    assert len(data["success_by_run"]) == 3 and len(data["success_by_run"][0]) == 40
+    src = tmp_path / "r.json"
+    src.write_text(_json.dumps(data))
+    out = tmp_path / "c.png"
+    assert main(["plot", "curves", str(src), "--out", str(out)]) == 0
+    assert mpimg.imread(out)[..., :3].std() > 0.05
+    bad = tmp_path / "bad.json"
+    bad.write_text("{}")
+    capsys.readouterr()
+    assert main(["plot", "curves", str(bad), "--out", str(out)]) == 2
+    assert "not the JSON output" in capsys.readouterr().err

@@ -176,6 +176,7 @@ def train(
             "trials": result.trials, "seed": seed, "ultimate_success_rate": usr,
             "success_rate_by_block": [{"first": a, "last": b, "percent": r} for a, b, r in result.block_rates()],
             "success_rate_by_trial": result.success_rate_by_trial().tolist(),
+            "success_by_run": ["".join("1" if b else "0" for b in row) for row in result.success],
             "mean_trial_length": float(result.lengths.mean()), "wall_seconds": wall,
             "config": config.to_dict(),
         }))
@@ -435,23 +436,40 @@ def plot_partitions(
 
 @plot_app.command("curves")
 def plot_curves(
-    store_dir: str = typer.Argument(..., help="A result store written by `somrl reproduce`."),
-    case: int = typer.Option(..., "--case", help="Case 1, 2 or 3."),
-    units: int = typer.Option(..., "--units", help="Units per input."),
+    source: str = typer.Argument(..., help="A result store (`somrl reproduce`) or a JSON file (`somrl train --json`)."),
+    case: int = typer.Option(None, "--case", help="With a store: case 1, 2 or 3."),
+    units: int = typer.Option(None, "--units", help="With a store: units per input."),
     out: str = typer.Option(..., "--out", help="Output file (.png, .svg or .pdf)."),
 ) -> None:
-    """The six-panel learning-curve page of one experiment set, with 95 % bootstrap bands."""
+    """Learning curves with 95 % bootstrap bands: a store's six-panel page, or one `train` result."""
     from pathlib import Path
 
-    from somrl.plots.curves import learning_curve_pages
-    from somrl.store import ResultStore
+    from somrl.plots.curves import learning_curve_pages, single_curve_figure
 
     if Path(out).suffix.lower() not in (".png", ".svg", ".pdf"):
         raise ValueError(f"out: the file name must end in .png, .svg or .pdf, got {out!r}")
-    cells = [c for c in ResultStore(store_dir, create=False).cells()
+    src = Path(source)
+    if src.is_file():
+        try:
+            data = json.loads(src.read_text())
+            rows = data["success_by_run"]
+            import numpy as np
+
+            success = np.array([[c == "1" for c in r] for r in rows], dtype=bool)
+            title = (f"{data['task']}, version {data['version']}, {data['units']} units/input: "
+                     f"mean of {success.shape[0]} runs, 95 % bootstrap band")
+        except (ValueError, KeyError, TypeError):
+            raise ValueError(f"source: {source} is not the JSON output of `somrl train --json`") from None
+        typer.echo(str(single_curve_figure(success, Path(out), title)))
+        return
+    if case is None or units is None:
+        raise ValueError("case, units: give --case and --units to plot from a result store")
+    from somrl.store import ResultStore
+
+    cells = [c for c in ResultStore(source, create=False).cells()
              if (c.request.case, c.request.units) == (case, units)]
     if not cells:
-        raise ValueError(f"case, units: {store_dir} holds no cell of case {case} with {units} units")
+        raise ValueError(f"case, units: {source} holds no cell of case {case} with {units} units")
     pages = learning_curve_pages(cells, Path(out).parent, only=(case, units), path=Path(out))
     typer.echo(str(pages[0]))
 

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["learning_curve_pages", "six_panel_page", "bootstrap_band", "robot_run_figure"]
+__all__ = ["learning_curve_pages", "six_panel_page", "single_curve_figure", "bootstrap_band", "robot_run_figure"]
 
 LAYOUT = {1: (0, 0), 2: (0, 1), 3: (1, 0), 4: (1, 1), 5: (2, 0), 6: (2, 1)}  # Table 5.1
 NAMES = {1: "fixed & individual", 2: "fixed & cooperative", 3: "direct & individual",
@@ -134,6 +134,36 @@ def robot_run_figure(run_success: np.ndarray, background: np.ndarray, path: Path
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="lower right")
     ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    import io
+
+    path = Path(path)
+    buf = io.BytesIO()
+    fig.savefig(buf, format=path.suffix.lstrip(".") or "png")
+    write_atomic(path, buf.getvalue())
+    return path
+
+
+def single_curve_figure(success: np.ndarray, path: Path, title: str = "") -> Path:
+    """One learning curve (runs, trials) with its 95 % bootstrap band."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from somrl.learner.agent import write_atomic
+
+    s = np.asarray(success, dtype=np.float64)
+    fig = Figure(figsize=(6.5, 3.8), dpi=100)
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot(1, 1, 1)
+    trials = np.arange(1, s.shape[1] + 1)
+    lo, hi = bootstrap_band(s)
+    ax.fill_between(trials, lo, hi, color="#1f5fa8", alpha=0.25, lw=0)
+    ax.plot(trials, 100 * s.mean(axis=0), lw=0.8, color="#1f5fa8")
+    ax.set_ylim(0, 100)
+    ax.set_xlabel("trial")
+    ax.set_ylabel("success rate (%)")
+    ax.grid(alpha=0.3)
+    ax.set_title(title, fontsize=9)
     fig.tight_layout()
     import io
 

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["train_snapshots", "partition_figure"]
+__all__ = ["train_snapshots", "panel_points", "partition_figure"]
 
 LEFT_COLOR, RIGHT_COLOR = "#9ecae1", "#fdae6b"
 
@@ -56,6 +56,23 @@ def _edges(labels: np.ndarray) -> np.ndarray:
     return e
 
 
+def panel_points(task, resolution: int = 240, slice_at: float = 0.0):
+    """The grid a partition panel is computed on: it spans the task's input bounds edge to edge
+    (first input across, the goal angle up; for three inputs the middle one fixed at ``slice_at``
+    degrees). Returns ``(xs, ys, points)`` with points of shape (resolution**2, d)."""
+    bounds = task.input_bounds
+    d = bounds.shape[0]
+    xs = np.linspace(bounds[0, 0], bounds[0, 1], resolution)
+    ys = np.linspace(bounds[-1, 0], bounds[-1, 1], resolution)
+    gx, gy = np.meshgrid(xs, ys)
+    pts = np.zeros((gx.size, d))
+    pts[:, 0] = gx.ravel()
+    pts[:, -1] = gy.ravel()
+    if d == 3:
+        pts[:, 1] = math.radians(slice_at)
+    return xs, ys, pts
+
+
 def partition_figure(task, config, snaps, path: str | Path, resolution: int = 240, slice_at: float = 0.0,
                      size_per_panel: float = 3.6, dpi: int = 100) -> Path:
     """One panel per snapshot ``(trials, SystemArrays)``; written by the file's extension."""
@@ -73,14 +90,8 @@ def partition_figure(task, config, snaps, path: str | Path, resolution: int = 24
     bounds = task.input_bounds
     d = bounds.shape[0]
     names = task.input_names
-    xs = np.linspace(bounds[0, 0], bounds[0, 1], resolution)
-    ys = np.linspace(bounds[-1, 0], bounds[-1, 1], resolution)  # the goal angle on the vertical axis
-    gx, gy = np.meshgrid(xs, ys)
-    pts = np.zeros((gx.size, d))
-    pts[:, 0] = gx.ravel()
-    pts[:, -1] = gy.ravel()
-    if d == 3:
-        pts[:, 1] = math.radians(slice_at)
+    xs, ys, pts = panel_points(task, resolution, slice_at)
+    shape = (ys.shape[0], xs.shape[0])
     n = len(snaps)
     fig = Figure(figsize=(size_per_panel * n, size_per_panel + 0.6), dpi=dpi)
     FigureCanvasAgg(fig)
@@ -89,7 +100,7 @@ def partition_figure(task, config, snaps, path: str | Path, resolution: int = 24
     extent = (deg(xs[0]), deg(xs[-1]), deg(ys[0]), deg(ys[-1]))
     for ax, (trials, system) in zip(axes, snaps):
         agent = Agent.from_system(config, bounds, system)
-        units = agent.units_of(pts).reshape(gx.shape)
+        units = agent.units_of(pts).reshape(shape)
         acts = (system.out_w[units] > 0).astype(float)
         ax.imshow(acts, origin="lower", extent=extent, aspect="auto", cmap=ListedColormap([LEFT_COLOR, RIGHT_COLOR]),
                   vmin=0, vmax=1, interpolation="nearest")
