@@ -9,7 +9,6 @@ neighbourhoods are found by scanning every unit with the thesis's formulas.
 from __future__ import annotations
 
 import itertools
-import math
 
 import numpy as np
 

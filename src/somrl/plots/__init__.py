@@ -1,1 +1,22 @@
-"""Figures (matplotlib). Imported only when something is drawn."""
+"""Figures (matplotlib, Agg backend). Imported only when something is drawn."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+FORMATS = ("png", "svg", "pdf")
+
+
+def save_figure(fig, path: str | Path) -> Path:
+    """Write a matplotlib figure in the format of ``path``'s extension (png, svg, pdf), atomically."""
+    from somrl.learner.agent import write_atomic
+
+    path = Path(path)
+    fmt = path.suffix.lstrip(".").lower()
+    if fmt not in FORMATS:
+        raise ValueError(f"out: the file name must end in .png, .svg or .pdf, got {path.name!r}")
+    buf = io.BytesIO()
+    fig.savefig(buf, format=fmt)
+    write_atomic(path, buf.getvalue())
+    return path

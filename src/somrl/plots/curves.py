@@ -6,6 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
+from somrl.plots import save_figure
+
 __all__ = ["learning_curve_pages", "six_panel_page", "single_curve_figure", "bootstrap_band", "robot_run_figure"]
 
 LAYOUT = {1: (0, 0), 2: (0, 1), 3: (1, 0), 4: (1, 1), 5: (2, 0), 6: (2, 1)}  # Table 5.1
@@ -37,8 +39,6 @@ def six_panel_page(curves: dict[int, np.ndarray], title: str, path: Path, thesis
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    from somrl.learner.agent import write_atomic
-
     fig = Figure(figsize=(8.5, 10.0), dpi=100)
     FigureCanvasAgg(fig)
     axes = fig.subplots(3, 2, sharex=True, sharey=True)
@@ -67,12 +67,7 @@ def six_panel_page(curves: dict[int, np.ndarray], title: str, path: Path, thesis
             ax.set_ylabel("success rate (%)")
     fig.suptitle(title, fontsize=11)
     fig.tight_layout(rect=(0, 0, 1, 0.95))
-    import io
-
-    buf = io.BytesIO()
-    fig.savefig(buf, format=path.suffix.lstrip(".") or "png")
-    write_atomic(path, buf.getvalue())
-    return path
+    return save_figure(fig, path)
 
 
 def learning_curve_pages(cells, out_dir: Path, fmt: str = "png", only: tuple[int, int] | None = None,
@@ -109,8 +104,6 @@ def robot_run_figure(run_success: np.ndarray, background: np.ndarray, path: Path
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    from somrl.learner.agent import write_atomic
-
     run = np.asarray(run_success, dtype=np.float64).ravel()
     bg = np.asarray(background, dtype=np.float64)
     if block < 1:
@@ -135,21 +128,13 @@ def robot_run_figure(run_success: np.ndarray, background: np.ndarray, path: Path
     ax.legend(fontsize=8, loc="lower right")
     ax.set_title(title, fontsize=10)
     fig.tight_layout()
-    import io
-
-    path = Path(path)
-    buf = io.BytesIO()
-    fig.savefig(buf, format=path.suffix.lstrip(".") or "png")
-    write_atomic(path, buf.getvalue())
-    return path
+    return save_figure(fig, path)
 
 
 def single_curve_figure(success: np.ndarray, path: Path, title: str = "") -> Path:
     """One learning curve (runs, trials) with its 95 % bootstrap band."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
-
-    from somrl.learner.agent import write_atomic
 
     s = np.asarray(success, dtype=np.float64)
     fig = Figure(figsize=(6.5, 3.8), dpi=100)
@@ -165,10 +150,4 @@ def single_curve_figure(success: np.ndarray, path: Path, title: str = "") -> Pat
     ax.grid(alpha=0.3)
     ax.set_title(title, fontsize=9)
     fig.tight_layout()
-    import io
-
-    path = Path(path)
-    buf = io.BytesIO()
-    fig.savefig(buf, format=path.suffix.lstrip(".") or "png")
-    write_atomic(path, buf.getvalue())
-    return path
+    return save_figure(fig, path)

@@ -10,7 +10,6 @@ positions along each axis.
 
 from __future__ import annotations
 
-import io
 import math
 from pathlib import Path
 
@@ -81,12 +80,10 @@ def partition_figure(task, config, snaps, path: str | Path, resolution: int = 24
     from matplotlib.figure import Figure
     from matplotlib.patches import Patch
 
-    from somrl.learner.agent import Agent, write_atomic
+    from somrl.learner.agent import Agent
+    from somrl.plots import save_figure
 
     path = Path(path)
-    fmt = path.suffix.lstrip(".").lower()
-    if fmt not in ("png", "svg", "pdf"):
-        raise ValueError(f"out: the file name must end in .png, .svg or .pdf, got {path.name!r}")
     bounds = task.input_bounds
     d = bounds.shape[0]
     names = task.input_names
@@ -134,7 +131,4 @@ def partition_figure(task, config, snaps, path: str | Path, resolution: int = 24
     fig.legend(handles=[Patch(color=LEFT_COLOR, label="left (w <= 0)"), Patch(color=RIGHT_COLOR, label="right (w > 0)")],
                loc="lower center", ncol=2, fontsize=8, frameon=False)
     fig.tight_layout(rect=(0, 0.06, 1, 0.94))
-    buf = io.BytesIO()
-    fig.savefig(buf, format=fmt)
-    write_atomic(path, buf.getvalue())
-    return path
+    return save_figure(fig, path)

@@ -9,6 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
+from somrl.plots import save_figure
+
 __all__ = ["Trial", "rollout", "trajectory_figure", "animate_trial"]
 
 
@@ -49,18 +51,6 @@ def rollout(task, agent, seed: int | None = 0, options: dict | None = None, fram
     return Trial(env.task, np.array(states), np.array(controls), bool(info["is_success"]), images or None)
 
 
-def _save(fig, path: Path) -> Path:
-    from somrl.learner.agent import write_atomic
-
-    fmt = path.suffix.lstrip(".").lower()
-    if fmt not in ("png", "svg", "pdf"):
-        raise ValueError(f"out: the file name must end in .png, .svg or .pdf, got {path.name!r}")
-    buf = io.BytesIO()
-    fig.savefig(buf, format=fmt)
-    write_atomic(path, buf.getvalue())
-    return path
-
-
 def trajectory_figure(trial: Trial, path: str | Path, every: int | None = None, title: str | None = None,
                       size: tuple[float, float] = (7.0, 6.0), dpi: int = 100) -> Path:
     """The rig every ``every`` steps (default 10; 15 for two trailers), start and end emphasised."""
@@ -94,7 +84,7 @@ def trajectory_figure(trial: Trial, path: str | Path, every: int | None = None, 
     ax.set_ylabel("y (in)")
     ax.grid(alpha=0.2)
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def animate_trial(trial: Trial, path: str | Path, fps: int = 30, every: int = 2) -> Path:
