@@ -336,6 +336,24 @@ def _trained_agent(system: str | None, task: str, version: int, units: int, tria
     return Agent.from_system(config, t.input_bounds, result.first_system), t
 
 
+def _check_figure_path(out: str) -> None:
+    """Bad figure file names fail before any training starts."""
+    from pathlib import Path
+
+    from somrl.plots import FORMATS
+
+    if Path(out).suffix.lower().lstrip(".") not in FORMATS:
+        raise ValueError(f"out: the file name must end in .png, .svg or .pdf, got {out!r}")
+
+
+def _store_cells(store_dir: str, **key) -> list:
+    """The finished cells of a store whose request matches ``key`` (case, units, version)."""
+    from somrl.store import ResultStore
+
+    return [c for c in ResultStore(store_dir, create=False).cells()
+            if all(getattr(c.request, k) == v for k, v in key.items())]
+
+
 def _start_options(distance, goal_angle, hitch_angles) -> dict:
     opts = {}
     if distance is not None:
@@ -372,12 +390,9 @@ def plot_trajectory(
     every: int = typer.Option(None, "--every", help="Draw the rig every k steps [default: 10; 15 for two trailers]."),
 ) -> None:
     """One trial of a trained system: the rig every k-th step from start to end (Figures 4.6, 5.21)."""
-    from pathlib import Path
-
     from somrl.plots.trajectory import rollout, trajectory_figure
 
-    if Path(out).suffix.lower() not in (".png", ".svg", ".pdf"):
-        raise ValueError(f"out: the file name must end in .png, .svg or .pdf, got {out!r}")
+    _check_figure_path(out)
     if every is not None and every < 1:
         raise ValueError(f"every: must be an integer >= 1, got {every}")
     agent, t = _trained_agent(system, task, version, units, trials, seed, overrides)
@@ -421,13 +436,10 @@ def plot_partitions(
     overrides: list[str] = typer.Option(None, "--set", help="Override a config field."),
 ) -> None:
     """The partition of the input space after chosen trials, coloured by the learned action."""
-    from pathlib import Path
-
     from somrl.plots.partitions import partition_figure, train_snapshots
     from somrl.runner.grid import parse_int_set
 
-    if Path(out).suffix.lower() not in (".png", ".svg", ".pdf"):
-        raise ValueError(f"out: the file name must end in .png, .svg or .pdf, got {out!r}")
+    _check_figure_path(out)
     t = _task(task)
     config = _config(version, units, overrides)
     snaps = train_snapshots(t, config, parse_int_set(after, "after", 0, 10**6), seed=seed)
@@ -446,8 +458,7 @@ def plot_curves(
 
     from somrl.plots.curves import learning_curve_pages, single_curve_figure
 
-    if Path(out).suffix.lower() not in (".png", ".svg", ".pdf"):
-        raise ValueError(f"out: the file name must end in .png, .svg or .pdf, got {out!r}")
+    _check_figure_path(out)
     src = Path(source)
     if src.is_file():
         try:
@@ -464,10 +475,7 @@ def plot_curves(
         return
     if case is None or units is None:
         raise ValueError("case, units: give --case and --units to plot from a result store")
-    from somrl.store import ResultStore
-
-    cells = [c for c in ResultStore(source, create=False).cells()
-             if (c.request.case, c.request.units) == (case, units)]
+    cells = _store_cells(source, case=case, units=units)
     if not cells:
         raise ValueError(f"case, units: {source} holds no cell of case {case} with {units} units")
     pages = learning_curve_pages(cells, Path(out).parent, only=(case, units), path=Path(out))
@@ -488,12 +496,9 @@ def plot_run(
     from pathlib import Path
 
     from somrl.plots.curves import robot_run_figure
-    from somrl.store import ResultStore
 
-    if Path(out).suffix.lower() not in (".png", ".svg", ".pdf"):
-        raise ValueError(f"out: the file name must end in .png, .svg or .pdf, got {out!r}")
-    cells = [c for c in ResultStore(store_dir, create=False).cells()
-             if (c.request.case, c.request.units, c.request.version) == (case, units, version)]
+    _check_figure_path(out)
+    cells = _store_cells(store_dir, case=case, units=units, version=version)
     if not cells:
         raise ValueError(f"case, units, version: {store_dir} holds no such cell")
     cell = cells[0]

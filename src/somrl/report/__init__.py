@@ -19,7 +19,8 @@ def write_report(store_dir, out_dir=None, thesis_csv=None, curves: bool = True) 
         raise ValueError(f"dir: {store_dir} holds no finished cells")
     out = Path(out_dir) if out_dir is not None else Path(store_dir)
     out.mkdir(parents=True, exist_ok=True)
-    summary = summarise(cells, thesis_values(thesis_csv))
+    thesis = thesis_values(thesis_csv)
+    summary = summarise(cells, thesis)
     written = []
     for case, table in TABLES.items():
         if any(k[0] == case for k in summary):
@@ -29,7 +30,7 @@ def write_report(store_dir, out_dir=None, thesis_csv=None, curves: bool = True) 
     p = out / "report.md"
     from somrl.report.claims import claims_markdown
 
-    text = markdown_report(summary) + "\n" + claims_markdown(summary, cells, thesis_values(thesis_csv))
+    text = markdown_report(summary) + "\n" + claims_markdown(summary, cells, thesis)
     if curves:
         from somrl.plots.curves import learning_curve_pages
 
