@@ -1,15 +1,17 @@
 """Agent-steps per second per core of the compiled batch runner, per version and task.
 
-    python benchmarks/bench_learner.py [--units 8] [--runs 4] [--trials N]
+    python benchmarks/bench_learner.py [--units 8] [--runs 4] [--trials N] [--arithmetic float integer]
 
 One thread (one core); every step includes classification, eligibility, the plant step,
-inputs and the outcome test; end-of-trial learning is included in the time. Also times
+inputs and the outcome test; end-of-trial learning is included in the time. Both arithmetics
+(float64 and the integer build) run the same configuration otherwise. Also times
 `somrl train --task large-angles --version 6 --units 8 --runs 100` on all cores.
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
 import os
 import subprocess
 import sys
@@ -25,21 +27,22 @@ def main() -> None:
     p.add_argument("--runs", type=int, default=4)
     p.add_argument("--trials", type=int, default=None)
     p.add_argument("--tasks", nargs="+", default=["small-angles", "large-angles", "two-trailers"])
+    p.add_argument("--arithmetic", nargs="+", default=["float", "integer"], choices=["float", "integer"])
     p.add_argument("--skip-cli", action="store_true")
     args = p.parse_args()
     print(f"{os.cpu_count()} cores; runs={args.runs} per cell, one thread")
-    print(f"{'task':14s} {'units':>5s} " + " ".join(f"{'v' + str(v):>8s}" for v in range(1, 7)) + "   (M agent-steps/s)")
-    for task in args.tasks:
-        for units in args.units:
+    print(f"{'task':14s} {'units':>5s} {'arithmetic':>10s} " + " ".join(f"{'v' + str(v):>8s}" for v in range(1, 7))
+          + "   (M agent-steps/s)")
+    for task, units, arithmetic in itertools.product(args.tasks, args.units, args.arithmetic):
             row = []
             for v in range(1, 7):
-                cfg = LearnerConfig(version=v, units=units)
+                cfg = LearnerConfig(version=v, units=units, arithmetic=arithmetic)
                 run_batch(task, cfg, runs=1, trials=2, seed=0, threads=1)  # compile / load cache
                 t0 = time.perf_counter()
                 r = run_batch(task, cfg, runs=args.runs, trials=args.trials, seed=0, threads=1)
                 dt = time.perf_counter() - t0
                 row.append(r.lengths.sum() / dt / 1e6)
-            print(f"{task:14s} {units:5d} " + " ".join(f"{x:8.2f}" for x in row))
+            print(f"{task:14s} {units:5d} {arithmetic:>10s} " + " ".join(f"{x:8.2f}" for x in row))
     if not args.skip_cli:
         cmd = [sys.executable, "-m", "somrl", "train", "--task", "large-angles", "--version", "6", "--units", "8", "--runs", "100",
                "--no-progress"]

@@ -1,43 +1,88 @@
 """A plain-Python reference of the learning system, written from the thesis (§4, §6.3.3).
 
-It shares nothing with the compiled kernels but the draw order of the initial weights
-(which any two implementations must agree on to be compared run by run) and the
-conventions documented in ``LearnerConfig``. It is deliberately naive: winners and
-neighbourhoods are found by scanning every unit with the thesis's formulas.
+It shares nothing with the compiled kernels but the draw order of the initial weights and the
+conventions documented in ``LearnerConfig`` (which any two implementations must agree on to be
+compared run by run). It is deliberately naive: winners and neighbourhoods are found by scanning
+every unit with the thesis's formulas.
+
+Both arithmetics: ``float`` uses Python floats; ``integer`` uses Python's unbounded ints, with
+C's division (truncation toward zero) written out by hand, inputs read as
+``floor(x * input_resolution * 180 / pi)`` and every stored word narrowed explicitly.
 """
 
 from __future__ import annotations
 
 import itertools
+import math
 
 import numpy as np
+
+
+def cdiv(a: int, b: int) -> int:
+    """C99 integer division: the quotient truncated toward zero."""
+    q = abs(a) // abs(b)
+    return q if (a >= 0) == (b > 0) else -q
 
 
 class ReferenceLearner:
     def __init__(self, cfg, bounds, seed):
         self.cfg = cfg
-        self.bounds = [(float(a), float(b)) for a, b in bounds]
-        self.d = len(self.bounds)
+        self.integer = getattr(cfg, "arithmetic", "float") == "integer"
+        self.d = len(bounds)
         self.eta = cfg.units
         self.partition = ["fixed", "direct", "indexed"][(cfg.version - 1) // 2]
         self.cooperative = cfg.version % 2 == 0
+        if self.integer:
+            self.scale = cfg.input_resolution * 180.0 / math.pi  # units per radian
+            self.bounds = [(round(float(a) * self.scale), round(float(b) * self.scale)) for a, b in bounds]
+            bits = cfg.word_size
+            self.word = (-(2 ** (bits - 1)), 2 ** (bits - 1) - 1)
+            self.base, self.sat, w0 = int(cfg.base_eligibility), int(cfg.saturation), int(cfg.output_init)
+        else:
+            self.bounds = [(float(a), float(b)) for a, b in bounds]
+            self.base, self.sat, w0 = float(cfg.base_eligibility), float(cfg.saturation), float(cfg.output_init)
         # all labels (d-tuples, 0-based) in the thesis's label order
         self.labels = list(itertools.product(range(self.eta), repeat=self.d))
         rng = np.random.default_rng(seed)
-        self.w = [cfg.output_init * (2.0 * rng.random() - 1.0) for _ in self.labels]
-        centres = [[lo + (j + 0.5) * (hi - lo) / self.eta for j in range(self.eta)] for lo, hi in self.bounds]
-        grid = getattr(cfg, "som_init", "random") == "grid"
+        self.w = [self._uniform(rng.random(), -w0, w0) for _ in self.labels]
+        centres = [[lo + self.div((2 * j + 1) * (hi - lo), 2 * self.eta) for j in range(self.eta)]
+                   for lo, hi in self.bounds]
+        grid = cfg.som_init == "grid"
         if self.partition == "fixed" or (grid and self.partition == "indexed"):
             self.v = centres
         elif grid:
             self.v = [[centres[i][lab[i]] for i in range(self.d)] for lab in self.labels]
         elif self.partition == "direct":
-            self.v = [[lo + (hi - lo) * rng.random() for (lo, hi) in self.bounds] for _ in self.labels]
+            self.v = [[self._uniform(rng.random(), lo, hi) for (lo, hi) in self.bounds] for _ in self.labels]
         else:
-            self.v = [[lo + (hi - lo) * rng.random() for _ in range(self.eta)] for lo, hi in self.bounds]
+            self.v = [[self._uniform(rng.random(), lo, hi) for _ in range(self.eta)] for lo, hi in self.bounds]
         self.v0 = [list(row) for row in self.v]
         self.T = 0
         self._new_trial()
+
+    # --------------------------------------------------------------- arithmetic
+    def div(self, a, b):
+        return cdiv(a, b) if self.integer else a / b
+
+    def _uniform(self, u, lo, hi):
+        if self.integer:
+            n = hi - lo + 1
+            return lo + min(int(u * n), n - 1)
+        return lo + (hi - lo) * u
+
+    def _narrow(self, w):
+        """An output weight stored in a word: clamped, or wrapped in two's complement."""
+        if not self.integer:
+            return w
+        lo, hi = self.word
+        if self.cfg.overflow == "wrap":
+            return (w - lo) % (hi - lo + 1) + lo
+        return max(lo, min(hi, w))
+
+    def _read(self, x):
+        if self.integer:
+            return [math.floor(float(a) * self.scale) for a in x]
+        return [float(a) for a in x]
 
     def _new_trial(self):
         self.t = 0
@@ -65,12 +110,16 @@ class ReferenceLearner:
     def _decayed(self, e, n):
         L = self.cfg.half_life
         if self.cfg.decay == "exact":
-            return e * 0.5 ** (n / L)
+            v = e * 0.5 ** (n / L)
+            return int(v) if self.integer else v
+        if self.integer:
+            e_hat = e >> (n // L)  # eq 6.2: a shift
+            return e_hat - cdiv(e_hat * (n % L), 2 * L)  # eq 6.3
         e_hat = e / 2 ** (n // L)  # eq 6.2
         return e_hat - e_hat * (n % L) / (2 * L)  # eq 6.3
 
-    def act(self, x):
-        x = [float(a) for a in x]
+    def act(self, obs):
+        x = self._read(obs)
         s = self.winner(x)
         self.t += 1
         if self.partition != "fixed" and len(self.log) < self.cfg.log_length:
@@ -81,8 +130,8 @@ class ReferenceLearner:
                 e, t0 = self.trace[s]
                 e = self._decayed(e, self.t - t0)
             else:
-                e = 0.0
-            self.trace[s] = (min(e + self.cfg.base_eligibility, self.cfg.saturation), self.t)
+                e = 0
+            self.trace[s] = (min(e + self.base, self.sat), self.t)
         self.prev = s
         return 1 if self.w[s] > 0 else 0
 
@@ -90,6 +139,23 @@ class ReferenceLearner:
     @staticmethod
     def _lattice_distance(a, b):
         return max(abs(p - q) for p, q in zip(a, b))
+
+    def _divisor(self, T, first):
+        """1/sigma (first = 1, eq 4.4) and 1/beta (first = 2, eq 4.11); staircase: §4.1.3."""
+        if self.integer or self.cfg.schedule == "staircase":
+            return first + (T - 1) // 10
+        return first + (T - 1) / 10
+
+    def _som_step(self, diff, T, t_final):
+        """alpha(T) gamma(t_final) diff with alpha = 1/T, gamma = min(1, 2/t_final) (eq 4.6-4.8)."""
+        if t_final <= 2:
+            return self.div(diff, T)
+        form = self.cfg.som_update
+        if form == "joint":
+            return self.div(2 * diff, T * t_final)
+        if form == "gamma-alpha":
+            return self.div(self.div(2 * diff, t_final), T)
+        return self.div(2 * self.div(diff, T), t_final)
 
     def end_trial(self, success):
         self.T += 1
@@ -102,31 +168,34 @@ class ReferenceLearner:
                 W = W0 * 0.5 ** (5 * (T - 1) / (cfg.som_width_trials - 1))
             else:
                 W = W0 * (1 - (T - 1) / (cfg.som_width_trials - 1))
-            gain = (1 / T) * min(1.0, 2 / t_final)  # alpha (4.7) * gamma (4.8), f' = 1
             for x in self.log:
                 if self.partition == "direct":
                     s = self.winner(x)
                     for u, lab in enumerate(self.labels):
                         if self._lattice_distance(lab, self.labels[s]) <= W / 2:  # eq 4.5
-                            self.v[u] = [vi + gain * (xi - vi) for vi, xi in zip(self.v[u], x)]  # eq 4.6
+                            self.v[u] = [vi + self._som_step(xi - vi, T, t_final) for vi, xi in zip(self.v[u], x)]
                 else:
                     for i in range(self.d):
                         dd = [abs(vj - x[i]) for vj in self.v[i]]
                         c = min(range(self.eta), key=lambda j: (dd[j], j))
                         for j in range(self.eta):
                             if abs(j - c) <= W / 2:
-                                self.v[i][j] += gain * (x[i] - self.v[i][j])
-        f = 1.0 if success else -1.0
-        sig = 1 / (1 + ((T - 1) // 10 if cfg.schedule == "staircase" else (T - 1) / 10))  # eq 4.4
+                                self.v[i][j] += self._som_step(x[i] - self.v[i][j], T, t_final)
+        f = 1 if success else -1
         for u, (e, t0) in self.trace.items():
             e = self._decayed(e, t_final - t0)
-            sign = 1.0 if self.w[u] > 0 else -1.0
-            self.w[u] = sign * (abs(self.w[u]) + e * sig * f)  # eq 4.3
+            step = self.div(e, self._divisor(T, 1)) * f  # e sigma(T) f, eq 4.3-4.4
+            w = self.w[u]
+            if w == 0 and cfg.sign_zero == "zero":
+                continue  # sign(0) = 0: the weight stays 0
+            sign = 1 if w > 0 else -1
+            self.w[u] = self._narrow(sign * (abs(w) + step))  # eq 4.3
         if self.cooperative and T <= cfg.coop_trials and cfg.coop_width >= 2:
-            b = 1 / (2 + ((T - 1) // 10 if cfg.schedule == "staircase" else (T - 1) / 10))  # eq 4.11
+            D = self._divisor(T, 2)  # beta = 1/D (eq 4.11)
             old = list(self.w)
             for i, lab in enumerate(self.labels):
                 hood = [n for n, other in enumerate(self.labels)
                         if self._lattice_distance(lab, other) <= cfg.coop_width / 2]
-                self.w[i] = (1 - b) * old[i] + b * sum(old[n] for n in hood) / len(hood)  # eq 4.10
+                mean = self.div(sum(old[n] for n in hood), len(hood))
+                self.w[i] = self.div((D - 1) * old[i] + mean, D)  # eq 4.10
         self._new_trial()

@@ -11,17 +11,40 @@ from somrl.runner import run_batch, run_seeds
 from somrl.tasks import TASKS
 
 LARGE_NEAR = TASKS["large-angles"].replace(distance_range=(24.0, 24.0))
+TWO_NEAR = TASKS["two-trailers"].replace(distance_range=(12.0, 12.0))
 
-CASES = [
-    # (task, units, trials, seed, extra config)
-    ("small-angles", 4, 40, 0, {}),
+CASES = {
+    # id: (task, units, trials, seed, extra config)
+    "small-angles": ("small-angles", 4, 40, 0, {}),
     # large angles from 2 ft, so that both outcomes occur within a short run
-    (LARGE_NEAR, 4, 40, 1, {"som_width_trials": 8, "coop_trials": 12, "half_life": 7}),
-    (LARGE_NEAR, 4, 40, 1, {"som_width_trials": 20, "som_width_shape": "exponential", "som_init": "grid",
-                            "som_width_start": 6.0}),
-    ("two-trailers", 3, 25, 2, {"fire_on": "entry", "decay": "exact", "schedule": "staircase",
-                                "saturation": 2.5, "som_width_start": 2.0, "half_life": 20, "output_init": 1.0}),
-]
+    "large-near": (LARGE_NEAR, 4, 40, 1, {"som_width_trials": 8, "coop_trials": 12, "half_life": 7,
+                                          "schedule": "smooth"}),
+    "large-near-grid-exp": (LARGE_NEAR, 4, 40, 1, {"som_width_trials": 20, "som_width_shape": "exponential",
+                                                   "som_init": "grid", "som_width_start": 6.0,
+                                                   "som_update": "gamma-alpha"}),
+    "two-trailers": ("two-trailers", 3, 25, 2, {"fire_on": "entry", "decay": "exact", "base_eligibility": 1.0,
+                                                "saturation": 2.5, "som_width_start": 2.0, "half_life": 20,
+                                                "output_init": 1.0, "sign_zero": "zero"}),
+    # integer systems (C division, quantised inputs, words)
+    "int-small-angles": ("small-angles", 4, 40, 0, {"arithmetic": "integer"}),
+    "int-large-near-zero": (LARGE_NEAR, 4, 40, 1, {"arithmetic": "integer", "input_resolution": 8.0,
+                                                   "base_eligibility": 64, "saturation": 256, "output_init": 3,
+                                                   "sign_zero": "zero", "som_width_trials": 8, "coop_trials": 12,
+                                                   "half_life": 7}),
+    # 16-bit words near their limit: output weights wrap (or saturate) within a few successes
+    "int16-wrap": (LARGE_NEAR, 4, 40, 1, {"arithmetic": "integer", "word_size": 16, "overflow": "wrap",
+                                          "base_eligibility": 20000, "saturation": 30000, "output_init": 30000,
+                                          "som_update": "gamma-alpha", "som_init": "grid", "som_width_start": 6.0,
+                                          "som_width_trials": 20, "som_width_shape": "exponential",
+                                          "input_resolution": 50.0}),
+    "int16-saturate": (LARGE_NEAR, 4, 40, 1, {"arithmetic": "integer", "word_size": 16,
+                                              "base_eligibility": 20000, "saturation": 30000,
+                                              "output_init": 30000, "input_resolution": 3.0}),
+    "int-two-trailers-near": (TWO_NEAR, 3, 25, 11, {"arithmetic": "integer", "fire_on": "entry", "decay": "exact",
+                                                    "saturation": 25, "som_width_start": 2.0, "half_life": 20,
+                                                    "output_init": 10, "som_update": "alpha-gamma",
+                                                    "word_size": 16, "input_resolution": 100.0}),
+}
 
 
 def _reference_run(task, cfg, seed, run, trials):
@@ -45,8 +68,9 @@ def _reference_run(task, cfg, seed, run, trials):
 
 
 @pytest.mark.parametrize("version", [1, 2, 3, 4, 5, 6])
-@pytest.mark.parametrize("task, units, trials, seed, extra", CASES, ids=["small-angles", "large-angles-near", "large-near-grid-exp", "two-trailers"])
-def test_runner_reproduces_the_reference_trial_by_trial(version, task, units, trials, seed, extra):
+@pytest.mark.parametrize("case", list(CASES))
+def test_runner_reproduces_the_reference_trial_by_trial(version, case):
+    task, units, trials, seed, extra = CASES[case]
     cfg = LearnerConfig(version=version, units=units, **extra)
     batch = run_batch(task, cfg, runs=2, trials=trials, seed=seed, threads=1, keep_first=True)
     for run in range(2):
@@ -54,9 +78,12 @@ def test_runner_reproduces_the_reference_trial_by_trial(version, task, units, tr
         np.testing.assert_array_equal(batch.lengths[run], lengths)
         np.testing.assert_array_equal(batch.success[run], success)
         if run == 0:
-            np.testing.assert_allclose(batch.first_system.out_w, ref.w, rtol=1e-9, atol=1e-12)
-            in_w = np.array(ref.v)
-            np.testing.assert_allclose(batch.first_system.in_w, in_w, rtol=1e-9, atol=1e-12)
+            if cfg.arithmetic == "integer":  # exact, and the words never left their range
+                np.testing.assert_array_equal(batch.first_system.out_w, ref.w)
+                np.testing.assert_array_equal(batch.first_system.in_w, np.array(ref.v))
+            else:
+                np.testing.assert_allclose(batch.first_system.out_w, ref.w, rtol=1e-9, atol=1e-12)
+                np.testing.assert_allclose(batch.first_system.in_w, np.array(ref.v), rtol=1e-9, atol=1e-12)
             if cfg.partition != "fixed":  # the replay of eq 4.6 did run
                 assert not np.allclose(ref.v, ref.v0)
     # both branches of eq 4.3 (f = +1 and f = -1) were exercised

@@ -6,11 +6,14 @@ import math
 import numpy as np
 import pytest
 
+from numba import njit
+
+from somrl.arithmetic import schedule_divisor
 from somrl.lattice import neighbourhood, radius_of_width
 from somrl.learner import LearnerConfig
 from somrl.learner.system import act, allocate, end_trial, init_system
 from somrl.partition import DIRECT, FIXED, INDEXED, classify, init_input_weights, learn_partition, som_width
-from somrl.response import beta, cooperate, decay, fired_trace, learn_responses, sigma
+from somrl.response import cooperate, decay, fired_trace, learn_responses
 
 
 # ---------------------------------------------------------------- eq 4.3, 4.4, 4.11
@@ -18,7 +21,7 @@ def _learn(w, e, T, success, t_final=0):
     out_w = np.array([w])
     elig = np.array([e])
     last_t = np.array([t_final], dtype=np.int64)  # fired at the end: no further decay
-    learn_responses(out_w, elig, last_t, np.array([0]), 1, t_final, T, success, 10, False, False)
+    learn_responses(out_w, elig, last_t, np.array([0]), 1, t_final, T, success, 10, False, True, False, 0, 0, False)
     assert elig[0] == 0 and last_t[0] == -1  # traces reset for the next trial
     return out_w[0]
 
@@ -37,10 +40,15 @@ def test_eq_4_3_sign_flip_when_e_sigma_exceeds_w():
 
 
 def test_sigma_and_beta_schedules():
-    assert sigma(1, False) == 1.0 and sigma(11, False) == pytest.approx(0.5) and sigma(6, False) == pytest.approx(1 / 1.5)
-    assert sigma(10, True) == 1.0 and sigma(11, True) == 0.5 and sigma(21, True) == pytest.approx(1 / 3)
-    assert beta(1, False) == 0.5 and beta(11, False) == pytest.approx(1 / 3)
-    assert beta(10, True) == 0.5 and beta(11, True) == pytest.approx(1 / 3)
+    """sigma = 1/divisor(T, 1) (eq 4.4), beta = 1/divisor(T, 2) (eq 4.11)."""
+    div = njit(lambda T, first, staircase, like: schedule_divisor(T, first, staircase, like))
+    assert [div(T, 1, False, 0.0) for T in (1, 6, 11)] == [1.0, 1.5, 2.0]  # smooth
+    assert [div(T, 1, True, 0.0) for T in (1, 10, 11, 21)] == [1.0, 1.0, 2.0, 3.0]  # staircase
+    assert [div(T, 2, False, 0.0) for T in (1, 11)] == [2.0, 3.0]
+    assert [div(T, 2, True, 0.0) for T in (10, 11)] == [2.0, 3.0]
+    # integers: the staircase whatever the flag (§4.1.3)
+    assert [div(T, 1, False, 0) for T in (1, 10, 11, 21, 250)] == [1, 1, 2, 3, 25]
+    assert [div(T, 2, False, 0) for T in (1, 10, 11)] == [2, 2, 3]
 
 
 # ---------------------------------------------------------------- saturating trace, eq 6.2-6.3
@@ -56,7 +64,7 @@ def test_saturating_trace_caps_at_the_saturation_value():
 
 
 def test_trace_decays_between_firings_and_only_the_firing_unit_changes():
-    cfg = LearnerConfig(version=1, units=2, half_life=4, decay="exact", saturation=10.0)
+    cfg = LearnerConfig(version=1, units=2, half_life=4, decay="exact", base_eligibility=1.0, saturation=10.0)
     p = cfg.kernel_params(1)
     s = allocate(p)
     init_system(np.random.default_rng(0), p, np.array([-1.0]), np.array([1.0]), s)
@@ -89,7 +97,7 @@ def test_half_life_approximation_against_exact_decay(L):
 # ---------------------------------------------------------------- eq 4.10
 def test_eq_4_10_on_a_3x3_lattice():
     w = np.arange(1.0, 10.0)  # row-major: (r, c) -> 3r + c + 1
-    cooperate(w, 1, 0.5, 3, 2, np.zeros(9), np.zeros(8, dtype=np.int64), np.zeros(9, dtype=np.int64))
+    cooperate(w, 1, 1, True, 3, 2, np.zeros(9), np.zeros(8, dtype=np.int64), np.zeros(9, dtype=np.int64))  # beta(1) = 1/2
     # by hand: corner (0,0) averages {1,2,4,5} = 3 -> 0.5*1 + 0.5*3 = 2; edge (0,1) averages
     # {1..6} = 3.5 -> 2.75; centre averages all nine = 5 -> 5; and so on
     np.testing.assert_allclose(w, [2.0, 2.75, 3.5, 4.25, 5.0, 5.75, 6.5, 7.25, 8.0])
@@ -98,9 +106,10 @@ def test_eq_4_10_on_a_3x3_lattice():
 def test_eq_4_10_neighbourhood_size_m_is_edge_clipped_in_3d():
     w = np.zeros(27)
     w[0] = 8.0  # corner of a 3x3x3 cube
-    cooperate(w, 1, 1.0, 3, 3, np.zeros(27), np.zeros(12, dtype=np.int64), np.zeros(27, dtype=np.int64))
-    assert w[0] == pytest.approx(8.0 / 8)  # a corner's neighbourhood has 2*2*2 units
-    assert w[13] == pytest.approx(8.0 / 27)  # the centre's has all 27
+    # T = 11: beta = 1/3
+    cooperate(w, 1, 11, True, 3, 3, np.zeros(27), np.zeros(12, dtype=np.int64), np.zeros(27, dtype=np.int64))
+    assert w[0] == pytest.approx(8.0 * 2 / 3 + (8.0 / 8) / 3)  # a corner's neighbourhood has 2*2*2 units
+    assert w[13] == pytest.approx((8.0 / 27) / 3)  # the centre's has all 27
     assert w[26] == 0.0  # the far corner is not a neighbour
 
 
@@ -134,17 +143,19 @@ def test_som_width_schedule():
 
 
 # ---------------------------------------------------------------- eq 4.1-4.2, ties
-def test_fixed_classification_is_the_manhattan_winner_over_the_product_grid():
+@pytest.mark.parametrize("dtype", [np.float64, np.int32])
+def test_fixed_classification_is_the_manhattan_winner_over_the_product_grid(dtype):
     rng = np.random.default_rng(1)
-    lo, hi = np.array([-1.0, -2.0, 0.0]), np.array([1.0, 2.0, 3.0])
+    # region centres and boundaries are exact (in binary floats too), so boundary points tie exactly
+    lo, hi = np.array([-15, -30, 0], dtype=dtype), np.array([15, 30, 45], dtype=dtype)
     for eta in (2, 3, 5):
-        in_w = np.zeros((3, eta))
+        in_w = np.zeros((3, eta), dtype=dtype)
         init_input_weights(np.random.default_rng(0), FIXED, eta, lo, hi, in_w)
         labels = list(itertools.product(range(eta), repeat=3))
         grid = lo[:, None] + (np.arange(eta + 1)[None, :] / eta) * (hi - lo)[:, None]
-        pts = [rng.uniform(lo, hi) for _ in range(300)]
+        pts = [rng.uniform(lo, hi).astype(dtype) for _ in range(300)]
         # points exactly on region boundaries, where ties must go to the lower label
-        pts += [np.array([grid[0, j], grid[1, k], grid[2, m]]) for j in range(eta + 1)
+        pts += [np.array([grid[0, j], grid[1, k], grid[2, m]], dtype=dtype) for j in range(eta + 1)
                 for k in range(eta + 1) for m in range(eta + 1)]
         for x in pts:
             dists = [sum(abs(in_w[i, lab[i]] - x[i]) for i in range(3)) for lab in labels]
@@ -174,7 +185,7 @@ def test_eq_4_6_moves_only_units_inside_the_neighbourhood():
     x = np.array([0.2, 0.9])  # nearest unit (0, 1), flat 1
     log = x[None, :].copy()
     # T = 1, t_final = 4: alpha gamma = 1 * 2/4 = 0.5; W = 2 for every trial -> radius 1
-    learn_partition(DIRECT, eta, in_w, log, 1, 1, 4, True, 2.0, 10**6, False,
+    learn_partition(DIRECT, eta, in_w, log, 1, 1, 4, True, 2.0, 10**6, False, 0,
                     np.zeros(4 * d, dtype=np.int64), np.zeros(eta**d, dtype=np.int64))
     for u, lab in enumerate(labels):
         if max(abs(lab[0] - 0), abs(lab[1] - 1)) <= 1:
@@ -188,23 +199,23 @@ def test_eq_4_6_alpha_and_gamma_and_success_leaves_partition_unchanged():
     log = np.array([[0.0], [3.0], [1.0], [2.0], [1.5]])
     buf_i, buf_u = np.zeros(4, dtype=np.int64), np.zeros(4, dtype=np.int64)
     same = in_w.copy()
-    learn_partition(INDEXED, 4, same, log, 5, 3, 10, False, 0.0, 5, False, buf_i, buf_u)  # success: f' = 0
+    learn_partition(INDEXED, 4, same, log, 5, 3, 10, False, 0.0, 5, False, 0, buf_i, buf_u)  # success: f' = 0
     np.testing.assert_array_equal(same, in_w)
-    learn_partition(FIXED, 4, same, log, 5, 3, 10, True, 0.0, 5, False, buf_i, buf_u)  # fixed: never learns
+    learn_partition(FIXED, 4, same, log, 5, 3, 10, True, 0.0, 5, False, 0, buf_i, buf_u)  # fixed: never learns
     np.testing.assert_array_equal(same, in_w)
     # indexed, W = 0: only each input's winner moves, by alpha(3) gamma(10) = (1/3)(2/10)
     w = np.array([[0.0, 1.0, 2.0, 3.0]])
-    learn_partition(INDEXED, 4, w, np.array([[1.3]]), 1, 3, 10, True, 0.0, 5, False, buf_i, buf_u)
+    learn_partition(INDEXED, 4, w, np.array([[1.3]]), 1, 3, 10, True, 0.0, 5, False, 0, buf_i, buf_u)
     np.testing.assert_allclose(w, [[0.0, 1.0 + 0.3 / 15, 2.0, 3.0]])
     # gamma is capped at 1: t_final = 1 on trial 1 moves the winner onto the input
     w = np.array([[0.0, 1.0, 2.0, 3.0]])
-    learn_partition(INDEXED, 4, w, np.array([[1.3]]), 1, 1, 1, True, 0.0, 5, False, buf_i, buf_u)
+    learn_partition(INDEXED, 4, w, np.array([[1.3]]), 1, 1, 1, True, 0.0, 5, False, 0, buf_i, buf_u)
     np.testing.assert_allclose(w, [[0.0, 1.3, 2.0, 3.0]])
 
 
 # ---------------------------------------------------------------- the assembled system
 def test_fire_on_entry_adds_eligibility_only_when_the_selection_changes():
-    cfg = LearnerConfig(version=1, units=2, fire_on="entry", half_life=10**6, decay="exact")
+    cfg = LearnerConfig(version=1, units=2, fire_on="entry", half_life=10**6, decay="exact", base_eligibility=1.0)
     p = cfg.kernel_params(1)
     s = allocate(p)
     init_system(np.random.default_rng(0), p, np.array([-1.0]), np.array([1.0]), s)
@@ -243,7 +254,7 @@ def test_versions_are_two_switches():
 
 @pytest.mark.parametrize("field, value, match", [
     ("version", 0, "version: must be an integer 1-6"), ("version", 7, "version"), ("units", 1, "units: must be"),
-    ("half_life", 0, "half_life"), ("saturation", 0.5, "saturation: must be >= base_eligibility"),
+    ("half_life", 0, "half_life"), ("saturation", 5, "saturation: must be >= base_eligibility"),
     ("decay", "linear", "decay"), ("fire_on", "never", "fire_on"), ("output_init", math.nan, "output_init"),
     ("som_width_trials", 0, "som_width_trials"), ("schedule", "x", "schedule"), ("log_length", 0, "log_length"),
     ("units", 2.5, "units"), ("version", True, "version"),

@@ -69,7 +69,7 @@ def test_cli_mismatch_is_one_line_exit_2(tmp_path, capsys):
             "--trials", "5", "--no-progress"]
     assert main(args) == 0
     capsys.readouterr()
-    assert main(args + ["--set", "saturation=2"]) == 2
+    assert main(args + ["--set", "saturation=20"]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("somrl: error: cell case1-u02-v1") and "\n" not in err
 

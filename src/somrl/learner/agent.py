@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from somrl.learner.config import LearnerConfig
-from somrl.learner.system import SystemArrays, act, allocate, end_trial, init_system
+from somrl.learner.system import TRIALS_DONE, SystemArrays, act, allocate, end_trial, init_system, system_bounds
 
 __all__ = ["Agent", "run_agent", "Outcomes", "FORMAT"]
 
@@ -97,15 +97,8 @@ class Agent:
         self.learning = True
         self.seed = seed
         self._rng = np.random.default_rng(seed)
-        init_system(self._rng, self._p, self._lo, self._hi, self.system)
-
-    @property
-    def _lo(self) -> np.ndarray:
-        return np.ascontiguousarray(self.bounds[:, 0])
-
-    @property
-    def _hi(self) -> np.ndarray:
-        return np.ascontiguousarray(self.bounds[:, 1])
+        lo, hi = system_bounds(self._p, self.bounds[:, 0], self.bounds[:, 1])
+        init_system(self._rng, self._p, lo, hi, self.system)
 
     @classmethod
     def for_env(cls, env, **kwargs) -> Agent:
@@ -117,7 +110,7 @@ class Agent:
 
     @property
     def trials_done(self) -> int:
-        return int(self.system.counters[4])
+        return int(self.system.counters[TRIALS_DONE])
 
     def act(self, obs) -> int:
         """The action for observation ``obs`` (and, when learning, log and fire; §4.1)."""
@@ -139,12 +132,17 @@ class Agent:
 
         pts = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, self.d))
         out = np.empty(pts.shape[0], dtype=np.int64)
-        classify_many(self._p.partition, self.system.in_w, pts, out)
+        classify_many(self._p.partition, self.system.in_w, pts, self._p.input_scale,
+                      np.zeros_like(self.system.xq), out)
         return out
+
+    def input_weights(self) -> np.ndarray:
+        """The input weights in the observation's units (radians for the truck tasks), as floats."""
+        return self.system.in_w / (self._p.input_scale if self._p.integer else 1.0)
 
     def actions(self, points) -> np.ndarray:
         """Actions for many input points ``(n, d)`` without learning: 1 where the unit's weight > 0."""
-        return (self.system.out_w[self.units_of(points)] > 0.0).astype(np.int64)
+        return (self.system.out_w[self.units_of(points)] > 0).astype(np.int64)
 
     # ------------------------------------------------------------------ persistence
     def save(self, path: str | os.PathLike, **metadata) -> None:
@@ -157,7 +155,7 @@ class Agent:
         agent = cls(config=config, bounds=bounds, seed=0)
         for name in ("out_w", "in_w"):
             getattr(agent.system, name)[...] = getattr(system, name)
-        agent.system.counters[4] = system.counters[4]
+        agent.system.counters[TRIALS_DONE] = system.counters[TRIALS_DONE]
         return agent
 
     @classmethod
@@ -175,7 +173,7 @@ def save_system(path, config: LearnerConfig, bounds: np.ndarray, system: SystemA
         "format_version": FORMAT_VERSION,
         "config": config.to_dict(),
         "bounds": np.asarray(bounds).tolist(),
-        "trials_done": int(system.counters[4]),
+        "trials_done": int(system.counters[TRIALS_DONE]),
         **metadata,
     }
     buf = io.BytesIO()
@@ -210,8 +208,8 @@ def load_system(path) -> tuple[LearnerConfig, np.ndarray, SystemArrays, dict]:
     try:
         with np.load(path, allow_pickle=False) as z:
             header = json.loads(str(z["header"][()]))
-            out_w = np.array(z["out_w"], dtype=np.float64)
-            in_w = np.array(z["in_w"], dtype=np.float64)
+            out_w = np.array(z["out_w"])
+            in_w = np.array(z["in_w"])
     except FileNotFoundError:
         raise ValueError(f"file: {path} does not exist") from None
     except Exception as e:  # zip/npz/JSON errors of every kind
@@ -227,11 +225,15 @@ def load_system(path) -> tuple[LearnerConfig, np.ndarray, SystemArrays, dict]:
     system = allocate(p)
     if out_w.shape != system.out_w.shape or in_w.shape != system.in_w.shape:
         raise ValueError(f"file: {path} has networks of the wrong shape for its config")
-    if not (np.all(np.isfinite(out_w)) and np.all(np.isfinite(in_w))):
-        raise ValueError(f"file: {path} holds non-finite weights")
-    system.out_w[...] = out_w
-    system.in_w[...] = in_w
-    system.counters[4] = int(header.get("trials_done", 0))
+    for name, arr in (("out_w", out_w), ("in_w", in_w)):
+        if arr.dtype.kind not in "biuf" or not np.all(np.isfinite(arr)):
+            raise ValueError(f"file: {path} holds non-finite or non-numeric weights ({name})")
+        stored = arr.astype(system.out_w.dtype)
+        if not np.array_equal(stored, arr):
+            raise ValueError(f"file: {path}: its {name} do not fit the {config.arithmetic} system of its config "
+                             f"({system.out_w.dtype} words)")
+        getattr(system, name)[...] = stored
+    system.counters[TRIALS_DONE] = int(header.get("trials_done", 0))
     meta = {k: v for k, v in header.items() if k not in ("config", "bounds")}
     return config, bounds, system, meta
 

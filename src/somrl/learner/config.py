@@ -7,16 +7,8 @@ The six versions of Table 5.1 are two switches on one system::
     direct  (§4.2.1)       3              4
     indexed (§4.2.3)       5              6
 
-Parameters the thesis does not state (thesis README, gap 1) are marked **ours**. Their
-defaults (saturation 4 x base, L = 250, output weights U(-0.1, 0.1), W(1) = 4 falling to 0 at
-trial 50) come from a first search against Tables 5.2-5.3: a random search and one-at-a-time
-refinement over these five parameters, one set for all versions and sizes, scored by the mean
-absolute deviation (MAD) from the thesis over cases 1-2 at 4, 6, 8 and 10 units (48 cells,
-10 runs per cell, seeds 1000+). It reached a MAD of 13.0 points (10.4 case 1, 15.7 case 2);
-the previous guesses (L = 20, U(-1, 1), whole-map W(1) over 100 trials) scored 32.9. The
-half-life mattered most (longer was better up to the 300 tried), then a small initial
-output range and a small initial SOM width. The full calibration is documented in
-docs/calibration.md once done.
+Parameters the thesis does not state (thesis README, gap 1) are marked **ours**; how their
+defaults were chosen (``somrl calibrate``) is documented in docs/calibration.md.
 """
 
 from __future__ import annotations
@@ -26,16 +18,11 @@ import math
 from dataclasses import dataclass
 from typing import Literal, NamedTuple
 
-__all__ = ["LearnerConfig", "PARTITIONS", "FIXED", "DIRECT", "INDEXED", "KernelParams", "version_number"]
+__all__ = ["LearnerConfig", "PARTITIONS", "FIXED", "DIRECT", "INDEXED", "KernelParams", "word_range"]
 
 FIXED, DIRECT, INDEXED = 0, 1, 2
 PARTITIONS = ("fixed", "direct", "indexed")
 RESPONSES = ("individual", "cooperative")
-
-
-def version_number(partition: str, response: str) -> int:
-    """Table 5.1 numbering: ``version_number("indexed", "cooperative") == 6``."""
-    return 2 * PARTITIONS.index(partition) + RESPONSES.index(response) + 1
 
 
 class KernelParams(NamedTuple):
@@ -46,12 +33,19 @@ class KernelParams(NamedTuple):
     n_units: int
     partition: int
     cooperative: bool
-    base: float
-    saturation: float
+    integer: bool
+    input_scale: float  # integer systems: input units per radian (input_resolution * 180 / pi)
+    base: float | int
+    saturation: float | int
     half_life: int
     exact_decay: bool
     fire_on_entry: bool
-    output_init: float
+    output_init: float | int
+    sign_zero: bool
+    som_update: int
+    word_lo: int
+    word_hi: int
+    wrap: bool
     som_grid_init: bool
     som_width_exponential: bool
     som_width_start: float
@@ -62,6 +56,16 @@ class KernelParams(NamedTuple):
     log_length: int
 
 
+ARITHMETICS = ("float", "integer")
+WORD_SIZES = (16, 32)
+SOM_UPDATES = ("joint", "gamma-alpha", "alpha-gamma")
+
+
+def word_range(bits: int) -> tuple[int, int]:
+    """The range of a signed two's-complement word of ``bits`` bits."""
+    return -(1 << (bits - 1)), (1 << (bits - 1)) - 1
+
+
 def _int(name: str, value, lo: int, allowed: str) -> None:
     if isinstance(value, bool) or not isinstance(value, int) or value < lo:
         raise ValueError(f"{name}: must be {allowed}, got {value!r}")
@@ -70,6 +74,21 @@ def _int(name: str, value, lo: int, allowed: str) -> None:
 def _pos(name: str, value, allowed: str = "a finite number > 0") -> None:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
         raise ValueError(f"{name}: must be {allowed}, got {value!r}")
+
+
+def _choice(name: str, value, allowed: tuple) -> None:
+    if isinstance(value, bool) or value not in allowed:
+        raise ValueError(f"{name}: must be one of {', '.join(repr(a) for a in allowed)}, got {value!r}")
+
+
+def _whole(name: str, value, hi: int, why: str) -> int:
+    """An integer-system quantity: a whole number in [1, hi]."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
+            or int(value) != value:
+        raise ValueError(f"{name}: must be a whole number with arithmetic='integer', got {value!r}")
+    if not 1 <= value <= hi:
+        raise ValueError(f"{name}: must lie in 1-{hi} ({why}), got {value!r}")
+    return int(value)
 
 
 @dataclass(frozen=True)
@@ -84,8 +103,32 @@ class LearnerConfig:
     units:
         eta, units per input dimension (§5.1: 2-10). The output network has eta**d units;
         a direct SOM has eta**d units, the indexed SOMs d maps of eta units.
+    arithmetic:
+        ``"float"`` (float64) or ``"integer"``: "all learning-system calculations are carried out
+        using integer values" (§4, second paragraph; §4.1.3, §6.3.3). In integer systems every
+        quantity is an integer and every division truncates toward zero (C semantics):
+        inputs (quantised, ``input_resolution``), SOM weights (in input units), eligibilities,
+        output weights; eq 6.2 is a right shift, eq 6.3, eq 4.3 (e divided by 1 + (T-1) div 10),
+        eq 4.10 (beta as the divisor 2 + (T-1) div 10) and eq 4.6 (``som_update``) use integer
+        division. The rules are the same code for both (:mod:`somrl.arithmetic`).
+    input_resolution:
+        **Ours** (integer systems only). Input units per degree: an input angle x reads as
+        ``floor(x_deg * input_resolution)``, as an A/D converter reports it. The robot's 8-bit
+        converter over a 180 deg arc gives 256/180 = 1.42 units per degree (Appendix B).
+    word_size:
+        **Ours** (integer systems only). Bits of the stored words (inputs, SOM weights,
+        eligibilities, output weights): 32 (default) or 16 (the Handyboard's ``int``, §6.3.3).
+        Products inside a rule are 64-bit. A configuration whose inputs, saturation or initial
+        weights do not fit a word is refused.
+    overflow:
+        **Ours** (integer systems only). What an output weight does at the end of its word (eq 4.3
+        lets rewarded weights grow; the saturating trace guards only the eligibility, §4.1.3):
+        ``"saturate"`` (default): it stays at the word's limit, so nothing overflows;
+        ``"wrap"``: two's-complement wrap-around, as the original C code would have done (a
+        reproduction reading: the weight's sign, hence the action, flips).
     base_eligibility:
         **Ours.** Eligibility added when an output unit fires (§4.1.3 "base eligibility value").
+        A whole number for integer systems (it sets the eligibility's resolution).
     saturation:
         **Ours.** Cap of the saturating trace (§4.1.3 "saturation value"), >= base.
     half_life:
@@ -93,14 +136,21 @@ class LearnerConfig:
         takes ``n mod L``.
     decay:
         ``"half-life"``: the thesis's lazy approximation, eq 6.2-6.3 (only the firing unit is
-        touched per step); ``"exact"``: the exponential decay 2**(-n/L) it approximates.
+        touched per step); ``"exact"``: the exponential decay 2**(-n/L) it approximates
+        (truncated to an integer in integer systems).
     fire_on:
         When a firing adds eligibility (the text says a unit fires when "selected by the
         winning unit"; it does not say whether staying in a region fires again):
         ``"every-step"`` (default, **ours**): each step the unit is selected;
         ``"entry"``: only on the step the selection moves to it from another unit.
     output_init:
-        **Ours.** Initial output weights are U(-output_init, output_init) (§4.1.3 "a random value").
+        **Ours.** Initial output weights are uniform on [-output_init, output_init] (§4.1.3 "a
+        random value"); integer systems draw each whole number of that range equally often.
+    sign_zero:
+        sign(0) in eq 4.3, where the text is silent: ``"negative"`` (default): sign(0) = -1, so a
+        zero weight (which acts "left", §4.1.3) learns as a negative one; ``"zero"``: the literal
+        sign(0) = 0, so a weight that is exactly 0 stays 0 under eq 4.3 and only eq 4.10 moves it
+        (exact zeros are rare in float systems and common in integer ones).
     som_width_start:
         **Ours.** W(1), the SOM neighbourhood width on trial 1 (eq 4.5); ``None``: 2(eta - 1),
         the whole map (the largest width the text names, §4.2).
@@ -114,47 +164,66 @@ class LearnerConfig:
     som_init:
         ``"random"`` (default): SOM weights uniformly random within the input bounds (Figure 4.9);
         ``"grid"``: the fixed partition's region centres (an ordered start, for comparison).
+    som_update:
+        **Ours** (integer systems only; the forms agree for floats). The order of the integer
+        divisions of eq 4.6's step alpha(T) gamma(t_final) (x - v) = 2 (x - v) / (T t_final):
+        ``"joint"`` (default) ``2(x - v) div (T t_final)``; ``"gamma-alpha"``
+        ``(2(x - v) div t_final) div T``; ``"alpha-gamma"`` ``2((x - v) div T) div t_final``.
+        In integers a unit stops moving once the divisor exceeds 2|x - v|: the maps freeze after
+        a number of trials set by ``input_resolution``.
     coop_width:
         Neighbourhood width of cooperative response learning, 2 (§4.3.1).
     coop_trials:
         Cooperation runs for trials T <= coop_trials, 250 (§4.3.1, §6.2.9), width 0 after.
     schedule:
-        ``"smooth"``: sigma(T) = 1/(1 + (T-1)/10) (eq 4.4), beta(T) = 1/(2 + (T-1)/10) (eq 4.11);
-        ``"staircase"``: the integer implementation of §4.1.3 ("dividing e by 1 for the first 10
-        trials, by 2 for the second 10, ..."), i.e. (T-1)//10, for both.
+        Float systems: ``"staircase"`` (default): sigma and beta with (T-1) div 10, the integer
+        implementation of §4.1.3 ("dividing e by 1 for the first 10 trials, by 2 for the second
+        10, ..."); ``"smooth"``: sigma(T) = 1/(1 + (T-1)/10) (eq 4.4), beta(T) = 1/(2 + (T-1)/10)
+        (eq 4.11). Integer systems are the staircase by construction.
     log_length:
         States logged per trial for partition learning, 1000 (§6.2). Longer trials replay
         their first ``log_length`` states; gamma still uses the trial's length (eq 4.8).
 
     Fixed readings, not parameters: alpha(T) = 1/T (eq 4.7); gamma = min(1, 2/t_final) (eq 4.8,
     with the text's 0 <= gamma <= 1); f' = 1 on failure, 0 on success (§4.2.1), so a successful
-    trial leaves the partition unchanged; f = +1/-1 (eq 4.3); sign(0) = -1 in eq 4.3, so a zero
-    weight (which acts "left", §4.1.3) keeps learning; the SOM weights start uniformly random
-    within the input bounds (Figure 4.9); eq 4.10 updates all units at once from the weights
-    after eq 4.3; winners by Manhattan distance, ties to the lowest label (eq 4.1-4.2).
+    trial leaves the partition unchanged; f = +1/-1 (eq 4.3); the SOM weights start uniformly
+    random within the input bounds (Figure 4.9); eq 4.10 updates all units at once from the
+    weights after eq 4.3; winners by Manhattan distance, ties to the lowest label (eq 4.1-4.2).
+    Only the ratios of ``saturation`` and ``output_init`` to ``base_eligibility`` matter in float
+    systems (eq 4.3 and eq 4.10 are linear in the weights); in integer systems the scale matters.
     """
 
     version: int = 6
     units: int = 6
-    base_eligibility: float = 1.0
-    saturation: float = 4.0
+    arithmetic: Literal["float", "integer"] = "float"
+    input_resolution: float = 1.4
+    word_size: int = 32
+    overflow: Literal["saturate", "wrap"] = "saturate"
+    base_eligibility: float = 10
+    saturation: float = 40
     half_life: int = 250
     decay: Literal["half-life", "exact"] = "half-life"
     fire_on: Literal["every-step", "entry"] = "every-step"
-    output_init: float = 0.1
+    output_init: float = 1
+    sign_zero: Literal["negative", "zero"] = "negative"
     som_width_start: float | None = 4.0
     som_width_trials: int = 50
     som_width_shape: Literal["linear", "exponential"] = "linear"
     som_init: Literal["random", "grid"] = "random"
+    som_update: Literal["joint", "gamma-alpha", "alpha-gamma"] = "joint"
     coop_width: int = 2
     coop_trials: int = 250
-    schedule: Literal["smooth", "staircase"] = "smooth"
+    schedule: Literal["smooth", "staircase"] = "staircase"
     log_length: int = 1000
 
     def __post_init__(self) -> None:
         if isinstance(self.version, bool) or self.version not in (1, 2, 3, 4, 5, 6):
             raise ValueError(f"version: must be an integer 1-6 (Table 5.1), got {self.version!r}")
         _int("units", self.units, 2, "an integer >= 2")
+        _choice("arithmetic", self.arithmetic, ARITHMETICS)
+        _pos("input_resolution", self.input_resolution, "a finite number > 0 (input units per degree)")
+        _choice("word_size", self.word_size, WORD_SIZES)
+        _choice("overflow", self.overflow, ("saturate", "wrap"))
         _pos("base_eligibility", self.base_eligibility)
         _pos("saturation", self.saturation)
         if self.saturation < self.base_eligibility:
@@ -162,25 +231,43 @@ class LearnerConfig:
                 f"saturation: must be >= base_eligibility ({self.base_eligibility}), got {self.saturation!r}"
             )
         _int("half_life", self.half_life, 1, "an integer >= 1 (steps)")
-        if self.decay not in ("half-life", "exact"):
-            raise ValueError(f"decay: must be 'half-life' or 'exact', got {self.decay!r}")
-        if self.fire_on not in ("every-step", "entry"):
-            raise ValueError(f"fire_on: must be 'every-step' or 'entry', got {self.fire_on!r}")
+        _choice("decay", self.decay, ("half-life", "exact"))
+        _choice("fire_on", self.fire_on, ("every-step", "entry"))
         _pos("output_init", self.output_init)
+        _choice("sign_zero", self.sign_zero, ("negative", "zero"))
         if self.som_width_start is not None:
             if isinstance(self.som_width_start, bool) or not isinstance(self.som_width_start, (int, float)) \
                     or not math.isfinite(self.som_width_start) or self.som_width_start < 0:
                 raise ValueError(f"som_width_start: must be a finite number >= 0 or None, got {self.som_width_start!r}")
         _int("som_width_trials", self.som_width_trials, 1, "an integer >= 1 (trials)")
-        if self.som_width_shape not in ("linear", "exponential"):
-            raise ValueError(f"som_width_shape: must be 'linear' or 'exponential', got {self.som_width_shape!r}")
-        if self.som_init not in ("random", "grid"):
-            raise ValueError(f"som_init: must be 'random' or 'grid', got {self.som_init!r}")
+        _choice("som_width_shape", self.som_width_shape, ("linear", "exponential"))
+        _choice("som_init", self.som_init, ("random", "grid"))
+        _choice("som_update", self.som_update, SOM_UPDATES)
         _int("coop_width", self.coop_width, 0, "an integer >= 0")
         _int("coop_trials", self.coop_trials, 0, "an integer >= 0 (trials)")
-        if self.schedule not in ("smooth", "staircase"):
-            raise ValueError(f"schedule: must be 'smooth' or 'staircase', got {self.schedule!r}")
+        _choice("schedule", self.schedule, ("smooth", "staircase"))
         _int("log_length", self.log_length, 1, "an integer >= 1 (states)")
+        if self.integer:
+            self._check_integer()
+
+    def _check_integer(self) -> None:
+        """Integer systems: whole numbers that fit the word (the limits are named in the error)."""
+        lo, hi = word_range(self.word_size)
+        bits = f"the largest {self.word_size}-bit word"
+        _whole("base_eligibility", self.base_eligibility, hi, f"<= {hi}, {bits}")
+        _whole("saturation", self.saturation, hi, f"<= {hi}, {bits}")
+        _whole("output_init", self.output_init, hi, f"<= {hi}, {bits}")
+        largest_input = math.floor(180.0 * self.input_resolution) + 1  # any angle in (-180, 180] deg
+        if largest_input > hi:
+            raise ValueError(f"input_resolution: 180 deg must read as at most {hi} units ({bits}); "
+                             f"{self.input_resolution!r} units per degree gives {largest_input}")
+        if self.schedule != "staircase":
+            raise ValueError("schedule: integer systems divide by 1 + (T-1) div 10 (the staircase of §4.1.3); "
+                             f"set schedule=staircase or arithmetic=float, got {self.schedule!r}")
+
+    @property
+    def integer(self) -> bool:
+        return self.arithmetic == "integer"
 
     @property
     def partition(self) -> str:
@@ -215,18 +302,27 @@ class LearnerConfig:
         _int("d", d, 1, "an integer >= 1 (input dimension)")
         eta = self.units
         w0 = 2.0 * (eta - 1) if self.som_width_start is None else float(self.som_width_start)
+        num = int if self.integer else float
+        word_lo, word_hi = word_range(self.word_size)
         return KernelParams(
             d=d,
             eta=eta,
             n_units=eta**d,
             partition=PARTITIONS.index(self.partition),
             cooperative=self.cooperative,
-            base=float(self.base_eligibility),
-            saturation=float(self.saturation),
+            integer=self.integer,
+            input_scale=float(self.input_resolution * 180.0 / math.pi) if self.integer else 1.0,
+            base=num(self.base_eligibility),
+            saturation=num(self.saturation),
             half_life=int(self.half_life),
             exact_decay=self.decay == "exact",
             fire_on_entry=self.fire_on == "entry",
-            output_init=float(self.output_init),
+            output_init=num(self.output_init),
+            sign_zero=self.sign_zero == "zero",
+            som_update=SOM_UPDATES.index(self.som_update),
+            word_lo=word_lo,
+            word_hi=word_hi,
+            wrap=self.overflow == "wrap",
             som_grid_init=self.som_init == "grid",
             som_width_exponential=self.som_width_shape == "exponential",
             som_width_start=w0,

@@ -3,21 +3,26 @@
 ``init_system`` (start of a run), ``act`` (one time step: classify, log, fire, respond) and
 ``end_trial`` (partition learning, eq 4.3, eq 4.10) are the only implementation of the
 thesis's rules; the step-by-step :class:`somrl.Agent` and the batch runner both call them.
+The arrays are float64 for ``arithmetic="float"`` and integer words (``word_size`` bits) for
+``arithmetic="integer"``; numba compiles the same functions for each (:mod:`somrl.arithmetic`).
 """
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
+from somrl.arithmetic import quantize_inputs, uniform_value
 from somrl.learner.config import DIRECT, FIXED, KernelParams
 from somrl.lattice import radius_of_width
 from somrl.partition.kernels import classify, init_input_weights, learn_partition
-from somrl.response.kernels import beta, cooperate, fired_trace, learn_responses
+from somrl.response.kernels import cooperate, fired_trace, learn_responses
 
-__all__ = ["SystemArrays", "allocate", "init_system", "act", "act_arrays", "end_trial"]
+__all__ = ["SystemArrays", "allocate", "word_dtype", "system_bounds", "init_system", "act", "act_arrays",
+           "end_trial", "TRIALS_DONE"]
 
 # counters[...]
 N_FIRED, STEP, N_LOG, PREV_UNIT, TRIALS_DONE = 0, 1, 2, 3, 4
@@ -29,46 +34,74 @@ class SystemArrays(NamedTuple):
     out_w: np.ndarray  # (eta**d,) output weights; action = right if w > 0 (§4.1.3)
     elig: np.ndarray  # (eta**d,) eligibility at the unit's last firing
     last_t: np.ndarray  # (eta**d,) int64 step of the last firing this trial, -1 if none
-    in_w: np.ndarray  # (d, eta) fixed/indexed, (eta**d, d) direct: input weights
-    log: np.ndarray  # (log_length, d) this trial's inputs, for partition learning
+    in_w: np.ndarray  # (d, eta) fixed/indexed, (eta**d, d) direct: input weights (system units)
+    log: np.ndarray  # (log_length, d) this trial's inputs (system units), for partition learning
     fired: np.ndarray  # (eta**d,) int64 units that fired this trial, in order of first firing
     counters: np.ndarray  # int64 [n_fired, step, n_log, previous unit, trials done]
     ibuf: np.ndarray  # int64 scratch for lattice neighbourhoods (4d)
     units_buf: np.ndarray  # int64 scratch (eta**d,)
-    tmp: np.ndarray  # float64 scratch (eta**d,)
+    tmp: np.ndarray  # scratch (eta**d,) for eq 4.10, in the weights' arithmetic (int64 for integers)
+    xq: np.ndarray  # (d,) the current input in system units
+
+
+def word_dtype(p: KernelParams) -> np.dtype:
+    """The dtype of a system's stored quantities: float64, or a signed word of ``word_size`` bits."""
+    if not p.integer:
+        return np.dtype(np.float64)
+    return np.dtype(np.int16) if p.word_hi < (1 << 15) else np.dtype(np.int32)
 
 
 def allocate(p: KernelParams) -> SystemArrays:
     """Zeroed arrays for a system with kernel parameters ``p``."""
-    n, d, eta = p.n_units, p.d, p.eta
-    in_shape = (n, d) if p.partition == DIRECT else (d, eta)
+    n, d = p.n_units, p.d
+    dt = word_dtype(p)
+    in_shape = (n, d) if p.partition == DIRECT else (d, p.eta)
     log_rows = p.log_length if p.partition != FIXED else 1
     return SystemArrays(
-        out_w=np.zeros(n),
-        elig=np.zeros(n),
+        out_w=np.zeros(n, dtype=dt),
+        elig=np.zeros(n, dtype=dt),
         last_t=np.full(n, -1, dtype=np.int64),
-        in_w=np.zeros(in_shape),
-        log=np.zeros((log_rows, d)),
+        in_w=np.zeros(in_shape, dtype=dt),
+        log=np.zeros((log_rows, d), dtype=dt),
         fired=np.zeros(n, dtype=np.int64),
         counters=np.array([0, 0, 0, -1, 0], dtype=np.int64),
         ibuf=np.zeros(4 * d, dtype=np.int64),
         units_buf=np.zeros(n, dtype=np.int64),
-        tmp=np.zeros(n),
+        tmp=np.zeros(n, dtype=np.int64 if p.integer else np.float64),
+        xq=np.zeros(d, dtype=dt),
     )
+
+
+def system_bounds(p: KernelParams, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The input bounds (radians) in the system's units: unchanged for floats; for integers the
+    nearest whole number of input units (+-90 deg at 1.4 units per degree is +-126)."""
+    lo = np.ascontiguousarray(lo, dtype=np.float64)
+    hi = np.ascontiguousarray(hi, dtype=np.float64)
+    if not p.integer:
+        return lo, hi
+    dt = word_dtype(p)
+    to_units = [round(float(v) * p.input_scale) for v in lo], [round(float(v) * p.input_scale) for v in hi]
+    qlo, qhi = np.array(to_units[0], dtype=dt), np.array(to_units[1], dtype=dt)
+    if np.any(qlo >= qhi):
+        raise ValueError(f"input_resolution: {p.input_scale * math.pi / 180:g} units per degree leaves an "
+                         f"input range of less than one unit")
+    return qlo, qhi
 
 
 @njit(cache=True)
 def init_system(rng, p: KernelParams, lo: np.ndarray, hi: np.ndarray, s: SystemArrays) -> None:
     """Random initial weights for a new run (§5: "all of the weights ... random values").
 
-    Draw order (part of the reproducibility contract): the eta**d output weights
-    U(-w0, w0) in label order, then the input weights (see ``init_input_weights``).
+    ``lo``, ``hi``: the input bounds in the system's units (:func:`system_bounds`). Draw order
+    (part of the reproducibility contract): the eta**d output weights, uniform on
+    [-output_init, output_init], in label order, then the input weights (see
+    ``init_input_weights``); one ``rng.random()`` per weight in either arithmetic.
     """
     w0 = p.output_init
     for u in range(p.n_units):
-        s.out_w[u] = w0 * (2.0 * rng.random() - 1.0)
+        s.out_w[u] = uniform_value(rng.random(), -w0, w0)
     init_input_weights(rng, p.partition, p.eta, lo, hi, s.in_w, p.som_grid_init)
-    s.elig[:] = 0.0
+    s.elig[:] = 0
     s.last_t[:] = -1
     s.counters[N_FIRED] = 0
     s.counters[STEP] = 0
@@ -79,21 +112,24 @@ def init_system(rng, p: KernelParams, lo: np.ndarray, hi: np.ndarray, s: SystemA
 
 @njit(cache=True, inline="always")
 def act_arrays(p: KernelParams, in_w: np.ndarray, out_w: np.ndarray, elig: np.ndarray, last_t: np.ndarray,
-               log: np.ndarray, fired: np.ndarray, c: np.ndarray, x: np.ndarray, learn: bool) -> int:
-    """One time step: the winning unit for ``x`` selects the responding output unit, whose
-    weight's sign is the action (1 = right if w > 0, else 0 = left; §4.1.3).
+               log: np.ndarray, fired: np.ndarray, c: np.ndarray, xq: np.ndarray, x: np.ndarray,
+               learn: bool) -> int:
+    """One time step: the input ``x`` (radians) is read in the system's units (``quantize_inputs``),
+    the winning unit selects the responding output unit, whose weight's sign is the action
+    (1 = right if w > 0, else 0 = left; §4.1.3).
 
-    With ``learn``: log ``x`` for partition learning (direct/indexed) and fire the unit.
+    With ``learn``: log the input for partition learning (direct/indexed) and fire the unit.
     (The arrays are passed one by one so that compiled loops can hoist them; see ``act``.)
     """
-    unit = classify(p.partition, in_w, x, c[PREV_UNIT] if learn else -1)
+    quantize_inputs(x, p.input_scale, xq)
+    unit = classify(p.partition, in_w, xq, c[PREV_UNIT] if learn else -1)
     if learn:
         t = c[STEP] + 1
         c[STEP] = t
         if p.partition != FIXED and c[N_LOG] < p.log_length:
             row = c[N_LOG]
-            for i in range(x.shape[0]):
-                log[row, i] = x[i]
+            for i in range(xq.shape[0]):
+                log[row, i] = xq[i]
             c[N_LOG] = row + 1
         if not (p.fire_on_entry and unit == c[PREV_UNIT]):
             last = last_t[unit]
@@ -104,13 +140,13 @@ def act_arrays(p: KernelParams, in_w: np.ndarray, out_w: np.ndarray, elig: np.nd
                                      p.exact_decay)
             last_t[unit] = t
         c[PREV_UNIT] = unit
-    return 1 if out_w[unit] > 0.0 else 0
+    return 1 if out_w[unit] > 0 else 0
 
 
 @njit(cache=True)
 def act(p: KernelParams, s: SystemArrays, x: np.ndarray, learn: bool) -> int:
     """:func:`act_arrays` on a system's arrays (the step-by-step agent's entry point)."""
-    return act_arrays(p, s.in_w, s.out_w, s.elig, s.last_t, s.log, s.fired, s.counters, x, learn)
+    return act_arrays(p, s.in_w, s.out_w, s.elig, s.last_t, s.log, s.fired, s.counters, s.xq, x, learn)
 
 
 @njit(cache=True)
@@ -121,13 +157,14 @@ def end_trial(p: KernelParams, s: SystemArrays, success: bool) -> None:
     T = c[TRIALS_DONE] + 1
     t_final = c[STEP]
     learn_partition(p.partition, p.eta, s.in_w, s.log, c[N_LOG], T, t_final, not success,
-                    p.som_width_start, p.som_width_trials, p.som_width_exponential, s.ibuf, s.units_buf)
+                    p.som_width_start, p.som_width_trials, p.som_width_exponential, p.som_update,
+                    s.ibuf, s.units_buf)
     learn_responses(s.out_w, s.elig, s.last_t, s.fired, c[N_FIRED], t_final, T, success,
-                    p.half_life, p.exact_decay, p.staircase)
+                    p.half_life, p.exact_decay, p.staircase, p.sign_zero, p.word_lo, p.word_hi, p.wrap)
     if p.cooperative and T <= p.coop_trials:
         radius = radius_of_width(float(p.coop_width))
         if radius > 0:
-            cooperate(s.out_w, radius, beta(T, p.staircase), p.eta, p.d, s.tmp, s.ibuf, s.units_buf)
+            cooperate(s.out_w, radius, T, p.staircase, p.eta, p.d, s.tmp, s.ibuf, s.units_buf)
     c[N_FIRED] = 0
     c[STEP] = 0
     c[N_LOG] = 0

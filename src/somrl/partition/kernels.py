@@ -1,6 +1,7 @@
 """Input partitioning: classification (eq 4.1-4.2) and partition learning (eq 4.5-4.8).
 
-Three partitionings share one weight array ``in_w`` (float64, 2-D):
+Three partitionings share one weight array ``in_w`` (2-D; float64, or integer words in the
+system's input units for ``arithmetic="integer"``, see :mod:`somrl.arithmetic`):
 
 * fixed (§4.1.1): ``in_w`` is (d, eta): unit j of dimension i sits at the centre of the j-th
   of eta equal intervals of the input's bounds. On a uniform grid the Manhattan winner
@@ -15,57 +16,71 @@ Three partitionings share one weight array ``in_w`` (float64, 2-D):
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numba import njit
 
+from somrl.arithmetic import quantize_inputs, tdiv, uniform_value
 from somrl.lattice import neighbourhood, radius_of_width
 
 FIXED, DIRECT, INDEXED = 0, 1, 2
 
-__all__ = ["init_input_weights", "classify", "classify_many", "som_width", "learn_partition"]
+__all__ = ["init_input_weights", "classify", "classify_many", "som_width", "som_step", "learn_partition",
+           "SOM_JOINT", "SOM_GAMMA_ALPHA", "SOM_ALPHA_GAMMA"]
+
+
+SOM_JOINT, SOM_GAMMA_ALPHA, SOM_ALPHA_GAMMA = 0, 1, 2
+"""The integer forms of eq 4.6's step alpha(T) gamma(t_final) (x - v) (``LearnerConfig.som_update``):
+``2(x - v) div (T t_final)``, ``(2(x - v) div t_final) div T`` and ``2((x - v) div T) div t_final``.
+They agree for floats (up to rounding)."""
 
 
 @njit(cache=True)
 def init_input_weights(rng, partition: int, eta: int, lo: np.ndarray, hi: np.ndarray, in_w: np.ndarray,
                        grid: bool = False) -> None:
-    """Fixed (or ``grid``): the centres of eta equal regions per input. Direct/indexed:
-    uniformly random within the bounds (Figure 4.9), drawn unit by unit, component by
-    component, in label order."""
+    """Fixed (or ``grid``): the centres of eta equal regions per input,
+    ``lo + (2j + 1)(hi - lo) / (2 eta)`` (integer division for integer systems). Direct/indexed:
+    uniformly random within the bounds (Figure 4.9), one ``rng.random()`` per component, unit by
+    unit, component by component, in label order. ``lo``, ``hi`` are in the system's units."""
     d = lo.shape[0]
     if partition == FIXED or (grid and partition == INDEXED):
         for i in range(d):
-            width = (hi[i] - lo[i]) / eta
             for j in range(eta):
-                in_w[i, j] = lo[i] + (j + 0.5) * width
+                in_w[i, j] = lo[i] + tdiv((2 * j + 1) * (hi[i] - lo[i]), 2 * eta)
     elif grid:  # direct map on the grid of region centres
         for u in range(in_w.shape[0]):
             rest = u
             for i in range(d - 1, -1, -1):
                 c = rest % eta
                 rest //= eta
-                in_w[u, i] = lo[i] + (c + 0.5) * (hi[i] - lo[i]) / eta
+                in_w[u, i] = lo[i] + tdiv((2 * c + 1) * (hi[i] - lo[i]), 2 * eta)
     elif partition == DIRECT:
         for u in range(in_w.shape[0]):
             for i in range(d):
-                in_w[u, i] = lo[i] + (hi[i] - lo[i]) * rng.random()
+                in_w[u, i] = uniform_value(rng.random(), lo[i], hi[i])
     else:
         for i in range(d):
             for j in range(eta):
-                in_w[i, j] = lo[i] + (hi[i] - lo[i]) * rng.random()
+                in_w[i, j] = uniform_value(rng.random(), lo[i], hi[i])
 
 
 @njit(cache=True, inline="always")
-def _nearest_1d(w_row: np.ndarray, x: float) -> int:
-    best = math.inf
+def _nearest_1d(w_row: np.ndarray, x) -> int:
+    best = abs(w_row[0] - x)
     c = 0
-    for j in range(w_row.shape[0]):
+    for j in range(1, w_row.shape[0]):
         dist = abs(w_row[j] - x)
         if dist < best:  # strict: ties keep the lowest index (eq 4.2)
             best = dist
             c = j
     return c
+
+
+@njit(cache=True, inline="always")
+def _manhattan(in_w: np.ndarray, u: int, x: np.ndarray):
+    dist = abs(in_w[u, 0] - x[0])
+    for i in range(1, x.shape[0]):
+        dist += abs(in_w[u, i] - x[i])
+    return dist
 
 
 @njit(cache=True, inline="always")
@@ -76,22 +91,17 @@ def _nearest_unit(in_w: np.ndarray, x: np.ndarray, guess: int) -> int:
     units are rejected after their first components. The result is the same for any guess.
     """
     d = x.shape[0]
-    best = math.inf
-    s = 0
-    if guess >= 0:
-        s = guess
-        best = 0.0
-        for i in range(d):
-            best += abs(in_w[guess, i] - x[i])
+    s = guess if guess >= 0 else 0
+    best = _manhattan(in_w, s, x)
     for u in range(in_w.shape[0]):
-        if u == guess:
+        if u == s:
             continue
         later = u > s  # a later label must be strictly nearer; an earlier one may tie
-        dist = 0.0
-        for i in range(d):
-            dist += abs(in_w[u, i] - x[i])
+        dist = abs(in_w[u, 0] - x[0])
+        for i in range(1, d):
             if dist > best or (later and dist == best):
                 break
+            dist += abs(in_w[u, i] - x[i])
         if dist < best or (dist == best and u < s):
             best = dist
             s = u
@@ -102,8 +112,8 @@ def _nearest_unit(in_w: np.ndarray, x: np.ndarray, guess: int) -> int:
 def classify(partition: int, in_w: np.ndarray, x: np.ndarray, guess: int = -1) -> int:
     """The winning unit's flat label for input ``x`` (eq 4.1-4.2; indexed: §4.2.3).
 
-    ``guess`` is a likely winner (e.g. the previous step's) for the direct search; it never
-    changes the result.
+    ``x`` is in the system's units (see ``quantize_inputs``). ``guess`` is a likely winner
+    (e.g. the previous step's) for the direct search; it never changes the result.
     """
     if partition == DIRECT:
         return _nearest_unit(in_w, x, guess)
@@ -116,24 +126,42 @@ def classify(partition: int, in_w: np.ndarray, x: np.ndarray, guess: int = -1) -
 
 
 @njit(cache=True)
-def classify_many(partition: int, in_w: np.ndarray, points: np.ndarray, out: np.ndarray) -> None:
-    """``classify`` for each row of ``points`` (n, d), into ``out`` (n,) (for figures and analysis)."""
+def classify_many(partition: int, in_w: np.ndarray, points: np.ndarray, scale: float, xq: np.ndarray,
+                  out: np.ndarray) -> None:
+    """``classify`` for each row of ``points`` (n, d; radians, quantized into the system's
+    units through the scratch row ``xq``), into ``out`` (n,) (for figures and analysis)."""
     guess = -1
     for k in range(points.shape[0]):
-        guess = classify(partition, in_w, points[k], guess)
+        quantize_inputs(points[k], scale, xq)
+        guess = classify(partition, in_w, xq, guess)
         out[k] = guess
 
 
 @njit(cache=True, inline="always")
 def som_width(T: int, w_start: float, w_trials: int, exponential: bool = False) -> float:
     """W(T) from ``w_start`` at T = 1 to 0 at T = ``w_trials`` (ours; see LearnerConfig):
-    linear, or exponential (halving every (w_trials - 1)/5 trials) and 0 from ``w_trials`` on."""
+    linear, or exponential (halving every (w_trials - 1)/5 trials) and 0 from ``w_trials`` on.
+    A function of the trial number only; its radius floor(W/2) (eq 4.5) is an integer."""
     if w_trials <= 1 or T >= w_trials:
         return 0.0
     frac = (T - 1) / (w_trials - 1)
     if exponential:
         return w_start * 2.0 ** (-5.0 * frac)
     return w_start * (1.0 - frac)
+
+
+@njit(cache=True, inline="always")
+def som_step(diff, T: int, t_final: int, form: int):
+    """Eq 4.6's step alpha(T) gamma(t_final) (x - v) for f' = 1, with alpha = 1/T (eq 4.7) and
+    gamma = min(1, 2/t_final) (eq 4.8; the text bounds gamma by 1, so trials of 1-2 steps give
+    (x - v)/T). Integer systems: the divisions truncate toward zero in the order ``form`` names."""
+    if t_final <= 2:
+        return tdiv(diff, T)
+    if form == SOM_JOINT:
+        return tdiv(2 * diff, T * t_final)
+    if form == SOM_GAMMA_ALPHA:
+        return tdiv(tdiv(2 * diff, t_final), T)
+    return tdiv(2 * tdiv(diff, T), t_final)
 
 
 @njit(cache=True)
@@ -149,6 +177,7 @@ def learn_partition(
     w_start: float,
     w_trials: int,
     w_exponential: bool,
+    form: int,
     ibuf: np.ndarray,
     units_buf: np.ndarray,
 ) -> None:
@@ -156,12 +185,12 @@ def learn_partition(
 
     v_new = v_old + alpha(T) gamma(t_final) (x - v_old) f'   for every unit in N_s(T) (eq 4.5)
 
-    with alpha(T) = 1/T (eq 4.7), gamma = min(1, 2/t_final) (eq 4.8), f' = 1 on failure and 0
-    on success: a successful trial changes nothing, so it is not replayed.
+    (the step: ``som_step``). f' = 1 on failure and 0 on success: a successful trial changes
+    nothing, so it is not replayed. Each step moves v toward x and never past it, so the
+    weights stay within the range of the inputs.
     """
     if partition == FIXED or not failure or t_final <= 0:
         return
-    rate = (1.0 / T) * min(1.0, 2.0 / t_final)
     radius = radius_of_width(som_width(T, w_start, w_trials, w_exponential))
     d = log.shape[1]
     s = -1
@@ -173,9 +202,9 @@ def learn_partition(
             for j in range(m):
                 u = units_buf[j]
                 for i in range(d):
-                    in_w[u, i] += rate * (x[i] - in_w[u, i])
+                    in_w[u, i] += som_step(x[i] - in_w[u, i], T, t_final, form)
         else:
             for i in range(d):
                 c = _nearest_1d(in_w[i], x[i])
                 for j in range(max(c - radius, 0), min(c + radius, eta - 1) + 1):
-                    in_w[i, j] += rate * (x[i] - in_w[i, j])
+                    in_w[i, j] += som_step(x[i] - in_w[i, j], T, t_final, form)

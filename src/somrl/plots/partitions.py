@@ -35,7 +35,7 @@ def train_snapshots(task, config, after: list[int], seed: int = 0, run: int = 0)
     p = config.kernel_params(task.n_inputs)
     s = allocate(p)
     rng_agent, rng_env = generators(seed, run)
-    targs = task_arguments(task)
+    targs = task_arguments(task, p)
     init_system(rng_agent, p, targs[0], targs[1], s)
     done, out = 0, []
     for a in after:
@@ -104,7 +104,7 @@ def partition_figure(task, config, snaps, path: str | Path, resolution: int = 24
         edges = np.ma.masked_where(~_edges(units), np.ones(units.shape))
         ax.imshow(edges, origin="lower", extent=extent, aspect="auto", cmap=ListedColormap(["#333333"]),
                   interpolation="nearest", alpha=0.8)
-        w = system.in_w
+        w = agent.input_weights()
         if config.partition == "direct":
             eta = config.units
             lattice = deg(w).reshape((eta,) * d + (d,))

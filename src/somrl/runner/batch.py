@@ -21,7 +21,7 @@ import numpy as np
 from numba import njit
 
 from somrl.learner.config import KernelParams, LearnerConfig
-from somrl.learner.system import SystemArrays, act_arrays, allocate, end_trial, init_system
+from somrl.learner.system import SystemArrays, act_arrays, allocate, end_trial, init_system, system_bounds
 from somrl.rig.kinematics import step_inplace_sc
 from somrl.runner.seeds import generators
 from somrl.tasks.kernels import FAILURE, RUNNING, SUCCESS, observe, outcome, sample_start, start_state
@@ -61,7 +61,10 @@ def run_task(
     success_out: np.ndarray,
     length_out: np.ndarray,
 ) -> None:
-    """Run ``trials`` trials of a task with one learning system (see the module docstring)."""
+    """Run ``trials`` trials of a task with one learning system (see the module docstring).
+
+    ``bounds_lo``, ``bounds_hi``: the input bounds in the system's units (``system_bounds``).
+    """
     if init:
         init_system(rng_agent, p, bounds_lo, bounds_hi, s)
     state = np.zeros(lengths.shape[0] + 2)
@@ -69,7 +72,8 @@ def run_task(
     k = start_lo.shape[0]
     starts = np.zeros(k)
     # the system's arrays, hoisted out of the tuple for the per-step loop
-    in_w, out_w, elig, last_t, log, fired, counters = s.in_w, s.out_w, s.elig, s.last_t, s.log, s.fired, s.counters
+    in_w, out_w, elig, last_t, log, fired, counters, xq = s.in_w, s.out_w, s.elig, s.last_t, s.log, s.fired, \
+        s.counters, s.xq
     for trial in range(trials):
         sample_start(rng_env, start_lo, start_hi, starts)
         start_state(starts[0], starts[1], starts[2:], state)
@@ -77,7 +81,7 @@ def run_task(
         t = 0
         status = RUNNING
         while status == RUNNING:
-            a = act_arrays(p, in_w, out_w, elig, last_t, log, fired, counters, inputs, learn)
+            a = act_arrays(p, in_w, out_w, elig, last_t, log, fired, counters, xq, inputs, learn)
             step_inplace_sc(state, lengths, r, -sin_steer if a == 1 else sin_steer, cos_steer)
             t += 1
             observe(state, inputs)
@@ -126,13 +130,13 @@ class BatchResult:
         return out
 
 
-def task_arguments(task: Task) -> tuple:
-    """The task as ``run_task`` takes it (after the system arguments)."""
+def task_arguments(task: Task, p: KernelParams) -> tuple:
+    """The task as ``run_task`` takes it (after the system arguments), for a system ``p``."""
     bounds = task.input_bounds
     rig = task.rig
     start_lo, start_hi = task.start_low_high
     return (
-        np.ascontiguousarray(bounds[:, 0]), np.ascontiguousarray(bounds[:, 1]), rig.lengths_array, rig.r,
+        *system_bounds(p, bounds[:, 0], bounds[:, 1]), rig.lengths_array, rig.r,
         math.sin(rig.steer), math.cos(rig.steer), task.hitch_limit_rad, task.goal_limit_rad,
         task.max_steps_int, task.target_radius, task.half_width, start_lo, start_hi,
     )
@@ -168,7 +172,7 @@ def run_batch(
         threads = os.cpu_count() or 1
     threads = _check_count("threads", threads)
     p = config.kernel_params(task.n_inputs)
-    targs = task_arguments(task)
+    targs = task_arguments(task, p)
     success = np.zeros((runs, trials), dtype=np.bool_)
     lengths = np.zeros((runs, trials), dtype=np.int64)
     first: list[SystemArrays] = []
@@ -204,13 +208,15 @@ def evaluate_system(
     task = get_task(task)
     trials = _check_count("trials", trials)
     p = config.kernel_params(task.n_inputs)
-    if system.out_w.shape != (p.n_units,) or system.in_w.shape != allocate(p).in_w.shape:
+    fresh = allocate(p)
+    if system.out_w.shape != (p.n_units,) or system.in_w.shape != fresh.in_w.shape \
+            or system.out_w.dtype != fresh.out_w.dtype:
         raise ValueError(
             f"system: its networks do not fit task {task.name!r} with {config.units} units per input"
         )
     success = np.zeros((1, trials), dtype=np.bool_)
     lengths = np.zeros((1, trials), dtype=np.int64)
     rng_agent, rng_env = generators(seed, 0)
-    run_task(p, system, rng_agent, rng_env, *task_arguments(task), trials, False, False, STEP_CAP,
+    run_task(p, system, rng_agent, rng_env, *task_arguments(task, p), trials, False, False, STEP_CAP,
              success[0], lengths[0])
     return BatchResult(task.name, config, int(seed), success, lengths, None)
