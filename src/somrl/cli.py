@@ -310,6 +310,90 @@ def report(
         typer.echo(str(p))
 
 
+@app.command()
+def calibrate(
+    study: str = typer.Option(..., "--study", help="Study file (Optuna journal; created, or resumed)."),
+    trials: int = typer.Option(0, "--trials", help="Trials to add to the study (each scores one point)."),
+    case: str = typer.Option(None, "--case", help="New study: cases, 1,2 (one trailer) or 3 (two trailers) [1,2]."),
+    units: str = typer.Option(None, "--units", help="New study: units per dimension [2-10]."),
+    versions: str = typer.Option(None, "--versions", help="New study: versions [1-6]."),
+    runs: int = typer.Option(None, "--runs", help="New study: screening runs per cell [4]."),
+    seed: int = typer.Option(None, "--seed", help="New study: screening seed [10000]."),
+    target: str = typer.Option(None, "--target", help="New study: a CSV of target rates in the thesis layout "
+                                                      "[the thesis's Tables 5.2-5.4]."),
+    rescore_top: int = typer.Option(0, "--rescore", help="Re-score the best K points with --rescore-runs runs."),
+    rescore_runs: int = typer.Option(30, "--rescore-runs", help="Runs per cell when re-scoring."),
+    rescore_seed: int = typer.Option(20_000, "--rescore-seed", help="Seed when re-scoring (not the screen's, not 0)."),
+    report_out: str = typer.Option(None, "--report", help="Write the study's report (markdown) to this file."),
+    threads: int = typer.Option(None, "--threads", help="Worker threads [default: all cores]."),
+    no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
+) -> None:
+    """Search the parameters and readings the thesis leaves open, jointly, against its tables (Optuna TPE)."""
+    import dataclasses
+    from pathlib import Path
+
+    from somrl.runner.grid import parse_int_set
+
+    if trials < 0:
+        raise ValueError(f"trials: must be an integer >= 0, got {trials}")
+    if rescore_top < 0 or rescore_runs < 1:
+        raise ValueError("rescore, rescore-runs: must be >= 0 and >= 1")
+    if threads is not None and threads < 1:
+        raise ValueError(f"threads: must be an integer >= 1, got {threads}")
+    if target is not None and not Path(target).is_file():
+        raise ValueError(f"target: {target} is not a file")
+    if report_out is not None and not Path(report_out).resolve().parent.is_dir():
+        raise ValueError(f"report: folder {Path(report_out).resolve().parent} does not exist")
+    from somrl.calibrate import StudySpec
+    from somrl.calibrate.study import best_point, open_study, report_markdown, rescore, run_study
+
+    given = [v is not None for v in (case, units, versions, runs, seed, target)]
+    spec = None
+    if not Path(study).exists() or any(given):
+        # options left out of a resumed study are the stored ones; those given must match them
+        stored = open_study(study, None)[1] if Path(study).exists() else StudySpec()
+        spec = StudySpec.make(
+            parse_int_set(case, "case", 1, 3) if case is not None else stored.cases,
+            parse_int_set(units, "units", 2, 1000) if units is not None else stored.units,
+            parse_int_set(versions, "versions", 1, 6) if versions is not None else stored.versions,
+            stored.runs if runs is None else runs, stored.seed if seed is None else seed, target)
+        if target is None and Path(study).exists():  # keep the stored target (maybe from a user's CSV)
+            spec = dataclasses.replace(spec, target=stored.target, target_name=stored.target_name)
+    with _progress(not no_progress) as bar:
+        job = {}
+
+        def start(number, what="trial"):
+            if "id" in job:
+                bar.remove_task(job["id"])
+            job["id"] = bar.add_task(f"{what} {number}", total=None)
+
+        def runs_done(n, total):
+            bar.update(job["id"], completed=n, total=total)
+
+        def end(number, score):
+            bar.console.print(f"trial {number}: MAD {score.mad:.2f} ("
+                              + ", ".join(f"case {c} {m:.2f}" for c, m in score.mad_by_case.items())
+                              + f"), claims {len(score.claims_held)}/{score.claims_decided}")
+
+        st, spec = run_study(study, spec, trials, threads, start, runs_done, end)
+        if rescore_top:
+            for number, score in rescore(study, rescore_top, rescore_runs, rescore_seed, threads,
+                                         lambda n: start(n, "re-scoring trial"), runs_done):
+                bar.console.print(f"trial {number} re-scored ({rescore_runs} runs, seed {rescore_seed}): "
+                                  f"MAD {score.mad:.2f}, claims {len(score.claims_held)}/{score.claims_decided}")
+    st, spec = open_study(study, None)
+    best = best_point(st, spec)
+    if best is not None:
+        number, point, score = best
+        typer.echo(f"best: trial {number}, MAD {score.mad:.2f}; config " + json.dumps(point.config)
+                   + (f"; task {json.dumps(point.task)}" if point.task else ""))
+    if report_out is not None:
+        from somrl.files import write_atomic
+
+        write_atomic(report_out, report_markdown(st, spec).encode())
+        typer.echo(f"report: {report_out}")
+
+
 plot_app = typer.Typer(help="Figures: trajectories, animations, partitions.", no_args_is_help=True)
 app.add_typer(plot_app, name="plot")
 

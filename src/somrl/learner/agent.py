@@ -6,12 +6,12 @@ import io
 import json
 import math
 import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from somrl.files import write_atomic
 from somrl.learner.config import LearnerConfig
 from somrl.learner.system import TRIALS_DONE, SystemArrays, act, allocate, end_trial, init_system, system_bounds
 
@@ -179,27 +179,6 @@ def save_system(path, config: LearnerConfig, bounds: np.ndarray, system: SystemA
     buf = io.BytesIO()
     np.savez(buf, header=np.array(json.dumps(header)), out_w=system.out_w, in_w=system.in_w)
     write_atomic(path, buf.getvalue())
-
-
-def write_atomic(path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file in the same folder and a rename."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
-    try:
-        umask = os.umask(0)
-        os.umask(umask)
-        os.fchmod(fd, 0o666 & ~umask)  # mkstemp makes the file private; give it the usual mode
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
 
 
 def load_system(path) -> tuple[LearnerConfig, np.ndarray, SystemArrays, dict]:

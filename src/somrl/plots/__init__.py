@@ -10,7 +10,7 @@ FORMATS = ("png", "svg", "pdf")
 
 def save_figure(fig, path: str | Path) -> Path:
     """Write a matplotlib figure in the format of ``path``'s extension (png, svg, pdf), atomically."""
-    from somrl.learner.agent import write_atomic
+    from somrl.files import write_atomic
 
     path = Path(path)
     fmt = path.suffix.lstrip(".").lower()

@@ -91,7 +91,7 @@ def animate_trial(trial: Trial, path: str | Path, fps: int = 30, every: int = 2)
     """A GIF of the trial from the environment's frames (every ``every``-th frame, last one held)."""
     from PIL import Image
 
-    from somrl.learner.agent import write_atomic
+    from somrl.files import write_atomic
 
     path = Path(path)
     if path.suffix.lower() != ".gif":

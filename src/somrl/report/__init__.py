@@ -10,7 +10,7 @@ def write_report(store_dir, out_dir=None, thesis_csv=None, curves: bool = True) 
     """Write ``table-5.x.csv``, ``report.md`` and the learning-curve pages; return the paths."""
     from pathlib import Path
 
-    from somrl.learner.agent import write_atomic
+    from somrl.files import write_atomic
     from somrl.store import ResultStore
 
     store = ResultStore(store_dir, create=False)

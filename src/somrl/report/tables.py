@@ -74,15 +74,17 @@ class CellSummary:
         return None if self.thesis is None else self.ours - self.thesis
 
 
-def summarise(cells: list[Cell], thesis: dict | None = None) -> dict[tuple[int, int, int], CellSummary]:
+def summarise(cells: list[Cell], thesis: dict | None = None, intervals: bool = True
+              ) -> dict[tuple[int, int, int], CellSummary]:
+    """One :class:`CellSummary` per cell; ``intervals=False`` skips the bootstrap (ci = nan)."""
     thesis = thesis_values() if thesis is None else thesis
     out = {}
     for c in cells:
         r = c.request
         per_run = c.per_run_ultimate()
         key = (r.case, r.units, r.version)
-        out[key] = CellSummary(r.case, r.units, r.version, r.runs, float(per_run.mean()), bootstrap_ci(per_run),
-                               thesis.get(key))
+        ci = bootstrap_ci(per_run) if intervals else (math.nan, math.nan)
+        out[key] = CellSummary(r.case, r.units, r.version, r.runs, float(per_run.mean()), ci, thesis.get(key))
     return out
 
 

@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from somrl.learner.agent import write_atomic
+from somrl.files import write_atomic
 
 __all__ = ["ResultStore", "Cell", "CellRequest", "ConfigMismatch"]
 

@@ -1,0 +1,17 @@
+"""Calibration: the parameters and readings the thesis leaves open, searched jointly (Optuna)."""
+
+from somrl.calibrate.space import SCOPES, SPACE_VERSION, Point, point_from_params, suggest
+from somrl.calibrate.study import (
+    Score,
+    StudySpec,
+    best_point,
+    importances,
+    open_study,
+    report_markdown,
+    rescore,
+    run_study,
+    score_point,
+)
+
+__all__ = ["SPACE_VERSION", "SCOPES", "Point", "suggest", "point_from_params", "StudySpec", "Score", "score_point",
+           "open_study", "run_study", "rescore", "importances", "report_markdown", "best_point"]

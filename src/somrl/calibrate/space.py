@@ -1,0 +1,156 @@
+"""The search space of a calibration study: the parameters and readings the thesis leaves open.
+
+One study searches them *jointly* (never one at a time around a point tuned for another reading):
+the unstated numbers (thesis README gap 1), the arithmetic (gap 10) and every open reading of the
+rules and of the task. ``suggest`` maps an Optuna trial to a learner configuration and task
+changes; the same function rebuilds a point from stored parameters (``point_from_params``).
+
+Every parameter is suggested on every trial, even where it is inert (``input_resolution`` in a
+float system, ``schedule`` in an integer one), so that every trial has the same parameters and
+the importances are computed over all of them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+__all__ = ["SPACE_VERSION", "SCOPES", "Point", "suggest", "point_from_params", "BASELINES"]
+
+SPACE_VERSION = "somrl-space-1"
+"""Name of this search space. A study made with another is refused, never mixed; change it
+whenever a parameter, a range or a mapping below changes."""
+
+SCOPES = {"one-trailer": (1, 2), "two-trailers": (3,)}
+"""Which cases one parameter set serves: one set for the single-trailer cases, at most one more for
+two trailers (the thesis gives sigma "for backing a truck with a single trailer", gap 8)."""
+
+WIDTHS = ("0", "2", "4", "6", "8", "whole")
+
+
+@dataclass(frozen=True)
+class Point:
+    """One point of the space: LearnerConfig fields (all but version and units) and Task fields."""
+
+    config: dict = field(default_factory=dict)
+    task: dict = field(default_factory=dict)
+    two_trailer_start_angle: float | None = None
+
+
+def suggest(trial, scope: str = "one-trailer") -> Point:
+    """Draw (or, for a ``FixedTrial``, read) one point. Ranges and their reasons:
+
+    * ``arithmetic`` float | integer (§4: the thesis computes in integers).
+    * ``input_resolution`` 0.5-64 units per degree, log (integer systems; the robot's 8-bit A/D
+      over 180 deg gives 1.42; at 64 the integer maps move almost as float ones do).
+    * ``word_size`` 16 | 32 and ``overflow`` saturate | wrap (integer systems: what a rewarded
+      output weight does at the end of its word).
+    * ``base_eligibility`` 1-1024, log (integer systems: the resolution of the eligibility; floats
+      take base 1, as only the ratios below matter there).
+    * ``saturation_ratio`` 1-32 x base and ``output_init_ratio`` 0.001-10 x base, log.
+    * ``half_life`` L 5-1000 steps, log (the text's example is 6, §6.3.3; trials last up to 1000).
+    * ``fire_on`` every-step | entry; ``sign_zero`` negative | zero; ``schedule`` staircase | smooth
+      (float systems; integer ones are the staircase).
+    * ``som_init`` random | grid; ``som_width_start`` W(1) in 0, 2, 4, 6, 8 or the whole map
+      (odd widths give the same radius floor(W/2) as the even one below); ``som_width_trials``
+      2-500, log; ``som_width_shape`` linear | exponential; ``som_update`` (integer eq 4.6 forms).
+    * ``success_test`` bumper | point (the task's reading of "the rear of the trailer reaches the
+      goal"); two trailers also ``two_trailer_start_angle`` 5 | 6 deg (captions | text).
+    """
+    if scope not in SCOPES:
+        raise ValueError(f"scope: must be one of {', '.join(SCOPES)}, got {scope!r}")
+    arithmetic = trial.suggest_categorical("arithmetic", ["float", "integer"])
+    resolution = trial.suggest_float("input_resolution", 0.5, 64.0, log=True)
+    word_size = trial.suggest_categorical("word_size", [16, 32])
+    overflow = trial.suggest_categorical("overflow", ["saturate", "wrap"])
+    base = trial.suggest_int("base_eligibility", 1, 1024, log=True)
+    sat_ratio = trial.suggest_float("saturation_ratio", 1.0, 32.0, log=True)
+    init_ratio = trial.suggest_float("output_init_ratio", 1e-3, 10.0, log=True)
+    half_life = trial.suggest_int("half_life", 5, 1000, log=True)
+    fire_on = trial.suggest_categorical("fire_on", ["every-step", "entry"])
+    sign_zero = trial.suggest_categorical("sign_zero", ["negative", "zero"])
+    schedule = trial.suggest_categorical("schedule", ["staircase", "smooth"])
+    som_init = trial.suggest_categorical("som_init", ["random", "grid"])
+    width = trial.suggest_categorical("som_width_start", list(WIDTHS))
+    width_trials = trial.suggest_int("som_width_trials", 2, 500, log=True)
+    shape = trial.suggest_categorical("som_width_shape", ["linear", "exponential"])
+    som_update = trial.suggest_categorical("som_update", ["joint", "gamma-alpha", "alpha-gamma"])
+    success_test = trial.suggest_categorical("success_test", ["bumper", "point"])
+    start_angle = None
+    if scope == "two-trailers":
+        start_angle = float(trial.suggest_categorical("two_trailer_start_angle", [5, 6]))
+    config = {
+        "arithmetic": arithmetic,
+        "half_life": half_life,
+        "fire_on": fire_on,
+        "sign_zero": sign_zero,
+        "som_init": som_init,
+        "som_width_start": None if width == "whole" else float(width),
+        "som_width_trials": width_trials,
+        "som_width_shape": shape,
+    }
+    if arithmetic == "integer":
+        word_hi = (1 << (word_size - 1)) - 1
+        config |= {
+            "input_resolution": resolution,
+            "word_size": word_size,
+            "overflow": overflow,
+            "base_eligibility": base,
+            "saturation": min(word_hi, max(base, round(base * sat_ratio))),
+            "output_init": min(word_hi, max(1, round(base * init_ratio))),
+            "som_update": som_update,
+            "schedule": "staircase",
+        }
+    else:
+        config |= {
+            "base_eligibility": 1.0,
+            "saturation": float(sat_ratio),
+            "output_init": float(init_ratio),
+            "schedule": schedule,
+        }
+    return Point(config=config, task={"success_test": success_test}, two_trailer_start_angle=start_angle)
+
+
+def point_from_params(params: dict, scope: str = "one-trailer") -> Point:
+    """The point of stored trial parameters (the same mapping as ``suggest``)."""
+    import optuna
+
+    return suggest(optuna.trial.FixedTrial(params), scope)
+
+
+def _baseline(**changes) -> dict:
+    base = {
+        "arithmetic": "float", "input_resolution": 1.4, "word_size": 32, "overflow": "saturate",
+        "base_eligibility": 16, "saturation_ratio": 4.0, "output_init_ratio": 0.1, "half_life": 250,
+        "fire_on": "every-step", "sign_zero": "negative", "schedule": "staircase", "som_init": "random",
+        "som_width_start": "4", "som_width_trials": 50, "som_width_shape": "linear", "som_update": "joint",
+        "success_test": "bumper",
+    }
+    return base | changes
+
+
+BASELINES = {
+    "one-trailer": [_baseline(), _baseline(arithmetic="integer")],
+    "two-trailers": [_baseline(two_trailer_start_angle=6), _baseline(arithmetic="integer", two_trailer_start_angle=6)],
+}
+"""Points every new study evaluates first: the float defaults before this search (the first
+calibration's point with the staircase schedule) and the same point in integers at 1.4 units per
+degree (the robot's A/D)."""
+
+
+def describe(point: Point) -> str:
+    """A one-line summary of a point for reports."""
+    c = point.config
+    parts = [c["arithmetic"]]
+    if c["arithmetic"] == "integer":
+        parts.append(f"{c['input_resolution']:.3g} u/deg, int{c['word_size']} {c['overflow']}, "
+                     f"{c['som_update']}, base {c['base_eligibility']}")
+    parts.append(f"sat {c['saturation'] / c['base_eligibility']:.3g}x, init {c['output_init'] / c['base_eligibility']:.3g}x")
+    parts.append(f"L {c['half_life']}")
+    w1 = "whole map" if c["som_width_start"] is None else f"{c['som_width_start']:g}"
+    parts.append(f"W(1) {w1} -> 0 at {c['som_width_trials']} ({c['som_width_shape']})")
+    parts.append(f"{c['fire_on']}, sign(0) {c['sign_zero']}, {c.get('schedule', 'staircase')}, {c['som_init']} SOMs")
+    parts.append(f"{point.task['success_test']} success")
+    if point.two_trailer_start_angle is not None:
+        parts.append(f"two-trailer start ±{point.two_trailer_start_angle:g}°")
+    return "; ".join(parts)
+

@@ -1,0 +1,385 @@
+"""Calibration studies: the open parameters and readings searched jointly against the thesis's tables.
+
+A study is an Optuna study (TPE) in a journal file (Optuna's ``JournalFileBackend``): every
+finished trial is appended to the file at once, so a study killed at any moment loses at most
+the trial in progress, and the same command resumes it (the interrupted trial is run again).
+One process works on a study file at a time (a lock file next to it says so).
+
+Each trial draws a point of the search space (:mod:`somrl.calibrate.space`), runs every cell of
+the study's grid (cases x units x versions) with a few runs per cell on the *screening* seed, and
+scores it by the MAD from the target table (the thesis's Tables 5.2-5.4 by default) over all the
+cells. The Chapter 6 claims that the cells can decide are counted as a tie-breaker. Finalists are
+re-scored with more runs on a seed disjoint from the screen and from the report (seed 0).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import json
+import math
+import os
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+from somrl.calibrate.space import BASELINES, SCOPES, SPACE_VERSION, Point, describe, point_from_params, suggest
+
+__all__ = ["StudySpec", "Score", "score_point", "open_study", "run_study", "rescore", "finalists",
+           "importances", "report_markdown"]
+
+STUDY_NAME = "somrl-calibration"
+REPORT_SEED = 0  # the seed of docs/reproduction: never used for search or re-scoring
+
+
+@dataclass(frozen=True)
+class StudySpec:
+    """What a study measures. Stored with the study; a study file is never reused with another."""
+
+    cases: tuple[int, ...] = (1, 2)
+    units: tuple[int, ...] = tuple(range(2, 11))
+    versions: tuple[int, ...] = tuple(range(1, 7))
+    runs: int = 4
+    seed: int = 10_000
+    target: tuple[tuple[int, int, int, float], ...] = ()  # (case, units, version, percent) per cell
+    target_name: str = "thesis Tables 5.2-5.4"
+    space: str = SPACE_VERSION
+
+    def __post_init__(self) -> None:
+        scope = [name for name, cases in SCOPES.items() if set(self.cases) <= set(cases)]
+        if not self.cases or not scope:
+            raise ValueError("cases: one study fits one parameter set: cases 1 and/or 2 (one trailer) or case 3 "
+                             f"(two trailers), got {list(self.cases)}")
+        if isinstance(self.runs, bool) or not isinstance(self.runs, int) or self.runs < 1:
+            raise ValueError(f"runs: must be an integer >= 1, got {self.runs!r}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise ValueError(f"seed: must be an integer >= 0, got {self.seed!r}")
+        if self.seed == REPORT_SEED:
+            raise ValueError(f"seed: {REPORT_SEED} is the report's seed; a study screens on another")
+
+    @property
+    def scope(self) -> str:
+        return next(name for name, cases in SCOPES.items() if set(self.cases) <= set(cases))
+
+    @property
+    def cells(self) -> list[tuple[int, int, int]]:
+        return [(c, u, v) for c in self.cases for u in self.units for v in self.versions]
+
+    @property
+    def target_values(self) -> dict[tuple[int, int, int], float]:
+        return {(c, u, v): x for c, u, v, x in self.target}
+
+    @classmethod
+    def make(cls, cases, units, versions, runs, seed, target_csv: str | None = None) -> StudySpec:
+        """A spec whose target holds the study's cells, read from ``target_csv`` (thesis layout)."""
+        from somrl.report.tables import thesis_values
+
+        try:
+            values = thesis_values(target_csv)
+        except (OSError, KeyError, ValueError) as e:
+            raise ValueError(f"target: {target_csv} is not a table of target rates in the thesis CSV layout "
+                             f"(case,units_per_dim,v1..v6): {e}") from None
+        cells = [(c, u, v) for c in cases for u in units for v in versions]
+        missing = [k for k in cells if k not in values or not math.isfinite(values[k])]
+        if missing:
+            c, u, v = missing[0]
+            raise ValueError(f"target: {target_csv or 'the thesis table'} has no value for case {c}, {u} units, "
+                             f"version {v} ({len(missing)} cells missing)")
+        return cls(tuple(cases), tuple(units), tuple(versions), runs, seed,
+                   tuple((c, u, v, values[(c, u, v)]) for c, u, v in cells),
+                   "thesis Tables 5.2-5.4" if target_csv is None else Path(target_csv).name)
+
+    def to_json(self) -> dict:
+        return json.loads(json.dumps(dataclasses.asdict(self)))
+
+    @classmethod
+    def from_json(cls, data: dict) -> StudySpec:
+        d = dict(data)
+        for k in ("cases", "units", "versions"):
+            d[k] = tuple(d[k])
+        d["target"] = tuple(tuple(row) for row in d["target"])
+        return cls(**d)
+
+
+@dataclass
+class Score:
+    """A point's results on a set of cells."""
+
+    mad: float
+    mad_by_case: dict[int, float]
+    claims_held: list[str]
+    claims_decided: int
+    rates: dict[tuple[int, int, int], float]
+
+    def to_json(self) -> dict:
+        return {"mad": self.mad, "mad_by_case": {str(k): v for k, v in self.mad_by_case.items()},
+                "claims_held": self.claims_held, "claims_decided": self.claims_decided,
+                "rates": {f"{c}-{u}-{v}": r for (c, u, v), r in self.rates.items()}}
+
+    @classmethod
+    def from_json(cls, d: dict) -> Score:
+        rates = {tuple(int(x) for x in k.split("-")): r for k, r in d["rates"].items()}
+        return cls(d["mad"], {int(k): v for k, v in d["mad_by_case"].items()}, list(d["claims_held"]),
+                   int(d["claims_decided"]), rates)
+
+
+def _task(case: int, point: Point):
+    from somrl.runner.grid import CASE_TASKS
+    from somrl.tasks import get_task, two_trailers
+
+    if case == 3 and point.two_trailer_start_angle is not None:
+        task = two_trailers(point.two_trailer_start_angle)
+    else:
+        task = get_task(CASE_TASKS[case])
+    return task.replace(**point.task) if point.task else task
+
+
+def score_point(point: Point, spec: StudySpec, runs: int | None = None, seed: int | None = None,
+                threads: int | None = None, progress: Callable[[int, int], None] | None = None) -> Score:
+    """Run every cell of ``spec`` for ``point`` and score it against the spec's target."""
+    from somrl.learner import LearnerConfig
+    from somrl.report.claims import check_claims
+    from somrl.report.tables import mad, summarise
+    from somrl.runner import run_many
+    from somrl.store.store import Cell, CellRequest
+
+    runs = spec.runs if runs is None else runs
+    seed = spec.seed if seed is None else seed
+    batches, keys = [], []
+    for case, units, version in spec.cells:
+        task = _task(case, point)
+        config = LearnerConfig(version=version, units=units, **point.config)
+        batches.append((task, config, runs, None, seed))
+        keys.append((case, units, version))
+    total = runs * len(batches)
+    results = run_many(batches, threads=threads, progress=(lambda n: progress(n, total)) if progress else None)
+    target = spec.target_values
+    cells = []
+    for (case, units, version), (task, config, *_), res in zip(keys, batches, results):
+        req = CellRequest(case, task.summary(), config.to_dict(), runs, res.trials, seed)
+        cells.append(Cell(req, res.success, res.lengths, {}))
+    summary = summarise(cells, target, intervals=False)
+    rates = {k: s.ours for k, s in summary.items()}
+    by_case = {c: mad([(rates[k], target[k]) for k in rates if k[0] == c]) for c in spec.cases}
+    claims = check_claims(summary, cells, target)
+    return Score(mad([(rates[k], target[k]) for k in rates]), by_case,
+                 [name for name, holds, _ in claims if holds], sum(1 for _, holds, _ in claims if holds is not None),
+                 rates)
+
+
+# ---------------------------------------------------------------- the study file
+@contextlib.contextmanager
+def _locked(path: Path) -> Iterator[None]:
+    import fcntl
+
+    lock = path.with_name(path.name + ".somrl-lock")  # (Optuna's journal uses "<file>.lock" for its writes)
+    fd = os.open(lock, os.O_CREAT | os.O_RDWR, 0o644)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise ValueError(f"study: another process is working on {path} (lock {lock.name})") from None
+        yield
+    finally:
+        os.close(fd)
+
+
+def open_study(path: str | Path, spec: StudySpec | None = None):
+    """Load the study at ``path``, or create it with ``spec``. A stored study whose spec differs
+    from ``spec`` (another search space, cells, runs, seed or target) is refused."""
+    import optuna
+    from optuna.storages import JournalStorage
+    from optuna.storages.journal import JournalFileBackend
+
+    path = Path(path)
+    if path.exists() and not path.is_file():
+        raise ValueError(f"study: {path} is not a file")
+    if not path.parent.is_dir():
+        raise ValueError(f"study: folder {path.parent} does not exist")
+    exists = path.exists() and path.stat().st_size > 0
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    try:
+        storage = JournalStorage(JournalFileBackend(str(path)))
+        names = [s.study_name for s in storage.get_all_studies()] if exists else []
+    except Exception as e:  # a file that is not an Optuna journal
+        raise ValueError(f"study: {path} is not a somrl calibration study ({type(e).__name__})") from None
+    if exists and STUDY_NAME not in names:
+        raise ValueError(f"study: {path} is not a somrl calibration study")
+    if not exists:
+        if spec is None:
+            raise ValueError(f"study: {path} does not exist; give the cells to create it")
+        study = optuna.create_study(storage=storage, study_name=STUDY_NAME, direction="minimize",
+                                    sampler=_sampler(spec, 0))
+        study.set_user_attr("spec", spec.to_json())
+        for params in BASELINES[spec.scope]:
+            study.enqueue_trial(params)
+        return study, spec
+    study = optuna.load_study(study_name=STUDY_NAME, storage=storage)
+    stored = study.user_attrs.get("spec")
+    if not isinstance(stored, dict) or stored.get("space") != SPACE_VERSION:
+        found = stored.get("space") if isinstance(stored, dict) else None
+        raise ValueError(f"study: {path} was made with search space {found!r}; this somrl searches "
+                         f"{SPACE_VERSION!r}: start a new study file")
+    stored_spec = StudySpec.from_json(stored)
+    if spec is not None and spec != stored_spec:
+        diffs = [f.name for f in dataclasses.fields(StudySpec) if getattr(spec, f.name) != getattr(stored_spec, f.name)]
+        raise ValueError(f"study: {path} measures other {', '.join(diffs)} than asked; omit those options to "
+                         f"continue it, or start a new study file")
+    study.sampler = _sampler(stored_spec, len(study.trials))
+    return study, stored_spec
+
+
+def _sampler(spec: StudySpec, n_trials: int):
+    import optuna
+
+    # multivariate TPE models the parameters jointly; the seed moves on with the study's length so
+    # that a resumed study does not replay its first session's draws
+    return optuna.samplers.TPESampler(seed=spec.seed + n_trials, multivariate=True, n_startup_trials=16)
+
+
+def _retry_interrupted(study) -> int:
+    """Trials left RUNNING by a killed process (we hold the lock, so no one else runs them) are
+    marked failed and their points queued again."""
+    from optuna.trial import TrialState
+
+    n = 0
+    for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
+        study.tell(t.number, state=TrialState.FAIL)
+        study.enqueue_trial(t.params)
+        n += 1
+    return n
+
+
+def run_study(path: str | Path, spec: StudySpec | None, n_trials: int, threads: int | None = None,
+              on_trial_start: Callable[[int], None] | None = None,
+              on_runs: Callable[[int, int], None] | None = None,
+              on_trial_end: Callable[[int, Score], None] | None = None):
+    """Add ``n_trials`` finished trials to the study at ``path`` (created with ``spec`` if new)."""
+    path = Path(path)
+    with _locked(path):
+        study, spec = open_study(path, spec)
+        _retry_interrupted(study)
+        for _ in range(n_trials):
+            trial = study.ask()
+            if on_trial_start:
+                on_trial_start(trial.number)
+            point = suggest(trial, spec.scope)
+            score = score_point(point, spec, threads=threads, progress=on_runs)
+            trial.set_user_attr("screen", score.to_json())
+            study.tell(trial, score.mad)
+            if on_trial_end:
+                on_trial_end(trial.number, score)
+    return study, spec
+
+
+def finalists(study, top: int) -> list:
+    """The ``top`` finished trials with the lowest screening MAD."""
+    from optuna.trial import TrialState
+
+    done = [t for t in study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)) if t.value is not None]
+    return sorted(done, key=lambda t: (t.value, t.number))[:top]
+
+
+def rescore(path: str | Path, top: int, runs: int, seed: int, threads: int | None = None,
+            on_trial_start: Callable[[int], None] | None = None,
+            on_runs: Callable[[int, int], None] | None = None) -> list[tuple[int, Score]]:
+    """Re-score the ``top`` best trials with ``runs`` runs per cell on ``seed`` (disjoint from the
+    screen's seed and from the report's). Results are kept in the study (already re-scored
+    finalists are not run again)."""
+    path = Path(path)
+    with _locked(path):
+        study, spec = open_study(path, None)
+        if seed in (spec.seed, REPORT_SEED):
+            raise ValueError(f"rescore-seed: must differ from the screening seed ({spec.seed}) and the report's "
+                             f"({REPORT_SEED}), got {seed}")
+        out = []
+        for t in finalists(study, top):
+            key = f"rescore:{t.number}:{runs}:{seed}"
+            if key not in study.user_attrs:
+                if on_trial_start:
+                    on_trial_start(t.number)
+                score = score_point(point_from_params(t.params, spec.scope), spec, runs=runs, seed=seed,
+                                    threads=threads, progress=on_runs)
+                study.set_user_attr(key, score.to_json())
+            out.append((t.number, Score.from_json(study.user_attrs[key])))
+        return out
+
+
+def rescored(study) -> list[tuple[int, int, int, Score]]:
+    """Every re-score kept in the study: ``(trial number, runs, seed, score)``."""
+    out = []
+    for key, value in study.user_attrs.items():
+        if key.startswith("rescore:"):
+            _, number, runs, seed = key.split(":")
+            out.append((int(number), int(runs), int(seed), Score.from_json(value)))
+    return sorted(out, key=lambda r: (r[3].mad, -len(r[3].claims_held)))
+
+
+def importances(study) -> dict[str, float]:
+    """Parameter importances of the screening MAD (Optuna's PED-ANOVA: which parameters separate
+    the best 10 % of trials from the rest); empty before enough trials have finished."""
+    import optuna
+    from optuna.trial import TrialState
+
+    done = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
+    if len(done) < 10:
+        return {}
+    evaluator = optuna.importance.PedAnovaImportanceEvaluator()
+    return dict(optuna.importance.get_param_importances(study, evaluator=evaluator))
+
+
+def _fmt(x: float) -> str:
+    return "–" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.2f}"
+
+
+def report_markdown(study, spec: StudySpec, top: int = 10) -> str:
+    """The study as markdown: the best points, the re-scored finalists and the importances."""
+    from optuna.trial import TrialState
+
+    states = {s: len(study.get_trials(deepcopy=False, states=(s,))) for s in TrialState}
+    lines = [f"Study `{STUDY_NAME}`, search space `{spec.space}`: cases {', '.join(map(str, spec.cases))}, "
+             f"units {min(spec.units)}-{max(spec.units)}, versions {min(spec.versions)}-{max(spec.versions)} "
+             f"({len(spec.cells)} cells), {spec.runs} runs per cell on seed {spec.seed}, target: {spec.target_name}. "
+             f"Trials: {states[TrialState.COMPLETE]} complete, {states[TrialState.FAIL]} failed "
+             f"(interrupted and run again), {states[TrialState.RUNNING]} running.", ""]
+    best = finalists(study, top)
+    if best:
+        cases = spec.cases
+        lines += [f"### The {len(best)} best points by screening MAD", "",
+                  "| trial | MAD | " + " | ".join(f"case {c}" for c in cases) + " | claims | point |",
+                  "|---|---|" + "---|" * len(cases) + "---|---|"]
+        for t in best:
+            sc = Score.from_json(t.user_attrs["screen"])
+            lines.append(f"| {t.number} | {_fmt(sc.mad)} | " + " | ".join(_fmt(sc.mad_by_case.get(c)) for c in cases)
+                         + f" | {len(sc.claims_held)}/{sc.claims_decided} | {describe(point_from_params(t.params, spec.scope))} |")
+        lines.append("")
+    finals = rescored(study)
+    if finals:
+        lines += ["### Finalists re-scored on disjoint seeds", "",
+                  "| trial | runs | seed | MAD | " + " | ".join(f"case {c}" for c in spec.cases)
+                  + " | claims held |", "|---|---|---|---|" + "---|" * len(spec.cases) + "---|"]
+        for number, runs, seed, sc in finals:
+            lines.append(f"| {number} | {runs} | {seed} | **{_fmt(sc.mad)}** | "
+                         + " | ".join(_fmt(sc.mad_by_case.get(c)) for c in spec.cases)
+                         + f" | {len(sc.claims_held)}/{sc.claims_decided}: {'; '.join(sc.claims_held) or '–'} |")
+        lines.append("")
+    imp = importances(study)
+    if imp:
+        lines += ["### Parameter importances (PED-ANOVA, screening MAD)", "", "| parameter | importance |",
+                  "|---|---|"] + [f"| {k} | {v:.3f} |" for k, v in imp.items()] + [""]
+    return "\n".join(lines) + "\n"
+
+
+def best_point(study, spec: StudySpec) -> tuple[int, Point, Score] | None:
+    """The re-scored finalist with the lowest MAD (claims break ties), else the best screened point."""
+    finals = rescored(study)
+    if finals:
+        number = finals[0][0]
+        t = study.trials[number]
+        return number, point_from_params(t.params, spec.scope), finals[0][3]
+    best = finalists(study, 1)
+    if not best:
+        return None
+    t = best[0]
+    return t.number, point_from_params(t.params, spec.scope), Score.from_json(t.user_attrs["screen"])
+
