@@ -153,9 +153,9 @@ class ReferenceLearner:
         form = self.cfg.som_update
         if form == "joint":
             return self.div(2 * diff, T * t_final)
-        if form == "gamma-alpha":
-            return self.div(self.div(2 * diff, t_final), T)
-        return self.div(2 * self.div(diff, T), t_final)
+        if form == "alpha-first":
+            return self.div(2 * self.div(diff, T), t_final)
+        return self.div(2 * self.div(diff, t_final), T)
 
     def end_trial(self, success):
         self.T += 1

@@ -21,7 +21,7 @@ CASES = {
                                           "schedule": "smooth"}),
     "large-near-grid-exp": (LARGE_NEAR, 4, 40, 1, {"som_width_trials": 20, "som_width_shape": "exponential",
                                                    "som_init": "grid", "som_width_start": 6.0,
-                                                   "som_update": "gamma-alpha"}),
+                                                   "som_update": "gamma-first"}),
     "two-trailers": ("two-trailers", 3, 25, 2, {"fire_on": "entry", "decay": "exact", "base_eligibility": 1.0,
                                                 "saturation": 2.5, "som_width_start": 2.0, "half_life": 20,
                                                 "output_init": 1.0, "sign_zero": "zero"}),
@@ -34,7 +34,7 @@ CASES = {
     # 16-bit words near their limit: output weights wrap (or saturate) within a few successes
     "int16-wrap": (LARGE_NEAR, 4, 40, 1, {"arithmetic": "integer", "word_size": 16, "overflow": "wrap",
                                           "base_eligibility": 20000, "saturation": 30000, "output_init": 30000,
-                                          "som_update": "gamma-alpha", "som_init": "grid", "som_width_start": 6.0,
+                                          "som_update": "gamma-first", "som_init": "grid", "som_width_start": 6.0,
                                           "som_width_trials": 20, "som_width_shape": "exponential",
                                           "input_resolution": 50.0}),
     "int16-saturate": (LARGE_NEAR, 4, 40, 1, {"arithmetic": "integer", "word_size": 16,
@@ -42,7 +42,7 @@ CASES = {
                                               "output_init": 30000, "input_resolution": 3.0}),
     "int-two-trailers-near": (TWO_NEAR, 3, 25, 11, {"arithmetic": "integer", "fire_on": "entry", "decay": "exact",
                                                     "saturation": 25, "som_width_start": 2.0, "half_life": 20,
-                                                    "output_init": 10, "som_update": "alpha-gamma",
+                                                    "output_init": 10, "som_update": "alpha-first",
                                                     "word_size": 16, "input_resolution": 100.0}),
 }
 

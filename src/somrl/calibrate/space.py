@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 __all__ = ["SPACE_VERSION", "SCOPES", "Point", "suggest", "point_from_params", "BASELINES"]
 
-SPACE_VERSION = "somrl-space-1"
+SPACE_VERSION = "somrl-space-2"
 """Name of this search space. A study made with another is refused, never mixed; change it
 whenever a parameter, a range or a mapping below changes."""
 
@@ -73,7 +73,7 @@ def suggest(trial, scope: str = "one-trailer") -> Point:
     width = trial.suggest_categorical("som_width_start", list(WIDTHS))
     width_trials = trial.suggest_int("som_width_trials", 2, 500, log=True)
     shape = trial.suggest_categorical("som_width_shape", ["linear", "exponential"])
-    som_update = trial.suggest_categorical("som_update", ["joint", "gamma-alpha", "alpha-gamma"])
+    som_update = trial.suggest_categorical("som_update", ["joint", "alpha-first", "gamma-first"])
     success_test = trial.suggest_categorical("success_test", ["bumper", "point"])
     start_angle = None
     if scope == "two-trailers":

@@ -58,7 +58,7 @@ class KernelParams(NamedTuple):
 
 ARITHMETICS = ("float", "integer")
 WORD_SIZES = (16, 32)
-SOM_UPDATES = ("joint", "gamma-alpha", "alpha-gamma")
+SOM_UPDATES = ("joint", "alpha-first", "gamma-first")
 
 
 def word_range(bits: int) -> tuple[int, int]:
@@ -166,11 +166,12 @@ class LearnerConfig:
         ``"grid"``: the fixed partition's region centres (an ordered start, for comparison).
     som_update:
         **Ours** (integer systems only; the forms agree for floats). The order of the integer
-        divisions of eq 4.6's step alpha(T) gamma(t_final) (x - v) = 2 (x - v) / (T t_final):
-        ``"joint"`` (default) ``2(x - v) div (T t_final)``; ``"gamma-alpha"``
-        ``(2(x - v) div t_final) div T``; ``"alpha-gamma"`` ``2((x - v) div T) div t_final``.
-        In integers a unit stops moving once the divisor exceeds 2|x - v|: the maps freeze after
-        a number of trials set by ``input_resolution``.
+        operations of eq 4.6's step alpha(T) gamma(t_final) (x - v) = 2 (x - v) / (T t_final):
+        ``"joint"`` (default) ``2(x - v) div (T t_final)``; ``"alpha-first"``
+        ``2((x - v) div T) div t_final``; ``"gamma-first"`` ``2((x - v) div t_final) div T``.
+        (``(2(x - v) div t_final) div T`` is the joint form exactly: nested truncating divisions
+        compose.) In integers a unit stops moving once the divisor exceeds 2|x - v|: the maps
+        freeze after a number of trials set by ``input_resolution``.
     coop_width:
         Neighbourhood width of cooperative response learning, 2 (§4.3.1).
     coop_trials:
@@ -210,7 +211,7 @@ class LearnerConfig:
     som_width_trials: int = 50
     som_width_shape: Literal["linear", "exponential"] = "linear"
     som_init: Literal["random", "grid"] = "random"
-    som_update: Literal["joint", "gamma-alpha", "alpha-gamma"] = "joint"
+    som_update: Literal["joint", "alpha-first", "gamma-first"] = "joint"
     coop_width: int = 2
     coop_trials: int = 250
     schedule: Literal["smooth", "staircase"] = "staircase"

@@ -25,13 +25,15 @@ from somrl.lattice import neighbourhood, radius_of_width
 FIXED, DIRECT, INDEXED = 0, 1, 2
 
 __all__ = ["init_input_weights", "classify", "classify_many", "som_width", "som_step", "learn_partition",
-           "SOM_JOINT", "SOM_GAMMA_ALPHA", "SOM_ALPHA_GAMMA"]
+           "SOM_JOINT", "SOM_ALPHA_FIRST", "SOM_GAMMA_FIRST"]
 
 
-SOM_JOINT, SOM_GAMMA_ALPHA, SOM_ALPHA_GAMMA = 0, 1, 2
+SOM_JOINT, SOM_ALPHA_FIRST, SOM_GAMMA_FIRST = 0, 1, 2
 """The integer forms of eq 4.6's step alpha(T) gamma(t_final) (x - v) (``LearnerConfig.som_update``):
-``2(x - v) div (T t_final)``, ``(2(x - v) div t_final) div T`` and ``2((x - v) div T) div t_final``.
-They agree for floats (up to rounding)."""
+``2(x - v) div (T t_final)``, ``2((x - v) div T) div t_final`` and ``2((x - v) div t_final) div T``.
+(Nested truncating divisions compose, ``(a div b) div c == a div (b c)``, so e.g.
+``(2(x - v) div t_final) div T`` is the joint form; the forms differ only where the factor 2 comes
+after a truncation.) They agree for floats (up to rounding)."""
 
 
 @njit(cache=True)
@@ -159,9 +161,9 @@ def som_step(diff, T: int, t_final: int, form: int):
         return tdiv(diff, T)
     if form == SOM_JOINT:
         return tdiv(2 * diff, T * t_final)
-    if form == SOM_GAMMA_ALPHA:
-        return tdiv(tdiv(2 * diff, t_final), T)
-    return tdiv(2 * tdiv(diff, T), t_final)
+    if form == SOM_ALPHA_FIRST:
+        return tdiv(2 * tdiv(diff, T), t_final)
+    return tdiv(2 * tdiv(diff, t_final), T)
 
 
 @njit(cache=True)
