@@ -244,8 +244,10 @@ def _retry_interrupted(study) -> int:
 
     n = 0
     for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
+        params = t.params or t.system_attrs.get("fixed_params")  # a queued point not yet drawn
         study.tell(t.number, state=TrialState.FAIL)
-        study.enqueue_trial(t.params)
+        if params:
+            study.enqueue_trial(params)
         n += 1
     return n
 

@@ -1,0 +1,120 @@
+"""`somrl calibrate`: a tiny study end to end, resumption, and refusals."""
+
+import json
+
+import pytest
+
+from somrl.calibrate import SPACE_VERSION, StudySpec, point_from_params, score_point, suggest
+from somrl.calibrate.space import BASELINES
+from somrl.calibrate.study import open_study, rescore, run_study
+from somrl.cli import main
+from somrl.learner import LearnerConfig
+
+TINY = ["--case", "1", "--units", "4", "--versions", "1,6", "--runs", "2"]  # 2 cells
+
+
+def test_tiny_calibration_end_to_end(tmp_path, capsys):
+    study, report = tmp_path / "study.journal", tmp_path / "calibration.md"
+    assert main(["calibrate", "--study", str(study), "--trials", "2", *TINY, "--no-progress"]) == 0
+    out = capsys.readouterr()
+    assert "trial 0: MAD" in out.err and "trial 1: MAD" in out.err
+    best = out.out.splitlines()[-1]
+    assert best.startswith("best: trial")
+    config = json.loads(best.split("config ", 1)[1].split("; task", 1)[0])
+    LearnerConfig(version=6, units=4, **config)  # the best point is a valid configuration
+    # resume: two more trials, one re-scored finalist, and the report
+    assert main(["calibrate", "--study", str(study), "--trials", "1", "--rescore", "1", "--rescore-runs", "2",
+                 "--report", str(report), "--no-progress"]) == 0
+    text = report.read_text()
+    assert f"search space `{SPACE_VERSION}`" in text and "3 complete" in text
+    assert "Finalists re-scored on disjoint seeds" in text and "| 20000 |" in text
+    st, spec = open_study(study)
+    assert spec.cells == [(1, 4, 1), (1, 4, 6)] and len(st.trials) == 3
+    # the first trials are the baselines (today's float defaults, and the same point in integers)
+    assert [t.params["arithmetic"] for t in st.trials[:2]] == ["float", "integer"]
+
+
+def test_the_screen_score_is_the_mad_over_every_cell():
+    spec = StudySpec.make((1,), (3, 4), (1, 2), 2, 7)
+    sc = score_point(point_from_params(BASELINES["one-trailer"][0]), spec)
+    target = spec.target_values
+    assert set(sc.rates) == set(target)
+    assert sc.mad == pytest.approx(sum(abs(sc.rates[k] - target[k]) for k in target) / 4)
+    again = score_point(point_from_params(BASELINES["one-trailer"][0]), spec, threads=1)
+    assert again.rates == sc.rates  # seeded: the same whatever the threads
+
+
+def test_an_interrupted_trial_is_run_again(tmp_path):
+    """A study killed mid-trial leaves that trial RUNNING in the journal; the next start fails it
+    and queues its point again, so only the trial in progress is lost."""
+    path = tmp_path / "s.journal"
+    spec = StudySpec.make((1,), (3,), (1,), 1, 11)
+    st, _ = open_study(path, spec)
+    killed = st.ask()  # the first baseline, as a process killed during its runs would leave it
+    suggest(killed, spec.scope)
+    params = dict(killed.params)
+    assert params["arithmetic"] == "float"
+    st, _ = run_study(path, None, 2)
+    assert [t.state.name for t in st.trials] == ["FAIL", "COMPLETE", "COMPLETE"]
+    assert params in [t.params for t in st.trials[1:]]  # the killed point was scored after all
+
+
+def test_refusals(tmp_path, capsys):
+    study = tmp_path / "s.journal"
+    assert main(["calibrate", "--study", str(study), "--trials", "1", *TINY, "--no-progress"]) == 0
+    capsys.readouterr()
+
+    def error(args):
+        assert main(["calibrate", "--study", str(study), *args]) == 2
+        err = capsys.readouterr().err.strip()
+        assert err.startswith("somrl: error: ") and "\n" not in err and "Traceback" not in err
+        return err
+
+    assert "measures other runs than asked" in error(["--runs", "3"])
+    assert "cases: one study fits one parameter set" in error(["--case", "1,3"])
+    assert "rescore-seed: must differ from the screening seed" in error(["--rescore", "1", "--rescore-seed", "10000"])
+    assert "target: nope.csv is not a file" in error(["--target", "nope.csv"])
+    assert "seed: 0 is the report's seed" in error(["--case", "1", "--seed", "0"])
+    # a study from another search space is refused, not mixed
+    st, _ = open_study(study)
+    st.set_user_attr("spec", {**st.user_attrs["spec"], "space": "somrl-space-0"})
+    assert "was made with search space 'somrl-space-0'" in error(["--trials", "1"])
+    garbage = tmp_path / "garbage.journal"
+    garbage.write_text("not a journal\n")
+    assert main(["calibrate", "--study", str(garbage)]) == 2
+    assert "is not a somrl calibration study" in capsys.readouterr().err
+
+
+def test_another_target_table(tmp_path):
+    csv = tmp_path / "target.csv"
+    csv.write_text("case,units_per_dim,v1,v2,v3,v4,v5,v6\n1,4,100,100,100,100,100,100\n")
+    spec = StudySpec.make((1,), (4,), (1, 2), 1, 5, str(csv))
+    assert spec.target_values == {(1, 4, 1): 100.0, (1, 4, 2): 100.0} and spec.target_name == "target.csv"
+    sc = score_point(point_from_params(BASELINES["one-trailer"][0]), spec)
+    assert sc.mad == pytest.approx(100 - (sc.rates[(1, 4, 1)] + sc.rates[(1, 4, 2)]) / 2)
+    with pytest.raises(ValueError, match="target: .* has no value for case 1, 5 units, version 1"):
+        StudySpec.make((1,), (5,), (1,), 1, 5, str(csv))
+
+
+def test_rescoring_keeps_its_results(tmp_path):
+    path = tmp_path / "s.journal"
+    run_study(path, StudySpec.make((1,), (3,), (2,), 1, 13), 2)
+    first = rescore(path, 1, 1, 99)
+    again = rescore(path, 1, 1, 99)  # stored, not run again
+    assert [(n, s.mad) for n, s in first] == [(n, s.mad) for n, s in again]
+
+
+@pytest.mark.parametrize("setting, message", [
+    ("arithmetic=fixedpoint", "somrl: error: arithmetic: must be one of 'float', 'integer', got 'fixedpoint'"),
+    ("input_resolution=0", "somrl: error: input_resolution: must be a finite number > 0 (input units per degree), got 0"),
+])
+def test_train_refuses_bad_arithmetic_settings_in_one_line(setting, message, capsys):
+    assert main(["train", "--runs", "1", "--trials", "1", "--set", setting, "--no-progress"]) == 2
+    assert capsys.readouterr().err.strip() == message
+
+
+def test_train_runs_the_integer_build(capsys):
+    assert main(["train", "--runs", "2", "--trials", "20", "--units", "4", "--set", "arithmetic=integer",
+                 "--set", "input_resolution=4", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["config"]["arithmetic"] == "integer" and out["config"]["input_resolution"] == 4
