@@ -30,7 +30,7 @@ def _kinematics_loop(state, lengths, r, steer, n):
     sin_s, cos_s = math.sin(steer), math.cos(steer)
     for i in range(n):
         sin_u = sin_s if (i // 7) % 2 == 0 else -sin_s
-        step_inplace_sc(state, lengths, r, sin_u, cos_s)
+        step_inplace_sc(state, lengths, r, sin_u, cos_s, False)
         acc += state[0]
     return acc
 
@@ -62,10 +62,10 @@ def _task_loop(lengths, r, steer, hitch_lim, goal_lim, max_steps, radius, half_w
             observe(state, inputs)
             trials += 1
         sin_u = sin_s if inputs[0] > -inputs[n_inputs - 1] else -sin_s
-        step_inplace_sc(state, lengths, r, sin_u, cos_s)
+        step_inplace_sc(state, lengths, r, sin_u, cos_s, False)
         t += 1
         observe(state, inputs)
-        if outcome(state, inputs, t, hitch_lim, goal_lim, max_steps, radius, half_w) != RUNNING:
+        if outcome(state, inputs, t, hitch_lim, goal_lim, max_steps, radius, half_w, inputs.shape[0] - 1) != RUNNING:
             done += 1
             t = 0
     return done

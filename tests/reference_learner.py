@@ -188,7 +188,7 @@ class ReferenceLearner:
             w = self.w[u]
             if w == 0 and cfg.sign_zero == "zero":
                 continue  # sign(0) = 0: the weight stays 0
-            sign = 1 if w > 0 else -1
+            sign = 1 if w > 0 or (w == 0 and cfg.sign_zero == "positive") else -1
             self.w[u] = self._narrow(sign * (abs(w) + step))  # eq 4.3
         if self.cooperative and T <= cfg.coop_trials and cfg.coop_width >= 2:
             D = self._divisor(T, 2)  # beta = 1/D (eq 4.11)

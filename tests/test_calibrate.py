@@ -29,7 +29,7 @@ def test_tiny_calibration_end_to_end(tmp_path, capsys):
     assert f"search space `{SPACE_VERSION}`" in text and "3 complete" in text
     assert "Finalists re-scored on disjoint seeds" in text and "| 20000 |" in text
     st, spec = open_study(study)
-    assert spec.cells == [(1, 4, 1), (1, 4, 6)] and len(st.trials) == 3
+    assert spec.cells == [(1, 4, 1), (1, 4, 6)] and [t.state.name for t in st.trials[:3]] == ["COMPLETE"] * 3
     # the first trials are the baselines (today's float defaults, and the same point in integers)
     assert [t.params["arithmetic"] for t in st.trials[:2]] == ["float", "integer"]
 
@@ -55,8 +55,9 @@ def test_an_interrupted_trial_is_run_again(tmp_path):
     params = dict(killed.params)
     assert params["arithmetic"] == "float"
     st, _ = run_study(path, None, 2)
-    assert [t.state.name for t in st.trials] == ["FAIL", "COMPLETE", "COMPLETE"]
-    assert params in [t.params for t in st.trials[1:]]  # the killed point was scored after all
+    complete = sorted((t for t in st.trials if t.state.name == "COMPLETE"), key=lambda t: t.datetime_complete)
+    assert st.trials[0].state.name == "FAIL" and len(complete) == 2
+    assert complete[0].params == params and complete[0].user_attrs["rerun"]  # the killed point, scored first
 
 
 def test_refusals(tmp_path, capsys):

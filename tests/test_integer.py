@@ -109,7 +109,7 @@ def test_saturating_trace_in_integers():
     assert seq == [16, 32, 40, 40, 40, 40]
 
 
-def _learn_int(w, e, T, success, sign_zero=False, bits=32, wrap=False):
+def _learn_int(w, e, T, success, sign_zero=0, bits=32, wrap=False):
     dt = np.int16 if bits == 16 else np.int32
     out_w, elig = np.array([w], dtype=dt), np.array([e], dtype=dt)
     lo, hi = word_range(bits)
@@ -124,8 +124,9 @@ def test_eq_4_3_in_integers():
     assert _learn_int(-5, 7, 21, True) == -7  # 7 div 3 = 2
     assert _learn_int(3, 1, 11, False) == 3  # 1 div 2 = 0: a small eligibility no longer learns
     assert _learn_int(0, 4, 1, True) == -4 and _learn_int(0, 4, 1, False) == 4  # sign(0) = -1
-    assert _learn_int(0, 4, 1, True, sign_zero=True) == 0  # sign(0) = 0: a zero weight stays 0
-    assert _learn_int(0, 4, 1, False, sign_zero=True) == 0
+    assert _learn_int(0, 4, 1, True, sign_zero=1) == 0  # sign(0) = 0: a zero weight stays 0
+    assert _learn_int(0, 4, 1, False, sign_zero=1) == 0
+    assert _learn_int(0, 4, 1, True, sign_zero=2) == 4 and _learn_int(0, 4, 1, False, sign_zero=2) == -4  # +1
     assert _learn_int(3, 3, 1, False) == 0  # a weight can reach exactly 0 ...
     assert _learn_int(-3, 3, 1, False) == 0
 

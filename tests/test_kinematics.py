@@ -155,3 +155,24 @@ def test_joints_follow_the_spine():
     s = np.array([10.0, 0.0, math.pi / 2, 0.0])  # trailer along +x, cab straight up
     pts = ONE_TRAILER.joints(s)
     np.testing.assert_allclose(pts, [[10, 0], [21, 0], [21, 7]], atol=1e-12)
+
+
+def test_sequential_update_order_differs_from_appendix_a_and_matches_its_own_reading():
+    """update="sequential": each body from the updated body in front (a reading of A.2's order)."""
+    rng = np.random.default_rng(3)
+    L = TWO_TRAILERS.lengths_array
+    for _ in range(200):
+        s0 = np.array([rng.uniform(-50, 50), rng.uniform(-50, 50), *rng.uniform(-np.pi, np.pi, 3)])
+        u = rng.choice([-1.0, 1.0]) * math.radians(30)
+        got = step(s0, L, 0.25, u, sequential=True)
+        # by hand: cab first; then each trailer from the new angle of the body in front
+        c = math.atan2(8 * math.sin(s0[2]) - 0.25 * math.cos(s0[2]) * math.sin(u),
+                       8 * math.cos(s0[2]) + 0.25 * math.sin(s0[2]) * math.sin(u))
+        A = 0.25 * math.cos(u)
+        B, C = A * math.cos(c - s0[3]), A * math.sin(c - s0[3])
+        t1 = math.atan2(16 * math.sin(s0[3]) - C * math.cos(s0[3]), 16 * math.cos(s0[3]) + C * math.sin(s0[3]))
+        D, E = B * math.cos(t1 - s0[4]), B * math.sin(t1 - s0[4])
+        t2 = math.atan2(16 * math.sin(s0[4]) - E * math.cos(s0[4]), 16 * math.cos(s0[4]) + E * math.sin(s0[4]))
+        want = [s0[0] - D * math.cos(t2), s0[1] - D * math.sin(t2), c, t1, t2]
+        np.testing.assert_allclose(got, want, atol=1e-12)
+    assert not np.allclose(step(s0, L, 0.25, u), got)

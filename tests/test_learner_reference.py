@@ -26,7 +26,8 @@ CASES = {
                                                 "saturation": 2.5, "som_width_start": 2.0, "half_life": 20,
                                                 "output_init": 1.0, "sign_zero": "zero"}),
     # integer systems (C division, quantised inputs, words)
-    "int-small-angles": ("small-angles", 4, 40, 0, {"arithmetic": "integer"}),
+    "int-small-angles": ("small-angles", 4, 40, 0, {"arithmetic": "integer", "sign_zero": "positive",
+                                                    "output_init": 1}),
     "int-large-near-zero": (LARGE_NEAR, 4, 40, 1, {"arithmetic": "integer", "input_resolution": 8.0,
                                                    "base_eligibility": 64, "saturation": 256, "output_init": 3,
                                                    "sign_zero": "zero", "som_width_trials": 8, "coop_trials": 12,

@@ -21,7 +21,7 @@ def _learn(w, e, T, success, t_final=0):
     out_w = np.array([w])
     elig = np.array([e])
     last_t = np.array([t_final], dtype=np.int64)  # fired at the end: no further decay
-    learn_responses(out_w, elig, last_t, np.array([0]), 1, t_final, T, success, 10, False, True, False, 0, 0, False)
+    learn_responses(out_w, elig, last_t, np.array([0]), 1, t_final, T, success, 10, False, True, 0, 0, 0, False)
     assert elig[0] == 0 and last_t[0] == -1  # traces reset for the next trial
     return out_w[0]
 

@@ -16,7 +16,7 @@ def _outcome(task, state, t=1):
     inputs = np.zeros(task.n_inputs)
     observe(state, inputs)
     return outcome(state, inputs, t, task.hitch_limit_rad, task.goal_limit_rad, task.max_steps_int,
-                   task.target_radius, task.half_width)
+                   task.target_radius, task.half_width, task.hitches_checked)
 
 
 def test_registry_and_unknown_task():
@@ -173,3 +173,15 @@ def test_task_validation_names_the_field():
 def test_bad_start_options(options, match):
     with pytest.raises(ValueError, match=match):
         SMALL.start_from_options(options, np.random.default_rng(0))
+
+
+def test_two_trailer_failure_test_can_check_only_the_first_hitch():
+    """failure_hitches=1: hitch 2 past 90 deg no longer ends the trial (a reading to probe)."""
+    task = TASKS["two-trailers"]
+    only_first = task.replace(failure_hitches=1)
+    # x, y far from the goal, cab and trailer 1 aligned, trailer 2 at 100 deg to trailer 1
+    s = np.array([30.0, 0.0, math.pi, math.pi, math.pi - math.radians(100)])
+    assert _outcome(task, s) == FAILURE and _outcome(only_first, s) != FAILURE
+    assert task.summary()["failure"]["hitches_checked"] == 2 and only_first.hitches_checked == 1
+    with pytest.raises(ValueError, match="failure_hitches: must be an integer 1-2 or None"):
+        task.replace(failure_hitches=3)

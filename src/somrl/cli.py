@@ -394,6 +394,84 @@ def calibrate(
         typer.echo(f"report: {report_out}")
 
 
+def _task_variant(name: str, start_angle: float | None, success: str | None, failure_hitches: int | None,
+                  update: str | None):
+    """A task with some of its open readings changed (for probes and experiments)."""
+    import dataclasses
+
+    from somrl.tasks import two_trailers
+
+    t = _task(name)
+    if start_angle is not None:
+        if t.name != "two-trailers":
+            raise ValueError("start-angle: only the two-trailers task has one start range for every angle")
+        t = two_trailers(start_angle)
+    changes = {}
+    if success is not None:
+        changes["success_test"] = success
+    if failure_hitches is not None:
+        changes["failure_hitches"] = failure_hitches
+    if update is not None:
+        changes["rig"] = dataclasses.replace(t.rig, update=update)
+    return t.replace(**changes) if changes else t
+
+
+@app.command()
+def probe(
+    task: str = typer.Option("two-trailers", "--task", help="Task name."),
+    start_angle: float = typer.Option(None, "--start-angle", help="Two trailers: start angles ±this many degrees."),
+    success: str = typer.Option(None, "--success", help="Success test: bumper or point."),
+    failure_hitches: int = typer.Option(None, "--failure-hitches", help="Hitch angles the failure test checks."),
+    update: str = typer.Option(None, "--update", help="Rig update order: simultaneous or sequential."),
+    trials: int = typer.Option(1000, "--trials", help="Start positions each sign policy is scored on."),
+    runs: int = typer.Option(30, "--runs", help="Runs of the 2- and 3-unit fixed learners."),
+    seed: int = typer.Option(1, "--seed", help="Seed of the policy scores and of the learners' runs."),
+    overrides: list[str] = typer.Option(None, "--set", help="Override a learner config field."),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+) -> None:
+    """Score every sign policy (2 units per input) on a task, and where the fixed learners settle."""
+    import numpy as np
+
+    from somrl.report.tables import thesis_values
+    from somrl.runner import run_batch
+    from somrl.runner.probe import policy_label, settled_policies, sign_policy_rates
+
+    if trials < 1 or runs < 1:
+        raise ValueError("trials, runs: must be integers >= 1")
+    t = _task_variant(task, start_angle, success, failure_hitches, update)
+    d = t.n_inputs
+    rates = sign_policy_rates(t, trials, seed)
+    order = np.argsort(-rates, kind="stable")
+    learners = {}
+    for units in (2, 3):
+        for version in (1, 2):
+            cfg = _config(version, units, overrides)
+            learners[f"v{version}@{units}"] = run_batch(t, cfg, runs=runs, seed=seed).ultimate_success_rate()
+    settled = {f"v{v}": settled_policies(t, _config(v, 2, overrides), runs=min(runs, 20), seed=seed) for v in (1, 2)}
+    thesis = thesis_values()
+    ref = {f"v{v}@{u}": thesis.get((t.case, u, v)) for u in (2, 3) for v in (1, 2)}
+    data = {
+        "task": t.summary(),
+        "policies": len(rates), "best": [{"policy": policy_label(int(k), d), "percent": float(rates[k])}
+                                         for k in order[:5]],
+        "policies_above_5_percent": int((rates > 5).sum()),
+        "learners_ultimate": learners, "thesis": ref,
+        "settled": {v: [{"policy": policy_label(k, d), "runs": n, "percent": float(rates[k])}
+                        for k, n in c.most_common(5)] for v, c in settled.items()},
+    }
+    if as_json:
+        typer.echo(json.dumps(data))
+        return
+    typer.echo(f"{t.name} (case {t.case}): {len(rates)} sign policies scored on {trials} starts; "
+               f"{data['policies_above_5_percent']} succeed more than 5 % of the time")
+    typer.echo("best: " + ", ".join(f"{b['policy']} {b['percent']:.1f} %" for b in data["best"]))
+    typer.echo("fixed learners, ultimate success rate (thesis): " + ", ".join(
+        f"{k} {x:.1f} %" + (f" ({ref[k]:.2f})" if ref.get(k) is not None else "") for k, x in learners.items()))
+    for v, rows in data["settled"].items():
+        typer.echo(f"{v} at 2 units settles on: " + ", ".join(f"{r['policy']} x{r['runs']} ({r['percent']:.1f} %)"
+                                                            for r in rows))
+
+
 plot_app = typer.Typer(help="Figures: trajectories, animations, partitions.", no_args_is_help=True)
 app.add_typer(plot_app, name="plot")
 

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 __all__ = ["SPACE_VERSION", "SCOPES", "Point", "suggest", "point_from_params", "BASELINES"]
 
-SPACE_VERSION = "somrl-space-2"
+SPACE_VERSION = "somrl-space-3"
 """Name of this search space. A study made with another is refused, never mixed; change it
 whenever a parameter, a range or a mapping below changes."""
 
@@ -46,15 +46,18 @@ def suggest(trial, scope: str = "one-trailer") -> Point:
       output weight does at the end of its word).
     * ``base_eligibility`` 1-1024, log (integer systems: the resolution of the eligibility; floats
       take base 1, as only the ratios below matter there).
-    * ``saturation_ratio`` 1-32 x base and ``output_init_ratio`` 0.001-10 x base, log.
+    * ``saturation_ratio`` 1-64 x base and ``output_init_ratio`` 0.001-100 x base, log (initial
+      weights far above the eligibility make individual learning slow to overturn them).
     * ``half_life`` L 5-1000 steps, log (the text's example is 6, §6.3.3; trials last up to 1000).
-    * ``fire_on`` every-step | entry; ``sign_zero`` negative | zero; ``schedule`` staircase | smooth
+    * ``fire_on`` every-step | entry; ``sign_zero`` negative | zero | positive; ``schedule`` staircase | smooth
       (float systems; integer ones are the staircase).
     * ``som_init`` random | grid; ``som_width_start`` W(1) in 0, 2, 4, 6, 8 or the whole map
       (odd widths give the same radius floor(W/2) as the even one below); ``som_width_trials``
       2-500, log; ``som_width_shape`` linear | exponential; ``som_update`` (integer eq 4.6 forms).
     * ``success_test`` bumper | point (the task's reading of "the rear of the trailer reaches the
-      goal"); two trailers also ``two_trailer_start_angle`` 5 | 6 deg (captions | text).
+      goal"); two trailers also ``two_trailer_start_angle`` 5 | 6 deg (captions | text),
+      ``failure_hitches`` all | 1 (whether hitch 2 fails the trial) and ``rig_update``
+      simultaneous | sequential (the A.2 update order).
     """
     if scope not in SCOPES:
         raise ValueError(f"scope: must be one of {', '.join(SCOPES)}, got {scope!r}")
@@ -63,11 +66,11 @@ def suggest(trial, scope: str = "one-trailer") -> Point:
     word_size = trial.suggest_categorical("word_size", [16, 32])
     overflow = trial.suggest_categorical("overflow", ["saturate", "wrap"])
     base = trial.suggest_int("base_eligibility", 1, 1024, log=True)
-    sat_ratio = trial.suggest_float("saturation_ratio", 1.0, 32.0, log=True)
-    init_ratio = trial.suggest_float("output_init_ratio", 1e-3, 10.0, log=True)
+    sat_ratio = trial.suggest_float("saturation_ratio", 1.0, 64.0, log=True)
+    init_ratio = trial.suggest_float("output_init_ratio", 1e-3, 100.0, log=True)
     half_life = trial.suggest_int("half_life", 5, 1000, log=True)
     fire_on = trial.suggest_categorical("fire_on", ["every-step", "entry"])
-    sign_zero = trial.suggest_categorical("sign_zero", ["negative", "zero"])
+    sign_zero = trial.suggest_categorical("sign_zero", ["negative", "zero", "positive"])
     schedule = trial.suggest_categorical("schedule", ["staircase", "smooth"])
     som_init = trial.suggest_categorical("som_init", ["random", "grid"])
     width = trial.suggest_categorical("som_width_start", list(WIDTHS))
@@ -76,8 +79,12 @@ def suggest(trial, scope: str = "one-trailer") -> Point:
     som_update = trial.suggest_categorical("som_update", ["joint", "alpha-first", "gamma-first"])
     success_test = trial.suggest_categorical("success_test", ["bumper", "point"])
     start_angle = None
+    task = {"success_test": success_test}
     if scope == "two-trailers":
         start_angle = float(trial.suggest_categorical("two_trailer_start_angle", [5, 6]))
+        if trial.suggest_categorical("failure_hitches", ["all", "1"]) == "1":
+            task["failure_hitches"] = 1
+        task["rig_update"] = trial.suggest_categorical("rig_update", ["simultaneous", "sequential"])
     config = {
         "arithmetic": arithmetic,
         "half_life": half_life,
@@ -107,7 +114,7 @@ def suggest(trial, scope: str = "one-trailer") -> Point:
             "output_init": float(init_ratio),
             "schedule": schedule,
         }
-    return Point(config=config, task={"success_test": success_test}, two_trailer_start_angle=start_angle)
+    return Point(config=config, task=task, two_trailer_start_angle=start_angle)
 
 
 def point_from_params(params: dict, scope: str = "one-trailer") -> Point:
@@ -128,13 +135,28 @@ def _baseline(**changes) -> dict:
     return base | changes
 
 
+_MECHANISMS = [
+    # initial weights far above the eligibility: slow individual, fast cooperative learning
+    _baseline(output_init_ratio=20.0),
+    # 16-bit words that wrap: the units visited on every trial overturn their own action
+    _baseline(arithmetic="integer", word_size=16, overflow="wrap", base_eligibility=512, saturation_ratio=4.0,
+              output_init_ratio=0.125),
+    _baseline(arithmetic="integer", word_size=16, overflow="wrap", base_eligibility=256, saturation_ratio=2.0,
+              output_init_ratio=16.0),
+    # coarse integer inputs and the literal sign(0) = 0
+    _baseline(arithmetic="integer", base_eligibility=4, output_init_ratio=0.25, sign_zero="zero"),
+]
+_TWO = {"two_trailer_start_angle": 6, "failure_hitches": "all", "rig_update": "simultaneous"}
 BASELINES = {
-    "one-trailer": [_baseline(), _baseline(arithmetic="integer")],
-    "two-trailers": [_baseline(two_trailer_start_angle=6), _baseline(arithmetic="integer", two_trailer_start_angle=6)],
+    "one-trailer": [_baseline(), _baseline(arithmetic="integer"), *_MECHANISMS],
+    "two-trailers": [_baseline(**_TWO), _baseline(arithmetic="integer", **_TWO),
+                     *(p | _TWO for p in _MECHANISMS)],
 }
 """Points every new study evaluates first: the float defaults before this search (the first
-calibration's point with the staircase schedule) and the same point in integers at 1.4 units per
-degree (the robot's A/D)."""
+calibration's point with the staircase schedule), the same point in integers at 1.4 units per
+degree (the robot's A/D), and one point for each mechanism that matched a signature of the
+thesis in a quick test (docs/calibration.md). They seed the joint search; they are not tuned
+per cell."""
 
 
 def describe(point: Point) -> str:
@@ -150,6 +172,10 @@ def describe(point: Point) -> str:
     parts.append(f"W(1) {w1} -> 0 at {c['som_width_trials']} ({c['som_width_shape']})")
     parts.append(f"{c['fire_on']}, sign(0) {c['sign_zero']}, {c.get('schedule', 'staircase')}, {c['som_init']} SOMs")
     parts.append(f"{point.task['success_test']} success")
+    if "failure_hitches" in point.task:
+        parts.append("failure checks hitch 1 only")
+    if point.task.get("rig_update") == "sequential":
+        parts.append("sequential A.2")
     if point.two_trailer_start_angle is not None:
         parts.append(f"two-trailer start ±{point.two_trailer_start_angle:g}°")
     return "; ".join(parts)

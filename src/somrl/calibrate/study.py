@@ -124,6 +124,7 @@ class Score:
 
 
 def _task(case: int, point: Point):
+    """The task of a case with a point's readings (``rig_update`` is the rig's A.2 update order)."""
     from somrl.runner.grid import CASE_TASKS
     from somrl.tasks import get_task, two_trailers
 
@@ -131,7 +132,11 @@ def _task(case: int, point: Point):
         task = two_trailers(point.two_trailer_start_angle)
     else:
         task = get_task(CASE_TASKS[case])
-    return task.replace(**point.task) if point.task else task
+    changes = dict(point.task)
+    update = changes.pop("rig_update", None)
+    if update is not None:
+        changes["rig"] = dataclasses.replace(task.rig, update=update)
+    return task.replace(**changes) if changes else task
 
 
 def score_point(point: Point, spec: StudySpec, runs: int | None = None, seed: int | None = None,
@@ -237,40 +242,52 @@ def _sampler(spec: StudySpec, n_trials: int):
     return optuna.samplers.TPESampler(seed=spec.seed + n_trials, multivariate=True, n_startup_trials=16)
 
 
-def _retry_interrupted(study) -> int:
-    """Trials left RUNNING by a killed process (we hold the lock, so no one else runs them) are
-    marked failed and their points queued again."""
+def _interrupted(study) -> list:
+    """Trials left RUNNING by a killed process (we hold the lock, so no one else runs them): each
+    is marked failed; the points they had drawn are returned, to be scored again first."""
     from optuna.trial import TrialState
 
-    n = 0
+    redo = []
     for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
-        params = t.params or t.system_attrs.get("fixed_params")  # a queued point not yet drawn
         study.tell(t.number, state=TrialState.FAIL)
-        if params:
-            study.enqueue_trial(params)
-        n += 1
-    return n
+        if t.params:  # a trial killed before it drew its point lost nothing
+            redo.append((t.params, t.distributions))
+    return redo
 
 
 def run_study(path: str | Path, spec: StudySpec | None, n_trials: int, threads: int | None = None,
               on_trial_start: Callable[[int], None] | None = None,
               on_runs: Callable[[int, int], None] | None = None,
               on_trial_end: Callable[[int, Score], None] | None = None):
-    """Add ``n_trials`` finished trials to the study at ``path`` (created with ``spec`` if new)."""
+    """Add ``n_trials`` finished trials to the study at ``path`` (created with ``spec`` if new).
+
+    A trial interrupted by a killed process is scored again before anything new is drawn.
+    """
+    import optuna
+
     path = Path(path)
     with _locked(path):
         study, spec = open_study(path, spec)
-        _retry_interrupted(study)
-        for _ in range(n_trials):
-            trial = study.ask()
-            if on_trial_start:
-                on_trial_start(trial.number)
-            point = suggest(trial, spec.scope)
-            score = score_point(point, spec, threads=threads, progress=on_runs)
-            trial.set_user_attr("screen", score.to_json())
-            study.tell(trial, score.mad)
+        redo = _interrupted(study)
+        for k in range(n_trials):
+            if k < len(redo):
+                params, distributions = redo[k]
+                number = len(study.trials)
+                if on_trial_start:
+                    on_trial_start(number)
+                score = score_point(point_from_params(params, spec.scope), spec, threads=threads, progress=on_runs)
+                study.add_trial(optuna.trial.create_trial(params=params, distributions=distributions, value=score.mad,
+                                                          user_attrs={"screen": score.to_json(), "rerun": True}))
+            else:
+                trial = study.ask()
+                number = trial.number
+                if on_trial_start:
+                    on_trial_start(number)
+                score = score_point(suggest(trial, spec.scope), spec, threads=threads, progress=on_runs)
+                trial.set_user_attr("screen", score.to_json())
+                study.tell(trial, score.mad)
             if on_trial_end:
-                on_trial_end(trial.number, score)
+                on_trial_end(number, score)
     return study, spec
 
 

@@ -169,13 +169,13 @@ class TruckBackingEnv(gym.Env):
         right = int(action) == RIGHT
         self._u = -self.task.rig.steer if right else self.task.rig.steer
         sin_u = -self._sin_steer if right else self._sin_steer
-        step_inplace_sc(self.state, self._lengths, self.task.rig.r, sin_u, self._cos_steer)
+        step_inplace_sc(self.state, self._lengths, self.task.rig.r, sin_u, self._cos_steer, self.task.rig.sequential)
         self._t += 1
         observe(self.state, self._inputs)
         task = self.task
         self._status = outcome(
             self.state, self._inputs, self._t, task.hitch_limit_rad, task.goal_limit_rad,
-            task.max_steps_int, task.target_radius, task.half_width,
+            task.max_steps_int, task.target_radius, task.half_width, task.hitches_checked,
         )
         reward = 1.0 if self._status == SUCCESS else (-1.0 if self._status == FAILURE else 0.0)
         terminated = self._status != RUNNING

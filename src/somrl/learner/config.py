@@ -41,7 +41,7 @@ class KernelParams(NamedTuple):
     exact_decay: bool
     fire_on_entry: bool
     output_init: float | int
-    sign_zero: bool
+    sign_zero: int  # 0: sign(0) = -1, 1: sign(0) = 0, 2: sign(0) = +1
     som_update: int
     word_lo: int
     word_hi: int
@@ -59,6 +59,7 @@ class KernelParams(NamedTuple):
 ARITHMETICS = ("float", "integer")
 WORD_SIZES = (16, 32)
 SOM_UPDATES = ("joint", "alpha-first", "gamma-first")
+SIGN_ZERO = ("negative", "zero", "positive")
 
 
 def word_range(bits: int) -> tuple[int, int]:
@@ -150,7 +151,9 @@ class LearnerConfig:
         sign(0) in eq 4.3, where the text is silent: ``"negative"`` (default): sign(0) = -1, so a
         zero weight (which acts "left", §4.1.3) learns as a negative one; ``"zero"``: the literal
         sign(0) = 0, so a weight that is exactly 0 stays 0 under eq 4.3 and only eq 4.10 moves it
-        (exact zeros are rare in float systems and common in integer ones).
+        (exact zeros are rare in float systems and common in integer ones); ``"positive"``:
+        sign(0) = +1, as C code written ``w >= 0 ? ... : ...`` would have it (a zero weight acts
+        left but learns as a positive one).
     som_width_start:
         **Ours.** W(1), the SOM neighbourhood width on trial 1 (eq 4.5); ``None``: 2(eta - 1),
         the whole map (the largest width the text names, §4.2).
@@ -206,7 +209,7 @@ class LearnerConfig:
     decay: Literal["half-life", "exact"] = "half-life"
     fire_on: Literal["every-step", "entry"] = "every-step"
     output_init: float = 1
-    sign_zero: Literal["negative", "zero"] = "negative"
+    sign_zero: Literal["negative", "zero", "positive"] = "negative"
     som_width_start: float | None = 4.0
     som_width_trials: int = 50
     som_width_shape: Literal["linear", "exponential"] = "linear"
@@ -235,7 +238,7 @@ class LearnerConfig:
         _choice("decay", self.decay, ("half-life", "exact"))
         _choice("fire_on", self.fire_on, ("every-step", "entry"))
         _pos("output_init", self.output_init)
-        _choice("sign_zero", self.sign_zero, ("negative", "zero"))
+        _choice("sign_zero", self.sign_zero, SIGN_ZERO)
         if self.som_width_start is not None:
             if isinstance(self.som_width_start, bool) or not isinstance(self.som_width_start, (int, float)) \
                     or not math.isfinite(self.som_width_start) or self.som_width_start < 0:
@@ -319,7 +322,7 @@ class LearnerConfig:
             exact_decay=self.decay == "exact",
             fire_on_entry=self.fire_on == "entry",
             output_init=num(self.output_init),
-            sign_zero=self.sign_zero == "zero",
+            sign_zero=SIGN_ZERO.index(self.sign_zero),
             som_update=SOM_UPDATES.index(self.som_update),
             word_lo=word_lo,
             word_hi=word_hi,

@@ -57,7 +57,7 @@ def fired_trace(e, n: int, first: bool, base, saturation, half_life: int, exact:
 @njit(cache=True)
 def learn_responses(out_w: np.ndarray, elig: np.ndarray, last_t: np.ndarray, fired: np.ndarray,
                     n_fired: int, t_final: int, T: int, success: bool, half_life: int, exact: bool,
-                    staircase: bool, sign_zero: bool, word_lo: int, word_hi: int, wrap: bool) -> None:
+                    staircase: bool, sign_zero: int, word_lo: int, word_hi: int, wrap: bool) -> None:
     """Eq 4.3 at trial end for every unit that fired: w_new = sign(w)(|w| + e sigma(T) f).
 
     f = +1 on success, -1 on failure; e sigma(T) is computed as e divided by
@@ -65,9 +65,9 @@ def learn_responses(out_w: np.ndarray, elig: np.ndarray, last_t: np.ndarray, fir
     10...", §4.1.3; integer division for integer systems). Each unit's trace is first decayed to
     the end of the trial (eq 6.2-6.3). Units that did not fire have e = 0 and are unchanged.
 
-    sign(0): with ``sign_zero`` the literal sign(0) = 0, so a weight that is exactly 0 stays 0
-    (only eq 4.10 can move it); otherwise sign(0) = -1 (a zero weight acts "left", §4.1.3, and
-    learns as a negative one). The new weight is stored with ``narrow_word`` (integer words:
+    sign(0) (``LearnerConfig.sign_zero``): ``sign_zero`` 0: sign(0) = -1 (a zero weight acts
+    "left", §4.1.3, and learns as a negative one); 1: the literal sign(0) = 0, so a weight that is
+    exactly 0 stays 0 (only eq 4.10 can move it); 2: sign(0) = +1. The new weight is stored with ``narrow_word`` (integer words:
     clamped to [word_lo, word_hi], or wrapped with ``wrap``). Resets the traces for the next trial.
     """
     f = 1 if success else -1
@@ -76,9 +76,9 @@ def learn_responses(out_w: np.ndarray, elig: np.ndarray, last_t: np.ndarray, fir
         e = decay(elig[u], t_final - last_t[u], half_life, exact)
         step = tdiv(e, schedule_divisor(T, 1, staircase, e)) * f
         w = out_w[u]
-        if w > 0:
+        if w > 0 or (w == 0 and sign_zero == 2):
             out_w[u] = narrow_word(w + step, word_lo, word_hi, wrap)
-        elif w < 0 or not sign_zero:
+        elif w < 0 or sign_zero == 0:
             out_w[u] = narrow_word(w - step, word_lo, word_hi, wrap)  # -(|w| + step), without negating a word
         elig[u] = 0
         last_t[u] = -1

@@ -36,8 +36,12 @@ Equations (A.1 and A.2, with the thesis's letters)::
                          l_k cos theta_k + p_k sin theta_k)
         with p_1 = C, p_2 = E
 
-Every right-hand side uses the angles at time t. ``tan^-1`` of the thesis is taken
-as ``atan2`` so that angles keep their quadrant; results are mapped to (-pi, pi].
+Every right-hand side uses the angles at time t, as A.1 and A.2 are written
+(``sequential=False``). ``sequential=True`` is the other order a program may have used
+(the thesis does not show its code): each body is updated in turn from the cab back, and
+each trailer's C (or E) and B (or D) use the body in front's angle *after* its update; the
+rear moves along the last trailer's new spine. ``tan^-1`` of the thesis is taken as ``atan2``
+so that angles keep their quadrant; results are mapped to (-pi, pi].
 """
 
 from __future__ import annotations
@@ -73,18 +77,20 @@ def _atan2_half_open(y: float, x: float) -> float:
 
 
 @njit(cache=True)
-def step_inplace(state: np.ndarray, lengths: np.ndarray, r: float, u: float) -> None:
+def step_inplace(state: np.ndarray, lengths: np.ndarray, r: float, u: float, sequential: bool = False) -> None:
     """Advance ``state`` by one time step in place (Appendix A, A.1/A.2).
 
     ``state`` is ``[x, y, theta_c, theta_1, ..., theta_n]``, ``lengths`` is
     ``[l_c, l_1, ..., l_n]``, ``r`` the distance moved by the front wheels per step
-    and ``u`` the steering angle (radians, counterclockwise positive).
+    and ``u`` the steering angle (radians, counterclockwise positive). ``sequential``:
+    the update order (see the module docstring).
     """
-    step_inplace_sc(state, lengths, r, math.sin(u), math.cos(u))
+    step_inplace_sc(state, lengths, r, math.sin(u), math.cos(u), sequential)
 
 
 @njit(cache=True, inline="always")
-def step_inplace_sc(state: np.ndarray, lengths: np.ndarray, r: float, sin_u: float, cos_u: float) -> None:
+def step_inplace_sc(state: np.ndarray, lengths: np.ndarray, r: float, sin_u: float, cos_u: float,
+                    sequential: bool) -> None:
     """:func:`step_inplace` with ``sin u`` and ``cos u`` given (compiled loops whose controls
     take only the two values ±30 deg compute them once)."""
     n_bodies = lengths.shape[0]
@@ -95,6 +101,9 @@ def step_inplace_sc(state: np.ndarray, lengths: np.ndarray, r: float, sin_u: flo
     s_f = math.sin(state[2])
     c_f = math.cos(state[2])
     state[2] = _atan2_half_open(l_c * s_f - r * c_f * sin_u, l_c * c_f + r * s_f * sin_u)
+    if sequential:  # the body in front as updated
+        s_f = math.sin(state[2])
+        c_f = math.cos(state[2])
     # Trailers k = 1..n: (B, C) for the first, (D, E) for the second, ...
     for k in range(1, n_bodies):
         s_k = math.sin(state[2 + k])
@@ -103,6 +112,9 @@ def step_inplace_sc(state: np.ndarray, lengths: np.ndarray, r: float, sin_u: flo
         along = along * (c_f * c_k + s_f * s_k)  # B = A cos(theta_c - theta_1), D = B cos(theta_1 - theta_2)
         l_k = lengths[k]
         state[2 + k] = _atan2_half_open(l_k * s_k - perp * c_k, l_k * c_k + perp * s_k)
+        if sequential:
+            s_k = math.sin(state[2 + k])
+            c_k = math.cos(state[2 + k])
         s_f = s_k
         c_f = c_k
     # The rear of the last trailer moves back along its spine (at time t) by B or D.
@@ -110,7 +122,7 @@ def step_inplace_sc(state: np.ndarray, lengths: np.ndarray, r: float, sin_u: flo
     state[1] -= along * s_f
 
 
-def step(state: np.ndarray, lengths: np.ndarray, r: float, u: float) -> np.ndarray:
+def step(state: np.ndarray, lengths: np.ndarray, r: float, u: float, sequential: bool = False) -> np.ndarray:
     """Return the state one time step after ``state`` (a copy; see :func:`step_inplace`)."""
     s = np.array(state, dtype=np.float64, copy=True)
     lengths = np.ascontiguousarray(lengths, dtype=np.float64)
@@ -119,5 +131,5 @@ def step(state: np.ndarray, lengths: np.ndarray, r: float, u: float) -> np.ndarr
             f"state: expected a vector of length {lengths.shape[0] + 2} "
             f"([x, y, theta_c, theta_1..theta_n]), got shape {s.shape}"
         )
-    step_inplace(s, lengths, float(r), float(u))
+    step_inplace(s, lengths, float(r), float(u), bool(sequential))
     return s

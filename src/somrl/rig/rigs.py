@@ -28,6 +28,10 @@ class Rig:
     width:
         Trailer width, inches (4.4, A.1/A.2). It is the width of the rear bumper in the
         success test (see :mod:`somrl.tasks`) and of the drawn bodies.
+    update:
+        ``"simultaneous"`` (default): every body from the angles at time t, as Appendix A is
+        written; ``"sequential"``: each body from the updated body in front (a reading of how
+        a program may have applied A.2; see :mod:`somrl.rig.kinematics`).
     """
 
     name: str
@@ -35,8 +39,11 @@ class Rig:
     r: float = 0.25
     steer: float = math.radians(30.0)
     width: float = 4.4
+    update: str = "simultaneous"
 
     def __post_init__(self) -> None:
+        if self.update not in ("simultaneous", "sequential"):
+            raise ValueError(f"update: must be one of 'simultaneous', 'sequential', got {self.update!r}")
         if len(self.lengths) < 2:
             raise ValueError("lengths: need the cab length and at least one trailer length")
         for i, v in enumerate(self.lengths):
@@ -61,6 +68,10 @@ class Rig:
     @property
     def state_names(self) -> tuple[str, ...]:
         return ("x", "y", "theta_c") + tuple(f"theta_{k}" for k in range(1, self.n_trailers + 1))
+
+    @property
+    def sequential(self) -> bool:
+        return self.update == "sequential"
 
     @property
     def lengths_array(self) -> np.ndarray:

@@ -52,6 +52,8 @@ def run_task(
     max_steps: int,
     target_radius: float,
     half_width: float,
+    n_hitches: int,
+    sequential: bool,
     start_lo: np.ndarray,
     start_hi: np.ndarray,
     trials: int,
@@ -82,10 +84,11 @@ def run_task(
         status = RUNNING
         while status == RUNNING:
             a = act_arrays(p, in_w, out_w, elig, last_t, log, fired, counters, xq, inputs, learn)
-            step_inplace_sc(state, lengths, r, -sin_steer if a == 1 else sin_steer, cos_steer)
+            step_inplace_sc(state, lengths, r, -sin_steer if a == 1 else sin_steer, cos_steer, sequential)
             t += 1
             observe(state, inputs)
-            status = outcome(state, inputs, t, hitch_limit, goal_limit, max_steps, target_radius, half_width)
+            status = outcome(state, inputs, t, hitch_limit, goal_limit, max_steps, target_radius, half_width,
+                             n_hitches)
             if status == RUNNING and t >= step_cap:
                 status = FAILURE
         success_out[trial] = status == SUCCESS
@@ -138,7 +141,8 @@ def task_arguments(task: Task, p: KernelParams) -> tuple:
     return (
         *system_bounds(p, bounds[:, 0], bounds[:, 1]), rig.lengths_array, rig.r,
         math.sin(rig.steer), math.cos(rig.steer), task.hitch_limit_rad, task.goal_limit_rad,
-        task.max_steps_int, task.target_radius, task.half_width, start_lo, start_hi,
+        task.max_steps_int, task.target_radius, task.half_width, task.hitches_checked, rig.sequential,
+        start_lo, start_hi,
     )
 
 

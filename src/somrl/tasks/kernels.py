@@ -89,11 +89,13 @@ def outcome(
     max_steps: int,
     target_radius: float,
     half_width: float,
+    n_hitches: int,
 ) -> int:
     """Classify the state reached after ``t`` steps: ``SUCCESS``, ``FAILURE`` or ``RUNNING``.
 
     Success is tested first: the rear bumper is within ``target_radius`` of the goal.
-    Failure (§5.1.1-5.1.3): any ``|hitch_k| > hitch_limit``, or ``|goal| > goal_limit``
+    Failure (§5.1.1-5.1.3): ``|hitch_k| > hitch_limit`` for any of the first ``n_hitches``
+    hitch angles (normally all), or ``|goal| > goal_limit``
     (``goal_limit = inf`` when the goal angle wraps), or ``max_steps > 0`` steps taken
     without success (§5.1.2: "a trial length in excess of 1000 time steps").
     """
@@ -102,7 +104,7 @@ def outcome(
         if bumper_distance(state, half_width) <= target_radius:
             return SUCCESS
     n = inputs.shape[0] - 1
-    for k in range(n):
+    for k in range(n_hitches):
         if abs(inputs[k]) > hitch_limit:
             return FAILURE
     if abs(inputs[n]) > goal_limit:

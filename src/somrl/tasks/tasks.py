@@ -81,6 +81,10 @@ class Task:
         the goal angle wraps at ±180 deg (``large-angles``).
     max_steps:
         Failure when this many steps end without success; ``None``: no step limit.
+    failure_hitches:
+        How many hitch angles the failure test checks, from the cab back; ``None`` (default):
+        all of them. ``1`` reads "the magnitude of either the hitch angle or the goal angle
+        exceeds 90 deg" (§4.1) literally for two trailers: only hitch 1 (a reading to probe).
     target_radius:
         Radius of the goal, inches (1.5, Appendix A).
     success_test:
@@ -101,6 +105,7 @@ class Task:
     hitch_limit: float = 90.0
     goal_limit: float | None = 90.0
     max_steps: int | None = None
+    failure_hitches: int | None = None
     target_radius: float = 1.5
     success_test: Literal["bumper", "point"] = "bumper"
     trials: int = 500
@@ -119,6 +124,10 @@ class Task:
             raise ValueError(f"goal_limit: must be in (0, 180] degrees or None, got {self.goal_limit!r}")
         if self.max_steps is not None and (not isinstance(self.max_steps, int) or self.max_steps < 1):
             raise ValueError(f"max_steps: must be an integer >= 1 or None, got {self.max_steps!r}")
+        n = self.rig.n_trailers
+        if self.failure_hitches is not None and (isinstance(self.failure_hitches, bool)
+                                                 or self.failure_hitches not in range(1, n + 1)):
+            raise ValueError(f"failure_hitches: must be an integer 1-{n} or None (all), got {self.failure_hitches!r}")
         if not (math.isfinite(self.target_radius) and self.target_radius > 0):
             raise ValueError(f"target_radius: must be a finite positive number of inches, got {self.target_radius!r}")
         if self.success_test not in ("bumper", "point"):
@@ -167,6 +176,11 @@ class Task:
     @property
     def goal_limit_rad(self) -> float:
         return math.inf if self.goal_limit is None else math.radians(self.goal_limit)
+
+    @property
+    def hitches_checked(self) -> int:
+        """The number of hitch angles the failure test checks (from the cab back)."""
+        return self.rig.n_trailers if self.failure_hitches is None else self.failure_hitches
 
     @property
     def max_steps_int(self) -> int:
@@ -234,7 +248,8 @@ class Task:
             "case": self.case,
             "section": self.section,
             "rig": {"name": self.rig.name, "lengths_in": list(self.rig.lengths), "r_in": self.rig.r,
-                    "steer_deg": math.degrees(self.rig.steer), "width_in": self.rig.width},
+                    "steer_deg": math.degrees(self.rig.steer), "width_in": self.rig.width,
+                    "update": self.rig.update},
             "inputs": list(self.input_names),
             "input_bounds_deg": [[math.degrees(a), math.degrees(b)] for a, b in self.input_bounds],
             "start": {
@@ -244,6 +259,7 @@ class Task:
             },
             "failure": {
                 "hitch_limit_deg": self.hitch_limit,
+                "hitches_checked": self.hitches_checked,
                 "goal_limit_deg": self.goal_limit,
                 "max_steps": self.max_steps,
             },

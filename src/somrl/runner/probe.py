@@ -1,0 +1,62 @@
+"""Probing a task's readings with the coarsest fixed partition.
+
+With 2 units per input the fixed partition's regions are the sign patterns of the inputs (the
+octants, for two trailers), and a bang-bang policy over them is one of ``2 ** (2 ** d)``. The
+thesis's v1 and v2 at 2 units on case 3 give exactly the same 10.32 % (and both 0.00 % at 3
+units): both settle on one such policy, so these cells measure the plant and task readings
+rather than the learning parameters. :func:`sign_policy_rates` scores every such policy on a
+task; :func:`settled_policies` shows which ones the learners end with.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+
+import numpy as np
+
+from somrl.learner.config import LearnerConfig
+from somrl.learner.system import allocate, init_system, system_bounds
+from somrl.runner.batch import evaluate_system, run_batch
+from somrl.tasks.tasks import Task, get_task
+
+__all__ = ["sign_policy_rates", "settled_policies", "policy_label"]
+
+
+def policy_label(policy: int, d: int) -> str:
+    """The actions of a sign policy, region by region in label order (L = left, R = right).
+
+    Region labels count in base 2 with the first input most significant; 0 is the negative side.
+    """
+    return "".join("R" if (policy >> u) & 1 else "L" for u in range(2**d))
+
+
+def sign_policy_rates(task: str | Task, trials: int = 1000, seed: int = 1) -> np.ndarray:
+    """Percent success of every sign policy (index = bit u set: region u steers right) over the
+    same ``trials`` start positions (the env stream of run 0 of ``seed``)."""
+    task = get_task(task)
+    d = task.n_inputs
+    if d > 3:
+        raise ValueError(f"task: {2 ** (2 ** d)} sign policies are too many to score (d = {d})")
+    cfg = LearnerConfig(version=1, units=2)
+    p = cfg.kernel_params(d)
+    b = task.input_bounds
+    lo, hi = system_bounds(p, b[:, 0], b[:, 1])
+    rates = np.zeros(2 ** (2**d))
+    for policy in range(rates.shape[0]):
+        s = allocate(p)
+        init_system(np.random.default_rng(0), p, lo, hi, s)
+        s.out_w[:] = [1.0 if (policy >> u) & 1 else -1.0 for u in range(2**d)]
+        rates[policy] = 100.0 * evaluate_system(task, cfg, s, trials, seed).success.mean()
+    return rates
+
+
+def settled_policies(task: str | Task, config: LearnerConfig, runs: int = 30, seed: int = 0) -> Counter:
+    """How often each sign policy is the one a 2-unit fixed learner holds after a whole run."""
+    task = get_task(task)
+    if config.partition != "fixed" or config.units != 2:
+        raise ValueError("config: sign policies are the policies of the 2-unit fixed partition (versions 1-2, units 2)")
+    out: Counter = Counter()
+    for i in range(runs):
+        w = run_batch(task, config, runs=1, seed=seed, first_run=i, keep_first=True, threads=1).first_system.out_w
+        out[sum(1 << u for u in range(w.shape[0]) if w[u] > 0)] += 1
+    return out
