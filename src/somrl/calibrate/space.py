@@ -1,7 +1,7 @@
 """The search space of a calibration study: the parameters and readings the thesis leaves open.
 
 One study searches them *jointly* (never one at a time around a point tuned for another reading):
-the unstated numbers (thesis README gap 1), the arithmetic (gap 10) and every open reading of the
+the numbers the thesis never states, the arithmetic (§4: integers) and every open reading of the
 rules and of the task. ``suggest`` maps an Optuna trial to a learner configuration and task
 changes; the same function rebuilds a point from stored parameters (``point_from_params``).
 
@@ -22,7 +22,7 @@ whenever a parameter, a range or a mapping below changes."""
 
 SCOPES = {"one-trailer": (1, 2), "two-trailers": (3,)}
 """Which cases one parameter set serves: one set for the single-trailer cases, at most one more for
-two trailers (the thesis gives sigma "for backing a truck with a single trailer", gap 8)."""
+two trailers (the thesis gives sigma "for backing a truck with a single trailer", §4.1.3)."""
 
 WIDTHS = ("0", "2", "4", "6", "8", "whole")
 

@@ -7,7 +7,7 @@ The six versions of Table 5.1 are two switches on one system::
     direct  (§4.2.1)       3              4
     indexed (§4.2.3)       5              6
 
-Parameters the thesis does not state (thesis README, gap 1) are marked **ours**; how their
+Parameters the thesis does not state are marked **ours**; how their
 defaults were chosen (``somrl calibrate``) is documented in docs/calibration.md.
 """
 

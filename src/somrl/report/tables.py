@@ -3,7 +3,7 @@
 The thesis's values (Tables 5.2, 5.3, 5.4: ultimate success rate in percent per case, units
 per dimension and version) ship with somrl as ``somrl/data/thesis-ultimate-success-rates.csv``
 (the last row of Table 5.2, misaligned in the text, taken as 92.82, 98.70, 73.80, 86.26,
-91.38, 96.32; thesis README gap 5).
+91.38, 96.32).
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 Each :class:`Task` fixes a rig (Appendix A), a start distribution, the learner's inputs
 and their bounds, and the success and failure tests.
 
-Readings of the text (thesis README, gaps 2-4)
+Readings of the text (where §5.1 and Appendix A are silent or disagree)
 ----------------------------------------------
 * **Sign conventions** (not given in the thesis): hitch angle k is the angle of the body
   in front (the cab for k = 1) measured from trailer k, counterclockwise positive; the
