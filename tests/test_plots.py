@@ -132,6 +132,21 @@ def test_cli_curves_from_a_store(tmp_path, capsys):
     assert "no cell of case 2" in capsys.readouterr().err
 
 
+def test_sizes_figure_from_a_store(tmp_path, capsys):
+    import matplotlib.image as mpimg
+
+    store = tmp_path / "s"
+    assert main(["reproduce", "--out", str(store), "--case", "1", "--units", "2-3", "--versions", "1,5", "--runs", "2",
+                 "--trials", "20", "--no-progress"]) == 0
+    out = tmp_path / "sizes.png"
+    assert main(["plot", "sizes", str(store), "--case", "1", "--out", str(out)]) == 0
+    img = mpimg.imread(out)
+    assert img.shape[:2] == (900, 850) and img[..., :3].std() > 0.05
+    capsys.readouterr()
+    assert main(["plot", "sizes", str(store), "--case", "3", "--out", str(out)]) == 2
+    assert "no cell of case 3" in capsys.readouterr().err
+
+
 def test_run_figure(tmp_path, capsys):
     import matplotlib.image as mpimg
 

@@ -644,6 +644,26 @@ def plot_curves(
     typer.echo(str(pages[0]))
 
 
+@plot_app.command("sizes")
+def plot_sizes(
+    store_dir: str = typer.Argument(..., help="A result store written by `somrl reproduce`."),
+    case: int = typer.Option(..., "--case", help="Case 1, 2 or 3."),
+    out: str = typer.Option(..., "--out", help="Output file (.png, .svg or .pdf)."),
+) -> None:
+    """Ultimate success rate against size for each version, next to the thesis (Tables 5.2-5.4 as curves)."""
+    from pathlib import Path
+
+    from somrl.plots.curves import sizes_figure
+    from somrl.report.tables import summarise, thesis_values
+
+    _check_figure_path(out)
+    cells = _store_cells(store_dir, case=case)
+    if not cells:
+        raise ValueError(f"case: {store_dir} holds no cell of case {case}")
+    thesis = thesis_values()
+    typer.echo(str(sizes_figure(summarise(cells, thesis), case, Path(out), thesis)))
+
+
 @plot_app.command("run")
 def plot_run(
     store_dir: str = typer.Argument(..., help="A result store written by `somrl reproduce`."),

@@ -8,7 +8,8 @@ import numpy as np
 
 from somrl.plots import save_figure
 
-__all__ = ["learning_curve_pages", "six_panel_page", "single_curve_figure", "bootstrap_band", "robot_run_figure"]
+__all__ = ["learning_curve_pages", "six_panel_page", "single_curve_figure", "bootstrap_band", "robot_run_figure",
+           "sizes_figure"]
 
 LAYOUT = {1: (0, 0), 2: (0, 1), 3: (1, 0), 4: (1, 1), 5: (2, 0), 6: (2, 1)}  # Table 5.1
 NAMES = {1: "fixed & individual", 2: "fixed & cooperative", 3: "direct & individual",
@@ -150,4 +151,47 @@ def single_curve_figure(success: np.ndarray, path: Path, title: str = "") -> Pat
     ax.grid(alpha=0.3)
     ax.set_title(title, fontsize=9)
     fig.tight_layout()
+    return save_figure(fig, path)
+
+
+def sizes_figure(summary: dict, case: int, path: Path, thesis: dict | None = None) -> Path:
+    """Ultimate success rate against units per dimension, one panel per version (Table 5.1
+    layout): ours with its 95 % bootstrap interval over runs, the thesis's value dashed.
+
+    ``summary`` maps ``(case, units, version)`` to a :class:`somrl.report.tables.CellSummary`.
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(8.5, 9.0), dpi=100)
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(3, 2, sharex=True, sharey=True)
+    for v, (r, c) in LAYOUT.items():
+        ax = axes[r, c]
+        ax.set_ylim(-2, 102)
+        ax.grid(alpha=0.3)
+        ax.set_title(f"{v}. {NAMES[v]}", fontsize=9)
+        cells = sorted((k[1], s) for k, s in summary.items() if k[0] == case and k[2] == v)
+        if not cells:
+            ax.text(0.5, 0.5, "not computed", ha="center", va="center", transform=ax.transAxes, color="grey")
+            continue
+        units = np.array([u for u, _ in cells])
+        ours = np.array([s.ours for _, s in cells])
+        lo = np.array([s.ci[0] for _, s in cells])
+        hi = np.array([s.ci[1] for _, s in cells])
+        ax.fill_between(units, lo, hi, color="#1f5fa8", alpha=0.25, lw=0)
+        ax.plot(units, ours, "o-", ms=3.5, lw=1.0, color="#1f5fa8", label="somrl")
+        if thesis:
+            th = [(u, thesis[(case, u, v)]) for u in units if (case, u, v) in thesis]
+            if th:
+                ax.plot(*zip(*th), "s--", ms=3.5, lw=1.0, color="#c0392b", label="thesis")
+        ax.set_xticks(units)
+        if r == 2:
+            ax.set_xlabel("units per input dimension")
+        if c == 0:
+            ax.set_ylabel("ultimate success rate (%)")
+    axes[0, 0].legend(fontsize=8, loc="lower right")
+    fig.suptitle(f"Case {case} ({CASE_NAMES.get(case, '')}): ultimate success rate by size "
+                 "(last 50 trials, mean over runs; band: 95 % bootstrap interval)", fontsize=10)
+    fig.tight_layout(rect=(0, 0, 1, 0.96))
     return save_figure(fig, path)
