@@ -185,3 +185,15 @@ def test_two_trailer_failure_test_can_check_only_the_first_hitch():
     assert task.summary()["failure"]["hitches_checked"] == 2 and only_first.hitches_checked == 1
     with pytest.raises(ValueError, match="failure_hitches: must be an integer 1-2 or None"):
         task.replace(failure_hitches=3)
+
+
+def test_task_readings():
+    two = TASKS["two-trailers"]
+    t = two.with_readings(success_test="point", failure_hitches=1, rig_update="sequential", start_angle=5)
+    assert t.success_test == "point" and t.hitches_checked == 1 and t.rig.update == "sequential"
+    assert t.goal_angle_range == (-5.0, 5.0) and t.hitch_angle_ranges == ((-5.0, 5.0), (-5.0, 5.0))
+    assert two.with_readings() == two and two.with_readings(start_angle=6) == two
+    with pytest.raises(ValueError, match="start_angle: only the two-trailers task"):
+        TASKS["small-angles"].with_readings(start_angle=5)
+    with pytest.raises(ValueError, match="update: must be one of"):
+        two.with_readings(rig_update="backwards")

@@ -394,28 +394,6 @@ def calibrate(
         typer.echo(f"report: {report_out}")
 
 
-def _task_variant(name: str, start_angle: float | None, success: str | None, failure_hitches: int | None,
-                  update: str | None):
-    """A task with some of its open readings changed (for probes and experiments)."""
-    import dataclasses
-
-    from somrl.tasks import two_trailers
-
-    t = _task(name)
-    if start_angle is not None:
-        if t.name != "two-trailers":
-            raise ValueError("start-angle: only the two-trailers task has one start range for every angle")
-        t = two_trailers(start_angle)
-    changes = {}
-    if success is not None:
-        changes["success_test"] = success
-    if failure_hitches is not None:
-        changes["failure_hitches"] = failure_hitches
-    if update is not None:
-        changes["rig"] = dataclasses.replace(t.rig, update=update)
-    return t.replace(**changes) if changes else t
-
-
 @app.command()
 def probe(
     task: str = typer.Option("two-trailers", "--task", help="Task name."),
@@ -438,7 +416,7 @@ def probe(
 
     if trials < 1 or runs < 1:
         raise ValueError("trials, runs: must be integers >= 1")
-    t = _task_variant(task, start_angle, success, failure_hitches, update)
+    t = _task(task).with_readings(success, failure_hitches, update, start_angle)
     d = t.n_inputs
     rates = sign_policy_rates(t, trials, seed)
     order = np.argsort(-rates, kind="stable")

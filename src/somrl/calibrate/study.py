@@ -124,19 +124,12 @@ class Score:
 
 
 def _task(case: int, point: Point):
-    """The task of a case with a point's readings (``rig_update`` is the rig's A.2 update order)."""
+    """The task of a case under a point's readings."""
     from somrl.runner.grid import CASE_TASKS
-    from somrl.tasks import get_task, two_trailers
+    from somrl.tasks import get_task
 
-    if case == 3 and point.two_trailer_start_angle is not None:
-        task = two_trailers(point.two_trailer_start_angle)
-    else:
-        task = get_task(CASE_TASKS[case])
-    changes = dict(point.task)
-    update = changes.pop("rig_update", None)
-    if update is not None:
-        changes["rig"] = dataclasses.replace(task.rig, update=update)
-    return task.replace(**changes) if changes else task
+    start = point.two_trailer_start_angle if case == 3 else None
+    return get_task(CASE_TASKS[case]).with_readings(start_angle=start, **point.task)
 
 
 def score_point(point: Point, spec: StudySpec, runs: int | None = None, seed: int | None = None,

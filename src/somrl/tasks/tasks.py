@@ -241,6 +241,26 @@ class Task:
         """A copy with some fields changed (validated again)."""
         return dataclasses.replace(self, **changes)
 
+    def with_readings(self, success_test: str | None = None, failure_hitches: int | None = None,
+                      rig_update: str | None = None, start_angle: float | None = None) -> Task:
+        """This task under other readings of the text (``None`` keeps a reading as it is):
+        the success test, the hitches the failure test checks, the rig's A.2 update order, and
+        for ``two-trailers`` the start range ±``start_angle`` of every angle (5 or 6 deg)."""
+        task = self
+        if start_angle is not None:
+            if self.name != "two-trailers":
+                raise ValueError("start_angle: only the two-trailers task starts every angle in one range")
+            a = float(start_angle)
+            task = task.replace(goal_angle_range=(-a, a), hitch_angle_ranges=((-a, a),) * self.rig.n_trailers)
+        changes: dict = {}
+        if success_test is not None:
+            changes["success_test"] = success_test
+        if failure_hitches is not None:
+            changes["failure_hitches"] = failure_hitches
+        if rig_update is not None:
+            changes["rig"] = dataclasses.replace(task.rig, update=rig_update)
+        return task.replace(**changes) if changes else task
+
     def summary(self) -> dict:
         """Plain-data description (degrees and inches), as printed by ``somrl tasks``."""
         return {
