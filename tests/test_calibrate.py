@@ -97,6 +97,19 @@ def test_another_target_table(tmp_path):
         StudySpec.make((1,), (5,), (1,), 1, 5, str(csv))
 
 
+def test_a_study_can_hold_parameters_fixed(tmp_path, capsys):
+    study = tmp_path / "int.journal"
+    assert main(["calibrate", "--study", str(study), "--trials", "7", *TINY, "--fix", "arithmetic=integer",
+                 "--fix", "word_size=16", "--no-progress"]) == 0
+    st, spec = open_study(study)
+    assert dict(spec.fixed) == {"arithmetic": "integer", "word_size": 16}
+    done = [t for t in st.trials if t.state.name == "COMPLETE"]
+    assert len(done) == 7 and all(t.params["arithmetic"] == "integer" and t.params["word_size"] == 16 for t in done)
+    capsys.readouterr()
+    assert main(["calibrate", "--study", str(tmp_path / "x.journal"), *TINY, "--fix", "gamma=1"]) == 2
+    assert "fix: gamma: not a parameter of the search space" in capsys.readouterr().err
+
+
 def test_rescoring_keeps_its_results(tmp_path):
     path = tmp_path / "s.journal"
     run_study(path, StudySpec.make((1,), (3,), (2,), 1, 13), 2)

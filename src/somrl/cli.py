@@ -321,6 +321,8 @@ def calibrate(
     seed: int = typer.Option(None, "--seed", help="New study: screening seed [10000]."),
     target: str = typer.Option(None, "--target", help="New study: a CSV of target rates in the thesis layout "
                                                       "[the thesis's Tables 5.2-5.4]."),
+    fix: list[str] = typer.Option(None, "--fix", help="New study: hold a search parameter at a value, "
+                                                      "e.g. --fix arithmetic=integer."),
     rescore_top: int = typer.Option(0, "--rescore", help="Re-score the best K points with --rescore-runs runs."),
     rescore_runs: int = typer.Option(30, "--rescore-runs", help="Runs per cell when re-scoring."),
     rescore_seed: int = typer.Option(20_000, "--rescore-seed", help="Seed when re-scoring (not the screen's, not 0)."),
@@ -347,7 +349,16 @@ def calibrate(
     from somrl.calibrate import StudySpec
     from somrl.calibrate.study import best_point, open_study, report_markdown, rescore, run_study
 
-    given = [v is not None for v in (case, units, versions, runs, seed, target)]
+    fixed = {}
+    for item in fix or []:
+        key, sep, raw = item.partition("=")
+        if not sep or not key:
+            raise ValueError(f"fix: expected PARAMETER=VALUE, got {item!r}")
+        try:
+            fixed[key] = json.loads(raw)
+        except json.JSONDecodeError:
+            fixed[key] = raw
+    given = [v is not None for v in (case, units, versions, runs, seed, target)] + [bool(fixed)]
     spec = None
     if not Path(study).exists() or any(given):
         # options left out of a resumed study are the stored ones; those given must match them
@@ -356,7 +367,8 @@ def calibrate(
             parse_int_set(case, "case", 1, 3) if case is not None else stored.cases,
             parse_int_set(units, "units", 2, 1000) if units is not None else stored.units,
             parse_int_set(versions, "versions", 1, 6) if versions is not None else stored.versions,
-            stored.runs if runs is None else runs, stored.seed if seed is None else seed, target)
+            stored.runs if runs is None else runs, stored.seed if seed is None else seed, target,
+            fixed if fix else dict(stored.fixed))
         if target is None and Path(study).exists():  # keep the stored target (maybe from a user's CSV)
             spec = dataclasses.replace(spec, target=stored.target, target_name=stored.target_name)
     with _progress(not no_progress) as bar:

@@ -44,6 +44,7 @@ class StudySpec:
     target: tuple[tuple[int, int, int, float], ...] = ()  # (case, units, version, percent) per cell
     target_name: str = "thesis Tables 5.2-5.4"
     space: str = SPACE_VERSION
+    fixed: tuple[tuple[str, object], ...] = ()  # search-space parameters held at one value
 
     def __post_init__(self) -> None:
         scope = [name for name, cases in SCOPES.items() if set(self.cases) <= set(cases)]
@@ -56,6 +57,17 @@ class StudySpec:
             raise ValueError(f"seed: must be an integer >= 0, got {self.seed!r}")
         if self.seed == REPORT_SEED:
             raise ValueError(f"seed: {REPORT_SEED} is the report's seed; a study screens on another")
+        if self.fixed:
+            unknown = [k for k, _ in self.fixed if k not in BASELINES[self.scope][0]]
+            if unknown:
+                raise ValueError(f"fix: {', '.join(unknown)}: not a parameter of the search space; allowed: "
+                                 f"{', '.join(BASELINES[self.scope][0])}")
+            try:
+                point_from_params(BASELINES[self.scope][0] | dict(self.fixed), self.scope)
+            except (ValueError, KeyError, TypeError) as e:
+                names = ", ".join(k for k, _ in self.fixed)
+                raise ValueError(f"fix: {names}: not a parameter of the search space, or a value outside its "
+                                 f"range ({e})") from None
 
     @property
     def scope(self) -> str:
@@ -70,7 +82,8 @@ class StudySpec:
         return {(c, u, v): x for c, u, v, x in self.target}
 
     @classmethod
-    def make(cls, cases, units, versions, runs, seed, target_csv: str | None = None) -> StudySpec:
+    def make(cls, cases, units, versions, runs, seed, target_csv: str | None = None,
+             fixed: dict | None = None) -> StudySpec:
         """A spec whose target holds the study's cells, read from ``target_csv`` (thesis layout)."""
         from somrl.report.tables import thesis_values
 
@@ -87,7 +100,8 @@ class StudySpec:
                              f"version {v} ({len(missing)} cells missing)")
         return cls(tuple(cases), tuple(units), tuple(versions), runs, seed,
                    tuple((c, u, v, values[(c, u, v)]) for c, u, v in cells),
-                   "thesis Tables 5.2-5.4" if target_csv is None else Path(target_csv).name)
+                   "thesis Tables 5.2-5.4" if target_csv is None else Path(target_csv).name,
+                   fixed=tuple(sorted((fixed or {}).items())))
 
     def to_json(self) -> dict:
         return json.loads(json.dumps(dataclasses.asdict(self)))
@@ -98,6 +112,7 @@ class StudySpec:
         for k in ("cases", "units", "versions"):
             d[k] = tuple(d[k])
         d["target"] = tuple(tuple(row) for row in d["target"])
+        d["fixed"] = tuple(tuple(row) for row in d.get("fixed", ()))
         return cls(**d)
 
 
@@ -209,8 +224,12 @@ def open_study(path: str | Path, spec: StudySpec | None = None):
         study = optuna.create_study(storage=storage, study_name=STUDY_NAME, direction="minimize",
                                     sampler=_sampler(spec, 0))
         study.set_user_attr("spec", spec.to_json())
+        queued = []
         for params in BASELINES[spec.scope]:
-            study.enqueue_trial(params)
+            params = params | dict(spec.fixed)
+            if params not in queued:
+                study.enqueue_trial(params)
+                queued.append(params)
         return study, spec
     study = optuna.load_study(study_name=STUDY_NAME, storage=storage)
     stored = study.user_attrs.get("spec")
@@ -257,6 +276,7 @@ def run_study(path: str | Path, spec: StudySpec | None, n_trials: int, threads: 
     A trial interrupted by a killed process is scored again before anything new is drawn.
     """
     import optuna
+    from optuna.trial import TrialState
 
     path = Path(path)
     with _locked(path):
@@ -272,6 +292,8 @@ def run_study(path: str | Path, spec: StudySpec | None, n_trials: int, threads: 
                 study.add_trial(optuna.trial.create_trial(params=params, distributions=distributions, value=score.mad,
                                                           user_attrs={"screen": score.to_json(), "rerun": True}))
             else:
+                if spec.fixed and not study.get_trials(deepcopy=False, states=(TrialState.WAITING,)):
+                    study.enqueue_trial(dict(spec.fixed))  # the sampler draws the others
                 trial = study.ask()
                 number = trial.number
                 if on_trial_start:
@@ -351,7 +373,8 @@ def report_markdown(study, spec: StudySpec, top: int = 10) -> str:
     states = {s: len(study.get_trials(deepcopy=False, states=(s,))) for s in TrialState}
     lines = [f"Study `{STUDY_NAME}`, search space `{spec.space}`: cases {', '.join(map(str, spec.cases))}, "
              f"units {min(spec.units)}-{max(spec.units)}, versions {min(spec.versions)}-{max(spec.versions)} "
-             f"({len(spec.cells)} cells), {spec.runs} runs per cell on seed {spec.seed}, target: {spec.target_name}. "
+             f"({len(spec.cells)} cells), {spec.runs} runs per cell on seed {spec.seed}, target: {spec.target_name}"
+             + ("; held fixed: " + ", ".join(f"{k} = {v}" for k, v in spec.fixed) if spec.fixed else "") + ". "
              f"Trials: {states[TrialState.COMPLETE]} complete, {states[TrialState.FAIL]} failed "
              f"(interrupted and run again), {states[TrialState.RUNNING]} running.", ""]
     best = finalists(study, top)
