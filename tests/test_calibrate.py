@@ -110,6 +110,21 @@ def test_a_study_can_hold_parameters_fixed(tmp_path, capsys):
     assert "fix: gamma: not a parameter of the search space" in capsys.readouterr().err
 
 
+def test_a_study_can_start_from_another_studys_best_point(tmp_path, capsys):
+    one = tmp_path / "one.journal"
+    assert main(["calibrate", "--study", str(one), "--trials", "2", *TINY, "--no-progress"]) == 0
+    st_one, spec_one = open_study(one)
+    best = min((t for t in st_one.trials if t.value is not None), key=lambda t: t.value)
+    two = tmp_path / "two.journal"
+    assert main(["calibrate", "--study", str(two), "--trials", "1", "--case", "3", "--units", "2", "--versions", "1",
+                 "--runs", "1", "--start-from", str(one), "--no-progress"]) == 0
+    st_two, spec_two = open_study(two)
+    first = [t for t in st_two.trials if t.state.name == "COMPLETE"][0]
+    assert spec_two.scope == "two-trailers"
+    assert {k: first.params[k] for k in best.params} == best.params  # the one-trailer winner, scored on case 3
+    assert first.params["two_trailer_start_angle"] == 6 and first.params["rig_update"] == "simultaneous"
+
+
 def test_rescoring_keeps_its_results(tmp_path):
     path = tmp_path / "s.journal"
     run_study(path, StudySpec.make((1,), (3,), (2,), 1, 13), 2)

@@ -323,6 +323,7 @@ def calibrate(
                                                       "[the thesis's Tables 5.2-5.4]."),
     fix: list[str] = typer.Option(None, "--fix", help="New study: hold a search parameter at a value, "
                                                       "e.g. --fix arithmetic=integer."),
+    start_from: str = typer.Option(None, "--start-from", help="Queue the best point of this other study first."),
     rescore_top: int = typer.Option(0, "--rescore", help="Re-score the best K points with --rescore-runs runs."),
     rescore_runs: int = typer.Option(30, "--rescore-runs", help="Runs per cell when re-scoring."),
     rescore_seed: int = typer.Option(20_000, "--rescore-seed", help="Seed when re-scoring (not the screen's, not 0)."),
@@ -344,10 +345,12 @@ def calibrate(
         raise ValueError(f"threads: must be an integer >= 1, got {threads}")
     if target is not None and not Path(target).is_file():
         raise ValueError(f"target: {target} is not a file")
+    if start_from is not None and not Path(start_from).is_file():
+        raise ValueError(f"start-from: {start_from} is not a file")
     if report_out is not None and not Path(report_out).resolve().parent.is_dir():
         raise ValueError(f"report: folder {Path(report_out).resolve().parent} does not exist")
     from somrl.calibrate import StudySpec
-    from somrl.calibrate.study import best_point, open_study, report_markdown, rescore, run_study
+    from somrl.calibrate.study import best_point, open_study, report_markdown, rescore, run_study, start_points
 
     fixed = {}
     for item in fix or []:
@@ -387,7 +390,9 @@ def calibrate(
                               + ", ".join(f"case {c} {m:.2f}" for c, m in score.mad_by_case.items())
                               + f"), claims {len(score.claims_held)}/{score.claims_decided}")
 
-        st, spec = run_study(study, spec, trials, threads, start, runs_done, end)
+        scope = spec.scope if spec is not None else open_study(study, None)[1].scope
+        first = start_points(start_from, scope) if start_from else None
+        st, spec = run_study(study, spec, trials, threads, start, runs_done, end, first)
         if rescore_top:
             for number, score in rescore(study, rescore_top, rescore_runs, rescore_seed, threads,
                                          lambda n: start(n, "re-scoring trial"), runs_done):

@@ -197,9 +197,10 @@ def _locked(path: Path) -> Iterator[None]:
         os.close(fd)
 
 
-def open_study(path: str | Path, spec: StudySpec | None = None):
+def open_study(path: str | Path, spec: StudySpec | None = None, start: list[dict] | None = None):
     """Load the study at ``path``, or create it with ``spec``. A stored study whose spec differs
-    from ``spec`` (another search space, cells, runs, seed or target) is refused."""
+    from ``spec`` (another search space, cells, runs, seed or target) is refused. The points in
+    ``start`` (parameters) are queued, ahead of the baselines of a new study."""
     import optuna
     from optuna.storages import JournalStorage
     from optuna.storages.journal import JournalFileBackend
@@ -225,7 +226,7 @@ def open_study(path: str | Path, spec: StudySpec | None = None):
                                     sampler=_sampler(spec, 0))
         study.set_user_attr("spec", spec.to_json())
         queued = []
-        for params in BASELINES[spec.scope]:
+        for params in [*(start or []), *BASELINES[spec.scope]]:
             params = params | dict(spec.fixed)
             if params not in queued:
                 study.enqueue_trial(params)
@@ -243,6 +244,8 @@ def open_study(path: str | Path, spec: StudySpec | None = None):
         raise ValueError(f"study: {path} measures other {', '.join(diffs)} than asked; omit those options to "
                          f"continue it, or start a new study file")
     study.sampler = _sampler(stored_spec, len(study.trials))
+    for params in start or []:
+        study.enqueue_trial(params | dict(stored_spec.fixed))
     return study, stored_spec
 
 
@@ -267,20 +270,33 @@ def _interrupted(study) -> list:
     return redo
 
 
+def start_points(other: str | Path, scope: str) -> list[dict]:
+    """The best point of the study in ``other`` as parameters of ``scope`` (parameters that scope
+    has and the other study lacks take the scope's first baseline values), to queue first."""
+    study, spec = open_study(other, None)
+    best = best_point(study, spec)
+    if best is None:
+        raise ValueError(f"start-from: {other} has no finished trial")
+    params = dict(study.trials[best[0]].params)
+    return [BASELINES[scope][0] | params]
+
+
 def run_study(path: str | Path, spec: StudySpec | None, n_trials: int, threads: int | None = None,
               on_trial_start: Callable[[int], None] | None = None,
               on_runs: Callable[[int, int], None] | None = None,
-              on_trial_end: Callable[[int, Score], None] | None = None):
+              on_trial_end: Callable[[int, Score], None] | None = None,
+              start: list[dict] | None = None):
     """Add ``n_trials`` finished trials to the study at ``path`` (created with ``spec`` if new).
 
-    A trial interrupted by a killed process is scored again before anything new is drawn.
+    A trial interrupted by a killed process is scored again before anything new is drawn; the
+    points in ``start`` (parameters, e.g. from :func:`start_points`) are queued next.
     """
     import optuna
     from optuna.trial import TrialState
 
     path = Path(path)
     with _locked(path):
-        study, spec = open_study(path, spec)
+        study, spec = open_study(path, spec, start)
         redo = _interrupted(study)
         for k in range(n_trials):
             if k < len(redo):
