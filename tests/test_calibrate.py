@@ -147,3 +147,41 @@ def test_train_runs_the_integer_build(capsys):
                  "--set", "input_resolution=4", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["config"]["arithmetic"] == "integer" and out["config"]["input_resolution"] == 4
+
+
+def test_kill_9_during_a_trial_loses_only_that_trial(tmp_path):
+    """A real `somrl calibrate` process killed mid-trial (SIGKILL): the journal still loads, the
+    finished trials are kept, and the next run scores the interrupted point first."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    study = tmp_path / "k.journal"
+    args = [sys.executable, "-m", "somrl", "calibrate", "--study", str(study), "--case", "2", "--units", "8",
+            "--versions", "3,4", "--runs", "2", "--no-progress"]
+    assert subprocess.run(args + ["--trials", "1"], capture_output=True).returncode == 0
+    proc = subprocess.Popen(args + ["--trials", "3"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.time() + 120
+        while time.time() < deadline:  # wait until the second trial is running
+            st, _ = open_study(study)
+            if any(t.state.name == "RUNNING" for t in st.trials):
+                break
+            time.sleep(0.2)
+        else:
+            pytest.fail("the study never started a second trial")
+        time.sleep(0.5)
+    finally:
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait()
+    st, _ = open_study(study)
+    running = [t for t in st.trials if t.state.name == "RUNNING"]
+    assert [t.state.name for t in st.trials].count("COMPLETE") >= 1 and len(running) == 1
+    killed = running[0].params
+    assert subprocess.run(args + ["--trials", "1"], capture_output=True).returncode == 0
+    st, _ = open_study(study)
+    assert st.trials[running[0].number].state.name == "FAIL"
+    reruns = [t for t in st.trials if t.user_attrs.get("rerun")]
+    assert len(reruns) == 1 and reruns[0].params == killed
