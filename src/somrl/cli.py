@@ -98,8 +98,9 @@ def _task(name: str):
     return get_task(name)
 
 
-def _config(version: int, units: int, overrides: list[str] | None):
-    """A LearnerConfig from --version/--units and --set FIELD=VALUE (JSON values)."""
+def _config(version: int, units: int, overrides: list[str] | None, task=None):
+    """A LearnerConfig from --version/--units and --set FIELD=VALUE (JSON values): the calibrated
+    configuration for ``task`` (when given) with those on top."""
     from somrl.learner import LearnerConfig
 
     fields: dict = {"version": version, "units": units}
@@ -111,7 +112,8 @@ def _config(version: int, units: int, overrides: list[str] | None):
             fields[key] = json.loads(raw)
         except json.JSONDecodeError:
             fields[key] = raw  # bare strings such as decay=exact
-    return LearnerConfig.from_dict(fields)
+    config = LearnerConfig.from_dict(fields)  # validates the fields
+    return config if task is None else LearnerConfig.for_task(task, **fields)
 
 
 def _progress(enabled: bool):
@@ -144,7 +146,7 @@ def train(
     from pathlib import Path
 
     t = _task(task)
-    config = _config(version, units, overrides)
+    config = _config(version, units, overrides, t)
     if trials is not None and trials < 1:
         raise ValueError(f"trials: must be an integer >= 1, got {trials}")
     if runs < 1:
@@ -440,9 +442,9 @@ def probe(
     learners = {}
     for units in (2, 3):
         for version in (1, 2):
-            cfg = _config(version, units, overrides)
+            cfg = _config(version, units, overrides, t)
             learners[f"v{version}@{units}"] = run_batch(t, cfg, runs=runs, seed=seed).ultimate_success_rate()
-    settled = {f"v{v}": settled_policies(t, _config(v, 2, overrides), runs=min(runs, 20), seed=seed) for v in (1, 2)}
+    settled = {f"v{v}": settled_policies(t, _config(v, 2, overrides, t), runs=min(runs, 20), seed=seed) for v in (1, 2)}
     thesis = thesis_values()
     ref = {f"v{v}@{u}": thesis.get((t.case, u, v)) for u in (2, 3) for v in (1, 2)}
     data = {
@@ -488,7 +490,7 @@ def _trained_agent(system: str | None, task: str, version: int, units: int, tria
     from somrl.runner import run_batch
 
     t = _task(task or "small-angles")
-    config = _config(version, units, overrides)
+    config = _config(version, units, overrides, t)
     result = run_batch(t, config, runs=1, trials=trials, seed=seed, keep_first=True)
     return Agent.from_system(config, t.input_bounds, result.first_system), t
 
@@ -598,7 +600,7 @@ def plot_partitions(
 
     _check_figure_path(out)
     t = _task(task)
-    config = _config(version, units, overrides)
+    config = _config(version, units, overrides, t)
     snaps = train_snapshots(t, config, parse_int_set(after, "after", 0, 10**6), seed=seed)
     typer.echo(str(partition_figure(t, config, snaps, out, slice_at=slice_at)))
 

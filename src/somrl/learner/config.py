@@ -18,7 +18,8 @@ import math
 from dataclasses import dataclass
 from typing import Literal, NamedTuple
 
-__all__ = ["LearnerConfig", "PARTITIONS", "FIXED", "DIRECT", "INDEXED", "KernelParams", "word_range"]
+__all__ = ["LearnerConfig", "PARTITIONS", "FIXED", "DIRECT", "INDEXED", "KernelParams", "word_range",
+           "TWO_TRAILER_SET"]
 
 FIXED, DIRECT, INDEXED = 0, 1, 2
 PARTITIONS = ("fixed", "direct", "indexed")
@@ -55,6 +56,12 @@ class KernelParams(NamedTuple):
     staircase: bool
     log_length: int
 
+
+TWO_TRAILER_SET: dict = {}
+"""The two-trailer parameter set: the fields in which the calibrated configuration for a rig with
+two trailers differs from the defaults (the thesis gives sigma "for backing a truck with a single
+trailer", §4.1.3, and leaves the two-trailer schedule open). Empty: one set serves all three
+cases (docs/calibration.md)."""
 
 ARITHMETICS = ("float", "integer")
 WORD_SIZES = (16, 32)
@@ -287,6 +294,13 @@ class LearnerConfig:
 
     def replace(self, **changes) -> LearnerConfig:
         return dataclasses.replace(self, **changes)
+
+    @classmethod
+    def for_task(cls, task, **fields) -> LearnerConfig:
+        """The calibrated configuration for ``task`` (a :class:`somrl.tasks.Task`), with ``fields``
+        on top: the defaults, and for rigs with two trailers the fields of :data:`TWO_TRAILER_SET`."""
+        base = dict(TWO_TRAILER_SET) if task.rig.n_trailers == 2 else {}
+        return cls(**(base | fields))
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)

@@ -61,7 +61,7 @@ def grid_requests(
         task = get_task(CASE_TASKS[case])
         for u in units:
             for v in versions:
-                cfg = LearnerConfig(version=v, units=u, **(overrides or {}))
+                cfg = LearnerConfig.for_task(task, version=v, units=u, **(overrides or {}))
                 out.append(CellRequest(case, task.summary(), cfg.to_dict(), runs,
                                        task.trials if trials is None else trials, seed))
     return out
