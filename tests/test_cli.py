@@ -21,7 +21,8 @@ def test_tasks_json(capsys):
     assert main(["tasks", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["two-trailers"]["start"]["hitch_angle_deg"] == [[-6.0, 6.0], [-6.0, 6.0]]
-    assert data["large-angles"]["failure"] == {"hitch_limit_deg": 90.0, "goal_limit_deg": None, "max_steps": 1000}
+    assert data["large-angles"]["failure"] == {"hitch_limit_deg": 90.0, "hitches_checked": 1, "goal_limit_deg": None,
+                                               "max_steps": 1000}
 
 
 def test_bad_command_is_one_line_exit_2(capsys):
