@@ -60,6 +60,17 @@ def test_an_interrupted_trial_is_run_again(tmp_path):
     assert complete[0].params == params and complete[0].user_attrs["rerun"]  # the killed point, scored first
 
 
+def test_an_interrupted_point_is_kept_when_no_trial_is_run(tmp_path):
+    path = tmp_path / "s.journal"
+    st, spec = open_study(path, StudySpec.make((1,), (3,), (1,), 1, 11))
+    killed = st.ask()
+    suggest(killed, spec.scope)
+    run_study(path, None, 0)  # e.g. `somrl calibrate --rescore ...` with no new trials
+    st, _ = open_study(path)
+    waiting = [t for t in st.trials if t.state.name == "WAITING"]
+    assert st.trials[0].state.name == "FAIL" and waiting[-1].system_attrs["fixed_params"] == killed.params
+
+
 def test_refusals(tmp_path, capsys):
     study = tmp_path / "s.journal"
     assert main(["calibrate", "--study", str(study), "--trials", "1", *TINY, "--no-progress"]) == 0

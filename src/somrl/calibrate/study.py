@@ -298,6 +298,8 @@ def run_study(path: str | Path, spec: StudySpec | None, n_trials: int, threads: 
     with _locked(path):
         study, spec = open_study(path, spec, start)
         redo = _interrupted(study)
+        for params, _ in redo[n_trials:]:  # not scored in this session: queued for a later one
+            study.enqueue_trial(params)
         for k in range(n_trials):
             if k < len(redo):
                 params, distributions = redo[k]
