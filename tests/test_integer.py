@@ -185,7 +185,7 @@ def test_integer_maps_freeze_once_the_divisor_exceeds_twice_the_distance():
 @pytest.mark.parametrize("changes, match", [
     ({"arithmetic": "fixedpoint"}, "arithmetic: must be one of 'float', 'integer', got 'fixedpoint'"),
     ({"input_resolution": 0}, r"input_resolution: must be a finite number > 0 \(input units per degree\), got 0"),
-    ({"arithmetic": "integer", "saturation": 40.5}, "saturation: must be a whole number with arithmetic='integer'"),
+    ({"arithmetic": "integer", "saturation": 4000.5}, "saturation: must be a whole number with arithmetic='integer'"),
     ({"arithmetic": "integer", "word_size": 16, "saturation": 40000},
      r"saturation: must lie in 1-32767 \(<= 32767, the largest 16-bit word\)"),
     ({"arithmetic": "integer", "word_size": 16, "output_init": 33000}, "output_init: must lie in 1-32767"),
@@ -203,9 +203,9 @@ def test_integer_config_errors_name_the_field_and_the_limit(changes, match):
 
 
 def test_integer_configs_take_whole_floats_and_use_words():
-    c = LearnerConfig(arithmetic="integer", saturation=40.0, word_size=16)
+    c = LearnerConfig(arithmetic="integer", saturation=4000.0, word_size=16)
     p = c.kernel_params(2)
-    assert p.saturation == 40 and isinstance(p.saturation, int) and p.integer
+    assert p.saturation == 4000 and isinstance(p.saturation, int) and p.integer
     assert word_dtype(p) == np.int16 and word_dtype(LearnerConfig(arithmetic="integer").kernel_params(2)) == np.int32
     s = allocate(p)
     assert s.out_w.dtype == s.elig.dtype == s.in_w.dtype == s.log.dtype == np.int16

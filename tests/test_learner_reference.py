@@ -42,7 +42,7 @@ CASES = {
                                               "base_eligibility": 20000, "saturation": 30000,
                                               "output_init": 30000, "input_resolution": 3.0}),
     "int-two-trailers-near": (TWO_NEAR, 3, 25, 11, {"arithmetic": "integer", "fire_on": "entry", "decay": "exact",
-                                                    "saturation": 25, "som_width_start": 2.0, "half_life": 20,
+                                                    "base_eligibility": 10, "saturation": 25, "som_width_start": 2.0, "half_life": 20,
                                                     "output_init": 10, "som_update": "alpha-first",
                                                     "word_size": 16, "input_resolution": 100.0}),
 }

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from somrl.cli import main
+from somrl.learner import LearnerConfig
 from somrl.report import bootstrap_ci, mad, markdown_report, summarise, table_csv, thesis_values
 from somrl.runner.grid import grid_requests, parse_int_set, run_grid
 from somrl.store import ConfigMismatch, ResultStore
@@ -52,12 +53,13 @@ def test_resume_redoes_only_unfinished_cells(tmp_path):
 def test_changed_config_is_detected(tmp_path):
     store = ResultStore(tmp_path / "s")
     run_grid(store, _small(), threads=1)
-    with pytest.raises(ConfigMismatch, match=r"cell case1-u02-v1: .*config\.half_life: stored 250, requested 10"):
+    default = LearnerConfig().half_life
+    with pytest.raises(ConfigMismatch, match=rf"cell case1-u02-v1: .*config\.half_life: stored {default}, requested 10"):
         run_grid(store, _small(half_life=10), threads=1)
     with pytest.raises(ConfigMismatch, match="seed"):
         run_grid(store, _small(seed=5), threads=1)
     # nothing was recomputed by the refused requests
-    assert {c.request.config["half_life"] for c in store.cells()} == {250}
+    assert {c.request.config["half_life"] for c in store.cells()} == {default}
     computed, _ = run_grid(store, _small(half_life=10), threads=1, overwrite=True)
     assert len(computed) == 4
     assert {c.request.config["half_life"] for c in store.cells()} == {10}
@@ -69,7 +71,7 @@ def test_cli_mismatch_is_one_line_exit_2(tmp_path, capsys):
             "--trials", "5", "--no-progress"]
     assert main(args) == 0
     capsys.readouterr()
-    assert main(args + ["--set", "saturation=20"]) == 2
+    assert main(args + ["--set", "saturation=2000"]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("somrl: error: cell case1-u02-v1") and "\n" not in err
 

@@ -7,8 +7,12 @@ The six versions of Table 5.1 are two switches on one system::
     direct  (§4.2.1)       3              4
     indexed (§4.2.3)       5              6
 
-Parameters the thesis does not state are marked **ours**; how their
-defaults were chosen (``somrl calibrate``) is documented in docs/calibration.md.
+Parameters the thesis does not state are marked **ours**. Their defaults are the point a joint
+search of every open parameter and reading chose against Tables 5.2-5.3 (``somrl calibrate``;
+docs/calibration.md): float arithmetic, saturation 9.225 x the base eligibility, initial output
+weights within +-0.176 x base, L = 271, W(1) = 6 falling linearly to 0 at trial 49, the staircase
+schedule, a firing every step, sign(0) = -1, random SOMs. The numbers are whole (base 1000) so that
+``arithmetic="integer"`` accepts them as they are; float results depend only on the ratios.
 """
 
 from __future__ import annotations
@@ -210,15 +214,15 @@ class LearnerConfig:
     input_resolution: float = 1.4
     word_size: int = 32
     overflow: Literal["saturate", "wrap"] = "saturate"
-    base_eligibility: float = 10
-    saturation: float = 40
-    half_life: int = 250
+    base_eligibility: float = 1000
+    saturation: float = 9225
+    half_life: int = 271
     decay: Literal["half-life", "exact"] = "half-life"
     fire_on: Literal["every-step", "entry"] = "every-step"
-    output_init: float = 1
+    output_init: float = 176
     sign_zero: Literal["negative", "zero", "positive"] = "negative"
-    som_width_start: float | None = 4.0
-    som_width_trials: int = 50
+    som_width_start: float | None = 6.0
+    som_width_trials: int = 49
     som_width_shape: Literal["linear", "exponential"] = "linear"
     som_init: Literal["random", "grid"] = "random"
     som_update: Literal["joint", "alpha-first", "gamma-first"] = "joint"
