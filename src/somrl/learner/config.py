@@ -13,6 +13,8 @@ docs/calibration.md): float arithmetic, saturation 9.225 x the base eligibility,
 weights within +-0.176 x base, L = 271, W(1) = 6 falling linearly to 0 at trial 49, the staircase
 schedule, a firing every step, sign(0) = -1, random SOMs. The numbers are whole (base 1000) so that
 ``arithmetic="integer"`` accepts them as they are; float results depend only on the ratios.
+Rigs with two trailers get a second calibrated set on top (:data:`TWO_TRAILER_SET`, through
+:meth:`LearnerConfig.for_task`): the 16-bit integer build, which a study of Table 5.4 preferred.
 """
 
 from __future__ import annotations
@@ -61,11 +63,22 @@ class KernelParams(NamedTuple):
     log_length: int
 
 
-TWO_TRAILER_SET: dict = {}
-"""The two-trailer parameter set: the fields in which the calibrated configuration for a rig with
-two trailers differs from the defaults (the thesis gives sigma "for backing a truck with a single
-trailer", §4.1.3, and leaves the two-trailer schedule open). Empty: one set serves all three
-cases (docs/calibration.md)."""
+TWO_TRAILER_SET: dict = {
+    "arithmetic": "integer", "input_resolution": 3.6860272152435787, "word_size": 16, "overflow": "saturate",
+    "base_eligibility": 285, "saturation": 369, "output_init": 230, "half_life": 57, "fire_on": "entry",
+    "som_width_start": 4.0, "som_width_trials": 47, "som_update": "joint",
+}
+"""The two-trailer parameter set (**ours**): the fields in which the calibrated configuration for a
+rig with two trailers differs from the defaults. The thesis gives sigma "for backing a truck with a
+single trailer" (§4.1.3) and leaves the two-trailer parameters open; the rules allow one more set.
+
+A joint study of case 3 alone (Table 5.4, 54 cells; docs/calibration.md) chose this point (trial 34):
+the integer build at 3.69 input units per degree in 16-bit words with saturating weights, base
+eligibility 285, saturation 369 (1.29 x base), initial output weights within +-230 (0.81 x base),
+L = 57, eligibility added on entering a region (``fire_on="entry"``), W(1) = 4 falling linearly to 0
+at trial 47, the joint form of eq 4.6. Re-scored with 30 runs per cell on a disjoint seed it misses
+Table 5.4 by a MAD of 17.45 pp, against 24.81 pp for the single-trailer defaults. Fields given
+explicitly (``LearnerConfig.for_task(task, **fields)``, ``--set``) override these."""
 
 ARITHMETICS = ("float", "integer")
 WORD_SIZES = (16, 32)
