@@ -98,20 +98,27 @@ def _task(name: str):
     return get_task(name)
 
 
+def _assignments(items: list[str] | None, option: str, what: str) -> dict:
+    """``NAME=VALUE`` options as a dict; a value is JSON where it parses, else the bare string
+    (``decay=exact``)."""
+    out: dict = {}
+    for item in items or []:
+        key, sep, raw = item.partition("=")
+        if not sep or not key:
+            raise ValueError(f"{option}: expected {what}=VALUE, got {item!r}")
+        try:
+            out[key] = json.loads(raw)
+        except json.JSONDecodeError:
+            out[key] = raw
+    return out
+
+
 def _config(version: int, units: int, overrides: list[str] | None, task=None):
     """A LearnerConfig from --version/--units and --set FIELD=VALUE (JSON values): the calibrated
     configuration for ``task`` (when given) with those on top."""
     from somrl.learner import LearnerConfig
 
-    fields: dict = {"version": version, "units": units}
-    for item in overrides or []:
-        key, sep, raw = item.partition("=")
-        if not sep or not key:
-            raise ValueError(f"--set: expected FIELD=VALUE, got {item!r}")
-        try:
-            fields[key] = json.loads(raw)
-        except json.JSONDecodeError:
-            fields[key] = raw  # bare strings such as decay=exact
+    fields: dict = {"version": version, "units": units} | _assignments(overrides, "--set", "FIELD")
     config = LearnerConfig.from_dict(fields)  # validates the fields
     return config if task is None else LearnerConfig.for_task(task, **fields)
 
@@ -354,15 +361,7 @@ def calibrate(
     from somrl.calibrate import StudySpec
     from somrl.calibrate.study import best_point, open_study, report_markdown, rescore, run_study, start_points
 
-    fixed = {}
-    for item in fix or []:
-        key, sep, raw = item.partition("=")
-        if not sep or not key:
-            raise ValueError(f"fix: expected PARAMETER=VALUE, got {item!r}")
-        try:
-            fixed[key] = json.loads(raw)
-        except json.JSONDecodeError:
-            fixed[key] = raw
+    fixed = _assignments(fix, "fix", "PARAMETER")
     given = [v is not None for v in (case, units, versions, runs, seed, target)] + [bool(fixed)]
     spec = None
     if not Path(study).exists() or any(given):
