@@ -3,7 +3,7 @@
     python benchmarks/bench_kinematics.py [--steps 20000000]
 
 Reports steps per second on one core for each rig: the compiled step in an njit loop (as
-the batch runner calls it, with the task's observe/outcome kernels too), and
+the batch runner calls it, and the whole episode step of the task contract), and
 ``TruckBackingEnv.step`` from Python (as an RL library calls it).
 """
 
@@ -20,7 +20,9 @@ from numba import njit
 import somrl
 from somrl.rig import ONE_TRAILER, TWO_TRAILERS
 from somrl.rig.kinematics import step_inplace, step_inplace_sc
-from somrl.tasks import RUNNING, TASKS, observe, outcome, start_state
+from somrl.runner import generators
+from somrl.tasks import RUNNING, TASKS
+from somrl.tasks.episode import advance, begin_random
 
 
 @njit(cache=True)
@@ -47,25 +49,22 @@ def _kinematics_loop_u(state, lengths, r, steer, n):
 
 
 @njit(cache=True)
-def _task_loop(lengths, r, steer, hitch_lim, goal_lim, max_steps, radius, half_w, n_inputs, n):
-    """Trials of a task under a bang-bang hitch controller: step + observe + outcome."""
+def _task_loop(plant, rng_start, rng_sense, n):
+    """Trials of a task under a bang-bang hitch controller: episodes of the compiled contract
+    (steering + plant + sensing + outcome, :func:`somrl.tasks.episode.advance`), as the runner calls it."""
+    tp, lengths, start_lo, start_hi = plant
+    d = start_lo.shape[0] - 1
     state = np.zeros(lengths.shape[0] + 2)
-    inputs = np.zeros(n_inputs)
-    hitches = np.zeros(n_inputs - 1)
+    true_inputs = np.zeros(d)
+    inputs = np.zeros(d)
+    values = np.zeros(d + 1)
     done = 0
     t = 0
-    trials = 0
-    sin_s, cos_s = math.sin(steer), math.cos(steer)
-    for i in range(n):
+    for _ in range(n):
         if t == 0:
-            start_state(72.0, 0.3 * math.sin(trials), hitches, state)
-            observe(state, inputs)
-            trials += 1
-        sin_u = sin_s if inputs[0] > -inputs[n_inputs - 1] else -sin_s
-        step_inplace_sc(state, lengths, r, sin_u, cos_s, False)
+            begin_random(tp, start_lo, start_hi, rng_start, values, state, true_inputs, inputs, rng_sense)
         t += 1
-        observe(state, inputs)
-        if outcome(state, inputs, t, hitch_lim, goal_lim, max_steps, radius, half_w, inputs.shape[0] - 1) != RUNNING:
+        if advance(tp, lengths, state, true_inputs, inputs, 0 if inputs[0] > -inputs[d - 1] else 1, t, rng_sense) != RUNNING:
             done += 1
             t = 0
     return done
@@ -90,13 +89,14 @@ def main() -> None:
         dt = time.perf_counter() - t0
         print(f"  kinematics {rig.name:13s}: {n / dt / 1e6:6.2f} M steps/s (compiled loop, step_inplace)")
     for task in TASKS.values():
-        args_ = (task.rig.lengths_array, task.rig.r, task.rig.steer, task.hitch_limit_rad, task.goal_limit_rad,
-                 task.max_steps_int, task.target_radius, task.half_width, task.n_inputs)
-        _task_loop(*args_, 10)
+        tp = task.kernel_params()
+        _, rng_start, rng_sense = generators(0, 0)
+        _task_loop(tp, rng_start, rng_sense, 10)
         t0 = time.perf_counter()
-        trials = _task_loop(*args_, n)
+        trials = _task_loop(tp, rng_start, rng_sense, n)
         dt = time.perf_counter() - t0
-        print(f"  task {task.name:13s}: {n / dt / 1e6:6.2f} M steps/s (step+observe+outcome, {trials:,} trials)")
+        print(f"  task {task.name:13s}: {n / dt / 1e6:6.2f} M steps/s (one episode step: steering, plant, "
+              f"sensing, outcome; {trials:,} trials)")
     for name in TASKS:
         env = gym.make(somrl.ENV_ID, task=name, disable_env_checker=True)
         env.reset(seed=0)

@@ -65,11 +65,12 @@ def test_partition_colours_are_the_policy(tmp_path, version, task):
     import matplotlib.image as mpimg
 
     from somrl.learner import LearnerConfig
-    from somrl.plots.partitions import partition_figure, train_snapshots
+    from somrl.plots.partitions import partition_figure
+    from somrl.runner import run_snapshots
 
     t = get_task(task)
     cfg = LearnerConfig(version=version, units=4)
-    snaps = train_snapshots(t, cfg, [0, 30])
+    snaps = run_snapshots(t, cfg, [0, 30])
     assert snaps[0][0] == 0 and snaps[1][0] == 30
     assert not np.array_equal(snaps[0][1].out_w, snaps[1][1].out_w)  # learning happened between snapshots
     agent = Agent.from_system(cfg, t.input_bounds, snaps[1][1])
@@ -85,11 +86,11 @@ def test_partition_colours_are_the_policy(tmp_path, version, task):
 def test_snapshots_continue_one_run():
     """Snapshots taken in chunks equal one uninterrupted batch run."""
     from somrl.learner import LearnerConfig
-    from somrl.plots.partitions import train_snapshots
+    from somrl.runner import run_snapshots
     from somrl.runner import run_batch
 
     cfg = LearnerConfig(version=6, units=4)
-    snaps = train_snapshots(get_task("small-angles"), cfg, [0, 7, 40], seed=3)
+    snaps = run_snapshots(get_task("small-angles"), cfg, [0, 7, 40], seed=3)
     full = run_batch("small-angles", cfg, runs=1, trials=40, seed=3, keep_first=True)
     np.testing.assert_array_equal(snaps[-1][1].out_w, full.first_system.out_w)
     np.testing.assert_array_equal(snaps[-1][1].in_w, full.first_system.in_w)
@@ -170,13 +171,14 @@ def test_partition_panels_cover_the_input_bounds(task, version):
     """The drawn regions (rectangles or direct-map cells) span the bounds edge to edge, every point
     of the panel belongs to a unit, and every region met is a valid output unit."""
     from somrl.learner import LearnerConfig
-    from somrl.plots.partitions import panel_points, train_snapshots
+    from somrl.plots.partitions import panel_points
+    from somrl.runner import run_snapshots
 
     t = get_task(task)
     xs, ys, pts = panel_points(t, resolution=50)
     assert (xs[0], xs[-1]) == tuple(t.input_bounds[0]) and (ys[0], ys[-1]) == tuple(t.input_bounds[-1])
     cfg = LearnerConfig(version=version, units=4)
-    snaps = train_snapshots(t, cfg, [0, 20])
+    snaps = run_snapshots(t, cfg, [0, 20])
     agent = Agent.from_system(cfg, t.input_bounds, snaps[-1][1])
     units = agent.units_of(pts)
     assert units.min() >= 0 and units.max() < 4 ** t.n_inputs

@@ -594,13 +594,14 @@ def plot_partitions(
     overrides: list[str] = typer.Option(None, "--set", help="Override a config field."),
 ) -> None:
     """The partition of the input space after chosen trials, coloured by the learned action."""
-    from somrl.plots.partitions import partition_figure, train_snapshots
+    from somrl.plots.partitions import partition_figure
+    from somrl.runner import run_snapshots
     from somrl.runner.grid import parse_int_set
 
     _check_figure_path(out)
     t = _task(task)
     config = _config(version, units, overrides, t)
-    snaps = train_snapshots(t, config, parse_int_set(after, "after", 0, 10**6), seed=seed)
+    snaps = run_snapshots(t, config, parse_int_set(after, "after", 0, 10**6), seed=seed)
     typer.echo(str(partition_figure(t, config, snaps, out, slice_at=slice_at)))
 
 

@@ -2,24 +2,17 @@
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from somrl.rig.kinematics import step_inplace_sc
-from somrl.tasks.kernels import FAILURE, RUNNING, SUCCESS, observe, outcome, start_state
+from somrl.tasks.episode import LEFT, RIGHT, advance, begin, sensing_generator, steer_angle
+from somrl.tasks.kernels import FAILURE, RUNNING, SUCCESS
 from somrl.tasks.tasks import Task, get_task
 
 __all__ = ["TruckBackingEnv", "LEFT", "RIGHT"]
-
-LEFT = 0
-"""Action 0: hard left, steering angle u = +30 deg (counterclockwise)."""
-RIGHT = 1
-"""Action 1: hard right, steering angle u = -30 deg (clockwise). The thesis turns right
-when the responding output weight is positive (§4.1.3), so action = int(w > 0)."""
 
 
 class TruckBackingEnv(gym.Env):
@@ -61,7 +54,9 @@ class TruckBackingEnv(gym.Env):
     the goal angle is the direction of the goal seen from the rear of the last trailer,
     measured from its spine pointing backwards; counterclockwise positive, in (-pi, pi].
     On a failing step an angle may lie just past its bound; the observation is then
-    clipped to the bounds and ``info["inputs"]`` holds the unclipped values.
+    clipped to the bounds and ``info["inputs"]`` holds the unclipped values. With a task's
+    ``sensor_noise`` the observation is the jittered reading and ``info["true_inputs"]`` the
+    true angles (the outcome is always judged on the true state).
 
     ## Rewards
     +1 on success, -1 on failure, 0 on every other step: the learner is told nothing until
@@ -76,8 +71,12 @@ class TruckBackingEnv(gym.Env):
 
     ## Episode end
     ``terminated`` on success or failure (the 1000-step limit of ``large-angles`` is a
-    failure of the task). The environment never truncates; ``info["is_success"]`` tells the
-    outcome, ``info["state"]`` is ``[x, y, theta_c, theta_1, ..., theta_n]`` (inches, radians).
+    failure of the task; a trial of a task without a limit that runs ``STEP_CAP`` = 100 000
+    steps fails too, as in the batch runner). The environment never truncates; ``info["is_success"]`` tells the
+    outcome, ``info["state"]`` is ``[x, y, theta_c, theta_1, ..., theta_n]`` (inches, radians),
+    ``info["steering"]`` the steering angle u of the last step (radians; ``None`` after a reset).
+    Each step is one step of the compiled episode (:mod:`somrl.tasks.episode`) that the batch
+    runner uses, so a seeded env and agent reproduce a batch run exactly.
 
     ## Arguments
     ``gymnasium.make("somrl/TruckBacking-v0", task="small-angles", render_mode=None)``;
@@ -116,14 +115,15 @@ class TruckBackingEnv(gym.Env):
         self.render_mode = render_mode
         self.render_size = (w, h)
         rig = self.task.rig
+        self._plant = self.task.kernel_params().params
         self._lengths = rig.lengths_array
-        self._sin_steer = math.sin(rig.steer)
-        self._cos_steer = math.cos(rig.steer)
+        self._rng_sense: np.random.Generator | None = None
         bounds = self.task.input_bounds
         self.observation_space = spaces.Box(bounds[:, 0].copy(), bounds[:, 1].copy(), dtype=np.float64)
         self.action_space = spaces.Discrete(2)
         self.state = np.zeros(rig.state_size)
         self._inputs = np.zeros(self.task.n_inputs)
+        self._true_inputs = np.zeros(self.task.n_inputs)
         self._t = 0
         self._status = RUNNING
         self._u: float | None = None
@@ -141,17 +141,20 @@ class TruckBackingEnv(gym.Env):
             "is_success": self._status == SUCCESS,
             "state": self.state.copy(),
             "inputs": self._inputs.copy(),
+            "true_inputs": self._true_inputs.copy(),
+            "steering": self._u,
             "t": self._t,
         }
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
+        if seed is not None or self._rng_sense is None:
+            self._rng_sense = sensing_generator(self.np_random)
         if options:
             values = self.task.start_from_options(options, self.np_random)
         else:
             values = self.task.sample_start(self.np_random)
-        start_state(values[0], values[1], values[2:], self.state)
-        observe(self.state, self._inputs)
+        begin(self._plant, values, self.state, self._true_inputs, self._inputs, self._rng_sense)
         self._t = 0
         self._status = RUNNING
         self._u = None
@@ -166,17 +169,10 @@ class TruckBackingEnv(gym.Env):
             raise ValueError(f"action: must be 0 (left) or 1 (right), got {action!r}")
         if self._status != RUNNING:
             raise RuntimeError("step() called after the trial ended; call reset() first")
-        right = int(action) == RIGHT
-        self._u = -self.task.rig.steer if right else self.task.rig.steer
-        sin_u = -self._sin_steer if right else self._sin_steer
-        step_inplace_sc(self.state, self._lengths, self.task.rig.r, sin_u, self._cos_steer, self.task.rig.sequential)
+        self._u = steer_angle(self.task, action)
         self._t += 1
-        observe(self.state, self._inputs)
-        task = self.task
-        self._status = outcome(
-            self.state, self._inputs, self._t, task.hitch_limit_rad, task.goal_limit_rad,
-            task.max_steps_int, task.target_radius, task.half_width, task.hitches_checked,
-        )
+        self._status = advance(self._plant, self._lengths, self.state, self._true_inputs, self._inputs, int(action), self._t,
+                               self._rng_sense)
         reward = 1.0 if self._status == SUCCESS else (-1.0 if self._status == FAILURE else 0.0)
         terminated = self._status != RUNNING
         if self.render_mode == "human":

@@ -15,37 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["train_snapshots", "panel_points", "partition_figure"]
+__all__ = ["panel_points", "partition_figure"]
 
 LEFT_COLOR, RIGHT_COLOR = "#9ecae1", "#fdae6b"
-
-
-def train_snapshots(task, config, after: list[int], seed: int = 0, run: int = 0):
-    """Copies of run ``run``'s system after each trial count in ``after`` (0 = the initial weights).
-
-    Training is one run of the batch runner continued chunk by chunk with the same generators,
-    so the snapshots are those of an uninterrupted run.
-    """
-    from somrl.learner.system import allocate, init_system
-    from somrl.runner.batch import STEP_CAP, run_task, task_arguments
-    from somrl.runner.seeds import generators
-
-    if sorted(set(after)) != list(after) or any(a < 0 for a in after):
-        raise ValueError(f"after: must be increasing trial counts >= 0, got {after}")
-    p = config.kernel_params(task.n_inputs)
-    s = allocate(p)
-    rng_agent, rng_env = generators(seed, run)
-    targs = task_arguments(task, p)
-    init_system(rng_agent, p, targs[0], targs[1], s)
-    done, out = 0, []
-    for a in after:
-        n = a - done
-        if n > 0:
-            run_task(p, s, rng_agent, rng_env, *targs, n, True, False, STEP_CAP, np.zeros(n, np.bool_),
-                     np.zeros(n, np.int64))
-            done = a
-        out.append((a, type(s)(*(x.copy() for x in s))))
-    return out
 
 
 def _edges(labels: np.ndarray) -> np.ndarray:

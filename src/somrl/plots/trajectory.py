@@ -26,7 +26,7 @@ class Trial:
 def rollout(task, agent, seed: int | None = 0, options: dict | None = None, frames: bool = False,
             render_size: tuple[int, int] = (480, 480)) -> Trial:
     """Run one trial of ``task`` with ``agent`` (not learning) from a seeded or explicit start."""
-    from somrl.env.truck_backing import RIGHT, TruckBackingEnv
+    from somrl.env.truck_backing import TruckBackingEnv
 
     env = TruckBackingEnv(task, render_mode="rgb_array" if frames else None, render_size=render_size)
     learning = agent.learning
@@ -40,7 +40,7 @@ def rollout(task, agent, seed: int | None = 0, options: dict | None = None, fram
             a = agent.act(obs)
             obs, _, terminated, truncated, info = env.step(a)
             states.append(info["state"])
-            controls.append(-env.task.rig.steer if a == RIGHT else env.task.rig.steer)
+            controls.append(info["steering"])
             if frames:
                 images.append(env.render())
             if terminated or truncated:

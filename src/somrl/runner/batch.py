@@ -1,17 +1,16 @@
 """The compiled batch runner: many independent runs of a thesis task, in parallel.
 
-Each run is one call of the compiled ``run_task`` (no Python per step), with its own two
-random generators (:mod:`somrl.runner.seeds`); runs are spread over threads (the kernel
-releases the GIL). A run's results depend only on the seed and its index, so they are
-bitwise identical whatever the number of threads, and identical to driving
-:class:`somrl.Agent` through :class:`somrl.env.TruckBackingEnv` step by step with the same
-seeds: both call the same compiled ``act``/``end_trial``, ``step_inplace_sc``, ``observe``,
-``outcome`` and ``start_state``, and draw start values with the same ``sample_start``.
+Each run is one call of the compiled ``run_task`` (no Python per step), with its own
+random generators (:mod:`somrl.runner.seeds`: the learner's, the start stream and the sensing
+stream derived from it); runs are spread over threads (the kernel releases the GIL). A run's
+results depend only on the seed and its index, so they are bitwise identical whatever the
+number of threads, and identical to driving :class:`somrl.Agent` through
+:class:`somrl.env.TruckBackingEnv` step by step with the same seeds: both call the same
+compiled ``act``/``end_trial`` and the same episode (:mod:`somrl.tasks.episode`).
 """
 
 from __future__ import annotations
 
-import math
 import os
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor, as_completed
@@ -22,75 +21,53 @@ from numba import njit
 
 from somrl.learner.config import KernelParams, LearnerConfig
 from somrl.learner.system import SystemArrays, act_arrays, allocate, end_trial, init_system, system_bounds
-from somrl.rig.kinematics import step_inplace_sc
 from somrl.runner.seeds import generators
-from somrl.tasks.kernels import FAILURE, RUNNING, SUCCESS, observe, outcome, sample_start, start_state
+from somrl.tasks.episode import STEP_CAP, Plant, advance, begin_random
+from somrl.tasks.kernels import RUNNING, SUCCESS
 from somrl.tasks.tasks import Task, get_task
 
-__all__ = ["BatchResult", "run_batch", "run_many", "STEP_CAP"]
-
-STEP_CAP = 100_000
-"""Safety cap for tasks without a step limit: a trial still running after this many steps
-is a failure. The thesis's tasks end long before (the rear approaches the goal whenever the
-goal angle is within 90 deg); the cap only guards compiled loops against endless trials."""
-
+__all__ = ["BatchResult", "run_batch", "run_many", "run_snapshots", "evaluate_system", "STEP_CAP"]
 
 @njit(cache=True, nogil=True)
 def run_task(
     p: KernelParams,
     s: SystemArrays,
     rng_agent,
-    rng_env,
+    rng_start,
+    rng_sense,
     bounds_lo: np.ndarray,
     bounds_hi: np.ndarray,
-    lengths: np.ndarray,
-    r: float,
-    sin_steer: float,
-    cos_steer: float,
-    hitch_limit: float,
-    goal_limit: float,
-    max_steps: int,
-    target_radius: float,
-    half_width: float,
-    n_hitches: int,
-    sequential: bool,
-    start_lo: np.ndarray,
-    start_hi: np.ndarray,
+    plant: Plant,
     trials: int,
     learn: bool,
     init: bool,
-    step_cap: int,
     success_out: np.ndarray,
     length_out: np.ndarray,
 ) -> None:
-    """Run ``trials`` trials of a task with one learning system (see the module docstring).
+    """Run ``trials`` trials of a task (``plant``, :meth:`Task.kernel_params`) with one learning
+    system, each trial an episode of :mod:`somrl.tasks.episode` (see the module docstring).
 
     ``bounds_lo``, ``bounds_hi``: the input bounds in the system's units (``system_bounds``).
     """
     if init:
         init_system(rng_agent, p, bounds_lo, bounds_hi, s)
+    tp, lengths, start_lo, start_hi = plant
+    d = start_lo.shape[0] - 1
     state = np.zeros(lengths.shape[0] + 2)
-    inputs = np.zeros(p.d)
-    k = start_lo.shape[0]
-    starts = np.zeros(k)
+    true_inputs = np.zeros(d)
+    inputs = np.zeros(d)
+    values = np.zeros(d + 1)
     # the system's arrays, hoisted out of the tuple for the per-step loop
     in_w, out_w, elig, last_t, log, fired, counters, xq = s.in_w, s.out_w, s.elig, s.last_t, s.log, s.fired, \
         s.counters, s.xq
     for trial in range(trials):
-        sample_start(rng_env, start_lo, start_hi, starts)
-        start_state(starts[0], starts[1], starts[2:], state)
-        observe(state, inputs)
+        begin_random(tp, start_lo, start_hi, rng_start, values, state, true_inputs, inputs, rng_sense)
         t = 0
         status = RUNNING
         while status == RUNNING:
             a = act_arrays(p, in_w, out_w, elig, last_t, log, fired, counters, xq, inputs, learn)
-            step_inplace_sc(state, lengths, r, -sin_steer if a == 1 else sin_steer, cos_steer, sequential)
             t += 1
-            observe(state, inputs)
-            status = outcome(state, inputs, t, hitch_limit, goal_limit, max_steps, target_radius, half_width,
-                             n_hitches)
-            if status == RUNNING and t >= step_cap:
-                status = FAILURE
+            status = advance(tp, lengths, state, true_inputs, inputs, a, t, rng_sense)
         success_out[trial] = status == SUCCESS
         length_out[trial] = t
         if learn:
@@ -134,16 +111,10 @@ class BatchResult:
 
 
 def task_arguments(task: Task, p: KernelParams) -> tuple:
-    """The task as ``run_task`` takes it (after the system arguments), for a system ``p``."""
+    """The task as ``run_task`` takes it after the generators, for a system ``p``: the input
+    bounds in the system's units and the plant (:meth:`Task.kernel_params`)."""
     bounds = task.input_bounds
-    rig = task.rig
-    start_lo, start_hi = task.start_low_high
-    return (
-        *system_bounds(p, bounds[:, 0], bounds[:, 1]), rig.lengths_array, rig.r,
-        math.sin(rig.steer), math.cos(rig.steer), task.hitch_limit_rad, task.goal_limit_rad,
-        task.max_steps_int, task.target_radius, task.half_width, task.hitches_checked, rig.sequential,
-        start_lo, start_hi,
-    )
+    return (*system_bounds(p, bounds[:, 0], bounds[:, 1]), task.kernel_params())
 
 
 def _check_count(name: str, value) -> int:
@@ -183,8 +154,7 @@ def run_batch(
 
     def one(i: int) -> int:
         s = allocate(p)
-        rng_agent, rng_env = generators(seed, first_run + i)
-        run_task(p, s, rng_agent, rng_env, *targs, trials, True, True, STEP_CAP, success[i], lengths[i])
+        run_task(p, s, *generators(seed, first_run + i), *targs, trials, True, True, success[i], lengths[i])
         if keep_first and i == 0:
             first.append(s)
         return i
@@ -220,10 +190,35 @@ def evaluate_system(
         )
     success = np.zeros((1, trials), dtype=np.bool_)
     lengths = np.zeros((1, trials), dtype=np.int64)
-    rng_agent, rng_env = generators(seed, 0)
-    run_task(p, system, rng_agent, rng_env, *task_arguments(task, p), trials, False, False, STEP_CAP,
+    run_task(p, system, *generators(seed, 0), *task_arguments(task, p), trials, False, False,
              success[0], lengths[0])
     return BatchResult(task.name, config, int(seed), success, lengths, None)
+
+
+def run_snapshots(task: str | Task, config: LearnerConfig, after: list[int], seed: int = 0, run: int = 0
+                  ) -> list[tuple[int, SystemArrays]]:
+    """Copies of run ``run``'s system after each trial count in ``after`` (0 = the initial weights).
+
+    The run is run ``run`` of :func:`run_batch` continued chunk by chunk with the same
+    generators, so the snapshots are those of an uninterrupted run.
+    """
+    task = get_task(task)
+    after = list(after)
+    if sorted(set(after)) != after or any(a < 0 for a in after):
+        raise ValueError(f"after: must be increasing trial counts >= 0, got {after}")
+    p = config.kernel_params(task.n_inputs)
+    s = allocate(p)
+    rngs = generators(seed, run)
+    targs = task_arguments(task, p)
+    init_system(rngs[0], p, targs[0], targs[1], s)
+    done, out = 0, []
+    for a in after:
+        n = a - done
+        if n > 0:
+            run_task(p, s, *rngs, *targs, n, True, False, np.zeros(n, np.bool_), np.zeros(n, np.int64))
+            done = a
+        out.append((a, type(s)(*(x.copy() for x in s))))
+    return out
 
 
 def _cost(task: Task, config: LearnerConfig, trials: int) -> float:
@@ -262,8 +257,7 @@ def run_many(
     def one(job: tuple[int, int]) -> None:
         task, config, runs, trials, seed, p, targs, success, lengths = prepared[job[0]]
         i = job[1]
-        rng_agent, rng_env = generators(seed, i)
-        run_task(p, allocate(p), rng_agent, rng_env, *targs, trials, True, True, STEP_CAP, success[i], lengths[i])
+        run_task(p, allocate(p), *generators(seed, i), *targs, trials, True, True, success[i], lengths[i])
 
     done = 0
     with ThreadPoolExecutor(max_workers=max(1, min(threads, len(jobs)))) as pool:

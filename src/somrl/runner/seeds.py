@@ -1,10 +1,12 @@
 """Per-run random streams.
 
-Run ``i`` of a batch with seed ``seed`` uses two generators, made from
-``SeedSequence(seed).spawn(...)[i]``: one for the learner's initial weights and one for the
-task's start draws. They depend only on ``(seed, i)``, never on the number of runs, threads
-or processes. :func:`run_seeds` gives them as two integers so the same run can be replayed
-step by step: ``Agent(..., seed=agent_seed)`` with ``env.reset(seed=env_seed)``.
+Run ``i`` of a batch with seed ``seed`` uses three generators, made from
+``SeedSequence(seed).spawn(...)[i]``: one for the learner's initial weights, one for the
+task's start draws, and the episode's sensing stream, a child of the start stream
+(:func:`somrl.tasks.episode.sensing_generator`). They depend only on ``(seed, i)``, never on
+the number of runs, threads or processes. :func:`run_seeds` gives the first two as integers so
+the same run can be replayed step by step: ``Agent(..., seed=agent_seed)`` with
+``env.reset(seed=env_seed)`` (the environment derives the sensing stream from its seed the same way).
 """
 
 from __future__ import annotations
@@ -23,7 +25,11 @@ def run_seeds(seed: int, run: int) -> tuple[int, int]:
     return int(a), int(e)
 
 
-def generators(seed: int, run: int) -> tuple[np.random.Generator, np.random.Generator]:
-    """The agent's and the environment's generators of a run (as Gymnasium seeds an env)."""
+def generators(seed: int, run: int) -> tuple[np.random.Generator, np.random.Generator, np.random.Generator]:
+    """The learner's, the start and the sensing generators of a run (the start stream as
+    Gymnasium seeds an env with ``reset(seed=env_seed)``)."""
+    from somrl.tasks.episode import sensing_generator
+
     a, e = run_seeds(seed, run)
-    return np.random.default_rng(a), np.random.default_rng(e)
+    rng_start = np.random.default_rng(e)
+    return np.random.default_rng(a), rng_start, sensing_generator(rng_start)

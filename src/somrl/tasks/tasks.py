@@ -90,6 +90,10 @@ class Task:
     success_test:
         ``"bumper"`` (the rear bumper, as wide as the trailer, touches the goal disc) or
         ``"point"`` (the rear centre point is inside the goal disc); see the module notes.
+    sensor_noise:
+        Standard deviation, degrees, of Gaussian jitter added to every input the learner sees
+        (the episode's sensing stage, :mod:`somrl.tasks.episode`; the failure and success tests
+        use the true state). 0 (default): exact sensing, as in the thesis's simulations.
     trials:
         Trials per run in the thesis's experiments (500 for §5.1.1-5.1.2, 1000 for §5.1.3).
     case:
@@ -108,6 +112,7 @@ class Task:
     failure_hitches: int | None = None
     target_radius: float = 1.5
     success_test: Literal["bumper", "point"] = "bumper"
+    sensor_noise: float = 0.0
     trials: int = 500
     case: int = 0
     description: str = field(default="", compare=False)
@@ -132,6 +137,9 @@ class Task:
             raise ValueError(f"target_radius: must be a finite positive number of inches, got {self.target_radius!r}")
         if self.success_test not in ("bumper", "point"):
             raise ValueError(f"success_test: must be 'bumper' or 'point', got {self.success_test!r}")
+        if isinstance(self.sensor_noise, bool) or not isinstance(self.sensor_noise, (int, float)) \
+                or not (math.isfinite(self.sensor_noise) and 0 <= self.sensor_noise <= 90):
+            raise ValueError(f"sensor_noise: must be a number of degrees in [0, 90], got {self.sensor_noise!r}")
         if not isinstance(self.trials, int) or self.trials < 1:
             raise ValueError(f"trials: must be an integer >= 1, got {self.trials!r}")
         _check_range("distance_range", self.distance_range, self.target_radius + self.rig.r, math.inf, "inches")
@@ -194,6 +202,19 @@ class Task:
         rows += [tuple(map(math.radians, r)) for r in self.hitch_angle_ranges]
         arr = np.array(rows, dtype=np.float64)
         return arr[:, 0].copy(), arr[:, 1].copy()
+
+    def kernel_params(self):
+        """The task as the compiled episode takes it (:class:`somrl.tasks.episode.Plant`)."""
+        from somrl.tasks.episode import STEP_CAP, Plant, PlantParams
+
+        lo, hi = self.start_low_high
+        rig = self.rig
+        params = PlantParams(
+            float(rig.r), math.sin(rig.steer), math.cos(rig.steer), rig.sequential, self.hitch_limit_rad,
+            self.goal_limit_rad, self.max_steps_int, STEP_CAP, float(self.target_radius), float(self.half_width),
+            self.hitches_checked, math.radians(self.sensor_noise),
+        )
+        return Plant(params, rig.lengths_array, lo, hi)
 
     def sample_start(self, rng: np.random.Generator) -> np.ndarray:
         """Draw ``[distance, goal, hitch_1..n]`` (inches, radians) uniformly from the start ranges.
@@ -286,7 +307,8 @@ class Task:
             "success": {"test": self.success_test, "target_radius_in": self.target_radius,
                         "bumper_width_in": 2 * self.half_width},
             "trials_per_run": self.trials,
-        }
+        } | ({"sensing": {"noise_deg": self.sensor_noise}} if self.sensor_noise else {})
+        # (exact sensing adds no key, so requests stored before the sensing stage existed still match)
 
 
 def _checked(name: str, value, rng: tuple[float, float], unit: str) -> float:

@@ -1,0 +1,80 @@
+"""The episode contract: one compiled step serves the env, the runner and the figures; the
+sensing stage has its own stream and, without noise, changes nothing."""
+
+import hashlib
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import somrl  # noqa: F401  (registers the env)
+from somrl.learner import Agent, LearnerConfig
+from somrl.runner import run_batch, run_seeds
+from somrl.tasks import TASKS
+
+# success bits and trial lengths of 3 runs x 40 trials, seed 11, 5 units, as computed before the
+# episode contract existed (the runner then stepped the plant itself): the contract must not
+# change a single bit.
+BEFORE = {
+    ("small-angles", 1): "cd21efecd54b888c", ("small-angles", 4): "185539b10fed6557",
+    ("small-angles", 6): "3ea2bc7ba9fbd04a", ("large-angles", 1): "f138fe1b96d959fc",
+    ("large-angles", 4): "318b66f8c8cdb2ee", ("large-angles", 6): "e5f4bddae6fac53b",
+    ("two-trailers", 1): "32754c337708d36e", ("two-trailers", 4): "76a9e69b91fa456a",
+    ("two-trailers", 6): "7a2e0db1aa46e36a",
+}
+
+
+@pytest.mark.parametrize("name,version", sorted(BEFORE))
+def test_without_noise_the_results_are_bitwise_those_before_the_contract(name, version):
+    t = TASKS[name]
+    r = run_batch(t, LearnerConfig.for_task(t, version=version, units=5), runs=3, trials=40, seed=11, threads=1)
+    assert hashlib.sha256(r.success.tobytes() + r.lengths.tobytes()).hexdigest()[:16] == BEFORE[(name, version)]
+
+
+def _env_run(task, config, seed, run, trials):
+    """Run ``run`` of a batch replayed step by step through the env (the env's own episode)."""
+    agent_seed, env_seed = run_seeds(seed, run)
+    env = gym.make("somrl/TruckBacking-v0", task=task)
+    agent = Agent(config=config, observation_space=env.observation_space, seed=agent_seed)
+    starts, outcomes = [], []
+    for k in range(trials):
+        obs, info = env.reset(seed=env_seed if k == 0 else None)
+        starts.append(info["state"])
+        while True:
+            obs, _, terminated, _, info = env.step(agent.act(info["inputs"]))
+            if terminated:
+                break
+        agent.end_trial(info["is_success"])
+        outcomes.append((info["is_success"], info["t"]))
+    return np.array(starts), outcomes
+
+
+def test_sensor_noise_draws_from_its_own_stream_and_env_equals_runner():
+    exact = TASKS["small-angles"]
+    noisy = exact.replace(sensor_noise=2.0)
+    cfg = LearnerConfig(version=6, units=5)
+    starts_exact, out_exact = _env_run(exact, cfg, seed=4, run=1, trials=12)
+    starts_noisy, out_noisy = _env_run(noisy, cfg, seed=4, run=1, trials=12)
+    # the noise never shifts the start states, but it does change what the learner does
+    np.testing.assert_array_equal(starts_exact, starts_noisy)
+    assert out_exact != out_noisy
+    # the env and the compiled runner are one episode: same outcomes, trial by trial
+    for task, outs in ((exact, out_exact), (noisy, out_noisy)):
+        r = run_batch(task, cfg, runs=2, trials=12, seed=4, threads=1)
+        assert [(bool(s), int(n)) for s, n in zip(r.success[1], r.lengths[1])] == outs
+
+
+def test_the_learner_sees_jittered_inputs_and_the_outcome_uses_the_true_state():
+    env = gym.make("somrl/TruckBacking-v0", task=TASKS["small-angles"].replace(sensor_noise=5.0))
+    obs, info = env.reset(seed=0)
+    diff = np.degrees(info["inputs"] - info["true_inputs"])
+    assert np.all(diff != 0) and np.all(np.abs(diff) < 40)
+    obs, _, _, _, info = env.step(1)
+    assert info["steering"] == pytest.approx(np.radians(-30))
+    np.testing.assert_allclose(obs, np.clip(info["inputs"], env.observation_space.low, env.observation_space.high))
+
+
+@pytest.mark.parametrize("noise", [-1.0, float("nan"), 91.0, True])
+def test_bad_sensor_noise_is_refused(noise):
+    with pytest.raises(ValueError, match="sensor_noise: must be a number of degrees in"):
+        TASKS["small-angles"].replace(sensor_noise=noise)
