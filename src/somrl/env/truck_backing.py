@@ -171,8 +171,8 @@ class TruckBackingEnv(gym.Env):
             raise RuntimeError("step() called after the trial ended; call reset() first")
         self._u = steer_angle(self.task, action)
         self._t += 1
-        self._status = advance(self._plant, self._lengths, self.state, self._true_inputs, self._inputs, int(action), self._t,
-                               self._rng_sense)
+        self._status = advance(self._plant, self._lengths, self.state, self._true_inputs, self._inputs,
+                               int(action), self._t, self._rng_sense)
         reward = 1.0 if self._status == SUCCESS else (-1.0 if self._status == FAILURE else 0.0)
         terminated = self._status != RUNNING
         if self.render_mode == "human":
