@@ -71,6 +71,7 @@ def test_train_table_output(capsys):
     (["--version", "7"], "version"), (["--version", "0"], "version"), (["--units", "1"], "units"),
     (["--trials", "0"], "trials"), (["--runs", "0"], "runs"), (["--task", "nope"], "task"),
     (["--set", "half_life=0"], "half_life"), (["--set", "nonsense"], "--set"), (["--seed", "-2"], "seed"),
+    (["--set", "units=3"], "units cannot be set"), (["--set", "version=2"], "version cannot be set"),
 ])
 def test_train_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, capsys, args, field):
     path = tmp_path / "out.npz"
@@ -85,3 +86,29 @@ def test_evaluate_rejects_corrupt_file(tmp_path, capsys):
     bad.write_text("garbage")
     assert main(["evaluate", str(bad)]) == 2
     assert "not a saved somrl system" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv", [
+    ["train", "--runs", "1", "--trials", "2", "--save", "{dir}/taken.npz"],
+    ["train", "--runs", "1", "--trials", "2", "--save", "{dir}/nodir/x.npz"],
+    ["plot", "trajectory", "--trials", "2", "--out", "{dir}/nodir/x.png"],
+    ["plot", "trajectory", "--trials", "2", "--out", "{dir}/taken.png"],
+    ["plot", "animate", "--trials", "2", "--out", "{dir}/nodir/x.gif"],
+    ["plot", "partitions", "--after", "0", "--out", "{dir}/nodir/x.png"],
+])
+def test_unwritable_output_paths_fail_before_training(tmp_path, capsys, argv):
+    (tmp_path / "taken.npz").mkdir()
+    (tmp_path / "taken.png").mkdir()
+    before = sorted(tmp_path.iterdir())
+    assert main([a.replace("{dir}", str(tmp_path)) for a in argv]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("somrl: error:") and "\n" not in err
+    assert "does not exist" in err or "is a folder" in err
+    assert sorted(tmp_path.iterdir()) == before
+
+
+def test_grid_size_fields_are_not_overrides(tmp_path, capsys):
+    assert main(["reproduce", "--out", str(tmp_path / "g"), "--case", "1", "--units", "2", "--versions", "1",
+                 "--runs", "1", "--trials", "2", "--set", "units=3", "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "units cannot be set" in err and "\n" not in err

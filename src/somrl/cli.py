@@ -7,6 +7,8 @@ import sys
 
 import typer
 
+from somrl.files import check_writable
+
 app = typer.Typer(
     name="somrl",
     help="Hougen's connectionist reinforcement learning system and its truck-backing tasks.",
@@ -118,7 +120,9 @@ def _config(version: int, units: int, overrides: list[str] | None, task=None):
     configuration for ``task`` (when given) with those on top."""
     from somrl.learner import LearnerConfig
 
-    fields: dict = {"version": version, "units": units} | _assignments(overrides, "--set", "FIELD")
+    from somrl.learner.config import checked_overrides
+
+    fields = {"version": version, "units": units} | checked_overrides(_assignments(overrides, "--set", "FIELD"))
     config = LearnerConfig.from_dict(fields)  # validates the fields
     return config if task is None else LearnerConfig.for_task(task, **fields)
 
@@ -163,9 +167,7 @@ def train(
     if seed < 0:
         raise ValueError(f"seed: must be an integer >= 0, got {seed}")
     if save is not None:
-        parent = Path(save).resolve().parent
-        if not parent.is_dir():
-            raise ValueError(f"save: folder {parent} does not exist")
+        check_writable(save, "save")
     from somrl.runner import run_batch
 
     start = time.perf_counter()
@@ -502,6 +504,7 @@ def _check_figure_path(out: str) -> None:
 
     if Path(out).suffix.lower().lstrip(".") not in FORMATS:
         raise ValueError(f"out: the file name must end in .png, .svg or .pdf, got {out!r}")
+    check_writable(out, "out")
 
 
 def _store_cells(store_dir: str, **key) -> list:
@@ -574,6 +577,7 @@ def plot_animate(
 
     if Path(out).suffix.lower() != ".gif":
         raise ValueError(f"out: an animation is written as .gif, got {out!r}")
+    check_writable(out, "out")
     if fps < 1 or every < 1:
         raise ValueError("fps, every: must be integers >= 1")
     agent, t = _trained_agent(system, task, version, units, trials, seed, overrides)

@@ -6,7 +6,7 @@ import os
 import tempfile
 from pathlib import Path
 
-__all__ = ["write_atomic"]
+__all__ = ["write_atomic", "check_writable"]
 
 
 def write_atomic(path, data: bytes) -> None:
@@ -28,3 +28,15 @@ def write_atomic(path, data: bytes) -> None:
         except FileNotFoundError:
             pass
         raise
+
+
+def check_writable(path, name: str) -> Path:
+    """Fail early, with a one-line message naming the option ``name``, when ``path`` cannot be
+    written as a file: its folder does not exist, or it is an existing folder."""
+    p = Path(path)
+    if p.is_dir():
+        raise ValueError(f"{name}: {path} is a folder; give a file name")
+    parent = p.resolve().parent
+    if not parent.is_dir():
+        raise ValueError(f"{name}: folder {parent} does not exist")
+    return p

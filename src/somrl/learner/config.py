@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from typing import Literal, NamedTuple
 
 __all__ = ["LearnerConfig", "PARTITIONS", "FIXED", "DIRECT", "INDEXED", "KernelParams", "word_range",
-           "TWO_TRAILER_SET"]
+           "TWO_TRAILER_SET", "checked_overrides"]
 
 FIXED, DIRECT, INDEXED = 0, 1, 2
 PARTITIONS = ("fixed", "direct", "indexed")
@@ -84,6 +84,18 @@ ARITHMETICS = ("float", "integer")
 WORD_SIZES = (16, 32)
 SOM_UPDATES = ("joint", "alpha-first", "gamma-first")
 SIGN_ZERO = ("negative", "zero", "positive")
+
+
+def checked_overrides(fields: dict | None) -> dict:
+    """Config fields to set on top of a chosen version and size: ``version`` and ``units`` are
+    not among them (a command chooses those with its own options, and two values for one field
+    must not be resolved silently)."""
+    fields = dict(fields or {})
+    clash = sorted(set(fields) & {"version", "units"})
+    if clash:
+        raise ValueError(f"set: {' and '.join(clash)} cannot be set this way; choose the version and the size "
+                         f"with --version/--versions and --units")
+    return fields
 
 
 def word_range(bits: int) -> tuple[int, int]:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Sequence
 
-from somrl.learner.config import LearnerConfig
+from somrl.learner.config import LearnerConfig, checked_overrides
 from somrl.runner.batch import run_batch
 from somrl.store.store import CellRequest, ResultStore
 from somrl.tasks.tasks import get_task
@@ -54,6 +54,7 @@ def grid_requests(
         raise ValueError(f"seed: must be an integer >= 0, got {seed!r}")
     if trials is not None and (isinstance(trials, bool) or not isinstance(trials, int) or trials < 1):
         raise ValueError(f"trials: must be an integer >= 1, got {trials!r}")
+    overrides = checked_overrides(overrides)
     out = []
     for case in cases:
         if case not in CASE_TASKS:
