@@ -204,3 +204,37 @@ def test_the_grid_uses_the_two_trailer_set_for_case_3_only(monkeypatch):
     by_case = {r.case: r.config for r in reqs}
     assert by_case[3]["half_life"] == 77 and by_case[1]["half_life"] != 77
     assert by_case[1]["coop_trials"] == by_case[3]["coop_trials"] == 9  # overrides on top of either set
+
+
+def test_damaged_cells_are_named_by_report_plot_and_reproduce(tmp_path, capsys):
+    out = tmp_path / "s"
+    argv = ["reproduce", "--out", str(out), "--case", "1", "--units", "2-3", "--versions", "1,4", "--runs", "2",
+            "--trials", "20", "--no-progress", "--threads", "1"]
+    assert main(argv) == 0
+    cells_dir = out / "cells"
+    npz = cells_dir / "case1-u03-v1.npz"
+    npz.write_bytes(npz.read_bytes()[:50])  # truncated
+    (cells_dir / "case1-u02-v4.json").write_text("{not json")  # garbage
+    store = ResultStore(out, create=False)
+    assert dict(store.damaged()) == {
+        "case1-u02-v4": "its .json is not valid JSON",
+        "case1-u03-v1": "its .npz does not match the checksum in its .json (truncated or changed)",
+    }
+    capsys.readouterr()
+    # report refuses, naming both; --allow-missing reports the rest
+    assert main(["report", str(out), "--out", str(tmp_path / "r"), "--no-curves"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "2 damaged cell(s)" in err and "case1-u02-v4" in err and "case1-u03-v1" in err
+    assert not (tmp_path / "r").exists()
+    assert main(["report", str(out), "--out", str(tmp_path / "r"), "--no-curves", "--allow-missing"]) == 0
+    capsys.readouterr()
+    # plot run on a damaged cell names it
+    assert main(["plot", "run", str(out), "--case", "1", "--units", "3", "--version", "1",
+                 "--out", str(tmp_path / "run.png")]) == 2
+    assert "cell case1-u03-v1 is damaged" in capsys.readouterr().err
+    # reproduce says which cells it recomputes and why, and then the store is whole again
+    assert main(argv) == 0
+    err = capsys.readouterr().err
+    assert "recomputing cell case1-u02-v4: its .json is not valid JSON" in err
+    assert "recomputing cell case1-u03-v1: its .npz does not match" in err
+    assert store.damaged() == [] and len(store.cells()) == 4

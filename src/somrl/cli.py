@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import sys
 
 import typer
@@ -291,8 +292,12 @@ def reproduce(
             state["last_runs"] = req.runs
             bar.update(state["total"], completed=state["done"] + n, description=f"cell {req.key}")
 
+        def on_damaged(cells):
+            for key, reason in cells:
+                typer.echo(f"recomputing cell {key}: {reason}", err=True)
+
         computed, reused = run_grid(store, requests, threads=threads, overwrite=overwrite,
-                                    on_start=on_start, on_runs=on_runs)
+                                    on_start=on_start, on_runs=on_runs, on_damaged=on_damaged)
     wall = time.perf_counter() - start
     typer.echo(f"{len(computed)} cells computed, {len(reused)} reused from {out} ({wall:.1f} s); "
                f"`somrl report {out}` writes the tables and figures")
@@ -308,6 +313,8 @@ def report(
     out: str = typer.Option(None, "--out", help="Where to write [default: the store folder]."),
     thesis: str = typer.Option(None, "--thesis", help="Thesis CSV [default: the copy shipped with somrl]."),
     no_curves: bool = typer.Option(False, "--no-curves", help="Skip the learning-curve pages."),
+    allow_missing: bool = typer.Option(False, "--allow-missing",
+                                       help="Report the finished cells even if some cells are damaged."),
 ) -> None:
     """Tables 5.2-5.4 (CSV), a markdown report against the thesis, and learning-curve pages."""
     from pathlib import Path
@@ -316,7 +323,7 @@ def report(
 
     if thesis is not None and not Path(thesis).is_file():
         raise ValueError(f"thesis: {thesis} is not a file")
-    paths = write_report(store_dir, out, thesis, curves=not no_curves)
+    paths = write_report(store_dir, out, thesis, curves=not no_curves, allow_damaged=allow_missing)
     for p in paths:
         typer.echo(str(p))
 
@@ -511,8 +518,15 @@ def _store_cells(store_dir: str, **key) -> list:
     """The finished cells of a store whose request matches ``key`` (case, units, version)."""
     from somrl.store import ResultStore
 
-    return [c for c in ResultStore(store_dir, create=False).cells()
-            if all(getattr(c.request, k) == v for k, v in key.items())]
+    store = ResultStore(store_dir, create=False)
+    for k, reason in store.damaged():
+        m = re.fullmatch(r"case(\d+)-u(\d+)-v(\d+)", k)
+        if m is None:
+            continue
+        case, units, version = (int(x) for x in m.groups())
+        if all({"case": case, "units": units, "version": version}[f] == v for f, v in key.items()):
+            raise ValueError(f"store: cell {k} is damaged ({reason}); `somrl reproduce` recomputes it")
+    return [c for c in store.cells() if all(getattr(c.request, k) == v for k, v in key.items())]
 
 
 def _start_options(distance, goal_angle, hitch_angles) -> dict:

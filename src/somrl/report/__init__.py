@@ -6,14 +6,22 @@ __all__ = ["thesis_values", "summarise", "bootstrap_ci", "mad", "table_csv", "ma
            "write_report"]
 
 
-def write_report(store_dir, out_dir=None, thesis_csv=None, curves: bool = True) -> list:
-    """Write ``table-5.x.csv``, ``report.md`` and the learning-curve pages; return the paths."""
+def write_report(store_dir, out_dir=None, thesis_csv=None, curves: bool = True, allow_damaged: bool = False
+                 ) -> list:
+    """Write ``table-5.x.csv``, ``report.md`` and the learning-curve pages; return the paths.
+
+    A store with damaged cells is refused (naming them) unless ``allow_damaged``."""
     from pathlib import Path
 
     from somrl.files import write_atomic
     from somrl.store import ResultStore
 
     store = ResultStore(store_dir, create=False)
+    damaged = store.damaged()
+    if damaged and not allow_damaged:
+        names = "; ".join(f"{k} ({why})" for k, why in damaged[:5]) + ("; ..." if len(damaged) > 5 else "")
+        raise ValueError(f"store: {len(damaged)} damaged cell(s): {names}; `somrl reproduce` recomputes them, "
+                         f"or report without them with --allow-missing")
     cells = store.cells()
     if not cells:
         raise ValueError(f"dir: {store_dir} holds no finished cells")

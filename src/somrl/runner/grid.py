@@ -75,13 +75,15 @@ def run_grid(
     overwrite: bool = False,
     on_start: Callable[[list[CellRequest]], None] | None = None,
     on_runs: Callable[[CellRequest, int], None] | None = None,
+    on_damaged: Callable[[list[tuple[str, str]]], None] | None = None,
 ) -> tuple[list[str], list[str]]:
     """Compute every request not already finished in ``store``; return (computed, reused) keys.
 
     All requests are checked first, so a stored cell with another request stops the grid
     before anything is computed (:class:`somrl.store.ConfigMismatch`), unless ``overwrite``.
+    Damaged cells are recomputed; ``on_damaged`` gets their ``(key, reason)`` first.
     """
-    todo, reused = [], []
+    todo, reused, damaged = [], [], []
     for req in requests:
         try:
             state = store.status(req)
@@ -89,7 +91,11 @@ def run_grid(
             if not overwrite:
                 raise
             state = "missing"
+        if state == "damaged":
+            damaged.append((req.key, store.diagnose(req.key)[1]))
         (reused if state == "finished" else todo).append(req)
+    if damaged and on_damaged:
+        on_damaged(damaged)
     if on_start:
         on_start(todo)
     for req in todo:

@@ -9,7 +9,9 @@ Layout of a store folder::
 Both files are written atomically (a temporary file in the same folder, then a rename), the
 .npz first. A cell is *finished* only when its .json exists, parses, and names an .npz whose
 hash matches; a crash at any moment (even ``kill -9``) leaves at most an .npz without a .json
-or a stray temporary file, and the cell is computed again. A finished cell whose stored
+or a stray temporary file, and the cell is computed again; a cell whose files are damaged
+(garbage .json, truncated .npz) is named by :meth:`ResultStore.damaged` and recomputed by the
+grid with a word saying why. A finished cell whose stored
 request differs from the one asked for is never reused silently: :class:`ConfigMismatch`.
 """
 
@@ -58,7 +60,7 @@ class CellRequest:
 
     @property
     def key(self) -> str:
-        return f"case{self.case}-u{self.units:02d}-v{self.version}"
+        return cell_key(self.case, self.units, self.version)
 
     def as_dict(self) -> dict:
         return {"case": self.case, "task": self.task, "config": self.config, "runs": self.runs,
@@ -80,6 +82,11 @@ class Cell:
 
     def ultimate_success_rate(self, last: int = 50) -> float:
         return float(self.per_run_ultimate(last).mean())
+
+
+def cell_key(case: int, units: int, version: int) -> str:
+    """The file name of a cell: ``case1-u08-v3``."""
+    return f"case{case}-u{units:02d}-v{version}"
 
 
 def _sha256(path: Path) -> str:
@@ -119,12 +126,41 @@ class ResultStore:
     def _paths(self, key: str) -> tuple[Path, Path]:
         return self.cells_dir / f"{key}.npz", self.cells_dir / f"{key}.json"
 
+    def diagnose(self, key: str) -> tuple[str, str]:
+        """``(state, reason)`` of the cell ``key``: ``"finished"``, ``"missing"`` (never written, or
+        interrupted before its .json) or ``"damaged"`` (its files exist but cannot be trusted)."""
+        npz, meta_path = self._paths(key)
+        if not meta_path.exists():
+            return ("missing", "its .json was never written (interrupted)" if npz.exists() else "not computed")
+        try:
+            meta = json.loads(meta_path.read_text())
+        except (json.JSONDecodeError, UnicodeDecodeError):
+            return "damaged", "its .json is not valid JSON"
+        if not isinstance(meta, dict) or meta.get("format") != FORMAT or "request" not in meta:
+            return "damaged", "its .json is not a somrl cell"
+        if not npz.exists():
+            return "damaged", "its .npz is missing"
+        if meta.get("npz_sha256") != _sha256(npz):
+            return "damaged", "its .npz does not match the checksum in its .json (truncated or changed)"
+        return "finished", ""
+
+    def damaged(self) -> list[tuple[str, str]]:
+        """``(key, reason)`` of every cell whose files exist but cannot be read as a finished cell."""
+        keys = sorted({p.stem for p in self.cells_dir.glob("case*-u*-v*.json")})
+        out = []
+        for key in keys:
+            state, reason = self.diagnose(key)
+            if state == "damaged":
+                out.append((key, reason))
+        return out
+
     def status(self, request: CellRequest) -> str:
-        """``"finished"`` (reusable), ``"missing"`` (to compute) — or raise :class:`ConfigMismatch`."""
-        npz, meta_path = self._paths(request.key)
-        meta = self._read_meta(meta_path)
-        if meta is None or not npz.exists() or meta.get("npz_sha256") != _sha256(npz):
-            return "missing"
+        """``"finished"`` (reusable), ``"missing"`` or ``"damaged"`` (to compute; :meth:`diagnose`
+        says why) — or raise :class:`ConfigMismatch`."""
+        state, _ = self.diagnose(request.key)
+        if state != "finished":
+            return state
+        meta = self._read_meta(self._paths(request.key)[1])
         diffs = _differences(meta["request"], json.loads(json.dumps(request.as_dict())))
         if diffs:
             raise ConfigMismatch(
@@ -171,15 +207,17 @@ class ResultStore:
         write_atomic(meta_path, (json.dumps(meta, indent=1) + "\n").encode())
 
     def cells(self) -> list[Cell]:
-        """Every finished cell in the store, in key order."""
+        """Every finished cell in the store, in key order (:meth:`damaged` lists the others)."""
         out = []
         for meta_path in sorted(self.cells_dir.glob("case*-u*-v*.json")):
-            meta = self._read_meta(meta_path)
-            npz = meta_path.with_suffix(".npz")
-            if meta is None or not npz.exists() or meta.get("npz_sha256") != _sha256(npz):
+            if self.diagnose(meta_path.stem)[0] != "finished":
                 continue
-            with np.load(npz, allow_pickle=False) as z:
-                success, lengths = np.array(z["success"]), np.array(z["lengths"])
+            meta = self._read_meta(meta_path)
+            try:
+                with np.load(meta_path.with_suffix(".npz"), allow_pickle=False) as z:
+                    success, lengths = np.array(z["success"]), np.array(z["lengths"])
+            except (OSError, ValueError, KeyError):  # a matching checksum over a file that is not ours
+                continue
             r = meta["request"]
             req = CellRequest(int(r["case"]), r["task"], r["config"], int(r["runs"]), int(r["trials"]), int(r["seed"]))
             out.append(Cell(req, success, lengths, meta))
