@@ -238,3 +238,29 @@ def test_damaged_cells_are_named_by_report_plot_and_reproduce(tmp_path, capsys):
     assert "recomputing cell case1-u02-v4: its .json is not valid JSON" in err
     assert "recomputing cell case1-u03-v1: its .npz does not match" in err
     assert store.damaged() == [] and len(store.cells()) == 4
+
+
+def test_ctrl_c_in_reproduce_says_what_was_kept_and_exits_130(tmp_path):
+    out = tmp_path / "s"
+    cmd = [sys.executable, "-m", "somrl", "reproduce", "--out", str(out), "--case", "1,2", "--units", "2-4",
+           "--runs", "3", "--trials", "60", "--threads", "1"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 60
+    while time.time() < deadline and len(list((out / "cells").glob("*.json"))) < 2:
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130
+    kept = len(ResultStore(out).cells())
+    assert f"interrupted: {kept} of 36 cells are kept in {out}; the same command resumes with the others" in err
+    assert "Traceback" not in err
+
+
+def test_progress_lines_for_a_log_file(capsys):
+    from somrl.cli import _LineProgress
+
+    bar = _LineProgress(every=0.0)
+    with bar:
+        job = bar.add_task("3 cells to run", total=9)
+        bar.update(job, completed=4, description="cell case1-u02-v1")
+    assert "cell case1-u02-v1: 4/9 (" in capsys.readouterr().err

@@ -128,11 +128,54 @@ def _config(version: int, units: int, overrides: list[str] | None, task=None):
     return config if task is None else LearnerConfig.for_task(task, **fields)
 
 
+class _LineProgress:
+    """Progress for a log file: a line on stderr at most every ``every`` seconds (the
+    interface of the part of ``rich.progress.Progress`` the commands use)."""
+
+    def __init__(self, every: float = 30.0) -> None:
+        import time
+
+        from rich.console import Console
+
+        self.console = Console(stderr=True, highlight=False)
+        self._clock = time.monotonic
+        self._every = every
+        self._start = self._last = self._clock()
+        self._tasks: dict[int, list] = {}
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        return None
+
+    def add_task(self, description: str, total=None) -> int:
+        self._tasks[len(self._tasks)] = [description, 0, total]
+        return len(self._tasks) - 1
+
+    def remove_task(self, task_id: int) -> None:
+        self._tasks.pop(task_id, None)
+
+    def update(self, task_id: int, completed=None, total=None, description=None) -> None:
+        task = self._tasks[task_id]
+        for i, value in ((0, description), (1, completed), (2, total)):
+            if value is not None:
+                task[i] = value
+        now = self._clock()
+        if now - self._last >= self._every:
+            self._last = now
+            done = f"{task[1]}/{task[2]}" if task[2] else f"{task[1]}"
+            self.console.print(f"{task[0]}: {done} ({now - self._start:.0f} s)")
+
+
 def _progress(enabled: bool):
-    """A rich progress bar on stderr (stdout stays clean for --json)."""
+    """Progress on stderr (stdout stays clean for --json): a rich bar on a terminal, and a
+    line every 30 s when stderr goes to a file or a pipe."""
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
+    if enabled and not sys.stderr.isatty():
+        return _LineProgress()
     return Progress(
         TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
         TimeRemainingColumn(), transient=True, disable=not enabled, console=Console(stderr=True),
@@ -296,8 +339,14 @@ def reproduce(
             for key, reason in cells:
                 typer.echo(f"recomputing cell {key}: {reason}", err=True)
 
-        computed, reused = run_grid(store, requests, threads=threads, overwrite=overwrite,
-                                    on_start=on_start, on_runs=on_runs, on_damaged=on_damaged)
+        try:
+            computed, reused = run_grid(store, requests, threads=threads, overwrite=overwrite,
+                                        on_start=on_start, on_runs=on_runs, on_damaged=on_damaged)
+        except KeyboardInterrupt:
+            kept = sum(store.diagnose(r.key)[0] == "finished" for r in requests)
+            typer.echo(f"\ninterrupted: {kept} of {len(requests)} cells are kept in {out}; the same command "
+                       f"resumes with the others", err=True)
+            raise typer.Exit(130) from None
     wall = time.perf_counter() - start
     typer.echo(f"{len(computed)} cells computed, {len(reused)} reused from {out} ({wall:.1f} s); "
                f"`somrl report {out}` writes the tables and figures")
@@ -713,9 +762,9 @@ def main(argv: list[str] | None = None) -> int:
             return rc
     except typer.Exit as e:
         return e.exit_code
-    except typer.Abort:
-        print("somrl: aborted", file=sys.stderr)
-        return 1
+    except typer.Abort:  # Ctrl-C (click turns KeyboardInterrupt into Abort)
+        print("somrl: interrupted", file=sys.stderr)
+        return 130
     except _UsageError as e:
         if type(e).__name__ == "NoArgsIsHelpError":  # bare `somrl`: show the help
             print(e.format_message())
