@@ -17,7 +17,6 @@ TASK_NAMES = list(TASKS)
 
 @pytest.mark.parametrize("task", TASK_NAMES)
 def test_check_env_passes_without_warnings(task):
-    pytest.importorskip("pygame")  # check_env also opens the "human" mode
     env = gym.make(somrl.ENV_ID, task=task)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
@@ -149,9 +148,17 @@ def test_rgb_array_frames():
     env.close()
 
 
-def test_human_mode_opens_a_window():
-    pytest.importorskip("pygame")
+def test_human_mode_shows_the_rgb_frames_without_extra_dependencies():
     env = gym.make(somrl.ENV_ID, task="small-angles", render_mode="human", render_size=(200, 200))
-    env.reset(seed=0)
-    env.step(LEFT)
+    twin = gym.make(somrl.ENV_ID, task="small-angles", render_mode="rgb_array", render_size=(200, 200))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        env.reset(seed=0)
+        env.step(LEFT)
+    twin.reset(seed=0)
+    twin.render()  # the view is set on the first frame, as the human env's
+    twin.step(LEFT)
+    shown = env.unwrapped._renderer._image.get_array()
+    np.testing.assert_array_equal(shown, twin.render())
     env.close()
+    twin.close()

@@ -2,8 +2,10 @@
 
 Every frame is drawn by matplotlib's Agg backend with the scene code shared with the
 trajectory figures (:mod:`somrl.plots.scene`); no display is needed for ``rgb_array``.
-``human`` mode shows those frames in a pygame window (optional dependency, ``pip install
-somrl[human]``), as Gymnasium's classic-control environments do.
+``human`` mode shows those frames in a matplotlib window, paced at the env's ``render_fps``:
+matplotlib is already a dependency, so a plain ``pip install`` runs every render mode (and
+Gymnasium's ``check_env``). Without a display (matplotlib's non-interactive Agg backend) the
+frames are drawn and nothing is shown.
 """
 
 from __future__ import annotations
@@ -27,20 +29,18 @@ class Renderer:
         self.fps = fps
         self._window = None
         if human:
-            try:
-                import pygame
-            except ImportError as e:
-                from gymnasium.error import DependencyNotInstalled
+            import matplotlib
+            import matplotlib.pyplot as plt
 
-                raise DependencyNotInstalled(
-                    "render_mode='human' needs pygame: pip install 'somrl[human]' "
-                    "(or use render_mode='rgb_array', which needs no display)"
-                ) from e
-            self._pygame = pygame
-            pygame.display.init()
-            self._window = pygame.display.set_mode(size)
-            pygame.display.set_caption(f"somrl: {task.name}")
-            self._clock = pygame.time.Clock()
+            self._plt = plt
+            self._window = plt.figure(num=f"somrl: {task.name}", figsize=(size[0] / 100, size[1] / 100))
+            self._window_ax = self._window.add_axes((0.0, 0.0, 1.0, 1.0))
+            self._window_ax.set_axis_off()
+            self._image = None
+            self._interactive = matplotlib.get_backend().lower() not in {
+                "agg", "pdf", "ps", "svg", "pgf", "cairo", "template", "module://matplotlib_inline.backend_inline"}
+            if self._interactive:
+                plt.show(block=False)
         dpi = 100
         self.fig = Figure(figsize=(size[0] / dpi, size[1] / dpi), dpi=dpi)
         FigureCanvasAgg(self.fig)
@@ -80,15 +80,16 @@ class Renderer:
         hh, ww = min(h, buf.shape[0]), min(w, buf.shape[1])  # guard against size rounding
         frame[:hh, :ww] = buf[:hh, :ww, :3]
         if self._window is not None:
-            pg = self._pygame
-            pg.event.pump()
-            surf = pg.surfarray.make_surface(frame.swapaxes(0, 1))
-            self._window.blit(surf, (0, 0))
-            pg.display.flip()
-            self._clock.tick(self.fps)
+            if self._image is None:
+                self._image = self._window_ax.imshow(frame)
+            else:
+                self._image.set_data(frame)
+            self._window.canvas.draw_idle()
+            if self._interactive:
+                self._window.canvas.start_event_loop(1.0 / self.fps)
         return frame
 
     def close(self) -> None:
         if self._window is not None:
-            self._pygame.display.quit()
+            self._plt.close(self._window)
             self._window = None

@@ -83,7 +83,7 @@ class TruckBackingEnv(gym.Env):
     ``task`` is a task name or a :class:`somrl.tasks.Task` (e.g. two trailers from ±5 deg:
     ``somrl.tasks.two_trailers(start_angle=5)``). ``render_mode`` is ``"rgb_array"`` (an
     ``(H, W, 3)`` uint8 frame drawn with matplotlib's Agg backend, no display needed) or
-    ``"human"`` (the same frames in a pygame window; ``pip install 'somrl[human]'``). ``render_size`` is
+    ``"human"`` (the same frames in a matplotlib window, at ``render_fps``). ``render_size`` is
     ``(width, height)`` in pixels.
 
     ## Version history
