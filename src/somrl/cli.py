@@ -372,7 +372,10 @@ def report(
 
     if thesis is not None and not Path(thesis).is_file():
         raise ValueError(f"thesis: {thesis} is not a file")
-    paths = write_report(store_dir, out, thesis, curves=not no_curves, allow_damaged=allow_missing)
+    pages = None
+    if not no_curves:
+        from somrl.plots.curves import learning_curve_pages as pages
+    paths = write_report(store_dir, out, thesis, curves=pages, allow_damaged=allow_missing)
     for p in paths:
         typer.echo(str(p))
 
@@ -486,7 +489,7 @@ def probe(
     """Score every sign policy (2 units per input) on a task, and where the fixed learners settle."""
     import numpy as np
 
-    from somrl.report.tables import thesis_values
+    from somrl.thesis import thesis_values
     from somrl.runner import run_batch
     from somrl.runner.probe import policy_label, settled_policies, sign_policy_rates
 
@@ -718,7 +721,8 @@ def plot_sizes(
     from pathlib import Path
 
     from somrl.plots.curves import sizes_figure
-    from somrl.report.tables import summarise, thesis_values
+    from somrl.report.tables import summarise
+    from somrl.thesis import thesis_values
 
     _check_figure_path(out)
     cells = _store_cells(store_dir, case=case)

@@ -85,7 +85,7 @@ class StudySpec:
     def make(cls, cases, units, versions, runs, seed, target_csv: str | None = None,
              fixed: dict | None = None) -> StudySpec:
         """A spec whose target holds the study's cells, read from ``target_csv`` (thesis layout)."""
-        from somrl.report.tables import thesis_values
+        from somrl.thesis import thesis_values
 
         try:
             values = thesis_values(target_csv)
@@ -140,7 +140,7 @@ class Score:
 
 def _task(case: int, point: Point):
     """The task of a case under a point's readings."""
-    from somrl.runner.grid import CASE_TASKS
+    from somrl.thesis import CASE_TASKS
     from somrl.tasks import get_task
 
     start = point.two_trailer_start_angle if case == 3 else None

@@ -1,7 +1,7 @@
 """Frames of the truck-backing environment.
 
 Every frame is drawn by matplotlib's Agg backend with the scene code shared with the
-trajectory figures (:mod:`somrl.plots.scene`); no display is needed for ``rgb_array``.
+trajectory figures (:mod:`somrl.env.scene`); no display is needed for ``rgb_array``.
 ``human`` mode shows those frames in a matplotlib window, paced at the env's ``render_fps``:
 matplotlib is already a dependency, so a plain ``pip install`` runs every render mode (and
 Gymnasium's ``check_env``). Without a display (matplotlib's non-interactive Agg backend) the
@@ -48,13 +48,13 @@ class Renderer:
         self.limits = (-1.0, 1.0, -1.0, 1.0)
 
     def reset(self, state: np.ndarray) -> None:
-        from somrl.plots.scene import scene_limits
+        from somrl.env.scene import scene_limits
 
         self.limits = scene_limits(self.task.rig, state, margin=8.0)
 
     def draw(self, state: np.ndarray, u: float | None, title: str) -> np.ndarray:
         """Draw the scene and return the frame, ``(height, width, 3)`` uint8."""
-        from somrl.plots.scene import draw_goal, draw_rig, scene_limits
+        from somrl.env.scene import draw_goal, draw_rig, scene_limits
 
         ax = self.ax
         ax.clear()

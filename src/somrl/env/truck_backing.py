@@ -129,10 +129,6 @@ class TruckBackingEnv(gym.Env):
         self._u: float | None = None
         self._renderer = None
 
-    @property
-    def state_names(self) -> tuple[str, ...]:
-        return self.task.rig.state_names
-
     def _obs(self) -> np.ndarray:
         return np.clip(self._inputs, self.observation_space.low, self.observation_space.high)
 

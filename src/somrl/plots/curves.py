@@ -7,32 +7,20 @@ from pathlib import Path
 import numpy as np
 
 from somrl.plots import save_figure
+from somrl.stats import bootstrap_interval
+from somrl.thesis import CASE_NAMES, VERSION_NAMES, thesis_values
 
 __all__ = ["learning_curve_pages", "six_panel_page", "single_curve_figure", "bootstrap_band", "robot_run_figure",
            "sizes_figure"]
 
 LAYOUT = {1: (0, 0), 2: (0, 1), 3: (1, 0), 4: (1, 1), 5: (2, 0), 6: (2, 1)}  # Table 5.1
-NAMES = {1: "fixed & individual", 2: "fixed & cooperative", 3: "direct & individual",
-         4: "direct & cooperative", 5: "indexed & individual", 6: "indexed & cooperative"}
-CASE_NAMES = {1: "small angles", 2: "large angles", 3: "two trailers"}
+NAMES = VERSION_NAMES
 
 
 def bootstrap_band(success: np.ndarray, level: float = 0.95, resamples: int = 1000, seed: int = 0):
-    """Per-trial percentile bootstrap band (percent) of the mean over runs of ``success`` (runs, trials).
-
-    Each resample draws runs with replacement; its per-trial mean is a multinomial count vector
-    times the success matrix, so all trials are resampled together.
-    """
-    s = np.asarray(success, dtype=np.float64)
-    runs = s.shape[0]
-    if runs < 2:
-        m = 100 * s.mean(axis=0)
-        return m, m
-    rng = np.random.default_rng(seed)
-    counts = rng.multinomial(runs, np.full(runs, 1.0 / runs), size=resamples).astype(np.float64)
-    means = 100.0 * (counts @ s) / runs  # (resamples, trials)
-    a = (1 - level) / 2
-    return np.quantile(means, a, axis=0), np.quantile(means, 1 - a, axis=0)
+    """Per-trial bootstrap band (percent) of the mean over runs of ``success`` (runs, trials)."""
+    lo, hi = bootstrap_interval(100.0 * np.asarray(success, dtype=np.float64), level, resamples, seed)
+    return lo, hi
 
 
 def six_panel_page(curves: dict[int, np.ndarray], title: str, path: Path, thesis: dict[int, float] | None = None) -> Path:
@@ -74,8 +62,6 @@ def six_panel_page(curves: dict[int, np.ndarray], title: str, path: Path, thesis
 def learning_curve_pages(cells, out_dir: Path, fmt: str = "png", only: tuple[int, int] | None = None,
                          path: Path | None = None) -> list[Path]:
     """One page per experiment set (case, units) found among ``cells`` (or just ``only``, to ``path``)."""
-    from somrl.report.tables import thesis_values
-
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     thesis = thesis_values()

@@ -57,7 +57,7 @@ def trajectory_figure(trial: Trial, path: str | Path, every: int | None = None, 
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    from somrl.plots.scene import draw_goal, draw_rig, scene_limits
+    from somrl.env.scene import draw_goal, draw_rig, scene_limits
 
     path = Path(path)
     rig = trial.task.rig

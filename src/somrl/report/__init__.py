@@ -6,10 +6,11 @@ __all__ = ["thesis_values", "summarise", "bootstrap_ci", "mad", "table_csv", "ma
            "write_report"]
 
 
-def write_report(store_dir, out_dir=None, thesis_csv=None, curves: bool = True, allow_damaged: bool = False
-                 ) -> list:
-    """Write ``table-5.x.csv``, ``report.md`` and the learning-curve pages; return the paths.
+def write_report(store_dir, out_dir=None, thesis_csv=None, curves=None, allow_damaged: bool = False) -> list:
+    """Write ``table-5.x.csv`` and ``report.md``; return the paths.
 
+    ``curves(cells, folder) -> [paths]`` draws the learning-curve pages into ``folder/curves``
+    (``somrl.plots.curves.learning_curve_pages``; the report links them); ``None``: no pages.
     A store with damaged cells is refused (naming them) unless ``allow_damaged``."""
     from pathlib import Path
 
@@ -39,10 +40,8 @@ def write_report(store_dir, out_dir=None, thesis_csv=None, curves: bool = True, 
     from somrl.report.claims import claims_markdown
 
     text = markdown_report(summary) + "\n" + claims_markdown(summary, cells, thesis)
-    if curves:
-        from somrl.plots.curves import learning_curve_pages
-
-        pages = learning_curve_pages(cells, out / "curves")
+    if curves is not None:
+        pages = curves(cells, out / "curves")
         written += pages
         text += "\n## Learning curves\n\n" + "\n".join(
             f"- [{pg.stem}](curves/{pg.name})" for pg in pages) + "\n"

@@ -1,56 +1,21 @@
 """Tables 5.2-5.4 from a result store, next to the thesis's values.
 
-The thesis's values (Tables 5.2, 5.3, 5.4: ultimate success rate in percent per case, units
-per dimension and version) ship with somrl as ``somrl/data/thesis-ultimate-success-rates.csv``
-(the last row of Table 5.2, misaligned in the text, taken as 92.82, 98.70, 73.80, 86.26,
-91.38, 96.32).
+The thesis's values come from :func:`somrl.thesis.thesis_values`.
 """
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 from dataclasses import dataclass
-from importlib import resources
-from pathlib import Path
 
 import numpy as np
 
+from somrl.stats import bootstrap_ci
 from somrl.store.store import Cell
+from somrl.thesis import TABLES, VERSIONS, thesis_values
 
 __all__ = ["thesis_values", "TABLES", "CellSummary", "summarise", "bootstrap_ci", "mad", "table_csv",
            "markdown_report"]
-
-TABLES = {1: "5.2", 2: "5.3", 3: "5.4"}
-VERSIONS = range(1, 7)
-
-
-def thesis_values(path: str | Path | None = None) -> dict[tuple[int, int, int], float]:
-    """``{(case, units, version): percent}`` from the thesis CSV (the shipped copy by default)."""
-    if path is None:
-        text = resources.files("somrl.data").joinpath("thesis-ultimate-success-rates.csv").read_text()
-    else:
-        text = Path(path).read_text()
-    out = {}
-    for row in csv.DictReader(io.StringIO(text)):
-        for v in VERSIONS:
-            out[(int(row["case"]), int(row["units_per_dim"]), v)] = float(row[f"v{v}"])
-    return out
-
-
-def bootstrap_ci(values: np.ndarray, level: float = 0.95, resamples: int = 2000, seed: int = 0) -> tuple[float, float]:
-    """Percentile bootstrap interval of the mean of ``values`` (scipy.stats.bootstrap, seeded)."""
-    from scipy.stats import bootstrap
-
-    values = np.asarray(values, dtype=np.float64)
-    if values.size < 2 or np.all(values == values[0]):
-        m = float(values.mean()) if values.size else math.nan
-        return m, m
-    res = bootstrap((values,), np.mean, confidence_level=level, n_resamples=resamples, method="percentile",
-                    rng=np.random.default_rng(seed))
-    return float(res.confidence_interval.low), float(res.confidence_interval.high)
-
 
 def mad(pairs: list[tuple[float, float]]) -> float:
     """Mean absolute deviation |ours - thesis| over cells, percentage points."""

@@ -66,10 +66,6 @@ class Rig:
         return len(self.lengths) + 2
 
     @property
-    def state_names(self) -> tuple[str, ...]:
-        return ("x", "y", "theta_c") + tuple(f"theta_{k}" for k in range(1, self.n_trailers + 1))
-
-    @property
     def sequential(self) -> bool:
         return self.update == "sequential"
 

@@ -25,6 +25,7 @@ from somrl.runner.seeds import generators
 from somrl.tasks.episode import STEP_CAP, Plant, advance, begin_random
 from somrl.tasks.kernels import RUNNING, SUCCESS
 from somrl.tasks.tasks import Task, get_task
+from somrl.thesis import ULTIMATE_TRIALS, ultimate_rates
 
 __all__ = ["BatchResult", "run_batch", "run_many", "run_snapshots", "evaluate_system", "STEP_CAP"]
 
@@ -97,9 +98,9 @@ class BatchResult:
         """Percent success on each trial, averaged over runs."""
         return 100.0 * self.success.mean(axis=0)
 
-    def ultimate_success_rate(self, last: int = 50) -> float:
+    def ultimate_success_rate(self, last: int = ULTIMATE_TRIALS) -> float:
         """Mean success over the last ``last`` trials of each run, averaged over runs, percent (§5.1)."""
-        return float(100.0 * self.success[:, -min(last, self.trials):].mean())
+        return float(ultimate_rates(self.success, last).mean())
 
     def block_rates(self, block: int = 50) -> list[tuple[int, int, float]]:
         """``(first_trial, last_trial, percent)`` for consecutive blocks of trials (1-based)."""

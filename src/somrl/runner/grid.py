@@ -6,13 +6,13 @@ import time
 from collections.abc import Callable, Sequence
 
 from somrl.learner.config import LearnerConfig, checked_overrides
+from somrl.thesis import CASE_TASKS
 from somrl.runner.batch import run_batch
 from somrl.store.store import CellRequest, ResultStore
 from somrl.tasks.tasks import get_task
 
 __all__ = ["CASE_TASKS", "grid_requests", "run_grid", "parse_int_set"]
 
-CASE_TASKS = {1: "small-angles", 2: "large-angles", 3: "two-trailers"}
 """Case numbers of Tables 5.2-5.4 and their tasks (§5.1.1-5.1.3)."""
 
 

@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from somrl.files import write_atomic
+from somrl.thesis import ULTIMATE_TRIALS, ultimate_rates
 
 __all__ = ["ResultStore", "Cell", "CellRequest", "ConfigMismatch"]
 
@@ -76,11 +77,11 @@ class Cell:
     lengths: np.ndarray  # (runs, trials) int
     meta: dict
 
-    def per_run_ultimate(self, last: int = 50) -> np.ndarray:
+    def per_run_ultimate(self, last: int = ULTIMATE_TRIALS) -> np.ndarray:
         """Each run's success rate over its last ``last`` trials, percent."""
-        return 100.0 * self.success[:, -min(last, self.success.shape[1]):].mean(axis=1)
+        return ultimate_rates(self.success, last)
 
-    def ultimate_success_rate(self, last: int = 50) -> float:
+    def ultimate_success_rate(self, last: int = ULTIMATE_TRIALS) -> float:
         return float(self.per_run_ultimate(last).mean())
 
 

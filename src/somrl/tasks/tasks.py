@@ -41,7 +41,7 @@ import numpy as np
 
 from somrl.rig.rigs import ONE_TRAILER, TWO_TRAILERS, Rig
 
-__all__ = ["Task", "TASKS", "get_task", "task_names", "small_angles", "large_angles", "two_trailers"]
+__all__ = ["Task", "TASKS", "get_task", "small_angles", "large_angles", "two_trailers"]
 
 FOOT = 12.0  # inches
 
@@ -377,10 +377,6 @@ def two_trailers(start_angle: float = 6.0) -> Task:
 
 
 TASKS: dict[str, Task] = {t.name: t for t in (small_angles(), large_angles(), two_trailers())}
-
-
-def task_names() -> list[str]:
-    return list(TASKS)
 
 
 def get_task(task: str | Task) -> Task:
