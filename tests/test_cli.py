@@ -112,3 +112,43 @@ def test_grid_size_fields_are_not_overrides(tmp_path, capsys):
                  "--runs", "1", "--trials", "2", "--set", "units=3", "--no-progress"]) == 2
     err = capsys.readouterr().err.strip()
     assert "units cannot be set" in err and "\n" not in err
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["plot", "animate", "--trials", "2", "--fps", "0", "--out", "{dir}/a.gif"], "fps: must be an integer 1-50"),
+    (["plot", "partitions", "--task", "small-angles", "--slice", "10", "--out", "{dir}/p.png"],
+     "slice: only a task with three inputs has one to fix; small-angles has 2"),
+    (["plot", "partitions", "--task", "two-trailers", "--slice", "200", "--out", "{dir}/p.png"],
+     "slice: must be a hitch_2 angle in [-90, 90] degrees, got 200"),
+])
+def test_bad_figure_options_are_one_line_exit_2(tmp_path, capsys, argv, message):
+    assert main([a.replace("{dir}", str(tmp_path)) for a in argv]) == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and "\n" not in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_help_names_every_figure_and_the_set_fields(capsys):
+    assert main(["plot", "--help"]) == 0
+    out = capsys.readouterr().out
+    assert "learning curves" in out and "single runs" in out
+    assert main(["train", "--help"]) == 0
+    out = " ".join(capsys.readouterr().out.split())
+    assert "--set FIELD=VALUE" in out and "half_life" in out and "list[str]" not in out
+
+
+def test_json_floats_are_tidy(capsys):
+    assert main(["tasks", "--json"]) == 0
+    text = capsys.readouterr().out
+    assert "29.99999" not in text and '"steer_deg": 30.0' in text
+
+
+def test_evaluate_on_a_task_with_other_bounds_says_so(tmp_path, capsys):
+    path = tmp_path / "s.npz"
+    assert main(["train", "--task", "small-angles", "--runs", "1", "--trials", "3", "--save", str(path),
+                 "--no-progress"]) == 0
+    capsys.readouterr()
+    assert main(["evaluate", str(path), "--task", "large-angles", "--trials", "2"]) == 2
+    assert "bounds its inputs otherwise" in capsys.readouterr().err
+    assert main(["evaluate", str(path), "--task", "two-trailers", "--trials", "2"]) == 2
+    assert "has 3 inputs; the system" in capsys.readouterr().err

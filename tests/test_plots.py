@@ -2,9 +2,11 @@
 
 import math
 
+import gymnasium as gym
 import numpy as np
 import pytest
 
+import somrl
 from somrl.cli import main
 from somrl.learner import Agent
 from somrl.plots.trajectory import rollout, trajectory_figure
@@ -209,3 +211,48 @@ def test_curves_from_train_json(tmp_path, capsys):
     capsys.readouterr()
     assert main(["plot", "curves", str(bad), "--out", str(out)]) == 2
     assert "not the JSON output" in capsys.readouterr().err
+
+
+def test_animation_fps_is_gif_frames_per_second(tmp_path):
+    from PIL import Image
+
+    from somrl.plots.trajectory import animate_trial, rollout
+
+    agent = Agent(version=1, units=4, observation_space=gym.make(somrl.ENV_ID).observation_space, seed=0)
+    trial = rollout("small-angles", agent, seed=0, frames=True, render_size=(64, 64))
+    path = animate_trial(trial, tmp_path / "a.gif", fps=10, every=3)
+    with Image.open(path) as im:
+        assert im.info["duration"] == 100  # the first frame: 1/10 s, whatever `every` is
+
+
+def test_rgb_frames_keep_their_whole_border():
+    env = gym.make(somrl.ENV_ID, task="small-angles", render_mode="rgb_array", render_size=(160, 160))
+    env.reset(seed=0)
+    frame = env.render()
+    dark = frame.min(axis=2) < 128
+    body = slice(40, 120)
+    # the border is drawn on the right and bottom edges too, not cut off
+    assert dark[body, -4:].any(axis=1).all() and dark[-4:, body].any(axis=0).all()
+    env.close()
+
+
+def test_curve_pages_of_a_partial_store_keep_their_axis_labels(tmp_path):
+    from somrl.plots.curves import six_panel_page
+
+    import matplotlib.figure
+
+    seen = []
+    original = matplotlib.figure.Figure.savefig
+
+    def spy(fig, *a, **k):
+        seen.append([(ax.get_xlabel(), ax.get_ylabel()) for ax in fig.axes])
+        return original(fig, *a, **k)
+
+    matplotlib.figure.Figure.savefig = spy
+    try:
+        six_panel_page({1: np.ones((2, 10), dtype=bool)}, "partial", tmp_path / "p.png")
+    finally:
+        matplotlib.figure.Figure.savefig = original
+    labels = seen[0]
+    assert [x for x, _ in labels[4:]] == ["trial", "trial"]  # the bottom row, though v5 and v6 are missing
+    assert [y for _, y in labels[::2]] == ["success rate (%)"] * 3

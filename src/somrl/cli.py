@@ -57,7 +57,7 @@ def tasks(
 
     data = {name: t.summary() for name, t in TASKS.items()}
     if as_json:
-        typer.echo(json.dumps(data, indent=2))
+        typer.echo(json.dumps(_tidy(data), indent=2))
         return
     from rich.console import Console
     from rich.table import Table
@@ -101,6 +101,28 @@ def _task(name: str):
     return get_task(name)
 
 
+def _config_fields() -> str:
+    import dataclasses
+
+    from somrl.learner.config import LearnerConfig
+
+    return ", ".join(f.name for f in dataclasses.fields(LearnerConfig) if f.name not in ("version", "units"))
+
+
+_SET_FIELDS = f"Repeatable; FIELD is one of: {_config_fields()}."
+
+
+def _tidy(obj, digits: int = 10):
+    """Floats rounded for printing (``66.10000000000001`` -> ``66.1``), recursively."""
+    if isinstance(obj, float):
+        return round(obj, digits)
+    if isinstance(obj, dict):
+        return {k: _tidy(v, digits) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_tidy(v, digits) for v in obj]
+    return obj
+
+
 def _assignments(items: list[str] | None, option: str, what: str) -> dict:
     """``NAME=VALUE`` options as a dict; a value is JSON where it parses, else the bare string
     (``decay=exact``)."""
@@ -123,7 +145,8 @@ def _config(version: int, units: int, overrides: list[str] | None, task=None):
 
     from somrl.learner.config import checked_overrides
 
-    fields = {"version": version, "units": units} | checked_overrides(_assignments(overrides, "--set", "FIELD"))
+    fields = {"version": version, "units": units}
+    fields |= checked_overrides(_assignments(overrides, "--set", "FIELD"))
     config = LearnerConfig.from_dict(fields)  # validates the fields
     return config if task is None else LearnerConfig.for_task(task, **fields)
 
@@ -191,14 +214,14 @@ def train(
     runs: int = typer.Option(20, "--runs", help="Independent runs."),
     seed: int = typer.Option(0, "--seed", help="Seed of the batch (run i uses SeedSequence(seed) child i)."),
     threads: int = typer.Option(None, "--threads", help="Worker threads [default: all cores]."),
-    overrides: list[str] = typer.Option(None, "--set", help="Override a config field: --set half_life=40."),
+    overrides: list[str] = typer.Option(None, "--set", metavar="FIELD=VALUE",
+        help="Override a config field: --set half_life=40. " + _SET_FIELDS),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object instead of a table."),
     save: str = typer.Option(None, "--save", help="Write the first run's trained system to this .npz file."),
     no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
 ) -> None:
     """Train the learning system on a task: many independent runs, compiled and in parallel."""
     import time
-    from pathlib import Path
 
     t = _task(task)
     config = _config(version, units, overrides, t)
@@ -226,7 +249,7 @@ def train(
         save_system(save, config, t.input_bounds, result.first_system, task=t.name, seed=seed, run=0)
     usr = result.ultimate_success_rate()
     if as_json:
-        typer.echo(json.dumps({
+        typer.echo(json.dumps(_tidy({
             "task": t.name, "version": config.version, "units": config.units, "runs": result.runs,
             "trials": result.trials, "seed": seed, "ultimate_success_rate": usr,
             "success_rate_by_block": [{"first": a, "last": b, "percent": r} for a, b, r in result.block_rates()],
@@ -234,7 +257,7 @@ def train(
             "success_by_run": ["".join("1" if b else "0" for b in row) for row in result.success],
             "mean_trial_length": float(result.lengths.mean()), "wall_seconds": wall,
             "config": config.to_dict(),
-        }))
+        })))
         return
     from rich.console import Console
     from rich.table import Table
@@ -276,8 +299,12 @@ def evaluate(
         raise ValueError(f"trials: must be an integer >= 1, got {trials}")
     if seed < 0:
         raise ValueError(f"seed: must be an integer >= 0, got {seed}")
-    if bounds.shape != t.input_bounds.shape or not __import__("numpy").allclose(bounds, t.input_bounds):
-        raise ValueError(f"task: {t.name!r} has other inputs than the system in {file} was trained on")
+    if bounds.shape != t.input_bounds.shape:
+        raise ValueError(f"task: {t.name!r} has {t.n_inputs} inputs; the system in {file} was trained on "
+                         f"{bounds.shape[0]}")
+    if not __import__("numpy").allclose(bounds, t.input_bounds):
+        raise ValueError(f"task: {t.name!r} bounds its inputs otherwise than the task the system in {file} was "
+                         f"trained on (its partition covers other angles)")
     result = evaluate_system(t, config, system, trials, seed)
     rate = 100.0 * float(result.success.mean())
     if as_json:
@@ -299,7 +326,8 @@ def reproduce(
     seed: int = typer.Option(0, "--seed", help="Seed of every cell (run i of each cell uses child i)."),
     trials: int = typer.Option(None, "--trials", help="Trials per run [default: the task's, 500 or 1000]."),
     threads: int = typer.Option(None, "--threads", help="Worker threads [default: all cores]."),
-    overrides: list[str] = typer.Option(None, "--set", help="Override a config field in every cell."),
+    overrides: list[str] = typer.Option(None, "--set", metavar="FIELD=VALUE",
+        help="Override a config field in every cell. " + _SET_FIELDS),
     overwrite: bool = typer.Option(False, "--overwrite", help="Recompute cells stored with another request."),
     no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
 ) -> None:
@@ -483,7 +511,8 @@ def probe(
     trials: int = typer.Option(1000, "--trials", help="Start positions each sign policy is scored on."),
     runs: int = typer.Option(30, "--runs", help="Runs of the 2- and 3-unit fixed learners."),
     seed: int = typer.Option(1, "--seed", help="Seed of the policy scores and of the learners' runs."),
-    overrides: list[str] = typer.Option(None, "--set", help="Override a learner config field."),
+    overrides: list[str] = typer.Option(None, "--set", metavar="FIELD=VALUE",
+        help="Override a learner config field. " + _SET_FIELDS),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
 ) -> None:
     """Score every sign policy (2 units per input) on a task, and where the fixed learners settle."""
@@ -517,7 +546,7 @@ def probe(
                         for k, n in c.most_common(5)] for v, c in settled.items()},
     }
     if as_json:
-        typer.echo(json.dumps(data))
+        typer.echo(json.dumps(_tidy(data)))
         return
     typer.echo(f"{t.name} (case {t.case}): {len(rates)} sign policies scored on {trials} starts; "
                f"{data['policies_above_5_percent']} succeed more than 5 % of the time")
@@ -529,7 +558,8 @@ def probe(
                                                             for r in rows))
 
 
-plot_app = typer.Typer(help="Figures: trajectories, animations, partitions.", no_args_is_help=True)
+plot_app = typer.Typer(help="Figures: trajectories, animations, partitions, learning curves, size curves, "
+                                    "single runs.", no_args_is_help=True)
 app.add_typer(plot_app, name="plot")
 
 
@@ -545,7 +575,8 @@ def _trained_agent(system: str | None, task: str, version: int, units: int, tria
             raise ValueError("task: the file names no task; give --task")
         t = _task(name)
         if agent.bounds.shape != t.input_bounds.shape:
-            raise ValueError(f"task: {t.name!r} has other inputs than the system in {system}")
+            raise ValueError(f"task: {t.name!r} has {t.n_inputs} inputs; the system in {system} was trained on "
+                             f"{agent.bounds.shape[0]}")
         return agent, t
     from somrl.runner import run_batch
 
@@ -601,7 +632,8 @@ _VERSION = typer.Option(6, "--version", "-v", help="Version to train when no --s
 _UNITS = typer.Option(6, "--units", "-u", help="Units per input to train when no --system is given.")
 _TRIALS = typer.Option(None, "--trials", help="Training trials [default: the task's].")
 _SEED = typer.Option(0, "--seed", help="Training seed.")
-_SET = typer.Option(None, "--set", help="Override a config field for training.")
+_SET = typer.Option(None, "--set", metavar="FIELD=VALUE",
+    help="Override a config field for training. " + _SET_FIELDS)
 _TRIAL_SEED = typer.Option(0, "--trial-seed", help="Seed of the plotted trial's start.")
 _DIST = typer.Option(None, "--distance", help="Explicit start distance (inches).")
 _GOAL = typer.Option(None, "--goal-angle", help="Explicit start goal angle (degrees).")
@@ -633,7 +665,7 @@ def plot_animate(
     system: str = _SYSTEM, task: str = _TASK, version: int = _VERSION, units: int = _UNITS,
     trials: int = _TRIALS, seed: int = _SEED, overrides: list[str] = _SET, trial_seed: int = _TRIAL_SEED,
     distance: float = _DIST, goal_angle: float = _GOAL, hitch_angles: str = _HITCH,
-    fps: int = typer.Option(30, "--fps", help="Frames per second."),
+    fps: int = typer.Option(30, "--fps", help="GIF frames per second (1-50); each frame shows every k-th step."),
     every: int = typer.Option(2, "--every", help="Keep every k-th step's frame."),
 ) -> None:
     """One trial of a trained system as a GIF, from the environment's rgb_array frames."""
@@ -644,8 +676,10 @@ def plot_animate(
     if Path(out).suffix.lower() != ".gif":
         raise ValueError(f"out: an animation is written as .gif, got {out!r}")
     check_writable(out, "out")
-    if fps < 1 or every < 1:
-        raise ValueError("fps, every: must be integers >= 1")
+    if not 1 <= fps <= 50:
+        raise ValueError(f"fps: must be an integer 1-50 (GIF frames per second), got {fps}")
+    if every < 1:
+        raise ValueError(f"every: must be an integer >= 1, got {every}")
     agent, t = _trained_agent(system, task, version, units, trials, seed, overrides)
     trial = rollout(t, agent, seed=trial_seed, options=_start_options(distance, goal_angle, hitch_angles),
                     frames=True, render_size=(400, 400))
@@ -660,17 +694,20 @@ def plot_partitions(
     units: int = typer.Option(6, "--units", "-u", help="Units per input."),
     after: str = typer.Option("0,50,500", "--after", help="Snapshots after these trial counts."),
     seed: int = typer.Option(0, "--seed", help="Seed of the run (run 0 of this seed)."),
-    slice_at: float = typer.Option(0.0, "--slice", help="Two trailers: the hitch-2 angle of the slice (degrees)."),
-    overrides: list[str] = typer.Option(None, "--set", help="Override a config field."),
+    slice_at: float = typer.Option(None, "--slice",
+                                   help="Two trailers: the hitch-2 angle of the slice (degrees) [0]."),
+    overrides: list[str] = typer.Option(None, "--set", metavar="FIELD=VALUE",
+        help="Override a config field. " + _SET_FIELDS),
 ) -> None:
     """The partition of the input space after chosen trials, coloured by the learned action."""
-    from somrl.plots.partitions import partition_figure
+    from somrl.plots.partitions import panel_points, partition_figure
     from somrl.runner import run_snapshots
     from somrl.runner.grid import parse_int_set
 
     _check_figure_path(out)
     t = _task(task)
     config = _config(version, units, overrides, t)
+    panel_points(t, 2, slice_at)  # a bad --slice fails before training
     snaps = run_snapshots(t, config, parse_int_set(after, "after", 0, 10**6), seed=seed)
     typer.echo(str(partition_figure(t, config, snaps, out, slice_at=slice_at)))
 

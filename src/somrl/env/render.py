@@ -44,7 +44,8 @@ class Renderer:
         dpi = 100
         self.fig = Figure(figsize=(size[0] / dpi, size[1] / dpi), dpi=dpi)
         FigureCanvasAgg(self.fig)
-        self.ax = self.fig.add_axes((0.0, 0.0, 1.0, 0.93))
+        # inset by a pixel or two, so that the right and bottom edges of the frame's border are drawn
+        self.ax = self.fig.add_axes((0.004, 0.004, 0.992, 0.926))
         self.limits = (-1.0, 1.0, -1.0, 1.0)
 
     def reset(self, state: np.ndarray) -> None:

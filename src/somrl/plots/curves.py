@@ -8,7 +8,7 @@ import numpy as np
 
 from somrl.plots import save_figure
 from somrl.stats import bootstrap_interval
-from somrl.thesis import CASE_NAMES, VERSION_NAMES, thesis_values
+from somrl.thesis import CASE_NAMES, VERSION_NAMES, thesis_values, ultimate_rates
 
 __all__ = ["learning_curve_pages", "six_panel_page", "single_curve_figure", "bootstrap_band", "robot_run_figure",
            "sizes_figure"]
@@ -35,6 +35,10 @@ def six_panel_page(curves: dict[int, np.ndarray], title: str, path: Path, thesis
         ax = axes[r, c]
         ax.set_ylim(0, 100)
         ax.grid(alpha=0.3)
+        if r == 2:  # every panel of the bottom row and the left column, computed or not
+            ax.set_xlabel("trial")
+        if c == 0:
+            ax.set_ylabel("success rate (%)")
         if v not in curves:
             ax.text(0.5, 0.5, "not computed", ha="center", va="center", transform=ax.transAxes, color="grey")
             ax.set_title(f"{v}. {NAMES[v]}", fontsize=9)
@@ -44,16 +48,12 @@ def six_panel_page(curves: dict[int, np.ndarray], title: str, path: Path, thesis
         lo, hi = bootstrap_band(s)
         ax.fill_between(trials, lo, hi, color="#1f5fa8", alpha=0.25, lw=0)
         ax.plot(trials, 100 * s.mean(axis=0), lw=0.8, color="#1f5fa8")
-        ult = 100 * s[:, -50:].mean()
+        ult = float(ultimate_rates(s).mean())
         label = f"{v}. {NAMES[v]}  ({ult:.1f} %"
         if thesis and v in thesis:
             label += f"; thesis {thesis[v]:.1f} %"
             ax.axhline(thesis[v], color="#c0392b", lw=0.8, ls="--")
         ax.set_title(label + ")", fontsize=9)
-        if r == 2:
-            ax.set_xlabel("trial")
-        if c == 0:
-            ax.set_ylabel("success rate (%)")
     fig.suptitle(title, fontsize=11)
     fig.tight_layout(rect=(0, 0, 1, 0.95))
     return save_figure(fig, path)
@@ -106,7 +106,8 @@ def robot_run_figure(run_success: np.ndarray, background: np.ndarray, path: Path
             label=f"simulation, mean of {bg.shape[0]} runs")
     rates = 100 * run[: n_blocks * block].reshape(n_blocks, block).mean(axis=1)
     edges = np.arange(n_blocks + 1) * block + 0.5
-    ax.stairs(rates, edges, color="#1f5fa8", lw=1.5, label=f"this run, blocks of {block} trials")
+    ax.stairs(rates, edges, baseline=None, color="#1f5fa8", lw=1.5,  # no drop to 0 at the ends
+              label=f"this run, blocks of {block} trials")
     ax.set_ylim(0, 100)
     ax.set_xlim(0.5, max(run.shape[0], bg.shape[1]) + 0.5)
     ax.set_xlabel("trial")

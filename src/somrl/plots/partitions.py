@@ -27,12 +27,21 @@ def _edges(labels: np.ndarray) -> np.ndarray:
     return e
 
 
-def panel_points(task, resolution: int = 240, slice_at: float = 0.0):
+def panel_points(task, resolution: int = 240, slice_at: float | None = None):
     """The grid a partition panel is computed on: it spans the task's input bounds edge to edge
     (first input across, the goal angle up; for three inputs the middle one fixed at ``slice_at``
-    degrees). Returns ``(xs, ys, points)`` with points of shape (resolution**2, d)."""
+    degrees, default 0, inside its bounds). Returns ``(xs, ys, points)`` with points of shape
+    (resolution**2, d)."""
     bounds = task.input_bounds
     d = bounds.shape[0]
+    if slice_at is not None:
+        if d != 3:
+            raise ValueError(f"slice: only a task with three inputs has one to fix; {task.name} has {d}")
+        lo, hi = np.degrees(bounds[1])
+        if not (math.isfinite(slice_at) and lo <= slice_at <= hi):
+            raise ValueError(f"slice: must be a {task.input_names[1]} angle in [{lo:g}, {hi:g}] degrees, "
+                             f"got {slice_at:g}")
+    slice_at = 0.0 if slice_at is None else slice_at
     xs = np.linspace(bounds[0, 0], bounds[0, 1], resolution)
     ys = np.linspace(bounds[-1, 0], bounds[-1, 1], resolution)
     gx, gy = np.meshgrid(xs, ys)
@@ -44,7 +53,7 @@ def panel_points(task, resolution: int = 240, slice_at: float = 0.0):
     return xs, ys, pts
 
 
-def partition_figure(task, config, snaps, path: str | Path, resolution: int = 240, slice_at: float = 0.0,
+def partition_figure(task, config, snaps, path: str | Path, resolution: int = 240, slice_at: float | None = None,
                      size_per_panel: float = 3.6, dpi: int = 100) -> Path:
     """One panel per snapshot ``(trials, SystemArrays)``; written by the file's extension."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -97,7 +106,7 @@ def partition_figure(task, config, snaps, path: str | Path, resolution: int = 24
         ax.set_xlabel(f"{names[0]} angle (deg)")
         ax.set_ylabel(f"{names[-1]} angle (deg)")
         ax.set_title(f"after {trials} trials", fontsize=10)
-    sl = f", slice {names[1]} = {slice_at:g} deg" if d == 3 else ""
+    sl = f", slice {names[1]} = {slice_at or 0.0:g} deg" if d == 3 else ""
     fig.suptitle(f"{task.name}, version {config.version} ({config.partition}, {config.response}), "
                  f"{config.units} units/input{sl}", fontsize=10)
     fig.legend(handles=[Patch(color=LEFT_COLOR, label="left (w <= 0)"), Patch(color=RIGHT_COLOR, label="right (w > 0)")],

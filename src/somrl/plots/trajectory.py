@@ -88,7 +88,8 @@ def trajectory_figure(trial: Trial, path: str | Path, every: int | None = None, 
 
 
 def animate_trial(trial: Trial, path: str | Path, fps: int = 30, every: int = 2) -> Path:
-    """A GIF of the trial from the environment's frames (every ``every``-th frame, last one held)."""
+    """A GIF of the trial from the environment's frames: every ``every``-th step, shown at ``fps``
+    frames per second (GIF delays are whole hundredths of a second, so 1-50), the last frame held."""
     from PIL import Image
 
     from somrl.files import write_atomic
@@ -96,13 +97,15 @@ def animate_trial(trial: Trial, path: str | Path, fps: int = 30, every: int = 2)
     path = Path(path)
     if path.suffix.lower() != ".gif":
         raise ValueError(f"out: an animation is written as .gif, got {path.name!r}")
+    if not (isinstance(fps, int) and 1 <= fps <= 50):
+        raise ValueError(f"fps: must be an integer 1-50 (GIF frames per second), got {fps!r}")
     if not trial.frames:
         raise ValueError("trial: has no frames; roll it out with frames=True")
     picked = trial.frames[::every]
     if picked[-1] is not trial.frames[-1]:
         picked.append(trial.frames[-1])
     images = [Image.fromarray(f) for f in picked]
-    durations = [int(1000 * every / fps)] * (len(images) - 1) + [1500]
+    durations = [10 * round(100 / fps)] * (len(images) - 1) + [1500]  # milliseconds, in steps of 10
     buf = io.BytesIO()
     images[0].save(buf, format="GIF", save_all=True, append_images=images[1:], duration=durations, loop=0)
     write_atomic(path, buf.getvalue())

@@ -80,7 +80,11 @@ def markdown_report(summary: dict, title: str = "Chapter 5 reproduction") -> str
         runs = sorted({summary[k].runs for k in keys})
         out.append(f"## Table {table} — case {case}")
         out.append("")
-        out.append(f"MAD over {n} cells: **{m:.2f} pp**; runs per cell: {', '.join(map(str, runs))}.")
+        if n:
+            out.append(f"MAD over {n} cells: **{m:.2f} pp**; runs per cell: {', '.join(map(str, runs))}.")
+        else:
+            out.append(f"No cell here has a value in the thesis's table (no MAD); runs per cell: "
+                       f"{', '.join(map(str, runs))}.")
         out.append("")
         out.append("| units | " + " | ".join(f"v{v}" for v in VERSIONS) + " |")
         out.append("|---|" + "---|" * 6)
