@@ -16,11 +16,16 @@ from somrl.cli import main
 from somrl.learner import LearnerConfig
 from somrl.report import bootstrap_ci, mad, markdown_report, summarise, table_csv, thesis_values
 from somrl.runner.grid import grid_requests, parse_int_set, run_grid
-from somrl.store import ConfigMismatch, ResultStore
+from somrl.store import ResultStore
 
 
 def _small(seed=0, **over):
     return grid_requests([1], [2, 3], [1, 4], runs=2, seed=seed, trials=20, overrides=over or None)
+
+
+def _keys(requests):
+    """``{(units, version): key}`` of a list of requests."""
+    return {(r.units, r.version): r.key for r in requests}
 
 
 def test_resume_redoes_only_unfinished_cells(tmp_path):
@@ -28,16 +33,17 @@ def test_resume_redoes_only_unfinished_cells(tmp_path):
     computed, reused = run_grid(store, _small(), threads=1)
     assert len(computed) == 4 and reused == []
     cells_dir = tmp_path / "s" / "cells"
+    k = _keys(_small())
     # a crash after the .npz and before the .json: that cell is redone, the rest reused
-    (cells_dir / "case1-u02-v4.json").unlink()
+    (cells_dir / f"{k[2, 4]}.json").unlink()
     # a crash that left a half-written, corrupt .npz behind a stale marker: redone too
-    npz = cells_dir / "case1-u03-v1.npz"
+    npz = cells_dir / f"{k[3, 1]}.npz"
     npz.write_bytes(npz.read_bytes()[:50])
-    (cells_dir / ".case1-u03-v4.npz.123.tmp").write_bytes(b"partial")
+    (cells_dir / f".{k[3, 4]}.npz.123.tmp").write_bytes(b"partial")
     store2 = ResultStore(tmp_path / "s")
     computed, reused = run_grid(store2, _small(), threads=1)
-    assert sorted(computed) == ["case1-u02-v4", "case1-u03-v1"]
-    assert sorted(reused) == ["case1-u02-v1", "case1-u03-v4"]
+    assert sorted(computed) == sorted([k[2, 4], k[3, 1]])
+    assert sorted(reused) == sorted([k[2, 1], k[3, 4]])
     assert not list(cells_dir.glob(".*.tmp"))
     # the redone cells equal a fresh computation (results depend on the request alone)
     fresh = ResultStore(tmp_path / "fresh")
@@ -50,30 +56,71 @@ def test_resume_redoes_only_unfinished_cells(tmp_path):
         np.testing.assert_array_equal(a[k].lengths, b[k].lengths)
 
 
-def test_changed_config_is_detected(tmp_path):
+def test_a_changed_request_is_another_cell_and_a_report_does_not_mix_them(tmp_path, capsys):
     store = ResultStore(tmp_path / "s")
     run_grid(store, _small(), threads=1)
     default = LearnerConfig().half_life
-    with pytest.raises(ConfigMismatch, match=rf"cell case1-u02-v1: .*config\.half_life: stored {default}, requested 10"):
-        run_grid(store, _small(half_life=10), threads=1)
-    with pytest.raises(ConfigMismatch, match="seed"):
-        run_grid(store, _small(seed=5), threads=1)
-    # nothing was recomputed by the refused requests
-    assert {c.request.config["half_life"] for c in store.cells()} == {default}
-    computed, _ = run_grid(store, _small(half_life=10), threads=1, overwrite=True)
-    assert len(computed) == 4
-    assert {c.request.config["half_life"] for c in store.cells()} == {10}
-
-
-def test_cli_mismatch_is_one_line_exit_2(tmp_path, capsys):
-    out = str(tmp_path / "s")
-    args = ["reproduce", "--out", out, "--case", "1", "--units", "2", "--versions", "1", "--runs", "1",
-            "--trials", "5", "--no-progress"]
-    assert main(args) == 0
-    capsys.readouterr()
-    assert main(args + ["--set", "saturation=2000"]) == 2
+    computed, reused = run_grid(store, _small(half_life=10), threads=1)
+    assert len(computed) == 4 and reused == []
+    computed, reused = run_grid(store, _small(seed=5), threads=1)
+    assert len(computed) == 4 and reused == []
+    assert sorted(c.request.config["half_life"] for c in store.cells()) == sorted([default] * 8 + [10] * 4)
+    # nothing was recomputed, and every cell's key names its position and hashes its request
+    assert set(_keys(_small()).values()) < {c.request.key for c in store.cells()}
+    assert main(["report", str(tmp_path / "s"), "--out", str(tmp_path / "r"), "--no-curves"]) == 2
     err = capsys.readouterr().err.strip()
-    assert err.startswith("somrl: error: cell case1-u02-v1") and "\n" not in err
+    assert "two cells for case 1, 2 units, version 1" in err and "report one grid per store" in err
+    assert "\n" not in err
+
+
+def test_request_round_trip_and_key_stability():
+    from somrl.store.store import CellRequest
+    from somrl.tasks import TASKS, Task
+
+    for t in TASKS.values():
+        for task in (t, t.with_readings(success_test="point", rig_update="sequential").replace(sensor_noise=1.5)):
+            assert Task.from_dict(json.loads(json.dumps(task.to_dict()))) == task
+    (req,) = grid_requests([1], [8], [6], runs=100, seed=0)
+    again = CellRequest.from_dict(json.loads(json.dumps(req.as_dict())))
+    assert again == req and again.key == req.key
+    # the key of the thesis's case-1 cell at 8 units, version 6, with today's defaults: a change to
+    # the request's encoding (or to a default) shows up here
+    assert req.key.startswith("small-angles-hougen-v6-u08-") and len(req.key.rsplit("-", 1)[1]) == 12
+    assert req.key == CellRequest(req.task, dict(req.config), 100, req.trials, 0).key
+    assert req.key != CellRequest(req.task, req.config | {"half_life": 1}, 100, req.trials, 0).key
+    with pytest.raises(ValueError, match="method: must be one of hougen"):
+        CellRequest(req.task, req.config, 1, 1, 0, method="ppo")
+
+
+def test_a_somrl_0_1_store_is_refused_with_the_command_that_upgrades_it(tmp_path, capsys):
+    from somrl.tasks import get_task
+
+    out = tmp_path / "s"
+    store = ResultStore(out)
+    run_grid(store, _small(), threads=1)
+    before = {(c.request.units, c.request.version): c.success.copy() for c in store.cells()}
+    # rewrite the store as somrl 0.1 wrote it: cells named by grid position, the task as its summary
+    for meta_path in list((out / "cells").glob("*.json")):
+        meta = json.loads(meta_path.read_text())
+        r = meta["request"]
+        name = f"case1-u{r['config']['units']:02d}-v{r['config']['version']}"
+        meta["format_version"] = 1
+        meta["request"] = {"case": 1, "task": get_task("small-angles").summary(), "config": r["config"],
+                           "runs": r["runs"], "trials": r["trials"], "seed": r["seed"]}
+        meta_path.with_suffix(".npz").rename(out / "cells" / f"{name}.npz")
+        (out / "cells" / f"{name}.json").write_text(json.dumps(meta))
+        meta_path.unlink()
+    assert main(["report", str(out), "--no-curves"]) == 2
+    err = capsys.readouterr().err
+    assert "written by somrl 0.1" in err and f"somrl upgrade-store {out}" in err
+    assert main(["upgrade-store", str(out)]) == 0
+    assert "4 cells" in capsys.readouterr().out
+    store = ResultStore(out, create=False)
+    assert {(c.request.units, c.request.version): c.success for c in store.cells()}.keys() == before.keys()
+    for c in store.cells():
+        np.testing.assert_array_equal(c.success, before[(c.request.units, c.request.version)])
+    computed, reused = run_grid(store, _small(), threads=1)  # the upgraded cells are the requests' cells
+    assert computed == [] and len(reused) == 4
 
 
 @pytest.mark.parametrize("args, field", [
@@ -142,7 +189,7 @@ def test_summary_and_markdown_from_synthetic_cells():
     for v in (1, 2):
         success = np.zeros((4, 100), dtype=bool)
         success[:, -50:] = [[True] * 50, [True] * 25 + [False] * 25, [False] * 50, [True] * 50]  # 62.5 %
-        req = CellRequest(2, {}, {"units": 8, "version": v}, 4, 100, 0)
+        req = CellRequest({"name": "large-angles", "case": 2}, {"units": 8, "version": v}, 4, 100, 0)
         cells.append(Cell(req, success, np.ones((4, 100), dtype=np.int32), {}))
     s = summarise(cells)
     assert s[(2, 8, 1)].ours == pytest.approx(62.5)
@@ -171,7 +218,8 @@ def test_small_grid_end_to_end(tmp_path, capsys):
     assert main(["report", str(out)]) == 0
     for table in ("5.2", "5.3", "5.4"):
         assert (out / f"table-{table}.csv").exists()
-    meta = json.loads((out / "cells" / "case3-u03-v6.json").read_text())
+    (path,) = (out / "cells").glob("two-trailers-hougen-v6-u03-*.json")
+    meta = json.loads(path.read_text())
     assert meta["request"]["trials"] == 1000 and meta["request"]["runs"] == 2
     assert meta["request"]["config"]["version"] == 6 and "somrl_version" in meta
     assert len(list((out / "curves").glob("*.png"))) == 6
@@ -212,31 +260,32 @@ def test_damaged_cells_are_named_by_report_plot_and_reproduce(tmp_path, capsys):
             "--trials", "20", "--no-progress", "--threads", "1"]
     assert main(argv) == 0
     cells_dir = out / "cells"
-    npz = cells_dir / "case1-u03-v1.npz"
+    k = _keys(grid_requests([1], [2, 3], [1, 4], runs=2, seed=0, trials=20))
+    npz = cells_dir / f"{k[3, 1]}.npz"
     npz.write_bytes(npz.read_bytes()[:50])  # truncated
-    (cells_dir / "case1-u02-v4.json").write_text("{not json")  # garbage
+    (cells_dir / f"{k[2, 4]}.json").write_text("{not json")  # garbage
     store = ResultStore(out, create=False)
     assert dict(store.damaged()) == {
-        "case1-u02-v4": "its .json is not valid JSON",
-        "case1-u03-v1": "its .npz does not match the checksum in its .json (truncated or changed)",
+        k[2, 4]: "its .json is not valid JSON",
+        k[3, 1]: "its .npz does not match the checksum in its .json (truncated or changed)",
     }
     capsys.readouterr()
     # report refuses, naming both; --allow-missing reports the rest
     assert main(["report", str(out), "--out", str(tmp_path / "r"), "--no-curves"]) == 2
     err = capsys.readouterr().err.strip()
-    assert "\n" not in err and "2 damaged cell(s)" in err and "case1-u02-v4" in err and "case1-u03-v1" in err
+    assert "\n" not in err and "2 damaged cell(s)" in err and k[2, 4] in err and k[3, 1] in err
     assert not (tmp_path / "r").exists()
     assert main(["report", str(out), "--out", str(tmp_path / "r"), "--no-curves", "--allow-missing"]) == 0
     capsys.readouterr()
     # plot run on a damaged cell names it
     assert main(["plot", "run", str(out), "--case", "1", "--units", "3", "--version", "1",
                  "--out", str(tmp_path / "run.png")]) == 2
-    assert "cell case1-u03-v1 is damaged" in capsys.readouterr().err
+    assert f"cell {k[3, 1]} is damaged" in capsys.readouterr().err
     # reproduce says which cells it recomputes and why, and then the store is whole again
     assert main(argv) == 0
     err = capsys.readouterr().err
-    assert "recomputing cell case1-u02-v4: its .json is not valid JSON" in err
-    assert "recomputing cell case1-u03-v1: its .npz does not match" in err
+    assert f"recomputing cell {k[2, 4]}: its .json is not valid JSON" in err
+    assert f"recomputing cell {k[3, 1]}: its .npz does not match" in err
     assert store.damaged() == [] and len(store.cells()) == 4
 
 

@@ -328,7 +328,7 @@ def reproduce(
     threads: int = typer.Option(None, "--threads", help="Worker threads [default: all cores]."),
     overrides: list[str] = typer.Option(None, "--set", metavar="FIELD=VALUE",
         help="Override a config field in every cell. " + _SET_FIELDS),
-    overwrite: bool = typer.Option(False, "--overwrite", help="Recompute cells stored with another request."),
+    overwrite: bool = typer.Option(False, "--overwrite", help="Recompute the requested cells even if finished."),
     no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
 ) -> None:
     """Run the Chapter 5 grid (cases x units x versions) into a resumable result store."""
@@ -382,6 +382,21 @@ def reproduce(
 
 def _override_keys(overrides: list[str] | None) -> set[str]:
     return {item.partition("=")[0] for item in overrides or []}
+
+
+@app.command("upgrade-store")
+def upgrade_store(
+    store_dir: str = typer.Argument(..., help="A result store written by somrl 0.1 (cells named caseN-uUU-vV)."),
+) -> None:
+    """Convert a somrl 0.1 result store in place to cells keyed by their whole request."""
+    from somrl.store.store import upgrade
+    from somrl.tasks import get_task
+    from somrl.thesis import CASE_TASKS
+
+    tasks = {case: (get_task(name).to_dict(), get_task(name).summary()) for case, name in CASE_TASKS.items()}
+    done = upgrade(store_dir, tasks)
+    typer.echo(f"{len(done)} cells of {store_dir} keyed by their request" + (f" (e.g. {done[0][0]} -> {done[0][1]})"
+                                                                             if done else ""))
 
 
 @app.command()
@@ -600,13 +615,15 @@ def _check_figure_path(out: str) -> None:
 def _store_cells(store_dir: str, **key) -> list:
     """The finished cells of a store whose request matches ``key`` (case, units, version)."""
     from somrl.store import ResultStore
+    from somrl.thesis import CASE_TASKS
 
     store = ResultStore(store_dir, create=False)
     for k, reason in store.damaged():
-        m = re.fullmatch(r"case(\d+)-u(\d+)-v(\d+)", k)
+        m = re.fullmatch(r"(.+)-[a-z]+-v(\d+)-u(\d+)-[0-9a-f]{12}", k)
         if m is None:
             continue
-        case, units, version = (int(x) for x in m.groups())
+        name, version, units = m.group(1), int(m.group(2)), int(m.group(3))
+        case = {t: c for c, t in CASE_TASKS.items()}.get(name, 0)
         if all({"case": case, "units": units, "version": version}[f] == v for f, v in key.items()):
             raise ValueError(f"store: cell {k} is damaged ({reason}); `somrl reproduce` recomputes it")
     return [c for c in store.cells() if all(getattr(c.request, k) == v for k, v in key.items())]

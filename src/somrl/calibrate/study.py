@@ -169,7 +169,7 @@ def score_point(point: Point, spec: StudySpec, runs: int | None = None, seed: in
     target = spec.target_values
     cells = []
     for (case, units, version), (task, config, *_), res in zip(keys, batches, results):
-        req = CellRequest(case, task.summary(), config.to_dict(), runs, res.trials, seed)
+        req = CellRequest(task.to_dict(), config.to_dict(), runs, res.trials, seed)
         cells.append(Cell(req, res.success, res.lengths, {}))
     summary = summarise(cells, target, intervals=False)
     rates = {k: s.ours for k, s in summary.items()}

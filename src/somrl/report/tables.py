@@ -44,10 +44,15 @@ def summarise(cells: list[Cell], thesis: dict | None = None, intervals: bool = T
     """One :class:`CellSummary` per cell; ``intervals=False`` skips the bootstrap (ci = nan)."""
     thesis = thesis_values() if thesis is None else thesis
     out = {}
+    seen: dict[tuple[int, int, int], str] = {}
     for c in cells:
         r = c.request
         per_run = c.per_run_ultimate()
         key = (r.case, r.units, r.version)
+        if key in seen:
+            raise ValueError(f"store: two cells for case {key[0]}, {key[1]} units, version {key[2]} "
+                             f"({seen[key]} and {r.key}: other requests); report one grid per store")
+        seen[key] = r.key
         ci = bootstrap_ci(per_run) if intervals else (math.nan, math.nan)
         out[key] = CellSummary(r.case, r.units, r.version, r.runs, float(per_run.mean()), ci, thesis.get(key))
     return out

@@ -6,10 +6,10 @@ import time
 from collections.abc import Callable, Sequence
 
 from somrl.learner.config import LearnerConfig, checked_overrides
-from somrl.thesis import CASE_TASKS
 from somrl.runner.batch import run_batch
 from somrl.store.store import CellRequest, ResultStore
-from somrl.tasks.tasks import get_task
+from somrl.tasks.tasks import Task, get_task
+from somrl.thesis import CASE_TASKS
 
 __all__ = ["CASE_TASKS", "grid_requests", "run_grid", "parse_int_set"]
 
@@ -63,7 +63,7 @@ def grid_requests(
         for u in units:
             for v in versions:
                 cfg = LearnerConfig.for_task(task, version=v, units=u, **(overrides or {}))
-                out.append(CellRequest(case, task.summary(), cfg.to_dict(), runs,
+                out.append(CellRequest(task.to_dict(), cfg.to_dict(), runs,
                                        task.trials if trials is None else trials, seed))
     return out
 
@@ -80,16 +80,14 @@ def run_grid(
     """Compute every request not already finished in ``store``; return (computed, reused) keys.
 
     All requests are checked first, so a stored cell with another request stops the grid
-    before anything is computed (:class:`somrl.store.ConfigMismatch`), unless ``overwrite``.
+    before anything is computed (:class:`somrl.store.ConfigMismatch`). ``overwrite`` recomputes
+    finished cells too.
     Damaged cells are recomputed; ``on_damaged`` gets their ``(key, reason)`` first.
     """
     todo, reused, damaged = [], [], []
     for req in requests:
-        try:
-            state = store.status(req)
-        except ValueError:
-            if not overwrite:
-                raise
+        state = store.status(req)
+        if overwrite and state == "finished":
             state = "missing"
         if state == "damaged":
             damaged.append((req.key, store.diagnose(req.key)[1]))
@@ -99,7 +97,7 @@ def run_grid(
     if on_start:
         on_start(todo)
     for req in todo:
-        task = get_task(CASE_TASKS[req.case])
+        task = Task.from_dict(req.task)
         cfg = LearnerConfig.from_dict(req.config)
         t0 = time.perf_counter()
         result = run_batch(task, cfg, runs=req.runs, trials=req.trials, seed=req.seed, threads=threads,

@@ -1,18 +1,23 @@
-"""The result store of the Chapter 5 grid: one cell per (case, units, version).
+"""The result store: one cell per request (a task, a method and its configuration, runs, trials
+and seed), keyed by a readable prefix and a hash of the whole request.
 
 Layout of a store folder::
 
-    DIR/cells/case1-u08-v3.npz    success bits (runs x trials, bool) and trial lengths (int32)
-    DIR/cells/case1-u08-v3.json   the request (task, config, runs, trials, seed), versions,
-                                  wall time and the SHA-256 of the .npz; written last
+    DIR/cells/small-angles-hougen-v3-u08-3f9a1c2b7d4e.npz   success bits (runs x trials, bool) and
+                                                            trial lengths (int32)
+    DIR/cells/small-angles-hougen-v3-u08-3f9a1c2b7d4e.json  the request, versions, wall time and the
+                                                            SHA-256 of the .npz; written last
 
 Both files are written atomically (a temporary file in the same folder, then a rename), the
 .npz first. A cell is *finished* only when its .json exists, parses, and names an .npz whose
 hash matches; a crash at any moment (even ``kill -9``) leaves at most an .npz without a .json
 or a stray temporary file, and the cell is computed again; a cell whose files are damaged
 (garbage .json, truncated .npz) is named by :meth:`ResultStore.damaged` and recomputed by the
-grid with a word saying why. A finished cell whose stored
-request differs from the one asked for is never reused silently: :class:`ConfigMismatch`.
+grid with a word saying why. Two requests that differ in anything are two cells; the Chapter 5
+grid is one list of requests (:func:`somrl.runner.grid.grid_requests`), and a report selects
+its cells by case, size and version, refusing a store that holds two cells for one position.
+A store written by somrl 0.1 (cells named ``caseN-uUU-vV``) is refused with the command that
+converts it (:func:`upgrade`).
 """
 
 from __future__ import annotations
@@ -20,6 +25,7 @@ from __future__ import annotations
 import hashlib
 import io
 import json
+import os
 import platform
 import time
 from dataclasses import dataclass
@@ -30,26 +36,45 @@ import numpy as np
 from somrl.files import write_atomic
 from somrl.thesis import ULTIMATE_TRIALS, ultimate_rates
 
-__all__ = ["ResultStore", "Cell", "CellRequest", "ConfigMismatch"]
+__all__ = ["ResultStore", "Cell", "CellRequest", "ConfigMismatch", "METHODS", "upgrade"]
 
 FORMAT = "somrl-cell"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+"""2: cells keyed by a hash of the whole request (task, method, config, runs, trials, seed).
+1 (somrl 0.1): cells named ``caseN-uUU-vV`` after the grid position; read by :func:`upgrade`."""
+
+METHODS = ("hougen",)
+"""The learning methods a request can name (the thesis's system; other methods later)."""
 
 
 class ConfigMismatch(ValueError):
     """A finished cell was computed with another request than the one asked for."""
 
 
+def _canonical(obj) -> str:
+    return json.dumps(obj, sort_keys=True, separators=(",", ":"))
+
+
 @dataclass(frozen=True)
 class CellRequest:
-    """Everything that determines a cell's results."""
+    """Everything that determines a cell's results: the task (``Task.to_dict()``), the method and
+    its configuration (``"hougen"``: ``LearnerConfig.to_dict()``), runs, trials and seed."""
 
-    case: int
-    task: dict  # Task.summary()
-    config: dict  # LearnerConfig.to_dict()
+    task: dict
+    config: dict
     runs: int
     trials: int
     seed: int
+    method: str = "hougen"
+
+    def __post_init__(self) -> None:
+        if self.method not in METHODS:
+            raise ValueError(f"method: must be one of {', '.join(METHODS)}, got {self.method!r}")
+
+    @property
+    def case(self) -> int:
+        """The task's case in Tables 5.2-5.4 (0 for a task outside them)."""
+        return int(self.task.get("case", 0))
 
     @property
     def units(self) -> int:
@@ -60,12 +85,22 @@ class CellRequest:
         return int(self.config["version"])
 
     @property
+    def digest(self) -> str:
+        """SHA-256 of the request in canonical JSON (sorted keys, no spaces)."""
+        return hashlib.sha256(_canonical(json.loads(json.dumps(self.as_dict()))).encode()).hexdigest()
+
+    @property
     def key(self) -> str:
-        return cell_key(self.case, self.units, self.version)
+        """A readable prefix and 12 hex digits of :attr:`digest`: ``small-angles-hougen-v6-u08-3f9a...``."""
+        return f"{self.task.get('name', 'task')}-{self.method}-v{self.version}-u{self.units:02d}-{self.digest[:12]}"
 
     def as_dict(self) -> dict:
-        return {"case": self.case, "task": self.task, "config": self.config, "runs": self.runs,
+        return {"task": self.task, "method": self.method, "config": self.config, "runs": self.runs,
                 "trials": self.trials, "seed": self.seed}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> CellRequest:
+        return cls(d["task"], d["config"], int(d["runs"]), int(d["trials"]), int(d["seed"]), d.get("method", "hougen"))
 
 
 @dataclass
@@ -83,11 +118,6 @@ class Cell:
 
     def ultimate_success_rate(self, last: int = ULTIMATE_TRIALS) -> float:
         return float(self.per_run_ultimate(last).mean())
-
-
-def cell_key(case: int, units: int, version: int) -> str:
-    """The file name of a cell: ``case1-u08-v3``."""
-    return f"case{case}-u{units:02d}-v{version}"
 
 
 def _sha256(path: Path) -> str:
@@ -123,6 +153,9 @@ class ResultStore:
                 stray.unlink(missing_ok=True)
         elif not self.cells_dir.is_dir():
             raise ValueError(f"dir: {self.root} is not a somrl result store (no cells/ folder)")
+        if next(self.cells_dir.glob("case*-u*-v*.json"), None) is not None:
+            raise ValueError(f"store: {self.root} was written by somrl 0.1 (cells named by grid position, "
+                             f"format 1); `somrl upgrade-store {self.root}` converts it in place")
 
     def _paths(self, key: str) -> tuple[Path, Path]:
         return self.cells_dir / f"{key}.npz", self.cells_dir / f"{key}.json"
@@ -139,6 +172,8 @@ class ResultStore:
             return "damaged", "its .json is not valid JSON"
         if not isinstance(meta, dict) or meta.get("format") != FORMAT or "request" not in meta:
             return "damaged", "its .json is not a somrl cell"
+        if meta.get("format_version") != FORMAT_VERSION:
+            return "damaged", f"its .json has format version {meta.get('format_version')!r}, not {FORMAT_VERSION}"
         if not npz.exists():
             return "damaged", "its .npz is missing"
         if meta.get("npz_sha256") != _sha256(npz):
@@ -147,7 +182,7 @@ class ResultStore:
 
     def damaged(self) -> list[tuple[str, str]]:
         """``(key, reason)`` of every cell whose files exist but cannot be read as a finished cell."""
-        keys = sorted({p.stem for p in self.cells_dir.glob("case*-u*-v*.json")})
+        keys = sorted({p.stem for p in self.cells_dir.glob("[!.]*.json")})
         out = []
         for key in keys:
             state, reason = self.diagnose(key)
@@ -210,7 +245,7 @@ class ResultStore:
     def cells(self) -> list[Cell]:
         """Every finished cell in the store, in key order (:meth:`damaged` lists the others)."""
         out = []
-        for meta_path in sorted(self.cells_dir.glob("case*-u*-v*.json")):
+        for meta_path in sorted(self.cells_dir.glob("[!.]*.json")):
             if self.diagnose(meta_path.stem)[0] != "finished":
                 continue
             meta = self._read_meta(meta_path)
@@ -219,7 +254,36 @@ class ResultStore:
                     success, lengths = np.array(z["success"]), np.array(z["lengths"])
             except (OSError, ValueError, KeyError):  # a matching checksum over a file that is not ours
                 continue
-            r = meta["request"]
-            req = CellRequest(int(r["case"]), r["task"], r["config"], int(r["runs"]), int(r["trials"]), int(r["seed"]))
-            out.append(Cell(req, success, lengths, meta))
+            out.append(Cell(CellRequest.from_dict(meta["request"]), success, lengths, meta))
         return out
+
+
+def upgrade(root: str | Path, tasks: dict[int, tuple[dict, dict]]) -> list[tuple[str, str]]:
+    """Convert a somrl 0.1 store (format 1) in place: each ``caseN-uUU-vV`` cell gets the key of
+    its whole request. A format-1 request named its task by case and a summary; ``tasks`` maps a
+    case to ``(Task.to_dict(), Task.summary())`` of the task it must have been, and a cell whose
+    stored summary differs is refused. Returns ``(old, new)`` names; the .npz files are renamed,
+    not rewritten."""
+    cells_dir = Path(root) / "cells"
+    if not cells_dir.is_dir():
+        raise ValueError(f"dir: {root} is not a somrl result store (no cells/ folder)")
+    done = []
+    for meta_path in sorted(cells_dir.glob("case*-u*-v*.json")):
+        meta = json.loads(meta_path.read_text())
+        old = meta["request"]
+        npz = meta_path.with_suffix(".npz")
+        if meta.get("format_version") != 1 or not npz.exists() or meta.get("npz_sha256") != _sha256(npz):
+            raise ValueError(f"store: cell {meta_path.stem} is not a finished format-1 cell; delete it and "
+                             f"recompute it with `somrl reproduce`")
+        full, summary = tasks.get(int(old["case"]), (None, None))
+        if full is None or json.loads(json.dumps(summary)) != old["task"]:
+            raise ValueError(f"store: cell {meta_path.stem} was computed on a task that somrl no longer has "
+                             f"(its summary differs); recompute it with `somrl reproduce`")
+        req = CellRequest(full, old["config"], int(old["runs"]), int(old["trials"]), int(old["seed"]))
+        new_npz, new_meta = cells_dir / f"{req.key}.npz", cells_dir / f"{req.key}.json"
+        os.replace(npz, new_npz)
+        meta.update(format_version=FORMAT_VERSION, request=req.as_dict(), upgraded_from=meta_path.stem)
+        write_atomic(new_meta, (json.dumps(meta, indent=1) + "\n").encode())
+        meta_path.unlink()
+        done.append((meta_path.stem, req.key))
+    return done

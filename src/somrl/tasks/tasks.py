@@ -282,6 +282,37 @@ class Task:
             changes["rig"] = dataclasses.replace(task.rig, update=rig_update)
         return task.replace(**changes) if changes else task
 
+    def to_dict(self) -> dict:
+        """Every field as plain data (JSON-ready, lossless): :meth:`from_dict` gives the task back."""
+        d = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        d["rig"] = dataclasses.asdict(self.rig)
+        d["rig"]["lengths"] = list(self.rig.lengths)
+        d["distance_range"] = list(self.distance_range)
+        d["goal_angle_range"] = list(self.goal_angle_range)
+        d["hitch_angle_ranges"] = [list(r) for r in self.hitch_angle_ranges]
+        return d
+
+    @classmethod
+    def from_dict(cls, data: dict) -> Task:
+        """The task of :meth:`to_dict` (validated as any task)."""
+        if not isinstance(data, dict):
+            raise ValueError(f"task: must be a mapping of Task fields, got {type(data).__name__}")
+        names = {f.name for f in dataclasses.fields(cls)}
+        unknown = set(data) - names
+        if unknown:
+            raise ValueError(f"task: unknown field(s) {sorted(unknown)}; allowed: {', '.join(sorted(names))}")
+        d = dict(data)
+        try:
+            rig = dict(d["rig"])
+            rig["lengths"] = tuple(float(x) for x in rig["lengths"])
+            d["rig"] = Rig(**rig)
+            d["distance_range"] = tuple(d["distance_range"])
+            d["goal_angle_range"] = tuple(d["goal_angle_range"])
+            d["hitch_angle_ranges"] = tuple(tuple(r) for r in d["hitch_angle_ranges"])
+        except (KeyError, TypeError) as e:
+            raise ValueError(f"task: not a task description ({e})") from None
+        return cls(**d)
+
     def summary(self) -> dict:
         """Plain-data description (degrees and inches), as printed by ``somrl tasks``."""
         return {
