@@ -225,14 +225,9 @@ def train(
 
     t = _task(task)
     config = _config(version, units, overrides, t)
-    if trials is not None and trials < 1:
-        raise ValueError(f"trials: must be an integer >= 1, got {trials}")
-    if runs < 1:
-        raise ValueError(f"runs: must be an integer >= 1, got {runs}")
-    if threads is not None and threads < 1:
-        raise ValueError(f"threads: must be an integer >= 1, got {threads}")
-    if seed < 0:
-        raise ValueError(f"seed: must be an integer >= 0, got {seed}")
+    from somrl.runner.batch import check_run_arguments
+
+    check_run_arguments(runs, trials, threads, seed)  # before anything is trained
     if save is not None:
         check_writable(save, "save")
     from somrl.runner import run_batch
@@ -287,7 +282,7 @@ def evaluate(
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
 ) -> None:
     """Run a saved system on a task without learning and report its success rate."""
-    from somrl.learner.agent import load_system
+    from somrl.learner.agent import check_fits, load_system
     from somrl.runner import evaluate_system
 
     config, bounds, system, meta = load_system(file)
@@ -295,16 +290,7 @@ def evaluate(
     if name is None:
         raise ValueError("task: the file names no task; give --task")
     t = _task(name)
-    if trials < 1:
-        raise ValueError(f"trials: must be an integer >= 1, got {trials}")
-    if seed < 0:
-        raise ValueError(f"seed: must be an integer >= 0, got {seed}")
-    if bounds.shape != t.input_bounds.shape:
-        raise ValueError(f"task: {t.name!r} has {t.n_inputs} inputs; the system in {file} was trained on "
-                         f"{bounds.shape[0]}")
-    if not __import__("numpy").allclose(bounds, t.input_bounds):
-        raise ValueError(f"task: {t.name!r} bounds its inputs otherwise than the task the system in {file} was "
-                         f"trained on (its partition covers other angles)")
+    check_fits(bounds, t, file)
     result = evaluate_system(t, config, system, trials, seed)
     rate = 100.0 * float(result.success.mean())
     if as_json:
@@ -340,8 +326,9 @@ def reproduce(
     cases = parse_int_set(case, "case", 1, 3)
     unit_list = parse_int_set(units, "units", 2, 1000)
     version_list = parse_int_set(versions, "versions", 1, 6)
-    if threads is not None and threads < 1:
-        raise ValueError(f"threads: must be an integer >= 1, got {threads}")
+    from somrl.runner.batch import check_run_arguments
+
+    check_run_arguments(threads=threads)
     extra = _config(1, 2, overrides).to_dict()
     extra = {k: v for k, v in extra.items() if k not in ("version", "units") and k in _override_keys(overrides)}
     requests = grid_requests(cases, unit_list, version_list, runs, seed, trials, extra)
@@ -537,8 +524,9 @@ def probe(
     from somrl.runner import run_batch
     from somrl.runner.probe import policy_label, settled_policies, sign_policy_rates
 
-    if trials < 1 or runs < 1:
-        raise ValueError("trials, runs: must be integers >= 1")
+    from somrl.runner.batch import check_run_arguments
+
+    check_run_arguments(runs, trials, seed=seed)
     t = _task(task).with_readings(success, failure_hitches, update, start_angle)
     d = t.n_inputs
     rates = sign_policy_rates(t, trials, seed)
@@ -582,6 +570,7 @@ def _trained_agent(system: str | None, task: str, version: int, units: int, tria
                    overrides: list[str] | None):
     """The agent to plot: a saved system, or the first run of a fresh `train` with these options."""
     from somrl.learner import Agent
+    from somrl.learner.agent import check_fits
 
     if system is not None:
         agent = Agent.load(system)
@@ -589,9 +578,7 @@ def _trained_agent(system: str | None, task: str, version: int, units: int, tria
         if name is None:
             raise ValueError("task: the file names no task; give --task")
         t = _task(name)
-        if agent.bounds.shape != t.input_bounds.shape:
-            raise ValueError(f"task: {t.name!r} has {t.n_inputs} inputs; the system in {system} was trained on "
-                             f"{agent.bounds.shape[0]}")
+        check_fits(agent.bounds, t, system)
         return agent, t
     from somrl.runner import run_batch
 

@@ -258,3 +258,15 @@ def run_agent(agent: Agent, env, trials: int, seed: int | None = None, max_steps
         lengths[k] = t
         obs, _ = env.reset()
     return Outcomes(success, lengths)
+
+
+def check_fits(bounds: np.ndarray, task, source: str) -> None:
+    """A system trained with input ``bounds`` (from ``source``, for the message) runs on ``task``
+    only if the task has as many inputs, bounded the same way (the partition covers those angles)."""
+    bounds = np.asarray(bounds)
+    if bounds.shape != task.input_bounds.shape:
+        raise ValueError(f"task: {task.name!r} has {task.n_inputs} inputs; the system in {source} was trained on "
+                         f"{bounds.shape[0]}")
+    if not np.allclose(bounds, task.input_bounds):
+        raise ValueError(f"task: {task.name!r} bounds its inputs otherwise than the task the system in {source} "
+                         f"was trained on (its partition covers other angles)")

@@ -21,7 +21,7 @@ from numba import njit
 
 from somrl.learner.config import KernelParams, LearnerConfig
 from somrl.learner.system import SystemArrays, act_arrays, allocate, end_trial, init_system, system_bounds
-from somrl.runner.seeds import generators
+from somrl.runner.seeds import generators, run_seeds
 from somrl.tasks.episode import STEP_CAP, Plant, advance, begin_random
 from somrl.tasks.kernels import RUNNING, SUCCESS
 from somrl.tasks.tasks import Task, get_task
@@ -124,6 +124,16 @@ def _check_count(name: str, value) -> int:
     return int(value)
 
 
+def check_run_arguments(runs=None, trials=None, threads=None, seed=None) -> None:
+    """The checks of :func:`run_batch` on its counts and seed (``None``: not given), for callers
+    that want them before any other work, e.g. before they train anything."""
+    for name, value in (("runs", runs), ("trials", trials), ("threads", threads)):
+        if value is not None:
+            _check_count(name, value)
+    if seed is not None:
+        run_seeds(seed, 0)
+
+
 def run_batch(
     task: str | Task,
     config: LearnerConfig,
@@ -142,11 +152,9 @@ def run_batch(
     runs finished. ``keep_first`` keeps the first run's trained system.
     """
     task = get_task(task)
-    runs = _check_count("runs", runs)
-    trials = task.trials if trials is None else _check_count("trials", trials)
-    if threads is None:
-        threads = os.cpu_count() or 1
-    threads = _check_count("threads", threads)
+    check_run_arguments(runs, trials, threads, seed)
+    trials = task.trials if trials is None else int(trials)
+    threads = int(os.cpu_count() or 1) if threads is None else int(threads)
     p = config.kernel_params(task.n_inputs)
     targs = task_arguments(task, p)
     success = np.zeros((runs, trials), dtype=np.bool_)
@@ -181,7 +189,7 @@ def evaluate_system(
 ) -> BatchResult:
     """Run a trained system on ``trials`` trials without learning (env stream of run 0 of ``seed``)."""
     task = get_task(task)
-    trials = _check_count("trials", trials)
+    check_run_arguments(trials=trials, seed=seed)
     p = config.kernel_params(task.n_inputs)
     fresh = allocate(p)
     if system.out_w.shape != (p.n_units,) or system.in_w.shape != fresh.in_w.shape \
