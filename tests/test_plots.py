@@ -256,3 +256,17 @@ def test_curve_pages_of_a_partial_store_keep_their_axis_labels(tmp_path):
     labels = seen[0]
     assert [x for x, _ in labels[4:]] == ["trial", "trial"]  # the bottom row, though v5 and v6 are missing
     assert [y for _, y in labels[::2]] == ["success rate (%)"] * 3
+
+
+def test_the_block_curve_of_one_run_does_not_drop_to_zero_at_its_ends(tmp_path, monkeypatch):
+    import matplotlib.figure
+    from matplotlib.patches import StepPatch
+
+    from somrl.plots.curves import robot_run_figure
+
+    figs = []
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", lambda fig, *a, **k: figs.append(fig))
+    robot_run_figure(np.ones(30, dtype=bool), np.ones((3, 30), dtype=bool), tmp_path / "r.png")
+    (step,) = [p for p in figs[0].axes[0].patches if isinstance(p, StepPatch)]
+    assert step.get_data().baseline is None  # no vertical edge down to 0 at the first and last trial
+    np.testing.assert_array_equal(step.get_data().values, [100.0, 100.0, 100.0])

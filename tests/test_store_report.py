@@ -313,3 +313,11 @@ def test_progress_lines_for_a_log_file(capsys):
         job = bar.add_task("3 cells to run", total=9)
         bar.update(job, completed=4, description="cell case1-u02-v1")
     assert "cell case1-u02-v1: 4/9 (" in capsys.readouterr().err
+
+
+def test_a_table_without_thesis_values_says_so_instead_of_nan():
+    from somrl.store.store import Cell, CellRequest
+
+    req = CellRequest({"name": "small-angles", "case": 1}, {"units": 12, "version": 1}, 2, 60, 0)  # no thesis cell
+    md = markdown_report(summarise([Cell(req, np.ones((2, 60), dtype=bool), np.ones((2, 60), np.int32), {})]))
+    assert "nan" not in md and "No cell here has a value in the thesis's table" in md
