@@ -20,11 +20,12 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["VERSIONS", "PARTITIONS", "RESPONSES", "VERSION_NAMES", "CASE_TASKS", "CASE_NAMES", "TABLES",
+__all__ = ["VERSIONS", "PARTITIONS", "FIXED", "DIRECT", "INDEXED", "RESPONSES", "VERSION_NAMES", "CASE_TASKS", "CASE_NAMES", "TABLES",
            "ULTIMATE_TRIALS", "ultimate_rates", "thesis_values"]
 
 VERSIONS = range(1, 7)
 PARTITIONS = ("fixed", "direct", "indexed")  # §4.1.1, §4.2.1, §4.2.3
+FIXED, DIRECT, INDEXED = range(3)  # their indices, as the compiled kernels take them
 RESPONSES = ("individual", "cooperative")  # §4.1.3, §4.3
 VERSION_NAMES = {v: f"{PARTITIONS[(v - 1) // 2]} & {RESPONSES[(v - 1) % 2]}" for v in VERSIONS}
 """Table 5.1: versions 1-2 fixed, 3-4 direct, 5-6 indexed; odd individual, even cooperative."""

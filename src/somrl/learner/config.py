@@ -24,12 +24,11 @@ import math
 from dataclasses import dataclass
 from typing import Literal, NamedTuple
 
-from somrl.thesis import PARTITIONS, RESPONSES  # Table 5.1, written once
+from somrl.thesis import DIRECT, FIXED, INDEXED, PARTITIONS, RESPONSES  # Table 5.1, written once
 
 __all__ = ["LearnerConfig", "PARTITIONS", "FIXED", "DIRECT", "INDEXED", "KernelParams", "word_range",
            "TWO_TRAILER_SET", "checked_overrides"]
 
-FIXED, DIRECT, INDEXED = 0, 1, 2  # indices into PARTITIONS, as the kernels take them
 
 
 class KernelParams(NamedTuple):

@@ -21,8 +21,7 @@ from numba import njit
 
 from somrl.arithmetic import quantize_inputs, tdiv, uniform_value
 from somrl.lattice import neighbourhood, radius_of_width
-
-FIXED, DIRECT, INDEXED = 0, 1, 2
+from somrl.thesis import DIRECT, FIXED, INDEXED  # noqa: F401  (the partition ids, written once)
 
 __all__ = ["init_input_weights", "classify", "classify_many", "som_width", "som_step", "learn_partition",
            "SOM_JOINT", "SOM_ALPHA_FIRST", "SOM_GAMMA_FIRST"]
