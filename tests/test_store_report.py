@@ -135,8 +135,8 @@ def test_reproduce_bad_input(tmp_path, capsys, args, field):
 
 def test_kill_9_leaves_no_cell_that_reads_as_finished_but_is_not(tmp_path):
     out = tmp_path / "s"
-    cmd = [sys.executable, "-m", "somrl", "reproduce", "--out", str(out), "--case", "1,2", "--units", "2-4",
-           "--runs", "3", "--trials", "60", "--no-progress", "--threads", "1"]
+    cmd = [sys.executable, "-m", "somrl", "reproduce", "--out", str(out), "--case", "1,2", "--units", "2-10",
+           "--runs", "3", "--trials", "300", "--no-progress", "--threads", "1"]  # long enough to be killed mid-way
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 60
     while time.time() < deadline and len(list((out / "cells").glob("*.json"))) < 3:
@@ -145,11 +145,14 @@ def test_kill_9_leaves_no_cell_that_reads_as_finished_but_is_not(tmp_path):
     proc.wait()
     store = ResultStore(out)
     finished = {c.request.key for c in store.cells()}
-    assert 3 <= len(finished) < 36
+    assert 3 <= len(finished) < 108
     for c in store.cells():  # every cell that reads as finished is complete
-        assert c.success.shape == (3, 60) and c.lengths.min() > 0
-    computed, reused = run_grid(store, grid_requests([1, 2], [2, 3, 4], range(1, 7), 3, 0, 60), threads=1)
-    assert set(reused) == finished and len(computed) + len(reused) == 36
+        assert c.success.shape == (3, 300) and c.lengths.min() > 0
+    requests = grid_requests([1, 2], range(2, 11), range(1, 7), 3, 0, 300)
+    assert {r.key for r in requests} >= finished
+    unfinished = [r for r in requests if r.key not in finished]
+    computed, reused = run_grid(store, unfinished[:2] + [r for r in requests if r.key in finished], threads=1)
+    assert set(reused) == finished and len(computed) == 2
 
 
 def test_report_layout_matches_the_thesis_csv(tmp_path):
@@ -291,17 +294,19 @@ def test_damaged_cells_are_named_by_report_plot_and_reproduce(tmp_path, capsys):
 
 def test_ctrl_c_in_reproduce_says_what_was_kept_and_exits_130(tmp_path):
     out = tmp_path / "s"
-    cmd = [sys.executable, "-m", "somrl", "reproduce", "--out", str(out), "--case", "1,2", "--units", "2-4",
-           "--runs", "3", "--trials", "60", "--threads", "1"]
+    # a grid long enough (108 cells of 4 x 1000 trials, tens of seconds) to be interrupted after its first cell
+    cmd = [sys.executable, "-m", "somrl", "reproduce", "--out", str(out), "--case", "1,2", "--units", "2-10",
+           "--runs", "4", "--trials", "1000", "--threads", "1"]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.time() + 60
-    while time.time() < deadline and len(list((out / "cells").glob("*.json"))) < 2:
-        time.sleep(0.02)
+    deadline = time.time() + 120
+    while time.time() < deadline and not list((out / "cells").glob("*.json")):
+        time.sleep(0.01)
     proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
+    _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130
     kept = len(ResultStore(out).cells())
-    assert f"interrupted: {kept} of 36 cells are kept in {out}; the same command resumes with the others" in err
+    assert 1 <= kept < 108
+    assert f"interrupted: {kept} of 108 cells are kept in {out}; the same command resumes with the others" in err
     assert "Traceback" not in err
 
 
