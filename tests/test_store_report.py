@@ -297,7 +297,10 @@ def test_ctrl_c_in_reproduce_says_what_was_kept_and_exits_130(tmp_path):
     # a grid long enough (108 cells of 4 x 1000 trials, tens of seconds) to be interrupted after its first cell
     cmd = [sys.executable, "-m", "somrl", "reproduce", "--out", str(out), "--case", "1,2", "--units", "2-10",
            "--runs", "4", "--trials", "1000", "--threads", "1"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # a shell may start background jobs with SIGINT ignored, and Python then never sees Ctrl-C: give the
+    # command the default disposition, as a terminal does
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.time() + 120
     while time.time() < deadline and not list((out / "cells").glob("*.json")):
         time.sleep(0.01)
