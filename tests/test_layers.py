@@ -24,6 +24,8 @@ def _loaded_after(module: str) -> set[str]:
     ("somrl.thesis", ("numba", "matplotlib")),
     ("somrl.env", ("somrl.plots",)),
     ("somrl.plots.curves", ("somrl.report",)),
+    ("somrl.cli", ("numba",)),  # `somrl --help` compiles and loads nothing
+    ("somrl.learner.config", ("numba",)),
 ])
 def test_importing_a_layer_does_not_load_the_layers_it_must_not_use(module, forbidden):
     loaded = _loaded_after(module)
