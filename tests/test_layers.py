@@ -26,6 +26,7 @@ def _loaded_after(module: str) -> set[str]:
     ("somrl.plots.curves", ("somrl.report",)),
     ("somrl.cli", ("numba",)),  # `somrl --help` compiles and loads nothing
     ("somrl.learner.config", ("numba",)),
+    ("somrl.tasks", ("numba",)),  # `somrl tasks` lists the tasks without loading compiled kernels
 ])
 def test_importing_a_layer_does_not_load_the_layers_it_must_not_use(module, forbidden):
     loaded = _loaded_after(module)

@@ -1,9 +1,22 @@
-"""The simulated tasks of thesis §5.1 and their compiled kernels."""
+"""The simulated tasks of thesis §5.1 and their compiled kernels.
 
-from somrl.tasks.kernels import FAILURE, RUNNING, SUCCESS, bumper_distance, observe, outcome, start_state
+The task definitions (:mod:`somrl.tasks.tasks`) are plain Python; the compiled kernels load
+numba and are imported on first use (``somrl.tasks.observe``), not with the package.
+"""
+
 from somrl.tasks.tasks import TASKS, Task, get_task, large_angles, small_angles, two_trailers
 
 __all__ = [
     "Task", "TASKS", "get_task", "small_angles", "large_angles", "two_trailers",
     "observe", "outcome", "start_state", "bumper_distance", "RUNNING", "SUCCESS", "FAILURE",
 ]
+
+_KERNELS = ("observe", "outcome", "start_state", "bumper_distance", "RUNNING", "SUCCESS", "FAILURE")
+
+
+def __getattr__(name: str):
+    if name in _KERNELS:
+        from somrl.tasks import kernels
+
+        return getattr(kernels, name)
+    raise AttributeError(f"module 'somrl.tasks' has no attribute {name!r}")
