@@ -601,17 +601,17 @@ def _check_figure_path(out: str) -> None:
 
 def _store_cells(store_dir: str, **key) -> list:
     """The finished cells of a store whose request matches ``key`` (case, units, version)."""
-    from somrl.store import ResultStore
+    from somrl.store import CellRequest, ResultStore
     from somrl.thesis import CASE_TASKS
 
     store = ResultStore(store_dir, create=False)
+    cases = {name: case for case, name in CASE_TASKS.items()}
     for k, reason in store.damaged():
-        m = re.fullmatch(r"(.+)-[a-z]+-v(\d+)-u(\d+)-[0-9a-f]{12}", k)
-        if m is None:
+        pos = CellRequest.position(k)
+        if pos is None:
             continue
-        name, version, units = m.group(1), int(m.group(2)), int(m.group(3))
-        case = {t: c for c, t in CASE_TASKS.items()}.get(name, 0)
-        if all({"case": case, "units": units, "version": version}[f] == v for f, v in key.items()):
+        where = {"case": cases.get(pos[0], 0), "version": pos[1], "units": pos[2]}
+        if all(where[f] == v for f, v in key.items()):
             raise ValueError(f"store: cell {k} is damaged ({reason}); `somrl reproduce` recomputes it")
     return [c for c in store.cells() if all(getattr(c.request, k) == v for k, v in key.items())]
 
@@ -673,17 +673,10 @@ def plot_animate(
     every: int = typer.Option(2, "--every", help="Keep every k-th step's frame."),
 ) -> None:
     """One trial of a trained system as a GIF, from the environment's rgb_array frames."""
-    from pathlib import Path
+    from somrl.plots.trajectory import animate_trial, check_animation, rollout
 
-    from somrl.plots.trajectory import animate_trial, rollout
-
-    if Path(out).suffix.lower() != ".gif":
-        raise ValueError(f"out: an animation is written as .gif, got {out!r}")
+    check_animation(out, fps, every)  # before any training
     check_writable(out, "out")
-    if not 1 <= fps <= 50:
-        raise ValueError(f"fps: must be an integer 1-50 (GIF frames per second), got {fps}")
-    if every < 1:
-        raise ValueError(f"every: must be an integer >= 1, got {every}")
     agent, t = _trained_agent(system, task, version, units, trials, seed, overrides)
     trial = rollout(t, agent, seed=trial_seed, options=_start_options(distance, goal_angle, hitch_angles),
                     frames=True, render_size=(400, 400))

@@ -115,8 +115,7 @@ class TruckBackingEnv(gym.Env):
         self.render_mode = render_mode
         self.render_size = (w, h)
         rig = self.task.rig
-        self._plant = self.task.kernel_params().params
-        self._lengths = rig.lengths_array
+        self._plant = self.task.kernel_params()
         self._rng_sense: np.random.Generator | None = None
         bounds = self.task.input_bounds
         self.observation_space = spaces.Box(bounds[:, 0].copy(), bounds[:, 1].copy(), dtype=np.float64)
@@ -150,7 +149,7 @@ class TruckBackingEnv(gym.Env):
             values = self.task.start_from_options(options, self.np_random)
         else:
             values = self.task.sample_start(self.np_random)
-        begin(self._plant, values, self.state, self._true_inputs, self._inputs, self._rng_sense)
+        begin(self._plant.params, values, self.state, self._true_inputs, self._inputs, self._rng_sense)
         self._t = 0
         self._status = RUNNING
         self._u = None
@@ -167,7 +166,7 @@ class TruckBackingEnv(gym.Env):
             raise RuntimeError("step() called after the trial ended; call reset() first")
         self._u = steer_angle(self.task, action)
         self._t += 1
-        self._status = advance(self._plant, self._lengths, self.state, self._true_inputs, self._inputs,
+        self._status = advance(self._plant.params, self._plant.lengths, self.state, self._true_inputs, self._inputs,
                                int(action), self._t, self._rng_sense)
         reward = 1.0 if self._status == SUCCESS else (-1.0 if self._status == FAILURE else 0.0)
         terminated = self._status != RUNNING

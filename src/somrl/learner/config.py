@@ -24,6 +24,7 @@ import math
 from dataclasses import dataclass
 from typing import Literal, NamedTuple
 
+from somrl.fields import check_fields
 from somrl.thesis import DIRECT, FIXED, INDEXED, PARTITIONS, RESPONSES  # Table 5.1, written once
 
 __all__ = ["LearnerConfig", "PARTITIONS", "FIXED", "DIRECT", "INDEXED", "KernelParams", "word_range",
@@ -335,13 +336,7 @@ class LearnerConfig:
 
     @classmethod
     def from_dict(cls, data: dict) -> LearnerConfig:
-        if not isinstance(data, dict):
-            raise ValueError(f"config: must be a mapping of LearnerConfig fields, got {type(data).__name__}")
-        names = {f.name for f in dataclasses.fields(cls)}
-        unknown = set(data) - names
-        if unknown:
-            raise ValueError(f"config: unknown field(s) {sorted(unknown)}; allowed: {', '.join(sorted(names))}")
-        return cls(**data)
+        return cls(**check_fields(cls, data, "config"))
 
     def kernel_params(self, d: int) -> KernelParams:
         """The configuration for input dimension ``d`` as the compiled kernels take it."""

@@ -11,7 +11,7 @@ import numpy as np
 
 from somrl.plots import save_figure
 
-__all__ = ["Trial", "rollout", "trajectory_figure", "animate_trial"]
+__all__ = ["Trial", "rollout", "trajectory_figure", "animate_trial", "check_animation"]
 
 
 @dataclass
@@ -87,6 +87,18 @@ def trajectory_figure(trial: Trial, path: str | Path, every: int | None = None, 
     return save_figure(fig, path)
 
 
+def check_animation(path: str | Path, fps: int, every: int) -> Path:
+    """The checks of :func:`animate_trial` on its options, for callers that train first."""
+    path = Path(path)
+    if path.suffix.lower() != ".gif":
+        raise ValueError(f"out: an animation is written as .gif, got {path.name!r}")
+    if isinstance(fps, bool) or not isinstance(fps, int) or not 1 <= fps <= 50:
+        raise ValueError(f"fps: must be an integer 1-50 (GIF frames per second), got {fps!r}")
+    if isinstance(every, bool) or not isinstance(every, int) or every < 1:
+        raise ValueError(f"every: must be an integer >= 1, got {every!r}")
+    return path
+
+
 def animate_trial(trial: Trial, path: str | Path, fps: int = 30, every: int = 2) -> Path:
     """A GIF of the trial from the environment's frames: every ``every``-th step, shown at ``fps``
     frames per second (GIF delays are whole hundredths of a second, so 1-50), the last frame held."""
@@ -94,11 +106,7 @@ def animate_trial(trial: Trial, path: str | Path, fps: int = 30, every: int = 2)
 
     from somrl.files import write_atomic
 
-    path = Path(path)
-    if path.suffix.lower() != ".gif":
-        raise ValueError(f"out: an animation is written as .gif, got {path.name!r}")
-    if not (isinstance(fps, int) and 1 <= fps <= 50):
-        raise ValueError(f"fps: must be an integer 1-50 (GIF frames per second), got {fps!r}")
+    path = check_animation(path, fps, every)
     if not trial.frames:
         raise ValueError("trial: has no frames; roll it out with frames=True")
     picked = trial.frames[::every]

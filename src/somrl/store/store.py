@@ -27,6 +27,7 @@ import io
 import json
 import os
 import platform
+import re
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -94,6 +95,12 @@ class CellRequest:
         """A readable prefix and 12 hex digits of :attr:`digest`: ``small-angles-hougen-v6-u08-3f9a...``."""
         return f"{self.task.get('name', 'task')}-{self.method}-v{self.version}-u{self.units:02d}-{self.digest[:12]}"
 
+    @staticmethod
+    def position(key: str) -> tuple[str, int, int] | None:
+        """``(task name, version, units)`` from a :attr:`key` (``None`` if it is not one)."""
+        m = re.fullmatch(r"(.+)-[a-z0-9]+-v(\d+)-u(\d+)-[0-9a-f]{12}", key)
+        return None if m is None else (m.group(1), int(m.group(2)), int(m.group(3)))
+
     def as_dict(self) -> dict:
         return {"task": self.task, "method": self.method, "config": self.config, "runs": self.runs,
                 "trials": self.trials, "seed": self.seed}
@@ -160,25 +167,31 @@ class ResultStore:
     def _paths(self, key: str) -> tuple[Path, Path]:
         return self.cells_dir / f"{key}.npz", self.cells_dir / f"{key}.json"
 
-    def diagnose(self, key: str) -> tuple[str, str]:
-        """``(state, reason)`` of the cell ``key``: ``"finished"``, ``"missing"`` (never written, or
-        interrupted before its .json) or ``"damaged"`` (its files exist but cannot be trusted)."""
+    def _inspect(self, key: str) -> tuple[str, str, dict | None]:
+        """``(state, reason, meta)``: the .json is read and the .npz hashed once."""
         npz, meta_path = self._paths(key)
         if not meta_path.exists():
-            return ("missing", "its .json was never written (interrupted)" if npz.exists() else "not computed")
+            return ("missing", "its .json was never written (interrupted)" if npz.exists() else "not computed",
+                    None)
         try:
             meta = json.loads(meta_path.read_text())
         except (json.JSONDecodeError, UnicodeDecodeError):
-            return "damaged", "its .json is not valid JSON"
+            return "damaged", "its .json is not valid JSON", None
         if not isinstance(meta, dict) or meta.get("format") != FORMAT or "request" not in meta:
-            return "damaged", "its .json is not a somrl cell"
+            return "damaged", "its .json is not a somrl cell", None
         if meta.get("format_version") != FORMAT_VERSION:
-            return "damaged", f"its .json has format version {meta.get('format_version')!r}, not {FORMAT_VERSION}"
+            return ("damaged", f"its .json has format version {meta.get('format_version')!r}, not {FORMAT_VERSION}",
+                    None)
         if not npz.exists():
-            return "damaged", "its .npz is missing"
+            return "damaged", "its .npz is missing", None
         if meta.get("npz_sha256") != _sha256(npz):
-            return "damaged", "its .npz does not match the checksum in its .json (truncated or changed)"
-        return "finished", ""
+            return "damaged", "its .npz does not match the checksum in its .json (truncated or changed)", None
+        return "finished", "", meta
+
+    def diagnose(self, key: str) -> tuple[str, str]:
+        """``(state, reason)`` of the cell ``key``: ``"finished"``, ``"missing"`` (never written, or
+        interrupted before its .json) or ``"damaged"`` (its files exist but cannot be trusted)."""
+        return self._inspect(key)[:2]
 
     def damaged(self) -> list[tuple[str, str]]:
         """``(key, reason)`` of every cell whose files exist but cannot be read as a finished cell."""
@@ -193,10 +206,9 @@ class ResultStore:
     def status(self, request: CellRequest) -> str:
         """``"finished"`` (reusable), ``"missing"`` or ``"damaged"`` (to compute; :meth:`diagnose`
         says why) — or raise :class:`ConfigMismatch`."""
-        state, _ = self.diagnose(request.key)
+        state, _, meta = self._inspect(request.key)
         if state != "finished":
             return state
-        meta = self._read_meta(self._paths(request.key)[1])
         diffs = _differences(meta["request"], json.loads(json.dumps(request.as_dict())))
         if diffs:
             raise ConfigMismatch(
@@ -204,16 +216,6 @@ class ResultStore:
                 f"{'; ...' if len(diffs) > 3 else ''}); use another --out folder or --overwrite"
             )
         return "finished"
-
-    @staticmethod
-    def _read_meta(path: Path) -> dict | None:
-        try:
-            meta = json.loads(path.read_text())
-        except (FileNotFoundError, json.JSONDecodeError, UnicodeDecodeError):
-            return None
-        if not isinstance(meta, dict) or meta.get("format") != FORMAT or "request" not in meta:
-            return None
-        return meta
 
     def write(self, request: CellRequest, success: np.ndarray, lengths: np.ndarray, wall_seconds: float) -> None:
         """Store a computed cell: the .npz, then the .json that marks it finished."""
@@ -246,9 +248,9 @@ class ResultStore:
         """Every finished cell in the store, in key order (:meth:`damaged` lists the others)."""
         out = []
         for meta_path in sorted(self.cells_dir.glob("[!.]*.json")):
-            if self.diagnose(meta_path.stem)[0] != "finished":
+            state, _, meta = self._inspect(meta_path.stem)
+            if state != "finished":
                 continue
-            meta = self._read_meta(meta_path)
             try:
                 with np.load(meta_path.with_suffix(".npz"), allow_pickle=False) as z:
                     success, lengths = np.array(z["success"]), np.array(z["lengths"])

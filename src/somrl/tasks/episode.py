@@ -72,9 +72,15 @@ class Plant(NamedTuple):
 
 
 @njit(cache=True, inline="always")
+def steering_sign(action: int) -> float:
+    """Stage 1: the sign of the steering angle u of an action (+ left, - right; §4.1.3)."""
+    return -1.0 if action == RIGHT else 1.0
+
+
+@njit(cache=True, inline="always")
 def steering(tp: PlantParams, action: int) -> float:
     """sin u of an action (stage 1)."""
-    return -tp.sin_steer if action == RIGHT else tp.sin_steer
+    return steering_sign(action) * tp.sin_steer
 
 
 @njit(cache=True)
@@ -139,4 +145,4 @@ def sensing_generator(rng_start: np.random.Generator) -> np.random.Generator:
 
 def steer_angle(task, action: int) -> float:
     """The steering angle u (radians) of an action on ``task``'s rig (stage 1, for figures)."""
-    return -task.rig.steer if int(action) == RIGHT else task.rig.steer
+    return steering_sign(int(action)) * task.rig.steer

@@ -39,6 +39,7 @@ from typing import Literal
 
 import numpy as np
 
+from somrl.fields import check_fields
 from somrl.rig.rigs import ONE_TRAILER, TWO_TRAILERS, Rig
 
 __all__ = ["Task", "TASKS", "get_task", "small_angles", "large_angles", "two_trailers"]
@@ -295,13 +296,7 @@ class Task:
     @classmethod
     def from_dict(cls, data: dict) -> Task:
         """The task of :meth:`to_dict` (validated as any task)."""
-        if not isinstance(data, dict):
-            raise ValueError(f"task: must be a mapping of Task fields, got {type(data).__name__}")
-        names = {f.name for f in dataclasses.fields(cls)}
-        unknown = set(data) - names
-        if unknown:
-            raise ValueError(f"task: unknown field(s) {sorted(unknown)}; allowed: {', '.join(sorted(names))}")
-        d = dict(data)
+        d = check_fields(cls, data, "task")
         try:
             rig = dict(d["rig"])
             rig["lengths"] = tuple(float(x) for x in rig["lengths"])
