@@ -20,9 +20,10 @@ from somrl.learner.config import DIRECT, FIXED, KernelParams
 from somrl.lattice import radius_of_width
 from somrl.partition.kernels import classify, init_input_weights, learn_partition
 from somrl.response.kernels import cooperate, fired_trace, learn_responses
+from somrl.views import borrowed
 
 __all__ = ["SystemArrays", "allocate", "word_dtype", "system_bounds", "init_system", "act", "act_arrays",
-           "end_trial", "TRIALS_DONE"]
+           "end_trial", "borrowed_system", "TRIALS_DONE"]
 
 # counters[...]
 N_FIRED, STEP, N_LOG, PREV_UNIT, TRIALS_DONE = 0, 1, 2, 3, 4
@@ -86,6 +87,15 @@ def system_bounds(p: KernelParams, lo: np.ndarray, hi: np.ndarray) -> tuple[np.n
         raise ValueError(f"input_resolution: {p.input_scale * math.pi / 180:g} units per degree leaves an "
                          f"input range of less than one unit")
     return qlo, qhi
+
+
+@njit(cache=True, inline="always")
+def borrowed_system(s: SystemArrays) -> SystemArrays:
+    """``s`` as views that are not reference-counted (:mod:`somrl.views`), for compiled loops
+    that hold ``s`` as an argument."""
+    return SystemArrays(borrowed(s.out_w), borrowed(s.elig), borrowed(s.last_t), borrowed(s.in_w),
+                        borrowed(s.log), borrowed(s.fired), borrowed(s.counters), borrowed(s.ibuf),
+                        borrowed(s.units_buf), borrowed(s.tmp), borrowed(s.xq))
 
 
 @njit(cache=True)
@@ -153,6 +163,7 @@ def act(p: KernelParams, s: SystemArrays, x: np.ndarray, learn: bool) -> int:
 def end_trial(p: KernelParams, s: SystemArrays, success: bool) -> None:
     """Learning at the end of trial T: partition learning (eq 4.6, direct/indexed), response
     learning (eq 4.3), then cooperation (eq 4.10, cooperative versions, T <= coop_trials)."""
+    s = borrowed_system(s)
     c = s.counters
     T = c[TRIALS_DONE] + 1
     t_final = c[STEP]

@@ -20,12 +20,14 @@ import numpy as np
 from numba import njit
 
 from somrl.learner.config import KernelParams, LearnerConfig
-from somrl.learner.system import SystemArrays, act_arrays, allocate, end_trial, init_system, system_bounds
+from somrl.learner.system import (SystemArrays, act_arrays, allocate, borrowed_system, end_trial, init_system,
+                                  system_bounds)
 from somrl.runner.seeds import generators, run_seeds
 from somrl.tasks.episode import STEP_CAP, Plant, advance, begin_random
 from somrl.tasks.kernels import RUNNING, SUCCESS
 from somrl.tasks.tasks import Task, get_task
 from somrl.thesis import ULTIMATE_TRIALS, ultimate_rates
+from somrl.views import borrowed
 
 __all__ = ["BatchResult", "run_batch", "run_many", "run_snapshots", "evaluate_system", "STEP_CAP"]
 
@@ -52,13 +54,23 @@ def run_task(
     """
     if init:
         init_system(rng_agent, p, bounds_lo, bounds_hi, s)
-    tp, lengths, start_lo, start_hi = plant
+    lengths, start_lo = plant.lengths, plant.start_lo
     d = start_lo.shape[0] - 1
-    state = np.zeros(lengths.shape[0] + 2)
-    true_inputs = np.zeros(d)
-    inputs = np.zeros(d)
-    values = np.zeros(d + 1)
-    # the system's arrays, hoisted out of the tuple for the per-step loop
+    _run_trials(p, s, rng_start, rng_sense, plant, np.zeros(lengths.shape[0] + 2), np.zeros(d), np.zeros(d),
+                np.zeros(d + 1), trials, learn, success_out, length_out)
+
+
+@njit(cache=True, nogil=True)
+def _run_trials(p: KernelParams, s: SystemArrays, rng_start, rng_sense, plant: Plant, state: np.ndarray,
+                true_inputs: np.ndarray, inputs: np.ndarray, values: np.ndarray, trials: int, learn: bool,
+                success_out: np.ndarray, length_out: np.ndarray) -> None:
+    """The trial loop of :func:`run_task`, on borrowed views of its arrays (:mod:`somrl.views`:
+    without them, reference counting costs more than the step itself)."""
+    s = borrowed_system(s)
+    tp = plant.params
+    lengths, start_lo, start_hi = borrowed(plant.lengths), borrowed(plant.start_lo), borrowed(plant.start_hi)
+    state, true_inputs, inputs, values = borrowed(state), borrowed(true_inputs), borrowed(inputs), borrowed(values)
+    success_out, length_out = borrowed(success_out), borrowed(length_out)
     in_w, out_w, elig, last_t, log, fired, counters, xq = s.in_w, s.out_w, s.elig, s.last_t, s.log, s.fired, \
         s.counters, s.xq
     for trial in range(trials):
