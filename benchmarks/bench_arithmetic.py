@@ -33,7 +33,7 @@ def replay(p, s, inputs, starts, success):
     acc = 0
     for k in range(starts.shape[0] - 1):
         for t in range(starts[k], starts[k + 1]):
-            acc += act_arrays(p, in_w, out_w, elig, last_t, log, fired, c, xq, inputs[t], True)
+            acc += act_arrays(p, in_w, out_w, elig, last_t, log, fired, c, xq, s.order, s.keys, s.cert, inputs[t], True)
         end_trial(p, s, success[k])
     return acc
 

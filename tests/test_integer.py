@@ -174,7 +174,8 @@ def test_eq_4_6_integer_forms():
 def test_integer_maps_freeze_once_the_divisor_exceeds_twice_the_distance():
     w = np.array([[0, 100, 200]], dtype=np.int32)
     log = np.array([[40]], dtype=np.int32)
-    bufs = np.zeros(4, dtype=np.int64), np.zeros(3, dtype=np.int64)
+    bufs = (np.zeros(4, dtype=np.int64), np.zeros(3, dtype=np.int64), np.zeros(0, dtype=np.int64),
+            np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64))
     learn_partition(INDEXED, 3, w, log, 1, 1, 80, True, 0.0, 2, False, SOM_JOINT, *bufs)  # 80 div 80 = 1
     assert list(w[0]) == [1, 100, 200]
     learn_partition(INDEXED, 3, w, log, 1, 2, 80, True, 0.0, 2, False, SOM_JOINT, *bufs)  # 78 div 160 = 0

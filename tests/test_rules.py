@@ -13,8 +13,37 @@ from somrl.lattice import neighbourhood, radius_of_width
 from somrl.learner import LearnerConfig
 from somrl.learner.system import act, allocate, end_trial, init_system
 from somrl.partition import DIRECT, FIXED, INDEXED, classify, init_input_weights, learn_partition, som_width
+from somrl.partition.kernels import cert_length, index_units, nearest_unit, nearest_unit_certified
+
+from reference_learner import ReferenceLearner
 from somrl.response import cooperate, decay, fired_trace, learn_responses
 
+
+
+def _index(in_w):
+    """A direct map's search index (order, keys, rank, cert), as the system keeps it."""
+    n, d = in_w.shape
+    wide = np.float64 if in_w.dtype.kind == "f" else np.int64
+    order, rank = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
+    keys = np.zeros(n, dtype=wide)
+    index_units(in_w, order, keys, rank)
+    return order, keys, rank, np.full(cert_length(d), -1, dtype=wide)
+
+
+_NO_INDEX = (np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0, dtype=np.int64), np.zeros(0))
+
+
+def _classify(partition, in_w, x, guess=-1):
+    order, keys, _, _ = _index(in_w) if partition == DIRECT else _NO_INDEX
+    return classify(partition, in_w, x, guess, order, keys, np.zeros(0))
+
+
+def _full_scan(in_w, x):
+    """The winner by the definition (eq 4.1-4.2): every unit's Manhattan distance, ties to the lowest label."""
+    dists = [sum(abs(int(w) - int(v)) if in_w.dtype.kind == "i" else abs(float(w) - float(v))
+                 for w, v in zip(row, x)) for row in in_w]
+    best = min(dists)
+    return dists.index(best)
 
 # ---------------------------------------------------------------- eq 4.3, 4.4, 4.11
 def _learn(w, e, T, success, t_final=0):
@@ -159,21 +188,21 @@ def test_fixed_classification_is_the_manhattan_winner_over_the_product_grid(dtyp
                 for k in range(eta + 1) for m in range(eta + 1)]
         for x in pts:
             dists = [sum(abs(in_w[i, lab[i]] - x[i]) for i in range(3)) for lab in labels]
-            assert classify(FIXED, in_w, x) == min(range(len(labels)), key=lambda u: (dists[u], u))
+            assert _classify(FIXED, in_w, x) == min(range(len(labels)), key=lambda u: (dists[u], u))
 
 
 def test_ties_go_to_the_lowest_label():
     # direct: units 1 and 3 equally near, unit 3 first in distance order but not in label order
     in_w = np.array([[5.0, 5.0], [1.0, 0.0], [9.0, 9.0], [-1.0, 0.0]])
-    assert classify(DIRECT, in_w, np.array([0.0, 0.0])) == 1
+    assert _classify(DIRECT, in_w, np.array([0.0, 0.0])) == 1
     # indexed: each dimension's tie goes to the lower index
     in_w = np.array([[-1.0, 1.0, 3.0], [0.0, 2.0, 2.0]])
-    assert classify(INDEXED, in_w, np.array([0.0, 2.0])) == 0 * 3 + 1
+    assert _classify(INDEXED, in_w, np.array([0.0, 2.0])) == 0 * 3 + 1
     # fixed: a point on the boundary between regions 1 and 2 of [-3, 3] in thirds -> region 0|1
     in_w = np.zeros((1, 3))
     init_input_weights(np.random.default_rng(0), FIXED, 3, np.array([-3.0]), np.array([3.0]), in_w)
-    assert classify(FIXED, in_w, np.array([-1.0])) == 0
-    assert classify(FIXED, in_w, np.array([1.0])) == 1
+    assert _classify(FIXED, in_w, np.array([-1.0])) == 0
+    assert _classify(FIXED, in_w, np.array([1.0])) == 1
 
 
 # ---------------------------------------------------------------- eq 4.6-4.8
@@ -186,7 +215,7 @@ def test_eq_4_6_moves_only_units_inside_the_neighbourhood():
     log = x[None, :].copy()
     # T = 1, t_final = 4: alpha gamma = 1 * 2/4 = 0.5; W = 2 for every trial -> radius 1
     learn_partition(DIRECT, eta, in_w, log, 1, 1, 4, True, 2.0, 10**6, False, 0,
-                    np.zeros(4 * d, dtype=np.int64), np.zeros(eta**d, dtype=np.int64))
+                    np.zeros(4 * d, dtype=np.int64), np.zeros(eta**d, dtype=np.int64), *_index(in_w))
     for u, lab in enumerate(labels):
         if max(abs(lab[0] - 0), abs(lab[1] - 1)) <= 1:
             np.testing.assert_allclose(in_w[u], before[u] + 0.5 * (x - before[u]))
@@ -199,17 +228,17 @@ def test_eq_4_6_alpha_and_gamma_and_success_leaves_partition_unchanged():
     log = np.array([[0.0], [3.0], [1.0], [2.0], [1.5]])
     buf_i, buf_u = np.zeros(4, dtype=np.int64), np.zeros(4, dtype=np.int64)
     same = in_w.copy()
-    learn_partition(INDEXED, 4, same, log, 5, 3, 10, False, 0.0, 5, False, 0, buf_i, buf_u)  # success: f' = 0
+    learn_partition(INDEXED, 4, same, log, 5, 3, 10, False, 0.0, 5, False, 0, buf_i, buf_u, *_NO_INDEX)  # success: f' = 0
     np.testing.assert_array_equal(same, in_w)
-    learn_partition(FIXED, 4, same, log, 5, 3, 10, True, 0.0, 5, False, 0, buf_i, buf_u)  # fixed: never learns
+    learn_partition(FIXED, 4, same, log, 5, 3, 10, True, 0.0, 5, False, 0, buf_i, buf_u, *_NO_INDEX)  # fixed: never learns
     np.testing.assert_array_equal(same, in_w)
     # indexed, W = 0: only each input's winner moves, by alpha(3) gamma(10) = (1/3)(2/10)
     w = np.array([[0.0, 1.0, 2.0, 3.0]])
-    learn_partition(INDEXED, 4, w, np.array([[1.3]]), 1, 3, 10, True, 0.0, 5, False, 0, buf_i, buf_u)
+    learn_partition(INDEXED, 4, w, np.array([[1.3]]), 1, 3, 10, True, 0.0, 5, False, 0, buf_i, buf_u, *_NO_INDEX)
     np.testing.assert_allclose(w, [[0.0, 1.0 + 0.3 / 15, 2.0, 3.0]])
     # gamma is capped at 1: t_final = 1 on trial 1 moves the winner onto the input
     w = np.array([[0.0, 1.0, 2.0, 3.0]])
-    learn_partition(INDEXED, 4, w, np.array([[1.3]]), 1, 1, 1, True, 0.0, 5, False, 0, buf_i, buf_u)
+    learn_partition(INDEXED, 4, w, np.array([[1.3]]), 1, 1, 1, True, 0.0, 5, False, 0, buf_i, buf_u, *_NO_INDEX)
     np.testing.assert_allclose(w, [[0.0, 1.3, 2.0, 3.0]])
 
 
@@ -281,5 +310,94 @@ def test_direct_winner_does_not_depend_on_the_guess():
         x = rng.integers(-3, 4, d).astype(float)
         dists = np.abs(in_w - x).sum(axis=1)
         expected = int(np.flatnonzero(dists == dists.min())[0])
+        order, keys, _, _ = _index(in_w)
         for guess in [-1, *range(n)]:
-            assert classify(DIRECT, in_w, x, guess) == expected
+            assert classify(DIRECT, in_w, x, guess, order, keys, np.zeros(0)) == expected
+
+
+@pytest.mark.parametrize("dtype", [np.float64, np.int16])
+def test_direct_search_equals_the_full_scan_with_ties_and_equal_weights(dtype):
+    """The keyed search (sorted by weight sums, early exit) gives the full scan's winner: coarse
+    weights with duplicate units and many equal distances, inputs on and between the units, every
+    guess; also for keys that tie and for units whose key equals the input's."""
+    rng = np.random.default_rng(11)
+    for _ in range(150):
+        n, d = int(rng.integers(1, 30)), int(rng.integers(1, 4))
+        in_w = rng.integers(-3, 4, (n, d)).astype(dtype)
+        if n > 2:
+            in_w[rng.integers(n)] = in_w[rng.integers(n)]  # two units with equal weights
+        order, keys, _, _ = _index(in_w)
+        assert list(keys) == sorted(keys)
+        pts = [rng.integers(-4, 5, d).astype(dtype) for _ in range(8)] + [in_w[int(rng.integers(n))].copy()]
+        if dtype == np.float64:
+            pts += [rng.uniform(-4, 4, d) for _ in range(4)]
+        for x in pts:
+            expected = _full_scan(in_w, x)
+            for guess in (-1, 0, n - 1, int(rng.integers(n))):
+                assert nearest_unit(in_w, x, guess, order, keys) == expected
+
+
+@pytest.mark.parametrize("dtype", [np.float64, np.int16])
+def test_certified_search_equals_the_full_scan_along_input_streams(dtype):
+    """The certificate (winner, runner-up distance, reference input) skips the search only when
+    the triangle inequality proves the winner unchanged: along slow and jumping input streams,
+    on coarse maps with ties and duplicate units, every answer is the full scan's."""
+    rng = np.random.default_rng(12)
+    certified = 0
+    for _ in range(60):
+        n, d = int(rng.integers(1, 40)), int(rng.integers(1, 4))
+        in_w = rng.integers(-6, 7, (n, d)).astype(dtype)
+        if n > 2:
+            in_w[rng.integers(n)] = in_w[rng.integers(n)]
+        order, keys, _, _ = _index(in_w)
+        cert = np.full(cert_length(d), -1, dtype=np.float64 if dtype == np.float64 else np.int64)
+        x = rng.integers(-6, 7, d).astype(dtype)
+        for step in range(120):
+            jump = rng.random() < 0.1
+            move = rng.integers(-6, 7, d) if jump else rng.integers(-1, 2, d) * (rng.random(d) < 0.3)
+            x = np.clip(x + move, -7, 7).astype(dtype)
+            if dtype == np.float64 and rng.random() < 0.5:
+                x = x + rng.uniform(-0.5, 0.5, d)
+            before = cert.copy()
+            assert nearest_unit_certified(in_w, x, -1, order, keys, cert) == _full_scan(in_w, x)
+            certified += before[d + 1] >= 0 and np.array_equal(before[:d + 1], cert[:d + 1]) \
+                and not np.array_equal(cert[:d], x)
+    assert certified > 100  # the certificate answered (without a search) often enough to be tested
+
+
+@pytest.mark.parametrize("arithmetic", ["float", "integer"])
+def test_eq_4_6_replay_keeps_the_search_index_exact(arithmetic):
+    """Partition learning moves units while it replays a trial; the index it keeps up to date
+    unit by unit must equal a fresh one, and the weights must be those of the independent
+    reference learner, which finds every replayed input's winner by the full scan."""
+    rng = np.random.default_rng(5)
+    eta, d = 4, 3
+    cfg = LearnerConfig(version=3, units=eta, arithmetic=arithmetic, word_size=16, som_width_start=5.0,
+                        som_width_trials=30)
+    integer = arithmetic == "integer"
+    scale, dtype = (20, np.int16) if integer else (1, np.float64)
+    in_w = (rng.uniform(-1, 1, (eta**d, d)) * scale).astype(dtype)
+    ref = ReferenceLearner(cfg, [(-math.pi, math.pi)] * d, seed=0)
+    ref.v = [[int(v) if integer else float(v) for v in row] for row in in_w]
+    order, keys, rank, cert = _index(in_w)
+    ibuf, units = np.zeros(4 * d, dtype=np.int64), np.zeros(eta**d, dtype=np.int64)
+    for T in range(1, 25):
+        # a slowly drifting stream (as a trial's inputs are) and, on some trials, large steps
+        # (small T, small t_final) that move units far while the certificate holds
+        n_log = int(rng.integers(1, 40))
+        walk = np.cumsum(rng.uniform(-0.05, 0.05, (n_log, d)), axis=0) + rng.uniform(-0.8, 0.8, d)
+        log = (np.clip(walk, -1, 1) * scale).astype(dtype)
+        t_final = int(rng.choice([3, 4, n_log + 2]))
+        T_eff = 1 + (T - 1) % 3 if T % 2 else T
+        ref.T, ref.t, ref.trace = T_eff - 1, t_final, {}
+        ref.log = [[int(v) if integer else float(v) for v in row] for row in log]
+        ref.end_trial(False)
+        learn_partition(DIRECT, eta, in_w, log, n_log, T_eff, t_final, True, 5.0, 30, False, 0, ibuf, units,
+                        order, keys, rank, cert)
+        np.testing.assert_array_equal(in_w, np.array(ref.v, dtype=dtype))
+        fresh = _index(in_w)
+        np.testing.assert_array_equal(keys, fresh[1])
+        assert cert[d + 1] == -1  # left invalid
+        assert all(order[rank[u]] == u for u in range(eta**d))
+        for x in log:
+            assert nearest_unit(in_w, x, -1, order, keys) == _full_scan(in_w, x)

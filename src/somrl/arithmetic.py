@@ -16,10 +16,12 @@ weights, eligibilities, output weights) are words of ``LearnerConfig.word_size``
 
 from __future__ import annotations
 
+import numpy as np
 from numba import types
 from numba.extending import intrinsic, overload
 
-__all__ = ["tdiv", "halve", "scale_frac", "uniform_value", "schedule_divisor", "narrow_word", "quantize_inputs"]
+__all__ = ["tdiv", "halve", "scale_frac", "uniform_value", "schedule_divisor", "narrow_word", "quantize_inputs", "widen",
+           "wide_zeros", "key_slack"]
 
 
 def tdiv(a, b):  # pragma: no cover - replaced by the compiled overloads
@@ -154,6 +156,59 @@ def _narrow_word(value, lo, hi, wrap):
 
     def impl(value, lo, hi, wrap):
         return value
+    return impl
+
+
+def widen(value):  # pragma: no cover
+    """``value`` in the wide type of its arithmetic: int64 for integer words, float64 for floats
+    (sums of words, e.g. the direct map's search keys, are taken in it)."""
+    raise NotImplementedError("widen is compiled only (numba)")
+
+
+@overload(widen)
+def _widen(value):
+    if isinstance(value, types.Integer):
+        def impl(value):
+            return np.int64(value)
+        return impl
+
+    def impl(value):
+        return value
+    return impl
+
+
+def wide_zeros(like, n):  # pragma: no cover
+    """``n`` zeros in the wide type of the arithmetic of the array ``like`` (see ``widen``)."""
+    raise NotImplementedError("wide_zeros is compiled only (numba)")
+
+
+@overload(wide_zeros)
+def _wide_zeros(like, n):
+    if isinstance(like.dtype, types.Integer):
+        def impl(like, n):
+            return np.zeros(n, dtype=np.int64)
+        return impl
+
+    def impl(like, n):
+        return np.zeros(n, dtype=np.float64)
+    return impl
+
+
+def key_slack(key):  # pragma: no cover
+    """How far a bound computed from sums may exceed the sum it bounds through rounding: 0 for
+    integers (exact), a margin many orders of magnitude above float64 rounding for floats."""
+    raise NotImplementedError("key_slack is compiled only (numba)")
+
+
+@overload(key_slack)
+def _key_slack(key):
+    if isinstance(key, types.Integer):
+        def impl(key):
+            return 0
+        return impl
+
+    def impl(key):
+        return 1e-9 * (1.0 + abs(key))
     return impl
 
 

@@ -13,7 +13,8 @@ import numpy as np
 
 from somrl.files import write_atomic
 from somrl.learner.config import LearnerConfig
-from somrl.learner.system import TRIALS_DONE, SystemArrays, act, allocate, end_trial, init_system, system_bounds
+from somrl.learner.system import (TRIALS_DONE, SystemArrays, act, allocate, end_trial, init_system, reindex,
+                                  system_bounds)
 
 __all__ = ["Agent", "run_agent", "Outcomes", "FORMAT"]
 
@@ -155,6 +156,7 @@ class Agent:
         agent = cls(config=config, bounds=bounds, seed=0)
         for name in ("out_w", "in_w"):
             getattr(agent.system, name)[...] = getattr(system, name)
+        reindex(agent._p, agent.system)
         agent.system.counters[TRIALS_DONE] = system.counters[TRIALS_DONE]
         return agent
 

@@ -18,12 +18,13 @@ from numba import njit
 from somrl.arithmetic import quantize_inputs, uniform_value
 from somrl.learner.config import DIRECT, FIXED, KernelParams
 from somrl.lattice import radius_of_width
-from somrl.partition.kernels import classify, init_input_weights, learn_partition
+from somrl.partition.kernels import (cert_length, classify, index_units, init_input_weights, learn_partition,
+                                     uncertify)
 from somrl.response.kernels import cooperate, fired_trace, learn_responses
 from somrl.views import borrowed
 
 __all__ = ["SystemArrays", "allocate", "word_dtype", "system_bounds", "init_system", "act", "act_arrays",
-           "end_trial", "borrowed_system", "TRIALS_DONE"]
+           "end_trial", "borrowed_system", "reindex", "TRIALS_DONE"]
 
 # counters[...]
 N_FIRED, STEP, N_LOG, PREV_UNIT, TRIALS_DONE = 0, 1, 2, 3, 4
@@ -43,6 +44,12 @@ class SystemArrays(NamedTuple):
     units_buf: np.ndarray  # int64 scratch (eta**d,)
     tmp: np.ndarray  # scratch (eta**d,) for eq 4.10, in the weights' arithmetic (int64 for integers)
     xq: np.ndarray  # (d,) the current input in system units
+    order: np.ndarray  # direct maps: (eta**d,) int64 units sorted by search key; (0,) otherwise
+    keys: np.ndarray  # direct maps: their keys (float64, or int64 for integers), ascending
+    rank: np.ndarray  # direct maps: (eta**d,) int64 position of each unit in ``order``
+    cert: np.ndarray  # direct maps: the last search's certificate (nearest_unit_certified; cert_length(d))
+    # order/keys/rank/cert are the direct map's search index (somrl.partition.kernels), derived
+    # from in_w; after setting in_w by hand, call ``reindex``.
 
 
 def word_dtype(p: KernelParams) -> np.dtype:
@@ -58,6 +65,7 @@ def allocate(p: KernelParams) -> SystemArrays:
     dt = word_dtype(p)
     in_shape = (n, d) if p.partition == DIRECT else (d, p.eta)
     log_rows = p.log_length if p.partition != FIXED else 1
+    n_index = n if p.partition == DIRECT else 0
     return SystemArrays(
         out_w=np.zeros(n, dtype=dt),
         elig=np.zeros(n, dtype=dt),
@@ -70,6 +78,10 @@ def allocate(p: KernelParams) -> SystemArrays:
         units_buf=np.zeros(n, dtype=np.int64),
         tmp=np.zeros(n, dtype=np.int64 if p.integer else np.float64),
         xq=np.zeros(d, dtype=dt),
+        order=np.zeros(n_index, dtype=np.int64),
+        keys=np.zeros(n_index, dtype=np.int64 if p.integer else np.float64),
+        rank=np.zeros(n_index, dtype=np.int64),
+        cert=np.full(cert_length(d) if p.partition == DIRECT else 0, -1, dtype=np.int64 if p.integer else np.float64),
     )
 
 
@@ -95,7 +107,17 @@ def borrowed_system(s: SystemArrays) -> SystemArrays:
     that hold ``s`` as an argument."""
     return SystemArrays(borrowed(s.out_w), borrowed(s.elig), borrowed(s.last_t), borrowed(s.in_w),
                         borrowed(s.log), borrowed(s.fired), borrowed(s.counters), borrowed(s.ibuf),
-                        borrowed(s.units_buf), borrowed(s.tmp), borrowed(s.xq))
+                        borrowed(s.units_buf), borrowed(s.tmp), borrowed(s.xq), borrowed(s.order),
+                        borrowed(s.keys), borrowed(s.rank), borrowed(s.cert))
+
+
+@njit(cache=True)
+def reindex(p: KernelParams, s: SystemArrays) -> None:
+    """Rebuild a direct map's search index from its input weights (after ``in_w`` was set by
+    hand; the compiled rules keep it up to date themselves). Nothing to do for other maps."""
+    if p.partition == DIRECT:
+        index_units(s.in_w, s.order, s.keys, s.rank)
+        uncertify(s.cert)
 
 
 @njit(cache=True)
@@ -111,6 +133,7 @@ def init_system(rng, p: KernelParams, lo: np.ndarray, hi: np.ndarray, s: SystemA
     for u in range(p.n_units):
         s.out_w[u] = uniform_value(rng.random(), -w0, w0)
     init_input_weights(rng, p.partition, p.eta, lo, hi, s.in_w, p.som_grid_init)
+    reindex(p, s)
     s.elig[:] = 0
     s.last_t[:] = -1
     s.counters[N_FIRED] = 0
@@ -122,8 +145,8 @@ def init_system(rng, p: KernelParams, lo: np.ndarray, hi: np.ndarray, s: SystemA
 
 @njit(cache=True, inline="always")
 def act_arrays(p: KernelParams, in_w: np.ndarray, out_w: np.ndarray, elig: np.ndarray, last_t: np.ndarray,
-               log: np.ndarray, fired: np.ndarray, c: np.ndarray, xq: np.ndarray, x: np.ndarray,
-               learn: bool) -> int:
+               log: np.ndarray, fired: np.ndarray, c: np.ndarray, xq: np.ndarray, order: np.ndarray,
+               keys: np.ndarray, cert: np.ndarray, x: np.ndarray, learn: bool) -> int:
     """One time step: the input ``x`` (radians) is read in the system's units (``quantize_inputs``),
     the winning unit selects the responding output unit, whose weight's sign is the action
     (1 = right if w > 0, else 0 = left; §4.1.3).
@@ -132,7 +155,7 @@ def act_arrays(p: KernelParams, in_w: np.ndarray, out_w: np.ndarray, elig: np.nd
     (The arrays are passed one by one so that compiled loops can hoist them; see ``act``.)
     """
     quantize_inputs(x, p.input_scale, xq)
-    unit = classify(p.partition, in_w, xq, c[PREV_UNIT] if learn else -1)
+    unit = classify(p.partition, in_w, xq, c[PREV_UNIT] if learn else -1, order, keys, cert)
     if learn:
         t = c[STEP] + 1
         c[STEP] = t
@@ -156,7 +179,8 @@ def act_arrays(p: KernelParams, in_w: np.ndarray, out_w: np.ndarray, elig: np.nd
 @njit(cache=True)
 def act(p: KernelParams, s: SystemArrays, x: np.ndarray, learn: bool) -> int:
     """:func:`act_arrays` on a system's arrays (the step-by-step agent's entry point)."""
-    return act_arrays(p, s.in_w, s.out_w, s.elig, s.last_t, s.log, s.fired, s.counters, s.xq, x, learn)
+    return act_arrays(p, s.in_w, s.out_w, s.elig, s.last_t, s.log, s.fired, s.counters, s.xq, s.order, s.keys,
+                      s.cert, x, learn)
 
 
 @njit(cache=True)
@@ -169,7 +193,7 @@ def end_trial(p: KernelParams, s: SystemArrays, success: bool) -> None:
     t_final = c[STEP]
     learn_partition(p.partition, p.eta, s.in_w, s.log, c[N_LOG], T, t_final, not success,
                     p.som_width_start, p.som_width_trials, p.som_width_exponential, p.som_update,
-                    s.ibuf, s.units_buf)
+                    s.ibuf, s.units_buf, s.order, s.keys, s.rank, s.cert)
     learn_responses(s.out_w, s.elig, s.last_t, s.fired, c[N_FIRED], t_final, T, success,
                     p.half_life, p.exact_decay, p.staircase, p.sign_zero, p.word_lo, p.word_hi, p.wrap)
     if p.cooperative and T <= p.coop_trials:

@@ -8,8 +8,13 @@ system's input units for ``arithmetic="integer"``, see :mod:`somrl.arithmetic`):
   (eq 4.1) of the eta**d product units is the per-dimension nearest centre, and the lowest
   label among ties is the lowest index in each dimension, so classification costs O(d eta)
   (Table 6.1 treats versions 1-2 this way too).
-* direct (§4.2.1): ``in_w`` is (eta**d, d): one d-dimensional SOM; the winner is found over
-  all units by the Manhattan distance, ties to the lowest label.
+* direct (§4.2.1): ``in_w`` is (eta**d, d): one d-dimensional SOM; the winner is the unit of
+  least Manhattan distance over all units, ties to the lowest label. It is found without
+  scanning every unit: the units are kept sorted by the sum of their weights (the *key*), and
+  since ``|sum_i (w_i - x_i)| <= sum_i |w_i - x_i|``, a unit whose key differs from the input's
+  by more than the best distance so far can neither win nor tie; the search walks outward
+  from the input's key and stops there (:func:`index_units`, :func:`nearest_unit`). The
+  result is that of the full scan, ties included (tested against one).
 * indexed (§4.2.3): ``in_w`` is (d, eta): d one-dimensional SOMs; their winners' coordinates
   index the eta**d output network.
 """
@@ -19,11 +24,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from somrl.arithmetic import quantize_inputs, tdiv, uniform_value
+from somrl.arithmetic import key_slack, quantize_inputs, tdiv, uniform_value, wide_zeros, widen
 from somrl.lattice import neighbourhood, radius_of_width
 from somrl.thesis import DIRECT, FIXED, INDEXED  # noqa: F401  (the partition ids, written once)
 
-__all__ = ["init_input_weights", "classify", "classify_many", "som_width", "som_step", "learn_partition",
+__all__ = ["init_input_weights", "index_units", "nearest_unit", "nearest_unit_certified", "cert_length", "uncertify", "CERT_K", "classify", "classify_many", "som_width", "som_step", "learn_partition",
            "SOM_JOINT", "SOM_ALPHA_FIRST", "SOM_GAMMA_FIRST"]
 
 
@@ -85,16 +90,114 @@ def _manhattan(in_w: np.ndarray, u: int, x: np.ndarray):
 
 
 @njit(cache=True, inline="always")
-def _nearest_unit(in_w: np.ndarray, x: np.ndarray, guess: int) -> int:
+def _key(w_row: np.ndarray):
+    """The search key of a weight vector (or an input): the sum of its components, in the wide
+    type of the arithmetic (``widen``), always summed in the same order."""
+    k = widen(w_row[0])
+    for i in range(1, w_row.shape[0]):
+        k += widen(w_row[i])
+    return k
+
+
+@njit(cache=True)
+def index_units(in_w: np.ndarray, order: np.ndarray, keys: np.ndarray, rank: np.ndarray) -> None:
+    """Sort a direct map's units by key: ``order[r]`` is the unit of rank r, ``keys[r]`` its key,
+    ``rank[u]`` the rank of unit u (the index :func:`nearest_unit` searches). Derived from
+    ``in_w`` alone; rebuilt whenever ``in_w`` is set other than by :func:`learn_partition`,
+    which keeps it up to date."""
+    n = in_w.shape[0]
+    for u in range(n):
+        keys[u] = _key(in_w[u])
+    order[:] = np.argsort(keys[:n], kind="mergesort")
+    for r in range(n):
+        keys[r] = _key(in_w[order[r]])
+        rank[order[r]] = r
+
+
+@njit(cache=True, inline="always")
+def _reposition(in_w: np.ndarray, u: int, order: np.ndarray, keys: np.ndarray, rank: np.ndarray) -> None:
+    """Unit ``u`` has moved: give it its new key and move it to its place in the sorted index
+    (insertion: units move a little per step, so a few swaps)."""
+    k = _key(in_w[u])
+    r = rank[u]
+    n = order.shape[0]
+    while r > 0 and keys[r - 1] > k:
+        order[r] = order[r - 1]
+        keys[r] = keys[r - 1]
+        rank[order[r]] = r
+        r -= 1
+    while r < n - 1 and keys[r + 1] < k:
+        order[r] = order[r + 1]
+        keys[r] = keys[r + 1]
+        rank[order[r]] = r
+        r += 1
+    order[r] = u
+    keys[r] = k
+    rank[u] = r
+
+
+CERT_K = 3
+"""Units a direct map's certificate holds (:func:`nearest_unit_certified`): a controller that
+slides along the boundary between two or three units' regions alternates between them, so a
+certificate for the nearest 3 answers most steps (measured: 87 % of the steps of a trained v3 on
+two trailers; 18 % for the winner alone)."""
+
+
+@njit(cache=True)
+def cert_length(d: int) -> int:
+    """The length of a direct map's certificate array for ``d`` inputs."""
+    return d + 4 + 2 * CERT_K
+
+
+@njit(cache=True, inline="always")
+def uncertify(cert: np.ndarray) -> None:
+    """Invalidate a direct map's certificate (its weights have changed)."""
+    if cert.shape[0] > 0:
+        cert[cert.shape[0] - 2 * CERT_K - 3] = -1  # s_1, at index d + 1
+
+
+@njit(cache=True, inline="always")
+def _add_motion(cert: np.ndarray, u: int, moved) -> None:
+    """Unit ``u`` has moved by ``moved`` (L1) since the certificate was made. The certificate
+    measures its own units afresh; any other unit may now be up to ``moved`` nearer than it
+    was, so the certificate's motion allowance (its last entry) grows by that much."""
+    n = cert.shape[0]
+    d = n - 2 * CERT_K - 4
+    for j in range(CERT_K):
+        if cert[d + 1 + j] == u:
+            return
+    cert[n - 1] += moved
+
+
+@njit(cache=True, inline="always")
+def nearest_unit(in_w: np.ndarray, x: np.ndarray, guess: int, order: np.ndarray, keys: np.ndarray) -> int:
     """Direct SOM: the Manhattan winner over all units, ties to the lowest label (eq 4.1-4.2).
 
-    ``guess`` (a unit, or -1) only speeds the search up: starting from its distance, most
-    units are rejected after their first components. The result is the same for any guess.
+    ``order``, ``keys``: the index of :func:`index_units`. ``guess`` (a unit, or -1), e.g. the
+    previous step's winner, only speeds the search up: its distance is the first bound. The
+    search visits units in order of ``|key(x) - key(u)|`` (a lower bound of their distance)
+    and stops when that bound exceeds the best distance; each visited unit's distance is
+    summed only until it exceeds the best. The result is the same for any guess.
     """
+    n = order.shape[0]
     d = x.shape[0]
-    s = guess if guess >= 0 else 0
+    kx = _key(x)
+    slack = key_slack(kx)
+    hi = np.searchsorted(keys, kx)  # first rank whose key is >= kx
+    lo = hi - 1
+    s = guess if guess >= 0 else order[min(hi, n - 1)]
     best = _manhattan(in_w, s, x)
-    for u in range(in_w.shape[0]):
+    while lo >= 0 or hi < n:
+        if hi >= n or (lo >= 0 and kx - keys[lo] <= keys[hi] - kx):
+            bound = kx - keys[lo]
+            u = order[lo]
+            lo -= 1
+        else:
+            bound = keys[hi] - kx
+            u = order[hi]
+            hi += 1
+        if bound > best + slack:  # every unit not yet visited is at least this far
+            break
         if u == s:
             continue
         later = u > s  # a later label must be strictly nearer; an earlier one may tie
@@ -110,14 +213,111 @@ def _nearest_unit(in_w: np.ndarray, x: np.ndarray, guess: int) -> int:
 
 
 @njit(cache=True, inline="always")
-def classify(partition: int, in_w: np.ndarray, x: np.ndarray, guess: int = -1) -> int:
+def _insert_top(labels: np.ndarray, dists: np.ndarray, count: int, u: int, dist) -> int:
+    """Insert unit ``u`` at distance ``dist`` into the list of the nearest units so far,
+    ``labels[:count]``, ``dists[:count]``, kept in (distance, label) order and at most
+    ``labels.shape[0]`` long. Returns the new count."""
+    m = labels.shape[0]
+    j = count if count < m else m - 1
+    if count == m and (dist > dists[j] or (dist == dists[j] and u > labels[j])):
+        return count
+    while j > 0 and (dists[j - 1] > dist or (dists[j - 1] == dist and labels[j - 1] > u)):
+        labels[j] = labels[j - 1]
+        dists[j] = dists[j - 1]
+        j -= 1
+    labels[j] = u
+    dists[j] = dist
+    return count + 1 if count < m else m
+
+
+@njit(cache=True, inline="always")
+def nearest_unit_certified(in_w: np.ndarray, x: np.ndarray, guess: int, order: np.ndarray, keys: np.ndarray,
+                           cert: np.ndarray) -> int:
+    """:func:`nearest_unit` for a stream of inputs while the weights stay fixed (one trial).
+
+    ``cert`` (:func:`cert_length` wide numbers: ``x_ref``, ``b``, the labels ``s_1..s_K``,
+    scratch, and a motion allowance ``m``; ``s_1 = -1``: none) certifies the last search: at the
+    input ``x_ref`` the ``K = CERT_K`` nearest units were ``s_1..s_K`` and every other unit was
+    at least ``b`` away. For a new input x at distance ``delta = |x - x_ref|``, every other unit u
+    has ``|x - u| >= |x_ref - u| - delta - m >= b - delta - m`` (triangle inequality; ``m`` bounds
+    how far the other units have moved since, see ``_add_motion``); so if the nearest of
+    ``s_1..s_K`` (their distances measured now; ties to the lowest label) is nearer than
+    ``b - delta - m``, it is the winner and no search is needed. Otherwise a search finds the
+    K + 1 nearest units and renews the certificate. Reset it (``s_1 = -1``) when the weights
+    change other than through :func:`learn_partition`, which accounts for its own moves.
+    """
+    d = x.shape[0]
+    K = CERT_K
+    top = cert[d + 1:d + 2 + K]  # labels of the K + 1 nearest (scratch beyond K)
+    tdist = cert[d + 2 + K:d + 3 + 2 * K]
+    if cert[d + 1] >= 0:
+        delta = abs(x[0] - cert[0])
+        for i in range(1, d):
+            delta += abs(x[i] - cert[i])
+        s = int(top[0])
+        best = _manhattan(in_w, s, x)
+        for j in range(1, K):
+            u = int(top[j])
+            dist = _manhattan(in_w, u, x)
+            if dist < best or (dist == best and u < s):
+                best = dist
+                s = u
+        if best + delta + cert[-1] + key_slack(cert[d]) < cert[d]:
+            return s
+    # search: the K + 1 nearest units in (distance, label) order
+    n = order.shape[0]
+    kx = _key(x)
+    slack = key_slack(kx)
+    hi = np.searchsorted(keys, kx)
+    lo = hi - 1
+    g = guess if guess >= 0 else order[min(hi, n - 1)]
+    count = _insert_top(top, tdist, 0, g, _manhattan(in_w, g, x))
+    while lo >= 0 or hi < n:
+        if hi >= n or (lo >= 0 and kx - keys[lo] <= keys[hi] - kx):
+            bound = kx - keys[lo]
+            u = order[lo]
+            lo -= 1
+        else:
+            bound = keys[hi] - kx
+            u = order[hi]
+            hi += 1
+        full = count == K + 1
+        if full and bound > tdist[K] + slack:  # no unvisited unit can be among the K + 1 nearest
+            break
+        if u == g:
+            continue
+        dist = abs(in_w[u, 0] - x[0])
+        for i in range(1, d):
+            if full and dist > tdist[K]:
+                break
+            dist += abs(in_w[u, i] - x[i])
+        count = _insert_top(top, tdist, count, u, dist)
+    winner = int(top[0])
+    if count == K + 1:
+        for i in range(d):
+            cert[i] = x[i]
+        cert[d] = tdist[K]
+        cert[-1] = 0
+    else:  # fewer than K + 1 units: no bound for the others to certify with
+        top[0] = -1
+    return winner
+
+
+@njit(cache=True, inline="always")
+def classify(partition: int, in_w: np.ndarray, x: np.ndarray, guess: int, order: np.ndarray,
+             keys: np.ndarray, cert: np.ndarray) -> int:
     """The winning unit's flat label for input ``x`` (eq 4.1-4.2; indexed: §4.2.3).
 
-    ``x`` is in the system's units (see ``quantize_inputs``). ``guess`` is a likely winner
-    (e.g. the previous step's) for the direct search; it never changes the result.
+    ``x`` is in the system's units (see ``quantize_inputs``). Direct maps: ``guess`` is a likely
+    winner (e.g. the previous step's), ``order``, ``keys`` the map's index
+    (:func:`index_units`) and ``cert`` the certificate of :func:`nearest_unit_certified` (or an
+    empty array: search every time); none of them changes the result. The other partitions
+    ignore them.
     """
     if partition == DIRECT:
-        return _nearest_unit(in_w, x, guess)
+        if cert.shape[0] == 0:
+            return nearest_unit(in_w, x, guess, order, keys)
+        return nearest_unit_certified(in_w, x, guess, order, keys, cert)
     d = x.shape[0]
     s = 0
     eta = in_w.shape[1]
@@ -131,10 +331,18 @@ def classify_many(partition: int, in_w: np.ndarray, points: np.ndarray, scale: f
                   out: np.ndarray) -> None:
     """``classify`` for each row of ``points`` (n, d; radians, quantized into the system's
     units through the scratch row ``xq``), into ``out`` (n,) (for figures and analysis)."""
+    n = in_w.shape[0] if partition == DIRECT else 0
+    order = np.zeros(n, dtype=np.int64)
+    keys = wide_zeros(xq, n)
+    rank = np.zeros(n, dtype=np.int64)
+    cert = wide_zeros(xq, cert_length(xq.shape[0]) if partition == DIRECT else 0)
+    if partition == DIRECT:
+        index_units(in_w, order, keys, rank)
+        uncertify(cert)
     guess = -1
     for k in range(points.shape[0]):
         quantize_inputs(points[k], scale, xq)
-        guess = classify(partition, in_w, xq, guess)
+        guess = classify(partition, in_w, xq, guess, order, keys, cert)
         out[k] = guess
 
 
@@ -181,6 +389,10 @@ def learn_partition(
     form: int,
     ibuf: np.ndarray,
     units_buf: np.ndarray,
+    order: np.ndarray,
+    keys: np.ndarray,
+    rank: np.ndarray,
+    cert: np.ndarray,
 ) -> None:
     """Replay the trial's logged inputs through eq 4.6 (direct and indexed SOMs).
 
@@ -188,24 +400,36 @@ def learn_partition(
 
     (the step: ``som_step``). f' = 1 on failure and 0 on success: a successful trial changes
     nothing, so it is not replayed. Each step moves v toward x and never past it, so the
-    weights stay within the range of the inputs.
+    weights stay within the range of the inputs. A direct map's index (``order``, ``keys``,
+    ``rank``; :func:`index_units`) is kept up to date unit by unit, and its certificate
+    (``cert``, :func:`nearest_unit_certified`) is charged with every move, so each replayed input
+    finds the winner of the weights as they stand; the certificate is left invalid.
     """
     if partition == FIXED or not failure or t_final <= 0:
         return
     radius = radius_of_width(som_width(T, w_start, w_trials, w_exponential))
     d = log.shape[1]
     s = -1
+    uncertify(cert)
     for k in range(n_log):
         x = log[k]
         if partition == DIRECT:
-            s = _nearest_unit(in_w, x, s)
+            s = nearest_unit_certified(in_w, x, s, order, keys, cert)
             m = neighbourhood(s, radius, eta, d, ibuf, units_buf)
             for j in range(m):
                 u = units_buf[j]
-                for i in range(d):
+                old = in_w[u, 0]
+                in_w[u, 0] += som_step(x[0] - in_w[u, 0], T, t_final, form)
+                moved = abs(widen(in_w[u, 0]) - widen(old))
+                for i in range(1, d):
+                    old = in_w[u, i]
                     in_w[u, i] += som_step(x[i] - in_w[u, i], T, t_final, form)
+                    moved += abs(widen(in_w[u, i]) - widen(old))
+                _reposition(in_w, u, order, keys, rank)
+                _add_motion(cert, u, moved)
         else:
             for i in range(d):
                 c = _nearest_1d(in_w[i], x[i])
                 for j in range(max(c - radius, 0), min(c + radius, eta - 1) + 1):
                     in_w[i, j] += som_step(x[i] - in_w[i, j], T, t_final, form)
+    uncertify(cert)

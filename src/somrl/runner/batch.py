@@ -21,7 +21,7 @@ from numba import njit
 
 from somrl.learner.config import KernelParams, LearnerConfig
 from somrl.learner.system import (SystemArrays, act_arrays, allocate, borrowed_system, end_trial, init_system,
-                                  system_bounds)
+                                  reindex, system_bounds)
 from somrl.runner.seeds import generators, run_seeds
 from somrl.tasks.episode import STEP_CAP, Plant, advance, begin_random
 from somrl.tasks.kernels import RUNNING, SUCCESS
@@ -71,14 +71,16 @@ def _run_trials(p: KernelParams, s: SystemArrays, rng_start, rng_sense, plant: P
     lengths, start_lo, start_hi = borrowed(plant.lengths), borrowed(plant.start_lo), borrowed(plant.start_hi)
     state, true_inputs, inputs, values = borrowed(state), borrowed(true_inputs), borrowed(inputs), borrowed(values)
     success_out, length_out = borrowed(success_out), borrowed(length_out)
+    reindex(p, s)  # the caller may have set the weights (evaluate_system, run_snapshots)
     in_w, out_w, elig, last_t, log, fired, counters, xq = s.in_w, s.out_w, s.elig, s.last_t, s.log, s.fired, \
         s.counters, s.xq
+    order, keys, cert = s.order, s.keys, s.cert
     for trial in range(trials):
         begin_random(tp, start_lo, start_hi, rng_start, values, state, true_inputs, inputs, rng_sense)
         t = 0
         status = RUNNING
         while status == RUNNING:
-            a = act_arrays(p, in_w, out_w, elig, last_t, log, fired, counters, xq, inputs, learn)
+            a = act_arrays(p, in_w, out_w, elig, last_t, log, fired, counters, xq, order, keys, cert, inputs, learn)
             t += 1
             status = advance(tp, lengths, state, true_inputs, inputs, a, t, rng_sense)
         success_out[trial] = status == SUCCESS
