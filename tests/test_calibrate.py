@@ -170,8 +170,8 @@ def test_kill_9_during_a_trial_loses_only_that_trial(tmp_path):
     import time
 
     study = tmp_path / "k.journal"
-    args = [sys.executable, "-m", "somrl", "calibrate", "--study", str(study), "--case", "2", "--units", "8",
-            "--versions", "3,4", "--runs", "2", "--no-progress"]
+    args = [sys.executable, "-m", "somrl", "calibrate", "--study", str(study), "--case", "2", "--units", "10",
+            "--versions", "3,4", "--runs", "16", "--no-progress"]  # seconds per trial
     assert subprocess.run(args + ["--trials", "1"], capture_output=True).returncode == 0
     proc = subprocess.Popen(args + ["--trials", "3"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
@@ -183,7 +183,7 @@ def test_kill_9_during_a_trial_loses_only_that_trial(tmp_path):
             time.sleep(0.2)
         else:
             pytest.fail("the study never started a second trial")
-        time.sleep(0.5)
+        time.sleep(0.2)
     finally:
         os.kill(proc.pid, signal.SIGKILL)
         proc.wait()

@@ -311,15 +311,21 @@ def reproduce(
     versions: str = typer.Option("1-6", "--versions", help="Versions: a range like 1-6 or a list."),
     seed: int = typer.Option(0, "--seed", help="Seed of every cell (run i of each cell uses child i)."),
     trials: int = typer.Option(None, "--trials", help="Trials per run [default: the task's, 500 or 1000]."),
-    threads: int = typer.Option(None, "--threads", help="Worker threads [default: all cores]."),
+    threads: int = typer.Option(None, "--threads", help="Worker threads, or with --engine dask and no "
+                                                        "--scheduler the LocalCluster's workers [default: all cores]."),
     overrides: list[str] = typer.Option(None, "--set", metavar="FIELD=VALUE",
         help="Override a config field in every cell. " + _SET_FIELDS),
     overwrite: bool = typer.Option(False, "--overwrite", help="Recompute the requested cells even if finished."),
+    engine: str = typer.Option("local", "--engine", help="Where the runs are computed: local (this machine's "
+                                                         "cores) or dask (a Dask cluster; the [cluster] extra)."),
+    scheduler: str = typer.Option(None, "--scheduler", help="With --engine dask: the scheduler's address, "
+                                                            "e.g. tcp://host:8786 [default: start a LocalCluster]."),
     no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
 ) -> None:
     """Run the Chapter 5 grid (cases x units x versions) into a resumable result store."""
     import time
 
+    from somrl.runner.engines import make_engine
     from somrl.runner.grid import grid_requests, parse_int_set, run_grid
     from somrl.store import ResultStore
 
@@ -332,38 +338,38 @@ def reproduce(
     extra = _config(1, 2, overrides).to_dict()
     extra = {k: v for k, v in extra.items() if k not in ("version", "units") and k in _override_keys(overrides)}
     requests = grid_requests(cases, unit_list, version_list, runs, seed, trials, extra)
-    store = ResultStore(out)
+    runner = make_engine(engine, threads=threads if engine == "local" else None, scheduler=scheduler,
+                         workers=threads if engine == "dask" else None)
     start = time.perf_counter()
-    with _progress(not no_progress) as bar:
-        state = {}
+    with runner, _progress(not no_progress) as bar:  # reach the cluster before anything is written
+        store = ResultStore(out)
+        state = {"cells": 0}
 
         def on_start(todo):
+            state["todo"] = len(todo)
             state["total"] = bar.add_task(f"{len(todo)} cells to run", total=sum(r.runs for r in todo) or 1)
-            state["done"] = 0
-            state["cell"] = None
 
-        def on_runs(req, n):
-            if state["cell"] != req.key:
-                if state["cell"] is not None:
-                    state["done"] += state["last_runs"]
-                state["cell"] = req.key
-            state["last_runs"] = req.runs
-            bar.update(state["total"], completed=state["done"] + n, description=f"cell {req.key}")
+        def on_runs(n):
+            bar.update(state["total"], completed=n)
+
+        def on_cell(req):
+            state["cells"] += 1
+            bar.update(state["total"], description=f"{state['cells']} of {state['todo']} cells")
 
         def on_damaged(cells):
             for key, reason in cells:
                 typer.echo(f"recomputing cell {key}: {reason}", err=True)
 
         try:
-            computed, reused = run_grid(store, requests, threads=threads, overwrite=overwrite,
-                                        on_start=on_start, on_runs=on_runs, on_damaged=on_damaged)
+            computed, reused = run_grid(store, requests, overwrite=overwrite, on_start=on_start, on_runs=on_runs,
+                                        on_damaged=on_damaged, on_cell=on_cell, engine=runner)
         except KeyboardInterrupt:
             kept = sum(store.diagnose(r.key)[0] == "finished" for r in requests)
             typer.echo(f"\ninterrupted: {kept} of {len(requests)} cells are kept in {out}; the same command "
                        f"resumes with the others", err=True)
             raise typer.Exit(130) from None
     wall = time.perf_counter() - start
-    typer.echo(f"{len(computed)} cells computed, {len(reused)} reused from {out} ({wall:.1f} s); "
+    typer.echo(f"{len(computed)} cells computed, {len(reused)} reused from {out} ({wall:.1f} s, engine {engine}); "
                f"`somrl report {out}` writes the tables and figures")
 
 
@@ -428,7 +434,12 @@ def calibrate(
     rescore_runs: int = typer.Option(30, "--rescore-runs", help="Runs per cell when re-scoring."),
     rescore_seed: int = typer.Option(20_000, "--rescore-seed", help="Seed when re-scoring (not the screen's, not 0)."),
     report_out: str = typer.Option(None, "--report", help="Write the study's report (markdown) to this file."),
-    threads: int = typer.Option(None, "--threads", help="Worker threads [default: all cores]."),
+    threads: int = typer.Option(None, "--threads", help="Worker threads, or with --engine dask and no "
+                                                        "--scheduler the LocalCluster's workers [default: all cores]."),
+    engine: str = typer.Option("local", "--engine", help="Where each trial's runs are computed: local or dask "
+                                                         "(a Dask cluster; the [cluster] extra)."),
+    scheduler: str = typer.Option(None, "--scheduler", help="With --engine dask: the scheduler's address "
+                                                            "[default: start a LocalCluster]."),
     no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
 ) -> None:
     """Search the parameters and readings the thesis leaves open, jointly, against its tables (Optuna TPE)."""
@@ -466,7 +477,11 @@ def calibrate(
             fixed if fix else dict(stored.fixed))
         if target is None and Path(study).exists():  # keep the stored target (maybe from a user's CSV)
             spec = dataclasses.replace(spec, target=stored.target, target_name=stored.target_name)
-    with _progress(not no_progress) as bar:
+    from somrl.runner.engines import make_engine
+
+    runner = make_engine(engine, threads=threads if engine == "local" else None, scheduler=scheduler,
+                         workers=threads if engine == "dask" else None)
+    with runner, _progress(not no_progress) as bar:  # reach the cluster before the study is touched
         job = {}
 
         def start(number, what="trial"):
@@ -484,10 +499,10 @@ def calibrate(
 
         scope = spec.scope if spec is not None else open_study(study, None)[1].scope
         first = start_points(start_from, scope) if start_from else None
-        st, spec = run_study(study, spec, trials, threads, start, runs_done, end, first)
+        st, spec = run_study(study, spec, trials, threads, start, runs_done, end, first, engine=runner)
         if rescore_top:
             for number, score in rescore(study, rescore_top, rescore_runs, rescore_seed, threads,
-                                         lambda n: start(n, "re-scoring trial"), runs_done):
+                                         lambda n: start(n, "re-scoring trial"), runs_done, engine=runner):
                 bar.console.print(f"trial {number} re-scored ({rescore_runs} runs, seed {rescore_seed}): "
                                   f"MAD {score.mad:.2f}, claims {len(score.claims_held)}/{score.claims_decided}")
     st, spec = open_study(study, None)

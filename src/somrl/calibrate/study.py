@@ -148,8 +148,10 @@ def _task(case: int, point: Point):
 
 
 def score_point(point: Point, spec: StudySpec, runs: int | None = None, seed: int | None = None,
-                threads: int | None = None, progress: Callable[[int, int], None] | None = None) -> Score:
-    """Run every cell of ``spec`` for ``point`` and score it against the spec's target."""
+                threads: int | None = None, progress: Callable[[int, int], None] | None = None,
+                engine=None) -> Score:
+    """Run every cell of ``spec`` for ``point`` and score it against the spec's target (on
+    ``engine``, :mod:`somrl.runner.engines`, if given; else on ``threads`` local threads)."""
     from somrl.learner import LearnerConfig
     from somrl.report.claims import check_claims
     from somrl.report.tables import mad, summarise
@@ -165,7 +167,8 @@ def score_point(point: Point, spec: StudySpec, runs: int | None = None, seed: in
         batches.append((task, config, runs, None, seed))
         keys.append((case, units, version))
     total = runs * len(batches)
-    results = run_many(batches, threads=threads, progress=(lambda n: progress(n, total)) if progress else None)
+    results = run_many(batches, threads=threads, progress=(lambda n: progress(n, total)) if progress else None,
+                       engine=engine)
     target = spec.target_values
     cells = []
     for (case, units, version), (task, config, *_), res in zip(keys, batches, results):
@@ -285,7 +288,7 @@ def run_study(path: str | Path, spec: StudySpec | None, n_trials: int, threads: 
               on_trial_start: Callable[[int], None] | None = None,
               on_runs: Callable[[int, int], None] | None = None,
               on_trial_end: Callable[[int, Score], None] | None = None,
-              start: list[dict] | None = None):
+              start: list[dict] | None = None, engine=None):
     """Add ``n_trials`` finished trials to the study at ``path`` (created with ``spec`` if new).
 
     A trial interrupted by a killed process is scored again before anything new is drawn; the
@@ -306,7 +309,8 @@ def run_study(path: str | Path, spec: StudySpec | None, n_trials: int, threads: 
                 number = len(study.trials)
                 if on_trial_start:
                     on_trial_start(number)
-                score = score_point(point_from_params(params, spec.scope), spec, threads=threads, progress=on_runs)
+                score = score_point(point_from_params(params, spec.scope), spec, threads=threads, progress=on_runs,
+                                    engine=engine)
                 study.add_trial(optuna.trial.create_trial(params=params, distributions=distributions, value=score.mad,
                                                           user_attrs={"screen": score.to_json(), "rerun": True}))
             else:
@@ -316,7 +320,8 @@ def run_study(path: str | Path, spec: StudySpec | None, n_trials: int, threads: 
                 number = trial.number
                 if on_trial_start:
                     on_trial_start(number)
-                score = score_point(suggest(trial, spec.scope), spec, threads=threads, progress=on_runs)
+                score = score_point(suggest(trial, spec.scope), spec, threads=threads, progress=on_runs,
+                                    engine=engine)
                 trial.set_user_attr("screen", score.to_json())
                 study.tell(trial, score.mad)
             if on_trial_end:
@@ -334,7 +339,7 @@ def finalists(study, top: int) -> list:
 
 def rescore(path: str | Path, top: int, runs: int, seed: int, threads: int | None = None,
             on_trial_start: Callable[[int], None] | None = None,
-            on_runs: Callable[[int, int], None] | None = None) -> list[tuple[int, Score]]:
+            on_runs: Callable[[int, int], None] | None = None, engine=None) -> list[tuple[int, Score]]:
     """Re-score the ``top`` best trials with ``runs`` runs per cell on ``seed`` (disjoint from the
     screen's seed and from the report's). Results are kept in the study (already re-scored
     finalists are not run again)."""
@@ -351,7 +356,7 @@ def rescore(path: str | Path, top: int, runs: int, seed: int, threads: int | Non
                 if on_trial_start:
                     on_trial_start(t.number)
                 score = score_point(point_from_params(t.params, spec.scope), spec, runs=runs, seed=seed,
-                                    threads=threads, progress=on_runs)
+                                    threads=threads, progress=on_runs, engine=engine)
                 study.set_user_attr(key, score.to_json())
             out.append((t.number, Score.from_json(study.user_attrs[key])))
         return out

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor, as_completed
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -244,50 +244,24 @@ def run_snapshots(task: str | Task, config: LearnerConfig, after: list[int], see
     return out
 
 
-def _cost(task: Task, config: LearnerConfig, trials: int) -> float:
-    """A rough relative cost of one run, to start the longest runs first: direct maps scan
-    eta**d units per step; everything else costs about the same per step."""
-    per_step = config.units ** task.n_inputs / 8.0 if config.partition == "direct" else 1.0
-    return trials * (1.0 + per_step)
-
-
 def run_many(
     batches: list[tuple[Task | str, LearnerConfig, int, int | None, int]],
     threads: int | None = None,
     progress: Callable[[int], None] | None = None,
+    engine=None,
 ) -> list[BatchResult]:
     """Run many batches ``(task, config, runs, trials, seed)`` with all their runs in one pool.
 
     The runs of every batch are spread over ``threads`` workers, the most expensive first, so
-    that the cores stay busy to the end. Run ``i`` of a batch is exactly run ``i`` of
-    ``run_batch`` with the same arguments (same generators, same results). ``progress(n)`` is
+    that the cores stay busy to the end -- or over a cluster, with ``engine`` a
+    :class:`somrl.runner.engines.DaskEngine` (entered). Run ``i`` of a batch is exactly run ``i``
+    of ``run_batch`` with the same arguments (same generators, same results). ``progress(n)`` is
     called with the number of runs finished.
     """
-    if threads is None:
-        threads = os.cpu_count() or 1
-    threads = _check_count("threads", threads)
-    prepared = []
-    for task, config, runs, trials, seed in batches:
-        task = get_task(task)
-        runs = _check_count("runs", runs)
-        trials = task.trials if trials is None else _check_count("trials", trials)
-        p = config.kernel_params(task.n_inputs)
-        prepared.append((task, config, runs, trials, int(seed), p, task_arguments(task, p),
-                         np.zeros((runs, trials), dtype=np.bool_), np.zeros((runs, trials), dtype=np.int64)))
-    jobs = [(b, i) for b, item in enumerate(prepared) for i in range(item[2])]
-    jobs.sort(key=lambda job: -_cost(prepared[job[0]][0], prepared[job[0]][1], prepared[job[0]][3]))
+    from somrl.runner.engines import Job, LocalEngine
 
-    def one(job: tuple[int, int]) -> None:
-        task, config, runs, trials, seed, p, targs, success, lengths = prepared[job[0]]
-        i = job[1]
-        run_task(p, allocate(p), *generators(seed, i), *targs, trials, True, True, success[i], lengths[i])
-
-    done = 0
-    with ThreadPoolExecutor(max_workers=max(1, min(threads, len(jobs)))) as pool:
-        for future in as_completed([pool.submit(one, job) for job in jobs]):
-            future.result()
-            done += 1
-            if progress:
-                progress(done)
-    return [BatchResult(task.name, config, seed, success, lengths)
-            for task, config, runs, trials, seed, p, targs, success, lengths in prepared]
+    for _, _, runs, trials, _ in batches:
+        check_run_arguments(runs=runs, trials=trials)
+    jobs = [Job.make(task, config, runs, trials, seed) for task, config, runs, trials, seed in batches]
+    results = (engine or LocalEngine(threads)).run(jobs, on_runs=progress)
+    return [BatchResult(job.task.name, job.config, job.seed, r.success, r.lengths) for job, r in zip(jobs, results)]

@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable, Sequence
 
 from somrl.learner.config import LearnerConfig, checked_overrides
-from somrl.runner.batch import run_batch
 from somrl.store.store import CellRequest, ResultStore
 from somrl.tasks.tasks import Task, get_task
 from somrl.thesis import CASE_TASKS
@@ -74,16 +72,26 @@ def run_grid(
     threads: int | None = None,
     overwrite: bool = False,
     on_start: Callable[[list[CellRequest]], None] | None = None,
-    on_runs: Callable[[CellRequest, int], None] | None = None,
+    on_runs: Callable[[int], None] | None = None,
     on_damaged: Callable[[list[tuple[str, str]]], None] | None = None,
+    on_cell: Callable[[CellRequest], None] | None = None,
+    engine=None,
 ) -> tuple[list[str], list[str]]:
     """Compute every request not already finished in ``store``; return (computed, reused) keys.
 
     All requests are checked first, so a stored cell with another request stops the grid
     before anything is computed (:class:`somrl.store.ConfigMismatch`). ``overwrite`` recomputes
-    finished cells too.
-    Damaged cells are recomputed; ``on_damaged`` gets their ``(key, reason)`` first.
+    finished cells too. Damaged cells are recomputed; ``on_damaged`` gets their ``(key, reason)``
+    first.
+
+    The runs of all cells to compute go to one engine (:mod:`somrl.runner.engines`; default a
+    :class:`~somrl.runner.engines.LocalEngine` of ``threads`` threads), the most expensive
+    first, so the cores stay busy to the end. Each cell is written to the store as soon as its
+    last run is in (the store is the only writer), and ``on_cell`` is called; ``on_runs(n)`` gets
+    the number of runs finished. An interrupted grid keeps the cells written so far.
     """
+    from somrl.runner.engines import Job, LocalEngine
+
     todo, reused, damaged = [], [], []
     for req in requests:
         state = store.status(req)
@@ -96,11 +104,14 @@ def run_grid(
         on_damaged(damaged)
     if on_start:
         on_start(todo)
-    for req in todo:
-        task = Task.from_dict(req.task)
-        cfg = LearnerConfig.from_dict(req.config)
-        t0 = time.perf_counter()
-        result = run_batch(task, cfg, runs=req.runs, trials=req.trials, seed=req.seed, threads=threads,
-                           progress=(lambda n, r=req: on_runs(r, n)) if on_runs else None)
-        store.write(req, result.success, result.lengths, time.perf_counter() - t0)
+    jobs = [Job(Task.from_dict(r.task), LearnerConfig.from_dict(r.config), r.runs, r.trials, r.seed) for r in todo]
+
+    def write(b: int, result) -> None:
+        store.write(todo[b], result.success, result.lengths, result.wall_seconds,
+                    compute_seconds=result.compute_seconds)
+        if on_cell:
+            on_cell(todo[b])
+
+    if jobs:
+        (engine or LocalEngine(threads)).run(jobs, on_job=write, on_runs=on_runs)
     return [r.key for r in todo], [r.key for r in reused]

@@ -217,8 +217,12 @@ class ResultStore:
             )
         return "finished"
 
-    def write(self, request: CellRequest, success: np.ndarray, lengths: np.ndarray, wall_seconds: float) -> None:
-        """Store a computed cell: the .npz, then the .json that marks it finished."""
+    def write(self, request: CellRequest, success: np.ndarray, lengths: np.ndarray, wall_seconds: float,
+              compute_seconds: float | None = None) -> None:
+        """Store a computed cell: the .npz, then the .json that marks it finished.
+
+        ``wall_seconds``: from the cell's first run's start to its last run's end;
+        ``compute_seconds``: its runs' compute times summed (its cost on one core), if known."""
         import numba
 
         from somrl import __version__
@@ -240,6 +244,7 @@ class ResultStore:
             "machine": platform.machine(),
             "created": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
             "wall_seconds": wall_seconds,
+            **({} if compute_seconds is None else {"compute_seconds": compute_seconds}),
             "npz_sha256": _sha256(npz),
         }
         write_atomic(meta_path, (json.dumps(meta, indent=1) + "\n").encode())

@@ -1,0 +1,274 @@
+"""Where the runs of many batches are computed: this machine's cores, or a Dask cluster.
+
+A *job* is one batch, ``(task, config, runs, trials, seed)`` -- a cell of a grid, or of a
+calibration screen. Its runs are independent (run ``i`` depends only on ``(seed, i)``,
+:mod:`somrl.runner.seeds`), so an engine may compute them anywhere, in any order and in any
+grouping, and the results are bitwise those of :func:`somrl.runner.run_batch`.
+
+* :class:`LocalEngine`: one pool of threads (the compiled runner releases the GIL) over the runs
+  of every job, the most expensive first, so the cores stay busy to the end.
+* :class:`DaskEngine` (the ``[cluster]`` extra, ``dask.distributed``): the runs, in chunks, are
+  tasks on a cluster's workers -- a scheduler at an address, or a ``LocalCluster`` started for
+  the session. Workers only compute and return arrays; the caller (e.g. the result store) is
+  the only writer. A chunk lost with its worker is recomputed by Dask on another.
+
+Both call ``on_job(index, result)`` as each job completes (in completion order) and
+``on_runs(n)`` with the number of runs finished so far.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor, as_completed
+from dataclasses import dataclass
+
+import numpy as np
+
+from somrl.learner.config import LearnerConfig
+from somrl.tasks.tasks import Task, get_task
+
+__all__ = ["Job", "JobResult", "ENGINES", "LocalEngine", "DaskEngine", "make_engine", "compute_runs"]
+
+ENGINES = ("local", "dask")
+
+
+@dataclass(frozen=True)
+class Job:
+    """One batch of runs: ``runs`` runs of ``trials`` trials of ``task`` with ``config``."""
+
+    task: Task
+    config: LearnerConfig
+    runs: int
+    trials: int
+    seed: int
+
+    @classmethod
+    def make(cls, task: Task | str, config: LearnerConfig, runs: int, trials: int | None, seed: int) -> Job:
+        task = get_task(task)
+        return cls(task, config, int(runs), task.trials if trials is None else int(trials), int(seed))
+
+    def cost(self) -> float:
+        """A relative cost of one run, to start the longest first (measured: a direct map's step
+        costs about 1 + (its units)/100 times a fixed or indexed one's; 8 units on two trailers:
+        512 units, 6x)."""
+        per_step = 1.0 + (self.config.units ** self.task.n_inputs) / 100.0 if self.config.partition == "direct" \
+            else 1.0
+        return self.trials * per_step
+
+
+@dataclass
+class JobResult:
+    """A job's outcomes, ``success[run, trial]`` and ``lengths[run, trial]``, and the seconds its
+    runs took to compute, summed (``compute_seconds``: the job's cost on one core), and from its
+    first run's start (or submission, on a cluster) to its last run's end on the caller's clock
+    (``wall_seconds``)."""
+
+    success: np.ndarray
+    lengths: np.ndarray
+    compute_seconds: float
+    wall_seconds: float
+
+
+def compute_runs(task: dict, config: dict, trials: int, seed: int, first: int, count: int
+                 ) -> tuple[np.ndarray, np.ndarray, float]:
+    """Runs ``first .. first + count - 1`` of a job, one after another on one thread:
+    ``(success, lengths, seconds)``. Plain arguments (dicts), so a cluster's workers can run it."""
+    from somrl.learner.system import allocate
+    from somrl.runner.batch import run_task, task_arguments
+    from somrl.runner.seeds import generators
+
+    t = Task.from_dict(task)
+    cfg = LearnerConfig.from_dict(config)
+    p = cfg.kernel_params(t.n_inputs)
+    targs = task_arguments(t, p)
+    success = np.zeros((count, trials), dtype=np.bool_)
+    lengths = np.zeros((count, trials), dtype=np.int64)
+    t0 = time.perf_counter()
+    for k in range(count):
+        run_task(p, allocate(p), *generators(seed, first + k), *targs, trials, True, True, success[k], lengths[k])
+    return success, lengths, time.perf_counter() - t0
+
+
+class _Assembler:
+    """Collects the pieces of each job and hands over each job once it is whole."""
+
+    def __init__(self, jobs: Sequence[Job], on_job, on_runs) -> None:
+        self.jobs = list(jobs)
+        self.success = [np.zeros((j.runs, j.trials), dtype=np.bool_) for j in self.jobs]
+        self.lengths = [np.zeros((j.runs, j.trials), dtype=np.int64) for j in self.jobs]
+        self.left = [j.runs for j in self.jobs]
+        self.compute = [0.0] * len(self.jobs)
+        self.started = [math.inf] * len(self.jobs)
+        self.on_job, self.on_runs = on_job, on_runs
+        self.done_runs = 0
+        self.results: list[JobResult | None] = [None] * len(self.jobs)
+
+    def start(self, b: int) -> None:
+        self.started[b] = min(self.started[b], time.perf_counter())
+
+    def add(self, b: int, first: int, success: np.ndarray, lengths: np.ndarray, seconds: float) -> None:
+        n = success.shape[0]
+        self.success[b][first:first + n] = success
+        self.lengths[b][first:first + n] = lengths
+        self.compute[b] += seconds
+        self.left[b] -= n
+        self.done_runs += n
+        if self.on_runs:
+            self.on_runs(self.done_runs)
+        if self.left[b] == 0:
+            started = self.started[b] if math.isfinite(self.started[b]) else time.perf_counter() - seconds
+            result = JobResult(self.success[b], self.lengths[b], self.compute[b], time.perf_counter() - started)
+            self.results[b] = result
+            if self.on_job:
+                self.on_job(b, result)
+
+
+class LocalEngine:
+    """The runs of every job in one pool of ``threads`` threads (default: all cores), the most
+    expensive job's first; a job is handed over as soon as its last run is done."""
+
+    name = "local"
+
+    def __init__(self, threads: int | None = None) -> None:
+        if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int) or threads < 1):
+            raise ValueError(f"threads: must be an integer >= 1, got {threads!r}")
+        self.threads = threads or os.cpu_count() or 1
+
+    def __enter__(self) -> LocalEngine:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        pass
+
+    def run(self, jobs: Sequence[Job], on_job: Callable[[int, JobResult], None] | None = None,
+            on_runs: Callable[[int], None] | None = None) -> list[JobResult]:
+        from somrl.learner.system import allocate
+        from somrl.runner.batch import run_task, task_arguments
+        from somrl.runner.seeds import generators
+
+        acc = _Assembler(jobs, on_job, on_runs)
+        prepared = []
+        for job in acc.jobs:
+            p = job.config.kernel_params(job.task.n_inputs)
+            prepared.append((p, task_arguments(job.task, p)))
+        order = sorted(((b, i) for b, job in enumerate(acc.jobs) for i in range(job.runs)),
+                       key=lambda bi: -acc.jobs[bi[0]].cost())
+
+        def one(b: int, i: int) -> tuple[int, int, float]:
+            acc.start(b)
+            p, targs = prepared[b]
+            job = acc.jobs[b]
+            t0 = time.perf_counter()
+            run_task(p, allocate(p), *generators(job.seed, i), *targs, job.trials, True, True,
+                     acc.success[b][i], acc.lengths[b][i])
+            return b, i, time.perf_counter() - t0
+
+        with ThreadPoolExecutor(max_workers=max(1, min(self.threads, len(order)))) as pool:
+            futures = [pool.submit(one, b, i) for b, i in order]
+            try:
+                for future in as_completed(futures):
+                    b, i, seconds = future.result()
+                    acc.add(b, i, acc.success[b][i:i + 1], acc.lengths[b][i:i + 1], seconds)
+            except BaseException:
+                for f in futures:
+                    f.cancel()
+                raise
+        return acc.results  # type: ignore[return-value]
+
+
+class DaskEngine:
+    """The runs of every job as tasks on a Dask cluster (``dask.distributed``).
+
+    ``scheduler``: the address of a running scheduler (``tcp://host:8786``); ``None`` starts a
+    ``LocalCluster`` of ``workers`` single-threaded worker processes (default: all cores) for the
+    session. ``chunk``: runs per task (default: about 16 tasks per worker thread, a job's runs
+    never split finer than needed). ``timeout``: seconds to reach the scheduler before giving up.
+    """
+
+    name = "dask"
+
+    def __init__(self, scheduler: str | None = None, workers: int | None = None, chunk: int | None = None,
+                 timeout: float = 10.0) -> None:
+        if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+            raise ValueError(f"workers: must be an integer >= 1, got {workers!r}")
+        if chunk is not None and (isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1):
+            raise ValueError(f"chunk: must be an integer >= 1, got {chunk!r}")
+        self.scheduler, self.workers, self.chunk, self.timeout = scheduler, workers, chunk, float(timeout)
+        self.client = None
+        self._cluster = None
+
+    def __enter__(self) -> DaskEngine:
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:
+            raise ValueError("engine: 'dask' needs dask.distributed; install the cluster extra: "
+                             "pip install 'somrl[cluster]'") from None
+        if self.scheduler is None:
+            self._cluster = LocalCluster(n_workers=self.workers or os.cpu_count() or 1, threads_per_worker=1,
+                                         processes=True, dashboard_address=None)
+            self.client = Client(self._cluster)
+        else:
+            try:
+                self.client = Client(self.scheduler, timeout=self.timeout)
+            except (OSError, TimeoutError, ValueError) as e:
+                raise ValueError(f"scheduler: cannot reach {self.scheduler} within {self.timeout:g} s "
+                                 f"({type(e).__name__})") from None
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self.client is not None:
+            self.client.close()
+        if self._cluster is not None:
+            self._cluster.close()
+        self.client = self._cluster = None
+
+    def n_workers(self) -> int:
+        return max(1, sum(w.get("nthreads", 1) for w in self.client.scheduler_info()["workers"].values()))
+
+    def run(self, jobs: Sequence[Job], on_job: Callable[[int, JobResult], None] | None = None,
+            on_runs: Callable[[int], None] | None = None) -> list[JobResult]:
+        from distributed import as_completed as dask_completed
+
+        if self.client is None:
+            raise RuntimeError("DaskEngine: use it in a `with` block")
+        acc = _Assembler(jobs, on_job, on_runs)
+        total = sum(j.runs for j in acc.jobs)
+        # about 16 tasks per worker: few enough to keep the scheduler's overhead negligible,
+        # enough (longest first) for the last ones to be short
+        chunk = self.chunk or max(1, math.ceil(total / (16 * self.n_workers())))
+        pieces = []
+        for b, job in enumerate(acc.jobs):
+            for first in range(0, job.runs, chunk):
+                pieces.append((job.cost() * min(chunk, job.runs - first), b, first, min(chunk, job.runs - first)))
+        pieces.sort(key=lambda piece: -piece[0])
+        futures = {}
+        for rank, (_, b, first, count) in enumerate(pieces):
+            job = acc.jobs[b]
+            acc.start(b)
+            f = self.client.submit(compute_runs, job.task.to_dict(), job.config.to_dict(), job.trials, job.seed,
+                                   first, count, priority=len(pieces) - rank, retries=2, pure=False)
+            futures[f] = (b, first)
+        try:
+            for f in dask_completed(list(futures)):
+                success, lengths, seconds = f.result()
+                b, first = futures[f]
+                acc.add(b, first, success, lengths, seconds)
+        except BaseException:
+            self.client.cancel(list(futures))
+            raise
+        return acc.results  # type: ignore[return-value]
+
+
+def make_engine(name: str, threads: int | None = None, scheduler: str | None = None,
+                workers: int | None = None):
+    """The engine called ``name`` (``ENGINES``); ``scheduler`` and ``workers`` are Dask's only."""
+    if name not in ENGINES:
+        raise ValueError(f"engine: must be one of {', '.join(ENGINES)}, got {name!r}")
+    if name == "local":
+        if scheduler is not None or workers is not None:
+            raise ValueError("scheduler: only with --engine dask")
+        return LocalEngine(threads)
+    return DaskEngine(scheduler, workers if workers is not None else threads)
