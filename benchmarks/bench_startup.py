@@ -1,0 +1,52 @@
+"""Start-up: how long the CLI takes before it does any work, on a warm numba cache.
+
+    python benchmarks/bench_startup.py [--repeat 7]
+
+* ``somrl --help`` and ``somrl tasks``: the whole command (neither loads numba);
+* ``somrl train --runs 1 --trials 1``: the whole command, which is its start-up (imports,
+  loading the compiled kernels from numba's on-disk cache, the first call's dispatch) plus one
+  trial of a few hundred steps (well under a millisecond); and whether it compiled anything
+  (``NUMBA_DEBUG_CACHE`` reports every cache load and every save: a save means a compile).
+
+Best and median of ``--repeat`` runs, after one warm-up run that fills the cache if needed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import time
+
+COMMANDS = {
+    "somrl --help": ["--help"],
+    "somrl tasks": ["tasks"],
+    "somrl train --runs 1 --trials 1": ["train", "--task", "small-angles", "--runs", "1", "--trials", "1",
+                                        "--no-progress"],
+}
+
+
+def _run(args: list[str], env=None) -> tuple[float, str]:
+    t0 = time.perf_counter()
+    out = subprocess.run([sys.executable, "-m", "somrl", *args], capture_output=True, text=True, env=env, check=True)
+    return time.perf_counter() - t0, out.stdout + out.stderr
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--repeat", type=int, default=7)
+    args = p.parse_args()
+    for name, cmd in COMMANDS.items():
+        _run(cmd)  # warm-up: fills numba's cache on a fresh install
+        times = [_run(cmd)[0] for _ in range(args.repeat)]
+        print(f"{name:34s} best {min(times):.3f} s, median {statistics.median(times):.3f} s")
+    _, log = _run(COMMANDS["somrl train --runs 1 --trials 1"], env={**os.environ, "NUMBA_DEBUG_CACHE": "1"})
+    loaded = sum("data loaded" in ln for ln in log.splitlines())
+    saved = sum("data saved" in ln or "index saved" in ln for ln in log.splitlines())
+    print(f"warm `somrl train`: {loaded} kernels loaded from numba's cache, {saved} compiled and saved")
+
+
+if __name__ == "__main__":
+    main()
