@@ -150,6 +150,16 @@ def cert_length(d: int) -> int:
 
 
 @njit(cache=True, inline="always")
+def _step_outward(order: np.ndarray, keys: np.ndarray, kx, lo: int, hi: int):
+    """One step of the search's walk outward from the input's key ``kx``: ranks ``lo`` down and
+    ``hi`` up are the next unvisited on each side; the nearer in key is taken. Returns
+    ``(unit, |kx - key|, lo, hi)``, the bound being a lower bound of the unit's distance."""
+    if hi >= order.shape[0] or (lo >= 0 and kx - keys[lo] <= keys[hi] - kx):
+        return order[lo], kx - keys[lo], lo - 1, hi
+    return order[hi], keys[hi] - kx, lo, hi + 1
+
+
+@njit(cache=True, inline="always")
 def uncertify(cert: np.ndarray) -> None:
     """Invalidate a direct map's certificate (its weights have changed)."""
     if cert.shape[0] > 0:
@@ -188,14 +198,7 @@ def nearest_unit(in_w: np.ndarray, x: np.ndarray, guess: int, order: np.ndarray,
     s = guess if guess >= 0 else order[min(hi, n - 1)]
     best = _manhattan(in_w, s, x)
     while lo >= 0 or hi < n:
-        if hi >= n or (lo >= 0 and kx - keys[lo] <= keys[hi] - kx):
-            bound = kx - keys[lo]
-            u = order[lo]
-            lo -= 1
-        else:
-            bound = keys[hi] - kx
-            u = order[hi]
-            hi += 1
+        u, bound, lo, hi = _step_outward(order, keys, kx, lo, hi)
         if bound > best + slack:  # every unit not yet visited is at least this far
             break
         if u == s:
@@ -273,14 +276,7 @@ def nearest_unit_certified(in_w: np.ndarray, x: np.ndarray, guess: int, order: n
     g = guess if guess >= 0 else order[min(hi, n - 1)]
     count = _insert_top(top, tdist, 0, g, _manhattan(in_w, g, x))
     while lo >= 0 or hi < n:
-        if hi >= n or (lo >= 0 and kx - keys[lo] <= keys[hi] - kx):
-            bound = kx - keys[lo]
-            u = order[lo]
-            lo -= 1
-        else:
-            bound = keys[hi] - kx
-            u = order[hi]
-            hi += 1
+        u, bound, lo, hi = _step_outward(order, keys, kx, lo, hi)
         full = count == K + 1
         if full and bound > tdist[K] + slack:  # no unvisited unit can be among the K + 1 nearest
             break
