@@ -13,8 +13,8 @@ from somrl.runner import run_batch, run_seeds
 from somrl.tasks import TASKS
 
 # success bits and trial lengths of 3 runs x 40 trials, seed 11, 5 units, as computed before the
-# episode contract existed (the runner then stepped the plant itself): the contract must not
-# change a single bit.
+# episode contract existed (the runner then stepped the plant itself): neither the contract nor the
+# speed work since (borrowed views in the step loop, the direct maps' search) may change a single bit.
 BEFORE = {
     ("small-angles", 1): "cd21efecd54b888c", ("small-angles", 4): "185539b10fed6557",
     ("small-angles", 6): "3ea2bc7ba9fbd04a", ("large-angles", 1): "f138fe1b96d959fc",
