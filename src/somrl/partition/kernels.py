@@ -106,11 +106,16 @@ def index_units(in_w: np.ndarray, order: np.ndarray, keys: np.ndarray, rank: np.
     ``in_w`` alone; rebuilt whenever ``in_w`` is set other than by :func:`learn_partition`,
     which keeps it up to date."""
     n = in_w.shape[0]
-    for u in range(n):
-        keys[u] = _key(in_w[u])
-    order[:] = np.argsort(keys[:n], kind="mergesort")
+    for u in range(n):  # insertion sort by key (at most a few thousand units, once per run)
+        k = _key(in_w[u])
+        r = u
+        while r > 0 and keys[r - 1] > k:
+            keys[r] = keys[r - 1]
+            order[r] = order[r - 1]
+            r -= 1
+        keys[r] = k
+        order[r] = u
     for r in range(n):
-        keys[r] = _key(in_w[order[r]])
         rank[order[r]] = r
 
 
@@ -147,6 +152,19 @@ two trailers; 18 % for the winner alone)."""
 def cert_length(d: int) -> int:
     """The length of a direct map's certificate array for ``d`` inputs."""
     return d + 4 + 2 * CERT_K
+
+
+@njit(cache=True, inline="always")
+def _first_at_least(keys: np.ndarray, k) -> int:
+    """The first rank whose key is >= ``k`` (binary search; ``keys.shape[0]`` if none)."""
+    lo, hi = 0, keys.shape[0]
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if keys[mid] < k:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
 
 
 @njit(cache=True, inline="always")
@@ -193,7 +211,7 @@ def nearest_unit(in_w: np.ndarray, x: np.ndarray, guess: int, order: np.ndarray,
     d = x.shape[0]
     kx = _key(x)
     slack = key_slack(kx)
-    hi = np.searchsorted(keys, kx)  # first rank whose key is >= kx
+    hi = _first_at_least(keys, kx)
     lo = hi - 1
     s = guess if guess >= 0 else order[min(hi, n - 1)]
     best = _manhattan(in_w, s, x)
@@ -271,7 +289,7 @@ def nearest_unit_certified(in_w: np.ndarray, x: np.ndarray, guess: int, order: n
     n = order.shape[0]
     kx = _key(x)
     slack = key_slack(kx)
-    hi = np.searchsorted(keys, kx)
+    hi = _first_at_least(keys, kx)
     lo = hi - 1
     g = guess if guess >= 0 else order[min(hi, n - 1)]
     count = _insert_top(top, tdist, 0, g, _manhattan(in_w, g, x))
