@@ -122,8 +122,9 @@ class ReferenceLearner:
         x = self._read(obs)
         s = self.winner(x)
         self.t += 1
-        if self.partition != "fixed" and len(self.log) < self.cfg.log_length:
-            self.log.append(x)
+        every = getattr(self.cfg, "log_every", 1)
+        if self.partition != "fixed" and len(self.log) < self.cfg.log_length and (self.t - 1) % every == 0:
+            self.log.append(x)  # the 1st, (1 + every)-th, ... state (§6.2: the robot's every fifth)
         entry_only = self.cfg.fire_on == "entry"
         if not (entry_only and s == self.prev):
             if s in self.trace:

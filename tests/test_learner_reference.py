@@ -41,6 +41,11 @@ CASES = {
     "int16-saturate": (LARGE_NEAR, 4, 40, 1, {"arithmetic": "integer", "word_size": 16,
                                               "base_eligibility": 20000, "saturation": 30000,
                                               "output_init": 30000, "input_resolution": 3.0}),
+    # the robot's log (§6.2): every fifth state, a short log that fills before most trials end
+    "int16-log-every-5": (LARGE_NEAR, 4, 40, 1, {"arithmetic": "integer", "word_size": 16, "log_every": 5,
+                                                 "log_length": 12, "base_eligibility": 200, "saturation": 900,
+                                                 "output_init": 100, "input_resolution": 3.0,
+                                                 "som_width_trials": 8, "coop_trials": 12, "half_life": 7}),
     "int-two-trailers-near": (TWO_NEAR, 3, 25, 11, {"arithmetic": "integer", "fire_on": "entry", "decay": "exact",
                                                     "base_eligibility": 10, "saturation": 25, "som_width_start": 2.0, "half_life": 20,
                                                     "output_init": 10, "som_update": "alpha-first",

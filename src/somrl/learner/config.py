@@ -61,6 +61,7 @@ class KernelParams(NamedTuple):
     coop_trials: int
     staircase: bool
     log_length: int
+    log_every: int
 
 
 TWO_TRAILER_SET: dict = {
@@ -223,6 +224,11 @@ class LearnerConfig:
     log_length:
         States logged per trial for partition learning, 1000 (§6.2). Longer trials replay
         their first ``log_length`` states; gamma still uses the trial's length (eq 4.8).
+    log_every:
+        Log every ``log_every``-th state of a trial, its 1st, (1 + log_every)-th, ...: 1 in
+        simulation; 5 on the robot, whose log "contained only a subsample of the inputs, saving
+        only every fifth state, and was therefore only one-fifth as long" (§6.2; there
+        ``log_length`` = 200).
 
     Fixed readings, not parameters: alpha(T) = 1/T (eq 4.7); gamma = min(1, 2/t_final) (eq 4.8,
     with the text's 0 <= gamma <= 1); f' = 1 on failure, 0 on success (§4.2.1), so a successful
@@ -255,6 +261,7 @@ class LearnerConfig:
     coop_trials: int = 250
     schedule: Literal["smooth", "staircase"] = "staircase"
     log_length: int = 1000
+    log_every: int = 1
 
     def __post_init__(self) -> None:
         if isinstance(self.version, bool) or self.version not in (1, 2, 3, 4, 5, 6):
@@ -287,6 +294,7 @@ class LearnerConfig:
         _int("coop_trials", self.coop_trials, 0, "an integer >= 0 (trials)")
         _choice("schedule", self.schedule, ("smooth", "staircase"))
         _int("log_length", self.log_length, 1, "an integer >= 1 (states)")
+        _int("log_every", self.log_every, 1, "an integer >= 1 (steps)")
         if self.integer:
             self._check_integer()
 
@@ -372,4 +380,5 @@ class LearnerConfig:
             coop_trials=int(self.coop_trials),
             staircase=self.schedule == "staircase",
             log_length=int(self.log_length),
+            log_every=int(self.log_every),
         )

@@ -151,7 +151,8 @@ def act_arrays(p: KernelParams, in_w: np.ndarray, out_w: np.ndarray, elig: np.nd
     the winning unit selects the responding output unit, whose weight's sign is the action
     (1 = right if w > 0, else 0 = left; §4.1.3).
 
-    With ``learn``: log the input for partition learning (direct/indexed) and fire the unit.
+    With ``learn``: log the input for partition learning (direct/indexed; every ``log_every``-th
+    step) and fire the unit.
     (The arrays are passed one by one so that compiled loops can hoist them; see ``act``.)
     """
     quantize_inputs(x, p.input_scale, xq)
@@ -159,7 +160,7 @@ def act_arrays(p: KernelParams, in_w: np.ndarray, out_w: np.ndarray, elig: np.nd
     if learn:
         t = c[STEP] + 1
         c[STEP] = t
-        if p.partition != FIXED and c[N_LOG] < p.log_length:
+        if p.partition != FIXED and c[N_LOG] < p.log_length and (p.log_every == 1 or (t - 1) % p.log_every == 0):
             row = c[N_LOG]
             for i in range(xq.shape[0]):
                 log[row, i] = xq[i]
