@@ -604,6 +604,47 @@ plot_app = typer.Typer(help="Figures: trajectories, animations, partitions, lear
 app.add_typer(plot_app, name="plot")
 
 
+@app.command()
+def memory(
+    version: int = typer.Option(6, "--version", help="Learning-system version, 1-6."),
+    units: int = typer.Option(8, "--units", help="Units per input dimension."),
+    task: str = typer.Option("small-angles", "--task", help="Task name (sets the number of inputs)."),
+    reserved: int = typer.Option(None, "--reserved", help="Bytes of the 32 KB set aside for code, run-time "
+                                                          "and stack [16384]."),
+    overrides: list[str] = typer.Option(None, "--set", metavar="FIELD=VALUE",
+        help="Override a field of the robot build (integer, 16-bit words, every 5th state logged). " + _SET_FIELDS),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+) -> None:
+    """The robot build's memory (bytes, from its arrays) and work (operations) for one version (Table 6.1)."""
+    from somrl.learner.memory import CODE_AND_STACK, HANDYBOARD_RAM, ROBOT_SET, footprint
+
+    t = _task(task)
+    fields = ROBOT_SET | _assignments(overrides, "set", "FIELD")
+    config = _config(version, units, [f"{k}={v}" for k, v in fields.items()], task=t)
+    f = footprint(config, t.n_inputs, CODE_AND_STACK if reserved is None else reserved)
+    if as_json:
+        typer.echo(json.dumps({"task": t.name, "config": config.to_dict(), **f.to_dict()}))
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title=f"version {version}, {units} units/dim, {t.name} ({t.n_inputs} inputs), "
+                        f"{config.word_size}-bit words")
+    table.add_column("array")
+    table.add_column("elements", justify="right")
+    table.add_column("bytes", justify="right")
+    for name, (n, b) in f.arrays.items():
+        table.add_row(name, f"{n:,}", f"{b:,}")
+    table.add_row("[bold]data[/bold]", "", f"[bold]{f.data_bytes:,}[/bold]")
+    console = Console()
+    console.print(table)
+    verdict = "fits" if f.fits else "does NOT fit"
+    console.print(f"{f.data_bytes:,} B of data + {f.reserved:,} B reserved for code, run-time and stack "
+                  f"= {f.data_bytes + f.reserved:,} of {HANDYBOARD_RAM:,} B: {verdict}")
+    for name, n in (f.per_step | f.per_trial).items():
+        console.print(f"  {name}: {n:,}" + (" per step" if name in f.per_step else " per trial"))
+
+
 def _trained_agent(system: str | None, task: str, version: int, units: int, trials: int | None, seed: int,
                    overrides: list[str] | None):
     """The agent to plot: a saved system, or the first run of a fresh `train` with these options."""
