@@ -168,6 +168,17 @@ def _first_at_least(keys: np.ndarray, k) -> int:
 
 
 @njit(cache=True, inline="always")
+def _walk_start(order: np.ndarray, keys: np.ndarray, x: np.ndarray, guess: int):
+    """Where the search's walk starts: ``(key(x), its rounding slack, lo, hi, first unit)``, the
+    ranks ``lo``/``hi`` on either side of the input's key, the first unit the guess (or the unit
+    of nearest key above)."""
+    kx = _key(x)
+    hi = _first_at_least(keys, kx)
+    first = guess if guess >= 0 else order[min(hi, order.shape[0] - 1)]
+    return kx, key_slack(kx), hi - 1, hi, first
+
+
+@njit(cache=True, inline="always")
 def _step_outward(order: np.ndarray, keys: np.ndarray, kx, lo: int, hi: int):
     """One step of the search's walk outward from the input's key ``kx``: ranks ``lo`` down and
     ``hi`` up are the next unvisited on each side; the nearer in key is taken. Returns
@@ -209,11 +220,7 @@ def nearest_unit(in_w: np.ndarray, x: np.ndarray, guess: int, order: np.ndarray,
     """
     n = order.shape[0]
     d = x.shape[0]
-    kx = _key(x)
-    slack = key_slack(kx)
-    hi = _first_at_least(keys, kx)
-    lo = hi - 1
-    s = guess if guess >= 0 else order[min(hi, n - 1)]
+    kx, slack, lo, hi, s = _walk_start(order, keys, x, guess)
     best = _manhattan(in_w, s, x)
     while lo >= 0 or hi < n:
         u, bound, lo, hi = _step_outward(order, keys, kx, lo, hi)
@@ -287,11 +294,7 @@ def nearest_unit_certified(in_w: np.ndarray, x: np.ndarray, guess: int, order: n
             return s
     # search: the K + 1 nearest units in (distance, label) order
     n = order.shape[0]
-    kx = _key(x)
-    slack = key_slack(kx)
-    hi = _first_at_least(keys, kx)
-    lo = hi - 1
-    g = guess if guess >= 0 else order[min(hi, n - 1)]
+    kx, slack, lo, hi, g = _walk_start(order, keys, x, guess)
     count = _insert_top(top, tdist, 0, g, _manhattan(in_w, g, x))
     while lo >= 0 or hi < n:
         u, bound, lo, hi = _step_outward(order, keys, kx, lo, hi)
