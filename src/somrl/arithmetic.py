@@ -21,7 +21,7 @@ from numba import types
 from numba.extending import intrinsic, overload
 
 __all__ = ["tdiv", "halve", "scale_frac", "uniform_value", "schedule_divisor", "narrow_word", "quantize_inputs", "widen",
-           "wide_zeros", "key_slack"]
+           "key_slack"]
 
 
 def tdiv(a, b):  # pragma: no cover - replaced by the compiled overloads
@@ -174,23 +174,6 @@ def _widen(value):
 
     def impl(value):
         return value
-    return impl
-
-
-def wide_zeros(like, n):  # pragma: no cover
-    """``n`` zeros in the wide type of the arithmetic of the array ``like`` (see ``widen``)."""
-    raise NotImplementedError("wide_zeros is compiled only (numba)")
-
-
-@overload(wide_zeros)
-def _wide_zeros(like, n):
-    if isinstance(like.dtype, types.Integer):
-        def impl(like, n):
-            return np.zeros(n, dtype=np.int64)
-        return impl
-
-    def impl(like, n):
-        return np.zeros(n, dtype=np.float64)
     return impl
 
 

@@ -138,14 +138,15 @@ def _assignments(items: list[str] | None, option: str, what: str) -> dict:
     return out
 
 
-def _config(version: int, units: int, overrides: list[str] | None, task=None):
+def _config(version: int, units: int, overrides: list[str] | None, task=None, base: dict | None = None):
     """A LearnerConfig from --version/--units and --set FIELD=VALUE (JSON values): the calibrated
-    configuration for ``task`` (when given) with those on top."""
+    configuration for ``task`` (when given), then the fields of ``base`` (e.g. the robot build's),
+    then those on top."""
     from somrl.learner import LearnerConfig
 
     from somrl.learner.config import checked_overrides
 
-    fields = {"version": version, "units": units}
+    fields = {"version": version, "units": units} | (base or {})
     fields |= checked_overrides(_assignments(overrides, "--set", "FIELD"))
     config = LearnerConfig.from_dict(fields)  # validates the fields
     return config if task is None else LearnerConfig.for_task(task, **fields)
@@ -359,8 +360,7 @@ def reproduce(
     extra = _config(1, 2, overrides).to_dict()
     extra = {k: v for k, v in extra.items() if k not in ("version", "units") and k in _override_keys(overrides)}
     requests = grid_requests(cases, unit_list, version_list, runs, seed, trials, extra)
-    runner = make_engine(engine, threads=threads if engine == "local" else None, scheduler=scheduler,
-                         workers=threads if engine == "dask" else None)
+    runner = make_engine(engine, threads=threads, scheduler=scheduler)
     start = time.perf_counter()
     with runner, _progress(not no_progress) as bar:  # reach the cluster before anything is written
         store = ResultStore(out)
@@ -501,8 +501,7 @@ def calibrate(
             spec = dataclasses.replace(spec, target=stored.target, target_name=stored.target_name)
     from somrl.runner.engines import make_engine
 
-    runner = make_engine(engine, threads=threads if engine == "local" else None, scheduler=scheduler,
-                         workers=threads if engine == "dask" else None)
+    runner = make_engine(engine, threads=threads, scheduler=scheduler)
     with runner, _progress(not no_progress) as bar:  # reach the cluster before the study is touched
         job = {}
 
@@ -619,8 +618,7 @@ def memory(
     from somrl.learner.memory import CODE_AND_STACK, HANDYBOARD_RAM, ROBOT_SET, footprint
 
     t = _task(task)
-    fields = ROBOT_SET | _assignments(overrides, "set", "FIELD")
-    config = _config(version, units, [f"{k}={v}" for k, v in fields.items()], task=t)
+    config = _config(version, units, overrides, task=t, base=ROBOT_SET)
     f = footprint(config, t.n_inputs, CODE_AND_STACK if reserved is None else reserved)
     if as_json:
         typer.echo(json.dumps({"task": t.name, "config": config.to_dict(), **f.to_dict()}))
@@ -661,8 +659,7 @@ def export_c_command(
     from somrl.learner.memory import ROBOT_SET, footprint
 
     t = _task(task)
-    fields = ROBOT_SET | _assignments(overrides, "set", "FIELD")
-    config = _config(version, units, [f"{k}={v}" for k, v in fields.items()], task=t)
+    config = _config(version, units, overrides, task=t, base=ROBOT_SET)
     f = footprint(config, t.n_inputs)
     if version not in C_VERSIONS:
         raise ValueError(f"version: the C export implements versions 1, 2, 5 and 6 (the thesis ran only those on "

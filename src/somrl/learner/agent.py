@@ -133,8 +133,9 @@ class Agent:
 
         pts = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, self.d))
         out = np.empty(pts.shape[0], dtype=np.int64)
-        classify_many(self._p.partition, self.system.in_w, pts, self._p.input_scale,
-                      np.zeros_like(self.system.xq), out)
+        s = self.system
+        classify_many(self._p.partition, s.in_w, pts, self._p.input_scale, np.zeros_like(s.xq), s.order, s.keys,
+                      s.cert, out)
         return out
 
     def input_weights(self) -> np.ndarray:

@@ -66,6 +66,7 @@ def allocate(p: KernelParams) -> SystemArrays:
     in_shape = (n, d) if p.partition == DIRECT else (d, p.eta)
     log_rows = p.log_length if p.partition != FIXED else 1
     n_index = n if p.partition == DIRECT else 0
+    wide = np.int64 if p.integer else np.float64  # intermediate sums (somrl.arithmetic.widen)
     return SystemArrays(
         out_w=np.zeros(n, dtype=dt),
         elig=np.zeros(n, dtype=dt),
@@ -76,12 +77,12 @@ def allocate(p: KernelParams) -> SystemArrays:
         counters=np.array([0, 0, 0, -1, 0], dtype=np.int64),
         ibuf=np.zeros(4 * d, dtype=np.int64),
         units_buf=np.zeros(n, dtype=np.int64),
-        tmp=np.zeros(n, dtype=np.int64 if p.integer else np.float64),
+        tmp=np.zeros(n, dtype=wide),
         xq=np.zeros(d, dtype=dt),
         order=np.zeros(n_index, dtype=np.int64),
-        keys=np.zeros(n_index, dtype=np.int64 if p.integer else np.float64),
+        keys=np.zeros(n_index, dtype=wide),
         rank=np.zeros(n_index, dtype=np.int64),
-        cert=np.full(cert_length(d) if p.partition == DIRECT else 0, -1, dtype=np.int64 if p.integer else np.float64),
+        cert=np.full(cert_length(d) if p.partition == DIRECT else 0, -1, dtype=wide),
     )
 
 

@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from somrl.arithmetic import key_slack, quantize_inputs, tdiv, uniform_value, wide_zeros, widen
+from somrl.arithmetic import key_slack, quantize_inputs, tdiv, uniform_value, widen
 from somrl.lattice import neighbourhood, radius_of_width
 from somrl.thesis import DIRECT, FIXED, INDEXED  # noqa: F401  (the partition ids, written once)
 
@@ -208,36 +208,19 @@ def _add_motion(cert: np.ndarray, u: int, moved) -> None:
     cert[n - 1] += moved
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def nearest_unit(in_w: np.ndarray, x: np.ndarray, guess: int, order: np.ndarray, keys: np.ndarray) -> int:
     """Direct SOM: the Manhattan winner over all units, ties to the lowest label (eq 4.1-4.2).
 
     ``order``, ``keys``: the index of :func:`index_units`. ``guess`` (a unit, or -1), e.g. the
-    previous step's winner, only speeds the search up: its distance is the first bound. The
-    search visits units in order of ``|key(x) - key(u)|`` (a lower bound of their distance)
-    and stops when that bound exceeds the best distance; each visited unit's distance is
-    summed only until it exceeds the best. The result is the same for any guess.
+    previous step's winner, only speeds the search up. One search of
+    :func:`nearest_unit_certified`, with a certificate of its own that is then dropped: the
+    units are visited in order of ``|key(x) - key(u)|`` (a lower bound of their distance) until
+    that bound exceeds the distances found, each unit's distance summed only as far as needed.
+    The result is the same for any guess.
     """
-    n = order.shape[0]
-    d = x.shape[0]
-    kx, slack, lo, hi, s = _walk_start(order, keys, x, guess)
-    best = _manhattan(in_w, s, x)
-    while lo >= 0 or hi < n:
-        u, bound, lo, hi = _step_outward(order, keys, kx, lo, hi)
-        if bound > best + slack:  # every unit not yet visited is at least this far
-            break
-        if u == s:
-            continue
-        later = u > s  # a later label must be strictly nearer; an earlier one may tie
-        dist = abs(in_w[u, 0] - x[0])
-        for i in range(1, d):
-            if dist > best or (later and dist == best):
-                break
-            dist += abs(in_w[u, i] - x[i])
-        if dist < best or (dist == best and u < s):
-            best = dist
-            s = u
-    return s
+    cert = np.full(cert_length(x.shape[0]), -1, dtype=keys.dtype)
+    return nearest_unit_certified(in_w, x, guess, order, keys, cert)
 
 
 @njit(cache=True, inline="always")
@@ -345,17 +328,10 @@ def classify(partition: int, in_w: np.ndarray, x: np.ndarray, guess: int, order:
 
 @njit(cache=True)
 def classify_many(partition: int, in_w: np.ndarray, points: np.ndarray, scale: float, xq: np.ndarray,
-                  out: np.ndarray) -> None:
+                  order: np.ndarray, keys: np.ndarray, cert: np.ndarray, out: np.ndarray) -> None:
     """``classify`` for each row of ``points`` (n, d; radians, quantized into the system's
-    units through the scratch row ``xq``), into ``out`` (n,) (for figures and analysis)."""
-    n = in_w.shape[0] if partition == DIRECT else 0
-    order = np.zeros(n, dtype=np.int64)
-    keys = wide_zeros(xq, n)
-    rank = np.zeros(n, dtype=np.int64)
-    cert = wide_zeros(xq, cert_length(xq.shape[0]) if partition == DIRECT else 0)
-    if partition == DIRECT:
-        index_units(in_w, order, keys, rank)
-        uncertify(cert)
+    units through the scratch row ``xq``), into ``out`` (n,) (for figures and analysis).
+    ``order``, ``keys``, ``cert``: the system's search index (direct maps; see ``classify``)."""
     guess = -1
     for k in range(points.shape[0]):
         quantize_inputs(points[k], scale, xq)

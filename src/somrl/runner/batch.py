@@ -54,6 +54,8 @@ def run_task(
     """
     if init:
         init_system(rng_agent, p, bounds_lo, bounds_hi, s)
+    else:
+        reindex(p, s)  # the caller may have set the weights (evaluate_system, run_snapshots)
     lengths, start_lo = plant.lengths, plant.start_lo
     d = start_lo.shape[0] - 1
     _run_trials(p, s, rng_start, rng_sense, plant, np.zeros(lengths.shape[0] + 2), np.zeros(d), np.zeros(d),
@@ -71,7 +73,6 @@ def _run_trials(p: KernelParams, s: SystemArrays, rng_start, rng_sense, plant: P
     lengths, start_lo, start_hi = borrowed(plant.lengths), borrowed(plant.start_lo), borrowed(plant.start_hi)
     state, true_inputs, inputs, values = borrowed(state), borrowed(true_inputs), borrowed(inputs), borrowed(values)
     success_out, length_out = borrowed(success_out), borrowed(length_out)
-    reindex(p, s)  # the caller may have set the weights (evaluate_system, run_snapshots)
     in_w, out_w, elig, last_t, log, fired, counters, xq = s.in_w, s.out_w, s.elig, s.last_t, s.log, s.fired, \
         s.counters, s.xq
     order, keys, cert = s.order, s.keys, s.cert
@@ -132,7 +133,18 @@ def task_arguments(task: Task, p: KernelParams) -> tuple:
     return (*system_bounds(p, bounds[:, 0], bounds[:, 1]), task.kernel_params())
 
 
-def _check_count(name: str, value) -> int:
+def run_one(p: KernelParams, targs: tuple, seed: int, run: int, trials: int, success_out: np.ndarray,
+            length_out: np.ndarray) -> SystemArrays:
+    """Run ``run`` of a batch seeded with ``seed``: a fresh system (its generators from
+    :func:`somrl.runner.seeds.generators`) learning for ``trials`` trials; its outcomes go into the
+    rows ``success_out``/``length_out``. ``targs``: :func:`task_arguments`. Every runner (the
+    batch's threads, the engines of :mod:`somrl.runner.engines`) computes a run this way."""
+    s = allocate(p)
+    run_task(p, s, *generators(seed, run), *targs, trials, True, True, success_out, length_out)
+    return s
+
+
+def check_count(name: str, value) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
         raise ValueError(f"{name}: must be an integer >= 1, got {value!r}")
     return int(value)
@@ -143,7 +155,7 @@ def check_run_arguments(runs=None, trials=None, threads=None, seed=None) -> None
     that want them before any other work, e.g. before they train anything."""
     for name, value in (("runs", runs), ("trials", trials), ("threads", threads)):
         if value is not None:
-            _check_count(name, value)
+            check_count(name, value)
     if seed is not None:
         run_seeds(seed, 0)
 
@@ -176,8 +188,7 @@ def run_batch(
     first: list[SystemArrays] = []
 
     def one(i: int) -> int:
-        s = allocate(p)
-        run_task(p, s, *generators(seed, first_run + i), *targs, trials, True, True, success[i], lengths[i])
+        s = run_one(p, targs, seed, first_run + i, trials, success[i], lengths[i])
         if keep_first and i == 0:
             first.append(s)
         return i

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from somrl.learner.config import LearnerConfig
+from somrl.runner.batch import check_count, run_one, task_arguments
 from somrl.tasks.tasks import Task, get_task
 
 __all__ = ["Job", "JobResult", "ENGINES", "LocalEngine", "DaskEngine", "make_engine", "compute_runs"]
@@ -76,10 +77,6 @@ def compute_runs(task: dict, config: dict, trials: int, seed: int, first: int, c
                  ) -> tuple[np.ndarray, np.ndarray, float]:
     """Runs ``first .. first + count - 1`` of a job, one after another on one thread:
     ``(success, lengths, seconds)``. Plain arguments (dicts), so a cluster's workers can run it."""
-    from somrl.learner.system import allocate
-    from somrl.runner.batch import run_task, task_arguments
-    from somrl.runner.seeds import generators
-
     t = Task.from_dict(task)
     cfg = LearnerConfig.from_dict(config)
     p = cfg.kernel_params(t.n_inputs)
@@ -88,7 +85,7 @@ def compute_runs(task: dict, config: dict, trials: int, seed: int, first: int, c
     lengths = np.zeros((count, trials), dtype=np.int64)
     t0 = time.perf_counter()
     for k in range(count):
-        run_task(p, allocate(p), *generators(seed, first + k), *targs, trials, True, True, success[k], lengths[k])
+        run_one(p, targs, seed, first + k, trials, success[k], lengths[k])
     return success, lengths, time.perf_counter() - t0
 
 
@@ -109,10 +106,13 @@ class _Assembler:
     def start(self, b: int) -> None:
         self.started[b] = min(self.started[b], time.perf_counter())
 
-    def add(self, b: int, first: int, success: np.ndarray, lengths: np.ndarray, seconds: float) -> None:
-        n = success.shape[0]
-        self.success[b][first:first + n] = success
-        self.lengths[b][first:first + n] = lengths
+    def add(self, b: int, first: int, n: int, seconds: float, success: np.ndarray | None = None,
+            lengths: np.ndarray | None = None) -> None:
+        """Runs ``first .. first + n - 1`` of job ``b`` are in: copied from ``success``/``lengths``
+        if given (a cluster's results), else already written in place (the local pool)."""
+        if success is not None:
+            self.success[b][first:first + n] = success
+            self.lengths[b][first:first + n] = lengths
         self.compute[b] += seconds
         self.left[b] -= n
         self.done_runs += n
@@ -133,9 +133,7 @@ class LocalEngine:
     name = "local"
 
     def __init__(self, threads: int | None = None) -> None:
-        if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int) or threads < 1):
-            raise ValueError(f"threads: must be an integer >= 1, got {threads!r}")
-        self.threads = threads or os.cpu_count() or 1
+        self.threads = (os.cpu_count() or 1) if threads is None else check_count("threads", threads)
 
     def __enter__(self) -> LocalEngine:
         return self
@@ -145,10 +143,6 @@ class LocalEngine:
 
     def run(self, jobs: Sequence[Job], on_job: Callable[[int, JobResult], None] | None = None,
             on_runs: Callable[[int], None] | None = None) -> list[JobResult]:
-        from somrl.learner.system import allocate
-        from somrl.runner.batch import run_task, task_arguments
-        from somrl.runner.seeds import generators
-
         acc = _Assembler(jobs, on_job, on_runs)
         prepared = []
         for job in acc.jobs:
@@ -162,8 +156,7 @@ class LocalEngine:
             p, targs = prepared[b]
             job = acc.jobs[b]
             t0 = time.perf_counter()
-            run_task(p, allocate(p), *generators(job.seed, i), *targs, job.trials, True, True,
-                     acc.success[b][i], acc.lengths[b][i])
+            run_one(p, targs, job.seed, i, job.trials, acc.success[b][i], acc.lengths[b][i])
             return b, i, time.perf_counter() - t0
 
         with ThreadPoolExecutor(max_workers=max(1, min(self.threads, len(order)))) as pool:
@@ -171,7 +164,7 @@ class LocalEngine:
             try:
                 for future in as_completed(futures):
                     b, i, seconds = future.result()
-                    acc.add(b, i, acc.success[b][i:i + 1], acc.lengths[b][i:i + 1], seconds)
+                    acc.add(b, i, 1, seconds)
             except BaseException:
                 for f in futures:
                     f.cancel()
@@ -192,10 +185,9 @@ class DaskEngine:
 
     def __init__(self, scheduler: str | None = None, workers: int | None = None, chunk: int | None = None,
                  timeout: float = 10.0) -> None:
-        if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
-            raise ValueError(f"workers: must be an integer >= 1, got {workers!r}")
-        if chunk is not None and (isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1):
-            raise ValueError(f"chunk: must be an integer >= 1, got {chunk!r}")
+        for name, value in (("workers", workers), ("chunk", chunk)):
+            if value is not None:
+                check_count(name, value)
         self.scheduler, self.workers, self.chunk, self.timeout = scheduler, workers, chunk, float(timeout)
         self.client = None
         self._cluster = None
@@ -255,20 +247,20 @@ class DaskEngine:
             for f in dask_completed(list(futures)):
                 success, lengths, seconds = f.result()
                 b, first = futures[f]
-                acc.add(b, first, success, lengths, seconds)
+                acc.add(b, first, success.shape[0], seconds, success, lengths)
         except BaseException:
             self.client.cancel(list(futures))
             raise
         return acc.results  # type: ignore[return-value]
 
 
-def make_engine(name: str, threads: int | None = None, scheduler: str | None = None,
-                workers: int | None = None):
-    """The engine called ``name`` (``ENGINES``); ``scheduler`` and ``workers`` are Dask's only."""
+def make_engine(name: str, threads: int | None = None, scheduler: str | None = None):
+    """The engine called ``name`` (``ENGINES``). ``threads``: the local pool's threads, or the
+    workers of the ``LocalCluster`` a Dask engine starts without a ``scheduler`` (Dask only)."""
     if name not in ENGINES:
         raise ValueError(f"engine: must be one of {', '.join(ENGINES)}, got {name!r}")
     if name == "local":
-        if scheduler is not None or workers is not None:
+        if scheduler is not None:
             raise ValueError("scheduler: only with --engine dask")
         return LocalEngine(threads)
-    return DaskEngine(scheduler, workers if workers is not None else threads)
+    return DaskEngine(scheduler, threads)
