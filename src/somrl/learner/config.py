@@ -340,7 +340,13 @@ class LearnerConfig:
         return cls(**(base | fields))
 
     def to_dict(self) -> dict:
-        return dataclasses.asdict(self)
+        """Every field as plain data; it is part of a result store's key
+        (:class:`somrl.store.CellRequest`). ``log_every`` was added after results were stored, so it
+        appears only when it is not 1 (every state logged), and stored keys stay what they were."""
+        d = dataclasses.asdict(self)
+        if d["log_every"] == 1:
+            del d["log_every"]
+        return d
 
     @classmethod
     def from_dict(cls, data: dict) -> LearnerConfig:
