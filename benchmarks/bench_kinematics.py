@@ -58,13 +58,14 @@ def _task_loop(plant, rng_start, rng_sense, n):
     true_inputs = np.zeros(d)
     inputs = np.zeros(d)
     values = np.zeros(d + 1)
+    mem = np.zeros(d)
     done = 0
     t = 0
     for _ in range(n):
         if t == 0:
-            begin_random(tp, start_lo, start_hi, rng_start, values, state, true_inputs, inputs, rng_sense)
+            begin_random(tp, lengths, start_lo, start_hi, rng_start, values, state, true_inputs, inputs, mem, rng_sense)
         t += 1
-        if advance(tp, lengths, state, true_inputs, inputs, 0 if inputs[0] > -inputs[d - 1] else 1, t, rng_sense) != RUNNING:
+        if advance(tp, lengths, state, true_inputs, inputs, mem, 0 if inputs[0] > -inputs[d - 1] else 1, t, rng_sense) != RUNNING:
             done += 1
             t = 0
     return done

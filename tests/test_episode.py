@@ -10,7 +10,7 @@ import pytest
 import somrl  # noqa: F401  (registers the env)
 from somrl.learner import Agent, LearnerConfig
 from somrl.runner import run_batch, run_seeds
-from somrl.tasks import TASKS
+from somrl.tasks import TASKS, Noise
 
 # success bits and trial lengths of 3 runs x 40 trials, seed 11, 5 units, as computed before the
 # episode contract existed (the runner then stepped the plant itself): neither the contract nor the
@@ -51,7 +51,7 @@ def _env_run(task, config, seed, run, trials):
 
 def test_sensor_noise_draws_from_its_own_stream_and_env_equals_runner():
     exact = TASKS["small-angles"]
-    noisy = exact.replace(sensor_noise=2.0)
+    noisy = exact.with_noise(jitter=2.0)
     cfg = LearnerConfig(version=6, units=5)
     starts_exact, out_exact = _env_run(exact, cfg, seed=4, run=1, trials=12)
     starts_noisy, out_noisy = _env_run(noisy, cfg, seed=4, run=1, trials=12)
@@ -65,7 +65,7 @@ def test_sensor_noise_draws_from_its_own_stream_and_env_equals_runner():
 
 
 def test_the_learner_sees_jittered_inputs_and_the_outcome_uses_the_true_state():
-    env = gym.make("somrl/TruckBacking-v0", task=TASKS["small-angles"].replace(sensor_noise=5.0))
+    env = gym.make("somrl/TruckBacking-v0", task=TASKS["small-angles"].with_noise(jitter=5.0))
     obs, info = env.reset(seed=0)
     diff = np.degrees(info["inputs"] - info["true_inputs"])
     assert np.all(diff != 0) and np.all(np.abs(diff) < 40)
@@ -74,7 +74,10 @@ def test_the_learner_sees_jittered_inputs_and_the_outcome_uses_the_true_state():
     np.testing.assert_allclose(obs, np.clip(info["inputs"], env.observation_space.low, env.observation_space.high))
 
 
-@pytest.mark.parametrize("noise", [-1.0, float("nan"), 91.0, True])
-def test_bad_sensor_noise_is_refused(noise):
-    with pytest.raises(ValueError, match="sensor_noise: must be a number of degrees in"):
-        TASKS["small-angles"].replace(sensor_noise=noise)
+@pytest.mark.parametrize("noise", [-1.0, float("nan"), 31.0, True, "1"])
+def test_bad_jitter_is_refused(noise):
+    with pytest.raises(ValueError, match=r"noise.jitter: must be a number in \[0, 30\] degrees"):
+        TASKS["small-angles"].with_noise(jitter=noise)
+    with pytest.raises(ValueError, match="noise: must be a somrl.tasks.Noise"):
+        TASKS["small-angles"].replace(noise={"jitter": 1.0})
+    assert Noise(jitter=1) == Noise(jitter=1.0)

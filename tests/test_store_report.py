@@ -78,7 +78,8 @@ def test_request_round_trip_and_key_stability():
     from somrl.tasks import TASKS, Task
 
     for t in TASKS.values():
-        for task in (t, t.with_readings(success_test="point", rig_update="sequential").replace(sensor_noise=1.5)):
+        for task in (t, t.with_readings(success_test="point", rig_update="sequential").with_noise(jitter=1.5),
+                     t.with_noise(wheel_slip=0.2, hitch_dropout=0.5)):
             assert Task.from_dict(json.loads(json.dumps(task.to_dict()))) == task
     (req,) = grid_requests([1], [8], [6], runs=100, seed=0)
     again = CellRequest.from_dict(json.loads(json.dumps(req.as_dict())))
@@ -86,6 +87,9 @@ def test_request_round_trip_and_key_stability():
     # the key of the thesis's case-1 cell at 8 units, version 6, with today's defaults: a change to
     # the request's encoding (or to a default) shows up here
     assert req.key.startswith("small-angles-hougen-v6-u08-") and len(req.key.rsplit("-", 1)[1]) == 12
+    # pinned: the key of this cell in the stores computed on 2026-12-14; fields added since (the config's
+    # log_every, the task's noise sources and start_from) must leave it alone at their defaults
+    assert req.key == "small-angles-hougen-v6-u08-d5264f49095e"
     assert req.key == CellRequest(req.task, dict(req.config), 100, req.trials, 0).key
     assert req.key != CellRequest(req.task, req.config | {"half_life": 1}, 100, req.trials, 0).key
     with pytest.raises(ValueError, match="method: must be one of hougen"):

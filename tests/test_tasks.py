@@ -20,7 +20,7 @@ def _outcome(task, state, t=1):
 
 
 def test_registry_and_unknown_task():
-    assert list(TASKS) == ["small-angles", "large-angles", "two-trailers"]
+    assert list(TASKS) == ["small-angles", "large-angles", "two-trailers", "robot"]
     assert get_task("large-angles") is LARGE
     with pytest.raises(ValueError, match=r"task: unknown task 'nope'; allowed: small-angles"):
         get_task("nope")

@@ -8,7 +8,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from somrl.tasks.episode import LEFT, RIGHT, advance, begin, sensing_generator, steer_angle
+from somrl.tasks.episode import LEFT, RIGHT, advance, begin, episode_memory, sensing_generator, steer_angle
 from somrl.tasks.kernels import FAILURE, RUNNING, SUCCESS
 from somrl.tasks.tasks import Task, get_task
 
@@ -49,14 +49,16 @@ class TruckBackingEnv(gym.Env):
     | small-angles   | hitch, goal               | ±pi/2, ±pi/2                  |
     | large-angles   | hitch, goal               | ±pi/2, ±pi (goal wraps)       |
     | two-trailers   | hitch_1, hitch_2, goal    | ±pi/2, ±pi/2, ±pi/2           |
+    | robot          | hitch, goal               | ±pi/2, ±pi/2                  |
 
     Hitch angle k is the angle of the body in front of trailer k measured from trailer k;
     the goal angle is the direction of the goal seen from the rear of the last trailer,
     measured from its spine pointing backwards; counterclockwise positive, in (-pi, pi].
     On a failing step an angle may lie just past its bound; the observation is then
     clipped to the bounds and ``info["inputs"]`` holds the unclipped values. With a task's
-    ``sensor_noise`` the observation is the jittered reading and ``info["true_inputs"]`` the
-    true angles (the outcome is always judged on the true state).
+    sensing noise (``Task.noise``, e.g. the ``robot`` task) the observation is the robot's
+    reading and ``info["true_inputs"]`` the true angles (the outcome is always judged on the
+    true state).
 
     ## Rewards
     +1 on success, -1 on failure, 0 on every other step: the learner is told nothing until
@@ -64,8 +66,9 @@ class TruckBackingEnv(gym.Env):
 
     ## Starting state
     The rear of the last trailer starts at the task's distance from the goal (6 ft; 2-5 ft
-    for two trailers) with goal and hitch angles drawn uniformly from the task's ranges
-    (small: ±45 / ±15 deg; large: ±180 / ±65 deg; two trailers: ±6 deg each).
+    for two trailers; on the robot the cab's front starts 8 ft out) with goal and hitch
+    angles drawn uniformly from the task's ranges (small and robot: ±45 / ±15 deg; large:
+    ±180 / ±65 deg; two trailers: ±6 deg each).
     ``reset(options={"distance": in, "goal_angle": deg, "hitch_angles": deg or [deg, deg]})``
     sets any of them explicitly; values are checked against the task's start ranges.
 
@@ -123,6 +126,7 @@ class TruckBackingEnv(gym.Env):
         self.state = np.zeros(rig.state_size)
         self._inputs = np.zeros(self.task.n_inputs)
         self._true_inputs = np.zeros(self.task.n_inputs)
+        self._mem = episode_memory(self.task)
         self._t = 0
         self._status = RUNNING
         self._u: float | None = None
@@ -149,7 +153,8 @@ class TruckBackingEnv(gym.Env):
             values = self.task.start_from_options(options, self.np_random)
         else:
             values = self.task.sample_start(self.np_random)
-        begin(self._plant.params, values, self.state, self._true_inputs, self._inputs, self._rng_sense)
+        begin(self._plant.params, self._plant.lengths, values, self.state, self._true_inputs, self._inputs,
+              self._mem, self._rng_sense)
         self._t = 0
         self._status = RUNNING
         self._u = None
@@ -167,7 +172,9 @@ class TruckBackingEnv(gym.Env):
         self._u = steer_angle(self.task, action)
         self._t += 1
         self._status = advance(self._plant.params, self._plant.lengths, self.state, self._true_inputs, self._inputs,
-                               int(action), self._t, self._rng_sense)
+                               self._mem, int(action), self._t, self._rng_sense)
+        if self._plant.params.noisy_motor:  # the steering mechanism's angle, which lags the command
+            self._u = float(self._mem[0])
         reward = 1.0 if self._status == SUCCESS else (-1.0 if self._status == FAILURE else 0.0)
         terminated = self._status != RUNNING
         if self.render_mode == "human":

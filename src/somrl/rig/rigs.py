@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Rig", "ONE_TRAILER", "TWO_TRAILERS"]
+__all__ = ["Rig", "ONE_TRAILER", "TWO_TRAILERS", "ROBOT_RIG"]
 
 
 @dataclass(frozen=True)
@@ -95,3 +95,10 @@ ONE_TRAILER = Rig("one-trailer", (7.0, 11.0))
 
 TWO_TRAILERS = Rig("two-trailers", (8.0, 16.0, 16.0))
 """Appendix A.2: 8 in cab, two 16 in trailers."""
+
+ROBOT_RIG = Rig("robot", (7.0, 11.0), r=0.25 / math.cos(math.radians(30.0)))
+"""§5.2: the robot's rig. Its cab is 7 in and its trailer 11 in, as in A.1, and "the distance moved
+by the rear (drive) wheels of the truck on each time step is 0.25 inches". The equations of
+Appendix A move the front wheels by ``r``; the cab's rear axle (at the hitch) then moves
+``r cos u``. Under the hard lock (u = ±30 deg) the rear wheels move 0.25 in when
+r = 0.25 / cos 30 deg = 0.2887 in."""

@@ -59,31 +59,32 @@ def run_task(
     lengths, start_lo = plant.lengths, plant.start_lo
     d = start_lo.shape[0] - 1
     _run_trials(p, s, rng_start, rng_sense, plant, np.zeros(lengths.shape[0] + 2), np.zeros(d), np.zeros(d),
-                np.zeros(d + 1), trials, learn, success_out, length_out)
+                np.zeros(d + 1), np.zeros(d), trials, learn, success_out, length_out)
 
 
 @njit(cache=True, nogil=True)
 def _run_trials(p: KernelParams, s: SystemArrays, rng_start, rng_sense, plant: Plant, state: np.ndarray,
-                true_inputs: np.ndarray, inputs: np.ndarray, values: np.ndarray, trials: int, learn: bool,
-                success_out: np.ndarray, length_out: np.ndarray) -> None:
+                true_inputs: np.ndarray, inputs: np.ndarray, values: np.ndarray, mem: np.ndarray, trials: int,
+                learn: bool, success_out: np.ndarray, length_out: np.ndarray) -> None:
     """The trial loop of :func:`run_task`, on borrowed views of its arrays (:mod:`somrl.views`:
     without them, reference counting costs more than the step itself)."""
     s = borrowed_system(s)
     tp = plant.params
     lengths, start_lo, start_hi = borrowed(plant.lengths), borrowed(plant.start_lo), borrowed(plant.start_hi)
     state, true_inputs, inputs, values = borrowed(state), borrowed(true_inputs), borrowed(inputs), borrowed(values)
+    mem = borrowed(mem)
     success_out, length_out = borrowed(success_out), borrowed(length_out)
     in_w, out_w, elig, last_t, log, fired, counters, xq = s.in_w, s.out_w, s.elig, s.last_t, s.log, s.fired, \
         s.counters, s.xq
     order, keys, cert = s.order, s.keys, s.cert
     for trial in range(trials):
-        begin_random(tp, start_lo, start_hi, rng_start, values, state, true_inputs, inputs, rng_sense)
+        begin_random(tp, lengths, start_lo, start_hi, rng_start, values, state, true_inputs, inputs, mem, rng_sense)
         t = 0
         status = RUNNING
         while status == RUNNING:
             a = act_arrays(p, in_w, out_w, elig, last_t, log, fired, counters, xq, order, keys, cert, inputs, learn)
             t += 1
-            status = advance(tp, lengths, state, true_inputs, inputs, a, t, rng_sense)
+            status = advance(tp, lengths, state, true_inputs, inputs, mem, a, t, rng_sense)
         success_out[trial] = status == SUCCESS
         length_out[trial] = t
         if learn:

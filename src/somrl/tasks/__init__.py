@@ -1,13 +1,15 @@
-"""The simulated tasks of thesis §5.1 and their compiled kernels.
+"""The simulated tasks of thesis §5.1, the robot's task of §5.2 with its noise, and their compiled kernels.
 
 The task definitions (:mod:`somrl.tasks.tasks`) are plain Python; the compiled kernels load
 numba and are imported on first use (``somrl.tasks.observe``), not with the package.
 """
 
-from somrl.tasks.tasks import TASKS, Task, get_task, large_angles, small_angles, two_trailers
+from somrl.tasks.noise import NO_NOISE, NOISE_SOURCES, ROBOT_NOISE, Noise
+from somrl.tasks.tasks import TASKS, Task, get_task, large_angles, robot, small_angles, two_trailers
 
 __all__ = [
-    "Task", "TASKS", "get_task", "small_angles", "large_angles", "two_trailers",
+    "Task", "TASKS", "get_task", "small_angles", "large_angles", "two_trailers", "robot",
+    "Noise", "NO_NOISE", "ROBOT_NOISE", "NOISE_SOURCES",
     "observe", "outcome", "start_state", "bumper_distance", "RUNNING", "SUCCESS", "FAILURE",
 ]
 

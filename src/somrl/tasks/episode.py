@@ -9,18 +9,31 @@ by the figures:
    (the thesis turns right when the responding output weight is positive, §4.1.3);
 2. **plant:** the Appendix A equations of motion (:func:`somrl.rig.kinematics.step_inplace_sc`);
 3. **sensing:** the true inputs ``[hitch_1, ..., hitch_n, goal]`` (:func:`observe`), and what the
-   learner is shown: the same values, plus Gaussian jitter of ``Task.sensor_noise`` degrees when
-   it is not 0 (the thesis's simulations sense exactly; the robot did not, §6.3.2);
+   learner is shown: the same values, or the robot's noisy readings of them when the task has
+   sensing noise (the thesis's simulations sense exactly; the robot did not, §6.3.2);
 4. **outcome:** success / failure / running from the *true* state (:func:`outcome`), with the
    step cap for tasks without a step limit.
 
-The sensing stage draws from its own stream, the third of a run (after the learner's and the
-start stream): :func:`sensing_generator` derives it from the start stream's seed, so a noise
-model never shifts the start states, and with no noise nothing is drawn at all.
+A task's :class:`somrl.tasks.noise.Noise` acts at the start (self-positioning), in stages 1-2
+(steering slop and delay, wheel slip) and in stage 3 (jitter, potentiometer non-linearity, A/D
+quantisation, failed hitch readings); :mod:`somrl.tasks.noise` says how. All of it draws from
+the run's noise stream, the third of a run (after the learner's and the start stream):
+:func:`sensing_generator` derives it from the start stream's seed, so noise never shifts the
+start draws, and without noise nothing is drawn at all. The noisy paths are separate, not
+inlined, functions behind one branch each, so an exact task's step costs what it did before.
+
+An episode keeps a small work array ``mem`` (:func:`episode_memory`) for the noise models'
+memory: ``mem[0]`` is the steering mechanism's angle (radians; NaN before a trial's first
+step) and ``mem[1 + k]`` the last reading of hitch ``k + 1`` (NaN before the first).
+
+A task may start with the cab's front, not the rear of the last trailer, at the start distance
+(``Task.start_from = "cab-front"``, the robot of §5.2); :func:`begin` then places the rear so
+that the cab's front is at that distance from the goal.
 """
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -30,7 +43,7 @@ from somrl.rig.kinematics import step_inplace_sc
 from somrl.tasks.kernels import FAILURE, RUNNING, observe, outcome, sample_start, start_state
 
 __all__ = ["Plant", "PlantParams", "STEP_CAP", "LEFT", "RIGHT", "steering", "sense", "begin", "begin_random",
-           "advance", "sensing_generator", "steer_angle"]
+           "advance", "sensing_generator", "steer_angle", "episode_memory"]
 
 LEFT = 0
 """Action 0: hard left, steering angle u = +30 deg (counterclockwise)."""
@@ -49,7 +62,8 @@ class PlantParams(NamedTuple):
     every step)."""
 
     r: float  # distance the front wheels move per step, inches
-    sin_steer: float  # sin and cos of the hard steering angle (30 deg)
+    steer: float  # the hard steering angle (30 deg), radians
+    sin_steer: float  # its sin and cos
     cos_steer: float
     sequential: bool  # the A.2 update order
     hitch_limit: float  # radians
@@ -59,7 +73,17 @@ class PlantParams(NamedTuple):
     target_radius: float  # inches
     half_width: float  # half the bumper, inches; 0 for the point test
     n_hitches: int  # hitch angles the failure test checks
-    sensor_noise: float  # standard deviation of the sensing jitter, radians; 0 = exact
+    front_start: bool  # the start distance is the cab front's (Task.start_from == "cab-front")
+    noisy_sensing: bool  # any sensing noise (Noise.sensing)
+    noisy_motor: bool  # any steering or travel noise (Noise.motor)
+    jitter: float  # radians (standard deviation)
+    nonlinearity: float  # radians (peak deviation)
+    quantisation: float  # radians (A/D step), 0 = none
+    steering_slop: float  # radians
+    steering_rate: float  # largest change of the steering angle per step, radians; 0 = immediate
+    wheel_slip: float  # fraction
+    positioning: float  # radians
+    hitch_dropout: float  # probability per reading
 
 
 class Plant(NamedTuple):
@@ -84,50 +108,120 @@ def steering(tp: PlantParams, action: int) -> float:
 
 
 @njit(cache=True)
-def _jitter(noise: float, true_inputs: np.ndarray, inputs: np.ndarray, rng_sense) -> None:
-    # not inlined: the generator's code inside the per-step loop slows every step, noise or not
+def _read_noisy(tp: PlantParams, true_inputs: np.ndarray, inputs: np.ndarray, mem: np.ndarray, rng_sense) -> None:
+    # The robot's readings (Noise: jitter, non-linearity, quantisation, failed hitch readings).
+    # Not inlined: the generator's code inside the per-step loop slows every step, noise or not.
+    # Draws per reading, in order: a uniform for the hitch dropout (hitch angles, when on), then
+    # a normal for the jitter (when on).
+    n = inputs.shape[0] - 1
     for k in range(inputs.shape[0]):
-        inputs[k] = true_inputs[k] + noise * rng_sense.standard_normal()
+        dropped = False
+        if k < n and tp.hitch_dropout > 0.0:
+            dropped = rng_sense.random() < tp.hitch_dropout and not math.isnan(mem[1 + k])
+        v = true_inputs[k]
+        if tp.jitter > 0.0:
+            v += tp.jitter * rng_sense.standard_normal()
+        if tp.nonlinearity > 0.0:
+            v += tp.nonlinearity * math.sin(2.0 * v)
+        if tp.quantisation > 0.0:
+            v = tp.quantisation * math.floor(v / tp.quantisation + 0.5)
+        if k < n:
+            if dropped:
+                v = mem[1 + k]
+            mem[1 + k] = v
+        inputs[k] = v
 
 
 @njit(cache=True, inline="always")
-def sense(tp: PlantParams, state: np.ndarray, true_inputs: np.ndarray, inputs: np.ndarray, rng_sense) -> None:
+def sense(tp: PlantParams, state: np.ndarray, true_inputs: np.ndarray, inputs: np.ndarray, mem: np.ndarray,
+          rng_sense) -> None:
     """Stage 3: the true inputs of ``state`` into ``true_inputs``, what the learner sees into
-    ``inputs``. Draws ``d`` normal variates from ``rng_sense`` per call only when there is noise."""
+    ``inputs``. Draws from ``rng_sense`` only when the task has sensing noise."""
     observe(state, true_inputs)
-    if tp.sensor_noise > 0.0:
-        _jitter(tp.sensor_noise, true_inputs, inputs, rng_sense)
+    if tp.noisy_sensing:
+        _read_noisy(tp, true_inputs, inputs, mem, rng_sense)
     else:
         for k in range(inputs.shape[0]):
             inputs[k] = true_inputs[k]
 
 
 @njit(cache=True)
-def begin(tp: PlantParams, values: np.ndarray, state: np.ndarray, true_inputs: np.ndarray, inputs: np.ndarray,
-          rng_sense) -> None:
-    """Start a trial at ``values = [distance, goal, hitch_1..n]`` (inches, radians) and sense it."""
-    start_state(values[0], values[1], values[2:], state)
-    sense(tp, state, true_inputs, inputs, rng_sense)
+def _front_start(distance: float, lengths: np.ndarray, state: np.ndarray) -> None:
+    # Move the rig along x so that the cab's front (its front axle) is ``distance`` from the goal:
+    # with the rear at (D, 0) the front is (D + vx, vy), v the sum of the bodies' spines, and
+    # |front| = distance gives D = -vx + sqrt(distance^2 - vy^2) (the root with the cab beyond the rear).
+    n = lengths.shape[0] - 1
+    vx = lengths[0] * math.cos(state[2])
+    vy = lengths[0] * math.sin(state[2])
+    for k in range(1, n + 1):
+        vx += lengths[k] * math.cos(state[2 + k])
+        vy += lengths[k] * math.sin(state[2 + k])
+    state[0] = -vx + math.sqrt(distance * distance - vy * vy)
 
 
 @njit(cache=True)
-def begin_random(tp: PlantParams, start_lo: np.ndarray, start_hi: np.ndarray, rng_start, values: np.ndarray,
-                 state: np.ndarray, true_inputs: np.ndarray, inputs: np.ndarray, rng_sense) -> None:
+def begin(tp: PlantParams, lengths: np.ndarray, values: np.ndarray, state: np.ndarray, true_inputs: np.ndarray,
+          inputs: np.ndarray, mem: np.ndarray, rng_sense) -> None:
+    """Start a trial at ``values = [distance, goal, hitch_1..n]`` (inches, radians) and sense it.
+
+    With self-positioning noise the angles reached differ from the requested ones: one uniform
+    draw per angle (goal first), and ``values`` is overwritten with the start reached.
+    """
+    if tp.positioning > 0.0:
+        for j in range(1, values.shape[0]):
+            values[j] += tp.positioning * (2.0 * rng_sense.random() - 1.0)
+    start_state(values[0], values[1], values[2:], state)
+    if tp.front_start:
+        _front_start(values[0], lengths, state)
+    for j in range(mem.shape[0]):
+        mem[j] = math.nan
+    sense(tp, state, true_inputs, inputs, mem, rng_sense)
+
+
+@njit(cache=True)
+def begin_random(tp: PlantParams, lengths: np.ndarray, start_lo: np.ndarray, start_hi: np.ndarray, rng_start,
+                 values: np.ndarray, state: np.ndarray, true_inputs: np.ndarray, inputs: np.ndarray, mem: np.ndarray,
+                 rng_sense) -> None:
     """Start a trial at a uniform draw from the task's start ranges (one draw per entry, §5.1)."""
     sample_start(rng_start, start_lo, start_hi, values)
-    begin(tp, values, state, true_inputs, inputs, rng_sense)
+    begin(tp, lengths, values, state, true_inputs, inputs, mem, rng_sense)
+
+
+@njit(cache=True)
+def _step_noisy(tp: PlantParams, lengths: np.ndarray, state: np.ndarray, action: int, mem: np.ndarray,
+                rng_sense) -> None:
+    # Stages 1-2 with the robot's motor noise (Noise: steering delay, steering slop, wheel slip).
+    # Draws, in order: a uniform for the slop, then one for the slip (each when on).
+    u = steering_sign(action) * tp.steer
+    if tp.steering_rate > 0.0 and not math.isnan(mem[0]):
+        du = u - mem[0]
+        if du > tp.steering_rate:
+            du = tp.steering_rate
+        elif du < -tp.steering_rate:
+            du = -tp.steering_rate
+        u = mem[0] + du
+    mem[0] = u
+    if tp.steering_slop > 0.0:
+        u += tp.steering_slop * (2.0 * rng_sense.random() - 1.0)
+    r = tp.r
+    if tp.wheel_slip > 0.0:
+        r *= 1.0 - tp.wheel_slip * rng_sense.random()
+    step_inplace_sc(state, lengths, r, math.sin(u), math.cos(u), tp.sequential)
 
 
 @njit(cache=True, inline="always")
 def advance(tp: PlantParams, lengths: np.ndarray, state: np.ndarray, true_inputs: np.ndarray, inputs: np.ndarray,
-            action: int, t: int, rng_sense) -> int:
+            mem: np.ndarray, action: int, t: int, rng_sense) -> int:
     """One step of the episode (stages 1-4); ``t`` counts the steps taken, this one included.
     Returns ``SUCCESS``, ``FAILURE`` or ``RUNNING``.
 
     ``lengths`` is the rig's ``Plant.lengths``.
     """
-    step_inplace_sc(state, lengths, tp.r, steering(tp, action), tp.cos_steer, tp.sequential)
-    sense(tp, state, true_inputs, inputs, rng_sense)
+    if tp.noisy_motor:
+        _step_noisy(tp, lengths, state, action, mem, rng_sense)
+    else:
+        step_inplace_sc(state, lengths, tp.r, steering(tp, action), tp.cos_steer, tp.sequential)
+    sense(tp, state, true_inputs, inputs, mem, rng_sense)
     status = outcome(state, true_inputs, t, tp.hitch_limit, tp.goal_limit, tp.max_steps, tp.target_radius,
                      tp.half_width, tp.n_hitches)
     if status == RUNNING and t >= tp.step_cap:
@@ -141,6 +235,11 @@ def sensing_generator(rng_start: np.random.Generator) -> np.random.Generator:
     values, and the start draws never depend on whether anything is sensed with noise."""
     ss = rng_start.bit_generator.seed_seq
     return np.random.default_rng(np.random.SeedSequence(ss.entropy, spawn_key=(*ss.spawn_key, 0)))
+
+
+def episode_memory(task) -> np.ndarray:
+    """The work array ``mem`` an episode of ``task`` needs (see the module docstring)."""
+    return np.full(task.rig.n_trailers + 1, np.nan)
 
 
 def steer_angle(task, action: int) -> float:

@@ -40,9 +40,10 @@ from typing import Literal
 import numpy as np
 
 from somrl.fields import check_fields
-from somrl.rig.rigs import ONE_TRAILER, TWO_TRAILERS, Rig
+from somrl.rig.rigs import ONE_TRAILER, ROBOT_RIG, TWO_TRAILERS, Rig
+from somrl.tasks.noise import NO_NOISE, ROBOT_NOISE, Noise
 
-__all__ = ["Task", "TASKS", "get_task", "small_angles", "large_angles", "two_trailers"]
+__all__ = ["Task", "TASKS", "get_task", "small_angles", "large_angles", "two_trailers", "robot"]
 
 FOOT = 12.0  # inches
 
@@ -91,10 +92,15 @@ class Task:
     success_test:
         ``"bumper"`` (the rear bumper, as wide as the trailer, touches the goal disc) or
         ``"point"`` (the rear centre point is inside the goal disc); see the module notes.
-    sensor_noise:
-        Standard deviation, degrees, of Gaussian jitter added to every input the learner sees
-        (the episode's sensing stage, :mod:`somrl.tasks.episode`; the failure and success tests
-        use the true state). 0 (default): exact sensing, as in the thesis's simulations.
+    noise:
+        The robot's noise sources (:class:`somrl.tasks.noise.Noise`, §6.3.2): self-positioning,
+        steering slop and delay, wheel slip, and the sensing noise of what the learner reads
+        (:mod:`somrl.tasks.episode`). The failure and success tests use the true state. Default:
+        none, exact sensing and motion, as in the thesis's simulations.
+    start_from:
+        What the start distance measures: ``"rear"`` (default), the rear of the last trailer, as
+        in §5.1; ``"cab-front"``, the front of the cab (its front axle), as on the robot (§5.2:
+        "it is the front of the truck cab that starts at a predetermined distance from the goal").
     trials:
         Trials per run in the thesis's experiments (500 for §5.1.1-5.1.2, 1000 for §5.1.3).
     case:
@@ -113,7 +119,8 @@ class Task:
     failure_hitches: int | None = None
     target_radius: float = 1.5
     success_test: Literal["bumper", "point"] = "bumper"
-    sensor_noise: float = 0.0
+    noise: Noise = NO_NOISE
+    start_from: Literal["rear", "cab-front"] = "rear"
     trials: int = 500
     case: int = 0
     description: str = field(default="", compare=False)
@@ -138,12 +145,16 @@ class Task:
             raise ValueError(f"target_radius: must be a finite positive number of inches, got {self.target_radius!r}")
         if self.success_test not in ("bumper", "point"):
             raise ValueError(f"success_test: must be 'bumper' or 'point', got {self.success_test!r}")
-        if isinstance(self.sensor_noise, bool) or not isinstance(self.sensor_noise, (int, float)) \
-                or not (math.isfinite(self.sensor_noise) and 0 <= self.sensor_noise <= 90):
-            raise ValueError(f"sensor_noise: must be a number of degrees in [0, 90], got {self.sensor_noise!r}")
+        if not isinstance(self.noise, Noise):
+            raise ValueError(f"noise: must be a somrl.tasks.Noise, got {type(self.noise).__name__}")
+        if self.start_from not in ("rear", "cab-front"):
+            raise ValueError(f"start_from: must be 'rear' or 'cab-front', got {self.start_from!r}")
         if not isinstance(self.trials, int) or self.trials < 1:
             raise ValueError(f"trials: must be an integer >= 1, got {self.trials!r}")
-        _check_range("distance_range", self.distance_range, self.target_radius + self.rig.r, math.inf, "inches")
+        # the rear must start beyond the goal: for a cab-front start, by the whole rig's length
+        reach = sum(self.rig.lengths) if self.start_from == "cab-front" else 0.0
+        _check_range("distance_range", self.distance_range, reach + self.target_radius + self.rig.r, math.inf,
+                     "inches")
         g = 180.0 if self.goal_limit is None else self.goal_limit
         _check_range("goal_angle_range", self.goal_angle_range, -g, g, "degrees")
         for k, rng in enumerate(self.hitch_angle_ranges, start=1):
@@ -209,11 +220,15 @@ class Task:
         from somrl.tasks.episode import STEP_CAP, Plant, PlantParams
 
         lo, hi = self.start_low_high
-        rig = self.rig
+        rig, nz = self.rig, self.noise
+        rad = math.radians
         params = PlantParams(
-            float(rig.r), math.sin(rig.steer), math.cos(rig.steer), rig.sequential, self.hitch_limit_rad,
-            self.goal_limit_rad, self.max_steps_int, STEP_CAP, float(self.target_radius), float(self.half_width),
-            self.hitches_checked, math.radians(self.sensor_noise),
+            float(rig.r), float(rig.steer), math.sin(rig.steer), math.cos(rig.steer), rig.sequential,
+            self.hitch_limit_rad, self.goal_limit_rad, self.max_steps_int, STEP_CAP, float(self.target_radius),
+            float(self.half_width), self.hitches_checked, self.start_from == "cab-front", nz.sensing, nz.motor,
+            rad(nz.jitter), rad(nz.nonlinearity), rad(nz.quantisation), rad(nz.steering_slop),
+            2.0 * rig.steer / nz.steering_delay if nz.steering_delay else 0.0, nz.wheel_slip, rad(nz.positioning),
+            nz.hitch_dropout,
         )
         return Plant(params, rig.lengths_array, lo, hi)
 
@@ -283,9 +298,25 @@ class Task:
             changes["rig"] = dataclasses.replace(task.rig, update=rig_update)
         return task.replace(**changes) if changes else task
 
+    def with_noise(self, **changes) -> Task:
+        """A copy with some noise magnitudes changed (:meth:`somrl.tasks.noise.Noise.replace`)."""
+        return self.replace(noise=self.noise.replace(**changes))
+
     def to_dict(self) -> dict:
-        """Every field as plain data (JSON-ready, lossless): :meth:`from_dict` gives the task back."""
+        """Every field as plain data (JSON-ready, lossless): :meth:`from_dict` gives the task back.
+
+        The dict is a result store's key (:class:`somrl.store.CellRequest`), so fields added after
+        results were stored appear only when they differ from their defaults: ``start_from`` only
+        for a cab-front start, and of the noise only its jitter, as ``sensor_noise`` (the name it
+        had when it was the only source), unless another source is on.
+        """
         d = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        nz = d.pop("noise").to_dict()
+        d["sensor_noise"] = nz.pop("jitter")
+        if any(nz.values()):
+            d["noise"] = nz
+        if self.start_from == "rear":
+            del d["start_from"]
         d["rig"] = dataclasses.asdict(self.rig)
         d["rig"]["lengths"] = list(self.rig.lengths)
         d["distance_range"] = list(self.distance_range)
@@ -296,6 +327,14 @@ class Task:
     @classmethod
     def from_dict(cls, data: dict) -> Task:
         """The task of :meth:`to_dict` (validated as any task)."""
+        if not isinstance(data, dict):
+            raise ValueError(f"task: must be a mapping of Task fields, got {type(data).__name__}")
+        data = dict(data)
+        jitter = data.pop("sensor_noise", 0.0)
+        noise = data.get("noise") or {}
+        if not isinstance(noise, (dict, Noise)):
+            raise ValueError(f"noise: must be a mapping of noise sources, got {type(noise).__name__}")
+        data["noise"] = noise if isinstance(noise, Noise) else Noise.from_dict({**noise, "jitter": jitter})
         d = check_fields(cls, data, "task")
         try:
             rig = dict(d["rig"])
@@ -333,8 +372,9 @@ class Task:
             "success": {"test": self.success_test, "target_radius_in": self.target_radius,
                         "bumper_width_in": 2 * self.half_width},
             "trials_per_run": self.trials,
-        } | ({"sensing": {"noise_deg": self.sensor_noise}} if self.sensor_noise else {})
-        # (exact sensing adds no key, so requests stored before the sensing stage existed still match)
+        } | ({"noise": self.noise.active} if self.noise.active else {}) \
+            | ({"start_from": self.start_from} if self.start_from != "rear" else {})
+        # (exact tasks add no key, so summaries stored before noise existed still match)
 
 
 def _checked(name: str, value, rng: tuple[float, float], unit: str) -> float:
@@ -402,7 +442,36 @@ def two_trailers(start_angle: float = 6.0) -> Task:
     )
 
 
-TASKS: dict[str, Task] = {t.name: t for t in (small_angles(), large_angles(), two_trailers())}
+def robot(noise: Noise = ROBOT_NOISE) -> Task:
+    """§5.2: the real robot, emulated. The cab's front starts 8 ft from the goal, goal angle
+    U(-45, 45) deg, hitch U(-15, 15) deg, 150 trials per run; the robot's rig (7 in cab, 11 in
+    trailer, 0.25 in of the rear drive wheels per step) and its noise (``noise``: the
+    :data:`somrl.tasks.noise.ROBOT_NOISE` defaults; :data:`somrl.tasks.noise.NO_NOISE` gives the
+    same task sensed and moved exactly).
+
+    The start distance is 8 ft, as in §5.2 and B.2.1, where the arena is 8 ft in radius. §B.1
+    gives the arena a 6 ft radius, but the cab's front starts at its edge either way, and we
+    follow the two sources that agree. Failure and success are as in §5.1.1; B.1 gives the
+    robot the same ±90 deg limits, and success is the trailer's bumper touching the light bulb.
+    """
+    return Task(
+        name="robot",
+        section="5.2",
+        rig=ROBOT_RIG,
+        distance_range=(8 * FOOT, 8 * FOOT),
+        goal_angle_range=(-45.0, 45.0),
+        hitch_angle_ranges=((-15.0, 15.0),),
+        goal_limit=90.0,
+        max_steps=None,
+        noise=noise,
+        start_from="cab-front",
+        trials=150,
+        case=0,
+        description="The real robot of §5.2, emulated: one trailer, the cab's front 8 ft out, the robot's noise.",
+    )
+
+
+TASKS: dict[str, Task] = {t.name: t for t in (small_angles(), large_angles(), two_trailers(), robot())}
 
 
 def get_task(task: str | Task) -> Task:
