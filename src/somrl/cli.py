@@ -52,7 +52,7 @@ def _root(
 def tasks(
     as_json: bool = typer.Option(False, "--json", help="Print the tasks as one JSON object."),
 ) -> None:
-    """List the simulated tasks of thesis §5.1 with their parameters."""
+    """List the tasks (the simulations of thesis §5.1 and the robot of §5.2) with their parameters."""
     from somrl.tasks import TASKS
 
     data = {name: t.summary() for name, t in TASKS.items()}
@@ -64,18 +64,20 @@ def tasks(
 
     console = Console()
     for name, s in data.items():
-        table = Table(title=f"{name}  (case {s['case']}, thesis §{s['section']})", show_header=False,
+        case = f"case {s['case']}, " if s["case"] else ""
+        table = Table(title=f"{name}  ({case}thesis §{s['section']})", show_header=False,
                       title_justify="left")
         table.add_column("parameter", style="bold")
         table.add_column("value")
         rig = s["rig"]
         table.add_row("rig", f"{rig['name']}: lengths {rig['lengths_in']} in (cab first), "
-                             f"r = {rig['r_in']} in/step, steering ±{rig['steer_deg']:g}°, width {rig['width_in']} in")
+                             f"r = {rig['r_in']:.4g} in/step, steering ±{rig['steer_deg']:g}°, width {rig['width_in']} in")
         table.add_row("inputs", ", ".join(s["inputs"]))
         table.add_row("input bounds", ", ".join(f"[{a:g}°, {b:g}°]" for a, b in s["input_bounds_deg"]))
         st = s["start"]
         d0, d1 = st["distance_in"]
-        table.add_row("start distance", f"{d0:g} in" if d0 == d1 else f"U({d0:g}, {d1:g}) in")
+        where = " (the cab's front)" if s.get("start_from") == "cab-front" else ""
+        table.add_row("start distance" + where, f"{d0:g} in" if d0 == d1 else f"U({d0:g}, {d1:g}) in")
         table.add_row("start goal angle", "U({:g}°, {:g}°)".format(*st["goal_angle_deg"]))
         for k, r in enumerate(st["hitch_angle_deg"], start=1):
             label = "start hitch angle" if len(st["hitch_angle_deg"]) == 1 else f"start hitch angle {k}"
@@ -92,6 +94,8 @@ def tasks(
                                  f"of the goal" if sc["test"] == "bumper"
                       else f"rear point within {sc['target_radius_in']:g} in of the goal")
         table.add_row("trials per run", str(s["trials_per_run"]))
+        if "noise" in s:
+            table.add_row("noise", ", ".join(f"{k} {v:.3g}" for k, v in s["noise"].items()))
         console.print(table)
 
 
@@ -672,6 +676,151 @@ def export_c_command(
         typer.echo(str(p))
     typer.echo(f"version {version}, {units} units/dim, {t.name}: {f.data_bytes:,} bytes of state "
                f"(static arrays); compile with any C99 compiler, e.g. cc -std=c99 -O2 -c {paths[1].name}")
+
+
+def _noise(items: list[str] | None, off: bool):
+    """The robot's noise: its defaults, or none with --no-noise, and --noise SOURCE=VALUE on top."""
+    from somrl.tasks import NO_NOISE, ROBOT_NOISE
+
+    changes = _assignments(items, "--noise", "SOURCE")
+    return (NO_NOISE if off else ROBOT_NOISE).replace(**changes)
+
+
+def _with_robot_store(out: str, threads, engine: str, scheduler, no_progress: bool, what: str, compute):
+    """Run ``compute(store=, threads=, engine=, progress=)`` on the engine asked for, its batches
+    kept as cells of the result store ``out/store`` (an interrupted run resumes)."""
+    from pathlib import Path
+
+    from somrl.runner.batch import check_run_arguments
+    from somrl.runner.engines import make_engine
+    from somrl.store import ResultStore
+
+    check_run_arguments(threads=threads)
+    if Path(out).exists() and not Path(out).is_dir():
+        raise ValueError(f"out: {out} exists and is not a folder")
+    runner = make_engine(engine, threads=threads, scheduler=scheduler)
+    with runner, _progress(not no_progress) as bar:
+        store = ResultStore(Path(out) / "store")
+        task_id = bar.add_task(what, total=None)
+        try:
+            return compute(store=store, threads=threads, engine=runner,
+                           progress=lambda n: bar.update(task_id, completed=n))
+        except KeyboardInterrupt:
+            typer.echo(f"\ninterrupted: the finished batches are kept in {out}/store; the same command resumes",
+                       err=True)
+            raise typer.Exit(130) from None
+
+
+_ROBOT_VERSIONS_HELP = "Version 1, 2, 5 or 6 (repeatable) [default: all four]."
+
+
+@app.command("robot-experiment")
+def robot_experiment_command(
+    version: list[int] = typer.Option(None, "--version", "-v", help=_ROBOT_VERSIONS_HELP),
+    runs: int = typer.Option(3, "--runs", help="Runs per version on the robot (the thesis: 3)."),
+    trials: int = typer.Option(None, "--trials", help="Trials per run on the robot [150]."),
+    units: int = typer.Option(8, "--units", help="Units per input dimension (the thesis: 8)."),
+    seed: int = typer.Option(0, "--seed", help="Seed (run i uses child i)."),
+    noise: list[str] = typer.Option(None, "--noise", metavar="SOURCE=VALUE",
+        help="Set a noise source's magnitude (repeatable); SOURCE is one of: jitter, nonlinearity, quantisation, "
+             "steering_slop, steering_delay, wheel_slip, positioning, hitch_dropout."),
+    no_noise: bool = typer.Option(False, "--no-noise", help="Start from no noise instead of the robot's defaults."),
+    sim_runs: int = typer.Option(100, "--sim-runs", help="Simulated runs drawn behind each version (the thesis: 100)."),
+    sim_trials: int = typer.Option(500, "--sim-trials", help="Trials of each simulated run (the thesis: 500)."),
+    overrides: list[str] = typer.Option(None, "--set", metavar="FIELD=VALUE",
+        help="Override a field of the robot build (integer, 16-bit words, every 5th state logged). " + _SET_FIELDS),
+    out: str = typer.Option("robot-experiment", "--out", help="Output folder (created; re-running resumes)."),
+    fmt: str = typer.Option("png", "--format", help="Figure format: png, svg or pdf."),
+    threads: int = typer.Option(None, "--threads", help="Worker threads [default: all cores]."),
+    engine: str = typer.Option("local", "--engine", help="local or dask (the [cluster] extra)."),
+    scheduler: str = typer.Option(None, "--scheduler", help="With --engine dask: the scheduler's address."),
+    no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
+    as_json: bool = typer.Option(False, "--json", help="Print the summary as one JSON object."),
+) -> None:
+    """§5.2 emulated: the 16-bit build learns on the noisy robot; its runs in 10-trial blocks over the simulation average (Figures 5.31-5.42)."""
+    _fast_kernel_start()
+    from somrl.plots import FORMATS
+    from somrl.runner.robot import ROBOT_VERSIONS, robot_experiment
+
+    if fmt not in FORMATS:
+        raise ValueError(f"format: must be one of {', '.join(FORMATS)}, got {fmt!r}")
+    versions = tuple(version) if version else ROBOT_VERSIONS
+    from somrl.learner.config import checked_overrides
+    from somrl.runner.batch import check_run_arguments
+    from somrl.runner.robot import robot_config
+
+    nz = _noise(noise, no_noise)
+    fields = checked_overrides(_assignments(overrides, "--set", "FIELD"))
+    check_run_arguments(runs=runs, trials=trials, seed=seed)
+    check_run_arguments(runs=sim_runs, trials=sim_trials)
+    for v in versions:
+        robot_config(v, units, **fields)  # validates before anything runs; versions 3 and 4 are refused
+    exp = _with_robot_store(out, threads, engine, scheduler, no_progress, "robot experiment", lambda **kw: robot_experiment(
+        versions, runs, units, seed, nz, trials, sim_runs, sim_trials, fields, **kw))
+    paths = exp.write(out, fmt)
+    summary = exp.summary()
+    if as_json:
+        typer.echo(json.dumps(_tidy({"noise": nz.active, "versions": {str(v): s for v, s in summary.items()},
+                                     "files": [str(p) for p in paths]})))
+        return
+    for v, sm in summary.items():
+        runs_text = ", ".join(f"{x:.0f} %" for x in sm["robot_last50_percent"])
+        typer.echo(f"version {v}: robot runs, last 50 trials: {runs_text}; simulation over the same trials "
+                   f"{sm['simulation_same_trials_last50_percent']:.1f} %, after {sim_trials} trials "
+                   f"{sm['simulation_ultimate_percent']:.1f} %")
+    for p in paths:
+        typer.echo(str(p))
+
+
+@app.command("robot-sensitivity")
+def robot_sensitivity_command(
+    version: list[int] = typer.Option(None, "--version", "-v", help=_ROBOT_VERSIONS_HELP),
+    source: list[str] = typer.Option(None, "--source", help="A noise source (repeatable) [default: all seven]."),
+    levels: str = typer.Option("0,1,2,4,8", "--levels", help="Magnitudes as multiples of each source's robot "
+                                                            "default, comma-separated."),
+    runs: int = typer.Option(50, "--runs", help="Runs per point."),
+    trials: int = typer.Option(500, "--trials", help="Trials per run (the ultimate rate is over the last 50)."),
+    units: int = typer.Option(8, "--units", help="Units per input dimension."),
+    seed: int = typer.Option(0, "--seed", help="Seed of every point (run i uses child i)."),
+    overrides: list[str] = typer.Option(None, "--set", metavar="FIELD=VALUE",
+        help="Override a field of the robot build. " + _SET_FIELDS),
+    out: str = typer.Option("robot-sensitivity", "--out", help="Output folder (created; re-running resumes)."),
+    fmt: str = typer.Option("png", "--format", help="Figure format: png, svg or pdf."),
+    threads: int = typer.Option(None, "--threads", help="Worker threads [default: all cores]."),
+    engine: str = typer.Option("local", "--engine", help="local or dask (the [cluster] extra)."),
+    scheduler: str = typer.Option(None, "--scheduler", help="With --engine dask: the scheduler's address."),
+    no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
+) -> None:
+    """How the robot build's ultimate success rate falls as each noise source grows alone: one plot per source."""
+    _fast_kernel_start()
+    from somrl.learner.config import checked_overrides
+    from somrl.plots import FORMATS
+    from somrl.runner.batch import check_run_arguments
+    from somrl.runner.robot import ROBOT_VERSIONS, noise_sensitivity, robot_config
+    from somrl.tasks import NOISE_SOURCES
+
+    if fmt not in FORMATS:
+        raise ValueError(f"format: must be one of {', '.join(FORMATS)}, got {fmt!r}")
+    try:
+        level_list = [float(x) for x in levels.split(",") if x.strip()]
+    except ValueError:
+        raise ValueError(f"levels: must be comma-separated numbers >= 0, got {levels!r}") from None
+    if not level_list or any(not (x >= 0) for x in level_list):
+        raise ValueError(f"levels: must be comma-separated numbers >= 0, got {levels!r}")
+    sources = tuple(source) if source else NOISE_SOURCES
+    for s in sources:
+        if s not in NOISE_SOURCES:
+            raise ValueError(f"source: must be one of {', '.join(NOISE_SOURCES)}, got {s!r}")
+    versions = tuple(version) if version else ROBOT_VERSIONS
+    fields = checked_overrides(_assignments(overrides, "--set", "FIELD"))
+    check_run_arguments(runs=runs, trials=trials, seed=seed)
+    for v in versions:
+        robot_config(v, units, **fields)
+    result = _with_robot_store(out, threads, engine, scheduler, no_progress, "noise sensitivity",
+                               lambda **kw: noise_sensitivity(versions, sources, level_list, runs, trials, units, seed,
+                                                              fields, **kw))
+    for p in result.write(out, fmt):
+        typer.echo(str(p))
 
 
 def _trained_agent(system: str | None, task: str, version: int, units: int, trials: int | None, seed: int,

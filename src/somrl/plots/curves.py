@@ -11,7 +11,7 @@ from somrl.stats import bootstrap_interval
 from somrl.thesis import CASE_NAMES, VERSION_NAMES, thesis_values, ultimate_rates
 
 __all__ = ["learning_curve_pages", "six_panel_page", "single_curve_figure", "bootstrap_band", "robot_run_figure",
-           "sizes_figure"]
+           "robot_experiment_figure", "sensitivity_figure", "sizes_figure"]
 
 LAYOUT = {1: (0, 0), 2: (0, 1), 3: (1, 0), 4: (1, 1), 5: (2, 0), 6: (2, 1)}  # Table 5.1
 NAMES = VERSION_NAMES
@@ -84,6 +84,29 @@ def learning_curve_pages(cells, out_dir: Path, fmt: str = "png", only: tuple[int
     return pages
 
 
+def _run_panel(ax, run: np.ndarray, bg: np.ndarray, block: int, legend: bool = True) -> None:
+    """One run's success rate over blocks of ``block`` trials (stairs) over the per-trial mean of
+    the simulated runs ``bg`` (grey), as in each of Figures 5.31-5.42."""
+    if block < 1:
+        raise ValueError(f"block: must be an integer >= 1, got {block}")
+    n_blocks = run.shape[0] // block
+    if n_blocks < 1:
+        raise ValueError(f"run: needs at least {block} trials, got {run.shape[0]}")
+    shown = max(run.shape[0], 1)
+    trials = np.arange(1, min(bg.shape[1], shown) + 1)
+    ax.plot(trials, 100 * bg.mean(axis=0)[: trials.shape[0]], color="#999999", lw=0.8,
+            label=f"simulation, mean of {bg.shape[0]} runs")
+    rates = 100 * run[: n_blocks * block].reshape(n_blocks, block).mean(axis=1)
+    edges = np.arange(n_blocks + 1) * block + 0.5
+    ax.stairs(rates, edges, baseline=None, color="#1f5fa8", lw=1.5,  # no drop to 0 at the ends
+              label=f"this run, blocks of {block} trials")
+    ax.set_ylim(-2, 102)  # a block at 0 or 100 % stays visible
+    ax.set_xlim(0.5, shown + 0.5)
+    ax.grid(alpha=0.3)
+    if legend:
+        ax.legend(fontsize=7, loc="lower right")
+
+
 def robot_run_figure(run_success: np.ndarray, background: np.ndarray, path: Path, block: int = 10,
                      title: str = "") -> Path:
     """One run's success rate over blocks of ``block`` trials, over the per-trial average of many
@@ -93,28 +116,75 @@ def robot_run_figure(run_success: np.ndarray, background: np.ndarray, path: Path
 
     run = np.asarray(run_success, dtype=np.float64).ravel()
     bg = np.asarray(background, dtype=np.float64)
-    if block < 1:
-        raise ValueError(f"block: must be an integer >= 1, got {block}")
-    n_blocks = run.shape[0] // block
-    if n_blocks < 1:
-        raise ValueError(f"run: needs at least {block} trials, got {run.shape[0]}")
     fig = Figure(figsize=(6.5, 3.8), dpi=100)
     FigureCanvasAgg(fig)
     ax = fig.add_subplot(1, 1, 1)
-    trials = np.arange(1, bg.shape[1] + 1)
-    ax.plot(trials, 100 * bg.mean(axis=0), color="#bbbbbb", lw=0.8,
-            label=f"simulation, mean of {bg.shape[0]} runs")
-    rates = 100 * run[: n_blocks * block].reshape(n_blocks, block).mean(axis=1)
-    edges = np.arange(n_blocks + 1) * block + 0.5
-    ax.stairs(rates, edges, baseline=None, color="#1f5fa8", lw=1.5,  # no drop to 0 at the ends
-              label=f"this run, blocks of {block} trials")
-    ax.set_ylim(0, 100)
+    _run_panel(ax, run, bg, block)
     ax.set_xlim(0.5, max(run.shape[0], bg.shape[1]) + 0.5)
     ax.set_xlabel("trial")
     ax.set_ylabel("success rate (%)")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="lower right")
     ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    return save_figure(fig, path)
+
+
+def robot_experiment_figure(robot: dict[int, np.ndarray], simulation: dict[int, np.ndarray], path: Path,
+                            block: int = 10, title: str = "") -> Path:
+    """Figures 5.31-5.42 on one page: a row per version, a panel per run. ``robot[v]`` is the
+    (runs, trials) success of version ``v``'s runs on the robot; ``simulation[v]`` that of the runs
+    drawn behind them (the thesis: 100 runs of case 1)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    versions = sorted(robot)
+    n_runs = max(np.asarray(robot[v]).shape[0] for v in versions)
+    fig = Figure(figsize=(3.2 * n_runs + 0.6, 2.4 * len(versions) + 0.9), dpi=100)
+    FigureCanvasAgg(fig)
+    axes = np.asarray(fig.subplots(len(versions), n_runs, sharex=True, sharey=True, squeeze=False))
+    for i, v in enumerate(versions):
+        runs = np.asarray(robot[v], dtype=np.float64)
+        bg = np.asarray(simulation[v], dtype=np.float64)
+        for j in range(n_runs):
+            ax = axes[i, j]
+            if j >= runs.shape[0]:
+                ax.set_visible(False)
+                continue
+            _run_panel(ax, runs[j], bg, block, legend=(i == 0 and j == 0))
+            ax.set_title(f"version {v} ({NAMES[v]}): run {j + 1}", fontsize=8)
+            if i == len(versions) - 1:
+                ax.set_xlabel("trial")
+            if j == 0:
+                ax.set_ylabel("success rate (%)")
+    if title:
+        fig.suptitle(title, fontsize=9)
+    fig.tight_layout(rect=(0, 0, 1, 0.97 if title else 1))
+    return save_figure(fig, path)
+
+
+def sensitivity_figure(source: str, unit: str, levels: np.ndarray, rates: dict[int, np.ndarray],
+                       intervals: dict[int, np.ndarray], default: float, path: Path, title: str = "") -> Path:
+    """Ultimate success rate against the magnitude of one noise source, a line per version
+    (``rates[v]``: one rate per level, percent; ``intervals[v]``: (levels, 2) 95 % intervals), the
+    source's default magnitude marked."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(5.2, 3.6), dpi=100)
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot(1, 1, 1)
+    x = np.asarray(levels, dtype=np.float64)
+    colours = {1: "#7f7f7f", 2: "#2ca02c", 3: "#9467bd", 4: "#8c564b", 5: "#ff7f0e", 6: "#1f5fa8"}
+    for v in sorted(rates):
+        ci = np.asarray(intervals[v])
+        ax.fill_between(x, ci[:, 0], ci[:, 1], color=colours[v], alpha=0.15, lw=0)
+        ax.plot(x, rates[v], "o-", ms=3.5, lw=1.0, color=colours[v], label=f"version {v}")
+    ax.axvline(default, color="#c0392b", lw=0.8, ls="--", label="robot default")
+    ax.set_ylim(0, 100)
+    ax.set_xlabel(f"{source.replace('_', ' ')} ({unit})")
+    ax.set_ylabel("ultimate success rate (%)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="lower left")
+    ax.set_title(title, fontsize=9)
     fig.tight_layout()
     return save_figure(fig, path)
 

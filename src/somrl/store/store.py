@@ -217,6 +217,16 @@ class ResultStore:
             )
         return "finished"
 
+    def read(self, request: CellRequest) -> Cell:
+        """The finished cell of ``request`` (a one-line error if it is not finished)."""
+        state = self.status(request)
+        if state != "finished":
+            raise ValueError(f"store: cell {request.key} is {state} ({self.diagnose(request.key)[1]})")
+        npz, meta_path = self._paths(request.key)
+        with np.load(npz, allow_pickle=False) as z:
+            success, lengths = np.array(z["success"]), np.array(z["lengths"])
+        return Cell(request, success, lengths, json.loads(meta_path.read_text()))
+
     def write(self, request: CellRequest, success: np.ndarray, lengths: np.ndarray, wall_seconds: float,
               compute_seconds: float | None = None) -> None:
         """Store a computed cell: the .npz, then the .json that marks it finished.

@@ -44,7 +44,7 @@ from dataclasses import dataclass
 
 from somrl.fields import check_fields
 
-__all__ = ["Noise", "NO_NOISE", "ROBOT_NOISE", "NOISE_SOURCES"]
+__all__ = ["Noise", "NO_NOISE", "ROBOT_NOISE", "NOISE_SOURCES", "NOISE_UNITS"]
 
 # (field, lower bound, upper bound, unit): the values each source may take
 _LIMITS = {
@@ -157,3 +157,9 @@ ROBOT_NOISE = Noise(jitter=1.0, nonlinearity=2.0, quantisation=270.0 / 256.0, st
 
 NOISE_SOURCES: tuple[str, ...] = tuple(_LIMITS)
 """The names of the sources, in the order of :class:`Noise`'s fields."""
+
+NOISE_UNITS: dict[str, str] = {"jitter": "deg, s.d.", "nonlinearity": "deg, peak", "quantisation": "deg per count",
+                               "steering_slop": "deg", "steering_delay": "steps, lock to lock",
+                               "wheel_slip": "largest fraction of a step", "positioning": "deg",
+                               "hitch_dropout": "probability per reading"}
+"""Each source's unit, for tables and axis labels."""

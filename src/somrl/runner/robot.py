@@ -1,0 +1,262 @@
+"""The real-robot experiment of §5.2, emulated, and the robot's noise sensitivity.
+
+:func:`robot_experiment` is §5.2's protocol. Versions 1, 2, 5 and 6 of the 16-bit robot build
+(:data:`somrl.learner.memory.ROBOT_SET`: integers, 16-bit words, every 5th state logged), at 8
+units per input, each learn on the ``robot`` task (the cab's front 8 ft out and the robot's
+noise, :mod:`somrl.tasks.noise`) for 150 trials per run. Each run is drawn as 10-trial block
+means against the per-trial average of 100 simulated runs of 500 trials of the same version on
+case 1 (Figures 5.31-5.42). The background is the same build on ``small-angles``, sensed
+exactly.
+
+:func:`noise_sensitivity` measures how the ultimate success rate (the last 50 trials, §5.1)
+falls as one noise source grows, with every other source off. The magnitudes are multiples of
+the source's robot default, and the runs have 500 trials so that "ultimate" means what it
+means in the simulations.
+
+Every run is a run of the batch runner, seeded as any other (:mod:`somrl.runner.seeds`): the
+robot's runs, the background and each sensitivity point use the seed given, and results do not
+depend on the number of threads. Given a :class:`somrl.store.ResultStore`, each batch is a cell
+of it, so an interrupted experiment resumes where it stopped and a repeated one reuses its cells.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from somrl.learner.config import LearnerConfig
+from somrl.learner.memory import ROBOT_SET
+from somrl.runner.batch import BatchResult, run_many
+from somrl.tasks import NO_NOISE, NOISE_SOURCES, NOISE_UNITS, ROBOT_NOISE, Noise, Task, get_task, robot
+from somrl.thesis import ultimate_rates
+
+__all__ = ["ROBOT_VERSIONS", "ROBOT_UNITS", "SIM_RUNS", "SIM_TRIALS", "LEVELS", "robot_config", "RobotExperiment",
+           "robot_experiment", "Sensitivity", "noise_sensitivity"]
+
+ROBOT_VERSIONS = (1, 2, 5, 6)
+"""The versions run on the robot (§5.2: versions 3 and 4 did not fit its memory)."""
+ROBOT_UNITS = 8
+"""Units per input on the robot (§5.2: "the number of neural units per dimension was chosen to be 8")."""
+SIM_RUNS, SIM_TRIALS = 100, 500
+"""The background of Figures 5.31-5.42: "the average success rate of 100 runs of 500 trials each in simulation"."""
+LEVELS = (0.0, 1.0, 2.0, 4.0, 8.0)
+"""The sensitivity's magnitudes, as multiples of each source's robot default."""
+
+
+def _results(batches: list[tuple], store, threads, progress, engine) -> list[BatchResult]:
+    """The batches ``(task, config, runs, trials, seed)`` computed on one engine (:func:`run_many`),
+    or, with a ``store``, as cells of it: those it holds are reused, the others computed and written."""
+    if store is None:
+        return run_many(batches, threads=threads, progress=progress, engine=engine)
+    from somrl.runner.grid import run_grid
+    from somrl.store import CellRequest
+
+    requests = [CellRequest(task.to_dict(), config.to_dict(), int(runs), task.trials if trials is None else int(trials),
+                            int(seed)) for task, config, runs, trials, seed in batches]
+    run_grid(store, requests, threads=threads, on_runs=progress, engine=engine)
+    return [BatchResult(task.name, config, int(seed), cell.success, cell.lengths)
+            for (task, config, _, _, seed), cell in zip(batches, (store.read(r) for r in requests))]
+
+
+def robot_config(version: int, units: int = ROBOT_UNITS, **fields) -> LearnerConfig:
+    """The robot build (``ROBOT_SET``) of a version, with ``fields`` on top. Versions 3 and 4
+    are refused: they did not fit the Handyboard (§5.2, §6.3.3)."""
+    if version not in ROBOT_VERSIONS:
+        from somrl.learner.memory import footprint
+
+        f = footprint(LearnerConfig.from_dict(ROBOT_SET | fields | {"version": version, "units": units}), 2)
+        raise ValueError(f"version: the robot ran versions 1, 2, 5 and 6 only (versions 3 and 4 did not fit the "
+                         f"Handyboard, §5.2); version {version} at {units} units needs {f.data_bytes:,} bytes of "
+                         f"data (`somrl memory` for the table)")
+    return LearnerConfig.from_dict(ROBOT_SET | fields | {"version": version, "units": units})
+
+
+@dataclass
+class RobotExperiment:
+    """The robot's runs and the simulated background of each version."""
+
+    task: Task
+    background_task: Task
+    configs: dict[int, LearnerConfig]
+    robot: dict[int, BatchResult]
+    simulation: dict[int, BatchResult]
+    seed: int
+    block: int = 10
+
+    def block_means(self) -> list[dict]:
+        """One row per version, run and block of ``block`` trials: the run's success rate (percent)
+        and the background's mean over the same trials."""
+        rows = []
+        for v, r in self.robot.items():
+            bg = 100.0 * self.simulation[v].success.mean(axis=0)
+            for run in range(r.runs):
+                for start in range(0, r.trials - self.block + 1, self.block):
+                    stop = start + self.block
+                    rows.append({"version": v, "run": run + 1, "first_trial": start + 1, "last_trial": stop,
+                                 "robot_percent": float(100.0 * r.success[run, start:stop].mean()),
+                                 "simulation_percent": float(bg[start:stop].mean())})
+        return rows
+
+    def summary(self) -> dict:
+        """Per version: each run's success over its last 50 trials and over all its trials, and the
+        background's success over the same first trials and its ultimate rate."""
+        out = {}
+        for v, r in self.robot.items():
+            sim = self.simulation[v].success
+            out[v] = {"robot_last50_percent": [float(x) for x in ultimate_rates(r.success)],
+                      "robot_all_percent": [float(100.0 * x) for x in r.success.mean(axis=1)],
+                      "simulation_first_trials_percent": float(100.0 * sim[:, : r.trials].mean()),
+                      "simulation_same_trials_last50_percent": float(100.0 * sim[:, r.trials - 50: r.trials].mean()),
+                      "simulation_ultimate_percent": float(ultimate_rates(sim).mean())}
+        return out
+
+    def write(self, out_dir: str | Path, fmt: str = "png") -> list[Path]:
+        """The figure, the block means (CSV), the outcomes (npz) and what was run (JSON), each
+        written atomically into ``out_dir``."""
+        from somrl.files import write_atomic
+        from somrl.plots.curves import robot_experiment_figure
+
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        paths = []
+        name = "robot-experiment-v" + "".join(str(v) for v in sorted(self.robot))
+        units = next(iter(self.configs.values())).units
+        title = (f"{self.task.name}: {units} units/input, 16-bit build, blocks of {self.block} trials; grey: {self.background_task.name}, "
+                 f"mean of {next(iter(self.simulation.values())).runs} runs")
+        paths.append(robot_experiment_figure({v: r.success for v, r in self.robot.items()},
+                                             {v: r.success for v, r in self.simulation.items()},
+                                             out / f"{name}.{fmt}", self.block, title))
+        buf = io.StringIO()
+        rows = self.block_means()
+        w = csv.DictWriter(buf, fieldnames=list(rows[0]) if rows else ["version"], lineterminator="\n")
+        w.writeheader()
+        w.writerows(rows)
+        write_atomic(out / f"{name}-blocks.csv", buf.getvalue().encode())
+        paths.append(out / f"{name}-blocks.csv")
+        arrays = {}
+        for v in self.robot:
+            arrays[f"v{v}_robot_success"] = self.robot[v].success
+            arrays[f"v{v}_robot_lengths"] = self.robot[v].lengths
+            arrays[f"v{v}_simulation_success"] = self.simulation[v].success
+        buf = io.BytesIO()
+        np.savez_compressed(buf, **arrays)
+        write_atomic(out / f"{name}.npz", buf.getvalue())
+        paths.append(out / f"{name}.npz")
+        meta = {"format": "somrl-robot-experiment", "seed": self.seed, "block": self.block,
+                "task": self.task.to_dict(), "background_task": self.background_task.to_dict(),
+                "configs": {str(v): c.to_dict() for v, c in self.configs.items()},
+                "runs": {str(v): r.runs for v, r in self.robot.items()},
+                "background_runs": {str(v): r.runs for v, r in self.simulation.items()},
+                "summary": {str(v): s for v, s in self.summary().items()}}
+        write_atomic(out / f"{name}.json", (json.dumps(meta, indent=1) + "\n").encode())
+        paths.append(out / f"{name}.json")
+        return paths
+
+
+def robot_experiment(versions: Sequence[int] = ROBOT_VERSIONS, runs: int = 3, units: int = ROBOT_UNITS,
+                     seed: int = 0, noise: Noise = ROBOT_NOISE, trials: int | None = None,
+                     sim_runs: int = SIM_RUNS, sim_trials: int = SIM_TRIALS, fields: dict | None = None,
+                     threads: int | None = None, progress: Callable[[int], None] | None = None,
+                     engine=None, store=None) -> RobotExperiment:
+    """§5.2's experiment: ``runs`` runs of each version on the robot (``trials``, default 150),
+    and ``sim_runs`` simulated runs of ``sim_trials`` on small-angles behind them."""
+    versions = tuple(dict.fromkeys(int(v) for v in versions))
+    if not versions:
+        raise ValueError("version: give at least one of 1, 2, 5, 6")
+    configs = {v: robot_config(v, units, **(fields or {})) for v in versions}
+    task = robot(noise)
+    background = get_task("small-angles")
+    batches = [(task, configs[v], runs, trials, seed) for v in versions] + \
+              [(background, configs[v], sim_runs, sim_trials, seed) for v in versions]
+    results = _results(batches, store, threads, progress, engine)
+    n = len(versions)
+    return RobotExperiment(task, background, configs, dict(zip(versions, results[:n])),
+                           dict(zip(versions, results[n:])), int(seed))
+
+
+@dataclass
+class Sensitivity:
+    """Ultimate success rate (percent) of each version at each magnitude of each source.
+
+    ``rates[source][v]`` and ``intervals[source][v]`` ((levels, 2), 95 % bootstrap over runs)
+    hold one entry per entry of ``magnitudes[source]``.
+    """
+
+    versions: tuple[int, ...]
+    magnitudes: dict[str, np.ndarray]
+    rates: dict[str, dict[int, np.ndarray]] = field(default_factory=dict)
+    intervals: dict[str, dict[int, np.ndarray]] = field(default_factory=dict)
+    runs: int = 0
+    trials: int = 0
+    seed: int = 0
+
+    def rows(self) -> list[dict]:
+        return [{"source": s, "magnitude": float(m), "version": v, "ultimate_percent": float(self.rates[s][v][i]),
+                 "ci_low": float(self.intervals[s][v][i, 0]), "ci_high": float(self.intervals[s][v][i, 1])}
+                for s, mags in self.magnitudes.items() for v in self.versions for i, m in enumerate(mags)]
+
+    def write(self, out_dir: str | Path, fmt: str = "png") -> list[Path]:
+        """One figure per source, and every point in ``sensitivity.csv``, written atomically."""
+        from somrl.files import write_atomic
+        from somrl.plots.curves import sensitivity_figure
+
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        paths = []
+        for s, mags in self.magnitudes.items():
+            title = (f"robot task, 16-bit build, {ROBOT_UNITS} units/input: {s.replace('_', ' ')} alone\n"
+                     f"ultimate success rate, {self.runs} runs of {self.trials} trials; band: 95 % bootstrap")
+            paths.append(sensitivity_figure(s, NOISE_UNITS[s], mags, self.rates[s], self.intervals[s],
+                                            getattr(ROBOT_NOISE, s), out / f"sensitivity-{s}.{fmt}", title))
+        buf = io.StringIO()
+        rows = self.rows()
+        w = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
+        w.writeheader()
+        w.writerows(rows)
+        write_atomic(out / "sensitivity.csv", buf.getvalue().encode())
+        paths.append(out / "sensitivity.csv")
+        return paths
+
+
+def noise_sensitivity(versions: Sequence[int] = ROBOT_VERSIONS, sources: Sequence[str] = NOISE_SOURCES,
+                      levels: Sequence[float] = LEVELS, runs: int = 50, trials: int = SIM_TRIALS,
+                      units: int = ROBOT_UNITS, seed: int = 0, fields: dict | None = None,
+                      threads: int | None = None, progress: Callable[[int], None] | None = None,
+                      engine=None, store=None) -> Sensitivity:
+    """Each source alone, at ``levels`` times its robot default, on the robot task: the ultimate
+    success rate of each version's robot build. Level 0 (every source off) is computed once."""
+    from somrl.stats import bootstrap_ci
+
+    versions = tuple(dict.fromkeys(int(v) for v in versions))
+    unknown = [s for s in sources if s not in NOISE_SOURCES]
+    if unknown:
+        raise ValueError(f"source: unknown noise source(s) {unknown}; allowed: {', '.join(NOISE_SOURCES)}")
+    if not sources:
+        raise ValueError(f"source: give at least one of {', '.join(NOISE_SOURCES)}")
+    levels = sorted({float(x) for x in levels})
+    if not levels or levels[0] < 0:
+        raise ValueError(f"levels: must be numbers >= 0, got {levels}")
+    configs = {v: robot_config(v, units, **(fields or {})) for v in versions}
+    magnitudes = {s: np.array([lv * getattr(ROBOT_NOISE, s) for lv in levels]) for s in sources}
+    noises: dict[Noise, None] = {}
+    for s, mags in magnitudes.items():
+        for m in mags:
+            noises[NO_NOISE.replace(**{s: float(m)})] = None  # validates each magnitude; level 0 once
+    keys = [(nz, v) for nz in noises for v in versions]
+    results = _results([(robot(nz), configs[v], runs, trials, seed) for nz, v in keys], store, threads, progress,
+                       engine)
+    by = dict(zip(keys, results))
+    out = Sensitivity(versions, magnitudes, runs=runs, trials=trials, seed=seed)
+    for s, mags in magnitudes.items():
+        out.rates[s], out.intervals[s] = {}, {}
+        for v in versions:
+            per_run = [ultimate_rates(by[(NO_NOISE.replace(**{s: float(m)}), v)].success) for m in mags]
+            out.rates[s][v] = np.array([float(x.mean()) for x in per_run])
+            out.intervals[s][v] = np.array([bootstrap_ci(x) for x in per_run])
+    return out
