@@ -22,14 +22,14 @@ FLAGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2"]
 
 
 def _build(tmp_path, cfg, task):
-    export_c(tmp_path, cfg, task.input_bounds)
+    export_c(tmp_path, cfg, task.input_bounds, check_memory=False)
     subprocess.run([CC, *FLAGS, "-c", "somrl_learner.c", "-o", "somrl_learner.o"], cwd=tmp_path, check=True)
     subprocess.run([CC, *FLAGS, "-shared", "-fPIC", "somrl_learner.c", "-o", "libsomrl.so"], cwd=tmp_path,
                    check=True)
     return ctypes.CDLL(str(tmp_path / "libsomrl.so"))
 
 
-@pytest.mark.parametrize("version", [1, 2, 5, 6])
+@pytest.mark.parametrize("version", [1, 2, 3, 4, 5, 6])
 @pytest.mark.parametrize("case", ["small-angles", "large-near-wrap"])
 def test_the_c_learner_acts_and_learns_as_the_python_16_bit_build(tmp_path, version, case):
     if case == "small-angles":
@@ -44,11 +44,12 @@ def test_the_c_learner_acts_and_learns_as_the_python_16_bit_build(tmp_path, vers
     lib = _build(tmp_path, cfg, task)
     agent = Agent(config=cfg, bounds=task.input_bounds, seed=3)
     s = agent.system
-    n, d, eta = s.out_w.size, s.in_w.shape[0], s.in_w.shape[1]
+    n, (rows, cols) = s.out_w.size, s.in_w.shape  # (d, eta), or a direct map's (units, d)
+    d = task.n_inputs
     out_w = (ctypes.c_int16 * n).in_dll(lib, "somrl_out_w")
-    in_w = (ctypes.c_int16 * (d * eta)).in_dll(lib, "somrl_in_w")
+    in_w = (ctypes.c_int16 * (rows * cols)).in_dll(lib, "somrl_in_w")
     elig = (ctypes.c_int16 * n).in_dll(lib, "somrl_elig")
-    lib.somrl_set_weights((ctypes.c_int16 * n)(*s.out_w.tolist()), (ctypes.c_int16 * (d * eta))(*s.in_w.ravel().tolist()))
+    lib.somrl_set_weights((ctypes.c_int16 * n)(*s.out_w.tolist()), (ctypes.c_int16 * (rows * cols))(*s.in_w.ravel().tolist()))
     scale = cfg.kernel_params(d).input_scale
     env = gym.make(somrl.ENV_ID, task=task)
     obs, _ = env.reset(seed=5)
@@ -68,7 +69,7 @@ def test_the_c_learner_acts_and_learns_as_the_python_16_bit_build(tmp_path, vers
         agent.end_trial(ok)
         lib.somrl_end_trial(int(ok))
         np.testing.assert_array_equal(np.array(out_w[:]), s.out_w, err_msg=f"trial {trial}: output weights")
-        np.testing.assert_array_equal(np.array(in_w[:]).reshape(d, eta), s.in_w, err_msg=f"trial {trial}")
+        np.testing.assert_array_equal(np.array(in_w[:]).reshape(rows, cols), s.in_w, err_msg=f"trial {trial}")
         obs, _ = env.reset()
     assert not all(outcomes)  # failures: eq 4.3 with f = -1, and eq 4.6's replay
     if case == "small-angles":
@@ -86,6 +87,14 @@ def test_export_command_and_refusals(tmp_path, capsys):
     subprocess.run([CC, *FLAGS, "-c", "somrl_learner.c", "-o", "l.o"], cwd=out, check=True)
     assert main(["export-c", str(tmp_path / "x"), "--version", "3"]) == 2
     err = capsys.readouterr().err
-    assert "versions 1, 2, 5 and 6" in err and "bytes" in err and not (tmp_path / "x").exists()
+    assert "versions 3 and 4 did not fit the Handyboard" in err and "1,568 B of data + 16,384 B" in err
+    assert "--no-memory-check" in err and not (tmp_path / "x").exists()
+    assert main(["export-c", str(tmp_path / "x"), "--version", "4", "--no-memory-check"]) == 0
+    assert "#define SOMRL_DIRECT 1" in (tmp_path / "x" / "somrl_learner.h").read_text()
+    capsys.readouterr()
+    assert main(["export-c", str(tmp_path / "z"), "--version", "6", "--units", "60"]) == 2
+    err = capsys.readouterr().err
+    assert "units: version 6 at 60 units does not fit the Handyboard (37,040 B of data" in err
+    assert not (tmp_path / "z").exists()
     assert main(["export-c", str(tmp_path / "y"), "--set", "word_size=32"]) == 2
     assert "16-bit" in capsys.readouterr().err

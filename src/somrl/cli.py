@@ -650,28 +650,27 @@ def memory(
 @app.command("export-c")
 def export_c_command(
     out: str = typer.Argument(..., help="Folder for somrl_learner.h and somrl_learner.c (created)."),
-    version: int = typer.Option(6, "--version", help="Learning-system version: 1, 2, 5 or 6."),
+    version: int = typer.Option(6, "--version", help="Learning-system version 1-6 (3 and 4 only with "
+                                                     "--no-memory-check)."),
     units: int = typer.Option(8, "--units", help="Units per input dimension."),
     task: str = typer.Option("small-angles", "--task", help="Task name (sets the inputs and their bounds)."),
     overrides: list[str] = typer.Option(None, "--set", metavar="FIELD=VALUE",
         help="Override a field of the robot build (integer, 16-bit words, every 5th state logged). " + _SET_FIELDS),
+    no_memory_check: bool = typer.Option(False, "--no-memory-check",
+                                         help="Export even what would not fit the Handyboard's 32 KB."),
 ) -> None:
     """Write a dependency-free C99 implementation of the 16-bit learner (no malloc; init, act, end_trial)."""
     from pathlib import Path
 
-    from somrl.export import C_VERSIONS, export_c
+    from somrl.export import export_c
     from somrl.learner.memory import ROBOT_SET, footprint
 
     t = _task(task)
     config = _config(version, units, overrides, task=t, base=ROBOT_SET)
     f = footprint(config, t.n_inputs)
-    if version not in C_VERSIONS:
-        raise ValueError(f"version: the C export implements versions 1, 2, 5 and 6 (the thesis ran only those on "
-                         f"the Handyboard, §6.3.3); version {version} at {units} units would need "
-                         f"{f.data_bytes:,} bytes of data (`somrl memory` for the table)")
     if Path(out).exists() and not Path(out).is_dir():
         raise ValueError(f"out: {out} exists and is not a folder")
-    paths = export_c(out, config, t.input_bounds)
+    paths = export_c(out, config, t.input_bounds, check_memory=not no_memory_check)
     for p in paths:
         typer.echo(str(p))
     typer.echo(f"version {version}, {units} units/dim, {t.name}: {f.data_bytes:,} bytes of state "

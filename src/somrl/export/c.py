@@ -22,23 +22,42 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from somrl.learner.config import LearnerConfig
+from somrl.learner.config import DIRECT, FIXED, LearnerConfig
 
-__all__ = ["export_c", "C_VERSIONS"]
+__all__ = ["export_c", "memory_check", "C_VERSIONS", "HANDYBOARD_VERSIONS"]
 
-C_VERSIONS = (1, 2, 5, 6)
-"""The versions the C export implements: fixed and indexed partitions (those run on the robot)."""
+C_VERSIONS = (1, 2, 3, 4, 5, 6)
+"""The versions the C export implements: all six (fixed, direct and indexed partitions)."""
+
+HANDYBOARD_VERSIONS = (1, 2, 5, 6)
+"""The versions that ran on the Handyboard (§5.2: versions 3 and 4 did not fit it, code and data together)."""
 
 
 def _check(config: LearnerConfig) -> None:
-    if config.version not in C_VERSIONS:
-        raise ValueError(f"version: the C export implements versions 1, 2, 5 and 6 (fixed and indexed "
-                         f"partitions, the ones that ran on the Handyboard), got {config.version}")
     if not config.integer or config.word_size != 16:
         raise ValueError("arithmetic: the C export is the 16-bit integer build "
                          "(--set arithmetic=integer --set word_size=16)")
     if config.decay != "half-life":
         raise ValueError("decay: the C export uses the half-life approximation (eq 6.2-6.3), not 'exact'")
+
+
+def memory_check(config: LearnerConfig, d: int, reserved: int | None = None) -> None:
+    """Refuse a configuration that would not fit the Handyboard: versions 3 and 4 (§5.2), and any
+    whose data with ``reserved`` bytes of code and stack (:data:`somrl.learner.memory.CODE_AND_STACK`)
+    exceeds its 32 KB. The message gives the numbers."""
+    from somrl.learner.memory import CODE_AND_STACK, HANDYBOARD_RAM, footprint
+
+    f = footprint(config, d, CODE_AND_STACK if reserved is None else reserved)
+    total = f"{f.data_bytes:,} B of data + {f.reserved:,} B for code, run-time and stack = " \
+            f"{f.data_bytes + f.reserved:,} of {HANDYBOARD_RAM:,} B"
+    if config.version not in HANDYBOARD_VERSIONS:
+        raise ValueError(f"version: versions 3 and 4 did not fit the Handyboard (§5.2: its 32 KB could not hold "
+                         f"their code and data together); version {config.version} at {config.units} units: {total}, "
+                         f"and its direct-map search scans up to {f.per_step['classification distance terms']:,} "
+                         f"distance terms per step; --no-memory-check exports it anyway")
+    if not f.fits:
+        raise ValueError(f"units: version {config.version} at {config.units} units does not fit the Handyboard "
+                         f"({total}); --no-memory-check exports it anyway")
 
 
 def _radius_table(p) -> list[int]:
@@ -55,8 +74,9 @@ def _radius_table(p) -> list[int]:
     return out or [0]
 
 
-def export_c(directory: str | Path, config: LearnerConfig, bounds) -> list[Path]:
-    """Write the C files for ``config`` on inputs with ``bounds`` (radians, ``(d, 2)``) into ``directory``."""
+def export_c(directory: str | Path, config: LearnerConfig, bounds, check_memory: bool = True) -> list[Path]:
+    """Write the C files for ``config`` on inputs with ``bounds`` (radians, ``(d, 2)``) into
+    ``directory``. ``check_memory``: refuse what would not fit the Handyboard (:func:`memory_check`)."""
     import numpy as np
 
     from somrl.files import write_atomic
@@ -65,11 +85,14 @@ def export_c(directory: str | Path, config: LearnerConfig, bounds) -> list[Path]
     _check(config)
     bounds = np.asarray(bounds, dtype=np.float64)
     d = bounds.shape[0]
+    if check_memory:
+        memory_check(config, d)
     p = config.kernel_params(d)
     lo, hi = system_bounds(p, bounds[:, 0], bounds[:, 1])
     radii = _radius_table(p)
     consts = {
-        "D": d, "ETA": p.eta, "N_UNITS": p.n_units, "INDEXED": int(p.partition != 0),
+        "D": d, "ETA": p.eta, "N_UNITS": p.n_units, "LEARNED": int(p.partition != FIXED), "DIRECT": int(p.partition == DIRECT),
+        "IN_ROWS": int(p.n_units if p.partition == DIRECT else d), "IN_COLS": int(d if p.partition == DIRECT else p.eta),
         "COOPERATIVE": int(p.cooperative), "BASE": int(p.base), "SATURATION": int(p.saturation),
         "HALF_LIFE": p.half_life, "FIRE_ON_ENTRY": int(p.fire_on_entry), "SIGN_ZERO": p.sign_zero,
         "SOM_UPDATE": p.som_update, "WORD_LO": p.word_lo, "WORD_HI": p.word_hi, "WRAP": int(p.wrap),
@@ -111,14 +134,16 @@ _HEADER = """/* somrl: the 16-bit integer learner of Hougen's thesis, version {v
 #define SOMRL_IN_LO {{{in_lo}}}
 #define SOMRL_IN_HI {{{in_hi}}}
 
-void somrl_set_weights(const int16_t output_weights[SOMRL_N_UNITS], const int16_t input_weights[SOMRL_D * SOMRL_ETA]);
+void somrl_set_weights(const int16_t output_weights[SOMRL_N_UNITS],
+                       const int16_t input_weights[SOMRL_IN_ROWS * SOMRL_IN_COLS]);
 void somrl_init_random(uint16_t seed);
 int somrl_act(const int16_t x[SOMRL_D]);
 void somrl_end_trial(int success);
 
 /* the state, readable by the robot's program */
 extern int16_t somrl_out_w[SOMRL_N_UNITS];   /* output weights: action = right if > 0 (section 4.1.3) */
-extern int16_t somrl_in_w[SOMRL_D][SOMRL_ETA]; /* input weights (region centres, or 1-D SOMs) */
+extern int16_t somrl_in_w[SOMRL_IN_ROWS][SOMRL_IN_COLS]; /* input weights: per input, its region centres
+                                                          or 1-D SOM (D x ETA); a direct map: per unit (N_UNITS x D) */
 extern int16_t somrl_elig[SOMRL_N_UNITS];    /* eligibility at the last firing */
 extern uint16_t somrl_trials_done;
 
@@ -129,21 +154,21 @@ _SOURCE = r"""/* somrl: the 16-bit integer learner (see somrl_learner.h). C99, s
 #include "somrl_learner.h"
 
 int16_t somrl_out_w[SOMRL_N_UNITS];
-int16_t somrl_in_w[SOMRL_D][SOMRL_ETA];
+int16_t somrl_in_w[SOMRL_IN_ROWS][SOMRL_IN_COLS];
 int16_t somrl_elig[SOMRL_N_UNITS];
 uint16_t somrl_trials_done;
 
 static int16_t last_t[SOMRL_N_UNITS];    /* step of the unit's last firing this trial, -1 if none */
 static int16_t fired[SOMRL_N_UNITS];     /* units fired this trial, in order of first firing */
 static int16_t n_fired, step, prev_unit;
-#if SOMRL_INDEXED
+#if SOMRL_LEARNED
 static int16_t state_log[SOMRL_LOG_LENGTH][SOMRL_D];
 static int16_t n_log;
 #endif
 #if SOMRL_COOPERATIVE
 static int16_t coop_copy[SOMRL_N_UNITS];
 #endif
-#if SOMRL_INDEXED
+#if SOMRL_LEARNED
 static const int16_t som_radius[SOMRL_N_RADII] = {@RADII@};  /* floor(W(T)/2), T = 1.. (eq 4.5) */
 #endif
 
@@ -171,6 +196,7 @@ static int32_t decay(int32_t e, int32_t n)  /* eq 6.2-6.3: e / 2^(n div L), minu
     return e1 - (e1 * (n - k * SOMRL_HALF_LIFE)) / (2 * SOMRL_HALF_LIFE);
 }
 
+#if !SOMRL_DIRECT
 static int nearest_1d(const int16_t *w, int16_t x)  /* eq 4.2 per input: ties to the lowest index */
 {
     int j, c = 0;
@@ -181,23 +207,39 @@ static int nearest_1d(const int16_t *w, int16_t x)  /* eq 4.2 per input: ties to
     }
     return c;
 }
+#endif
 
+#if SOMRL_DIRECT
+static int nearest_unit(const int16_t x[SOMRL_D])  /* eq 4.1-4.2: Manhattan distance, ties to the lowest label */
+{
+    int u, i, c = 0;
+    int32_t best = -1;
+    for (u = 0; u < SOMRL_N_UNITS; u++) {
+        int32_t dist = 0;
+        for (i = 0; i < SOMRL_D && (best < 0 || dist < best); i++)
+            dist += somrl_in_w[u][i] > x[i] ? (int32_t)somrl_in_w[u][i] - x[i] : (int32_t)x[i] - somrl_in_w[u][i];
+        if (best < 0 || dist < best) { best = dist; c = u; }
+    }
+    return c;
+}
+#endif
 static void reset_trial(void)
 {
     int u;
     for (u = 0; u < SOMRL_N_UNITS; u++) { last_t[u] = -1; }
     n_fired = 0; step = 0; prev_unit = -1;
-#if SOMRL_INDEXED
+#if SOMRL_LEARNED
     n_log = 0;
 #endif
 }
 
-void somrl_set_weights(const int16_t output_weights[SOMRL_N_UNITS], const int16_t input_weights[SOMRL_D * SOMRL_ETA])
+void somrl_set_weights(const int16_t output_weights[SOMRL_N_UNITS],
+                       const int16_t input_weights[SOMRL_IN_ROWS * SOMRL_IN_COLS])
 {
     int u, i, j;
     for (u = 0; u < SOMRL_N_UNITS; u++) { somrl_out_w[u] = output_weights[u]; somrl_elig[u] = 0; }
-    for (i = 0; i < SOMRL_D; i++)
-        for (j = 0; j < SOMRL_ETA; j++) somrl_in_w[i][j] = input_weights[i * SOMRL_ETA + j];
+    for (i = 0; i < SOMRL_IN_ROWS; i++)
+        for (j = 0; j < SOMRL_IN_COLS; j++) somrl_in_w[i][j] = input_weights[i * SOMRL_IN_COLS + j];
     somrl_trials_done = 0;
     reset_trial();
 }
@@ -205,23 +247,33 @@ void somrl_set_weights(const int16_t output_weights[SOMRL_N_UNITS], const int16_
 void somrl_init_random(uint16_t seed)  /* output weights uniform-ish in [-init, init]; partitions as in 4.1.1 */
 {
     static const int16_t lo[SOMRL_D] = SOMRL_IN_LO, hi[SOMRL_D] = SOMRL_IN_HI;
-    int16_t out[SOMRL_N_UNITS], in[SOMRL_D * SOMRL_ETA];
+    int16_t out[SOMRL_N_UNITS], in[SOMRL_IN_ROWS * SOMRL_IN_COLS];
     uint32_t s = seed;
     int u, i, j;
     for (u = 0; u < SOMRL_N_UNITS; u++) {
         s = s * 1103515245u + 12345u;
         out[u] = (int16_t)((int32_t)((s >> 16) % (2u * SOMRL_OUTPUT_INIT + 1u)) - SOMRL_OUTPUT_INIT);
     }
+#if SOMRL_DIRECT  /* every unit's weight vector uniform within the bounds (Figure 4.9) */
+    for (u = 0; u < SOMRL_N_UNITS; u++)
+        for (i = 0; i < SOMRL_D; i++) {
+            int32_t span = (int32_t)hi[i] - lo[i];
+            s = s * 1103515245u + 12345u;
+            in[u * SOMRL_D + i] = (int16_t)(lo[i] + (int32_t)((s >> 16) % (uint32_t)(span + 1)));
+        }
+    (void)j;
+#else
     for (i = 0; i < SOMRL_D; i++)
         for (j = 0; j < SOMRL_ETA; j++) {
             int32_t span = (int32_t)hi[i] - lo[i];
-#if SOMRL_INDEXED
+#if SOMRL_LEARNED
             s = s * 1103515245u + 12345u;
             in[i * SOMRL_ETA + j] = (int16_t)(lo[i] + (int32_t)((s >> 16) % (uint32_t)(span + 1)));
 #else
             in[i * SOMRL_ETA + j] = (int16_t)(lo[i] + ((2 * j + 1) * span) / (2 * SOMRL_ETA));
 #endif
         }
+#endif
     somrl_set_weights(out, in);
 }
 
@@ -229,10 +281,14 @@ int somrl_act(const int16_t x[SOMRL_D])  /* one step: classify (eq 4.1-4.2), log
 {
     int i, unit = 0;
     int16_t t;
+#if SOMRL_DIRECT
+    unit = nearest_unit(x);
+#else
     for (i = 0; i < SOMRL_D; i++) unit = unit * SOMRL_ETA + nearest_1d(somrl_in_w[i], x[i]);
+#endif
     t = (int16_t)(step + 1);
     step = t;
-#if SOMRL_INDEXED
+#if SOMRL_LEARNED
     if (n_log < SOMRL_LOG_LENGTH && (t - 1) % SOMRL_LOG_EVERY == 0) {
         for (i = 0; i < SOMRL_D; i++) state_log[n_log][i] = x[i];
         n_log++;
@@ -252,7 +308,7 @@ int somrl_act(const int16_t x[SOMRL_D])  /* one step: classify (eq 4.1-4.2), log
     return somrl_out_w[unit] > 0 ? 1 : 0;
 }
 
-#if SOMRL_INDEXED
+#if SOMRL_LEARNED
 static int32_t som_step(int32_t diff, int32_t T, int32_t t_final)  /* eq 4.6-4.8 in integers */
 {
     if (t_final <= 2) return diff / T;
@@ -270,9 +326,33 @@ void somrl_end_trial(int success)
 {
     int32_t T = (int32_t)somrl_trials_done + 1, t_final = step;
     int32_t f = success ? 1 : -1;
-#if SOMRL_INDEXED  /* eq 4.6 over the logged states, failures only (f' = 0 on success) */
+#if SOMRL_LEARNED  /* eq 4.6 over the logged states, failures only (f' = 0 on success) */
     if (!success && t_final > 0) {
         int r = T <= SOMRL_N_RADII ? som_radius[T - 1] : 0;
+#if SOMRL_DIRECT  /* the winner's lattice neighbourhood N_s(T) (eq 4.5), edge-clipped */
+        for (int k = 0; k < n_log; k++) {
+            int lo[SOMRL_D], hi[SOMRL_D], cur[SOMRL_D], i, rest = nearest_unit(state_log[k]);
+            for (i = SOMRL_D - 1; i >= 0; i--) {
+                int c = rest % SOMRL_ETA;
+                rest /= SOMRL_ETA;
+                lo[i] = c - r < 0 ? 0 : c - r;
+                hi[i] = c + r > SOMRL_ETA - 1 ? SOMRL_ETA - 1 : c + r;
+                cur[i] = lo[i];
+            }
+            for (;;) {  /* odometer order */
+                int u = 0;
+                for (i = 0; i < SOMRL_D; i++) u = u * SOMRL_ETA + cur[i];
+                for (i = 0; i < SOMRL_D; i++)
+                    somrl_in_w[u][i] = (int16_t)(somrl_in_w[u][i]
+                                                 + som_step((int32_t)state_log[k][i] - somrl_in_w[u][i], T, t_final));
+                for (i = SOMRL_D - 1; i >= 0; i--) {
+                    if (cur[i] < hi[i]) { cur[i]++; break; }
+                    cur[i] = lo[i];
+                }
+                if (i < 0) break;
+            }
+        }
+#else
         for (int k = 0; k < n_log; k++)
             for (int i = 0; i < SOMRL_D; i++) {
                 int c = nearest_1d(somrl_in_w[i], state_log[k][i]);
@@ -281,6 +361,7 @@ void somrl_end_trial(int success)
                     somrl_in_w[i][j] = (int16_t)(somrl_in_w[i][j]
                                                  + som_step((int32_t)state_log[k][i] - somrl_in_w[i][j], T, t_final));
             }
+#endif
     }
 #endif
     for (int k = 0; k < n_fired; k++) {  /* eq 4.3 for the units that fired; sigma as the divisor 1 + (T-1) div 10 */
