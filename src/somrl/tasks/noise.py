@@ -67,8 +67,8 @@ class Noise:
     ----------
     jitter:
         Standard deviation, degrees, of Gaussian jitter added to every angle reading (the light
-        tracker's "jitter" and the hitch reading's). Robot default 1 deg: about one count of the
-        A/D (see ``quantisation``) of electrical and tracking scatter. This is our estimate.
+        tracker's "jitter" and the hitch reading's). Robot default 1 deg: one or two counts of
+        the A/D (see ``quantisation``) of electrical and tracking scatter. This is our estimate.
     nonlinearity:
         Peak deviation, degrees, of the potentiometers' curve. A reading θ becomes
         ``θ + nonlinearity · sin 2θ``, which is exact at 0 and ±90 deg and furthest off at
@@ -77,8 +77,10 @@ class Noise:
         carbon-track single-turn pots.
     quantisation:
         A/D step, degrees; a reading is rounded to the nearest multiple. Robot default
-        270/256 = 1.05 deg: the 68HC11's A/D converter (the Handyboard's analog inputs) has
-        8 bits, across the ≈270 deg electrical travel of a single-turn pot.
+        180/256 = 0.70 deg: the 68HC11's A/D converter (the Handyboard's analog inputs) has
+        8 bits, across the 180-deg arc that the hitch and the tracker can take (Appendix B).
+        This is the reading that also sets the integer build's ``input_resolution`` of about
+        1.4 counts per degree.
     steering_slop:
         Degrees. The steering angle achieved on a step is the mechanism's angle plus
         U(-steering_slop, steering_slop), drawn anew every step ("slop" in the turning
@@ -151,7 +153,7 @@ class Noise:
 NO_NOISE = Noise()
 """Exact sensing and motion, as in the thesis's simulations."""
 
-ROBOT_NOISE = Noise(jitter=1.0, nonlinearity=2.0, quantisation=270.0 / 256.0, steering_slop=3.0,
+ROBOT_NOISE = Noise(jitter=1.0, nonlinearity=2.0, quantisation=180.0 / 256.0, steering_slop=3.0,
                     steering_delay=4.0, wheel_slip=0.1, positioning=3.0, hitch_dropout=0.01)
 """The robot task's defaults (each field's docstring says where it comes from)."""
 
