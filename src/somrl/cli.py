@@ -713,6 +713,24 @@ def _with_robot_store(out: str, threads, engine: str, scheduler, no_progress: bo
 _ROBOT_VERSIONS_HELP = "Version 1, 2, 5 or 6 (repeatable) [default: all four]."
 
 
+def _robot_arguments(version, units: int, overrides, fmt: str, runs: int, trials, seed: int):
+    """The versions and the robot build's --set fields of a robot command, checked (with the figure
+    format and the run counts) before anything runs; versions 3 and 4 are refused."""
+    from somrl.learner.config import checked_overrides
+    from somrl.plots import FORMATS
+    from somrl.runner.batch import check_run_arguments
+    from somrl.runner.robot import ROBOT_VERSIONS, robot_config
+
+    if fmt not in FORMATS:
+        raise ValueError(f"format: must be one of {', '.join(FORMATS)}, got {fmt!r}")
+    versions = tuple(version) if version else ROBOT_VERSIONS
+    fields = checked_overrides(_assignments(overrides, "--set", "FIELD"))
+    check_run_arguments(runs=runs, trials=trials, seed=seed)
+    for v in versions:
+        robot_config(v, units, **fields)
+    return versions, fields
+
+
 @app.command("robot-experiment")
 def robot_experiment_command(
     version: list[int] = typer.Option(None, "--version", "-v", help=_ROBOT_VERSIONS_HELP),
@@ -738,22 +756,12 @@ def robot_experiment_command(
 ) -> None:
     """§5.2 emulated: the 16-bit build learns on the noisy robot; its runs in 10-trial blocks over the simulation average (Figures 5.31-5.42)."""
     _fast_kernel_start()
-    from somrl.plots import FORMATS
-    from somrl.runner.robot import ROBOT_VERSIONS, robot_experiment
-
-    if fmt not in FORMATS:
-        raise ValueError(f"format: must be one of {', '.join(FORMATS)}, got {fmt!r}")
-    versions = tuple(version) if version else ROBOT_VERSIONS
-    from somrl.learner.config import checked_overrides
     from somrl.runner.batch import check_run_arguments
-    from somrl.runner.robot import robot_config
+    from somrl.runner.robot import robot_experiment
 
+    versions, fields = _robot_arguments(version, units, overrides, fmt, runs, trials, seed)
     nz = _noise(noise, no_noise)
-    fields = checked_overrides(_assignments(overrides, "--set", "FIELD"))
-    check_run_arguments(runs=runs, trials=trials, seed=seed)
     check_run_arguments(runs=sim_runs, trials=sim_trials)
-    for v in versions:
-        robot_config(v, units, **fields)  # validates before anything runs; versions 3 and 4 are refused
     exp = _with_robot_store(out, threads, engine, scheduler, no_progress, "robot experiment", lambda **kw: robot_experiment(
         versions, runs, units, seed, nz, trials, sim_runs, sim_trials, fields, **kw))
     paths = exp.write(out, fmt)
@@ -774,7 +782,7 @@ def robot_experiment_command(
 @app.command("robot-sensitivity")
 def robot_sensitivity_command(
     version: list[int] = typer.Option(None, "--version", "-v", help=_ROBOT_VERSIONS_HELP),
-    source: list[str] = typer.Option(None, "--source", help="A noise source (repeatable) [default: all seven]."),
+    source: list[str] = typer.Option(None, "--source", help="A noise source (repeatable) [default: all eight]."),
     levels: str = typer.Option("0,1,2,4,8", "--levels", help="Magnitudes as multiples of each source's robot "
                                                             "default, comma-separated."),
     runs: int = typer.Option(50, "--runs", help="Runs per point."),
@@ -792,14 +800,10 @@ def robot_sensitivity_command(
 ) -> None:
     """How the robot build's ultimate success rate falls as each noise source grows alone: one plot per source."""
     _fast_kernel_start()
-    from somrl.learner.config import checked_overrides
-    from somrl.plots import FORMATS
-    from somrl.runner.batch import check_run_arguments
-    from somrl.runner.robot import ROBOT_VERSIONS, noise_sensitivity, robot_config
+    from somrl.runner.robot import noise_sensitivity
     from somrl.tasks import NOISE_SOURCES
 
-    if fmt not in FORMATS:
-        raise ValueError(f"format: must be one of {', '.join(FORMATS)}, got {fmt!r}")
+    versions, fields = _robot_arguments(version, units, overrides, fmt, runs, trials, seed)
     try:
         level_list = [float(x) for x in levels.split(",") if x.strip()]
     except ValueError:
@@ -810,11 +814,6 @@ def robot_sensitivity_command(
     for s in sources:
         if s not in NOISE_SOURCES:
             raise ValueError(f"source: must be one of {', '.join(NOISE_SOURCES)}, got {s!r}")
-    versions = tuple(version) if version else ROBOT_VERSIONS
-    fields = checked_overrides(_assignments(overrides, "--set", "FIELD"))
-    check_run_arguments(runs=runs, trials=trials, seed=seed)
-    for v in versions:
-        robot_config(v, units, **fields)
     result = _with_robot_store(out, threads, engine, scheduler, no_progress, "noise sensitivity",
                                lambda **kw: noise_sensitivity(versions, sources, level_list, runs, trials, units, seed,
                                                               fields, **kw))

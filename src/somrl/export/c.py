@@ -23,15 +23,12 @@ from __future__ import annotations
 from pathlib import Path
 
 from somrl.learner.config import DIRECT, FIXED, LearnerConfig
+from somrl.learner.memory import HANDYBOARD_VERSIONS
 
 __all__ = ["export_c", "memory_check", "C_VERSIONS", "HANDYBOARD_VERSIONS"]
 
 C_VERSIONS = (1, 2, 3, 4, 5, 6)
 """The versions the C export implements: all six (fixed, direct and indexed partitions)."""
-
-HANDYBOARD_VERSIONS = (1, 2, 5, 6)
-"""The versions that ran on the Handyboard (§5.2: versions 3 and 4 did not fit it, code and data together)."""
-
 
 def _check(config: LearnerConfig) -> None:
     if not config.integer or config.word_size != 16:
@@ -223,6 +220,33 @@ static int nearest_unit(const int16_t x[SOMRL_D])  /* eq 4.1-4.2: Manhattan dist
     return c;
 }
 #endif
+#if SOMRL_DIRECT || SOMRL_COOPERATIVE
+/* N_u (eq 4.5): the lattice box of half-side r around unit u, edge-clipped, walked in label order */
+static void hood_start(int u, int r, int lo[SOMRL_D], int hi[SOMRL_D], int cur[SOMRL_D])
+{
+    for (int i = SOMRL_D - 1; i >= 0; i--) {
+        int c = u % SOMRL_ETA;
+        u /= SOMRL_ETA;
+        lo[i] = c - r < 0 ? 0 : c - r;
+        hi[i] = c + r > SOMRL_ETA - 1 ? SOMRL_ETA - 1 : c + r;
+        cur[i] = lo[i];
+    }
+}
+static int hood_unit(const int cur[SOMRL_D])
+{
+    int u = 0;
+    for (int i = 0; i < SOMRL_D; i++) u = u * SOMRL_ETA + cur[i];
+    return u;
+}
+static int hood_next(const int lo[SOMRL_D], const int hi[SOMRL_D], int cur[SOMRL_D])  /* 0 after the last */
+{
+    for (int i = SOMRL_D - 1; i >= 0; i--) {
+        if (cur[i] < hi[i]) { cur[i]++; return 1; }
+        cur[i] = lo[i];
+    }
+    return 0;
+}
+#endif
 static void reset_trial(void)
 {
     int u;
@@ -329,28 +353,16 @@ void somrl_end_trial(int success)
 #if SOMRL_LEARNED  /* eq 4.6 over the logged states, failures only (f' = 0 on success) */
     if (!success && t_final > 0) {
         int r = T <= SOMRL_N_RADII ? som_radius[T - 1] : 0;
-#if SOMRL_DIRECT  /* the winner's lattice neighbourhood N_s(T) (eq 4.5), edge-clipped */
+#if SOMRL_DIRECT  /* the winner's lattice neighbourhood N_s(T) (eq 4.5) */
         for (int k = 0; k < n_log; k++) {
-            int lo[SOMRL_D], hi[SOMRL_D], cur[SOMRL_D], i, rest = nearest_unit(state_log[k]);
-            for (i = SOMRL_D - 1; i >= 0; i--) {
-                int c = rest % SOMRL_ETA;
-                rest /= SOMRL_ETA;
-                lo[i] = c - r < 0 ? 0 : c - r;
-                hi[i] = c + r > SOMRL_ETA - 1 ? SOMRL_ETA - 1 : c + r;
-                cur[i] = lo[i];
-            }
-            for (;;) {  /* odometer order */
-                int u = 0;
-                for (i = 0; i < SOMRL_D; i++) u = u * SOMRL_ETA + cur[i];
-                for (i = 0; i < SOMRL_D; i++)
+            int lo[SOMRL_D], hi[SOMRL_D], cur[SOMRL_D];
+            hood_start(nearest_unit(state_log[k]), r, lo, hi, cur);
+            do {
+                int u = hood_unit(cur);
+                for (int i = 0; i < SOMRL_D; i++)
                     somrl_in_w[u][i] = (int16_t)(somrl_in_w[u][i]
                                                  + som_step((int32_t)state_log[k][i] - somrl_in_w[u][i], T, t_final));
-                for (i = SOMRL_D - 1; i >= 0; i--) {
-                    if (cur[i] < hi[i]) { cur[i]++; break; }
-                    cur[i] = lo[i];
-                }
-                if (i < 0) break;
-            }
+            } while (hood_next(lo, hi, cur));
         }
 #else
         for (int k = 0; k < n_log; k++)
@@ -375,29 +387,15 @@ void somrl_end_trial(int success)
     }
 #if SOMRL_COOPERATIVE  /* eq 4.10 with beta = 1 / (2 + (T-1) div 10), synchronous, edge-clipped */
     if (T <= SOMRL_COOP_TRIALS && SOMRL_COOP_RADIUS > 0) {
-        int i;
         for (int u = 0; u < SOMRL_N_UNITS; u++) coop_copy[u] = somrl_out_w[u];
         for (int u = 0; u < SOMRL_N_UNITS; u++) {
-            int lo[SOMRL_D], hi[SOMRL_D], cur[SOMRL_D], rest = u;
+            int lo[SOMRL_D], hi[SOMRL_D], cur[SOMRL_D];
             int32_t acc = 0, m = 0, den = 2 + (T - 1) / 10;
-            for (i = SOMRL_D - 1; i >= 0; i--) {
-                int c = rest % SOMRL_ETA;
-                rest /= SOMRL_ETA;
-                lo[i] = c - SOMRL_COOP_RADIUS < 0 ? 0 : c - SOMRL_COOP_RADIUS;
-                hi[i] = c + SOMRL_COOP_RADIUS > SOMRL_ETA - 1 ? SOMRL_ETA - 1 : c + SOMRL_COOP_RADIUS;
-                cur[i] = lo[i];
-            }
-            for (;;) {  /* every unit of the neighbourhood, odometer order */
-                int flat = 0;
-                for (i = 0; i < SOMRL_D; i++) flat = flat * SOMRL_ETA + cur[i];
-                acc += coop_copy[flat];
+            hood_start(u, SOMRL_COOP_RADIUS, lo, hi, cur);
+            do {  /* every unit of the neighbourhood */
+                acc += coop_copy[hood_unit(cur)];
                 m++;
-                for (i = SOMRL_D - 1; i >= 0; i--) {
-                    if (cur[i] < hi[i]) { cur[i]++; break; }
-                    cur[i] = lo[i];
-                }
-                if (i < 0) break;
-            }
+            } while (hood_next(lo, hi, cur));
             somrl_out_w[u] = (int16_t)(((den - 1) * coop_copy[u] + acc / m) / den);
         }
     }

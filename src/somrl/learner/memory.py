@@ -31,10 +31,13 @@ from dataclasses import dataclass
 
 from somrl.learner.config import DIRECT, FIXED, LearnerConfig
 
-__all__ = ["HANDYBOARD_RAM", "CODE_AND_STACK", "ROBOT_SET", "Footprint", "footprint"]
+__all__ = ["HANDYBOARD_RAM", "HANDYBOARD_VERSIONS", "CODE_AND_STACK", "ROBOT_SET", "Footprint", "footprint"]
 
 HANDYBOARD_RAM = 32 * 1024
 """The Handyboard's RAM, bytes (§6.3.3: "The 32 kilobytes of random access memory")."""
+
+HANDYBOARD_VERSIONS = (1, 2, 5, 6)
+"""The versions that ran on the Handyboard (§5.2: versions 3 and 4 did not fit it, code and data together)."""
 
 CODE_AND_STACK = 16 * 1024
 """The share of that RAM we set aside for everything but the learner's data: Interactive C's run-time

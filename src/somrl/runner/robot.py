@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from somrl.learner.config import LearnerConfig
-from somrl.learner.memory import ROBOT_SET
+from somrl.learner.memory import HANDYBOARD_VERSIONS, ROBOT_SET
 from somrl.runner.batch import BatchResult, run_many
 from somrl.tasks import NO_NOISE, NOISE_SOURCES, NOISE_UNITS, ROBOT_NOISE, Noise, Task, get_task, robot
 from somrl.thesis import ultimate_rates
@@ -39,7 +39,7 @@ from somrl.thesis import ultimate_rates
 __all__ = ["ROBOT_VERSIONS", "ROBOT_UNITS", "SIM_RUNS", "SIM_TRIALS", "LEVELS", "robot_config", "RobotExperiment",
            "robot_experiment", "Sensitivity", "noise_sensitivity"]
 
-ROBOT_VERSIONS = (1, 2, 5, 6)
+ROBOT_VERSIONS = HANDYBOARD_VERSIONS
 """The versions run on the robot (§5.2: versions 3 and 4 did not fit its memory)."""
 ROBOT_UNITS = 8
 """Units per input on the robot (§5.2: "the number of neural units per dimension was chosen to be 8")."""
