@@ -88,7 +88,7 @@ def test_export_command_and_refusals(tmp_path, capsys):
     assert main(["export-c", str(tmp_path / "x"), "--version", "3"]) == 2
     err = capsys.readouterr().err
     assert "versions 3 and 4 did not fit the Handyboard" in err and "1,568 B of data + 16,384 B" in err
-    assert "--no-memory-check" in err and not (tmp_path / "x").exists()
+    assert "--no-memory-check skips this check" in err and not (tmp_path / "x").exists()
     assert main(["export-c", str(tmp_path / "x"), "--version", "4", "--no-memory-check"]) == 0
     assert "#define SOMRL_DIRECT 1" in (tmp_path / "x" / "somrl_learner.h").read_text()
     capsys.readouterr()

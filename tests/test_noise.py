@@ -18,7 +18,7 @@ import somrl  # noqa: F401  (registers the env)
 from somrl.learner import LearnerConfig
 from somrl.rig.kinematics import step_inplace_sc
 from somrl.runner import run_batch
-from somrl.tasks import NO_NOISE, NOISE_SOURCES, ROBOT_NOISE, TASKS, Noise, Task, get_task, robot
+from somrl.tasks import NO_NOISE, NOISE_SOURCES, REFERENCE, ROBOT_NOISE, TASKS, Noise, Task, get_task, robot
 from somrl.tasks.episode import sensing_generator
 from somrl.tasks.kernels import observe, start_state
 
@@ -72,7 +72,7 @@ def _reference_episode(task: Task, rng_sense: np.random.Generator, values: np.nd
         u_mech = u
         if nz.steering_slop:
             u += math.radians(nz.steering_slop) * (2 * rng_sense.random() - 1)
-        r = rig.r
+        r = rig.r / math.cos(u) if rig.drive == "rear" else rig.r  # the driven wheels move r
         if nz.wheel_slip:
             r *= 1 - nz.wheel_slip * rng_sense.random()
         step_inplace_sc(state, rig.lengths_array, r, math.sin(u), math.cos(u), rig.sequential)
@@ -80,9 +80,9 @@ def _reference_episode(task: Task, rng_sense: np.random.Generator, values: np.nd
     return rows
 
 
-CASES = [("robot", ROBOT_NOISE)] + [("robot", NO_NOISE.replace(**{s: getattr(ROBOT_NOISE, s)}))
+CASES = [("robot", REFERENCE)] + [("robot", NO_NOISE.replace(**{s: getattr(REFERENCE, s)}))
                                     for s in NOISE_SOURCES] \
-    + [("two-trailers", ROBOT_NOISE.replace(hitch_dropout=0.3)), ("large-angles", ROBOT_NOISE)]
+    + [("two-trailers", REFERENCE.replace(hitch_dropout=0.3)), ("large-angles", REFERENCE)]
 
 
 @pytest.mark.parametrize("name,noise", CASES, ids=[f"{n}-{','.join(z.active)}" for n, z in CASES])
@@ -142,14 +142,17 @@ def test_the_cab_front_starts_on_the_8_ft_circle():
         ROBOT.replace(distance_range=(18.0, 18.0))
 
 
-def test_the_rear_wheels_move_a_quarter_inch_per_step_under_the_hard_lock():
-    # §5.2: "the distance moved by the rear (drive) wheels ... is 0.25 inches"; they sit at the hitch
-    env = gym.make("somrl/TruckBacking-v0", task=ROBOT.replace(noise=NO_NOISE))
+@pytest.mark.parametrize("noise", [NO_NOISE, NO_NOISE.replace(steering_slop=20.0, steering_delay=6.0)])
+def test_the_rear_wheels_move_a_quarter_inch_per_step_whatever_the_steering(noise):
+    # §5.2: "the distance moved by the rear (drive) wheels ... is 0.25 inches"; they sit at the hitch,
+    # and slop or a swinging mechanism changes the steering angle, not the drive's travel
+    env = gym.make("somrl/TruckBacking-v0", task=ROBOT.replace(noise=noise))
     _, info = env.reset(seed=1)
-    for a in (0, 1, 1, 0):
+    for a in (0, 1, 1, 0, 0, 0, 1):
         hitch0 = ROBOT.rig.joints(info["state"])[1]
         _, _, _, _, info = env.step(a)
-        assert np.linalg.norm(ROBOT.rig.joints(info["state"])[1] - hitch0) == pytest.approx(0.25, rel=1e-3)  # A.1 is a discrete step
+        assert np.linalg.norm(ROBOT.rig.joints(info["state"])[1] - hitch0) == pytest.approx(0.25, rel=2e-3)  # A.1 is a discrete step
+    assert ROBOT.rig.front_travel == pytest.approx(0.25 / math.cos(math.radians(30)))
 
 
 def test_steering_delay_swings_at_the_documented_rate():
@@ -201,7 +204,7 @@ def test_without_noise_nothing_is_drawn_and_each_source_changes_the_learning():
     cfg = LearnerConfig(version=6, units=8)
     base = run_batch(ROBOT.replace(noise=NO_NOISE), cfg, runs=2, trials=20, seed=0, threads=1)
     for s in NOISE_SOURCES:
-        r = run_batch(ROBOT.replace(noise=NO_NOISE.replace(**{s: getattr(ROBOT_NOISE, s)})), cfg, runs=2,
+        r = run_batch(ROBOT.replace(noise=NO_NOISE.replace(**{s: getattr(REFERENCE, s)})), cfg, runs=2,
                       trials=20, seed=0, threads=1)
         assert not np.array_equal(r.lengths, base.lengths), s
 
@@ -233,6 +236,14 @@ def test_bad_noise_is_refused_naming_the_source(field, value, message):
 def test_the_robot_task_round_trips_and_old_task_dicts_keep_their_form():
     for task in (ROBOT, robot(NO_NOISE), ROBOT.with_noise(jitter=0.0)):
         assert Task.from_dict(task.to_dict()) == task
+    # the jitter has two names in a dict: sensor_noise (stored keys) or noise.jitter; they must agree
+    d = TASKS["small-angles"].to_dict()
+    assert Task.from_dict({**d, "sensor_noise": 2.0}).noise.jitter == 2.0
+    del d["sensor_noise"]
+    assert Task.from_dict({**d, "noise": {"jitter": 2.0}}).noise.jitter == 2.0
+    with pytest.raises(ValueError, match="sensor_noise: 1.0 and noise.jitter 2.0 disagree"):
+        Task.from_dict({**d, "sensor_noise": 1.0, "noise": {"jitter": 2.0}})
+    assert ROBOT.to_dict()["rig"]["drive"] == "rear" and "drive" not in TASKS["small-angles"].to_dict()["rig"]
     d = TASKS["small-angles"].to_dict()
     assert d["sensor_noise"] == 0.0 and "noise" not in d and "start_from" not in d
     assert "noise" not in TASKS["small-angles"].summary()

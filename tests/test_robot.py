@@ -21,19 +21,22 @@ def test_the_robot_build_is_the_16_bit_learner_and_versions_3_and_4_are_refused(
     assert (c.arithmetic, c.word_size, c.log_every, c.log_length, c.units) == ("integer", 16, 5, 200, 8)
     assert robot_config(2, units=6, half_life=40).half_life == 40
     for v in (3, 4):
-        with pytest.raises(ValueError, match=r"version: the robot ran versions 1, 2, 5 and 6 only .* needs [\d,]+ bytes"):
+        with pytest.raises(ValueError, match=r"version: versions 3 and 4 did not fit the Handyboard .* [\d,]+ B of data"):
             robot_config(v)
+        assert robot_config(v, check_memory=False).version == v
+    with pytest.raises(ValueError, match=r"units: version 6 at 60 units does not fit the Handyboard \(37,040 B"):
+        robot_config(6, units=60)
     with pytest.raises(ValueError, match=r"config: unknown field\(s\) \['colour'\]"):
         robot_config(6, colour=1)
 
 
 def test_the_experiment_runs_the_protocol_and_writes_its_files(tmp_path):
-    exp = robot_experiment((6, 1), runs=2, trials=20, sim_runs=3, sim_trials=30, seed=4, threads=2)
+    exp = robot_experiment((6, 1), runs=2, trials=60, sim_runs=3, sim_trials=70, seed=4, threads=2)
     assert sorted(exp.robot) == [1, 6] and exp.task.name == "robot" and exp.task.noise == ROBOT_NOISE
-    assert exp.robot[6].success.shape == (2, 20) and exp.simulation[6].success.shape == (3, 30)
+    assert exp.robot[6].success.shape == (2, 60) and exp.simulation[6].success.shape == (3, 70)
     assert exp.background_task.name == "small-angles" and exp.configs[6].to_dict() == robot_config(6).to_dict()
     rows = exp.block_means()
-    assert len(rows) == 2 * 2 * 2  # versions x runs x blocks of 10
+    assert len(rows) == 2 * 2 * 6  # versions x runs x blocks of 10
     r = next(x for x in rows if x["version"] == 6 and x["run"] == 2 and x["first_trial"] == 11)
     assert r["robot_percent"] == 100 * exp.robot[6].success[1, 10:20].mean()
     assert r["simulation_percent"] == pytest.approx(100 * exp.simulation[6].success[:, 10:20].mean())
@@ -45,26 +48,32 @@ def test_the_experiment_runs_the_protocol_and_writes_its_files(tmp_path):
     meta = json.loads(paths[3].read_text())
     assert meta["task"]["name"] == "robot" and meta["configs"]["6"]["word_size"] == 16 and meta["seed"] == 4
     # threads never change a result
-    again = robot_experiment((1, 6), runs=2, trials=20, sim_runs=3, sim_trials=30, seed=4, threads=1)
+    sm = exp.summary()[6]
+    assert sm["simulation_same_trials_last50_percent"] == pytest.approx(100 * exp.simulation[6].success[:, 10:60].mean())
+    assert json.loads(paths[3].read_text(), parse_constant=lambda c: pytest.fail(f"{c} in the JSON"))
+    again = robot_experiment((1, 6), runs=2, trials=60, sim_runs=3, sim_trials=70, seed=4, threads=1)
     np.testing.assert_array_equal(again.robot[6].lengths, exp.robot[6].lengths)
     np.testing.assert_array_equal(again.simulation[1].success, exp.simulation[1].success)
 
 
 def test_with_a_store_the_experiment_resumes_and_reuses_its_batches(tmp_path):
     store = ResultStore(tmp_path / "store")
-    first = robot_experiment((5,), runs=2, trials=20, sim_runs=2, sim_trials=20, store=store, threads=1)
+    first = robot_experiment((5,), runs=2, trials=50, sim_runs=2, sim_trials=50, store=store, threads=1)
     assert len(list((tmp_path / "store" / "cells").glob("*.npz"))) == 2
     counted = []
-    second = robot_experiment((5,), runs=2, trials=20, sim_runs=2, sim_trials=20, store=store, threads=1,
+    second = robot_experiment((5,), runs=2, trials=50, sim_runs=2, sim_trials=50, store=store, threads=1,
                               progress=counted.append)
     assert counted == []  # nothing recomputed
     np.testing.assert_array_equal(first.robot[5].success, second.robot[5].success)
-    direct = robot_experiment((5,), runs=2, trials=20, sim_runs=2, sim_trials=20, threads=1)
+    direct = robot_experiment((5,), runs=2, trials=50, sim_runs=2, sim_trials=50, threads=1)
     np.testing.assert_array_equal(direct.robot[5].lengths, second.robot[5].lengths)
 
 
 def test_the_sensitivity_computes_level_0_once_and_scales_each_default(tmp_path):
-    s = noise_sensitivity((6,), ("jitter", "wheel_slip"), (0, 1, 4), runs=3, trials=20, seed=1, threads=2)
+    counted = []
+    s = noise_sensitivity((6,), ("jitter", "wheel_slip"), (0, 1, 4), runs=3, trials=20, seed=1, threads=2,
+                          progress=counted.append)
+    assert counted[-1] == (1 + 2 * 2) * 3  # (level 0 once + 2 sources x 2 levels) x 3 runs
     np.testing.assert_allclose(s.magnitudes["jitter"], [0, ROBOT_NOISE.jitter, 4 * ROBOT_NOISE.jitter])
     np.testing.assert_allclose(s.magnitudes["wheel_slip"], [0, 0.1, 0.4])
     assert s.rates["jitter"][6][0] == s.rates["wheel_slip"][6][0]  # the same noiseless batch
@@ -78,12 +87,15 @@ def test_the_sensitivity_computes_level_0_once_and_scales_each_default(tmp_path)
         noise_sensitivity((6,), ("bumps",), (0, 1), runs=1, trials=2)
     with pytest.raises(ValueError, match=r"noise.wheel_slip: must be a number in \[0, 0.9\]"):
         noise_sensitivity((6,), ("wheel_slip",), (0, 10), runs=1, trials=2)
+    q = noise_sensitivity((2,), ("quantisation",), (0, 2), runs=1, trials=2)
+    np.testing.assert_allclose(q.magnitudes["quantisation"], [0, 2 * 180 / 256])  # one A/D count, off by default
+    assert ROBOT_NOISE.quantisation == 0
 
 
 def test_robot_experiment_command_end_to_end(tmp_path, capsys):
     out = tmp_path / "rx"
-    args = ["robot-experiment", "--version", "6", "--runs", "2", "--trials", "20", "--sim-runs", "2",
-            "--sim-trials", "20", "--out", str(out), "--no-progress"]
+    args = ["robot-experiment", "--version", "6", "--runs", "2", "--trials", "50", "--sim-runs", "2",
+            "--sim-trials", "50", "--out", str(out), "--no-progress"]
     assert main(args + ["--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["noise"] == ROBOT_NOISE.active and len(data["versions"]["6"]["robot_last50_percent"]) == 2
@@ -95,7 +107,10 @@ def test_robot_experiment_command_end_to_end(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("extra,message", [
-    (["--version", "3"], "version: the robot ran versions 1, 2, 5 and 6 only"),
+    (["--version", "3"], "version: versions 3 and 4 did not fit the Handyboard"),
+    (["--units", "60"], "units: version 1 at 60 units does not fit the Handyboard"),
+    (["--trials", "20"], "trials: the robot's runs need at least 50 trials"),
+    (["--trials", "300", "--sim-trials", "100"], "sim_trials: the simulated runs must cover the robot's 300 trials"),
     (["--noise", "battery=1"], "noise: unknown source(s) ['battery']"),
     (["--noise", "wheel_slip=2"], "noise.wheel_slip: must be a number in [0, 0.9]"),
     (["--noise", "jitter"], "--noise: expected SOURCE=VALUE"),
@@ -120,11 +135,16 @@ def test_robot_sensitivity_command_end_to_end_and_bad_input(tmp_path, capsys):
     for extra, message in ((["--levels", "0,x"], "levels: must be comma-separated numbers >= 0"),
                            (["--levels", "-1"], "levels: must be comma-separated numbers >= 0"),
                            (["--source", "bumps"], "source: must be one of jitter, nonlinearity"),
-                           (["--version", "4"], "version: the robot ran versions 1, 2, 5 and 6 only")):
+                           (["--levels", "0,100"], "noise.jitter: must be a number in [0, 30] degrees"),
+                           (["--version", "4"], "version: versions 3 and 4 did not fit the Handyboard")):
         assert main(["robot-sensitivity", "--out", str(tmp_path / "bad"), "--no-progress"] + extra) == 2
         err = capsys.readouterr().err.strip()
         assert message in err and "\n" not in err
     assert not (tmp_path / "bad").exists()
+    (tmp_path / "afile").write_text("")
+    assert main(["robot-sensitivity", "--out", str(tmp_path / "afile" / "sub"), "--no-progress", "--runs", "1",
+                 "--trials", "2", "--version", "1", "--source", "jitter", "--levels", "0"]) == 2
+    assert "out: cannot create" in capsys.readouterr().err
 
 
 def test_the_robot_task_is_listed_and_exported(tmp_path, capsys):

@@ -713,9 +713,10 @@ def _with_robot_store(out: str, threads, engine: str, scheduler, no_progress: bo
 _ROBOT_VERSIONS_HELP = "Version 1, 2, 5 or 6 (repeatable) [default: all four]."
 
 
-def _robot_arguments(version, units: int, overrides, fmt: str, runs: int, trials, seed: int):
+def _robot_arguments(version, units: int, overrides, fmt: str, runs: int, trials, seed: int, check_memory: bool):
     """The versions and the robot build's --set fields of a robot command, checked (with the figure
-    format and the run counts) before anything runs; versions 3 and 4 are refused."""
+    format and the run counts) before anything runs; what would not fit the Handyboard (versions 3
+    and 4 among it) is refused unless ``check_memory`` is off."""
     from somrl.learner.config import checked_overrides
     from somrl.plots import FORMATS
     from somrl.runner.batch import check_run_arguments
@@ -727,7 +728,7 @@ def _robot_arguments(version, units: int, overrides, fmt: str, runs: int, trials
     fields = checked_overrides(_assignments(overrides, "--set", "FIELD"))
     check_run_arguments(runs=runs, trials=trials, seed=seed)
     for v in versions:
-        robot_config(v, units, **fields)
+        robot_config(v, units, check_memory, **fields)
     return versions, fields
 
 
@@ -753,17 +754,22 @@ def robot_experiment_command(
     scheduler: str = typer.Option(None, "--scheduler", help="With --engine dask: the scheduler's address."),
     no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
     as_json: bool = typer.Option(False, "--json", help="Print the summary as one JSON object."),
+    no_memory_check: bool = typer.Option(False, "--no-memory-check",
+                                         help="Run even what would not fit the Handyboard (versions 3 and 4)."),
 ) -> None:
     """§5.2 emulated: the 16-bit build learns on the noisy robot; its runs in 10-trial blocks over the simulation average (Figures 5.31-5.42)."""
     _fast_kernel_start()
     from somrl.runner.batch import check_run_arguments
     from somrl.runner.robot import robot_experiment
 
-    versions, fields = _robot_arguments(version, units, overrides, fmt, runs, trials, seed)
+    from somrl.runner.robot import RobotExperiment
+
+    versions, fields = _robot_arguments(version, units, overrides, fmt, runs, trials, seed, not no_memory_check)
     nz = _noise(noise, no_noise)
     check_run_arguments(runs=sim_runs, trials=sim_trials)
+    RobotExperiment.check_trials(150 if trials is None else trials, sim_trials)
     exp = _with_robot_store(out, threads, engine, scheduler, no_progress, "robot experiment", lambda **kw: robot_experiment(
-        versions, runs, units, seed, nz, trials, sim_runs, sim_trials, fields, **kw))
+        versions, runs, units, seed, nz, trials, sim_runs, sim_trials, fields, check_memory=not no_memory_check, **kw))
     paths = exp.write(out, fmt)
     summary = exp.summary()
     if as_json:
@@ -783,8 +789,9 @@ def robot_experiment_command(
 def robot_sensitivity_command(
     version: list[int] = typer.Option(None, "--version", "-v", help=_ROBOT_VERSIONS_HELP),
     source: list[str] = typer.Option(None, "--source", help="A noise source (repeatable) [default: all eight]."),
-    levels: str = typer.Option("0,1,2,4,8", "--levels", help="Magnitudes as multiples of each source's robot "
-                                                            "default, comma-separated."),
+    levels: str = typer.Option("0,1,2,4,8", "--levels", help="Magnitudes as multiples of each source's reference "
+                                                            "(its robot default; one 8-bit A/D count for the "
+                                                            "quantisation), comma-separated."),
     runs: int = typer.Option(50, "--runs", help="Runs per point."),
     trials: int = typer.Option(500, "--trials", help="Trials per run (the ultimate rate is over the last 50)."),
     units: int = typer.Option(8, "--units", help="Units per input dimension."),
@@ -797,13 +804,15 @@ def robot_sensitivity_command(
     engine: str = typer.Option("local", "--engine", help="local or dask (the [cluster] extra)."),
     scheduler: str = typer.Option(None, "--scheduler", help="With --engine dask: the scheduler's address."),
     no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
+    no_memory_check: bool = typer.Option(False, "--no-memory-check",
+                                         help="Run even what would not fit the Handyboard (versions 3 and 4)."),
 ) -> None:
     """How the robot build's ultimate success rate falls as each noise source grows alone: one plot per source."""
     _fast_kernel_start()
-    from somrl.runner.robot import noise_sensitivity
+    from somrl.runner.robot import noise_sensitivity, sensitivity_magnitudes
     from somrl.tasks import NOISE_SOURCES
 
-    versions, fields = _robot_arguments(version, units, overrides, fmt, runs, trials, seed)
+    versions, fields = _robot_arguments(version, units, overrides, fmt, runs, trials, seed, not no_memory_check)
     try:
         level_list = [float(x) for x in levels.split(",") if x.strip()]
     except ValueError:
@@ -814,9 +823,10 @@ def robot_sensitivity_command(
     for s in sources:
         if s not in NOISE_SOURCES:
             raise ValueError(f"source: must be one of {', '.join(NOISE_SOURCES)}, got {s!r}")
+    sensitivity_magnitudes(sources, level_list)  # every magnitude checked before anything is written
     result = _with_robot_store(out, threads, engine, scheduler, no_progress, "noise sensitivity",
                                lambda **kw: noise_sensitivity(versions, sources, level_list, runs, trials, units, seed,
-                                                              fields, **kw))
+                                                              fields, check_memory=not no_memory_check, **kw))
     for p in result.write(out, fmt):
         typer.echo(str(p))
 

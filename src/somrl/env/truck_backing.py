@@ -173,7 +173,7 @@ class TruckBackingEnv(gym.Env):
         self._t += 1
         self._status = advance(self._plant.params, self._plant.lengths, self.state, self._true_inputs, self._inputs,
                                self._mem, int(action), self._t, self._rng_sense)
-        if self._plant.params.noisy_motor:  # the steering mechanism's angle, which lags the command
+        if self._plant.params.noisy_motor:  # the steering mechanism's angle, which lags the command (slop not included)
             self._u = float(self._mem[0])
         reward = 1.0 if self._status == SUCCESS else (-1.0 if self._status == FAILURE else 0.0)
         terminated = self._status != RUNNING

@@ -23,9 +23,9 @@ from __future__ import annotations
 from pathlib import Path
 
 from somrl.learner.config import DIRECT, FIXED, LearnerConfig
-from somrl.learner.memory import HANDYBOARD_VERSIONS
+from somrl.learner.memory import memory_check
 
-__all__ = ["export_c", "memory_check", "C_VERSIONS", "HANDYBOARD_VERSIONS"]
+__all__ = ["export_c", "C_VERSIONS"]
 
 C_VERSIONS = (1, 2, 3, 4, 5, 6)
 """The versions the C export implements: all six (fixed, direct and indexed partitions)."""
@@ -36,25 +36,6 @@ def _check(config: LearnerConfig) -> None:
                          "(--set arithmetic=integer --set word_size=16)")
     if config.decay != "half-life":
         raise ValueError("decay: the C export uses the half-life approximation (eq 6.2-6.3), not 'exact'")
-
-
-def memory_check(config: LearnerConfig, d: int, reserved: int | None = None) -> None:
-    """Refuse a configuration that would not fit the Handyboard: versions 3 and 4 (§5.2), and any
-    whose data with ``reserved`` bytes of code and stack (:data:`somrl.learner.memory.CODE_AND_STACK`)
-    exceeds its 32 KB. The message gives the numbers."""
-    from somrl.learner.memory import CODE_AND_STACK, HANDYBOARD_RAM, footprint
-
-    f = footprint(config, d, CODE_AND_STACK if reserved is None else reserved)
-    total = f"{f.data_bytes:,} B of data + {f.reserved:,} B for code, run-time and stack = " \
-            f"{f.data_bytes + f.reserved:,} of {HANDYBOARD_RAM:,} B"
-    if config.version not in HANDYBOARD_VERSIONS:
-        raise ValueError(f"version: versions 3 and 4 did not fit the Handyboard (§5.2: its 32 KB could not hold "
-                         f"their code and data together); version {config.version} at {config.units} units: {total}, "
-                         f"and its direct-map search scans up to {f.per_step['classification distance terms']:,} "
-                         f"distance terms per step; --no-memory-check exports it anyway")
-    if not f.fits:
-        raise ValueError(f"units: version {config.version} at {config.units} units does not fit the Handyboard "
-                         f"({total}); --no-memory-check exports it anyway")
 
 
 def _radius_table(p) -> list[int]:

@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 from somrl.learner.config import DIRECT, FIXED, LearnerConfig
 
-__all__ = ["HANDYBOARD_RAM", "HANDYBOARD_VERSIONS", "CODE_AND_STACK", "ROBOT_SET", "Footprint", "footprint"]
+__all__ = ["HANDYBOARD_RAM", "HANDYBOARD_VERSIONS", "CODE_AND_STACK", "memory_check", "ROBOT_SET", "Footprint", "footprint"]
 
 HANDYBOARD_RAM = 32 * 1024
 """The Handyboard's RAM, bytes (§6.3.3: "The 32 kilobytes of random access memory")."""
@@ -131,3 +131,20 @@ def table_markdown(d: int, sizes, reserved: int = CODE_AND_STACK, **fields) -> s
             cells.append(f"{f.data_bytes:,} B" + ("" if f.fits else " (does not fit)"))
         rows.append(f"| {eta} | " + " | ".join(cells) + " |")
     return "\n".join(rows)
+
+
+def memory_check(config: LearnerConfig, d: int, reserved: int | None = None) -> None:
+    """Refuse a configuration that would not fit the Handyboard: versions 3 and 4 (§5.2), and any
+    whose data with ``reserved`` bytes of code and stack (:data:`somrl.learner.memory.CODE_AND_STACK`)
+    exceeds its 32 KB. The message gives the numbers."""
+    f = footprint(config, d, CODE_AND_STACK if reserved is None else reserved)
+    total = f"{f.data_bytes:,} B of data + {f.reserved:,} B for code, run-time and stack = " \
+            f"{f.data_bytes + f.reserved:,} of {HANDYBOARD_RAM:,} B"
+    if config.version not in HANDYBOARD_VERSIONS:
+        raise ValueError(f"version: versions 3 and 4 did not fit the Handyboard (§5.2: its 32 KB could not hold "
+                         f"their code and data together); version {config.version} at {config.units} units: {total}, "
+                         f"and its direct-map search scans up to {f.per_step['classification distance terms']:,} "
+                         f"distance terms per step; --no-memory-check skips this check")
+    if not f.fits:
+        raise ValueError(f"units: version {config.version} at {config.units} units does not fit the Handyboard "
+                         f"({total}); --no-memory-check skips this check")

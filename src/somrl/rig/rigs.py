@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -22,7 +23,8 @@ class Rig:
         ``(l_c, l_1, ..., l_n)`` in inches: cab length (hitch to front axle), then each
         trailer's length (rear to the hitch in front of it). A.1: 7, 11; A.2: 8, 16, 16.
     r:
-        Distance moved by the truck's front wheels per time step, inches (0.25, A.1/A.2).
+        Distance moved by the driven wheels per time step, inches (0.25, A.1/A.2; the robot's
+        rear drive wheels, §5.2).
     steer:
         Magnitude of a hard turn, radians (30 deg, §5 "a hard turn as 30 deg").
     width:
@@ -32,6 +34,11 @@ class Rig:
         ``"simultaneous"`` (default): every body from the angles at time t, as Appendix A is
         written; ``"sequential"``: each body from the updated body in front (a reading of how
         a program may have applied A.2; see :mod:`somrl.rig.kinematics`).
+    drive:
+        Which wheels move ``r`` per step: ``"front"`` (default), the steered wheels, as the
+        equations of Appendix A take r; ``"rear"``, the cab's rear axle at the hitch, as on the
+        robot. The equations move the front wheels, and the rear axle then moves r cos u, so a
+        rear-driven rig moves its front wheels r / cos u on a step steered by u.
     """
 
     name: str
@@ -40,8 +47,11 @@ class Rig:
     steer: float = math.radians(30.0)
     width: float = 4.4
     update: str = "simultaneous"
+    drive: str = "front"
 
     def __post_init__(self) -> None:
+        if self.drive not in ("front", "rear"):
+            raise ValueError(f"drive: must be 'front' or 'rear', got {self.drive!r}")
         if self.update not in ("simultaneous", "sequential"):
             raise ValueError(f"update: must be one of 'simultaneous', 'sequential', got {self.update!r}")
         if len(self.lengths) < 2:
@@ -70,6 +80,21 @@ class Rig:
         return self.update == "sequential"
 
     @property
+    def front_travel(self) -> float:
+        """The front wheels' travel per step under the hard lock (the ``r`` of Appendix A's
+        equations): ``r``, or ``r / cos steer`` for a rear-driven rig."""
+        return self.r if self.drive == "front" else self.r / math.cos(self.steer)
+
+    def to_dict(self) -> dict:
+        """Every field as plain data; ``drive`` only when it is not the default (a result store's
+        key holds this, and keys stored before the field existed stay the same)."""
+        d = dataclasses.asdict(self)
+        d["lengths"] = list(self.lengths)
+        if self.drive == "front":
+            del d["drive"]
+        return d
+
+    @property
     def lengths_array(self) -> np.ndarray:
         return np.asarray(self.lengths, dtype=np.float64)
 
@@ -96,9 +121,9 @@ ONE_TRAILER = Rig("one-trailer", (7.0, 11.0))
 TWO_TRAILERS = Rig("two-trailers", (8.0, 16.0, 16.0))
 """Appendix A.2: 8 in cab, two 16 in trailers."""
 
-ROBOT_RIG = Rig("robot", (7.0, 11.0), r=0.25 / math.cos(math.radians(30.0)))
+ROBOT_RIG = Rig("robot", (7.0, 11.0), r=0.25, drive="rear")
 """§5.2: the robot's rig. Its cab is 7 in and its trailer 11 in, as in A.1, and "the distance moved
 by the rear (drive) wheels of the truck on each time step is 0.25 inches". The equations of
-Appendix A move the front wheels by ``r``; the cab's rear axle (at the hitch) then moves
-``r cos u``. Under the hard lock (u = ±30 deg) the rear wheels move 0.25 in when
-r = 0.25 / cos 30 deg = 0.2887 in."""
+Appendix A move the front wheels; the cab's rear axle (at the hitch) then moves ``r cos u``, so the
+front wheels move 0.25 / cos u: 0.2887 in under the hard lock, and the steering noise of the robot
+task (:mod:`somrl.tasks.noise`) changes that, not the rear wheels' 0.25 in."""

@@ -10,7 +10,7 @@ exactly.
 
 :func:`noise_sensitivity` measures how the ultimate success rate (the last 50 trials, §5.1)
 falls as one noise source grows, with every other source off. The magnitudes are multiples of
-the source's robot default, and the runs have 500 trials so that "ultimate" means what it
+the source's reference magnitude (its robot default; one A/D count for the quantisation), and the runs have 500 trials so that "ultimate" means what it
 means in the simulations.
 
 Every run is a run of the batch runner, seeded as any other (:mod:`somrl.runner.seeds`): the
@@ -31,13 +31,13 @@ from pathlib import Path
 import numpy as np
 
 from somrl.learner.config import LearnerConfig
-from somrl.learner.memory import HANDYBOARD_VERSIONS, ROBOT_SET
+from somrl.learner.memory import HANDYBOARD_VERSIONS, ROBOT_SET, memory_check
 from somrl.runner.batch import BatchResult, run_many
-from somrl.tasks import NO_NOISE, NOISE_SOURCES, NOISE_UNITS, ROBOT_NOISE, Noise, Task, get_task, robot
+from somrl.tasks import NO_NOISE, NOISE_SOURCES, NOISE_UNITS, REFERENCE, ROBOT_NOISE, Noise, Task, get_task, robot
 from somrl.thesis import ultimate_rates
 
 __all__ = ["ROBOT_VERSIONS", "ROBOT_UNITS", "SIM_RUNS", "SIM_TRIALS", "LEVELS", "robot_config", "RobotExperiment",
-           "robot_experiment", "Sensitivity", "noise_sensitivity"]
+           "robot_experiment", "Sensitivity", "noise_sensitivity", "sensitivity_magnitudes"]
 
 ROBOT_VERSIONS = HANDYBOARD_VERSIONS
 """The versions run on the robot (§5.2: versions 3 and 4 did not fit its memory)."""
@@ -46,7 +46,8 @@ ROBOT_UNITS = 8
 SIM_RUNS, SIM_TRIALS = 100, 500
 """The background of Figures 5.31-5.42: "the average success rate of 100 runs of 500 trials each in simulation"."""
 LEVELS = (0.0, 1.0, 2.0, 4.0, 8.0)
-"""The sensitivity's magnitudes, as multiples of each source's robot default."""
+"""The sensitivity's magnitudes, as multiples of each source's reference magnitude
+(:data:`somrl.tasks.noise.REFERENCE`: its robot default, or one A/D count for the quantisation)."""
 
 
 def _results(batches: list[tuple], store, threads, progress, engine) -> list[BatchResult]:
@@ -64,17 +65,14 @@ def _results(batches: list[tuple], store, threads, progress, engine) -> list[Bat
             for (task, config, _, _, seed), cell in zip(batches, (store.read(r) for r in requests))]
 
 
-def robot_config(version: int, units: int = ROBOT_UNITS, **fields) -> LearnerConfig:
-    """The robot build (``ROBOT_SET``) of a version, with ``fields`` on top. Versions 3 and 4
-    are refused: they did not fit the Handyboard (§5.2, §6.3.3)."""
-    if version not in ROBOT_VERSIONS:
-        from somrl.learner.memory import footprint
-
-        f = footprint(LearnerConfig.from_dict(ROBOT_SET | fields | {"version": version, "units": units}), 2)
-        raise ValueError(f"version: the robot ran versions 1, 2, 5 and 6 only (versions 3 and 4 did not fit the "
-                         f"Handyboard, §5.2); version {version} at {units} units needs {f.data_bytes:,} bytes of "
-                         f"data (`somrl memory` for the table)")
-    return LearnerConfig.from_dict(ROBOT_SET | fields | {"version": version, "units": units})
+def robot_config(version: int, units: int = ROBOT_UNITS, check_memory: bool = True, **fields) -> LearnerConfig:
+    """The robot build (``ROBOT_SET``) of a version, with ``fields`` on top. ``check_memory``:
+    refuse what would not fit the Handyboard (:func:`somrl.learner.memory.memory_check`: versions
+    3 and 4, which the robot did not run, and data beyond its 32 KB)."""
+    config = LearnerConfig.from_dict(ROBOT_SET | fields | {"version": version, "units": units})
+    if check_memory:
+        memory_check(config, 2)
+    return config
 
 
 @dataclass
@@ -105,7 +103,7 @@ class RobotExperiment:
 
     def summary(self) -> dict:
         """Per version: each run's success over its last 50 trials and over all its trials, and the
-        background's success over the same first trials and its ultimate rate."""
+        background's success over the same trials and its ultimate rate (its last 50)."""
         out = {}
         for v, r in self.robot.items():
             sim = self.simulation[v].success
@@ -115,6 +113,16 @@ class RobotExperiment:
                       "simulation_same_trials_last50_percent": float(100.0 * sim[:, r.trials - 50: r.trials].mean()),
                       "simulation_ultimate_percent": float(ultimate_rates(sim).mean())}
         return out
+
+    @staticmethod
+    def check_trials(trials: int, sim_trials: int, block: int = 10) -> None:
+        """The robot's runs must have 50 trials (its last 50 are reported) and whole blocks, and
+        the background must cover them."""
+        if trials < max(50, block):
+            raise ValueError(f"trials: the robot's runs need at least {max(50, block)} trials (their last 50 are "
+                             f"reported), got {trials}")
+        if sim_trials < trials:
+            raise ValueError(f"sim_trials: the simulated runs must cover the robot's {trials} trials, got {sim_trials}")
 
     def write(self, out_dir: str | Path, fmt: str = "png") -> list[Path]:
         """The figure, the block means (CSV), the outcomes (npz) and what was run (JSON), each
@@ -163,14 +171,15 @@ def robot_experiment(versions: Sequence[int] = ROBOT_VERSIONS, runs: int = 3, un
                      seed: int = 0, noise: Noise = ROBOT_NOISE, trials: int | None = None,
                      sim_runs: int = SIM_RUNS, sim_trials: int = SIM_TRIALS, fields: dict | None = None,
                      threads: int | None = None, progress: Callable[[int], None] | None = None,
-                     engine=None, store=None) -> RobotExperiment:
+                     engine=None, store=None, check_memory: bool = True) -> RobotExperiment:
     """§5.2's experiment: ``runs`` runs of each version on the robot (``trials``, default 150),
     and ``sim_runs`` simulated runs of ``sim_trials`` on small-angles behind them."""
     versions = tuple(dict.fromkeys(int(v) for v in versions))
     if not versions:
         raise ValueError("version: give at least one of 1, 2, 5, 6")
-    configs = {v: robot_config(v, units, **(fields or {})) for v in versions}
     task = robot(noise)
+    RobotExperiment.check_trials(task.trials if trials is None else int(trials), int(sim_trials))
+    configs = {v: robot_config(v, units, check_memory, **(fields or {})) for v in versions}
     background = get_task("small-angles")
     batches = [(task, configs[v], runs, trials, seed) for v in versions] + \
               [(background, configs[v], sim_runs, sim_trials, seed) for v in versions]
@@ -224,30 +233,40 @@ class Sensitivity:
         return paths
 
 
-def noise_sensitivity(versions: Sequence[int] = ROBOT_VERSIONS, sources: Sequence[str] = NOISE_SOURCES,
-                      levels: Sequence[float] = LEVELS, runs: int = 50, trials: int = SIM_TRIALS,
-                      units: int = ROBOT_UNITS, seed: int = 0, fields: dict | None = None,
-                      threads: int | None = None, progress: Callable[[int], None] | None = None,
-                      engine=None, store=None) -> Sensitivity:
-    """Each source alone, at ``levels`` times its robot default, on the robot task: the ultimate
-    success rate of each version's robot build. Level 0 (every source off) is computed once."""
-    from somrl.stats import bootstrap_ci
-
-    versions = tuple(dict.fromkeys(int(v) for v in versions))
+def sensitivity_magnitudes(sources: Sequence[str], levels: Sequence[float]) -> dict[str, np.ndarray]:
+    """The magnitudes of each source: ``levels`` times its :data:`somrl.tasks.noise.REFERENCE`
+    (each checked against the source's limits)."""
     unknown = [s for s in sources if s not in NOISE_SOURCES]
     if unknown:
         raise ValueError(f"source: unknown noise source(s) {unknown}; allowed: {', '.join(NOISE_SOURCES)}")
     if not sources:
         raise ValueError(f"source: give at least one of {', '.join(NOISE_SOURCES)}")
     levels = sorted({float(x) for x in levels})
-    if not levels or levels[0] < 0:
+    if not levels or not levels[0] >= 0:
         raise ValueError(f"levels: must be numbers >= 0, got {levels}")
-    configs = {v: robot_config(v, units, **(fields or {})) for v in versions}
-    magnitudes = {s: np.array([lv * getattr(ROBOT_NOISE, s) for lv in levels]) for s in sources}
+    out = {s: np.array([lv * getattr(REFERENCE, s) for lv in levels]) for s in sources}
+    for s, mags in out.items():
+        for m in mags:
+            NO_NOISE.replace(**{s: float(m)})  # validates the magnitude
+    return out
+
+
+def noise_sensitivity(versions: Sequence[int] = ROBOT_VERSIONS, sources: Sequence[str] = NOISE_SOURCES,
+                      levels: Sequence[float] = LEVELS, runs: int = 50, trials: int = SIM_TRIALS,
+                      units: int = ROBOT_UNITS, seed: int = 0, fields: dict | None = None,
+                      threads: int | None = None, progress: Callable[[int], None] | None = None,
+                      engine=None, store=None, check_memory: bool = True) -> Sensitivity:
+    """Each source alone, at ``levels`` times its reference magnitude, on the robot task: the ultimate
+    success rate of each version's robot build. Level 0 (every source off) is computed once."""
+    from somrl.stats import bootstrap_ci
+
+    versions = tuple(dict.fromkeys(int(v) for v in versions))
+    magnitudes = sensitivity_magnitudes(sources, levels)
+    configs = {v: robot_config(v, units, check_memory, **(fields or {})) for v in versions}
     noises: dict[Noise, None] = {}
     for s, mags in magnitudes.items():
         for m in mags:
-            noises[NO_NOISE.replace(**{s: float(m)})] = None  # validates each magnitude; level 0 once
+            noises[NO_NOISE.replace(**{s: float(m)})] = None  # level 0 (every source off) once
     keys = [(nz, v) for nz in noises for v in versions]
     results = _results([(robot(nz), configs[v], runs, trials, seed) for nz, v in keys], store, threads, progress,
                        engine)

@@ -4,12 +4,12 @@ The task definitions (:mod:`somrl.tasks.tasks`) are plain Python; the compiled k
 numba and are imported on first use (``somrl.tasks.observe``), not with the package.
 """
 
-from somrl.tasks.noise import NO_NOISE, NOISE_SOURCES, NOISE_UNITS, ROBOT_NOISE, Noise
+from somrl.tasks.noise import NO_NOISE, NOISE_SOURCES, NOISE_UNITS, REFERENCE, ROBOT_NOISE, Noise
 from somrl.tasks.tasks import TASKS, Task, get_task, large_angles, robot, small_angles, two_trailers
 
 __all__ = [
     "Task", "TASKS", "get_task", "small_angles", "large_angles", "two_trailers", "robot",
-    "Noise", "NO_NOISE", "ROBOT_NOISE", "NOISE_SOURCES", "NOISE_UNITS",
+    "Noise", "NO_NOISE", "ROBOT_NOISE", "REFERENCE", "NOISE_SOURCES", "NOISE_UNITS",
     "observe", "outcome", "start_state", "bumper_distance", "RUNNING", "SUCCESS", "FAILURE",
 ]
 

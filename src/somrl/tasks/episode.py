@@ -61,11 +61,12 @@ class PlantParams(NamedTuple):
     per-step functions are inlined, and a tuple holding arrays would be reference-counted on
     every step)."""
 
-    r: float  # distance the front wheels move per step, inches
+    r: float  # distance the front wheels move per step under the hard lock, inches (Rig.front_travel)
     steer: float  # the hard steering angle (30 deg), radians
     sin_steer: float  # its sin and cos
     cos_steer: float
     sequential: bool  # the A.2 update order
+    rear_drive: bool  # the rear axle moves a fixed r cos(steer) per step (Rig.drive == "rear")
     hitch_limit: float  # radians
     goal_limit: float  # radians; inf when the goal angle wraps
     max_steps: int  # the task's step limit, 0 = none
@@ -203,7 +204,7 @@ def _step_noisy(tp: PlantParams, lengths: np.ndarray, state: np.ndarray, action:
     mem[0] = u
     if tp.steering_slop > 0.0:
         u += tp.steering_slop * (2.0 * rng_sense.random() - 1.0)
-    r = tp.r
+    r = tp.r * tp.cos_steer / math.cos(u) if tp.rear_drive else tp.r  # a rear drive keeps its travel
     if tp.wheel_slip > 0.0:
         r *= 1.0 - tp.wheel_slip * rng_sense.random()
     step_inplace_sc(state, lengths, r, math.sin(u), math.cos(u), tp.sequential)

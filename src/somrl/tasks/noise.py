@@ -17,7 +17,8 @@ Where each source acts in an episode (:mod:`somrl.tasks.episode`):
 * in stage 2, the plant: **wheel slip** (the rig moves less than the wheels turn);
 * in stage 3, sensing, for every angle the learner reads, in this order: **jitter** (the
   light tracker's and the hitch's readings scatter), the **potentiometer non-linearity** of the
-  hitch pot and the tracker's servo pot, **A/D quantisation**, and, for the hitch angles only,
+  hitch pot and the tracker's servo pot, **A/D quantisation** (off on the robot task: the
+  integer learner's own input reading is the robot's A/D), and, for the hitch angles only,
   **failed hitch readings** at low battery, where the previous reading is kept.
 
 The success and failure tests always use the true state. The robot's failure signal came
@@ -44,7 +45,7 @@ from dataclasses import dataclass
 
 from somrl.fields import check_fields
 
-__all__ = ["Noise", "NO_NOISE", "ROBOT_NOISE", "NOISE_SOURCES", "NOISE_UNITS"]
+__all__ = ["Noise", "NO_NOISE", "ROBOT_NOISE", "REFERENCE", "NOISE_SOURCES", "NOISE_UNITS"]
 
 # (field, lower bound, upper bound, unit): the values each source may take
 _LIMITS = {
@@ -76,11 +77,12 @@ class Noise:
         default 2 deg: about 1 % of a pot's 270-deg travel, the linearity of common
         carbon-track single-turn pots.
     quantisation:
-        A/D step, degrees; a reading is rounded to the nearest multiple. Robot default
-        180/256 = 0.70 deg: the 68HC11's A/D converter (the Handyboard's analog inputs) has
-        8 bits, across the 180-deg arc that the hitch and the tracker can take (Appendix B).
-        This is the reading that also sets the integer build's ``input_resolution`` of about
-        1.4 counts per degree.
+        A/D step, degrees; a reading is rounded to the nearest multiple. Robot default 0: the
+        robot build is the integer learner, which reads its inputs as ``floor(angle ·
+        input_resolution)``, and its 1.4 counts per degree are already the 68HC11's 8-bit A/D
+        across the 180-deg arc the hitch and the tracker can take (Appendix B). This source adds
+        a coarser converter, or one for a float learner. Its reference step, one count of that
+        A/D, is 180/256 = 0.70 deg (:data:`REFERENCE`).
     steering_slop:
         Degrees. The steering angle achieved on a step is the mechanism's angle plus
         U(-steering_slop, steering_slop), drawn anew every step ("slop" in the turning
@@ -153,9 +155,13 @@ class Noise:
 NO_NOISE = Noise()
 """Exact sensing and motion, as in the thesis's simulations."""
 
-ROBOT_NOISE = Noise(jitter=1.0, nonlinearity=2.0, quantisation=180.0 / 256.0, steering_slop=3.0,
+ROBOT_NOISE = Noise(jitter=1.0, nonlinearity=2.0, quantisation=0.0, steering_slop=3.0,
                     steering_delay=4.0, wheel_slip=0.1, positioning=3.0, hitch_dropout=0.01)
 """The robot task's defaults (each field's docstring says where it comes from)."""
+
+REFERENCE = ROBOT_NOISE.replace(quantisation=180.0 / 256.0)
+"""A unit magnitude for each source, the scale of the sensitivity study: the robot default, and for
+the quantisation (off by default) one count of the robot's 8-bit A/D."""
 
 NOISE_SOURCES: tuple[str, ...] = tuple(_LIMITS)
 """The names of the sources, in the order of :class:`Noise`'s fields."""

@@ -153,7 +153,7 @@ class Task:
             raise ValueError(f"trials: must be an integer >= 1, got {self.trials!r}")
         # the rear must start beyond the goal: for a cab-front start, by the whole rig's length
         reach = sum(self.rig.lengths) if self.start_from == "cab-front" else 0.0
-        _check_range("distance_range", self.distance_range, reach + self.target_radius + self.rig.r, math.inf,
+        _check_range("distance_range", self.distance_range, reach + self.target_radius + self.rig.front_travel, math.inf,
                      "inches")
         g = 180.0 if self.goal_limit is None else self.goal_limit
         _check_range("goal_angle_range", self.goal_angle_range, -g, g, "degrees")
@@ -223,7 +223,8 @@ class Task:
         rig, nz = self.rig, self.noise
         rad = math.radians
         params = PlantParams(
-            float(rig.r), float(rig.steer), math.sin(rig.steer), math.cos(rig.steer), rig.sequential,
+            float(rig.front_travel), float(rig.steer), math.sin(rig.steer), math.cos(rig.steer), rig.sequential,
+            rig.drive == "rear",
             self.hitch_limit_rad, self.goal_limit_rad, self.max_steps_int, STEP_CAP, float(self.target_radius),
             float(self.half_width), self.hitches_checked, self.start_from == "cab-front", nz.sensing, nz.motor,
             rad(nz.jitter), rad(nz.nonlinearity), rad(nz.quantisation), rad(nz.steering_slop),
@@ -317,8 +318,7 @@ class Task:
             d["noise"] = nz
         if self.start_from == "rear":
             del d["start_from"]
-        d["rig"] = dataclasses.asdict(self.rig)
-        d["rig"]["lengths"] = list(self.rig.lengths)
+        d["rig"] = self.rig.to_dict()
         d["distance_range"] = list(self.distance_range)
         d["goal_angle_range"] = list(self.goal_angle_range)
         d["hitch_angle_ranges"] = [list(r) for r in self.hitch_angle_ranges]
@@ -330,11 +330,17 @@ class Task:
         if not isinstance(data, dict):
             raise ValueError(f"task: must be a mapping of Task fields, got {type(data).__name__}")
         data = dict(data)
-        jitter = data.pop("sensor_noise", 0.0)
+        jitter = data.pop("sensor_noise", None)
         noise = data.get("noise") or {}
         if not isinstance(noise, (dict, Noise)):
             raise ValueError(f"noise: must be a mapping of noise sources, got {type(noise).__name__}")
-        data["noise"] = noise if isinstance(noise, Noise) else Noise.from_dict({**noise, "jitter": jitter})
+        noise = noise.to_dict() if isinstance(noise, Noise) else dict(noise)
+        if jitter is not None:
+            if noise.get("jitter", jitter) != jitter:
+                raise ValueError(f"sensor_noise: {jitter!r} and noise.jitter {noise['jitter']!r} disagree "
+                                 f"(sensor_noise is the jitter's stored name); give one")
+            noise["jitter"] = jitter
+        data["noise"] = Noise.from_dict(noise)
         d = check_fields(cls, data, "task")
         try:
             rig = dict(d["rig"])
@@ -353,7 +359,7 @@ class Task:
             "name": self.name,
             "case": self.case,
             "section": self.section,
-            "rig": {"name": self.rig.name, "lengths_in": list(self.rig.lengths), "r_in": self.rig.r,
+            "rig": {"name": self.rig.name, "lengths_in": list(self.rig.lengths), "r_in": self.rig.r, **({"drive": "rear"} if self.rig.drive == "rear" else {}),
                     "steer_deg": math.degrees(self.rig.steer), "width_in": self.rig.width,
                     "update": self.rig.update},
             "inputs": list(self.input_names),
