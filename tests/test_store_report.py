@@ -92,8 +92,10 @@ def test_request_round_trip_and_key_stability():
     assert req.key == "small-angles-hougen-v6-u08-d5264f49095e"
     assert req.key == CellRequest(req.task, dict(req.config), 100, req.trials, 0).key
     assert req.key != CellRequest(req.task, req.config | {"half_life": 1}, 100, req.trials, 0).key
-    with pytest.raises(ValueError, match="method: must be one of hougen"):
-        CellRequest(req.task, req.config, 1, 1, 0, method="ppo")
+    with pytest.raises(ValueError, match="method: must be one of hougen, boxes, ase-ace, sarsa, dqn, ppo"):
+        CellRequest(req.task, req.config, 1, 1, 0, method="spark")
+    peer = CellRequest(req.task, {"units": 6}, 1, 1, 0, method="boxes")
+    assert peer.key.startswith("small-angles-boxes-") and len(peer.key.rsplit("-", 1)[1]) == 12
 
 
 def test_a_somrl_0_1_store_is_refused_with_the_command_that_upgrades_it(tmp_path, capsys):

@@ -22,7 +22,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
-from typing import Literal, NamedTuple
+from typing import ClassVar, Literal, NamedTuple
 
 from somrl.fields import check_fields
 from somrl.thesis import DIRECT, FIXED, INDEXED, PARTITIONS, RESPONSES  # Table 5.1, written once
@@ -239,6 +239,9 @@ class LearnerConfig:
     systems (eq 4.3 and eq 4.10 are linear in the weights); in integer systems the scale matters.
     """
 
+    method: ClassVar[str] = "hougen"  # the result store's method name (somrl.peers)
+    label: ClassVar[str] = "Hougen"
+
     version: int = 6
     units: int = 6
     arithmetic: Literal["float", "integer"] = "float"
@@ -351,6 +354,31 @@ class LearnerConfig:
     @classmethod
     def from_dict(cls, data: dict) -> LearnerConfig:
         return cls(**check_fields(cls, data, "config"))
+
+    # ---- the engines' protocol (somrl.peers.base.PeerConfig): one batch, then its runs
+    def prepare(self, task):
+        """The kernel parameters and task arguments of a batch on ``task``."""
+        from somrl.runner.batch import task_arguments
+
+        p = self.kernel_params(task.n_inputs)
+        return p, task_arguments(task, p)
+
+    def run_one(self, prepared, seed: int, run: int, trials: int, success_row, length_row) -> None:
+        """Run ``run`` of a batch (:func:`somrl.runner.batch.run_one`)."""
+        from somrl.runner.batch import run_one
+
+        p, targs = prepared
+        run_one(p, targs, seed, run, trials, success_row, length_row)
+
+    def cost(self, task, trials: int) -> float:
+        """A relative cost of one run, to start the longest first (measured: a direct map's step
+        costs about 1 + (its units)/100 times a fixed or indexed one's; 8 units on two trailers:
+        512 units, 6x)."""
+        per_step = 1.0 + (self.units ** task.n_inputs) / 100.0 if self.partition == "direct" else 1.0
+        return trials * per_step
+
+    def describe(self) -> str:
+        return f"version {self.version}, {self.units} units/input"
 
     def kernel_params(self, d: int) -> KernelParams:
         """The configuration for input dimension ``d`` as the compiled kernels take it."""

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from somrl.learner.config import LearnerConfig
-from somrl.runner.batch import check_count, run_one, task_arguments
+from somrl.runner.batch import check_count
 from somrl.tasks.tasks import Task, get_task
 
 __all__ = ["Job", "JobResult", "ENGINES", "LocalEngine", "DaskEngine", "make_engine", "compute_runs"]
@@ -38,7 +38,8 @@ ENGINES = ("local", "dask")
 
 @dataclass(frozen=True)
 class Job:
-    """One batch of runs: ``runs`` runs of ``trials`` trials of ``task`` with ``config``."""
+    """One batch of runs: ``runs`` runs of ``trials`` trials of ``task`` with ``config``, a
+    :class:`~somrl.learner.LearnerConfig` or another method's configuration (:mod:`somrl.peers`)."""
 
     task: Task
     config: LearnerConfig
@@ -52,12 +53,8 @@ class Job:
         return cls(task, config, int(runs), task.trials if trials is None else int(trials), int(seed))
 
     def cost(self) -> float:
-        """A relative cost of one run, to start the longest first (measured: a direct map's step
-        costs about 1 + (its units)/100 times a fixed or indexed one's; 8 units on two trailers:
-        512 units, 6x)."""
-        per_step = 1.0 + (self.config.units ** self.task.n_inputs) / 100.0 if self.config.partition == "direct" \
-            else 1.0
-        return self.trials * per_step
+        """A relative cost of one run (the method's ``cost``), to start the longest first."""
+        return self.config.cost(self.task, self.trials)
 
 
 @dataclass
@@ -73,19 +70,21 @@ class JobResult:
     wall_seconds: float
 
 
-def compute_runs(task: dict, config: dict, trials: int, seed: int, first: int, count: int
+def compute_runs(task: dict, config: dict, trials: int, seed: int, first: int, count: int, method: str = "hougen"
                  ) -> tuple[np.ndarray, np.ndarray, float]:
     """Runs ``first .. first + count - 1`` of a job, one after another on one thread:
-    ``(success, lengths, seconds)``. Plain arguments (dicts), so a cluster's workers can run it."""
+    ``(success, lengths, seconds)``. Plain arguments (dicts and a method name, :mod:`somrl.peers`),
+    so a cluster's workers can run it."""
+    from somrl.peers import config_from_dict
+
     t = Task.from_dict(task)
-    cfg = LearnerConfig.from_dict(config)
-    p = cfg.kernel_params(t.n_inputs)
-    targs = task_arguments(t, p)
+    cfg = config_from_dict(method, config)
+    prepared = cfg.prepare(t)
     success = np.zeros((count, trials), dtype=np.bool_)
     lengths = np.zeros((count, trials), dtype=np.int64)
     t0 = time.perf_counter()
     for k in range(count):
-        run_one(p, targs, seed, first + k, trials, success[k], lengths[k])
+        cfg.run_one(prepared, seed, first + k, trials, success[k], lengths[k])
     return success, lengths, time.perf_counter() - t0
 
 
@@ -144,19 +143,15 @@ class LocalEngine:
     def run(self, jobs: Sequence[Job], on_job: Callable[[int, JobResult], None] | None = None,
             on_runs: Callable[[int], None] | None = None) -> list[JobResult]:
         acc = _Assembler(jobs, on_job, on_runs)
-        prepared = []
-        for job in acc.jobs:
-            p = job.config.kernel_params(job.task.n_inputs)
-            prepared.append((p, task_arguments(job.task, p)))
+        prepared = [job.config.prepare(job.task) for job in acc.jobs]
         order = sorted(((b, i) for b, job in enumerate(acc.jobs) for i in range(job.runs)),
                        key=lambda bi: -acc.jobs[bi[0]].cost())
 
         def one(b: int, i: int) -> tuple[int, int, float]:
             acc.start(b)
-            p, targs = prepared[b]
             job = acc.jobs[b]
             t0 = time.perf_counter()
-            run_one(p, targs, job.seed, i, job.trials, acc.success[b][i], acc.lengths[b][i])
+            job.config.run_one(prepared[b], job.seed, i, job.trials, acc.success[b][i], acc.lengths[b][i])
             return b, i, time.perf_counter() - t0
 
         with ThreadPoolExecutor(max_workers=max(1, min(self.threads, len(order)))) as pool:
@@ -241,7 +236,8 @@ class DaskEngine:
             job = acc.jobs[b]
             acc.start(b)
             f = self.client.submit(compute_runs, job.task.to_dict(), job.config.to_dict(), job.trials, job.seed,
-                                   first, count, priority=len(pieces) - rank, retries=2, pure=False)
+                                   first, count, job.config.method, priority=len(pieces) - rank, retries=2,
+                                   pure=False)
             futures[f] = (b, first)
         try:
             for f in dask_completed(list(futures)):

@@ -90,6 +90,7 @@ def run_grid(
     last run is in (the store is the only writer), and ``on_cell`` is called; ``on_runs(n)`` gets
     the number of runs finished. An interrupted grid keeps the cells written so far.
     """
+    from somrl.peers import config_from_dict
     from somrl.runner.engines import Job, LocalEngine
 
     todo, reused, damaged = [], [], []
@@ -104,7 +105,7 @@ def run_grid(
         on_damaged(damaged)
     if on_start:
         on_start(todo)
-    jobs = [Job(Task.from_dict(r.task), LearnerConfig.from_dict(r.config), r.runs, r.trials, r.seed) for r in todo]
+    jobs = [Job(Task.from_dict(r.task), config_from_dict(r.method, r.config), r.runs, r.trials, r.seed) for r in todo]
 
     def write(b: int, result) -> None:
         store.write(todo[b], result.success, result.lengths, result.wall_seconds,

@@ -35,6 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from somrl.files import write_atomic
+from somrl.peers import METHODS  # the method names only; no method is imported
 from somrl.thesis import ULTIMATE_TRIALS, ultimate_rates
 
 __all__ = ["ResultStore", "Cell", "CellRequest", "ConfigMismatch", "METHODS", "upgrade"]
@@ -44,8 +45,6 @@ FORMAT_VERSION = 2
 """2: cells keyed by a hash of the whole request (task, method, config, runs, trials, seed).
 1 (somrl 0.1): cells named ``caseN-uUU-vV`` after the grid position; read by :func:`upgrade`."""
 
-METHODS = ("hougen",)
-"""The learning methods a request can name (the thesis's system; other methods later)."""
 
 
 class ConfigMismatch(ValueError):
@@ -92,8 +91,12 @@ class CellRequest:
 
     @property
     def key(self) -> str:
-        """A readable prefix and 12 hex digits of :attr:`digest`: ``small-angles-hougen-v6-u08-3f9a...``."""
-        return f"{self.task.get('name', 'task')}-{self.method}-v{self.version}-u{self.units:02d}-{self.digest[:12]}"
+        """A readable prefix and 12 hex digits of :attr:`digest`: ``small-angles-hougen-v6-u08-3f9a...``
+        (another method: ``small-angles-sarsa-3f9a...``)."""
+        name = self.task.get('name', 'task')
+        if self.method != "hougen":
+            return f"{name}-{self.method}-{self.digest[:12]}"
+        return f"{name}-{self.method}-v{self.version}-u{self.units:02d}-{self.digest[:12]}"
 
     @staticmethod
     def position(key: str) -> tuple[str, int, int] | None:
@@ -155,7 +158,10 @@ class ResultStore:
         if create:
             if self.root.exists() and not self.root.is_dir():
                 raise ValueError(f"out: {self.root} exists and is not a folder")
-            self.cells_dir.mkdir(parents=True, exist_ok=True)
+            try:
+                self.cells_dir.mkdir(parents=True, exist_ok=True)
+            except OSError as e:
+                raise ValueError(f"out: cannot create {self.cells_dir} ({e.strerror})") from None
             for stray in self.cells_dir.glob(".*.tmp"):  # left by a crash mid-write
                 stray.unlink(missing_ok=True)
         elif not self.cells_dir.is_dir():

@@ -1,0 +1,48 @@
+"""The methods somrl compares with Hougen's learning system, on the same tasks and episodes.
+
+* ``boxes``: BOXES (Michie & Chambers, 1968) on the fixed partition (:mod:`somrl.peers.boxes`);
+* ``ase-ace``: the ASE with its adaptive critic (Barto, Sutton & Anderson, 1983) on the same boxes
+  (:mod:`somrl.peers.ase`);
+* ``sarsa``: SARSA(lambda) with tile coding (Sutton & Barto, 2nd ed.; :mod:`somrl.peers.sarsa`);
+* ``dqn``, ``ppo``: stable-baselines3's DQN and PPO on the Gymnasium environment, unchanged (the
+  ``[baselines]`` extra, imported when a run starts; :mod:`somrl.peers.deep`).
+
+The registry names every method with the module and class of its configuration, so the result
+store can check a method's name without importing any method.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+__all__ = ["METHODS", "method_class", "method_config", "config_from_dict"]
+
+_CLASSES = {
+    "hougen": ("somrl.learner.config", "LearnerConfig"),
+    "boxes": ("somrl.peers.boxes", "BoxesConfig"),
+    "ase-ace": ("somrl.peers.ase", "AseAceConfig"),
+    "sarsa": ("somrl.peers.sarsa", "SarsaConfig"),
+    "dqn": ("somrl.peers.deep", "DQNConfig"),
+    "ppo": ("somrl.peers.deep", "PPOConfig"),
+}
+
+METHODS: tuple[str, ...] = tuple(_CLASSES)
+"""Every method's name, as the result store records it."""
+
+
+def method_class(method: str):
+    """The configuration class of ``method``."""
+    if method not in _CLASSES:
+        raise ValueError(f"method: must be one of {', '.join(METHODS)}, got {method!r}")
+    module, name = _CLASSES[method]
+    return getattr(importlib.import_module(module), name)
+
+
+def config_from_dict(method: str, data: dict):
+    """The configuration of ``method`` stored as ``data`` (validated)."""
+    return method_class(method).from_dict(data)
+
+
+def method_config(method: str, **fields):
+    """A configuration of ``method`` with ``fields`` (validated; the defaults for the rest)."""
+    return config_from_dict(method, fields)

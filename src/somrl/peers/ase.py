@@ -1,0 +1,139 @@
+"""ASE/ACE (A. G. Barto, R. S. Sutton and C. W. Anderson, "Neuronlike adaptive elements that can
+solve difficult learning control problems", IEEE Trans. SMC 13(5), 1983) on the fixed boxes.
+
+The associative search element (ASE) chooses the action from its weight in the current box plus
+Gaussian noise; the adaptive critic element (ACE) learns a prediction p of the outcome and turns
+the terminal signal into an internal reinforcement at every step. With x the current box's
+indicator, y = +1 (hard right) or -1 (hard left), and the paper's parameters:
+
+    y(t)    = +1 if w . x(t) + noise(t) >= 0 else -1,  noise ~ N(0, sigma^2)
+    p(t)    = v . x(t)  (0 once the trial has ended)
+    r^(t)   = r(t) + gamma p(t) - p(t - 1)        r = +1 on success, -1 on failure, else 0
+    w      += alpha r^ e,      e <- delta e + (1 - delta) y x
+    v      += beta r^ xbar,    xbar <- lambda xbar + (1 - lambda) x
+
+(alpha = 1000, beta = 0.5, gamma = 0.95, delta = 0.9, lambda = 0.8, sigma = 0.01, as published;
+the paper's task signalled only failure, and here success gives +1.) Every box's traces decay
+on every step, which is the cost the thesis avoided (§6.3.3). The traces are cleared at each
+trial's start; the weights carry over. Each step follows the order of the authors' published
+pole-balancing program: act, update the traces of the current box, step the plant, compute r^
+and update every weight, then decay every trace.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+from numba import njit
+
+from somrl.peers.base import PeerConfig, box_index, check_fraction, check_positive
+from somrl.tasks.episode import advance, begin_random
+from somrl.tasks.kernels import RUNNING, SUCCESS
+
+__all__ = ["AseAceConfig", "run_ase_ace"]
+
+
+@dataclass(frozen=True)
+class AseAceConfig(PeerConfig):
+    """ASE/ACE's parameters (the 1983 paper's values by default).
+
+    Attributes
+    ----------
+    units:
+        Intervals per input (``units ** d`` boxes, version 1's grid).
+    alpha, beta:
+        The ASE's and the ACE's learning rates (1000 and 0.5).
+    gamma:
+        The ACE's discount (0.95).
+    delta, lam:
+        The decay of the ASE's eligibility and of the ACE's trace (0.9 and 0.8).
+    sigma:
+        Standard deviation of the ASE's noise (0.01).
+    learn:
+        False freezes both weight vectors (the "update disabled" control of the tests).
+    """
+
+    method: ClassVar[str] = "ase-ace"
+    label: ClassVar[str] = "ASE/ACE"
+
+    units: int = 6
+    alpha: float = 1000.0
+    beta: float = 0.5
+    gamma: float = 0.95
+    delta: float = 0.9
+    lam: float = 0.8
+    sigma: float = 0.01
+    learn: bool = True
+
+    def __post_init__(self) -> None:
+        check_positive("units", self.units, integer=True)
+        check_positive("alpha", self.alpha, allow_zero=True)
+        check_positive("beta", self.beta, allow_zero=True)
+        check_positive("sigma", self.sigma, allow_zero=True)
+        for name in ("gamma", "delta", "lam"):
+            check_fraction(name, getattr(self, name))
+
+    def prepare(self, task):
+        b = task.input_bounds
+        return task.kernel_params(), b[:, 0].copy(), b[:, 1].copy()
+
+    def run_one(self, prepared, seed: int, run: int, trials: int, success_row, length_row) -> None:
+        from somrl.runner.seeds import generators
+
+        plant, lo, hi = prepared
+        rng_agent, rng_start, rng_sense = generators(seed, run)
+        run_ase_ace(plant, lo, hi, self.units, float(self.alpha), float(self.beta), float(self.gamma),
+                    float(self.delta), float(self.lam), float(self.sigma), bool(self.learn), rng_agent, rng_start,
+                    rng_sense, trials, success_row, length_row)
+
+
+@njit(cache=True, nogil=True)
+def run_ase_ace(plant, lo, hi, eta, alpha, beta, gamma, delta, lam, sigma, learn, rng_agent, rng_start, rng_sense,
+                trials, success_out, length_out):
+    """``trials`` trials of ASE/ACE on ``plant`` (see the module docstring)."""
+    tp, lengths, start_lo, start_hi = plant
+    d = start_lo.shape[0] - 1
+    nb = eta ** d
+    w = np.zeros(nb)
+    v = np.zeros(nb)
+    e = np.zeros(nb)
+    xbar = np.zeros(nb)
+    state = np.zeros(lengths.shape[0] + 2)
+    true_inputs = np.zeros(d)
+    inputs = np.zeros(d)
+    values = np.zeros(d + 1)
+    mem = np.zeros(d)
+    for trial in range(trials):
+        begin_random(tp, lengths, start_lo, start_hi, rng_start, values, state, true_inputs, inputs, mem, rng_sense)
+        e[:] = 0.0
+        xbar[:] = 0.0
+        b = box_index(inputs, lo, hi, eta)
+        p_old = v[b]
+        t = 0
+        status = RUNNING
+        while status == RUNNING:
+            y = 1.0 if w[b] + sigma * rng_agent.standard_normal() >= 0.0 else -1.0
+            e[b] += (1.0 - delta) * y
+            xbar[b] += 1.0 - lam
+            t += 1
+            status = advance(tp, lengths, state, true_inputs, inputs, mem, 1 if y > 0 else 0, t, rng_sense)
+            if status == RUNNING:
+                r = 0.0
+                b = box_index(inputs, lo, hi, eta)
+                p = v[b]
+            else:
+                r = 1.0 if status == SUCCESS else -1.0
+                p = 0.0
+            rhat = r + gamma * p - p_old
+            if learn:
+                for i in range(nb):
+                    w[i] += alpha * rhat * e[i]
+                    v[i] += beta * rhat * xbar[i]
+            for i in range(nb):
+                e[i] *= delta
+                xbar[i] *= lam
+            p_old = p
+        success_out[trial] = status == SUCCESS
+        length_out[trial] = t

@@ -1,0 +1,83 @@
+"""What every method of the comparison shares: its configuration's protocol, the fixed boxes, and
+the per-run streams.
+
+A method is a frozen dataclass of its parameters (``to_dict``/``from_dict``, the result store's
+``config``) with a class attribute ``method`` (the store's method name) and two functions the
+engines call (:mod:`somrl.runner.engines`): ``prepare(task)`` once per batch, and
+``run_one(prepared, seed, run, trials, success_row, length_row)`` for run ``run``. Every method sees
+the same episodes as Hougen's learner: the task's compiled episode (:mod:`somrl.tasks.episode`),
+and the start and noise streams of :func:`somrl.runner.seeds.generators`, so run ``i`` of every
+method starts its trials from the same states. The method's own draws (exploration, initial
+weights) come from the run's first stream, the learner's.
+
+Every method is told only the trial's outcome: +1 on success, -1 on failure, and nothing before.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import ClassVar
+
+import numpy as np
+from numba import njit
+
+from somrl.fields import check_fields
+
+__all__ = ["PeerConfig", "box_index", "check_positive", "check_fraction"]
+
+
+def check_positive(name: str, value, integer: bool = False, allow_zero: bool = False) -> None:
+    ok_type = isinstance(value, (int, np.integer)) if integer else isinstance(value, (int, float, np.number))
+    lo_ok = (value >= 0) if allow_zero else (value > 0)
+    if isinstance(value, bool) or not ok_type or not math.isfinite(value) or not lo_ok:
+        kind = "an integer" if integer else "a number"
+        raise ValueError(f"{name}: must be {kind} {'>= 0' if allow_zero else '> 0'}, got {value!r}")
+
+
+def check_fraction(name: str, value, closed_top: bool = True) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.number)) or not math.isfinite(value) \
+            or value < 0 or value > 1 or (not closed_top and value == 1):
+        raise ValueError(f"{name}: must be a number in [0, 1{']' if closed_top else ')'}, got {value!r}")
+
+
+class PeerConfig:
+    """The protocol of a comparison method's configuration (a frozen dataclass mixes it in)."""
+
+    method: ClassVar[str] = ""
+    label: ClassVar[str] = ""
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict):
+        return cls(**check_fields(cls, data, "config"))
+
+    def replace(self, **changes):
+        return dataclasses.replace(self, **changes)
+
+    def cost(self, task, trials: int) -> float:
+        """A relative cost of one run (the engines start the dearest first)."""
+        return float(trials)
+
+    def describe(self) -> str:
+        """One line: the method and its parameters."""
+        fields = ", ".join(f"{k}={v}" for k, v in self.to_dict().items())
+        return f"{self.label} ({fields})"
+
+
+@njit(cache=True, inline="always")
+def box_index(x: np.ndarray, lo: np.ndarray, hi: np.ndarray, eta: int) -> int:
+    """The box of ``x`` in the fixed partition of ``eta`` equal intervals per input between ``lo``
+    and ``hi`` (version 1's boxes, §4.1.1), flat, first input most significant; inputs beyond a
+    bound fall in the end interval."""
+    b = 0
+    for i in range(x.shape[0]):
+        j = int(math.floor((x[i] - lo[i]) / (hi[i] - lo[i]) * eta))
+        if j < 0:
+            j = 0
+        elif j >= eta:
+            j = eta - 1
+        b = b * eta + j
+    return b

@@ -1,0 +1,163 @@
+"""stable-baselines3's DQN and PPO on the Gymnasium environment, unchanged (the ``[baselines]`` extra).
+
+A run trains one model on ``somrl/TruckBacking-v0`` for the task and counts its training episodes
+as trials. The outcome of each episode is recorded while the model learns, which is what the
+tables record for every other method: success during learning, trial by trial. Training stops
+after ``trials`` episodes (a callback; SB3 itself counts steps). The environment is seeded with the
+run's start seed (:func:`somrl.runner.seeds.run_seeds`), so its trials start where every other
+method's run ``i`` starts. The model is seeded with the run's learner seed, and torch is held to one
+thread, so a run repeats bitwise on the same machine.
+
+The reward is the environment's: +1 on success, -1 on failure, 0 on every other step, the
+terminal-only signal every method gets. The observations are the angles in radians.
+
+``hyperparameters`` go to the SB3 constructor as they are; ``{}`` is SB3's defaults. SB3 trains
+for a number of steps, and its schedules (DQN's exploration, for one) run over that number, so a
+run plans for ``steps_per_trial`` steps per episode (ours: 300, about a trial's length on the
+one-trailer tasks once it backs well), then goes on in quarters of that until its episodes are done. ``policy``
+may be ``"stub"``: a two-parameter policy of our own with no torch. It drives the same code path
+(the episode counting, the seeding, the result rows) so that the tests run without the extra, but
+it is not a peer and never appears in a comparison table.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import ClassVar
+
+import numpy as np
+
+from somrl.peers.base import PeerConfig, check_positive
+
+__all__ = ["DQNConfig", "PPOConfig", "baselines_available"]
+
+
+def baselines_available() -> bool:
+    """Whether stable-baselines3 (the ``[baselines]`` extra) can be imported."""
+    import importlib.util
+
+    return importlib.util.find_spec("stable_baselines3") is not None
+
+
+@dataclass(frozen=True)
+class _DeepConfig(PeerConfig):
+    policy: str = "MlpPolicy"
+    hyperparameters: dict = field(default_factory=dict)
+    steps_per_trial: int = 300
+    learn: bool = True
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.policy, str) or not self.policy:
+            raise ValueError(f"policy: must be an SB3 policy name or 'stub', got {self.policy!r}")
+        if not isinstance(self.hyperparameters, dict):
+            raise ValueError(f"hyperparameters: must be a mapping of {self.label} arguments, got "
+                             f"{type(self.hyperparameters).__name__}")
+        check_positive("steps_per_trial", self.steps_per_trial, integer=True)
+        for key in ("env", "policy", "seed", "device", "verbose"):
+            if key in self.hyperparameters:
+                raise ValueError(f"hyperparameters: {key!r} is set by somrl, not a hyperparameter")
+
+    def cost(self, task, trials: int) -> float:
+        return 1000.0 * trials  # a network step costs about a thousand of the compiled learners' steps
+
+    def prepare(self, task):
+        return task
+
+    def run_one(self, prepared, seed: int, run: int, trials: int, success_row, length_row) -> None:
+        from somrl.runner.seeds import run_seeds
+
+        agent_seed, env_seed = run_seeds(seed, run)
+        if self.policy == "stub":
+            _run_stub(prepared, agent_seed, env_seed, trials, self.learn, success_row, length_row)
+        else:
+            _run_sb3(self, prepared, agent_seed, env_seed, trials, success_row, length_row)
+
+
+@dataclass(frozen=True)
+class DQNConfig(_DeepConfig):
+    """stable-baselines3's DQN. ``hyperparameters``: arguments of ``stable_baselines3.DQN``."""
+
+    method: ClassVar[str] = "dqn"
+    label: ClassVar[str] = "DQN (SB3)"
+
+
+@dataclass(frozen=True)
+class PPOConfig(_DeepConfig):
+    """stable-baselines3's PPO. ``hyperparameters``: arguments of ``stable_baselines3.PPO``."""
+
+    method: ClassVar[str] = "ppo"
+    label: ClassVar[str] = "PPO (SB3)"
+
+
+def _make_env(task):
+    import gymnasium as gym
+
+    import somrl  # noqa: F401  (registers the env)
+
+    return gym.make("somrl/TruckBacking-v0", task=task)
+
+
+def _run_sb3(config: _DeepConfig, task, agent_seed: int, env_seed: int, trials: int, success_row, length_row) -> None:
+    try:
+        import torch
+        from stable_baselines3 import DQN, PPO
+        from stable_baselines3.common.callbacks import BaseCallback
+    except ImportError:
+        raise ValueError(f"method: {config.method} needs stable-baselines3; install the baselines extra: "
+                         f"pip install 'somrl[baselines]'") from None
+
+    class _Episodes(BaseCallback):
+        """Records each finished training episode and stops after ``trials``."""
+
+        def __init__(self) -> None:
+            super().__init__()
+            self.done = 0
+
+        def _on_step(self) -> bool:
+            for d, info in zip(self.locals["dones"], self.locals["infos"]):
+                if d and self.done < trials:
+                    success_row[self.done] = bool(info.get("is_success", False))
+                    length_row[self.done] = int(info.get("t", 0))
+                    self.done += 1
+            return self.done < trials
+
+    torch.set_num_threads(1)
+    cls = DQN if config.method == "dqn" else PPO
+    model = cls(config.policy, _make_env(task), seed=agent_seed, device="cpu", verbose=0,
+                **config.hyperparameters)
+    model.get_env().seed(env_seed)  # the run's start stream, not one derived from the model's seed
+    if not config.learn:  # the "update disabled" control: act, never train
+        model.learning_rate = 0.0
+        model.lr_schedule = lambda _: 0.0
+    callback = _Episodes()
+    # SB3 schedules (DQN's exploration, any decaying rate) run over total_timesteps: plan for
+    # ``steps_per_trial`` steps per episode, then go on, in quarters, until the episodes are done
+    model.learn(total_timesteps=trials * config.steps_per_trial, callback=callback)
+    while callback.done < trials:
+        model.learn(total_timesteps=max(1, trials * config.steps_per_trial // 4), callback=callback,
+                    reset_num_timesteps=False)
+
+
+def _run_stub(task, agent_seed: int, env_seed: int, trials: int, learn: bool, success_row, length_row) -> None:
+    """A logistic policy on the goal angle, trained by a REINFORCE step at each episode's end:
+    the deep path's bookkeeping without torch (see the module docstring)."""
+    rng = np.random.default_rng(agent_seed)
+    env = _make_env(task)
+    theta = np.zeros(2)
+    obs, _ = env.reset(seed=env_seed)
+    for k in range(trials):
+        grads = np.zeros(2)
+        while True:
+            x = np.array([obs[-1] / 0.25, 1.0])  # the goal angle, about 1 at 15 deg
+            p_right = 1.0 / (1.0 + math.exp(-max(-30.0, min(30.0, float(theta @ x)))))
+            a = int(rng.random() < p_right)
+            grads += (a - p_right) * x
+            obs, reward, terminated, truncated, info = env.step(a)
+            if terminated or truncated:
+                break
+        success_row[k] = bool(info["is_success"])
+        length_row[k] = int(info["t"])
+        if learn:
+            theta += 0.5 * reward * grads / math.sqrt(info["t"])
+        obs, _ = env.reset()
