@@ -685,7 +685,7 @@ def _noise(items: list[str] | None, off: bool):
     return (NO_NOISE if off else ROBOT_NOISE).replace(**changes)
 
 
-def _with_robot_store(out: str, threads, engine: str, scheduler, no_progress: bool, what: str, compute):
+def _with_store(out: str, threads, engine: str, scheduler, no_progress: bool, what: str, compute):
     """Run ``compute(store=, threads=, engine=, progress=)`` on the engine asked for, its batches
     kept as cells of the result store ``out/store`` (an interrupted run resumes)."""
     from pathlib import Path
@@ -768,7 +768,7 @@ def robot_experiment_command(
     nz = _noise(noise, no_noise)
     check_run_arguments(runs=sim_runs, trials=sim_trials)
     RobotExperiment.check_trials(150 if trials is None else trials, sim_trials)
-    exp = _with_robot_store(out, threads, engine, scheduler, no_progress, "robot experiment", lambda **kw: robot_experiment(
+    exp = _with_store(out, threads, engine, scheduler, no_progress, "robot experiment", lambda **kw: robot_experiment(
         versions, runs, units, seed, nz, trials, sim_runs, sim_trials, fields, check_memory=not no_memory_check, **kw))
     paths = exp.write(out, fmt)
     summary = exp.summary()
@@ -824,10 +824,75 @@ def robot_sensitivity_command(
         if s not in NOISE_SOURCES:
             raise ValueError(f"source: must be one of {', '.join(NOISE_SOURCES)}, got {s!r}")
     sensitivity_magnitudes(sources, level_list)  # every magnitude checked before anything is written
-    result = _with_robot_store(out, threads, engine, scheduler, no_progress, "noise sensitivity",
+    result = _with_store(out, threads, engine, scheduler, no_progress, "noise sensitivity",
                                lambda **kw: noise_sensitivity(versions, sources, level_list, runs, trials, units, seed,
                                                               fields, check_memory=not no_memory_check, **kw))
     for p in result.write(out, fmt):
+        typer.echo(str(p))
+
+
+@app.command()
+def compare(
+    task: str = typer.Option("large-angles", "--task", help="Task name (see `somrl tasks`)."),
+    runs: int = typer.Option(30, "--runs", help="Runs per method."),
+    methods: str = typer.Option(",".join(("v2", "v6", "boxes", "ase-ace", "sarsa", "dqn", "ppo")), "--methods",
+                                help="Comma-separated: v1-v6 (Hougen's versions at the thesis's best size), boxes, "
+                                     "ase-ace, sarsa, dqn, ppo (dqn and ppo need the [baselines] extra)."),
+    budget: list[str] = typer.Option(None, "--budget", metavar="N|METHOD=N",
+                                     help="Trials per run: N for every method, or METHOD=N (repeatable) "
+                                          "[default: the task's trials]."),
+    seed: int = typer.Option(0, "--seed", help="Seed (run i of every method starts from the same states)."),
+    out: str = typer.Option("comparison", "--out", help="Output folder (created; re-running resumes)."),
+    fmt: str = typer.Option("png", "--format", help="Figure format: png, svg or pdf."),
+    threads: int = typer.Option(None, "--threads", help="Worker threads [default: all cores]."),
+    engine: str = typer.Option("local", "--engine", help="local or dask (the [cluster] extra)."),
+    scheduler: str = typer.Option(None, "--scheduler", help="With --engine dask: the scheduler's address."),
+    no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
+    as_json: bool = typer.Option(False, "--json", help="Print the table as one JSON object."),
+) -> None:
+    """Learning speed from a bare success/failure signal: Hougen's versions against BOXES, ASE/ACE, SARSA(λ), DQN, PPO."""
+    _fast_kernel_start()
+    from somrl.plots import FORMATS
+    from somrl.runner.batch import check_count, check_run_arguments
+    from somrl.runner.compare import COMPARE_METHODS, compare as run_compare
+
+    t = _task(task)
+    if fmt not in FORMATS:
+        raise ValueError(f"format: must be one of {', '.join(FORMATS)}, got {fmt!r}")
+    names = [m.strip() for m in methods.split(",") if m.strip()]
+    for m in names:
+        if m not in COMPARE_METHODS:
+            raise ValueError(f"methods: must be among {', '.join(COMPARE_METHODS)}, got {m!r}")
+    if not names:
+        raise ValueError(f"methods: give at least one of {', '.join(COMPARE_METHODS)}")
+    budgets: dict[str, int] = {}
+    for item in budget or []:
+        key, sep, raw = item.rpartition("=")
+        try:
+            n = int(raw)
+        except ValueError:
+            raise ValueError(f"budget: expected N or METHOD=N with N a whole number of trials, got {item!r}") from None
+        check_count("budget", n)
+        for m in ([key] if sep else names):
+            if m not in names:
+                raise ValueError(f"budget: {m!r} is not among the methods compared ({', '.join(names)})")
+            budgets[m] = n
+    check_run_arguments(runs=runs, seed=seed)
+    if any(m in ("dqn", "ppo") for m in names):
+        from somrl.peers.deep import baselines_available
+
+        if not baselines_available():
+            raise ValueError("methods: dqn and ppo need stable-baselines3; install the baselines extra "
+                             "(pip install 'somrl[baselines]') or leave them out of --methods")
+    result = _with_store(out, threads, engine, scheduler, no_progress, f"compare on {t.name}",
+                               lambda **kw: run_compare(t, names, runs, budgets, seed, **kw))
+    paths = result.write(out, fmt)
+    if as_json:
+        typer.echo(json.dumps(_tidy({"task": t.name, "runs": runs, "methods": {
+            n: result.summaries[n].to_dict() for n in names}, "files": [str(p) for p in paths]})))
+        return
+    typer.echo(result.table_markdown())
+    for p in paths:
         typer.echo(str(p))
 
 

@@ -1,18 +1,24 @@
 """BOXES (D. Michie and R. A. Chambers, "BOXES: An experiment in adaptive control", Machine
 Intelligence 2, 1968) on the fixed partition.
 
-Each box keeps, for each action, a decayed count of its uses and a decayed measure of how the
-trials that used it went; it takes the action of higher merit. In the original, the measure is
-the "life" after a use, the time until the pole fell, because the task was to avoid failure. Here
-a trial ends in success or failure, so the measure is the trial's outcome. The merit of action a in
-a box is the estimated probability of success after using it, shrunk towards the global success
-rate by a trust weight K (the original's "target" and K, ours here):
+Each box keeps, for each action, a decayed count of its uses N and a decayed sum V of the values
+of those uses; it takes the action of higher merit, the mean value shrunk towards the global mean
+by a trust weight K (the original's "target" and K):
 
-    merit(a) = (S_a + K * target) / (N_a + K),   target = S_global / N_global
+    merit(a) = (V_a + K * target) / (N_a + K),   target = V_global / N_global
 
-After each trial every count decays by ``dk``, as in the original's ageing, and then each box-action
-used u times during the trial adds u to N and u * success to S. Every decision counts as a use.
-Ties (an untried box) are broken by the run's learner stream.
+What a use is worth (``merit``):
+
+* ``"life"``, the original's measure: the time from the use to the end of the trial, the
+  "life" that followed it, because the original task was to put off failure. A successful trial is
+  worth ``success_life`` steps for every use (ours: 1000, longer than the tasks' trials), and the
+  global value is the trial's length, or ``success_life``;
+* ``"outcome"``: 1 for a use in a successful trial, 0 in a failed one, so the merit is an estimate of
+  the chance of success after the action. A run learns nothing until its first success.
+
+After each trial every count and sum decays by ``dk``, as in the original's ageing, and then the
+trial's uses are added. Every decision counts as a use. Ties (an untried box) are broken by the
+run's learner stream.
 """
 
 from __future__ import annotations
@@ -42,6 +48,8 @@ class BoxesConfig(PeerConfig):
         K, the weight of the global success rate in each box's merit (ours: 5 uses).
     decay:
         dk, the ageing of every count after each trial (ours: 0.99).
+    merit, success_life:
+        What a use is worth (see the module docstring): ``"life"`` (default) or ``"outcome"``.
     learn:
         False freezes the counts (the "update disabled" control of the tests).
     """
@@ -52,9 +60,14 @@ class BoxesConfig(PeerConfig):
     units: int = 6
     trust: float = 5.0
     decay: float = 0.99
+    merit: str = "life"
+    success_life: float = 1000.0
     learn: bool = True
 
     def __post_init__(self) -> None:
+        if self.merit not in ("life", "outcome"):
+            raise ValueError(f"merit: must be 'life' or 'outcome', got {self.merit!r}")
+        check_positive("success_life", self.success_life)
         check_positive("units", self.units, integer=True)
         check_positive("trust", self.trust)
         check_fraction("decay", self.decay)
@@ -68,20 +81,22 @@ class BoxesConfig(PeerConfig):
 
         plant, lo, hi = prepared
         rng_agent, rng_start, rng_sense = generators(seed, run)
-        run_boxes(plant, lo, hi, self.units, float(self.trust), float(self.decay), bool(self.learn), rng_agent,
-                  rng_start, rng_sense, trials, success_row, length_row)
+        run_boxes(plant, lo, hi, self.units, float(self.trust), float(self.decay), self.merit == "life",
+                  float(self.success_life), bool(self.learn), rng_agent, rng_start, rng_sense, trials, success_row,
+                  length_row)
 
 
 @njit(cache=True, nogil=True)
-def run_boxes(plant, lo, hi, eta, trust, dk, learn, rng_agent, rng_start, rng_sense, trials, success_out,
-              length_out):
+def run_boxes(plant, lo, hi, eta, trust, dk, life, success_life, learn, rng_agent, rng_start, rng_sense, trials,
+              success_out, length_out):
     """``trials`` trials of BOXES on ``plant`` (see the module docstring)."""
     tp, lengths, start_lo, start_hi = plant
     d = start_lo.shape[0] - 1
     nb = eta ** d
     uses_n = np.zeros((nb, 2))
-    uses_s = np.zeros((nb, 2))
+    uses_v = np.zeros((nb, 2))
     used = np.zeros((nb, 2))
+    used_t = np.zeros((nb, 2))  # the sum of the steps at which each box-action was used this trial
     g_n = 0.0
     g_s = 0.0
     state = np.zeros(lengths.shape[0] + 2)
@@ -92,13 +107,14 @@ def run_boxes(plant, lo, hi, eta, trust, dk, learn, rng_agent, rng_start, rng_se
     for trial in range(trials):
         begin_random(tp, lengths, start_lo, start_hi, rng_start, values, state, true_inputs, inputs, mem, rng_sense)
         used[:] = 0.0
-        target = g_s / g_n if g_n > 0 else 0.5
+        used_t[:] = 0.0
+        target = g_s / g_n if g_n > 0 else 0.0
         t = 0
         status = RUNNING
         while status == RUNNING:
             b = box_index(inputs, lo, hi, eta)
-            m0 = (uses_s[b, 0] + trust * target) / (uses_n[b, 0] + trust)
-            m1 = (uses_s[b, 1] + trust * target) / (uses_n[b, 1] + trust)
+            m0 = (uses_v[b, 0] + trust * target) / (uses_n[b, 0] + trust)
+            m1 = (uses_v[b, 1] + trust * target) / (uses_n[b, 1] + trust)
             if m1 > m0:
                 a = 1
             elif m0 > m1:
@@ -106,16 +122,20 @@ def run_boxes(plant, lo, hi, eta, trust, dk, learn, rng_agent, rng_start, rng_se
             else:
                 a = 1 if rng_agent.random() < 0.5 else 0
             used[b, a] += 1.0
+            used_t[b, a] += t
             t += 1
             status = advance(tp, lengths, state, true_inputs, inputs, mem, a, t, rng_sense)
         ok = status == SUCCESS
         success_out[trial] = ok
         length_out[trial] = t
         if learn:
-            s = 1.0 if ok else 0.0
             for b in range(nb):
                 for a in range(2):
+                    if life:  # each use at step k (0-based) was followed by t - k steps, or a success
+                        value = used[b, a] * success_life if ok else used[b, a] * t - used_t[b, a]
+                    else:
+                        value = used[b, a] if ok else 0.0
                     uses_n[b, a] = dk * uses_n[b, a] + used[b, a]
-                    uses_s[b, a] = dk * uses_s[b, a] + used[b, a] * s
+                    uses_v[b, a] = dk * uses_v[b, a] + value
             g_n = dk * g_n + 1.0
-            g_s = dk * g_s + s
+            g_s = dk * g_s + ((success_life if ok else t) if life else (1.0 if ok else 0.0))

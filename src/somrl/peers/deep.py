@@ -1,7 +1,7 @@
 """stable-baselines3's DQN and PPO on the Gymnasium environment, unchanged (the ``[baselines]`` extra).
 
-A run trains one model on ``somrl/TruckBacking-v0`` for the task and counts its training episodes
-as trials. The outcome of each episode is recorded while the model learns, which is what the
+A run trains one model on ``somrl/TruckBacking-v0`` for the task, in a process of its own, and
+counts its training episodes as trials. The outcome of each episode is recorded while the model learns, which is what the
 tables record for every other method: success during learning, trial by trial. Training stops
 after ``trials`` episodes (a callback; SB3 itself counts steps). The environment is seeded with the
 run's start seed (:func:`somrl.runner.seeds.run_seeds`), so its trials start where every other
@@ -70,8 +70,25 @@ class _DeepConfig(PeerConfig):
         agent_seed, env_seed = run_seeds(seed, run)
         if self.policy == "stub":
             _run_stub(prepared, agent_seed, env_seed, trials, self.learn, success_row, length_row)
+            return
+        if not baselines_available():
+            raise ValueError(f"method: {self.method} needs stable-baselines3; install the baselines extra: "
+                             f"pip install 'somrl[baselines]'")
+        args = (self.method, self.to_dict(), prepared.to_dict(), agent_seed, env_seed, trials)
+        import multiprocessing
+
+        if multiprocessing.current_process().daemon:  # a Dask worker's process: one task at a time already
+            success, lengths = _sb3_run(*args)
         else:
-            _run_sb3(self, prepared, agent_seed, env_seed, trials, success_row, length_row)
+            # SB3 seeds torch's, numpy's and Python's global generators, so two models trained side by
+            # side in one process (the engines' threads) would draw from each other's streams: each run
+            # gets a process of its own, which also lets runs use every core
+            from concurrent.futures import ProcessPoolExecutor
+
+            with ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn")) as pool:
+                success, lengths = pool.submit(_sb3_run, *args).result()
+        success_row[:] = success
+        length_row[:] = lengths
 
 
 @dataclass(frozen=True)
@@ -98,14 +115,21 @@ def _make_env(task):
     return gym.make("somrl/TruckBacking-v0", task=task)
 
 
+def _sb3_run(method: str, config: dict, task: dict, agent_seed: int, env_seed: int, trials: int):
+    """One SB3 run from plain arguments (a fresh process runs it): ``(success, lengths)``."""
+    from somrl.peers import config_from_dict
+    from somrl.tasks import Task
+
+    success = np.zeros(trials, dtype=np.bool_)
+    lengths = np.zeros(trials, dtype=np.int64)
+    _run_sb3(config_from_dict(method, config), Task.from_dict(task), agent_seed, env_seed, trials, success, lengths)
+    return success, lengths
+
+
 def _run_sb3(config: _DeepConfig, task, agent_seed: int, env_seed: int, trials: int, success_row, length_row) -> None:
-    try:
-        import torch
-        from stable_baselines3 import DQN, PPO
-        from stable_baselines3.common.callbacks import BaseCallback
-    except ImportError:
-        raise ValueError(f"method: {config.method} needs stable-baselines3; install the baselines extra: "
-                         f"pip install 'somrl[baselines]'") from None
+    import torch
+    from stable_baselines3 import DQN, PPO
+    from stable_baselines3.common.callbacks import BaseCallback
 
     class _Episodes(BaseCallback):
         """Records each finished training episode and stops after ``trials``."""
@@ -159,5 +183,5 @@ def _run_stub(task, agent_seed: int, env_seed: int, trials: int, learn: bool, su
         success_row[k] = bool(info["is_success"])
         length_row[k] = int(info["t"])
         if learn:
-            theta += 0.5 * reward * grads / math.sqrt(info["t"])
+            theta += 2.0 * reward * grads / math.sqrt(info["t"])
         obs, _ = env.reset()

@@ -11,7 +11,7 @@ from somrl.stats import bootstrap_interval
 from somrl.thesis import CASE_NAMES, VERSION_NAMES, thesis_values, ultimate_rates
 
 __all__ = ["learning_curve_pages", "six_panel_page", "single_curve_figure", "bootstrap_band", "robot_run_figure",
-           "robot_experiment_figure", "sensitivity_figure", "sizes_figure"]
+           "robot_experiment_figure", "sensitivity_figure", "comparison_figure", "sizes_figure"]
 
 LAYOUT = {1: (0, 0), 2: (0, 1), 3: (1, 0), 4: (1, 1), 5: (2, 0), 6: (2, 1)}  # Table 5.1
 NAMES = VERSION_NAMES
@@ -251,4 +251,30 @@ def sizes_figure(summary: dict, case: int, path: Path, thesis: dict | None = Non
     fig.suptitle(f"Case {case} ({CASE_NAMES.get(case, '')}): ultimate success rate by size "
                  "(last 50 trials, mean over runs; band: 95 % bootstrap interval)", fontsize=10)
     fig.tight_layout(rect=(0, 0, 1, 0.96))
+    return save_figure(fig, path)
+
+
+def comparison_figure(curves: dict[str, np.ndarray], path: Path, title: str = "", threshold: float = 80.0,
+                      log_x: bool = False) -> Path:
+    """Success rate over the last 50 trials against trial, mean over runs, one line per method
+    (``curves[label]``), with the 80 % threshold dashed."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(7.0, 4.2), dpi=100)
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot(1, 1, 1)
+    for label, y in curves.items():
+        y = np.asarray(y, dtype=np.float64)
+        ax.plot(np.arange(1, y.size + 1), y, lw=1.2, label=label)
+    ax.axhline(threshold, color="#c0392b", lw=0.8, ls="--")
+    if log_x:
+        ax.set_xscale("log")
+    ax.set_ylim(-2, 102)
+    ax.set_xlabel("trial")
+    ax.set_ylabel("success rate, last 50 trials (%)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="lower right")
+    ax.set_title(title, fontsize=9)
+    fig.tight_layout()
     return save_figure(fig, path)

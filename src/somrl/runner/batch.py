@@ -101,6 +101,7 @@ class BatchResult:
     success: np.ndarray
     lengths: np.ndarray
     first_system: SystemArrays | None = None
+    compute_seconds: float | None = None  # the runs' compute time, summed (from an engine or a store)
 
     @property
     def runs(self) -> int:
@@ -276,4 +277,5 @@ def run_many(
         check_run_arguments(runs=runs, trials=trials)
     jobs = [Job.make(task, config, runs, trials, seed) for task, config, runs, trials, seed in batches]
     results = (engine or LocalEngine(threads)).run(jobs, on_runs=progress)
-    return [BatchResult(job.task.name, job.config, job.seed, r.success, r.lengths) for job, r in zip(jobs, results)]
+    return [BatchResult(job.task.name, job.config, job.seed, r.success, r.lengths, compute_seconds=r.compute_seconds)
+            for job, r in zip(jobs, results)]

@@ -1,15 +1,17 @@
-"""The Chapter 5 experiment grid (§5.1): cases x units per dimension x versions."""
+"""The Chapter 5 experiment grid (§5.1): cases x units per dimension x versions; and any list of
+batches computed through a result store (:func:`compute_batches`)."""
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 
 from somrl.learner.config import LearnerConfig, checked_overrides
+from somrl.runner.batch import BatchResult
 from somrl.store.store import CellRequest, ResultStore
 from somrl.tasks.tasks import Task, get_task
 from somrl.thesis import CASE_TASKS
 
-__all__ = ["CASE_TASKS", "grid_requests", "run_grid", "parse_int_set"]
+__all__ = ["CASE_TASKS", "grid_requests", "run_grid", "parse_int_set", "compute_batches"]
 
 """Case numbers of Tables 5.2-5.4 and their tasks (§5.1.1-5.1.3)."""
 
@@ -116,3 +118,25 @@ def run_grid(
     if jobs:
         (engine or LocalEngine(threads)).run(jobs, on_job=write, on_runs=on_runs)
     return [r.key for r in todo], [r.key for r in reused]
+
+
+def compute_batches(batches: Sequence[tuple], store: ResultStore | None = None, threads: int | None = None,
+                    progress: Callable[[int], None] | None = None, engine=None) -> list[BatchResult]:
+    """The batches ``(task, config, runs, trials, seed)`` of any method (:mod:`somrl.peers`) on one
+    engine (:func:`somrl.runner.batch.run_many`), or, with a ``store``, as cells of it: the cells it
+    holds are reused, the others computed and written, so an interrupted caller resumes. Each
+    result's ``compute_seconds`` is its runs' compute time, summed, when known."""
+    from somrl.runner.batch import run_many
+
+    if store is None:
+        return run_many(list(batches), threads=threads, progress=progress, engine=engine)
+    requests = [CellRequest(task.to_dict(), config.to_dict(), int(runs), task.trials if trials is None else int(trials),
+                            int(seed), config.method) for task, config, runs, trials, seed in
+                ((get_task(b[0]), *b[1:]) for b in batches)]
+    run_grid(store, requests, threads=threads, on_runs=progress, engine=engine)
+    out = []
+    for (task, config, _, _, seed), req in zip(batches, requests):
+        cell = store.read(req)
+        out.append(BatchResult(get_task(task).name, config, int(seed), cell.success, cell.lengths,
+                               compute_seconds=cell.meta.get("compute_seconds")))
+    return out

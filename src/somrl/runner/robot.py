@@ -32,7 +32,8 @@ import numpy as np
 
 from somrl.learner.config import LearnerConfig
 from somrl.learner.memory import HANDYBOARD_VERSIONS, ROBOT_SET, memory_check
-from somrl.runner.batch import BatchResult, run_many
+from somrl.runner.batch import BatchResult
+from somrl.runner.grid import compute_batches
 from somrl.tasks import NO_NOISE, NOISE_SOURCES, NOISE_UNITS, REFERENCE, ROBOT_NOISE, Noise, Task, get_task, robot
 from somrl.thesis import ultimate_rates
 
@@ -48,21 +49,6 @@ SIM_RUNS, SIM_TRIALS = 100, 500
 LEVELS = (0.0, 1.0, 2.0, 4.0, 8.0)
 """The sensitivity's magnitudes, as multiples of each source's reference magnitude
 (:data:`somrl.tasks.noise.REFERENCE`: its robot default, or one A/D count for the quantisation)."""
-
-
-def _results(batches: list[tuple], store, threads, progress, engine) -> list[BatchResult]:
-    """The batches ``(task, config, runs, trials, seed)`` computed on one engine (:func:`run_many`),
-    or, with a ``store``, as cells of it: those it holds are reused, the others computed and written."""
-    if store is None:
-        return run_many(batches, threads=threads, progress=progress, engine=engine)
-    from somrl.runner.grid import run_grid
-    from somrl.store import CellRequest
-
-    requests = [CellRequest(task.to_dict(), config.to_dict(), int(runs), task.trials if trials is None else int(trials),
-                            int(seed)) for task, config, runs, trials, seed in batches]
-    run_grid(store, requests, threads=threads, on_runs=progress, engine=engine)
-    return [BatchResult(task.name, config, int(seed), cell.success, cell.lengths)
-            for (task, config, _, _, seed), cell in zip(batches, (store.read(r) for r in requests))]
 
 
 def robot_config(version: int, units: int = ROBOT_UNITS, check_memory: bool = True, **fields) -> LearnerConfig:
@@ -183,7 +169,7 @@ def robot_experiment(versions: Sequence[int] = ROBOT_VERSIONS, runs: int = 3, un
     background = get_task("small-angles")
     batches = [(task, configs[v], runs, trials, seed) for v in versions] + \
               [(background, configs[v], sim_runs, sim_trials, seed) for v in versions]
-    results = _results(batches, store, threads, progress, engine)
+    results = compute_batches(batches, store, threads, progress, engine)
     n = len(versions)
     return RobotExperiment(task, background, configs, dict(zip(versions, results[:n])),
                            dict(zip(versions, results[n:])), int(seed))
@@ -268,8 +254,8 @@ def noise_sensitivity(versions: Sequence[int] = ROBOT_VERSIONS, sources: Sequenc
         for m in mags:
             noises[NO_NOISE.replace(**{s: float(m)})] = None  # level 0 (every source off) once
     keys = [(nz, v) for nz in noises for v in versions]
-    results = _results([(robot(nz), configs[v], runs, trials, seed) for nz, v in keys], store, threads, progress,
-                       engine)
+    results = compute_batches([(robot(nz), configs[v], runs, trials, seed) for nz, v in keys], store, threads,
+                              progress, engine)
     by = dict(zip(keys, results))
     out = Sensitivity(versions, magnitudes, runs=runs, trials=trials, seed=seed)
     for s, mags in magnitudes.items():

@@ -1,0 +1,67 @@
+"""The small sweep behind the classic peers' settings in `somrl compare` (somrl/peers/presets.py).
+
+For each task and each of BOXES, ASE/ACE and SARSA(lambda), every setting below runs `--runs`
+runs of the task's trials (seed 1, so that the comparison's seed-0 runs are not the ones that chose
+the settings); the best setting by the IQM of the ultimate success after 500 trials, then by the
+IQM of the trials to 80 %, becomes the preset.
+
+    python benchmarks/compare_sweep.py --runs 20
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import json
+import math
+
+from somrl.peers import method_config
+from somrl.report.comparison import iqm, trials_to_threshold, ultimate_after
+from somrl.runner.batch import run_many
+from somrl.tasks import get_task
+
+GRID = {
+    "boxes": {"units": [4, 6, 8, 10], "trust": [1.0, 5.0, 20.0], "merit": ["life", "outcome"]},
+    "ase-ace": {"units": [4, 6, 8, 10], "alpha": [100.0, 1000.0], "sigma": [0.01, 0.1]},
+    "sarsa": {"tiles": [4, 8], "alpha": [0.1, 0.5], "lam": [0.8, 0.95]},
+}
+
+
+def settings(method: str):
+    keys = list(GRID[method])
+    for values in itertools.product(*(GRID[method][k] for k in keys)):
+        yield dict(zip(keys, values))
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--runs", type=int, default=20)
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--tasks", nargs="+", default=["small-angles", "large-angles", "two-trailers"])
+    args = p.parse_args()
+    presets: dict = {}
+    for name in args.tasks:
+        task = get_task(name)
+        batches = [(task, method_config(m, **s), args.runs, None, args.seed) for m in GRID for s in settings(m)]
+        results = run_many(batches)
+        print(f"\n### {name} ({args.runs} runs of {task.trials} trials, seed {args.seed})\n")
+        print("| method | setting | ultimate after 500, IQM (%) | trials to 80 %, IQM | reached 80 % |")
+        print("|---|---|---|---|---|")
+        best: dict = {}
+        for (_, cfg, *_), r in zip(batches, results):
+            m = cfg.method
+            setting = {k: getattr(cfg, k) for k in GRID[m]}
+            ult = iqm(ultimate_after(r.success, 500))
+            ttt = trials_to_threshold(r.success)
+            t = iqm(ttt)
+            print(f"| {m} | {setting} | {ult:.1f} | {'not within budget' if math.isinf(t) else f'{t:.0f}'} "
+                  f"| {100 * (ttt < math.inf).mean():.0f} % |")
+            score = (ult, -t)
+            if m not in best or score > best[m][0]:
+                best[m] = (score, setting)
+        presets[name] = {m: s for m, (_, s) in best.items()}
+    print("\nPRESETS =", json.dumps(presets, indent=1))
+
+
+if __name__ == "__main__":
+    main()

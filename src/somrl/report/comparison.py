@@ -1,0 +1,126 @@
+"""The comparison's statistics: learning speed from a bare success/failure signal.
+
+For each method, over its runs (each run a fresh learner, trial by trial):
+
+* **ultimate success after N trials**: each run's success over trials N-49..N (N = 500, the
+  thesis's budget; §5.1's measure), in percent;
+* **trials to 80 %**: the first trial T at which the success over trials T-49..T reaches 80 %
+  (``inf``: not within the run's budget);
+* **wall time**: the compute time of a run, in seconds (its share of the batch's).
+
+Each is summarised across runs by the interquartile mean (IQM: the mean of the middle 50 %,
+``scipy.stats.trim_mean(x, 0.25)``), with a 95 % stratified percentile bootstrap interval (the runs
+resampled within each stratum: one task here, or every task for the aggregate over tasks). This is
+rliable's summary (Agarwal et al., "Deep RL at the edge of the statistical precipice", 2021),
+computed with numpy and scipy. rliable 1.2 does not import beside the arch and pandas releases
+that pip installs today, and its summary is a few lines.
+
+A trials-to-threshold IQM is ``inf`` when more than a quarter of the runs never reach 80 %: it is
+then reported as "not within budget", with the share of runs that did reach it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["WINDOW", "THRESHOLD", "ultimate_after", "trials_to_threshold", "iqm", "stratified_bootstrap",
+           "MethodSummary", "summarise_method"]
+
+WINDOW = 50
+"""Trials of the moving success rate (and of the ultimate rate)."""
+THRESHOLD = 0.8
+"""The moving success rate that counts as learned."""
+
+
+def ultimate_after(success: np.ndarray, trials: int = 500, window: int = WINDOW) -> np.ndarray:
+    """Each run's success over trials ``trials - window + 1 .. trials`` (1-based), percent; the last
+    ``window`` trials when a run has fewer than ``trials``."""
+    s = np.asarray(success, dtype=np.float64)
+    stop = min(int(trials), s.shape[1])
+    return 100.0 * s[:, max(0, stop - window):stop].mean(axis=1)
+
+
+def trials_to_threshold(success: np.ndarray, window: int = WINDOW, threshold: float = THRESHOLD) -> np.ndarray:
+    """Each run's first trial T (1-based) with success over trials T-window+1..T at least
+    ``threshold`` (a fraction); ``inf`` if none within the run's trials."""
+    s = np.asarray(success, dtype=np.float64)
+    if s.ndim == 1:
+        s = s[None, :]
+    out = np.full(s.shape[0], np.inf)
+    if s.shape[1] < window:
+        return out
+    c = np.cumsum(s, axis=1)
+    sums = c[:, window - 1:] - np.concatenate([np.zeros((s.shape[0], 1)), c[:, :-window]], axis=1)
+    need = threshold * window - 1e-9
+    for r in range(s.shape[0]):
+        hit = np.flatnonzero(sums[r] >= need)
+        if hit.size:
+            out[r] = hit[0] + window
+    return out
+
+
+def iqm(x: np.ndarray) -> float:
+    """The interquartile mean: the mean of the middle 50 % (``inf`` where that includes ``inf``)."""
+    from scipy.stats import trim_mean
+
+    x = np.asarray(x, dtype=np.float64).ravel()
+    return math.nan if x.size == 0 else float(trim_mean(x, 0.25))
+
+
+def stratified_bootstrap(strata: Sequence[np.ndarray], statistic: Callable[[np.ndarray], float] = iqm,
+                         reps: int = 2000, level: float = 0.95, seed: int = 0) -> tuple[float, float]:
+    """Percentile bootstrap interval of ``statistic`` over the runs of every stratum together,
+    each stratum resampled with replacement within itself (seeded)."""
+    rng = np.random.default_rng(seed)
+    strata = [np.asarray(s, dtype=np.float64).ravel() for s in strata]
+    stats = np.empty(reps)
+    for k in range(reps):
+        stats[k] = statistic(np.concatenate([s[rng.integers(0, s.size, s.size)] for s in strata]))
+    a = (1.0 - level) / 2.0
+    # linear percentiles, as rliable's; with inf among the resamples (runs that never reach the
+    # threshold), the nearest order statistics outward, since interpolating towards inf is undefined
+    method = "linear" if np.isfinite(stats).all() else "lower"
+    lo = np.quantile(stats, a, method=method)
+    hi = np.quantile(stats, 1.0 - a, method=method if method == "linear" else "higher")
+    return float(lo), float(hi)
+
+
+@dataclass
+class MethodSummary:
+    """One method's row of a comparison table."""
+
+    name: str
+    description: str
+    runs: int
+    budget: int
+    ultimate: float  # IQM, percent
+    ultimate_ci: tuple[float, float]
+    to_threshold: float  # IQM, trials (inf: not within budget)
+    to_threshold_ci: tuple[float, float]
+    reached: float  # share of runs that reached the threshold
+    seconds_per_run: float | None
+
+    def to_dict(self) -> dict:
+        def num(x):
+            return None if x is None or not math.isfinite(x) else x
+
+        return {"method": self.name, "description": self.description, "runs": self.runs, "budget": self.budget,
+                "ultimate_iqm": self.ultimate, "ultimate_ci": list(self.ultimate_ci),
+                "trials_to_80_iqm": num(self.to_threshold),
+                "trials_to_80_ci": [num(self.to_threshold_ci[0]), num(self.to_threshold_ci[1])],
+                "reached_80": self.reached, "seconds_per_run": self.seconds_per_run}
+
+
+def summarise_method(name: str, description: str, success: np.ndarray, compute_seconds: float | None,
+                     after: int = 500, seed: int = 0) -> MethodSummary:
+    """The row of one method from its ``success[run, trial]``."""
+    s = np.asarray(success)
+    ult = ultimate_after(s, after)
+    ttt = trials_to_threshold(s)
+    return MethodSummary(name, description, s.shape[0], s.shape[1], iqm(ult), stratified_bootstrap([ult], seed=seed),
+                         iqm(ttt), stratified_bootstrap([ttt], seed=seed), float(np.isfinite(ttt).mean()),
+                         None if compute_seconds is None else float(compute_seconds) / s.shape[0])

@@ -1,0 +1,184 @@
+"""The peers of the comparison: each learns an easy task and fails to when its update is off; the
+tile coder and the boxes against plain references; the comparison's statistics on hand-made
+curves; `somrl compare` end to end."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from somrl.cli import main
+from somrl.learner import LearnerConfig
+from somrl.peers import METHODS, method_config
+from somrl.report.comparison import iqm, stratified_bootstrap, trials_to_threshold, ultimate_after
+from somrl.runner.batch import run_many
+from somrl.runner.engines import compute_runs
+from somrl.tasks import TASKS
+
+# One steering choice decides each trial: from 12 in out with the hitch straight, holding the lock
+# away from the goal's side reaches the (4 in) goal, the other lock loses it past 25 deg.
+EASY = TASKS["small-angles"].replace(name="easy", distance_range=(12.0, 12.0), goal_angle_range=(-15.0, 15.0),
+                                     hitch_angle_ranges=((0.0, 0.0),), goal_limit=25.0, target_radius=4.0,
+                                     trials=150)
+SB3 = {"ppo": {"n_steps": 64, "batch_size": 64, "learning_rate": 3e-3},
+       "dqn": {"learning_starts": 50, "target_update_interval": 50, "train_freq": 1, "learning_rate": 1e-3,
+               "exploration_fraction": 0.3}}
+
+
+def test_the_easy_task_needs_the_right_choice():
+    import gymnasium as gym
+
+    env = gym.make("somrl/TruckBacking-v0", task=EASY)
+    for goal, good in ((15.0, 0), (-15.0, 1)):
+        for a in (0, 1):
+            env.reset(seed=0, options={"goal_angle": goal})
+            while True:
+                _, _, term, _, info = env.step(a)
+                if term:
+                    break
+            assert info["is_success"] == (a == good)
+
+
+@pytest.mark.parametrize("method,fields,floor", [("boxes", {}, 85), ("boxes", {"merit": "outcome"}, 85),
+                                                 ("ase-ace", {}, 85), ("sarsa", {}, 85),
+                                                 ("ppo", {"policy": "stub"}, 75)])  # the stub sees the goal only
+def test_each_classic_peer_learns_the_easy_task_and_not_without_its_update(method, fields, floor):
+    on, off = run_many([(EASY, method_config(method, **fields), 6, 150, 3),
+                        (EASY, method_config(method, **fields, learn=False), 6, 150, 3)], threads=2)
+    assert on.ultimate_success_rate() >= floor, on.ultimate_success_rate()
+    assert off.ultimate_success_rate() <= 70.0, off.ultimate_success_rate()
+
+
+@pytest.mark.parametrize("method", ["ppo", "dqn"])
+def test_sb3_learns_the_easy_task_and_not_without_its_update(method):
+    pytest.importorskip("stable_baselines3")
+    cfg = method_config(method, hyperparameters=SB3[method], steps_per_trial=30)
+    on, off = run_many([(EASY, cfg, 1, 300, 0), (EASY, cfg.replace(learn=False), 1, 300, 0)], threads=2)
+    assert on.ultimate_success_rate(50) >= 85.0, on.success[0].reshape(6, 50).mean(axis=1)
+    assert off.ultimate_success_rate(50) <= 75.0
+    # a seed repeats bitwise, also with two runs trained at the same time (each in its own process)
+    a, b = run_many([(EASY, cfg, 1, 40, 0), (EASY, cfg, 1, 40, 0)], threads=2)
+    np.testing.assert_array_equal(a.lengths, b.lengths)
+
+
+def _tiles_reference(x, lo, hi, tilings, tiles):
+    """Tile coding as §9.5.4 describes it, one tiling at a time, in plain Python."""
+    feats = []
+    for k in range(tilings):
+        coords = []
+        for i in range(len(x)):
+            width = (hi[i] - lo[i]) / tiles
+            offset = width * (((2 * i + 1) * k) % tilings) / tilings
+            coords.append(min(max(int(math.floor((x[i] - lo[i] + offset) / width)), 0), tiles))
+        flat = 0
+        for c in coords:
+            flat = flat * (tiles + 1) + c
+        feats.append(k * (tiles + 1) ** len(x) + flat)
+    return feats
+
+
+def test_tile_features_and_boxes_match_plain_references():
+    from somrl.peers.base import box_index
+    from somrl.peers.sarsa import n_features, tile_features
+
+    rng = np.random.default_rng(0)
+    for d in (2, 3):
+        lo, hi = -np.full(d, math.pi / 2), np.full(d, math.pi / 2)
+        points = [rng.uniform(-1.7, 1.7, d) for _ in range(300)] + [lo.copy(), hi.copy(), np.zeros(d)]
+        for tilings, tiles in ((8, 8), (4, 5), (1, 3)):
+            out = np.zeros(tilings, dtype=np.int64)
+            for x in points:
+                tile_features(x, lo, hi, tilings, tiles, out)
+                assert out.tolist() == _tiles_reference(x, lo, hi, tilings, tiles)
+                assert np.all(out < n_features(d, tilings, tiles))
+        for eta in (2, 6, 7):
+            for x in points:
+                ref = 0
+                for i in range(d):
+                    ref = ref * eta + min(max(int(math.floor((x[i] - lo[i]) / (hi[i] - lo[i]) * eta)), 0), eta - 1)
+                assert box_index(x, lo, hi, eta) == ref
+
+
+def test_runs_are_the_same_on_any_engine_and_thread_count():
+    cfg = method_config("sarsa", tiles=4)
+    a = run_many([("small-angles", cfg, 4, 30, 2)], threads=1)[0]
+    b = run_many([("small-angles", cfg, 4, 30, 2)], threads=2)[0]
+    s, n, _ = compute_runs(TASKS["small-angles"].to_dict(), cfg.to_dict(), 30, 2, 1, 2, "sarsa")
+    np.testing.assert_array_equal(a.lengths, b.lengths)
+    np.testing.assert_array_equal(n, a.lengths[1:3])
+    assert set(METHODS) == {"hougen", "boxes", "ase-ace", "sarsa", "dqn", "ppo"}
+    with pytest.raises(ValueError, match="merit: must be 'life' or 'outcome'"):
+        method_config("boxes", merit="time")
+    with pytest.raises(ValueError, match=r"config: unknown field\(s\) \['tilez'\]"):
+        method_config("sarsa", tilez=3)
+    with pytest.raises(ValueError, match="hyperparameters: 'seed' is set by somrl"):
+        method_config("ppo", hyperparameters={"seed": 3})
+
+
+def test_trials_to_threshold_and_the_summaries_on_hand_made_curves():
+    s = np.zeros((5, 200), dtype=bool)
+    s[0, 100:] = True  # trials 101.. succeed: the 50-trial window first holds 40 successes at trial 140
+    s[1, :] = True  # from the start: the first full window, trial 50
+    s[2, ::2] = True  # 50 %: never
+    s[3, 10:50] = True  # 40 of the first 50: exactly 80 % at trial 50
+    s[4, 150:] = True
+    s[4, 199] = False  # trials 151-199 succeed: the window 141-190 is the first with 40 of them
+    np.testing.assert_array_equal(trials_to_threshold(s), [140, 50, np.inf, 50, 190])
+    assert trials_to_threshold(s[:, :49])[0] == np.inf  # shorter than a window
+    np.testing.assert_allclose(ultimate_after(s, 200), [100, 100, 50, 0, 98])
+    np.testing.assert_allclose(ultimate_after(s, 100), [0, 100, 50, 0, 0])
+    assert iqm([1, 2, 3, 4, 5, 6, 7, 100]) == pytest.approx(4.5)  # the middle four
+    assert iqm([1, 2, 3, 4, 5, 6, np.inf, np.inf]) == pytest.approx(4.5)  # inf trimmed away
+    assert iqm([1, np.inf, np.inf, np.inf]) == np.inf
+    lo, hi = stratified_bootstrap([np.arange(10.0), 100 + np.arange(10.0)], reps=500)
+    assert lo < iqm(np.r_[np.arange(10.0), 100 + np.arange(10.0)]) < hi
+    # each stratum keeps its size: resamples never mix the strata's counts
+    assert stratified_bootstrap([np.zeros(3), np.ones(3)], statistic=np.mean, reps=200) == (0.5, 0.5)
+
+
+def test_compare_command_end_to_end_on_a_tiny_budget(tmp_path, capsys):
+    pytest.importorskip("stable_baselines3")
+    out = tmp_path / "cmp"
+    args = ["compare", "--task", "small-angles", "--runs", "2", "--methods", "v6,boxes,ase-ace,sarsa,dqn,ppo",
+            "--budget", "60", "--budget", "dqn=3", "--budget", "ppo=3", "--out", str(out), "--no-progress"]
+    assert main(args + ["--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert list(data["methods"]) == ["v6", "boxes", "ase-ace", "sarsa", "dqn", "ppo"]
+    assert data["methods"]["dqn"]["budget"] == 3 and data["methods"]["v6"]["budget"] == 60
+    assert "version 6, 9 units/input" in data["methods"]["v6"]["description"]  # the thesis's best size, case 1
+    for name in ("compare-small-angles.png", "compare-small-angles.md", "compare-small-angles.json"):
+        assert (out / name).stat().st_size > 100
+    cells = sorted(p.name for p in (out / "store" / "cells").glob("*.json"))
+    assert len(cells) == 6 and any(c.startswith("small-angles-sarsa-") for c in cells)
+    assert main(args) == 0  # resumes: every cell reused
+    text = capsys.readouterr().out
+    assert "| v6: version 6, 9 units/input | 2 x 60 |" in text and "not within budget" in text
+
+
+@pytest.mark.parametrize("extra,message", [
+    (["--methods", "v2,a2c"], "methods: must be among v1, v2"),
+    (["--budget", "0"], "budget: must be an integer >= 1"),
+    (["--budget", "boxes=x"], "budget: expected N or METHOD=N"),
+    (["--budget", "ppo=10", "--methods", "v2"], "budget: 'ppo' is not among the methods compared"),
+    (["--task", "easy"], "task: unknown task 'easy'"),
+    (["--runs", "0"], "runs: must be an integer >= 1"),
+])
+def test_compare_bad_input_is_one_line_and_exit_2(tmp_path, capsys, extra, message):
+    out = tmp_path / "cmp"
+    assert main(["compare", "--out", str(out), "--no-progress"] + extra) == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and "\n" not in err
+    assert not out.exists()
+
+
+def test_hougen_enters_at_the_thesis_best_size():
+    from somrl.runner.compare import best_units, method_entry
+
+    assert [best_units(TASKS[t], v) for t in ("small-angles", "large-angles", "two-trailers") for v in (2, 6)] \
+        == [8, 9, 7, 8, 8, 6]
+    cfg = method_entry("v6", TASKS["two-trailers"])
+    assert isinstance(cfg, LearnerConfig) and cfg.units == 6 and cfg == LearnerConfig.for_task(
+        TASKS["two-trailers"], version=6, units=6)
