@@ -142,12 +142,13 @@ def test_trials_to_threshold_and_the_summaries_on_hand_made_curves():
 def test_compare_command_end_to_end_on_a_tiny_budget(tmp_path, capsys):
     pytest.importorskip("stable_baselines3")
     out = tmp_path / "cmp"
-    args = ["compare", "--task", "small-angles", "--runs", "2", "--methods", "v6,boxes,ase-ace,sarsa,dqn,ppo",
+    args = ["compare", "--task", "small-angles", "--runs", "2", "--runs", "ppo=1", "--methods", "v6,boxes,ase-ace,sarsa,dqn,ppo",
             "--budget", "60", "--budget", "dqn=3", "--budget", "ppo=3", "--out", str(out), "--no-progress"]
     assert main(args + ["--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert list(data["methods"]) == ["v6", "boxes", "ase-ace", "sarsa", "dqn", "ppo"]
     assert data["methods"]["dqn"]["budget"] == 3 and data["methods"]["v6"]["budget"] == 60
+    assert data["methods"]["ppo"]["runs"] == 1 and data["methods"]["dqn"]["runs"] == 2
     assert "version 6, 9 units/input" in data["methods"]["v6"]["description"]  # the thesis's best size, case 1
     for name in ("compare-small-angles.png", "compare-small-angles.md", "compare-small-angles.json"):
         assert (out / name).stat().st_size > 100
@@ -165,6 +166,7 @@ def test_compare_command_end_to_end_on_a_tiny_budget(tmp_path, capsys):
     (["--budget", "ppo=10", "--methods", "v2"], "budget: 'ppo' is not among the methods compared"),
     (["--task", "easy"], "task: unknown task 'easy'"),
     (["--runs", "0"], "runs: must be an integer >= 1"),
+    (["--runs", "dqn=2", "--methods", "v2"], "runs: 'dqn' is not among the methods compared"),
 ])
 def test_compare_bad_input_is_one_line_and_exit_2(tmp_path, capsys, extra, message):
     out = tmp_path / "cmp"

@@ -831,10 +831,30 @@ def robot_sensitivity_command(
         typer.echo(str(p))
 
 
+def _per_method(items: list[str] | None, names: list[str], option: str, what: str) -> dict[str, int]:
+    """``N`` (every method) or ``METHOD=N`` options as ``{method: N}``, later ones on top."""
+    from somrl.runner.batch import check_count
+
+    out: dict[str, int] = {}
+    for item in items or []:
+        key, sep, raw = item.rpartition("=")
+        try:
+            n = int(raw)
+        except ValueError:
+            raise ValueError(f"{option}: expected N or METHOD=N with N a whole number of {what}, got {item!r}") from None
+        check_count(option, n)
+        for m in ([key] if sep else names):
+            if m not in names:
+                raise ValueError(f"{option}: {m!r} is not among the methods compared ({', '.join(names)})")
+            out[m] = n
+    return out
+
+
 @app.command()
 def compare(
     task: str = typer.Option("large-angles", "--task", help="Task name (see `somrl tasks`)."),
-    runs: int = typer.Option(30, "--runs", help="Runs per method."),
+    runs: list[str] = typer.Option(None, "--runs", metavar="N|METHOD=N",
+                                   help="Runs per method: N for every method, or METHOD=N (repeatable) [30]."),
     methods: str = typer.Option(",".join(("v2", "v6", "boxes", "ase-ace", "sarsa", "dqn", "ppo")), "--methods",
                                 help="Comma-separated: v1-v6 (Hougen's versions at the thesis's best size), boxes, "
                                      "ase-ace, sarsa, dqn, ppo (dqn and ppo need the [baselines] extra)."),
@@ -853,7 +873,7 @@ def compare(
     """Learning speed from a bare success/failure signal: Hougen's versions against BOXES, ASE/ACE, SARSA(λ), DQN, PPO."""
     _fast_kernel_start()
     from somrl.plots import FORMATS
-    from somrl.runner.batch import check_count, check_run_arguments
+    from somrl.runner.batch import check_run_arguments
     from somrl.runner.compare import COMPARE_METHODS, compare as run_compare
 
     t = _task(task)
@@ -865,19 +885,9 @@ def compare(
             raise ValueError(f"methods: must be among {', '.join(COMPARE_METHODS)}, got {m!r}")
     if not names:
         raise ValueError(f"methods: give at least one of {', '.join(COMPARE_METHODS)}")
-    budgets: dict[str, int] = {}
-    for item in budget or []:
-        key, sep, raw = item.rpartition("=")
-        try:
-            n = int(raw)
-        except ValueError:
-            raise ValueError(f"budget: expected N or METHOD=N with N a whole number of trials, got {item!r}") from None
-        check_count("budget", n)
-        for m in ([key] if sep else names):
-            if m not in names:
-                raise ValueError(f"budget: {m!r} is not among the methods compared ({', '.join(names)})")
-            budgets[m] = n
-    check_run_arguments(runs=runs, seed=seed)
+    budgets = _per_method(budget, names, "budget", "trials")
+    run_counts = {m: 30 for m in names} | _per_method(runs, names, "runs", "runs")
+    check_run_arguments(seed=seed)
     if any(m in ("dqn", "ppo") for m in names):
         from somrl.peers.deep import baselines_available
 
@@ -885,10 +895,10 @@ def compare(
             raise ValueError("methods: dqn and ppo need stable-baselines3; install the baselines extra "
                              "(pip install 'somrl[baselines]') or leave them out of --methods")
     result = _with_store(out, threads, engine, scheduler, no_progress, f"compare on {t.name}",
-                               lambda **kw: run_compare(t, names, runs, budgets, seed, **kw))
+                               lambda **kw: run_compare(t, names, run_counts, budgets, seed, **kw))
     paths = result.write(out, fmt)
     if as_json:
-        typer.echo(json.dumps(_tidy({"task": t.name, "runs": runs, "methods": {
+        typer.echo(json.dumps(_tidy({"task": t.name, "methods": {
             n: result.summaries[n].to_dict() for n in names}, "files": [str(p) for p in paths]})))
         return
     typer.echo(result.table_markdown())

@@ -118,11 +118,11 @@ class Comparison:
         return [fig, md, js]
 
 
-def compare(task: str | Task, methods: Sequence[str] = DEFAULT_METHODS, runs: int = 30,
+def compare(task: str | Task, methods: Sequence[str] = DEFAULT_METHODS, runs: int | dict[str, int] = 30,
             budgets: dict[str, int] | None = None, seed: int = 0, store=None, threads: int | None = None,
             progress: Callable[[int], None] | None = None, engine=None, after: int = 500) -> Comparison:
-    """Every method's ``runs`` runs on ``task``; ``budgets[name]`` trials per run (default: the
-    task's trials). The ultimate rate is measured after ``after`` trials."""
+    """Every method's runs on ``task``: ``runs`` (or ``runs[name]``) runs of ``budgets[name]``
+    trials (default: the task's trials). The ultimate rate is measured after ``after`` trials."""
     task = get_task(task)
     names = list(dict.fromkeys(methods))
     if not names:
@@ -132,7 +132,8 @@ def compare(task: str | Task, methods: Sequence[str] = DEFAULT_METHODS, runs: in
     if unknown:
         raise ValueError(f"budget: {', '.join(unknown)} not among the methods compared")
     configs = {n: method_entry(n, task) for n in names}
-    batches = [(task, configs[n], runs, int(budgets.get(n, task.trials)), seed) for n in names]
+    counts = runs if isinstance(runs, dict) else {n: runs for n in names}
+    batches = [(task, configs[n], int(counts.get(n, 30)), int(budgets.get(n, task.trials)), seed) for n in names]
     results = compute_batches(batches, store, threads, progress, engine)
     out = Comparison(task, names, configs, dict(zip(names, results)), int(seed), int(after))
     out.summarise()
