@@ -6,6 +6,10 @@ the settings); the best setting by the IQM of the ultimate success after 500 tri
 IQM of the trials to 80 %, becomes the preset.
 
     python benchmarks/compare_sweep.py --runs 20
+    python benchmarks/compare_sweep.py --deep --runs 3 --tasks small-angles   # SB3's DQN and PPO
+
+With ``--deep`` it tries a few settings of stable-baselines3's DQN and PPO besides their defaults
+(DEEP_GRID), and only reports: the comparison keeps SB3's defaults.
 """
 
 from __future__ import annotations
@@ -27,6 +31,14 @@ GRID = {
 }
 
 
+DEEP_GRID = {
+    "ppo": [{"n_steps": 256, "batch_size": 64}, {"n_steps": 256, "batch_size": 64, "learning_rate": 1e-3}],
+    "dqn": [{"learning_starts": 1000, "target_update_interval": 1000},
+            {"learning_starts": 1000, "target_update_interval": 1000, "learning_rate": 1e-3,
+             "exploration_fraction": 0.2}],
+}
+
+
 def settings(method: str):
     keys = list(GRID[method])
     for values in itertools.product(*(GRID[method][k] for k in keys)):
@@ -38,7 +50,12 @@ def main() -> None:
     p.add_argument("--runs", type=int, default=20)
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--tasks", nargs="+", default=["small-angles", "large-angles", "two-trailers"])
+    p.add_argument("--deep", action="store_true", help="sweep SB3's DQN and PPO instead")
+    p.add_argument("--threads", type=int, default=None)
     args = p.parse_args()
+    if args.deep:
+        deep(args)
+        return
     presets: dict = {}
     for name in args.tasks:
         task = get_task(name)
@@ -61,6 +78,24 @@ def main() -> None:
                 best[m] = (score, setting)
         presets[name] = {m: s for m, (_, s) in best.items()}
     print("\nPRESETS =", json.dumps(presets, indent=1))
+
+
+def deep(args) -> None:
+    for name in args.tasks:
+        task = get_task(name)
+        batches = [(task, method_config(m, hyperparameters=h), args.runs, None, args.seed)
+                   for m, hs in DEEP_GRID.items() for h in hs]
+        results = run_many(batches, threads=args.threads)
+        print(f"\n### {name}: SB3 settings besides the defaults ({args.runs} runs of {task.trials} episodes, "
+              f"seed {args.seed})\n")
+        print("| method | hyperparameters | ultimate after 500, IQM (%) | trials to 80 %, IQM | reached 80 % | s per run |")
+        print("|---|---|---|---|---|---|")
+        for (_, cfg, *_), r in zip(batches, results):
+            ttt = trials_to_threshold(r.success)
+            t = iqm(ttt)
+            print(f"| {cfg.method} | {cfg.hyperparameters} | {iqm(ultimate_after(r.success, 500)):.1f} | "
+                  f"{'not within budget' if math.isinf(t) else f'{t:.0f}'} | {100 * (ttt < math.inf).mean():.0f} % "
+                  f"| {r.compute_seconds / r.runs:.0f} |")
 
 
 if __name__ == "__main__":

@@ -62,9 +62,12 @@ class PeerConfig:
         return float(trials)
 
     def describe(self) -> str:
-        """One line: the method and its parameters."""
-        fields = ", ".join(f"{k}={v}" for k, v in self.to_dict().items())
-        return f"{self.label} ({fields})"
+        """One line: the method and the parameters it sets away from its defaults (``units`` always)."""
+        defaults = type(self)().to_dict()
+        shown = {k: v for k, v in self.to_dict().items() if k != "learn" and (k == "units" or v != defaults[k])}
+        if not self.learn:
+            shown["learn"] = False
+        return self.label + (" (" + ", ".join(f"{k}={v}" for k, v in shown.items()) + ")" if shown else "")
 
 
 @njit(cache=True, inline="always")

@@ -58,6 +58,11 @@ class _DeepConfig(PeerConfig):
             if key in self.hyperparameters:
                 raise ValueError(f"hyperparameters: {key!r} is set by somrl, not a hyperparameter")
 
+    def describe(self) -> str:
+        text = self.label + (", SB3 defaults" if not self.hyperparameters else
+                             " (" + ", ".join(f"{k}={v}" for k, v in self.hyperparameters.items()) + ")")
+        return text + ("" if self.learn else ", learn=False")
+
     def cost(self, task, trials: int) -> float:
         return 1000.0 * trials  # a network step costs about a thousand of the compiled learners' steps
 
