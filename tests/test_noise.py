@@ -18,7 +18,7 @@ import somrl  # noqa: F401  (registers the env)
 from somrl.learner import LearnerConfig
 from somrl.rig.kinematics import step_inplace_sc
 from somrl.runner import run_batch
-from somrl.tasks import NO_NOISE, NOISE_SOURCES, REFERENCE, ROBOT_NOISE, TASKS, Noise, Task, get_task, robot
+from somrl.tasks import NO_NOISE, NOISE_SOURCES, REFERENCE, ROBOT_NOISE, TASKS, Task, get_task, robot
 from somrl.tasks.episode import sensing_generator
 from somrl.tasks.kernels import observe, start_state
 
@@ -196,11 +196,11 @@ def test_nonlinearity_is_exact_at_0_and_90_and_furthest_off_at_45():
 def test_without_noise_nothing_is_drawn_and_each_source_changes_the_learning():
     env = gym.make("somrl/TruckBacking-v0", task=ROBOT.replace(noise=NO_NOISE)).unwrapped
     env.reset(seed=0)
-    before = env._rng_sense.bit_generator.state  # noqa: SLF001
+    before = env._rng_sense.bit_generator.state
     for k in range(50):
         if env.step(k % 2)[2]:
             env.reset()
-    assert env._rng_sense.bit_generator.state == before  # noqa: SLF001
+    assert env._rng_sense.bit_generator.state == before
     cfg = LearnerConfig(version=6, units=8)
     base = run_batch(ROBOT.replace(noise=NO_NOISE), cfg, runs=2, trials=20, seed=0, threads=1)
     for s in NOISE_SOURCES:

@@ -108,7 +108,8 @@ def test_runs_are_the_same_on_any_engine_and_thread_count():
     b = run_many([("small-angles", cfg, 4, 30, 2)], threads=2)[0]
     s, n, _ = compute_runs(TASKS["small-angles"].to_dict(), cfg.to_dict(), 30, 2, 1, 2, "sarsa")
     np.testing.assert_array_equal(a.lengths, b.lengths)
-    np.testing.assert_array_equal(n, a.lengths[1:3])
+    np.testing.assert_array_equal(n, a.lengths[1:3])  # what a Dask worker computes for runs 1-2
+    np.testing.assert_array_equal(s, a.success[1:3])
     assert set(METHODS) == {"hougen", "boxes", "ase-ace", "sarsa", "dqn", "ppo"}
     with pytest.raises(ValueError, match="merit: must be 'life' or 'outcome'"):
         method_config("boxes", merit="time")

@@ -28,7 +28,7 @@ from typing import ClassVar
 import numpy as np
 from numba import njit
 
-from somrl.peers.base import PeerConfig, box_index, check_fraction, check_positive
+from somrl.peers.base import CompiledPeer, box_index, check_fraction, check_positive, episode_arrays
 from somrl.tasks.episode import advance, begin_random
 from somrl.tasks.kernels import RUNNING, SUCCESS
 
@@ -36,7 +36,7 @@ __all__ = ["AseAceConfig", "run_ase_ace"]
 
 
 @dataclass(frozen=True)
-class AseAceConfig(PeerConfig):
+class AseAceConfig(CompiledPeer):
     """ASE/ACE's parameters (the 1983 paper's values by default).
 
     Attributes
@@ -75,18 +75,9 @@ class AseAceConfig(PeerConfig):
         for name in ("gamma", "delta", "lam"):
             check_fraction(name, getattr(self, name))
 
-    def prepare(self, task):
-        b = task.input_bounds
-        return task.kernel_params(), b[:, 0].copy(), b[:, 1].copy()
+    def kernel_args(self) -> tuple:
+        return (self.units, float(self.alpha), float(self.beta), float(self.gamma), float(self.delta), float(self.lam), float(self.sigma))
 
-    def run_one(self, prepared, seed: int, run: int, trials: int, success_row, length_row) -> None:
-        from somrl.runner.seeds import generators
-
-        plant, lo, hi = prepared
-        rng_agent, rng_start, rng_sense = generators(seed, run)
-        run_ase_ace(plant, lo, hi, self.units, float(self.alpha), float(self.beta), float(self.gamma),
-                    float(self.delta), float(self.lam), float(self.sigma), bool(self.learn), rng_agent, rng_start,
-                    rng_sense, trials, success_row, length_row)
 
 
 @njit(cache=True, nogil=True)
@@ -100,11 +91,7 @@ def run_ase_ace(plant, lo, hi, eta, alpha, beta, gamma, delta, lam, sigma, learn
     v = np.zeros(nb)
     e = np.zeros(nb)
     xbar = np.zeros(nb)
-    state = np.zeros(lengths.shape[0] + 2)
-    true_inputs = np.zeros(d)
-    inputs = np.zeros(d)
-    values = np.zeros(d + 1)
-    mem = np.zeros(d)
+    state, true_inputs, inputs, values, mem = episode_arrays(lengths, d)
     for trial in range(trials):
         begin_random(tp, lengths, start_lo, start_hi, rng_start, values, state, true_inputs, inputs, mem, rng_sense)
         e[:] = 0.0
@@ -137,3 +124,6 @@ def run_ase_ace(plant, lo, hi, eta, alpha, beta, gamma, delta, lam, sigma, learn
             p_old = p
         success_out[trial] = status == SUCCESS
         length_out[trial] = t
+
+
+AseAceConfig.kernel = staticmethod(run_ase_ace)

@@ -24,7 +24,7 @@ from numba import njit
 
 from somrl.fields import check_fields
 
-__all__ = ["PeerConfig", "box_index", "check_positive", "check_fraction"]
+__all__ = ["PeerConfig", "CompiledPeer", "box_index", "episode_arrays", "check_positive", "check_fraction"]
 
 
 def check_positive(name: str, value, integer: bool = False, allow_zero: bool = False) -> None:
@@ -68,6 +68,33 @@ class PeerConfig:
         if not self.learn:
             shown["learn"] = False
         return self.label + (" (" + ", ".join(f"{k}={v}" for k, v in shown.items()) + ")" if shown else "")
+
+
+class CompiledPeer(PeerConfig):
+    """A peer whose whole run is one compiled kernel on the task's episode: ``kernel(plant, lo, hi,
+    *self.kernel_args(), learn, rng_agent, rng_start, rng_sense, trials, success_row, length_row)``,
+    with ``lo``/``hi`` the task's input bounds."""
+
+    def kernel_args(self) -> tuple:
+        raise NotImplementedError
+
+    def prepare(self, task):
+        b = task.input_bounds
+        return task.kernel_params(), b[:, 0].copy(), b[:, 1].copy()
+
+    def run_one(self, prepared, seed: int, run: int, trials: int, success_row, length_row) -> None:
+        from somrl.runner.seeds import generators
+
+        plant, lo, hi = prepared
+        type(self).kernel(plant, lo, hi, *self.kernel_args(), bool(self.learn), *generators(seed, run), trials,
+                          success_row, length_row)
+
+
+@njit(cache=True)
+def episode_arrays(lengths: np.ndarray, d: int):
+    """The work arrays of an episode (:mod:`somrl.tasks.episode`): state, true inputs, inputs, start
+    values and the noise models' memory."""
+    return np.zeros(lengths.shape[0] + 2), np.zeros(d), np.zeros(d), np.zeros(d + 1), np.zeros(d)
 
 
 @njit(cache=True, inline="always")

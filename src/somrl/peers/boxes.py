@@ -29,7 +29,7 @@ from typing import ClassVar
 import numpy as np
 from numba import njit
 
-from somrl.peers.base import PeerConfig, box_index, check_fraction, check_positive
+from somrl.peers.base import CompiledPeer, box_index, check_fraction, check_positive, episode_arrays
 from somrl.tasks.episode import advance, begin_random
 from somrl.tasks.kernels import RUNNING, SUCCESS
 
@@ -37,7 +37,7 @@ __all__ = ["BoxesConfig", "run_boxes"]
 
 
 @dataclass(frozen=True)
-class BoxesConfig(PeerConfig):
+class BoxesConfig(CompiledPeer):
     """BOXES's parameters.
 
     Attributes
@@ -72,18 +72,9 @@ class BoxesConfig(PeerConfig):
         check_positive("trust", self.trust)
         check_fraction("decay", self.decay)
 
-    def prepare(self, task):
-        b = task.input_bounds
-        return task.kernel_params(), b[:, 0].copy(), b[:, 1].copy()
+    def kernel_args(self) -> tuple:
+        return (self.units, float(self.trust), float(self.decay), self.merit == "life", float(self.success_life))
 
-    def run_one(self, prepared, seed: int, run: int, trials: int, success_row, length_row) -> None:
-        from somrl.runner.seeds import generators
-
-        plant, lo, hi = prepared
-        rng_agent, rng_start, rng_sense = generators(seed, run)
-        run_boxes(plant, lo, hi, self.units, float(self.trust), float(self.decay), self.merit == "life",
-                  float(self.success_life), bool(self.learn), rng_agent, rng_start, rng_sense, trials, success_row,
-                  length_row)
 
 
 @njit(cache=True, nogil=True)
@@ -99,11 +90,7 @@ def run_boxes(plant, lo, hi, eta, trust, dk, life, success_life, learn, rng_agen
     used_t = np.zeros((nb, 2))  # the sum of the steps at which each box-action was used this trial
     g_n = 0.0
     g_s = 0.0
-    state = np.zeros(lengths.shape[0] + 2)
-    true_inputs = np.zeros(d)
-    inputs = np.zeros(d)
-    values = np.zeros(d + 1)
-    mem = np.zeros(d)
+    state, true_inputs, inputs, values, mem = episode_arrays(lengths, d)
     for trial in range(trials):
         begin_random(tp, lengths, start_lo, start_hi, rng_start, values, state, true_inputs, inputs, mem, rng_sense)
         used[:] = 0.0
@@ -139,3 +126,6 @@ def run_boxes(plant, lo, hi, eta, trust, dk, life, success_life, learn, rng_agen
                     uses_v[b, a] = dk * uses_v[b, a] + value
             g_n = dk * g_n + 1.0
             g_s = dk * g_s + ((success_life if ok else t) if life else (1.0 if ok else 0.0))
+
+
+BoxesConfig.kernel = staticmethod(run_boxes)

@@ -31,7 +31,7 @@ from typing import ClassVar
 import numpy as np
 from numba import njit
 
-from somrl.peers.base import PeerConfig, check_fraction, check_positive
+from somrl.peers.base import CompiledPeer, check_fraction, check_positive, episode_arrays
 from somrl.tasks.episode import advance, begin_random
 from somrl.tasks.kernels import RUNNING, SUCCESS
 
@@ -41,7 +41,7 @@ TRACE_FLOOR = 1e-6
 
 
 @dataclass(frozen=True)
-class SarsaConfig(PeerConfig):
+class SarsaConfig(CompiledPeer):
     """SARSA(lambda)'s parameters (ours; a small sweep is documented in docs/comparison.md).
 
     Attributes
@@ -78,18 +78,9 @@ class SarsaConfig(PeerConfig):
         for name in ("lam", "epsilon", "gamma"):
             check_fraction(name, getattr(self, name))
 
-    def prepare(self, task):
-        b = task.input_bounds
-        return task.kernel_params(), b[:, 0].copy(), b[:, 1].copy()
+    def kernel_args(self) -> tuple:
+        return (self.tilings, self.tiles, float(self.alpha), float(self.lam), float(self.epsilon), float(self.gamma))
 
-    def run_one(self, prepared, seed: int, run: int, trials: int, success_row, length_row) -> None:
-        from somrl.runner.seeds import generators
-
-        plant, lo, hi = prepared
-        rng_agent, rng_start, rng_sense = generators(seed, run)
-        run_sarsa(plant, lo, hi, self.tilings, self.tiles, float(self.alpha), float(self.lam), float(self.epsilon),
-                  float(self.gamma), bool(self.learn), rng_agent, rng_start, rng_sense, trials, success_row,
-                  length_row)
 
 
 @njit(cache=True)
@@ -152,11 +143,7 @@ def run_sarsa(plant, lo, hi, tilings, tiles, alpha, lam, epsilon, gamma, learn, 
     feats = np.zeros(tilings, dtype=np.int64)
     feats_next = np.zeros(tilings, dtype=np.int64)
     step = alpha / tilings
-    state = np.zeros(lengths.shape[0] + 2)
-    true_inputs = np.zeros(d)
-    inputs = np.zeros(d)
-    values = np.zeros(d + 1)
-    mem = np.zeros(d)
+    state, true_inputs, inputs, values, mem = episode_arrays(lengths, d)
     for trial in range(trials):
         begin_random(tp, lengths, start_lo, start_hi, rng_start, values, state, true_inputs, inputs, mem, rng_sense)
         n_active = 0
@@ -211,3 +198,6 @@ def run_sarsa(plant, lo, hi, tilings, tiles, alpha, lam, epsilon, gamma, learn, 
             is_active[f] = False
         success_out[trial] = status == SUCCESS
         length_out[trial] = t
+
+
+SarsaConfig.kernel = staticmethod(run_sarsa)

@@ -34,7 +34,17 @@ from somrl.learner.config import LearnerConfig
 from somrl.learner.memory import HANDYBOARD_VERSIONS, ROBOT_SET, memory_check
 from somrl.runner.batch import BatchResult
 from somrl.runner.grid import compute_batches
-from somrl.tasks import NO_NOISE, NOISE_SOURCES, NOISE_UNITS, REFERENCE, ROBOT_NOISE, Noise, Task, get_task, robot
+from somrl.tasks import (
+    NO_NOISE,
+    NOISE_SOURCES,
+    NOISE_UNITS,
+    REFERENCE,
+    ROBOT_NOISE,
+    Noise,
+    Task,
+    get_task,
+    robot,
+)
 from somrl.thesis import ultimate_rates
 
 __all__ = ["ROBOT_VERSIONS", "ROBOT_UNITS", "SIM_RUNS", "SIM_TRIALS", "LEVELS", "robot_config", "RobotExperiment",
