@@ -22,7 +22,7 @@ from somrl.rig import ONE_TRAILER, TWO_TRAILERS
 from somrl.rig.kinematics import step_inplace, step_inplace_sc
 from somrl.runner import generators
 from somrl.tasks import RUNNING, TASKS
-from somrl.tasks.episode import advance, begin_random
+from somrl.tasks.episode import advance, begin_random, episode_arrays
 
 
 @njit(cache=True)
@@ -54,11 +54,7 @@ def _task_loop(plant, rng_start, rng_sense, n):
     (steering + plant + sensing + outcome, :func:`somrl.tasks.episode.advance`), as the runner calls it."""
     tp, lengths, start_lo, start_hi = plant
     d = start_lo.shape[0] - 1
-    state = np.zeros(lengths.shape[0] + 2)
-    true_inputs = np.zeros(d)
-    inputs = np.zeros(d)
-    values = np.zeros(d + 1)
-    mem = np.zeros(d)
+    state, true_inputs, inputs, values, mem = episode_arrays(lengths, d)
     done = 0
     t = 0
     for _ in range(n):

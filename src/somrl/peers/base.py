@@ -24,7 +24,7 @@ from numba import njit
 
 from somrl.fields import check_fields
 
-__all__ = ["PeerConfig", "CompiledPeer", "box_index", "episode_arrays", "check_positive", "check_fraction"]
+__all__ = ["PeerConfig", "CompiledPeer", "box_index", "check_positive", "check_fraction"]
 
 
 def check_positive(name: str, value, integer: bool = False, allow_zero: bool = False) -> None:
@@ -88,13 +88,6 @@ class CompiledPeer(PeerConfig):
         plant, lo, hi = prepared
         type(self).kernel(plant, lo, hi, *self.kernel_args(), bool(self.learn), *generators(seed, run), trials,
                           success_row, length_row)
-
-
-@njit(cache=True)
-def episode_arrays(lengths: np.ndarray, d: int):
-    """The work arrays of an episode (:mod:`somrl.tasks.episode`): state, true inputs, inputs, start
-    values and the noise models' memory."""
-    return np.zeros(lengths.shape[0] + 2), np.zeros(d), np.zeros(d), np.zeros(d + 1), np.zeros(d)
 
 
 @njit(cache=True, inline="always")

@@ -29,8 +29,8 @@ from typing import ClassVar
 import numpy as np
 from numba import njit
 
-from somrl.peers.base import CompiledPeer, box_index, check_fraction, check_positive, episode_arrays
-from somrl.tasks.episode import advance, begin_random
+from somrl.peers.base import CompiledPeer, box_index, check_fraction, check_positive
+from somrl.tasks.episode import advance, begin_random, episode_arrays
 from somrl.tasks.kernels import RUNNING, SUCCESS
 
 __all__ = ["BoxesConfig", "run_boxes"]

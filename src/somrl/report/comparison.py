@@ -39,9 +39,9 @@ THRESHOLD = 0.8
 def ultimate_after(success: np.ndarray, trials: int = 500, window: int = WINDOW) -> np.ndarray:
     """Each run's success over trials ``trials - window + 1 .. trials`` (1-based), percent; the last
     ``window`` trials when a run has fewer than ``trials``."""
-    s = np.asarray(success, dtype=np.float64)
-    stop = min(int(trials), s.shape[1])
-    return 100.0 * s[:, max(0, stop - window):stop].mean(axis=1)
+    from somrl.thesis import ultimate_rates
+
+    return ultimate_rates(np.asarray(success)[:, :int(trials)], window)
 
 
 def trials_to_threshold(success: np.ndarray, window: int = WINDOW, threshold: float = THRESHOLD) -> np.ndarray:

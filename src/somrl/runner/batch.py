@@ -23,7 +23,7 @@ from somrl.learner.config import KernelParams, LearnerConfig
 from somrl.learner.system import (SystemArrays, act_arrays, allocate, borrowed_system, end_trial, init_system,
                                   reindex, system_bounds)
 from somrl.runner.seeds import generators, run_seeds
-from somrl.tasks.episode import STEP_CAP, Plant, advance, begin_random
+from somrl.tasks.episode import STEP_CAP, Plant, advance, begin_random, episode_arrays
 from somrl.tasks.kernels import RUNNING, SUCCESS
 from somrl.tasks.tasks import Task, get_task
 from somrl.thesis import ULTIMATE_TRIALS, ultimate_rates
@@ -56,10 +56,9 @@ def run_task(
         init_system(rng_agent, p, bounds_lo, bounds_hi, s)
     else:
         reindex(p, s)  # the caller may have set the weights (evaluate_system, run_snapshots)
-    lengths, start_lo = plant.lengths, plant.start_lo
-    d = start_lo.shape[0] - 1
-    _run_trials(p, s, rng_start, rng_sense, plant, np.zeros(lengths.shape[0] + 2), np.zeros(d), np.zeros(d),
-                np.zeros(d + 1), np.zeros(d), trials, learn, success_out, length_out)
+    state, true_inputs, inputs, values, mem = episode_arrays(plant.lengths, plant.start_lo.shape[0] - 1)
+    _run_trials(p, s, rng_start, rng_sense, plant, state, true_inputs, inputs, values, mem, trials, learn,
+                success_out, length_out)
 
 
 @njit(cache=True, nogil=True)

@@ -130,13 +130,11 @@ def compute_batches(batches: Sequence[tuple], store: ResultStore | None = None, 
 
     if store is None:
         return run_many(list(batches), threads=threads, progress=progress, engine=engine)
+    batches = [(get_task(b[0]), *b[1:]) for b in batches]
     requests = [CellRequest(task.to_dict(), config.to_dict(), int(runs), task.trials if trials is None else int(trials),
-                            int(seed), config.method) for task, config, runs, trials, seed in
-                ((get_task(b[0]), *b[1:]) for b in batches)]
+                            int(seed), config.method) for task, config, runs, trials, seed in batches]
     run_grid(store, requests, threads=threads, on_runs=progress, engine=engine)
-    out = []
-    for (task, config, _, _, seed), req in zip(batches, requests):
-        cell = store.read(req)
-        out.append(BatchResult(get_task(task).name, config, int(seed), cell.success, cell.lengths,
-                               compute_seconds=cell.meta.get("compute_seconds")))
-    return out
+    cells = [store.read(r) for r in requests]
+    return [BatchResult(task.name, config, int(seed), cell.success, cell.lengths,
+                        compute_seconds=cell.meta.get("compute_seconds"))
+            for (task, config, _, _, seed), cell in zip(batches, cells)]

@@ -106,7 +106,7 @@ class RobotExperiment:
             out[v] = {"robot_last50_percent": [float(x) for x in ultimate_rates(r.success)],
                       "robot_all_percent": [float(100.0 * x) for x in r.success.mean(axis=1)],
                       "simulation_first_trials_percent": float(100.0 * sim[:, : r.trials].mean()),
-                      "simulation_same_trials_last50_percent": float(100.0 * sim[:, r.trials - 50: r.trials].mean()),
+                      "simulation_same_trials_last50_percent": float(ultimate_rates(sim[:, :r.trials]).mean()),
                       "simulation_ultimate_percent": float(ultimate_rates(sim).mean())}
         return out
 

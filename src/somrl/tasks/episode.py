@@ -43,7 +43,7 @@ from somrl.rig.kinematics import step_inplace_sc
 from somrl.tasks.kernels import FAILURE, RUNNING, observe, outcome, sample_start, start_state
 
 __all__ = ["Plant", "PlantParams", "STEP_CAP", "LEFT", "RIGHT", "steering", "sense", "begin", "begin_random",
-           "advance", "sensing_generator", "steer_angle", "episode_memory"]
+           "advance", "sensing_generator", "steer_angle", "episode_memory", "episode_arrays"]
 
 LEFT = 0
 """Action 0: hard left, steering angle u = +30 deg (counterclockwise)."""
@@ -228,6 +228,13 @@ def advance(tp: PlantParams, lengths: np.ndarray, state: np.ndarray, true_inputs
     if status == RUNNING and t >= tp.step_cap:
         status = FAILURE
     return status
+
+
+@njit(cache=True)
+def episode_arrays(lengths: np.ndarray, d: int):
+    """The work arrays of an episode of a rig with ``lengths`` and ``d`` inputs: state, true
+    inputs, inputs, start values and the noise models' memory ``mem``."""
+    return np.zeros(lengths.shape[0] + 2), np.zeros(d), np.zeros(d), np.zeros(d + 1), np.zeros(d)
 
 
 def sensing_generator(rng_start: np.random.Generator) -> np.random.Generator:
