@@ -25,9 +25,9 @@ from somrl.runner.batch import run_many
 from somrl.tasks import get_task
 
 GRID = {
-    "boxes": {"units": [4, 6, 8, 10], "trust": [1.0, 5.0, 20.0], "merit": ["life", "outcome"]},
-    "ase-ace": {"units": [4, 6, 8, 10], "alpha": [100.0, 1000.0], "sigma": [0.01, 0.1]},
-    "sarsa": {"tiles": [4, 8], "alpha": [0.1, 0.5], "lam": [0.8, 0.95]},
+    "boxes": {"units": [4, 6, 8, 10, 12, 14], "trust": [1.0, 5.0, 20.0, 50.0, 100.0], "merit": ["life", "outcome"]},
+    "ase-ace": {"units": [4, 6, 8, 10, 12, 14], "alpha": [100.0, 1000.0], "sigma": [0.01, 0.1]},
+    "sarsa": {"tiles": [4, 8, 16], "alpha": [0.05, 0.1, 0.5], "lam": [0.8, 0.95, 0.99]},
 }
 
 
@@ -60,7 +60,7 @@ def main() -> None:
     for name in args.tasks:
         task = get_task(name)
         batches = [(task, method_config(m, **s), args.runs, None, args.seed) for m in GRID for s in settings(m)]
-        results = run_many(batches)
+        results = run_many(batches, threads=args.threads)
         print(f"\n### {name} ({args.runs} runs of {task.trials} trials, seed {args.seed})\n")
         print("| method | setting | ultimate after 500, IQM (%) | trials to 80 %, IQM | reached 80 % |")
         print("|---|---|---|---|---|")

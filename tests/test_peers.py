@@ -13,7 +13,7 @@ import pytest
 from somrl.cli import main
 from somrl.learner import LearnerConfig
 from somrl.peers import METHODS, method_config
-from somrl.report.comparison import iqm, stratified_bootstrap, trials_to_threshold, ultimate_after
+from somrl.report.comparison import iqm, stratified_bootstrap, summarise_method, trials_to_threshold, ultimate_after
 from somrl.runner.batch import run_many
 from somrl.runner.engines import compute_runs
 from somrl.tasks import TASKS
@@ -131,6 +131,9 @@ def test_trials_to_threshold_and_the_summaries_on_hand_made_curves():
     assert trials_to_threshold(s[:, :49])[0] == np.inf  # shorter than a window
     np.testing.assert_allclose(ultimate_after(s, 200), [100, 100, 50, 0, 98])
     np.testing.assert_allclose(ultimate_after(s, 100), [0, 100, 50, 0, 0])
+    m = summarise_method("x", "x", s, 10.0, after=100)
+    assert m.ultimate == pytest.approx(iqm([0, 100, 50, 0, 0])) and m.final == pytest.approx(iqm([100, 100, 50, 0, 98]))
+    assert m.seconds_per_run == 2.0 and m.budget == 200 and m.reached == 0.8
     assert iqm([1, 2, 3, 4, 5, 6, 7, 100]) == pytest.approx(4.5)  # the middle four
     assert iqm([1, 2, 3, 4, 5, 6, np.inf, np.inf]) == pytest.approx(4.5)  # inf trimmed away
     assert iqm([1, np.inf, np.inf, np.inf]) == np.inf
@@ -158,6 +161,8 @@ def test_compare_command_end_to_end_on_a_tiny_budget(tmp_path, capsys):
     assert main(args) == 0  # resumes: every cell reused
     text = capsys.readouterr().out
     assert "| v6: version 6, 9 units/input | 2 x 60 |" in text and "not within budget" in text
+    assert "| last 50 trials (IQM, %) |" in text  # the budgets are not the 500 the ultimate rate is read at
+    assert data["methods"]["v6"]["final_iqm"] == data["methods"]["v6"]["ultimate_iqm"]  # 60 < 500: both the last 50
 
 
 @pytest.mark.parametrize("extra,message", [
@@ -185,3 +190,14 @@ def test_hougen_enters_at_the_thesis_best_size():
     cfg = method_entry("v6", TASKS["two-trailers"])
     assert isinstance(cfg, LearnerConfig) and cfg.units == 6 and cfg == LearnerConfig.for_task(
         TASKS["two-trailers"], version=6, units=6)
+
+
+def test_the_last_50_column_appears_only_for_budgets_other_than_500():
+    from somrl.runner.compare import compare
+
+    at_500 = compare("small-angles", ["v6", "boxes"], runs=2, threads=1)
+    assert "last 50 trials" not in at_500.table_markdown()
+    longer = compare("small-angles", ["v6", "boxes"], runs=2, budgets={"boxes": 600}, threads=1)
+    table = longer.table_markdown()
+    assert "| last 50 trials (IQM, %) |" in table and "| 2 x 600 |" in table
+    assert all(line.count("|") == table.splitlines()[0].count("|") for line in table.splitlines())

@@ -6,6 +6,8 @@ For each method, over its runs (each run a fresh learner, trial by trial):
   thesis's budget; §5.1's measure), in percent;
 * **trials to 80 %**: the first trial T at which the success over trials T-49..T reaches 80 %
   (``inf``: not within the run's budget);
+* **success over the last 50 trials** of each run's budget, percent: the same as the ultimate rate
+  when the budget is 500, and what a longer budget ended at when it is not;
 * **wall time**: the compute time of a run, in seconds (its share of the batch's).
 
 Each is summarised across runs by the interquartile mean (IQM: the mean of the middle 50 %,
@@ -103,6 +105,8 @@ class MethodSummary:
     to_threshold_ci: tuple[float, float]
     reached: float  # share of runs that reached the threshold
     seconds_per_run: float | None
+    final: float = math.nan  # IQM of the success over each run's last WINDOW trials, percent
+    final_ci: tuple[float, float] = (math.nan, math.nan)
 
     def to_dict(self) -> dict:
         def num(x):
@@ -112,7 +116,8 @@ class MethodSummary:
                 "ultimate_iqm": self.ultimate, "ultimate_ci": list(self.ultimate_ci),
                 "trials_to_80_iqm": num(self.to_threshold),
                 "trials_to_80_ci": [num(self.to_threshold_ci[0]), num(self.to_threshold_ci[1])],
-                "reached_80": self.reached, "seconds_per_run": self.seconds_per_run}
+                "reached_80": self.reached, "final_iqm": num(self.final),
+                "final_ci": [num(self.final_ci[0]), num(self.final_ci[1])], "seconds_per_run": self.seconds_per_run}
 
 
 def summarise_method(name: str, description: str, success: np.ndarray, compute_seconds: float | None,
@@ -121,6 +126,8 @@ def summarise_method(name: str, description: str, success: np.ndarray, compute_s
     s = np.asarray(success)
     ult = ultimate_after(s, after)
     ttt = trials_to_threshold(s)
+    last = ultimate_after(s, s.shape[1])
     return MethodSummary(name, description, s.shape[0], s.shape[1], iqm(ult), stratified_bootstrap([ult], seed=seed),
                          iqm(ttt), stratified_bootstrap([ttt], seed=seed), float(np.isfinite(ttt).mean()),
-                         None if compute_seconds is None else float(compute_seconds) / s.shape[0])
+                         None if compute_seconds is None else float(compute_seconds) / s.shape[0],
+                         iqm(last), stratified_bootstrap([last], seed=seed))

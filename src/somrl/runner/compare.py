@@ -74,22 +74,28 @@ class Comparison:
         return self.summaries
 
     def table_markdown(self) -> str:
-        """The comparison table (IQM over runs, 95 % stratified bootstrap intervals)."""
+        """The comparison table (IQM over runs, 95 % stratified bootstrap intervals). A column of the
+        success over each run's last 50 trials joins it when some method's budget is not ``after``."""
         import math
 
-        rows = [f"| method | runs x trials | ultimate after {self.after} (IQM, %) | trials to 80 % (IQM) | "
-                "reached 80 % | s per run |", "|---|---|---|---|---|---|"]
+        def interval(x, ci):
+            return f"{x:.1f} [{ci[0]:.1f}, {ci[1]:.1f}]"
+
+        longer = any(self.summaries[n].budget != self.after for n in self.names)
+        head = f"| method | runs x trials | ultimate after {self.after} (IQM, %) | trials to 80 % (IQM) | reached 80 % |"
+        rows = [head + (" last 50 trials (IQM, %) |" if longer else "") + " s per run |",
+                "|---|---|---|---|---|" + ("---|" if longer else "") + "---|"]
         for n in self.names:
             m = self.summaries[n]
-            lo, hi = m.ultimate_ci
             if math.isinf(m.to_threshold):
                 ttt = "not within budget"
             else:
                 tlo, thi = m.to_threshold_ci
                 ttt = f"{m.to_threshold:.0f} [{tlo:.0f}, {'∞' if math.isinf(thi) else f'{thi:.0f}'}]"
             secs = "" if m.seconds_per_run is None else f"{m.seconds_per_run:.2f}"
-            rows.append(f"| {n}: {m.description} | {m.runs} x {m.budget} | {m.ultimate:.1f} [{lo:.1f}, {hi:.1f}] | "
-                        f"{ttt} | {100 * m.reached:.0f} % | {secs} |")
+            final = f" {interval(m.final, m.final_ci)} |" if longer else ""
+            rows.append(f"| {n}: {m.description} | {m.runs} x {m.budget} | {interval(m.ultimate, m.ultimate_ci)} | "
+                        f"{ttt} | {100 * m.reached:.0f} % |{final} {secs} |")
         return "\n".join(rows)
 
     def write(self, out_dir, fmt: str = "png") -> list:
