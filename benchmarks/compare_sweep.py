@@ -3,7 +3,7 @@
 For each task and each of BOXES, ASE/ACE and SARSA(lambda), every setting below runs `--runs`
 runs of the task's trials (seed 1, so that the comparison's seed-0 runs are not the ones that chose
 the settings); the best setting by the IQM of the ultimate success after 500 trials, then by the
-IQM of the trials to 80 %, becomes the preset.
+IQM of the trials to 80 %, becomes the preset. Each table lists a method's settings best first.
 
     python benchmarks/compare_sweep.py --runs 20
     python benchmarks/compare_sweep.py --deep --runs 3 --tasks small-angles   # SB3's DQN and PPO
@@ -61,22 +61,20 @@ def main() -> None:
         task = get_task(name)
         batches = [(task, method_config(m, **s), args.runs, None, args.seed) for m in GRID for s in settings(m)]
         results = run_many(batches, threads=args.threads)
-        print(f"\n### {name} ({args.runs} runs of {task.trials} trials, seed {args.seed})\n")
-        print("| method | setting | ultimate after 500, IQM (%) | trials to 80 %, IQM | reached 80 % |")
-        print("|---|---|---|---|---|")
-        best: dict = {}
+        rows: dict = {m: [] for m in GRID}
         for (_, cfg, *_), r in zip(batches, results):
-            m = cfg.method
-            setting = {k: getattr(cfg, k) for k in GRID[m]}
             ult = iqm(ultimate_after(r.success, 500))
             ttt = trials_to_threshold(r.success)
-            t = iqm(ttt)
-            print(f"| {m} | {setting} | {ult:.1f} | {'not within budget' if math.isinf(t) else f'{t:.0f}'} "
-                  f"| {100 * (ttt < math.inf).mean():.0f} % |")
-            score = (ult, -t)
-            if m not in best or score > best[m][0]:
-                best[m] = (score, setting)
-        presets[name] = {m: s for m, (_, s) in best.items()}
+            rows[cfg.method].append(((ult, -iqm(ttt)), {k: getattr(cfg, k) for k in GRID[cfg.method]}, ttt))
+        print(f"\n### {name} ({args.runs} runs of {task.trials} trials, seed {args.seed}; best first)\n")
+        print("| method | setting | ultimate after 500, IQM (%) | trials to 80 %, IQM | reached 80 % |")
+        print("|---|---|---|---|---|")
+        for m, found in rows.items():
+            found.sort(key=lambda row: row[0], reverse=True)  # stable: ties keep the grid's order
+            for (ult, neg_t), setting, ttt in found:
+                print(f"| {m} | {setting} | {ult:.1f} | {'not within budget' if math.isinf(neg_t) else f'{-neg_t:.0f}'} "
+                      f"| {100 * (ttt < math.inf).mean():.0f} % |")
+        presets[name] = {m: found[0][1] for m, found in rows.items()}
     print("\nPRESETS =", json.dumps(presets, indent=1))
 
 
