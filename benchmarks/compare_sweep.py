@@ -27,7 +27,7 @@ from somrl.tasks import get_task
 GRID = {
     "boxes": {"units": [4, 6, 8, 10, 12, 14], "trust": [1.0, 5.0, 20.0, 50.0, 100.0], "merit": ["life", "outcome"]},
     "ase-ace": {"units": [4, 6, 8, 10, 12, 14], "alpha": [100.0, 1000.0], "sigma": [0.01, 0.1]},
-    "sarsa": {"tiles": [4, 8, 16], "alpha": [0.05, 0.1, 0.5], "lam": [0.8, 0.95, 0.99]},
+    "sarsa": {"tiles": [4, 8, 16, 32], "alpha": [0.02, 0.05, 0.1, 0.5], "lam": [0.8, 0.95, 0.99, 1.0]},
 }
 
 
@@ -50,6 +50,8 @@ def main() -> None:
     p.add_argument("--runs", type=int, default=20)
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--tasks", nargs="+", default=["small-angles", "large-angles", "two-trailers"])
+    p.add_argument("--methods", nargs="+", default=list(GRID), choices=list(GRID),
+                   help="sweep only these (each setting's runs do not depend on the others')")
     p.add_argument("--deep", action="store_true", help="sweep SB3's DQN and PPO instead")
     p.add_argument("--threads", type=int, default=None)
     args = p.parse_args()
@@ -59,9 +61,9 @@ def main() -> None:
     presets: dict = {}
     for name in args.tasks:
         task = get_task(name)
-        batches = [(task, method_config(m, **s), args.runs, None, args.seed) for m in GRID for s in settings(m)]
+        batches = [(task, method_config(m, **s), args.runs, None, args.seed) for m in args.methods for s in settings(m)]
         results = run_many(batches, threads=args.threads)
-        rows: dict = {m: [] for m in GRID}
+        rows: dict = {m: [] for m in args.methods}
         for (_, cfg, *_), r in zip(batches, results):
             ult = iqm(ultimate_after(r.success, 500))
             ttt = trials_to_threshold(r.success)

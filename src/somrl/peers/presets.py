@@ -1,25 +1,25 @@
 """The peers' settings per task for the comparison (``somrl compare``): the best of a small sweep
 over each classic peer's open parameters (``python benchmarks/compare_sweep.py --runs 20``: 20 runs
 of each setting on seed 1, so that the comparison's seed-0 runs did not choose them; best by the
-IQM of the ultimate success after 500 trials, then by the trials to 80 %). docs/comparison.md lists
-every setting tried. The deep peers (DQN, PPO) enter with stable-baselines3's defaults."""
+IQM of the ultimate success after 500 trials, then by the trials to 80 %).
+docs/comparison/sweep.md lists every setting tried. The deep peers (DQN, PPO) enter with stable-baselines3's defaults."""
 
 PRESETS: dict[str, dict[str, dict]] = {
     "small-angles": {
         "boxes": {
-            "units": 10,
-            "trust": 20.0,
+            "units": 8,
+            "trust": 50.0,
             "merit": "life"
         },
         "ase-ace": {
-            "units": 10,
-            "alpha": 1000.0,
-            "sigma": 0.01
+            "units": 12,
+            "alpha": 100.0,
+            "sigma": 0.1
         },
         "sarsa": {
-            "tiles": 8,
+            "tiles": 16,
             "alpha": 0.1,
-            "lam": 0.95
+            "lam": 1.0
         }
     },
     "large-angles": {
@@ -34,26 +34,26 @@ PRESETS: dict[str, dict[str, dict]] = {
             "sigma": 0.01
         },
         "sarsa": {
-            "tiles": 4,
-            "alpha": 0.1,
-            "lam": 0.95
+            "tiles": 16,
+            "alpha": 0.05,
+            "lam": 1.0
         }
     },
     "two-trailers": {
         "boxes": {
-            "units": 10,
+            "units": 12,
             "trust": 20.0,
-            "merit": "life"
+            "merit": "outcome"
         },
         "ase-ace": {
-            "units": 8,
-            "alpha": 100.0,
-            "sigma": 0.1
+            "units": 14,
+            "alpha": 1000.0,
+            "sigma": 0.01
         },
         "sarsa": {
-            "tiles": 8,
+            "tiles": 32,
             "alpha": 0.5,
-            "lam": 0.8
+            "lam": 0.99
         }
     }
 }

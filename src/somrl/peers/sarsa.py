@@ -42,7 +42,8 @@ TRACE_FLOOR = 1e-6
 
 @dataclass(frozen=True)
 class SarsaConfig(CompiledPeer):
-    """SARSA(lambda)'s parameters (ours; a small sweep is documented in docs/comparison.md).
+    """SARSA(lambda)'s parameters (ours; the comparison's settings per task come from the sweep in
+    docs/comparison/sweep.md).
 
     Attributes
     ----------
