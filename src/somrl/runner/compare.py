@@ -112,8 +112,9 @@ class Comparison:
         title = (f"{self.task.name}: success rate over the last 50 trials, mean of the runs; "
                  f"seed {self.seed}")
         longest = max(r.trials for r in self.results.values())
-        fig = comparison_figure({n: curves(self.results[n].success) for n in self.names}, out / f"{stem}.{fmt}",
-                                title, log_x=longest > 2000)
+        labels = {n: f"{n} ({self.results[n].runs} run{'s' if self.results[n].runs > 1 else ''})" for n in self.names}
+        fig = comparison_figure({labels[n]: curves(self.results[n].success) for n in self.names},
+                                out / f"{stem}.{fmt}", title, log_x=longest > 2000)
         md = out / f"{stem}.md"
         write_atomic(md, (f"## {self.task.name}\n\n" + self.table_markdown() + "\n").encode())
         js = out / f"{stem}.json"
