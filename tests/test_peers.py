@@ -110,6 +110,13 @@ def test_runs_are_the_same_on_any_engine_and_thread_count():
     np.testing.assert_array_equal(a.lengths, b.lengths)
     np.testing.assert_array_equal(n, a.lengths[1:3])  # what a Dask worker computes for runs 1-2
     np.testing.assert_array_equal(s, a.success[1:3])
+    # the untimed trial that loads the kernels before the clock starts (load_kernels) leaves no trace
+    for method, c in (("sarsa", cfg), ("hougen", LearnerConfig(version=6, units=5))):
+        s0, n0, _ = compute_runs(TASKS["small-angles"].to_dict(), c.to_dict(), 30, 2, 0, 1, method)
+        fresh_s, fresh_n = np.zeros(30, dtype=np.bool_), np.zeros(30, dtype=np.int64)
+        c.run_one(c.prepare(TASKS["small-angles"]), 2, 0, 30, fresh_s, fresh_n)
+        np.testing.assert_array_equal(n0[0], fresh_n)
+        np.testing.assert_array_equal(s0[0], fresh_s)
     assert set(METHODS) == {"hougen", "boxes", "ase-ace", "sarsa", "dqn", "ppo"}
     with pytest.raises(ValueError, match="merit: must be 'life' or 'outcome'"):
         method_config("boxes", merit="time")

@@ -241,6 +241,7 @@ class LearnerConfig:
 
     method: ClassVar[str] = "hougen"  # the result store's method name (somrl.peers)
     label: ClassVar[str] = "Hougen"
+    compiled: ClassVar[bool] = True  # a run is one compiled kernel (its first call loads it)
 
     version: int = 6
     units: int = 6

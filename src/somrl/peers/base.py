@@ -75,6 +75,8 @@ class CompiledPeer(PeerConfig):
     *self.kernel_args(), learn, rng_agent, rng_start, rng_sense, trials, success_row, length_row)``,
     with ``lo``/``hi`` the task's input bounds."""
 
+    compiled: ClassVar[bool] = True  # a run is one compiled kernel (its first call loads it)
+
     def kernel_args(self) -> tuple:
         raise NotImplementedError
 

@@ -70,11 +70,19 @@ class JobResult:
     wall_seconds: float
 
 
+def load_kernels(config, prepared, seed: int) -> None:
+    """One untimed trial of run 0 of a compiled method, so that the seconds measured after it are
+    the runs' own and not the loading (or compiling) of its kernels. A run depends only on
+    ``(seed, run)``, so this changes no outcome. A method that is not compiled (SB3) is left alone."""
+    if getattr(config, "compiled", False):
+        config.run_one(prepared, seed, 0, 1, np.zeros(1, dtype=np.bool_), np.zeros(1, dtype=np.int64))
+
+
 def compute_runs(task: dict, config: dict, trials: int, seed: int, first: int, count: int, method: str = "hougen"
                  ) -> tuple[np.ndarray, np.ndarray, float]:
     """Runs ``first .. first + count - 1`` of a job, one after another on one thread:
-    ``(success, lengths, seconds)``. Plain arguments (dicts and a method name, :mod:`somrl.peers`),
-    so a cluster's workers can run it."""
+    ``(success, lengths, seconds)``, the seconds without the kernels' loading. Plain arguments
+    (dicts and a method name, :mod:`somrl.peers`), so a cluster's workers can run it."""
     from somrl.peers import config_from_dict
 
     t = Task.from_dict(task)
@@ -82,6 +90,7 @@ def compute_runs(task: dict, config: dict, trials: int, seed: int, first: int, c
     prepared = cfg.prepare(t)
     success = np.zeros((count, trials), dtype=np.bool_)
     lengths = np.zeros((count, trials), dtype=np.int64)
+    load_kernels(cfg, prepared, seed)
     t0 = time.perf_counter()
     for k in range(count):
         cfg.run_one(prepared, seed, first + k, trials, success[k], lengths[k])
@@ -144,6 +153,8 @@ class LocalEngine:
             on_runs: Callable[[int], None] | None = None) -> list[JobResult]:
         acc = _Assembler(jobs, on_job, on_runs)
         prepared = [job.config.prepare(job.task) for job in acc.jobs]
+        for job, p in zip(acc.jobs, prepared):
+            load_kernels(job.config, p, job.seed)
         order = sorted(((b, i) for b, job in enumerate(acc.jobs) for i in range(job.runs)),
                        key=lambda bi: -acc.jobs[bi[0]].cost())
 
