@@ -31,7 +31,8 @@ from somrl.learner.config import LearnerConfig
 from somrl.runner.batch import check_count
 from somrl.tasks.tasks import Task, get_task
 
-__all__ = ["Job", "JobResult", "ENGINES", "LocalEngine", "DaskEngine", "make_engine", "compute_runs"]
+__all__ = ["Job", "JobResult", "ENGINES", "LocalEngine", "DaskEngine", "make_engine", "compute_runs",
+           "load_kernels"]
 
 ENGINES = ("local", "dask")
 
