@@ -76,8 +76,8 @@ class AseAceConfig(CompiledPeer):
             check_fraction(name, getattr(self, name))
 
     def kernel_args(self) -> tuple:
-        return (self.units, float(self.alpha), float(self.beta), float(self.gamma), float(self.delta), float(self.lam), float(self.sigma))
-
+        return (self.units, float(self.alpha), float(self.beta), float(self.gamma), float(self.delta),
+                float(self.lam), float(self.sigma))
 
 
 @njit(cache=True, nogil=True)

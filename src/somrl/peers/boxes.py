@@ -76,7 +76,6 @@ class BoxesConfig(CompiledPeer):
         return (self.units, float(self.trust), float(self.decay), self.merit == "life", float(self.success_life))
 
 
-
 @njit(cache=True, nogil=True)
 def run_boxes(plant, lo, hi, eta, trust, dk, life, success_life, learn, rng_agent, rng_start, rng_sense, trials,
               success_out, length_out):

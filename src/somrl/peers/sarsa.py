@@ -83,7 +83,6 @@ class SarsaConfig(CompiledPeer):
         return (self.tilings, self.tiles, float(self.alpha), float(self.lam), float(self.epsilon), float(self.gamma))
 
 
-
 @njit(cache=True)
 def n_features(d: int, tilings: int, tiles: int) -> int:
     """Features of the tile coder: ``tilings * (tiles + 1) ** d``."""

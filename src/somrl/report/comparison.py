@@ -126,8 +126,12 @@ def summarise_method(name: str, description: str, success: np.ndarray, compute_s
     s = np.asarray(success)
     ult = ultimate_after(s, after)
     ttt = trials_to_threshold(s)
-    last = ultimate_after(s, s.shape[1])
-    return MethodSummary(name, description, s.shape[0], s.shape[1], iqm(ult), stratified_bootstrap([ult], seed=seed),
+    ult_ci = stratified_bootstrap([ult], seed=seed)
+    if s.shape[1] == after:  # the last 50 trials are the ultimate rate's
+        final, final_ci = iqm(ult), ult_ci
+    else:
+        last = ultimate_after(s, s.shape[1])
+        final, final_ci = iqm(last), stratified_bootstrap([last], seed=seed)
+    return MethodSummary(name, description, s.shape[0], s.shape[1], iqm(ult), ult_ci,
                          iqm(ttt), stratified_bootstrap([ttt], seed=seed), float(np.isfinite(ttt).mean()),
-                         None if compute_seconds is None else float(compute_seconds) / s.shape[0],
-                         iqm(last), stratified_bootstrap([last], seed=seed))
+                         None if compute_seconds is None else float(compute_seconds) / s.shape[0], final, final_ci)
