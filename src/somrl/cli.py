@@ -602,6 +602,154 @@ def probe(
                                                             for r in rows))
 
 
+def _readings(items: list[str] | None) -> dict:
+    """``--reading NAME=VALUE`` options (JSON values, else the bare string), checked by name."""
+    from somrl.tasks import READINGS
+
+    out = _assignments(items, "--reading", "NAME")
+    unknown = sorted(set(out) - set(READINGS))
+    if unknown:
+        raise ValueError(f"reading: unknown reading(s) {unknown}; allowed: {', '.join(READINGS)}")
+    return out
+
+
+def _task_list(spec: str) -> list:
+    from somrl.thesis import CASE_TASKS
+
+    names = list(CASE_TASKS.values()) if spec == "all" else [x.strip() for x in spec.split(",") if x.strip()]
+    if not names:
+        raise ValueError(f"task: expected a task name, a comma-separated list or 'all', got {spec!r}")
+    return [_task(n) for n in names]
+
+
+@app.command()
+def ceiling(
+    task: str = typer.Option("small-angles", "--task", help="Task name, a comma-separated list, or 'all' "
+                                                           "(the three simulated tasks)."),
+    units: str = typer.Option("4", "--units", help="Units per input: one size, a range like 2-10 or a list."),
+    version: int = typer.Option(1, "--version", "-v", help="The fixed partition's version: 1 or 2 (the same "
+                                                          "regions; versions 3-6 learn theirs)."),
+    readings: list[str] = typer.Option(None, "--reading", metavar="NAME=VALUE",
+        help="A reading of the task's text, repeatable; see `somrl ceiling --list-readings`."),
+    list_readings: bool = typer.Option(False, "--list-readings", help="List the task readings and exit."),
+    seed: int = typer.Option(0, "--seed", help="Seed of the search's starts and draws."),
+    fresh: int = typer.Option(None, "--fresh", help="Fresh starts the answer is re-scored on [5000]."),
+    search_fields: list[str] = typer.Option(None, "--search", metavar="FIELD=VALUE",
+        help="A number of the search (somrl.runner.ceiling.CeilingSearch), repeatable."),
+    overrides: list[str] = typer.Option(None, "--set", metavar="FIELD=VALUE",
+        help="Override a learner config field (the arithmetic the partition is read in). " + _SET_FIELDS),
+    out: str = typer.Option(None, "--out", help="Folder of found ceilings (created; re-running resumes)."),
+    ours: str = typer.Option(None, "--ours", help="A CSV of our ultimate success rates in the thesis layout "
+                                                  "(somrl report's table-5.x.csv), for the table."),
+    markdown: str = typer.Option(None, "--markdown", help="Write the ceiling table as markdown to this file."),
+    threads: int = typer.Option(None, "--threads", help="Worker threads [default: all cores]."),
+    engine: str = typer.Option("local", "--engine", help="local or dask (the [cluster] extra)."),
+    scheduler: str = typer.Option(None, "--scheduler", help="With --engine dask: the scheduler's address."),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+    no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
+) -> None:
+    """The best sign policy over the fixed partition: what no version 1 or 2 can exceed on a task."""
+    if list_readings:
+        from somrl.tasks import READINGS
+
+        for r in READINGS.values():
+            typer.echo(f"{r.name}: {r.allowed} [default {r.default}] -- {r.reads} ({r.source})")
+        return
+    _fast_kernel_start()
+    from somrl.runner.batch import check_run_arguments
+    from somrl.runner.ceiling import CeilingSearch, CeilingTable, find_ceiling, policy_table, thesis_margin
+    from somrl.runner.engines import make_engine
+    from somrl.runner.grid import parse_int_set
+
+    if version not in (1, 2):
+        raise ValueError(f"version: the ceiling is defined for the fixed partition of versions 1-2, got {version}"
+                         f" (versions 3-6 learn their partitions)")
+    check_run_arguments(threads=threads, seed=seed)
+    unit_list = parse_int_set(units, "units", 2, 1000)
+    reading = _readings(readings)
+    tasks = [t.with_reading(**reading) for t in _task_list(task)]
+    fields = {k: (tuple(v) if isinstance(v, list) else v) for k, v in _assignments(search_fields, "--search",
+                                                                                    "FIELD").items()}
+    if fresh is not None:
+        fields["fresh"] = fresh
+    import dataclasses as _dc
+
+    allowed = {f.name for f in _dc.fields(CeilingSearch)}
+    bad = sorted(set(fields) - allowed)
+    if bad:
+        raise ValueError(f"search: unknown field(s) {bad}; allowed: {', '.join(sorted(allowed))}")
+    search = CeilingSearch(**fields)
+    over = _checked_overrides(overrides)
+    for t in tasks:  # every request checked before any work
+        from somrl.runner.ceiling import ceiling_config
+
+        ceiling_config(t, unit_list[0], over)
+        if t.noise.active:
+            raise ValueError(f"task: the ceiling is defined on the exact task; {t.name} has noise "
+                             f"({', '.join(t.noise.active)})")
+    ours_values = None
+    if ours is not None:
+        from somrl.thesis import thesis_values
+
+        try:
+            ours_values = thesis_values(ours)
+        except (OSError, KeyError, ValueError) as e:
+            raise ValueError(f"ours: cannot read {ours} as a table in the thesis layout ({e})") from None
+    if markdown is not None:
+        check_writable(markdown, "markdown")
+    table = CeilingTable(out) if out is not None else None
+    found = []
+    runner = make_engine(engine, threads=threads, scheduler=scheduler)
+    with runner, _progress(not no_progress) as bar:
+        job = bar.add_task("ceilings", total=len(tasks) * len(unit_list))
+        for t in tasks:
+            for u in unit_list:
+                bar.update(job, description=f"{t.name}, {u} units")
+                if table is not None:
+                    c, _ = table.get(t, u, search, seed, over, engine=runner)
+                else:
+                    c = find_ceiling(t, u, search, seed, engine=runner, overrides=over)
+                found.append(c)
+                bar.advance(job)
+    from somrl.report.ceilings import ceiling_markdown, ceiling_rows
+
+    rows = ceiling_rows(found, ours_values)
+    if markdown is not None:
+        from somrl.files import write_atomic
+
+        write_atomic(markdown, ceiling_markdown(rows).encode())
+    if as_json:
+        typer.echo(json.dumps(_tidy({"ceilings": [c.to_dict() | {"table": policy_table(c)} for c in found],
+                                     "rows": rows})))
+        return
+    for c, r in zip(found, _rows_in_order(found, rows)):
+        lo, hi = c.interval
+        how = (f"every one of the {2 ** (c.units ** c.task.n_inputs)} policies" if c.exhaustive
+               else "a lower bound: cross-entropy search and greedy flips")
+        typer.echo(f"{c.task.name}, {c.units} units per input: ceiling {c.percent:.1f} % [{lo:.1f}, {hi:.1f}] on "
+                   f"{c.starts} fresh starts ({how}; {c.seconds:.0f} s)")
+        th = [f"v{v} {value:.2f} %" + (" (above the ceiling)" if above else "")
+              for v in (1, 2) for value, above in [thesis_margin(c, v)] if value is not None]
+        if th:
+            typer.echo("  thesis: " + ", ".join(th))
+        typer.echo(policy_table(c))
+        typer.echo("")
+    if markdown is not None:
+        typer.echo(f"table: {markdown}")
+
+
+def _rows_in_order(found, rows):
+    """``rows`` (sorted by case and size) in the order of ``found``."""
+    by = {(r["task"], r["units"]): r for r in rows}
+    return [by[(c.task.name, c.units)] for c in found]
+
+
+def _checked_overrides(overrides: list[str] | None) -> dict:
+    from somrl.learner.config import checked_overrides
+
+    return checked_overrides(_assignments(overrides, "--set", "FIELD"))
+
+
 plot_app = typer.Typer(help="Figures: trajectories, animations, partitions, learning curves, size curves, "
                                     "single runs.", no_args_is_help=True)
 app.add_typer(plot_app, name="plot")

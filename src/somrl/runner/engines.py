@@ -178,6 +178,14 @@ class LocalEngine:
                 raise
         return acc.results  # type: ignore[return-value]
 
+    def map(self, fn: Callable, calls: Sequence[tuple]) -> list:
+        """``[fn(*args) for args in calls]``, computed on the pool's threads (``fn`` should be a
+        compiled kernel's caller that releases the GIL), in the order of ``calls``."""
+        if len(calls) <= 1 or self.threads == 1:
+            return [fn(*args) for args in calls]
+        with ThreadPoolExecutor(max_workers=min(self.threads, len(calls))) as pool:
+            return list(pool.map(lambda args: fn(*args), calls))
+
 
 class DaskEngine:
     """The runs of every job as tasks on a Dask cluster (``dask.distributed``).
@@ -260,6 +268,19 @@ class DaskEngine:
             self.client.cancel(list(futures))
             raise
         return acc.results  # type: ignore[return-value]
+
+
+    def map(self, fn: Callable, calls: Sequence[tuple]) -> list:
+        """``[fn(*args) for args in calls]``, each call a task on the cluster (``fn`` importable
+        on the workers, its arguments plain data), in the order of ``calls``."""
+        if self.client is None:
+            raise RuntimeError("DaskEngine: use it in a `with` block")
+        futures = [self.client.submit(fn, *args, retries=2, pure=False) for args in calls]
+        try:
+            return self.client.gather(futures)
+        except BaseException:
+            self.client.cancel(futures)
+            raise
 
 
 def make_engine(name: str, threads: int | None = None, scheduler: str | None = None):

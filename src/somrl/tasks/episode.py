@@ -85,6 +85,8 @@ class PlantParams(NamedTuple):
     wheel_slip: float  # fraction
     positioning: float  # radians
     hitch_dropout: float  # probability per reading
+    goal_offset: float  # the goal angle's point, inches from the rear towards the hitch (Task.goal_reference)
+    along_path: bool  # success anywhere along a step, not only at its end (Task.success_along)
 
 
 class Plant(NamedTuple):
@@ -138,7 +140,7 @@ def sense(tp: PlantParams, state: np.ndarray, true_inputs: np.ndarray, inputs: n
           rng_sense) -> None:
     """Stage 3: the true inputs of ``state`` into ``true_inputs``, what the learner sees into
     ``inputs``. Draws from ``rng_sense`` only when the task has sensing noise."""
-    observe(state, true_inputs)
+    observe(state, true_inputs, tp.goal_offset)
     if tp.noisy_sensing:
         _read_noisy(tp, true_inputs, inputs, mem, rng_sense)
     else:
@@ -218,13 +220,15 @@ def advance(tp: PlantParams, lengths: np.ndarray, state: np.ndarray, true_inputs
 
     ``lengths`` is the rig's ``Plant.lengths``.
     """
+    prev_x = state[0]
+    prev_y = state[1]
     if tp.noisy_motor:
         _step_noisy(tp, lengths, state, action, mem, rng_sense)
     else:
         step_inplace_sc(state, lengths, tp.r, steering(tp, action), tp.cos_steer, tp.sequential)
     sense(tp, state, true_inputs, inputs, mem, rng_sense)
     status = outcome(state, true_inputs, t, tp.hitch_limit, tp.goal_limit, tp.max_steps, tp.target_radius,
-                     tp.half_width, tp.n_hitches)
+                     tp.half_width, tp.n_hitches, tp.along_path, prev_x, prev_y)
     if status == RUNNING and t >= tp.step_cap:
         status = FAILURE
     return status

@@ -18,6 +18,19 @@ Readings of the text (where §5.1 and Appendix A are silent or disagree)
   is at most the target radius. ``success_test="point"`` ignores the width: the rear
   centre point within the target radius. The rear moves at most r = 0.25 in per step,
   less than the radius, so no step can jump over the goal.
+  ``success_along="path"`` tests the whole step, not only its end: the region the bumper (or
+  the rear point) swept between two steps must touch the disc. With r = 0.25 in per step and a
+  1.5 in radius the two differ by at most 0.005 in of lateral reach.
+* **Goal-angle point** (``goal_reference``): the goal angle is seen from the rear of the last
+  trailer (default; the robot's light tracker sits on the back of the trailer, Appendix B), or
+  from the middle of its spine, or from its hitch. The start geometry places the rear as
+  before; the start draw is the rear's goal angle.
+* **Fixed-partition ranges** (``partition_hitch``, ``partition_goal``): the thesis says only
+  that each input is "partitioned uniformly in each dimension" (§4.1.1). By default the
+  ranges are the failure bounds (±90 deg; ±180 deg for a wrapping goal angle, which §4.3.2
+  pins: "the goal angle partitions are now twice as far apart" in case 2). The hitch range is
+  not pinned, nor are the two-trailer ranges (§5.1.3). An input beyond a narrower range falls
+  in the outermost region.
 * **Order of tests**: after each step success is tested first, then failure.
 * **Failure**: a magnitude *exceeding* the limit, so exactly 90 deg is not yet a failure.
   For ``two-trailers`` we read §5.1.3 as "either hitch angle or the goal angle exceeds
@@ -43,9 +56,15 @@ from somrl.fields import check_fields
 from somrl.rig.rigs import ONE_TRAILER, ROBOT_RIG, TWO_TRAILERS, Rig
 from somrl.tasks.noise import NO_NOISE, ROBOT_NOISE, Noise
 
-__all__ = ["Task", "TASKS", "get_task", "small_angles", "large_angles", "two_trailers", "robot"]
+__all__ = ["Task", "TASKS", "READINGS", "Reading", "get_task", "small_angles", "large_angles", "two_trailers", "robot"]
 
 FOOT = 12.0  # inches
+
+GOAL_REFERENCES = ("rear", "middle", "hitch")
+
+_NEW_FIELDS = {"start_from": "rear", "success_along": "step-end", "goal_reference": "rear",
+               "partition_hitch": None, "partition_goal": None}
+"""Task fields a result store's key leaves out at these values (:meth:`Task.to_dict`)."""
 
 
 def _check_range(field_name: str, rng: tuple[float, float], lo: float, hi: float, unit: str) -> None:
@@ -97,6 +116,16 @@ class Task:
         steering slop and delay, wheel slip, and the sensing noise of what the learner reads
         (:mod:`somrl.tasks.episode`). The failure and success tests use the true state. Default:
         none, exact sensing and motion, as in the thesis's simulations.
+    success_along:
+        ``"step-end"`` (default): the success test at each step's end; ``"path"``: anywhere along
+        the step (the swept bumper or rear point; see the module notes).
+    goal_reference:
+        The point of the last trailer's spine the goal angle is seen from: ``"rear"`` (default),
+        ``"middle"`` or ``"hitch"`` (see the module notes).
+    partition_hitch, partition_goal:
+        Half-ranges (degrees) the fixed partition spreads its regions over, for every hitch
+        angle and for the goal angle; ``None`` (default): the failure bounds (``hitch_limit``;
+        ``goal_limit``, or 180 deg when the goal angle wraps). :attr:`input_bounds`.
     start_from:
         What the start distance measures: ``"rear"`` (default), the rear of the last trailer, as
         in §5.1; ``"cab-front"``, the front of the cab (its front axle), as on the robot (§5.2:
@@ -121,6 +150,10 @@ class Task:
     success_test: Literal["bumper", "point"] = "bumper"
     noise: Noise = NO_NOISE
     start_from: Literal["rear", "cab-front"] = "rear"
+    success_along: Literal["step-end", "path"] = "step-end"
+    goal_reference: Literal["rear", "middle", "hitch"] = "rear"
+    partition_hitch: float | None = None
+    partition_goal: float | None = None
     trials: int = 500
     case: int = 0
     description: str = field(default="", compare=False)
@@ -149,6 +182,16 @@ class Task:
             raise ValueError(f"noise: must be a somrl.tasks.Noise, got {type(self.noise).__name__}")
         if self.start_from not in ("rear", "cab-front"):
             raise ValueError(f"start_from: must be 'rear' or 'cab-front', got {self.start_from!r}")
+        if self.success_along not in ("step-end", "path"):
+            raise ValueError(f"success_along: must be 'step-end' or 'path', got {self.success_along!r}")
+        if self.goal_reference not in GOAL_REFERENCES:
+            raise ValueError(f"goal_reference: must be one of {', '.join(GOAL_REFERENCES)}, got {self.goal_reference!r}")
+        for name in ("partition_hitch", "partition_goal"):
+            v = getattr(self, name)
+            if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v)
+                                  or not 0 < v <= 180):
+                raise ValueError(f"{name}: must be a number of degrees in (0, 180] or None (the failure bounds), "
+                                 f"got {v!r}")
         if not isinstance(self.trials, int) or self.trials < 1:
             raise ValueError(f"trials: must be an integer >= 1, got {self.trials!r}")
         # the rear must start beyond the goal: for a cab-front start, by the whole rig's length
@@ -176,11 +219,14 @@ class Task:
     def input_bounds(self) -> np.ndarray:
         """Bounds of each input for fixed partitioning, radians, shape ``(d, 2)``.
 
-        The failure bounds (±90 deg), and ±180 deg for a wrapping goal angle
-        ("the goal angle partitions are now twice as far apart", §4.3.2).
+        ``partition_hitch`` and ``partition_goal`` where given; else the failure bounds (±90 deg),
+        and ±180 deg for a wrapping goal angle ("the goal angle partitions are now twice as far
+        apart", §4.3.2).
         """
-        h = math.radians(self.hitch_limit)
+        h = math.radians(self.hitch_limit if self.partition_hitch is None else self.partition_hitch)
         g = math.pi if self.goal_limit is None else math.radians(self.goal_limit)
+        if self.partition_goal is not None:
+            g = math.radians(self.partition_goal)
         rows = [(-h, h)] * self.rig.n_trailers + [(-g, g)]
         return np.array(rows, dtype=np.float64)
 
@@ -188,6 +234,11 @@ class Task:
     def half_width(self) -> float:
         """Half the bumper width used by the success test, inches."""
         return self.rig.width / 2.0 if self.success_test == "bumper" else 0.0
+
+    @property
+    def goal_offset(self) -> float:
+        """Inches from the rear along the last trailer's spine to the goal angle's point."""
+        return {"rear": 0.0, "middle": 0.5, "hitch": 1.0}[self.goal_reference] * self.rig.lengths[-1]
 
     @property
     def hitch_limit_rad(self) -> float:
@@ -229,7 +280,7 @@ class Task:
             float(self.half_width), self.hitches_checked, self.start_from == "cab-front", nz.sensing, nz.motor,
             rad(nz.jitter), rad(nz.nonlinearity), rad(nz.quantisation), rad(nz.steering_slop),
             2.0 * rig.steer / nz.steering_delay if nz.steering_delay else 0.0, nz.wheel_slip, rad(nz.positioning),
-            nz.hitch_dropout,
+            nz.hitch_dropout, float(self.goal_offset), self.success_along == "path",
         )
         return Plant(params, rig.lengths_array, lo, hi)
 
@@ -281,23 +332,37 @@ class Task:
 
     def with_readings(self, success_test: str | None = None, failure_hitches: int | None = None,
                       rig_update: str | None = None, start_angle: float | None = None) -> Task:
-        """This task under other readings of the text (``None`` keeps a reading as it is):
-        the success test, the hitches the failure test checks, the rig's A.2 update order, and
-        for ``two-trailers`` the start range ±``start_angle`` of every angle (5 or 6 deg)."""
+        """This task under other readings of the text (``None`` keeps a reading as it is): the
+        success test, the hitches the failure test checks, the rig's A.2 update order, and for
+        ``two-trailers`` the start range ±``start_angle`` of every angle (5 or 6 deg).
+        :meth:`with_reading` takes every reading of :data:`READINGS`."""
+        given = {"success_test": success_test, "failure_hitches": failure_hitches, "rig_update": rig_update,
+                 "start_angle": start_angle}
+        return self.with_reading(**{k: v for k, v in given.items() if v is not None})
+
+    def with_reading(self, **readings) -> Task:
+        """This task under other readings of the text: each keyword one of :data:`READINGS`
+        (``task.with_reading(success_test="point", partition_hitch=65)``), validated as any task.
+        ``start_angle`` sets every start angle of ``two-trailers`` to ±that many degrees;
+        ``rig_update`` the rig's A.2 update order; the others are :class:`Task` fields."""
+        unknown = sorted(set(readings) - set(READINGS))
+        if unknown:
+            raise ValueError(f"reading: unknown reading(s) {unknown}; allowed: {', '.join(READINGS)}")
         task = self
-        if start_angle is not None:
+        readings = dict(readings)
+        if "start_angle" in readings:
+            a = _number("start_angle", readings.pop("start_angle"), "a number of degrees > 0")
             if self.name != "two-trailers":
                 raise ValueError("start_angle: only the two-trailers task starts every angle in one range")
-            a = float(start_angle)
             task = task.replace(goal_angle_range=(-a, a), hitch_angle_ranges=((-a, a),) * self.rig.n_trailers)
-        changes: dict = {}
-        if success_test is not None:
-            changes["success_test"] = success_test
-        if failure_hitches is not None:
-            changes["failure_hitches"] = failure_hitches
-        if rig_update is not None:
-            changes["rig"] = dataclasses.replace(task.rig, update=rig_update)
-        return task.replace(**changes) if changes else task
+        if "rig_update" in readings:
+            task = task.replace(rig=dataclasses.replace(task.rig, update=readings.pop("rig_update")))
+        for name in ("target_radius", "hitch_limit", "partition_hitch", "partition_goal", "goal_limit"):
+            if readings.get(name) is not None:
+                readings[name] = _number(name, readings[name], READINGS[name].allowed)
+        if "failure_hitches" in readings and readings["failure_hitches"] in ("all", None):
+            readings["failure_hitches"] = None
+        return task.replace(**readings) if readings else task
 
     def with_noise(self, **changes) -> Task:
         """A copy with some noise magnitudes changed (:meth:`somrl.tasks.noise.Noise.replace`)."""
@@ -316,8 +381,9 @@ class Task:
         d["sensor_noise"] = nz.pop("jitter")
         if any(nz.values()):
             d["noise"] = nz
-        if self.start_from == "rear":
-            del d["start_from"]
+        for name in _NEW_FIELDS:  # fields added after results were stored: only when not their default
+            if d[name] == _NEW_FIELDS[name]:
+                del d[name]
         d["rig"] = self.rig.to_dict()
         d["distance_range"] = list(self.distance_range)
         d["goal_angle_range"] = list(self.goal_angle_range)
@@ -376,11 +442,63 @@ class Task:
                 "max_steps": self.max_steps,
             },
             "success": {"test": self.success_test, "target_radius_in": self.target_radius,
-                        "bumper_width_in": 2 * self.half_width},
+                        "bumper_width_in": 2 * self.half_width,
+                        **({"along": "path"} if self.success_along == "path" else {})},
             "trials_per_run": self.trials,
         } | ({"noise": self.noise.active} if self.noise.active else {}) \
-            | ({"start_from": self.start_from} if self.start_from != "rear" else {})
-        # (exact tasks add no key, so summaries stored before noise existed still match)
+            | ({"start_from": self.start_from} if self.start_from != "rear" else {}) \
+            | ({"goal_reference": self.goal_reference} if self.goal_reference != "rear" else {})
+        # (exact tasks at the default readings add no key, so summaries stored before them still match)
+
+
+def _number(name: str, value, allowed: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+        raise ValueError(f"{name}: must be {allowed}, got {value!r}")
+    return float(value)
+
+
+@dataclass(frozen=True)
+class Reading:
+    """One open reading of a task's text: what it reads, where, the values allowed and somrl's
+    default (:data:`READINGS`)."""
+
+    name: str
+    allowed: str
+    default: str
+    reads: str
+    source: str
+
+
+READINGS: dict[str, Reading] = {r.name: r for r in (
+    Reading("success_test", "'bumper' or 'point'", "bumper",
+            "\"the rear of the trailer reaches the goal\": the rear bumper, as wide as the trailer (4.4 in), touching "
+            "the goal disc, or the rear point inside it", "§4.1, App. A, §B.1 (the bumper touches the light bulb)"),
+    Reading("success_along", "'step-end' or 'path'", "step-end",
+            "whether the goal is tested at step ends only or along the path between them", "§4.1, App. A"),
+    Reading("target_radius", "a number of inches > 0", "1.5", "the goal disc's radius", "App. A (target radius 1.5 in)"),
+    Reading("goal_reference", "'rear', 'middle' or 'hitch'", "rear",
+            "the point of the last trailer the goal angle is seen from",
+            "§5 (goal angle); App. B (the light tracker on the back of the trailer)"),
+    Reading("start_from", "'rear' or 'cab-front'", "rear", "where the start distance is measured from",
+            "§5.1 (the rear), §5.2 (the front of the cab)"),
+    Reading("partition_hitch", "a number of degrees in (0, 180] or null (the failure bound)", "the hitch limit",
+            "the half-range the fixed partition spreads over each hitch angle",
+            "§4.1.1 (\"partitioned uniformly\"; range not stated)"),
+    Reading("partition_goal", "a number of degrees in (0, 180] or null (the failure bound)",
+            "the goal limit, 180 when it wraps", "the half-range the fixed partition spreads over the goal angle",
+            "§4.1.1; §4.3.2 (case 2's goal partitions \"twice as far apart\" as case 1's)"),
+    Reading("hitch_limit", "a number of degrees in (0, 180]", "90", "the failure bound of every hitch angle",
+            "§5.1.1-5.1.2 (90 deg); §5.1.3 states none"),
+    Reading("goal_limit", "a number of degrees in (0, 180] or null (no goal failure, the angle wraps)",
+            "90 (none in case 2)", "the failure bound of the goal angle", "§5.1.1-5.1.2; §5.1.3 states none"),
+    Reading("failure_hitches", "1 up to the number of trailers, or 'all'", "all",
+            "which hitch angles the failure test checks", "§4.1 (\"either the hitch angle or the goal angle\")"),
+    Reading("start_angle", "5 or 6 (two-trailers)", "6", "the two-trailer start range of every angle, ±degrees",
+            "§5.1.3 text (6) and figure captions (5)"),
+    Reading("rig_update", "'simultaneous' or 'sequential'", "simultaneous", "the order a program applies A.2 in",
+            "App. A.2"),
+)}
+"""The open readings of the tasks' text (:meth:`Task.with_reading`; ``--reading NAME=VALUE``)."""
 
 
 def _checked(name: str, value, rng: tuple[float, float], unit: str) -> float:

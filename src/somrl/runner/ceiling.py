@@ -1,0 +1,375 @@
+"""The ceiling of a task: the best sign policy over a fixed partition.
+
+During a trial a fixed-partition system (versions 1 and 2) follows one sign per region, since its
+output weights change only at the trial's end (§4.1.3, §4.3; :mod:`somrl.runner.policy`). The
+start of a trial is drawn independently of that policy, so the chance that any trial succeeds is
+at most ``max_pi P(success | pi)``, and so is every run's ultimate success rate (§5.1) on average:
+no parameter or learner reading can take versions 1-2 above it. That maximum is the task's
+**ceiling** at a size. A thesis cell of version 1 or 2 above our ceiling says that our task is not
+the thesis's.
+
+How :func:`find_ceiling` searches (every draw seeded; :class:`CeilingSearch` holds the numbers):
+
+* **Exhaustive** when the partition has at most ``exhaustive_regions`` regions (2-4 units on one
+  trailer, 2 on two): every one of the 2^regions policies is scored on the same ``screen[0]``
+  starts; the best ``keep[0]`` go on to ``screen[1]`` more starts, the best ``keep[1]`` of the
+  summed scores to ``confirm`` more, and the best of those is the answer. Every policy is scored;
+  the screens only decide which ones get more starts.
+* **Heuristic** otherwise -- a lower bound: the cross-entropy method (``restarts`` runs of
+  ``iterations`` rounds: ``population`` policies drawn region by region from probabilities
+  ``q``, scored on ``batch`` fresh starts each round, ``q`` moved towards the best ``elite``
+  share), then greedy single flips of one region's sign on ``greedy_starts`` common starts,
+  started from each restart's result and from the
+  policies that ``learner_runs`` runs of versions 1 and 2 settle on (sweeps over the regions
+  in label order, keeping each flip that gains, until a sweep gains nothing or after
+  ``greedy_sweeps``; the candidates in parallel). The candidate that scores
+  best on ``confirm`` other starts is the answer.
+* **Honesty:** the answer is re-scored on ``fresh`` starts that no stage of the search used, and
+  that score, with its 95 % Clopper-Pearson interval, is the ceiling reported. A heuristic's
+  ceiling is a lower bound of the true one (``exhaustive`` says which).
+
+The policies are scored by the system they describe: a version-1 system of the configuration's
+arithmetic (the inputs read in its units, eq 4.1-4.2), on the task's compiled episode.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from somrl.learner.config import LearnerConfig
+from somrl.runner.policy import draw_starts, improve_policy, policy_outcomes, score_policies
+from somrl.tasks.tasks import Task, get_task
+from somrl.thesis import ULTIMATE_TRIALS, thesis_values
+
+__all__ = ["CeilingSearch", "Ceiling", "find_ceiling", "ceiling_config", "policy_table", "thesis_margin",
+           "CeilingTable"]
+
+# start streams of a search (SeedSequence(seed, spawn_key=(stream,))): disjoint start sets
+_SCREEN, _CONFIRM, _GREEDY, _FRESH, _CEM = 1, 3, 5, 9, 1000
+
+
+@dataclass(frozen=True)
+class CeilingSearch:
+    """The numbers of a ceiling search (see the module docstring); the defaults are ours."""
+
+    exhaustive_regions: int = 16
+    screen: tuple[int, int] = (30, 200)
+    keep: tuple[int, int] = (2048, 64)
+    confirm: int = 1000
+    fresh: int = 5000
+    restarts: int = 3
+    iterations: int = 25
+    population: int = 100
+    batch: int = 100
+    elite: float = 0.1
+    smoothing: float = 0.7
+    greedy_starts: int = 1000
+    greedy_sweeps: int = 10
+    learner_runs: int = 3
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            vals = v if isinstance(v, tuple) else (v,)
+            for x in vals:
+                if f.name in ("elite", "smoothing"):
+                    if not (isinstance(x, (int, float)) and 0 <= x < 1) or (f.name == "elite" and x <= 0):
+                        raise ValueError(f"{f.name}: must be a number in (0, 1), got {v!r}")
+                elif isinstance(x, bool) or not isinstance(x, int) or x < (0 if f.name == "learner_runs" else 1):
+                    raise ValueError(f"{f.name}: must be a whole number >= 1, got {v!r}")
+
+    def to_dict(self) -> dict:
+        return {f.name: list(v) if isinstance(v := getattr(self, f.name), tuple) else v
+                for f in dataclasses.fields(self)}
+
+    @classmethod
+    def tiny(cls) -> CeilingSearch:
+        """A search small enough for a test."""
+        return cls(screen=(20, 40), keep=(64, 8), confirm=100, fresh=400, restarts=1, iterations=3, population=20,
+                   batch=20, greedy_starts=100, greedy_sweeps=2, learner_runs=1)
+
+
+@dataclass
+class Ceiling:
+    """The best sign policy found for a task at a size, and its score on fresh starts."""
+
+    task: Task
+    units: int
+    config: LearnerConfig
+    exhaustive: bool
+    policy: np.ndarray  # uint8, one sign per region (1 = right)
+    successes: int  # on the fresh starts
+    starts: int
+    visits: np.ndarray  # fresh trials that acted in each region
+    interval: tuple[float, float]  # 95 % Clopper-Pearson, percent
+    policies_scored: int
+    seconds: float
+    seed: int
+    search: CeilingSearch = field(default_factory=CeilingSearch)
+    seeds: dict = field(default_factory=dict)  # fresh scores of the learners' settled policies, percent
+
+    @property
+    def percent(self) -> float:
+        return 100.0 * self.successes / self.starts
+
+    @property
+    def kind(self) -> str:
+        return "exhaustive" if self.exhaustive else "lower bound"
+
+    def to_dict(self) -> dict:
+        return {
+            "task": self.task.to_dict(), "units": self.units, "config": self.config.to_dict(),
+            "exhaustive": self.exhaustive, "kind": self.kind, "percent": self.percent,
+            "interval": list(self.interval), "successes": self.successes, "starts": self.starts,
+            "policy": "".join("R" if b else "L" for b in self.policy), "visits": self.visits.tolist(),
+            "policies_scored": self.policies_scored, "seconds": self.seconds, "seed": self.seed,
+            "search": self.search.to_dict(), "learner_policies": self.seeds,
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> Ceiling:
+        return cls(task=Task.from_dict(d["task"]), units=int(d["units"]), config=LearnerConfig.from_dict(d["config"]),
+                   exhaustive=bool(d["exhaustive"]), policy=np.array([c == "R" for c in d["policy"]], dtype=np.uint8),
+                   successes=int(d["successes"]), starts=int(d["starts"]), visits=np.array(d["visits"], dtype=np.int64),
+                   interval=tuple(d["interval"]), policies_scored=int(d["policies_scored"]),
+                   seconds=float(d["seconds"]), seed=int(d["seed"]), search=CeilingSearch(
+                       **{k: tuple(v) if isinstance(v, list) else v for k, v in d["search"].items()}),
+                   seeds=dict(d.get("learner_policies", {})))
+
+
+def ceiling_config(task: Task, units: int, overrides: dict | None = None) -> LearnerConfig:
+    """The version-1 configuration whose partition the ceiling is over: the task's defaults
+    (:meth:`LearnerConfig.for_task`: its arithmetic decides how inputs are read) at ``units``."""
+    if isinstance(units, bool) or not isinstance(units, (int, np.integer)) or units < 2:
+        raise ValueError(f"units: must be an integer >= 2, got {units!r}")
+    return LearnerConfig.for_task(task, **{"version": 1, "units": int(units), **(overrides or {})})
+
+
+def clopper_pearson(k: int, n: int, level: float = 0.95) -> tuple[float, float]:
+    """The exact binomial interval of ``k`` successes in ``n``, percent."""
+    from scipy.stats import beta
+
+    a = (1.0 - level) / 2.0
+    lo = 0.0 if k == 0 else float(beta.ppf(a, k, n - k + 1))
+    hi = 1.0 if k == n else float(beta.ppf(1.0 - a, k + 1, n - k))
+    return 100.0 * lo, 100.0 * hi
+
+
+class _Scorer:
+    """Scores policies on an engine's workers (threads or a cluster), in chunks."""
+
+    def __init__(self, task: Task, config: LearnerConfig, engine) -> None:
+        self.task, self.config = task.to_dict(), config.to_dict()
+        self.engine = engine
+        self.workers = getattr(engine, "threads", None) or (engine.n_workers() if hasattr(engine, "n_workers") else 1)
+        self.scored = 0
+
+    def score(self, policies: np.ndarray, starts: np.ndarray) -> np.ndarray:
+        policies = np.ascontiguousarray(policies, dtype=np.uint8)
+        self.scored += policies.shape[0]
+        n = max(1, min(policies.shape[0], 4 * self.workers))
+        chunks = np.array_split(np.arange(policies.shape[0]), n)
+        out = self.engine.map(score_policies, [(self.task, self.config, policies[c], starts) for c in chunks])
+        return np.concatenate(out) if out else np.zeros(0, dtype=np.int64)
+
+    def outcomes(self, policy: np.ndarray, starts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        n = max(1, min(starts.shape[0], 4 * self.workers))
+        chunks = np.array_split(np.arange(starts.shape[0]), n)
+        out = self.engine.map(policy_outcomes, [(self.task, self.config, policy, starts[c]) for c in chunks])
+        return np.concatenate([o[0] for o in out]), np.concatenate([o[1] for o in out])
+
+    def improve(self, candidates: list[np.ndarray], starts: np.ndarray, sweeps: int) -> list[np.ndarray]:
+        out = self.engine.map(improve_policy, [(self.task, self.config, c, starts, sweeps) for c in candidates])
+        return [policy for policy, _ in out]
+
+
+def _top(scores: np.ndarray, k: int) -> np.ndarray:
+    """Indices of the ``k`` best scores, best first, ties to the lower index."""
+    order = np.lexsort((np.arange(scores.shape[0]), -scores))
+    return order[:k]
+
+
+def _all_policies(n: int) -> np.ndarray:
+    idx = np.arange(2**n, dtype=np.int64)
+    return ((idx[:, None] >> np.arange(n)) & 1).astype(np.uint8)
+
+
+def _exhaustive(scorer: _Scorer, task: Task, n: int, search: CeilingSearch, seed: int) -> np.ndarray:
+    policies = _all_policies(n)
+    total = scorer.score(policies, draw_starts(task, search.screen[0], seed, _SCREEN))
+    keep = _top(total, search.keep[0])
+    policies, total = policies[keep], total[keep]
+    total = total + scorer.score(policies, draw_starts(task, search.screen[1], seed, _SCREEN + 1))
+    keep = _top(total, search.keep[1])
+    policies = policies[keep]
+    confirm = scorer.score(policies, draw_starts(task, search.confirm, seed, _CONFIRM))
+    return policies[_top(confirm, 1)[0]]
+
+
+def _cross_entropy(scorer: _Scorer, task: Task, n: int, search: CeilingSearch, seed: int, restart: int) -> np.ndarray:
+    rng = np.random.default_rng(np.random.SeedSequence(int(seed), spawn_key=(_CEM, int(restart))))
+    q = np.full(n, 0.5)
+    n_elite = max(1, math.ceil(search.elite * search.population))
+    for it in range(search.iterations):
+        pop = (rng.random((search.population, n)) < q).astype(np.uint8)
+        pop[0] = q > 0.5  # the current mode competes too
+        scores = scorer.score(pop, draw_starts(task, search.batch, seed, _CEM + 1 + restart * 1000 + it))
+        elite = pop[_top(scores, n_elite)]
+        q = search.smoothing * q + (1.0 - search.smoothing) * elite.mean(axis=0)
+    return (q > 0.5).astype(np.uint8)
+
+
+def _settled_policies(task: Task, units: int, search: CeilingSearch, seed: int, overrides: dict | None
+                      ) -> dict[str, np.ndarray]:
+    """The sign tables versions 1 and 2 end their runs with (``learner_runs`` runs each)."""
+    from somrl.runner.batch import run_batch
+
+    out = {}
+    for version in (1, 2):
+        cfg = LearnerConfig.for_task(task, **{"version": version, "units": units, **(overrides or {})})
+        for i in range(search.learner_runs):
+            w = run_batch(task, cfg, runs=1, seed=seed, first_run=i, keep_first=True, threads=1).first_system.out_w
+            out[f"v{version} run {i}"] = (w > 0).astype(np.uint8)
+    return out
+
+
+def find_ceiling(task: str | Task, units: int, search: CeilingSearch | None = None, seed: int = 0,
+                 engine=None, overrides: dict | None = None, threads: int | None = None) -> Ceiling:
+    """The best sign policy of ``task``'s fixed partition at ``units`` per input, and its score
+    on fresh starts (see the module docstring). ``engine``: a :mod:`somrl.runner.engines`
+    engine (entered, for Dask); default, this machine's ``threads``. ``overrides``: learner
+    config fields (the arithmetic the partition is read in, and the learners seeding a heuristic
+    search)."""
+    from somrl.runner.engines import LocalEngine
+
+    task = get_task(task)
+    search = search or CeilingSearch()
+    config = ceiling_config(task, units, overrides)
+    if task.noise.active:
+        raise ValueError(f"task: the ceiling is defined on the exact task; {task.name} has noise "
+                         f"({', '.join(task.noise.active)})")
+    t0 = time.perf_counter()
+    scorer = _Scorer(task, config, engine or LocalEngine(threads))
+    n = config.units ** task.n_inputs
+    seeds: dict[str, np.ndarray] = {}
+    if n <= search.exhaustive_regions:
+        best = _exhaustive(scorer, task, n, search, seed)
+        exhaustive = True
+    else:
+        exhaustive = False
+        seeds = _settled_policies(task, config.units, search, seed, overrides)
+        candidates = [_cross_entropy(scorer, task, n, search, seed, r) for r in range(search.restarts)]
+        candidates += list(seeds.values())
+        greedy = draw_starts(task, search.greedy_starts, seed, _GREEDY)
+        candidates = scorer.improve(candidates, greedy, search.greedy_sweeps)
+        confirm = scorer.score(np.array(candidates), draw_starts(task, search.confirm, seed, _CONFIRM))
+        best = candidates[_top(confirm, 1)[0]]
+    fresh = draw_starts(task, search.fresh, seed, _FRESH)
+    success, visited = scorer.outcomes(best, fresh)
+    seed_scores = {}
+    if seeds:
+        names = list(seeds)
+        sc = scorer.score(np.array([seeds[k] for k in names]), fresh)
+        seed_scores = {k: 100.0 * float(v) / fresh.shape[0] for k, v in zip(names, sc)}
+    k = int(success.sum())
+    return Ceiling(task=task, units=config.units, config=config, exhaustive=exhaustive, policy=best.astype(np.uint8),
+                   successes=k, starts=fresh.shape[0], visits=visited.sum(axis=0).astype(np.int64),
+                   interval=clopper_pearson(k, fresh.shape[0]), policies_scored=scorer.scored,
+                   seconds=time.perf_counter() - t0, seed=int(seed), search=search, seeds=seed_scores)
+
+
+def _edges(lo: float, hi: float, eta: int) -> list[str]:
+    w = (hi - lo) / eta
+    return [f"[{lo + j * w:+.0f}, {lo + (j + 1) * w:+.0f}]" for j in range(eta)]
+
+
+def policy_table(ceiling: Ceiling) -> str:
+    """The policy as a readable table: one row per hitch region (per hitch-1 region, a block for
+    two trailers), one column per goal region; R = right, L = left, ``.`` = a region no fresh
+    trial acted in (its sign does not matter)."""
+    task, eta = ceiling.task, ceiling.units
+    bounds = np.degrees(task.input_bounds)
+    names = task.input_names
+    d = task.n_inputs
+    cols = _edges(*bounds[-1], eta)
+    lines = []
+
+    def block(prefix: int, row_name: str, row_bounds) -> None:
+        rows = _edges(*row_bounds, eta)
+        width = max(len(c) for c in cols)
+        corner = row_name + " / goal"
+        head = f"{corner:<18}" + " ".join(f"{c:>{width}}" for c in cols)
+        lines.append(head)
+        for j, r in enumerate(rows):
+            cells = []
+            for g in range(eta):
+                u = (prefix * eta + j) * eta + g
+                cells.append("." if ceiling.visits[u] == 0 else ("R" if ceiling.policy[u] else "L"))
+            lines.append(f"{r:<18}" + " ".join(f"{c:>{width}}" for c in cells))
+
+    if d == 2:
+        block(0, names[0], bounds[0])
+    else:
+        for i, label in enumerate(_edges(*bounds[0], eta)):
+            lines.append(f"{names[0]} {label}:")
+            block(i, names[1], bounds[1])
+            lines.append("")
+    return "\n".join(lines).rstrip()
+
+
+def thesis_margin(ceiling: Ceiling, version: int, thesis: dict | None = None) -> tuple[float | None, bool]:
+    """``(thesis value, above)`` for version 1 or 2 at the ceiling's case and size: ``above`` when
+    the thesis's ultimate success rate exceeds our ceiling by more than the two sampling errors
+    together: thesis minus 1.96 standard errors (binomial over its 100 runs x 50 trials, the
+    smallest error those numbers can carry) above the upper end of the ceiling's interval."""
+    thesis = thesis_values() if thesis is None else thesis
+    value = thesis.get((ceiling.task.case, ceiling.units, version))
+    if value is None:
+        return None, False
+    p = value / 100.0
+    se = 100.0 * math.sqrt(p * (1 - p) / (100 * ULTIMATE_TRIALS))
+    return value, value - 1.96 * se > ceiling.interval[1]
+
+
+class CeilingTable:
+    """A folder of ceilings, one JSON file per (task, size, search, seed, config), written
+    atomically as each is found: an interrupted table keeps what it finished and resumes."""
+
+    def __init__(self, folder: str | Path) -> None:
+        self.folder = Path(folder)
+        try:
+            self.folder.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            raise ValueError(f"out: cannot create folder {folder} ({e.strerror})") from None
+
+    @staticmethod
+    def key(task: Task, units: int, search: CeilingSearch, seed: int, overrides: dict | None) -> str:
+        blob = json.dumps({"task": task.to_dict(), "units": units, "search": search.to_dict(), "seed": seed,
+                           "config": ceiling_config(task, units, overrides).to_dict()}, sort_keys=True)
+        return f"{task.name}-u{units:02d}-{hashlib.sha256(blob.encode()).hexdigest()[:12]}"
+
+    def path(self, key: str) -> Path:
+        return self.folder / f"{key}.json"
+
+    def get(self, task: Task, units: int, search: CeilingSearch, seed: int, overrides: dict | None = None,
+            engine=None, threads: int | None = None) -> tuple[Ceiling, bool]:
+        """The ceiling, from the folder if it holds it, else found and written: ``(ceiling, found_now)``."""
+        from somrl.files import write_atomic
+
+        p = self.path(self.key(task, units, search, seed, overrides))
+        if p.exists():
+            try:
+                return Ceiling.from_dict(json.loads(p.read_text())), False
+            except (ValueError, KeyError, TypeError):
+                pass  # damaged: found again
+        c = find_ceiling(task, units, search, seed, engine=engine, overrides=overrides, threads=threads)
+        write_atomic(p, json.dumps(c.to_dict()).encode())
+        return c, True
