@@ -657,7 +657,8 @@ def ceiling(
         return
     _fast_kernel_start()
     from somrl.runner.batch import check_run_arguments
-    from somrl.runner.ceiling import CeilingSearch, CeilingTable, find_ceiling, policy_table, thesis_margin
+    from somrl.report.ceilings import thesis_margin
+    from somrl.runner.ceiling import CeilingSearch, CeilingTable, find_ceiling, policy_table
     from somrl.runner.engines import make_engine
     from somrl.runner.grid import parse_int_set
 

@@ -3,16 +3,30 @@ versions 1 and 2 and ours, flagging the thesis cells above the ceiling (:mod:`so
 
 from __future__ import annotations
 
-from somrl.thesis import thesis_values
+import math
 
-__all__ = ["ceiling_rows", "ceiling_markdown"]
+from somrl.thesis import ULTIMATE_TRIALS, thesis_values
+
+__all__ = ["thesis_margin", "ceiling_rows", "ceiling_markdown"]
+
+
+def thesis_margin(ceiling, version: int, thesis: dict | None = None) -> tuple[float | None, bool]:
+    """``(thesis value, above)`` for version 1 or 2 at the ceiling's case and size: ``above`` when
+    the thesis's ultimate success rate exceeds our ceiling by more than the two sampling errors
+    together: thesis minus 1.96 standard errors (binomial over its 100 runs x 50 trials, the
+    smallest error those numbers can carry) above the upper end of the ceiling's interval."""
+    thesis = thesis_values() if thesis is None else thesis
+    value = thesis.get((ceiling.task.case, ceiling.units, version))
+    if value is None:
+        return None, False
+    p = value / 100.0
+    se = 100.0 * math.sqrt(p * (1 - p) / (100 * ULTIMATE_TRIALS))
+    return value, value - 1.96 * se > ceiling.interval[1]
 
 
 def ceiling_rows(ceilings: list, ours: dict | None = None, thesis: dict | None = None) -> list[dict]:
     """One plain row per ceiling: task, case, units, kind, percent, interval, the thesis's and our
     versions 1-2, and which thesis versions lie above the ceiling beyond the sampling error."""
-    from somrl.runner.ceiling import thesis_margin
-
     thesis = thesis_values() if thesis is None else thesis
     rows = []
     for c in sorted(ceilings, key=lambda c: (c.task.case, c.task.name, c.units)):

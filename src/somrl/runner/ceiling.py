@@ -47,9 +47,8 @@ import numpy as np
 from somrl.learner.config import LearnerConfig
 from somrl.runner.policy import draw_starts, improve_policy, policy_outcomes, score_policies
 from somrl.tasks.tasks import Task, get_task
-from somrl.thesis import ULTIMATE_TRIALS, thesis_values
 
-__all__ = ["CeilingSearch", "Ceiling", "find_ceiling", "ceiling_config", "policy_table", "thesis_margin",
+__all__ = ["CeilingSearch", "Ceiling", "find_ceiling", "ceiling_config", "policy_table", "clopper_pearson",
            "CeilingTable"]
 
 # start streams of a search (SeedSequence(seed, spawn_key=(stream,))): disjoint start sets
@@ -323,20 +322,6 @@ def policy_table(ceiling: Ceiling) -> str:
             block(i, names[1], bounds[1])
             lines.append("")
     return "\n".join(lines).rstrip()
-
-
-def thesis_margin(ceiling: Ceiling, version: int, thesis: dict | None = None) -> tuple[float | None, bool]:
-    """``(thesis value, above)`` for version 1 or 2 at the ceiling's case and size: ``above`` when
-    the thesis's ultimate success rate exceeds our ceiling by more than the two sampling errors
-    together: thesis minus 1.96 standard errors (binomial over its 100 runs x 50 trials, the
-    smallest error those numbers can carry) above the upper end of the ceiling's interval."""
-    thesis = thesis_values() if thesis is None else thesis
-    value = thesis.get((ceiling.task.case, ceiling.units, version))
-    if value is None:
-        return None, False
-    p = value / 100.0
-    se = 100.0 * math.sqrt(p * (1 - p) / (100 * ULTIMATE_TRIALS))
-    return value, value - 1.96 * se > ceiling.interval[1]
 
 
 class CeilingTable:

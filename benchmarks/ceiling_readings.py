@@ -1,0 +1,104 @@
+"""A task-first search: which readings of the tasks' text let every thesis cell of versions 1-2 lie
+at or below our ceiling, on the cells that decide it.
+
+For each task, every combination of the readings below is screened on its deciding sizes with a
+cheap search (``SCREEN``; a heuristic ceiling is a lower bound, so a combination that fails the
+screen may still pass a longer search, and this script says which cell ruled each out). The
+guard keeps readings that make a task trivially easy out: on small-angles the 2- and 3-unit
+partitions must stay below ``GUARD`` percent (the thesis's versions 1-2 reach at most 4.2 % there).
+
+    python benchmarks/ceiling_readings.py --task small-angles --out results/ceiling-readings
+    python benchmarks/ceiling_readings.py --task two-trailers --out results/ceiling-readings
+
+Resumable: each ceiling is a file of the folder (:class:`somrl.runner.ceiling.CeilingTable`).
+Writes ``readings-TASK.md`` and ``.json`` into the folder.
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import json
+from pathlib import Path
+
+from somrl.files import write_atomic
+from somrl.report.ceilings import thesis_margin
+from somrl.runner.ceiling import CeilingSearch, CeilingTable
+from somrl.tasks import get_task
+
+SCREEN = CeilingSearch(screen=(20, 100), keep=(1024, 32), confirm=400, fresh=2000, restarts=2, iterations=15,
+                       population=60, batch=60, greedy_starts=400, greedy_sweeps=4, learner_runs=1)
+GUARD = 50.0
+
+GRIDS = {
+    "small-angles": {
+        "sizes": (4, 5), "guard": (2, 3),
+        "readings": {
+            "success_test": ["bumper", "point"],
+            "target_radius": [1.5, 2.25, 3.0],
+            "goal_reference": ["rear", "middle", "hitch"],
+            "start_from": ["rear", "cab-front"],
+            "partition_hitch": [None, 65.0],
+        },
+    },
+    "two-trailers": {
+        "sizes": (5, 6, 7), "guard": (),
+        "readings": {
+            "partition_hitch": [None, 60.0, 45.0, 30.0],
+            "partition_goal": [None, 45.0, 30.0],
+            "hitch_limit": [90.0, 45.0],
+            "start_angle": [6, 5],
+        },
+    },
+}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--task", choices=sorted(GRIDS), required=True)
+    ap.add_argument("--out", default="results/ceiling-readings")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--threads", type=int, default=None)
+    args = ap.parse_args()
+    grid = GRIDS[args.task]
+    table = CeilingTable(args.out)
+    names = list(grid["readings"])
+    rows = []
+    for values in itertools.product(*grid["readings"].values()):
+        reading = {k: v for k, v in zip(names, values) if v is not None}
+        try:
+            task = get_task(args.task).with_reading(**reading)
+        except ValueError as e:  # a combination the task refuses (e.g. a partition wider than failure)
+            rows.append({"reading": reading, "refused": str(e)})
+            continue
+        row = {"reading": reading, "cells": {}, "ruled_out_by": []}
+        for units in (*grid["guard"], *grid["sizes"]):
+            c, _ = table.get(task, units, SCREEN, args.seed, threads=args.threads)
+            cell = {"percent": round(c.percent, 2), "interval": [round(x, 2) for x in c.interval], "kind": c.kind}
+            for v in (1, 2):
+                value, above = thesis_margin(c, v)
+                cell[f"thesis_v{v}"] = value
+                if above:
+                    row["ruled_out_by"].append(f"{units} units: thesis v{v} {value:.1f} > ceiling {c.percent:.1f}")
+            if units in grid["guard"] and c.percent > GUARD:
+                row["ruled_out_by"].append(f"{units} units: ceiling {c.percent:.1f} > guard {GUARD:g} (trivially easy)")
+            row["cells"][units] = cell
+            print(json.dumps({"reading": reading, "units": units, **cell}), flush=True)
+            if row["ruled_out_by"]:
+                break  # one deciding cell is enough
+        row["passes"] = not row["ruled_out_by"]
+        rows.append(row)
+    out = Path(args.out)
+    write_atomic(out / f"readings-{args.task}.json", json.dumps(rows, indent=1).encode())
+    lines = [f"| {' | '.join(names)} | passes | deciding cell |", "|" + "---|" * (len(names) + 2)]
+    for r in rows:
+        if "refused" in r:
+            continue
+        vals = [str(r["reading"].get(n, "default")) for n in names]
+        lines.append(f"| {' | '.join(vals)} | {'yes' if r['passes'] else 'no'} | {'; '.join(r['ruled_out_by']) or '–'} |")
+    write_atomic(out / f"readings-{args.task}.md", ("\n".join(lines) + "\n").encode())
+    print(f"{sum(r.get('passes', False) for r in rows)} of {len(rows)} combinations pass")
+
+
+if __name__ == "__main__":
+    main()
