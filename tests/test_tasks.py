@@ -197,3 +197,80 @@ def test_task_readings():
         TASKS["small-angles"].with_readings(start_angle=5)
     with pytest.raises(ValueError, match="update: must be one of"):
         two.with_readings(rig_update="backwards")
+
+
+def test_goal_angle_seen_from_the_middle_or_the_hitch():
+    rng = np.random.default_rng(4)
+    for ref, frac in (("rear", 0.0), ("middle", 0.5), ("hitch", 1.0)):
+        task = SMALL.with_reading(goal_reference=ref)
+        assert task.goal_offset == frac * 11.0
+        for _ in range(50):
+            s = np.array([rng.uniform(-60, 60), rng.uniform(-60, 60), rng.uniform(-3, 3), rng.uniform(-3, 3)])
+            out = np.zeros(2)
+            observe(s, out, task.goal_offset)
+            th = math.degrees(s[3])
+            px, py = s[0] + frac * 11.0 * math.cos(s[3]), s[1] + frac * 11.0 * math.sin(s[3])
+            assert math.degrees(out[1]) == pytest.approx(goal_angle_deg(px, py, th), abs=1e-9)
+
+
+def _swept_reference(px, py, x, y, theta, hw, n=200):
+    """The distance from the origin to points of the bumper swept from (px, py) to (x, y), sampled."""
+    bx, by = -math.sin(theta) * hw, math.cos(theta) * hw
+    best = math.inf
+    for a in np.linspace(0.0, 1.0, n):
+        cx, cy = px + a * (x - px), py + a * (y - py)
+        best = min(best, point_to_segment(0.0, 0.0, cx - bx, cy - by, cx + bx, cy + by))
+    return best
+
+
+def test_swept_distance_against_a_sampled_sweep():
+    from somrl.tasks.kernels import swept_distance
+
+    rng = np.random.default_rng(5)
+    for _ in range(300):
+        theta = rng.uniform(-math.pi, math.pi)
+        x, y = rng.uniform(-6, 6, 2)
+        step = rng.uniform(0.01, 3.0)
+        px, py = x + step * math.cos(theta), y + step * math.sin(theta)  # backing: the rear moves against the spine
+        hw = rng.choice([0.0, 2.2])
+        s = np.array([x, y, theta, theta])
+        ref = _swept_reference(px, py, x, y, theta, hw)
+        got = swept_distance(s, px, py, hw)
+        assert got <= ref + 1e-9 and got == pytest.approx(ref, abs=step / 150 + 1e-9)
+
+
+def test_success_along_the_path_catches_a_step_that_passes_the_goal():
+    path = SMALL.with_reading(success_along="path", success_test="point")
+    point = SMALL.with_reading(success_test="point")
+    # the rear moved from (2, 0.5) to (-2, 0.5) in one (long) step: it passed 0.5 in from the goal
+    s = np.array([-2.0, 0.5, 0.0, 0.0])
+    inputs = np.zeros(2)
+    observe(s, inputs)
+    args = (s, inputs, 1, point.hitch_limit_rad, math.inf, 0, 1.5, 0.0, 1)
+    assert outcome(*args) == RUNNING
+    assert outcome(*args, True, 2.0, 0.5) == SUCCESS
+    assert outcome(*args[:-3], 0.4, 0.0, 1, True, 2.0, 0.5) == RUNNING  # a 0.4 in goal is missed
+    assert path.kernel_params().params.along_path and not point.kernel_params().params.along_path
+
+
+def test_readings_registry_and_stored_keys():
+    from somrl.tasks import READINGS, Task
+
+    assert set(READINGS) >= {"success_test", "success_along", "target_radius", "goal_reference", "start_from",
+                             "partition_hitch", "partition_goal", "hitch_limit", "goal_limit", "failure_hitches",
+                             "start_angle", "rig_update"}
+    for task in TASKS.values():  # defaults add no key: stored results keep their keys
+        d = task.to_dict()
+        assert not {"success_along", "goal_reference", "partition_hitch", "partition_goal"} & set(d)
+    t = SMALL.with_reading(partition_hitch=65, partition_goal=60, goal_reference="middle", success_along="path",
+                           target_radius=3.0, failure_hitches="all")
+    np.testing.assert_allclose(np.degrees(t.input_bounds), [[-65, 65], [-60, 60]])
+    assert Task.from_dict(t.to_dict()) == t and t.summary()["goal_reference"] == "middle"
+    assert np.degrees(LARGE.with_reading(partition_hitch=45).input_bounds).tolist() == [[-45, 45], [-180, 180]]
+    for bad, msg in (({"partition_hitch": 0}, "partition_hitch: must be a number of degrees in"),
+                     ({"goal_reference": "cab"}, "goal_reference: must be one of rear, middle, hitch"),
+                     ({"success_along": "air"}, "success_along: must be 'step-end' or 'path'"),
+                     ({"target_radius": -1}, "target_radius: must be a number of inches > 0"),
+                     ({"colour": 1}, "reading: unknown reading")):
+        with pytest.raises(ValueError, match=msg):
+            SMALL.with_reading(**bad)
