@@ -120,7 +120,7 @@ class TruckBackingEnv(gym.Env):
         rig = self.task.rig
         self._plant = self.task.kernel_params()
         self._rng_sense: np.random.Generator | None = None
-        bounds = self.task.input_bounds
+        bounds = self.task.observation_bounds
         self.observation_space = spaces.Box(bounds[:, 0].copy(), bounds[:, 1].copy(), dtype=np.float64)
         self.action_space = spaces.Discrete(2)
         self.state = np.zeros(rig.state_size)

@@ -231,6 +231,15 @@ class Task:
         return np.array(rows, dtype=np.float64)
 
     @property
+    def observation_bounds(self) -> np.ndarray:
+        """The range the inputs can take before the trial fails, radians, shape ``(d, 2)``: the
+        failure bounds (±180 deg for a wrapping goal angle). The environment's observation space;
+        :attr:`input_bounds` differs from it only under the ``partition_*`` readings."""
+        h = math.radians(self.hitch_limit)
+        g = math.pi if self.goal_limit is None else math.radians(self.goal_limit)
+        return np.array([(-h, h)] * self.rig.n_trailers + [(-g, g)], dtype=np.float64)
+
+    @property
     def half_width(self) -> float:
         """Half the bumper width used by the success test, inches."""
         return self.rig.width / 2.0 if self.success_test == "bumper" else 0.0
