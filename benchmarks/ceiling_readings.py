@@ -1,7 +1,7 @@
 """A task-first search: which readings of the tasks' text let every thesis cell of versions 1-2 lie
 at or below our ceiling, on the cells that decide it.
 
-For each task, every combination of the readings below is screened on its deciding sizes with a
+For each task, every combination of the readings below (blocks of combinations) is screened on its deciding sizes with a
 cheap search (``SCREEN``; a heuristic ceiling is a lower bound, so a combination that fails the
 screen may still pass a longer search, and this script says which cell ruled each out). The
 guard keeps readings that make a task trivially easy out: on small-angles the 2- and 3-unit
@@ -33,22 +33,22 @@ GUARD = 50.0
 GRIDS = {
     "small-angles": {
         "sizes": (4, 5), "guard": (2, 3),
-        "readings": {
-            "success_test": ["bumper", "point"],
-            "target_radius": [1.5, 2.25, 3.0],
-            "goal_reference": ["rear", "middle", "hitch"],
-            "start_from": ["rear", "cab-front"],
-            "partition_hitch": [None, 65.0],
-        },
+        "readings": [
+            {"success_test": ["bumper"], "target_radius": [1.5, 3.0, 2.25], "goal_reference": ["rear"],
+             "start_from": ["rear"]},
+            {"success_test": ["point"], "target_radius": [3.7]},
+            {"success_test": ["bumper"], "target_radius": [1.5, 3.0], "goal_reference": ["rear", "middle"],
+             "start_from": ["cab-front"]},
+            {"goal_reference": ["middle"]},
+            {"partition_hitch": [65.0, 45.0]},
+        ],
     },
     "two-trailers": {
         "sizes": (5, 6, 7), "guard": (),
-        "readings": {
-            "partition_hitch": [None, 60.0, 45.0, 30.0],
-            "partition_goal": [None, 45.0, 30.0],
-            "hitch_limit": [90.0, 45.0],
-            "start_angle": [6, 5],
-        },
+        "readings": [
+            {"partition_hitch": [None, 60.0, 45.0, 30.0], "partition_goal": [None, 45.0, 30.0],
+             "hitch_limit": [90.0, 45.0], "start_angle": [6, 5]},
+        ],
     },
 }
 
@@ -62,10 +62,11 @@ def main() -> None:
     args = ap.parse_args()
     grid = GRIDS[args.task]
     table = CeilingTable(args.out)
-    names = list(grid["readings"])
+    names = list(dict.fromkeys(n for block in grid["readings"] for n in block))
+    combos = [dict(zip(block, values)) for block in grid["readings"] for values in itertools.product(*block.values())]
     rows = []
-    for values in itertools.product(*grid["readings"].values()):
-        reading = {k: v for k, v in zip(names, values) if v is not None}
+    for combo in combos:
+        reading = {k: v for k, v in combo.items() if v is not None}
         try:
             task = get_task(args.task).with_reading(**reading)
         except ValueError as e:  # a combination the task refuses (e.g. a partition wider than failure)

@@ -4,6 +4,7 @@ import json
 
 import pytest
 
+from somrl.calibrate.space import TASK_READINGS
 from somrl.calibrate import SPACE_VERSION, StudySpec, point_from_params, score_point, suggest
 from somrl.calibrate.space import BASELINES
 from somrl.calibrate.study import open_study, rescore, run_study
@@ -132,7 +133,9 @@ def test_a_study_can_start_from_another_studys_best_point(tmp_path, capsys):
     st_two, spec_two = open_study(two)
     first = [t for t in st_two.trials if t.state.name == "COMPLETE"][0]
     assert spec_two.scope == "two-trailers"
-    assert {k: first.params[k] for k in best.params} == best.params  # the one-trailer winner, scored on case 3
+    shared = {k: v for k, v in best.params.items() if k != "task_reading"}  # task readings are per scope
+    assert {k: first.params[k] for k in shared} == shared  # the one-trailer winner, scored on case 3
+    assert first.params["task_reading"] in TASK_READINGS["two-trailers"]
     assert first.params["two_trailer_start_angle"] == 6 and first.params["rig_update"] == "simultaneous"
 
 

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 __all__ = ["SPACE_VERSION", "SCOPES", "Point", "suggest", "point_from_params", "BASELINES"]
 
-SPACE_VERSION = "somrl-space-3"
+SPACE_VERSION = "somrl-space-4"
 """Name of this search space. A study made with another is refused, never mixed; change it
 whenever a parameter, a range or a mapping below changes."""
 
@@ -25,6 +25,21 @@ SCOPES = {"one-trailer": (1, 2), "two-trailers": (3,)}
 two trailers (the thesis gives sigma "for backing a truck with a single trailer", §4.1.3)."""
 
 WIDTHS = ("0", "2", "4", "6", "8", "whole")
+
+TASK_READINGS: dict[str, dict[str, dict]] = {
+    "one-trailer": {
+        "bumper-1.5": {},
+    },
+    "two-trailers": {
+        "hitch-45": {"hitch_limit": 45.0},
+        "partition-45": {"partition_hitch": 45.0},
+        "partition-45-goal-45": {"partition_hitch": 45.0, "partition_goal": 45.0},
+    },
+}
+"""The task readings a study may draw (``task_reading``), by name: the combinations of
+:data:`somrl.tasks.READINGS` under which no thesis cell of versions 1-2 lies above our ceiling on
+the cells that decide it (benchmarks/ceiling_readings.py; docs/reproduction.md). Readings that
+fail that test are not searched: no learner parameter can make up for them."""
 
 
 @dataclass(frozen=True)
@@ -55,7 +70,8 @@ def suggest(trial, scope: str = "one-trailer") -> Point:
       (odd widths give the same radius floor(W/2) as the even one below); ``som_width_trials``
       2-500, log; ``som_width_shape`` linear | exponential; ``som_update`` (integer eq 4.6 forms).
     * ``success_test`` bumper | point (the task's reading of "the rear of the trailer reaches the
-      goal"); two trailers also ``two_trailer_start_angle`` 5 | 6 deg (captions | text),
+      goal"); ``task_reading``, one of :data:`TASK_READINGS` (the readings that pass the ceiling
+      test); two trailers also ``two_trailer_start_angle`` 5 | 6 deg (captions | text),
       ``failure_hitches`` all | 1 (whether hitch 2 fails the trial) and ``rig_update``
       simultaneous | sequential (the A.2 update order).
     """
@@ -78,8 +94,9 @@ def suggest(trial, scope: str = "one-trailer") -> Point:
     shape = trial.suggest_categorical("som_width_shape", ["linear", "exponential"])
     som_update = trial.suggest_categorical("som_update", ["joint", "alpha-first", "gamma-first"])
     success_test = trial.suggest_categorical("success_test", ["bumper", "point"])
+    reading = trial.suggest_categorical("task_reading", list(TASK_READINGS[scope]))
     start_angle = None
-    task = {"success_test": success_test}
+    task = {"success_test": success_test} | TASK_READINGS[scope][reading]
     if scope == "two-trailers":
         start_angle = float(trial.suggest_categorical("two_trailer_start_angle", [5, 6]))
         if trial.suggest_categorical("failure_hitches", ["all", "1"]) == "1":
@@ -130,7 +147,7 @@ def _baseline(**changes) -> dict:
         "base_eligibility": 16, "saturation_ratio": 4.0, "output_init_ratio": 0.1, "half_life": 250,
         "fire_on": "every-step", "sign_zero": "negative", "schedule": "staircase", "som_init": "random",
         "som_width_start": "4", "som_width_trials": 50, "som_width_shape": "linear", "som_update": "joint",
-        "success_test": "bumper",
+        "success_test": "bumper", "task_reading": next(iter(TASK_READINGS["one-trailer"])),
     }
     return base | changes
 
@@ -146,7 +163,8 @@ _MECHANISMS = [
     # coarse integer inputs and the literal sign(0) = 0
     _baseline(arithmetic="integer", base_eligibility=4, output_init_ratio=0.25, sign_zero="zero"),
 ]
-_TWO = {"two_trailer_start_angle": 6, "failure_hitches": "all", "rig_update": "simultaneous"}
+_TWO = {"two_trailer_start_angle": 6, "failure_hitches": "all", "rig_update": "simultaneous",
+        "task_reading": next(iter(TASK_READINGS["two-trailers"]))}
 BASELINES = {
     "one-trailer": [_baseline(), _baseline(arithmetic="integer"), *_MECHANISMS],
     "two-trailers": [_baseline(**_TWO), _baseline(arithmetic="integer", **_TWO),
@@ -172,6 +190,9 @@ def describe(point: Point) -> str:
     parts.append(f"W(1) {w1} -> 0 at {c['som_width_trials']} ({c['som_width_shape']})")
     parts.append(f"{c['fire_on']}, sign(0) {c['sign_zero']}, {c.get('schedule', 'staircase')}, {c['som_init']} SOMs")
     parts.append(f"{point.task['success_test']} success")
+    extra = {k: v for k, v in point.task.items() if k not in ("success_test", "failure_hitches", "rig_update")}
+    if extra:
+        parts.append(", ".join(f"{k} {v:g}" if isinstance(v, float) else f"{k} {v}" for k, v in extra.items()))
     if "failure_hitches" in point.task:
         parts.append("failure checks hitch 1 only")
     if point.task.get("rig_update") == "sequential":

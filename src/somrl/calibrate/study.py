@@ -23,7 +23,8 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
-from somrl.calibrate.space import BASELINES, SCOPES, SPACE_VERSION, Point, describe, point_from_params, suggest
+from somrl.calibrate.space import (BASELINES, SCOPES, SPACE_VERSION, TASK_READINGS, Point, describe, point_from_params,
+                                   suggest)
 
 __all__ = ["StudySpec", "Score", "score_point", "open_study", "run_study", "rescore", "finalists",
            "importances", "report_markdown"]
@@ -143,8 +144,10 @@ def _task(case: int, point: Point):
     from somrl.thesis import CASE_TASKS
     from somrl.tasks import get_task
 
-    start = point.two_trailer_start_angle if case == 3 else None
-    return get_task(CASE_TASKS[case]).with_readings(start_angle=start, **point.task)
+    task = dict(point.task)
+    if case == 3 and point.two_trailer_start_angle is not None:
+        task["start_angle"] = point.two_trailer_start_angle
+    return get_task(CASE_TASKS[case]).with_reading(**task)
 
 
 def score_point(point: Point, spec: StudySpec, runs: int | None = None, seed: int | None = None,
@@ -281,6 +284,8 @@ def start_points(other: str | Path, scope: str) -> list[dict]:
     if best is None:
         raise ValueError(f"start-from: {other} has no finished trial")
     params = dict(study.trials[best[0]].params)
+    if params.get("task_reading") not in TASK_READINGS[scope]:  # the readings of one scope's tasks only
+        params.pop("task_reading", None)
     return [BASELINES[scope][0] | params]
 
 
