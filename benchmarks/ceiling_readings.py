@@ -26,8 +26,7 @@ from somrl.report.ceilings import thesis_margin
 from somrl.runner.ceiling import CeilingSearch, CeilingTable
 from somrl.tasks import get_task
 
-SCREEN = CeilingSearch(screen=(20, 100), keep=(1024, 32), confirm=400, fresh=2000, restarts=2, iterations=15,
-                       population=60, batch=60, greedy_starts=400, greedy_sweeps=4, learner_runs=1)
+SCREEN = CeilingSearch.quick()
 GUARD = 50.0
 
 GRIDS = {

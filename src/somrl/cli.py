@@ -639,8 +639,10 @@ def ceiling(
     overrides: list[str] = typer.Option(None, "--set", metavar="FIELD=VALUE",
         help="Override a learner config field (the arithmetic the partition is read in). " + _SET_FIELDS),
     out: str = typer.Option(None, "--out", help="Folder of found ceilings (created; re-running resumes)."),
-    ours: str = typer.Option(None, "--ours", help="A CSV of our ultimate success rates in the thesis layout "
-                                                  "(somrl report's table-5.x.csv), for the table."),
+    ours: list[str] = typer.Option(None, "--ours", help="A CSV of our ultimate success rates in the thesis "
+                                                        "layout (somrl report's table-5.x.csv), for the table; "
+                                                        "repeatable."),
+    quick: bool = typer.Option(False, "--quick", help="The quick search (CeilingSearch.quick: about 8x cheaper)."),
     markdown: str = typer.Option(None, "--markdown", help="Write the ceiling table as markdown to this file."),
     threads: int = typer.Option(None, "--threads", help="Worker threads [default: all cores]."),
     engine: str = typer.Option("local", "--engine", help="local or dask (the [cluster] extra)."),
@@ -679,7 +681,8 @@ def ceiling(
     bad = sorted(set(fields) - allowed)
     if bad:
         raise ValueError(f"search: unknown field(s) {bad}; allowed: {', '.join(sorted(allowed))}")
-    search = CeilingSearch(**fields)
+    base = CeilingSearch.quick().to_dict() if quick else {}
+    search = CeilingSearch(**{k: tuple(v) if isinstance(v, list) else v for k, v in base.items()} | fields)
     over = _checked_overrides(overrides)
     for t in tasks:  # every request checked before any work
         from somrl.runner.ceiling import ceiling_config
@@ -689,13 +692,15 @@ def ceiling(
             raise ValueError(f"task: the ceiling is defined on the exact task; {t.name} has noise "
                              f"({', '.join(t.noise.active)})")
     ours_values = None
-    if ours is not None:
+    if ours:
         from somrl.thesis import thesis_values
 
-        try:
-            ours_values = thesis_values(ours)
-        except (OSError, KeyError, ValueError) as e:
-            raise ValueError(f"ours: cannot read {ours} as a table in the thesis layout ({e})") from None
+        ours_values = {}
+        for path in ours:
+            try:
+                ours_values |= thesis_values(path)
+            except (OSError, KeyError, ValueError) as e:
+                raise ValueError(f"ours: cannot read {path} as a table in the thesis layout ({e})") from None
     if markdown is not None:
         check_writable(markdown, "markdown")
     table = CeilingTable(out) if out is not None else None

@@ -90,6 +90,13 @@ class CeilingSearch:
                 for f in dataclasses.fields(self)}
 
     @classmethod
+    def quick(cls) -> CeilingSearch:
+        """A search about eight times cheaper than the default, for screening many readings
+        (``somrl ceiling --quick``; benchmarks/ceiling_readings.py)."""
+        return cls(screen=(20, 100), keep=(1024, 32), confirm=400, fresh=2000, restarts=2, iterations=15,
+                   population=60, batch=60, greedy_starts=400, greedy_sweeps=4, learner_runs=1)
+
+    @classmethod
     def tiny(cls) -> CeilingSearch:
         """A search small enough for a test."""
         return cls(screen=(20, 40), keep=(64, 8), confirm=100, fresh=400, restarts=1, iterations=3, population=20,
