@@ -58,6 +58,8 @@ def main() -> None:
     ap.add_argument("--out", default="results/ceiling-readings")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--threads", type=int, default=None)
+    ap.add_argument("--cached-only", action="store_true",
+                    help="Compute nothing: report the combinations whose cells the folder holds, the rest as not screened.")
     args = ap.parse_args()
     grid = GRIDS[args.task]
     table = CeilingTable(args.out)
@@ -73,6 +75,9 @@ def main() -> None:
             continue
         row = {"reading": reading, "cells": {}, "ruled_out_by": []}
         for units in (*grid["guard"], *grid["sizes"]):
+            if args.cached_only and not table.path(table.key(task, units, SCREEN, args.seed, None)).exists():
+                row["not_screened"] = True
+                break
             c, _ = table.get(task, units, SCREEN, args.seed, threads=args.threads)
             cell = {"percent": round(c.percent, 2), "interval": [round(x, 2) for x in c.interval], "kind": c.kind}
             for v in (1, 2):
@@ -86,7 +91,7 @@ def main() -> None:
             print(json.dumps({"reading": reading, "units": units, **cell}), flush=True)
             if row["ruled_out_by"]:
                 break  # one deciding cell is enough
-        row["passes"] = not row["ruled_out_by"]
+        row["passes"] = not row["ruled_out_by"] and not row.get("not_screened")
         rows.append(row)
     out = Path(args.out)
     write_atomic(out / f"readings-{args.task}.json", json.dumps(rows, indent=1).encode())
@@ -95,7 +100,8 @@ def main() -> None:
         if "refused" in r:
             continue
         vals = [str(r["reading"].get(n, "default")) for n in names]
-        lines.append(f"| {' | '.join(vals)} | {'yes' if r['passes'] else 'no'} | {'; '.join(r['ruled_out_by']) or '–'} |")
+        verdict = "not screened" if r.get("not_screened") and not r["ruled_out_by"] else ("yes" if r["passes"] else "no")
+        lines.append(f"| {' | '.join(vals)} | {verdict} | {'; '.join(r['ruled_out_by']) or '–'} |")
     write_atomic(out / f"readings-{args.task}.md", ("\n".join(lines) + "\n").encode())
     print(f"{sum(r.get('passes', False) for r in rows)} of {len(rows)} combinations pass")
 

@@ -199,3 +199,17 @@ def test_kill_9_during_a_trial_loses_only_that_trial(tmp_path):
     assert st.trials[running[0].number].state.name == "FAIL"
     reruns = [t for t in st.trials if t.user_attrs.get("rerun")]
     assert len(reruns) == 1 and reruns[0].params == killed
+
+
+def test_every_task_reading_of_the_space_is_a_reading_of_its_scopes_tasks():
+    from somrl.calibrate.study import _task
+    from somrl.calibrate.space import SCOPES, Point
+
+    for scope, readings in TASK_READINGS.items():
+        assert readings, scope
+        for name, reading in readings.items():
+            for case in SCOPES[scope]:
+                task = _task(case, Point(task={"success_test": "bumper"} | reading,
+                                         two_trailer_start_angle=5.0 if case == 3 else None))
+                for field, value in reading.items():
+                    assert getattr(task, field) == value, (scope, name, field)

@@ -28,7 +28,8 @@ WIDTHS = ("0", "2", "4", "6", "8", "whole")
 
 TASK_READINGS: dict[str, dict[str, dict]] = {
     "one-trailer": {
-        "bumper-1.5": {},
+        "radius-3": {"target_radius": 3.0},
+        "radius-2.25": {"target_radius": 2.25},
     },
     "two-trailers": {
         "hitch-45": {"hitch_limit": 45.0},
