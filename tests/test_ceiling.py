@@ -199,3 +199,22 @@ def test_ceiling_cli_bad_input_is_one_line_exit_2(args, message, capsys):
     assert main(["ceiling", "--no-progress", *args]) == 2
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1
+
+
+def test_ceiling_on_a_dask_cluster_equals_the_local_one():
+    pytest.importorskip("distributed")
+    from somrl.runner.engines import DaskEngine, LocalEngine
+
+    search = CeilingSearch.tiny()
+    local = find_ceiling(TWO, 2, search, seed=4, engine=LocalEngine(2))
+    with DaskEngine(workers=2) as engine:
+        remote = find_ceiling(TWO, 2, search, seed=4, engine=engine)
+    np.testing.assert_array_equal(remote.policy, local.policy)
+    np.testing.assert_array_equal(remote.visits, local.visits)
+    assert remote.successes == local.successes and remote.policies_scored == local.policies_scored
+
+
+def test_engines_map_keeps_the_order_of_the_calls():
+    from somrl.runner.engines import LocalEngine
+
+    assert LocalEngine(2).map(lambda a, b: a * b, [(i, 2) for i in range(9)]) == [2 * i for i in range(9)]

@@ -90,9 +90,12 @@ def tasks(
             fail.append(f"{f['max_steps']} steps without success")
         table.add_row("failure", "; ".join(fail))
         sc = s["success"]
-        table.add_row("success", f"rear bumper ({sc['bumper_width_in']:g} in) within {sc['target_radius_in']:g} in "
-                                 f"of the goal" if sc["test"] == "bumper"
-                      else f"rear point within {sc['target_radius_in']:g} in of the goal")
+        along = " (along the path)" if sc.get("along") == "path" else ""
+        table.add_row("success", (f"rear bumper ({sc['bumper_width_in']:g} in) within {sc['target_radius_in']:g} in "
+                                  f"of the goal" if sc["test"] == "bumper"
+                                  else f"rear point within {sc['target_radius_in']:g} in of the goal") + along)
+        if "goal_reference" in s:
+            table.add_row("goal angle seen from", f"the last trailer's {s['goal_reference']}")
         table.add_row("trials per run", str(s["trials_per_run"]))
         if "noise" in s:
             table.add_row("noise", ", ".join(f"{k} {v:.3g}" for k, v in s["noise"].items()))
