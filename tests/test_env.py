@@ -141,7 +141,8 @@ def test_rgb_array_frames():
     env.reset(seed=0)
     f0 = env.render()
     for _ in range(40):
-        env.step(LEFT)
+        if env.step(LEFT)[2]:  # a trial may end first (two trailers fold past 45 deg)
+            break
     f1 = env.render()
     assert f0.shape == (240, 320, 3) and f0.dtype == np.uint8
     assert f0.std() > 5 and not np.array_equal(f0, f1)  # something is drawn, and it moves

@@ -24,10 +24,22 @@ BEFORE = {
 }
 
 
+# the configurations and tasks those digests were computed with: the calibrated defaults of the time
+# (one-trailer point and two-trailer set) on the tasks before somrl.tasks.TASK_READINGS
+PREVIOUS_ONE = {"saturation": 9225, "output_init": 176, "half_life": 271, "som_width_start": 6.0,
+                "som_width_trials": 49}
+PREVIOUS_TWO = {"arithmetic": "integer", "input_resolution": 3.6860272152435787, "word_size": 16,
+                "overflow": "saturate", "base_eligibility": 285, "saturation": 369, "output_init": 230, "half_life": 57,
+                "fire_on": "entry", "som_width_start": 4.0, "som_width_trials": 47, "som_update": "joint"}
+
+
 @pytest.mark.parametrize("name,version", sorted(BEFORE))
 def test_without_noise_the_results_are_bitwise_those_before_the_contract(name, version):
-    t = TASKS[name]
-    r = run_batch(t, LearnerConfig.for_task(t, version=version, units=5), runs=3, trials=40, seed=11, threads=1)
+    from somrl.tasks.tasks import literal_task
+
+    t = literal_task(name)
+    fields = PREVIOUS_TWO if t.rig.n_trailers == 2 else PREVIOUS_ONE
+    r = run_batch(t, LearnerConfig(version=version, units=5, **fields), runs=3, trials=40, seed=11, threads=1)
     assert hashlib.sha256(r.success.tobytes() + r.lengths.tobytes()).hexdigest()[:16] == BEFORE[(name, version)]
 
 

@@ -87,9 +87,16 @@ def test_request_round_trip_and_key_stability():
     # the key of the thesis's case-1 cell at 8 units, version 6, with today's defaults: a change to
     # the request's encoding (or to a default) shows up here
     assert req.key.startswith("small-angles-hougen-v6-u08-") and len(req.key.rsplit("-", 1)[1]) == 12
-    # pinned: the key of this cell in the stores computed on 2026-12-14; fields added since (the config's
-    # log_every, the task's noise sources and start_from) must leave it alone at their defaults
-    assert req.key == "small-angles-hougen-v6-u08-d5264f49095e"
+    # pinned: the key of this cell in the stores computed on 2026-12-14, rebuilt from the task and the
+    # configuration of the time; fields added since (the config's log_every, the task's noise sources,
+    # start_from and the other task readings) must leave it alone at their defaults
+    from somrl.learner import LearnerConfig
+    from somrl.tasks.tasks import literal_task
+
+    then = LearnerConfig(version=6, units=8, saturation=9225, output_init=176, half_life=271, som_width_start=6.0,
+                         som_width_trials=49)
+    old = CellRequest(literal_task("small-angles").to_dict(), then.to_dict(), 100, 500, 0)
+    assert old.key == "small-angles-hougen-v6-u08-d5264f49095e"
     assert req.key == CellRequest(req.task, dict(req.config), 100, req.trials, 0).key
     assert req.key != CellRequest(req.task, req.config | {"half_life": 1}, 100, req.trials, 0).key
     with pytest.raises(ValueError, match="method: must be one of hougen, boxes, ase-ace, sarsa, dqn, ppo"):

@@ -36,7 +36,18 @@ def test_parameters_as_the_thesis_states():
     assert (SMALL.trials, LARGE.trials, TWO.trials) == (500, 500, 1000)
     np.testing.assert_allclose(np.degrees(SMALL.input_bounds), [[-90, 90], [-90, 90]])
     np.testing.assert_allclose(np.degrees(LARGE.input_bounds), [[-90, 90], [-180, 180]])
-    np.testing.assert_allclose(np.degrees(TWO.input_bounds), [[-90, 90]] * 3)
+    np.testing.assert_allclose(np.degrees(TWO.input_bounds), [[-45, 45], [-45, 45], [-90, 90]])
+    # somrl's readings on top of the text (TASK_READINGS); the text's own values without them
+    from somrl.tasks.tasks import TASK_READINGS, literal_task
+
+    assert SMALL.target_radius == LARGE.target_radius == 3.0 and TWO.hitch_limit == 45.0
+    assert TASKS["robot"].target_radius == 1.5 and TASKS["robot"].hitch_limit == 90.0
+    for name, readings in TASK_READINGS.items():
+        lit = literal_task(name)
+        assert lit.target_radius == 1.5 and lit.hitch_limit == 90.0
+        assert lit.with_reading(**readings) == TASKS[name]
+    np.testing.assert_allclose(np.degrees(literal_task("two-trailers").input_bounds), [[-90, 90]] * 3)
+    assert "45 deg" in TWO.description
 
 
 @pytest.mark.parametrize("task", list(TASKS.values()), ids=lambda t: t.name)
@@ -118,15 +129,16 @@ def test_success_is_tested_before_failure():
 def test_failure_bounds(task):
     n = task.rig.n_trailers
     eps = 1e-9
+    limit = task.hitch_limit_rad  # 90 deg; 45 deg for two trailers (TASK_READINGS)
     # every hitch exactly at the limit: not yet a failure
     for k in range(n):
         for sign in (1, -1):
             h = np.zeros(n)
-            h[k] = sign * math.pi / 2
+            h[k] = sign * limit
             s = np.zeros(task.rig.state_size)
             start_state(50.0, 0.0, h, s)
             assert _outcome(task, s) == RUNNING
-            h[k] = sign * (math.pi / 2 + eps)
+            h[k] = sign * (limit + eps)
             start_state(50.0, 0.0, h, s)
             assert _outcome(task, s) == FAILURE
     for sign in (1, -1):

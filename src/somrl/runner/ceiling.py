@@ -344,7 +344,8 @@ class CeilingTable:
 
     @staticmethod
     def key(task: Task, units: int, search: CeilingSearch, seed: int, overrides: dict | None) -> str:
-        blob = json.dumps({"task": task.to_dict(), "units": units, "search": search.to_dict(), "seed": seed,
+        described = {k: v for k, v in task.to_dict().items() if k != "description"}  # the task, not its blurb
+        blob = json.dumps({"task": described, "units": units, "search": search.to_dict(), "seed": seed,
                            "config": ceiling_config(task, units, overrides).to_dict()}, sort_keys=True)
         return f"{task.name}-u{units:02d}-{hashlib.sha256(blob.encode()).hexdigest()[:12]}"
 

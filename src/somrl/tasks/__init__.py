@@ -5,10 +5,10 @@ numba and are imported on first use (``somrl.tasks.observe``), not with the pack
 """
 
 from somrl.tasks.noise import NO_NOISE, NOISE_SOURCES, NOISE_UNITS, REFERENCE, ROBOT_NOISE, Noise
-from somrl.tasks.tasks import READINGS, TASKS, Reading, Task, get_task, large_angles, robot, small_angles, two_trailers
+from somrl.tasks.tasks import READINGS, TASK_READINGS, TASKS, Reading, Task, get_task, large_angles, robot, small_angles, two_trailers
 
 __all__ = [
-    "Task", "TASKS", "READINGS", "Reading", "get_task", "small_angles", "large_angles", "two_trailers", "robot",
+    "Task", "TASKS", "READINGS", "TASK_READINGS", "Reading", "get_task", "small_angles", "large_angles", "two_trailers", "robot",
     "Noise", "NO_NOISE", "ROBOT_NOISE", "REFERENCE", "NOISE_SOURCES", "NOISE_UNITS",
     "observe", "outcome", "start_state", "bumper_distance", "RUNNING", "SUCCESS", "FAILURE",
 ]

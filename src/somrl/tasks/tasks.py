@@ -56,7 +56,7 @@ from somrl.fields import check_fields
 from somrl.rig.rigs import ONE_TRAILER, ROBOT_RIG, TWO_TRAILERS, Rig
 from somrl.tasks.noise import NO_NOISE, ROBOT_NOISE, Noise
 
-__all__ = ["Task", "TASKS", "READINGS", "Reading", "get_task", "small_angles", "large_angles", "two_trailers", "robot"]
+__all__ = ["Task", "TASKS", "READINGS", "TASK_READINGS", "Reading", "get_task", "literal_task", "small_angles", "large_angles", "two_trailers", "robot"]
 
 FOOT = 12.0  # inches
 
@@ -520,9 +520,41 @@ def _checked(name: str, value, rng: tuple[float, float], unit: str) -> float:
     return v
 
 
-def small_angles() -> Task:
-    """§5.1.1: one trailer, 6 ft out, goal angle U(-45, 45) deg, hitch U(-15, 15) deg."""
-    return Task(
+TASK_READINGS: dict[str, dict] = {
+    "small-angles": {"target_radius": 3.0},
+    "large-angles": {"target_radius": 3.0},
+    "two-trailers": {"hitch_limit": 45.0},
+}
+"""somrl's readings of the simulated tasks' open text (:data:`READINGS`), where they differ from
+the values the text states or from the first reading of it; ``small_angles(readings={})`` (and
+alike) gives the task without them. Chosen in two steps (docs/reproduction.md, docs/calibration.md):
+
+1. **The ceiling test.** No fixed-partition learner can beat the best sign policy over its
+   partition (:mod:`somrl.runner.ceiling`). With the goal disc of Appendix A's 1.5 in that policy
+   succeeds 71 % of the time on small-angles at 4 units, below the thesis's version 2 (78.0 %); with
+   the hitch angles of two trailers failing and partitioned at ±90 deg it succeeds 9 % at 5 units
+   and 53 % at 7, below the thesis's 62 % and 65 %. A search over readings (benchmarks/
+   ceiling_readings.py) kept those under which no thesis cell of versions 1-2 lies above the
+   ceiling: on one trailer a goal disc of 2.25 or 3 in (the bumper as wide as the trailer); on two
+   a hitch range of ±45 deg or less, as the failure bound or as the partition's range.
+2. **The calibration** (``somrl calibrate``) searched the learner's open parameters jointly with
+   those readings and chose the 3 in disc for cases 1-2 and, for case 3, hitch angles failing
+   (and so partitioned) past ±45 deg. §5.1.3 states no failure bound for two trailers; §4.3.2
+   sees one trailer jack-knife past 65 deg, and two 16 in trailers behind an 8 in cab fold sooner.
+   Appendix A states the 1.5 in radius; the 3 in disc is a reading of "the rear of the trailer
+   reaches the goal" that the thesis's own results require of our plant, not a stated value.
+
+The robot task keeps the 1.5 in disc (the light bulb, §B.1) and its ±90 deg."""
+
+
+def _thesis_task(task: Task, readings: dict | None) -> Task:
+    return task.with_reading(**(TASK_READINGS[task.name] if readings is None else readings))
+
+
+def small_angles(readings: dict | None = None) -> Task:
+    """§5.1.1: one trailer, 6 ft out, goal angle U(-45, 45) deg, hitch U(-15, 15) deg; ``readings``
+    (default :data:`TASK_READINGS`) on top, ``{}`` for none."""
+    return _thesis_task(Task(
         name="small-angles",
         section="5.1.1",
         rig=ONE_TRAILER,
@@ -534,12 +566,13 @@ def small_angles() -> Task:
         trials=500,
         case=1,
         description="One trailer from small angles; fails past 90 deg of hitch or goal angle.",
-    )
+    ), readings)
 
 
-def large_angles() -> Task:
-    """§5.1.2: one trailer, 6 ft out, goal angle U(-180, 180) deg (wrapping), hitch U(-65, 65) deg."""
-    return Task(
+def large_angles(readings: dict | None = None) -> Task:
+    """§5.1.2: one trailer, 6 ft out, goal angle U(-180, 180) deg (wrapping), hitch U(-65, 65) deg;
+    ``readings`` as for :func:`small_angles`."""
+    return _thesis_task(Task(
         name="large-angles",
         section="5.1.2",
         rig=ONE_TRAILER,
@@ -551,16 +584,17 @@ def large_angles() -> Task:
         trials=500,
         case=2,
         description="One trailer from any heading; fails past 90 deg of hitch or after 1000 steps.",
-    )
+    ), readings)
 
 
-def two_trailers(start_angle: float = 6.0) -> Task:
-    """§5.1.3: two trailers, 2-5 ft out, all three angles U(-start_angle, start_angle) deg.
+def two_trailers(start_angle: float = 6.0, readings: dict | None = None) -> Task:
+    """§5.1.3: two trailers, 2-5 ft out, all three angles U(-start_angle, start_angle) deg;
+    ``readings`` as for :func:`small_angles` (by default the hitch angles fail past ±45 deg).
 
     The text gives ±6 deg (default); the figure captions say ±5 deg.
     """
     a = float(start_angle)
-    return Task(
+    task = _thesis_task(Task(
         name="two-trailers",
         section="5.1.3",
         rig=TWO_TRAILERS,
@@ -572,7 +606,11 @@ def two_trailers(start_angle: float = 6.0) -> Task:
         trials=1000,
         case=3,
         description="Two trailers from small angles; fails past 90 deg of either hitch or the goal angle.",
-    )
+    ), readings)
+    if task.hitch_limit != 90.0:
+        task = task.replace(description=f"Two trailers from small angles; fails past {task.hitch_limit:g} deg of "
+                                        f"either hitch or 90 deg of the goal angle.")
+    return task
 
 
 def robot(noise: Noise = ROBOT_NOISE) -> Task:
@@ -605,6 +643,15 @@ def robot(noise: Noise = ROBOT_NOISE) -> Task:
 
 
 TASKS: dict[str, Task] = {t.name: t for t in (small_angles(), large_angles(), two_trailers(), robot())}
+
+
+def literal_task(name: str) -> Task:
+    """A simulated task without :data:`TASK_READINGS` (the text's stated values and somrl's first
+    readings): the base a calibration study applies its own task readings to."""
+    makers = {"small-angles": small_angles, "large-angles": large_angles, "two-trailers": two_trailers}
+    if name not in makers:
+        raise ValueError(f"task: unknown simulated task {name!r}; allowed: {', '.join(makers)}")
+    return makers[name](readings={})
 
 
 def get_task(task: str | Task) -> Task:
