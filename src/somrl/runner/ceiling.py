@@ -159,6 +159,14 @@ def ceiling_config(task: Task, units: int, overrides: dict | None = None) -> Lea
     return LearnerConfig.for_task(task, **{"version": 1, "units": int(units), **(overrides or {})})
 
 
+def partition_reading(config: LearnerConfig) -> dict:
+    """The fields of a configuration that decide how a fixed partition reads its inputs (and so
+    its ceiling): the arithmetic, and for integers the input resolution and the word size."""
+    if not config.integer:
+        return {"arithmetic": "float"}
+    return {"arithmetic": "integer", "input_resolution": config.input_resolution, "word_size": config.word_size}
+
+
 def clopper_pearson(k: int, n: int, level: float = 0.95) -> tuple[float, float]:
     """The exact binomial interval of ``k`` successes in ``n``, percent."""
     from scipy.stats import beta
@@ -344,9 +352,11 @@ class CeilingTable:
 
     @staticmethod
     def key(task: Task, units: int, search: CeilingSearch, seed: int, overrides: dict | None) -> str:
+        """The file name of a ceiling: the task (without its description), the size, the search,
+        the seed and how the partition reads its inputs (:func:`partition_reading`)."""
         described = {k: v for k, v in task.to_dict().items() if k != "description"}  # the task, not its blurb
         blob = json.dumps({"task": described, "units": units, "search": search.to_dict(), "seed": seed,
-                           "config": ceiling_config(task, units, overrides).to_dict()}, sort_keys=True)
+                           "partition": partition_reading(ceiling_config(task, units, overrides))}, sort_keys=True)
         return f"{task.name}-u{units:02d}-{hashlib.sha256(blob.encode()).hexdigest()[:12]}"
 
     def path(self, key: str) -> Path:
