@@ -166,7 +166,7 @@ def test_ceiling_table_resumes_and_recomputes_a_damaged_file(tmp_path):
     path.write_text("{not json")
     c, new = table.get(SMALL, 2, search, 0)
     assert new and c.successes == a.successes
-    other = table.key(SMALL.with_reading(target_radius=3.0), 2, search, 0, None)
+    other = table.key(SMALL.with_reading(target_radius=4.0), 2, search, 0, None)
     assert other != table.key(SMALL, 2, search, 0, None)
 
 
