@@ -164,22 +164,28 @@ _MECHANISMS = [
     # coarse integer inputs and the literal sign(0) = 0
     _baseline(arithmetic="integer", base_eligibility=4, output_init_ratio=0.25, sign_zero="zero"),
 ]
-# the defaults a study of this space starts from: the one-trailer point and the two-trailer set
-# (somrl.learner.config: LearnerConfig's defaults and TWO_TRAILER_SET) as parameters of the space
-_DEFAULTS = _baseline(saturation_ratio=9.225, output_init_ratio=0.176, half_life=271, som_width_start="6",
+# the defaults a study of this space starts from, as parameters of the space: the one-trailer point
+# and the two-trailer set of somrl.learner.config (LearnerConfig's defaults and TWO_TRAILER_SET),
+# and those of the calibration before them (search space somrl-space-3, on the tasks as first read)
+_DEFAULTS = _baseline(saturation_ratio=16.058, output_init_ratio=0.375, half_life=212, som_width_start="6",
+                      som_width_trials=163, sign_zero="positive", task_reading="radius-3")
+_TWO_SET = _baseline(arithmetic="integer", input_resolution=1.5576805298848142, word_size=16, overflow="wrap",
+                     base_eligibility=684, saturation_ratio=3405 / 684, output_init_ratio=4716 / 684, half_life=39,
+                     som_width_start="4", som_width_trials=23)
+_PREVIOUS = _baseline(saturation_ratio=9.225, output_init_ratio=0.176, half_life=271, som_width_start="6",
                       som_width_trials=49)
-_TWO_SET = _baseline(arithmetic="integer", input_resolution=3.6860272152435787, word_size=16, base_eligibility=285,
-                     saturation_ratio=369 / 285, output_init_ratio=230 / 285, half_life=57, fire_on="entry",
-                     som_width_start="4", som_width_trials=47)
+_PREVIOUS_TWO = _baseline(arithmetic="integer", input_resolution=3.6860272152435787, word_size=16,
+                          base_eligibility=285, saturation_ratio=369 / 285, output_init_ratio=230 / 285, half_life=57,
+                          fire_on="entry", som_width_start="4", som_width_trials=47)
 _TWO = {"two_trailer_start_angle": 6, "failure_hitches": "all", "rig_update": "simultaneous",
         "task_reading": next(iter(TASK_READINGS["two-trailers"]))}
 BASELINES = {
-    "one-trailer": [_DEFAULTS, _baseline(), _baseline(arithmetic="integer"), *_MECHANISMS],
-    "two-trailers": [_TWO_SET | _TWO, _DEFAULTS | _TWO, _baseline(**_TWO), _baseline(arithmetic="integer", **_TWO),
-                     *(p | _TWO for p in _MECHANISMS)],
+    "one-trailer": [_DEFAULTS, _PREVIOUS, _baseline(), _baseline(arithmetic="integer"), *_MECHANISMS],
+    "two-trailers": [_TWO_SET | _TWO, _PREVIOUS_TWO | _TWO, _DEFAULTS | _TWO, _baseline(**_TWO),
+                     _baseline(arithmetic="integer", **_TWO), *(p | _TWO for p in _MECHANISMS)],
 }
-"""Points every new study evaluates first: the defaults of the previous calibration (for two
-trailers, its two-trailer set first), the float point before that calibration (the first
+"""Points every new study evaluates first: today's defaults (for two trailers, the two-trailer set
+first), the defaults of the calibration before them, the float point before that calibration (the first
 calibration's point with the staircase schedule), the same point in integers at 1.4 units per
 degree (the robot's A/D), and one point for each mechanism that matched a signature of the
 thesis in a quick test (docs/calibration.md). They seed the joint search; they are not tuned

@@ -8,11 +8,13 @@ The six versions of Table 5.1 are two switches on one system::
     indexed (§4.2.3)       5              6
 
 Parameters the thesis does not state are marked **ours**. Their defaults are the point a joint
-search of every open parameter and reading chose against Tables 5.2-5.3 (``somrl calibrate``;
-docs/calibration.md): float arithmetic, saturation 9.225 x the base eligibility, initial output
-weights within +-0.176 x base, L = 271, W(1) = 6 falling linearly to 0 at trial 49, the staircase
-schedule, a firing every step, sign(0) = -1, random SOMs. The numbers are whole (base 1000) so that
-``arithmetic="integer"`` accepts them as they are; float results depend only on the ratios.
+search of every open parameter and reading chose against Tables 5.2-5.3 on the tasks' current
+readings (``somrl calibrate``, search space somrl-space-4; docs/calibration.md): float arithmetic,
+saturation 16.06 x the base eligibility, initial output weights within +-0.375 x base, L = 212,
+W(1) = 6 falling linearly to 0 at trial 163, the staircase schedule, a firing every step,
+sign(0) = +1, random SOMs. The numbers are whole (base 1000) so that ``arithmetic="integer"``
+accepts them as they are; float results depend only on the ratios. They are calibrated to the
+truck: L is in its steps (about one trial) and W(T) in its trials.
 Rigs with two trailers get a second calibrated set on top (:data:`TWO_TRAILER_SET`, through
 :meth:`LearnerConfig.for_task`): the 16-bit integer build, which a study of Table 5.4 preferred.
 """
@@ -65,21 +67,21 @@ class KernelParams(NamedTuple):
 
 
 TWO_TRAILER_SET: dict = {
-    "arithmetic": "integer", "input_resolution": 3.6860272152435787, "word_size": 16, "overflow": "saturate",
-    "base_eligibility": 285, "saturation": 369, "output_init": 230, "half_life": 57, "fire_on": "entry",
-    "som_width_start": 4.0, "som_width_trials": 47, "som_update": "joint",
+    "arithmetic": "integer", "input_resolution": 1.5576805298848142, "word_size": 16, "overflow": "wrap",
+    "base_eligibility": 684, "saturation": 3405, "output_init": 4716, "half_life": 39, "sign_zero": "negative",
+    "som_width_start": 4.0, "som_width_trials": 23, "som_update": "joint",
 }
 """The two-trailer parameter set (**ours**): the fields in which the calibrated configuration for a
 rig with two trailers differs from the defaults. The thesis gives sigma "for backing a truck with a
 single trailer" (§4.1.3) and leaves the two-trailer parameters open; the rules allow one more set.
 
-A joint study of case 3 alone (Table 5.4, 54 cells; docs/calibration.md) chose this point (trial 34):
-the integer build at 3.69 input units per degree in 16-bit words with saturating weights, base
-eligibility 285, saturation 369 (1.29 x base), initial output weights within +-230 (0.81 x base),
-L = 57, eligibility added on entering a region (``fire_on="entry"``), W(1) = 4 falling linearly to 0
-at trial 47, the joint form of eq 4.6. Re-scored with 30 runs per cell on a disjoint seed it misses
-Table 5.4 by a MAD of 17.45 pp, against 24.81 pp for the single-trailer defaults. Fields given
-explicitly (``LearnerConfig.for_task(task, **fields)``, ``--set``) override these."""
+A joint study of case 3 alone (Table 5.4, 54 cells, on the task's current readings: hitches failing
+past 45 deg; docs/calibration.md) chose this point (trial 105 of somrl-space-4): the integer build
+at 1.56 input units per degree in 16-bit words whose output weights wrap, as the thesis's C ints
+would, base eligibility 684, saturation 3405 (4.98 x base), initial output weights within +-4716
+(6.9 x base), L = 39, sign(0) = -1, W(1) = 4 falling linearly to 0 at trial 23, the joint form of
+eq 4.6. Re-scored with 30 runs per cell on a disjoint seed it misses Table 5.4 by a MAD of 13.26 pp.
+Fields given explicitly (``LearnerConfig.for_task(task, **fields)``, ``--set``) override these."""
 
 ARITHMETICS = ("float", "integer")
 WORD_SIZES = (16, 32)
@@ -185,12 +187,12 @@ class LearnerConfig:
         **Ours.** Initial output weights are uniform on [-output_init, output_init] (§4.1.3 "a
         random value"); integer systems draw each whole number of that range equally often.
     sign_zero:
-        sign(0) in eq 4.3, where the text is silent: ``"negative"`` (default): sign(0) = -1, so a
+        sign(0) in eq 4.3, where the text is silent: ``"negative"``: sign(0) = -1, so a
         zero weight (which acts "left", §4.1.3) learns as a negative one; ``"zero"``: the literal
         sign(0) = 0, so a weight that is exactly 0 stays 0 under eq 4.3 and only eq 4.10 moves it
         (exact zeros are rare in float systems and common in integer ones); ``"positive"``:
-        sign(0) = +1, as C code written ``w >= 0 ? ... : ...`` would have it (a zero weight acts
-        left but learns as a positive one).
+        sign(0) = +1 (default, the calibration's choice), as C code written ``w >= 0 ? ... : ...``
+        would have it (a zero weight acts left but learns as a positive one).
     som_width_start:
         **Ours.** W(1), the SOM neighbourhood width on trial 1 (eq 4.5); ``None``: 2(eta - 1),
         the whole map (the largest width the text names, §4.2).
@@ -250,14 +252,14 @@ class LearnerConfig:
     word_size: int = 32
     overflow: Literal["saturate", "wrap"] = "saturate"
     base_eligibility: float = 1000
-    saturation: float = 9225
-    half_life: int = 271
+    saturation: float = 16058
+    half_life: int = 212
     decay: Literal["half-life", "exact"] = "half-life"
     fire_on: Literal["every-step", "entry"] = "every-step"
-    output_init: float = 176
-    sign_zero: Literal["negative", "zero", "positive"] = "negative"
+    output_init: float = 375
+    sign_zero: Literal["negative", "zero", "positive"] = "positive"
     som_width_start: float | None = 6.0
-    som_width_trials: int = 49
+    som_width_trials: int = 163
     som_width_shape: Literal["linear", "exponential"] = "linear"
     som_init: Literal["random", "grid"] = "random"
     som_update: Literal["joint", "alpha-first", "gamma-first"] = "joint"
