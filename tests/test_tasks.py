@@ -31,7 +31,7 @@ def test_parameters_as_the_thesis_states():
     assert SMALL.distance_range == (72.0, 72.0) and TWO.distance_range == (24.0, 60.0)
     assert SMALL.goal_angle_range == (-45, 45) and SMALL.hitch_angle_ranges == ((-15, 15),)
     assert LARGE.goal_angle_range == (-180, 180) and LARGE.hitch_angle_ranges == ((-65, 65),)
-    assert TWO.goal_angle_range == (-6, 6) and two_trailers(5).hitch_angle_ranges == ((-5, 5), (-5, 5))
+    assert TWO.goal_angle_range == (-5, 5) and two_trailers(6).hitch_angle_ranges == ((-6, 6), (-6, 6))
     assert LARGE.goal_limit is None and LARGE.max_steps == 1000 and SMALL.max_steps is None
     assert (SMALL.trials, LARGE.trials, TWO.trials) == (500, 500, 1000)
     np.testing.assert_allclose(np.degrees(SMALL.input_bounds), [[-90, 90], [-90, 90]])
@@ -204,7 +204,7 @@ def test_task_readings():
     t = two.with_readings(success_test="point", failure_hitches=1, rig_update="sequential", start_angle=5)
     assert t.success_test == "point" and t.hitches_checked == 1 and t.rig.update == "sequential"
     assert t.goal_angle_range == (-5.0, 5.0) and t.hitch_angle_ranges == ((-5.0, 5.0), (-5.0, 5.0))
-    assert two.with_readings() == two and two.with_readings(start_angle=6) == two
+    assert two.with_readings() == two and two.with_readings(start_angle=5) == two
     with pytest.raises(ValueError, match="start_angle: only the two-trailers task"):
         TASKS["small-angles"].with_readings(start_angle=5)
     with pytest.raises(ValueError, match="update: must be one of"):

@@ -523,7 +523,7 @@ def _checked(name: str, value, rng: tuple[float, float], unit: str) -> float:
 TASK_READINGS: dict[str, dict] = {
     "small-angles": {"target_radius": 3.0},
     "large-angles": {"target_radius": 3.0},
-    "two-trailers": {"hitch_limit": 45.0},
+    "two-trailers": {"hitch_limit": 45.0, "start_angle": 5.0},
 }
 """somrl's readings of the simulated tasks' open text (:data:`READINGS`), where they differ from
 the values the text states or from the first reading of it; ``small_angles(readings={})`` (and
@@ -539,7 +539,8 @@ alike) gives the task without them. Chosen in two steps (docs/reproduction.md, d
    a hitch range of ±45 deg or less, as the failure bound or as the partition's range.
 2. **The calibration** (``somrl calibrate``) searched the learner's open parameters jointly with
    those readings and chose the 3 in disc for cases 1-2 and, for case 3, hitch angles failing
-   (and so partitioned) past ±45 deg. §5.1.3 states no failure bound for two trailers; §4.3.2
+   (and so partitioned) past ±45 deg and the figure captions' ±5 deg start angles (the text:
+   ±6 deg). §5.1.3 states no failure bound for two trailers; §4.3.2
    sees one trailer jack-knife past 65 deg, and two 16 in trailers behind an 8 in cab fold sooner.
    Appendix A states the 1.5 in radius; the 3 in disc is a reading of "the rear of the trailer
    reaches the goal" that the thesis's own results require of our plant, not a stated value.
@@ -587,13 +588,18 @@ def large_angles(readings: dict | None = None) -> Task:
     ), readings)
 
 
-def two_trailers(start_angle: float = 6.0, readings: dict | None = None) -> Task:
+def two_trailers(start_angle: float | None = None, readings: dict | None = None) -> Task:
     """§5.1.3: two trailers, 2-5 ft out, all three angles U(-start_angle, start_angle) deg;
-    ``readings`` as for :func:`small_angles` (by default the hitch angles fail past ±45 deg).
+    ``readings`` as for :func:`small_angles` (by default the hitch angles fail past ±45 deg and the
+    start angles are ±5 deg).
 
-    The text gives ±6 deg (default); the figure captions say ±5 deg.
+    The text gives ±6 deg, the figure captions ±5 deg (somrl's reading, :data:`TASK_READINGS`);
+    ``start_angle`` sets it explicitly, over the readings.
     """
-    a = float(start_angle)
+    readings = dict(TASK_READINGS["two-trailers"] if readings is None else readings)
+    if start_angle is not None:
+        readings.pop("start_angle", None)
+    a = 6.0 if start_angle is None else float(start_angle)
     task = _thesis_task(Task(
         name="two-trailers",
         section="5.1.3",
