@@ -74,14 +74,20 @@ def test_policy_outcomes_match_the_environment_driven_by_a_plain_partition(task,
         assert ps.score(policy[None, :], starts)[0] == success.sum()
 
 
-def test_a_policy_that_always_turns_one_way_and_a_bad_policy_matrix_are_refused():
+def test_policy_system_refuses_bad_input():
     ps = PolicySystem(SMALL, ceiling_config(SMALL, 2))
     with pytest.raises(ValueError, match="policies: need rows of 4 signs"):
         ps.score(np.zeros((2, 5), dtype=np.uint8), draw_starts(SMALL, 3, 0, 1))
     with pytest.raises(ValueError, match="config: sign policies are the policies of a fixed partition"):
         PolicySystem(SMALL, LearnerConfig(version=3, units=2))
     with pytest.raises(ValueError, match="task: sign policies are scored on the exact task"):
-        PolicySystem(TASKS["robot"], ceiling_config(TASKS["robot"], 2))
+        PolicySystem(TASKS["robot"], LearnerConfig(version=1, units=2))
+    with pytest.raises(ValueError, match="task: the ceiling is defined on the exact task; robot has noise"):
+        ceiling_config(TASKS["robot"], 2)
+    with pytest.raises(ValueError, match="search: unknown field"):
+        CeilingSearch.from_dict({"colour": 1})
+    assert CeilingSearch.from_dict({"fresh": 7}, CeilingSearch.quick()) == CeilingSearch.quick().__class__(
+        **{**CeilingSearch.quick().__dict__, "fresh": 7})
 
 
 def test_exhaustive_ceiling_at_2_units_is_the_best_of_every_policy_on_its_confirm_starts():

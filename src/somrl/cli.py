@@ -663,7 +663,7 @@ def ceiling(
     _fast_kernel_start()
     from somrl.runner.batch import check_run_arguments
     from somrl.report.ceilings import thesis_margin
-    from somrl.runner.ceiling import CeilingSearch, CeilingTable, find_ceiling, policy_table
+    from somrl.runner.ceiling import CeilingSearch, CeilingTable, ceiling_config, find_ceiling, policy_table
     from somrl.runner.engines import make_engine
     from somrl.runner.grid import parse_int_set
 
@@ -674,26 +674,13 @@ def ceiling(
     unit_list = parse_int_set(units, "units", 2, 1000)
     reading = _readings(readings)
     tasks = [t.with_reading(**reading) for t in _task_list(task)]
-    fields = {k: (tuple(v) if isinstance(v, list) else v) for k, v in _assignments(search_fields, "--search",
-                                                                                    "FIELD").items()}
+    fields = _assignments(search_fields, "--search", "FIELD")
     if fresh is not None:
         fields["fresh"] = fresh
-    import dataclasses as _dc
-
-    allowed = {f.name for f in _dc.fields(CeilingSearch)}
-    bad = sorted(set(fields) - allowed)
-    if bad:
-        raise ValueError(f"search: unknown field(s) {bad}; allowed: {', '.join(sorted(allowed))}")
-    base = CeilingSearch.quick().to_dict() if quick else {}
-    search = CeilingSearch(**{k: tuple(v) if isinstance(v, list) else v for k, v in base.items()} | fields)
+    search = CeilingSearch.from_dict(fields, CeilingSearch.quick() if quick else None)
     over = _checked_overrides(overrides)
     for t in tasks:  # every request checked before any work
-        from somrl.runner.ceiling import ceiling_config
-
         ceiling_config(t, unit_list[0], over)
-        if t.noise.active:
-            raise ValueError(f"task: the ceiling is defined on the exact task; {t.name} has noise "
-                             f"({', '.join(t.noise.active)})")
     ours_values = None
     if ours:
         from somrl.thesis import thesis_values

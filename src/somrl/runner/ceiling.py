@@ -90,6 +90,17 @@ class CeilingSearch:
                 for f in dataclasses.fields(self)}
 
     @classmethod
+    def from_dict(cls, fields: dict, base: CeilingSearch | None = None) -> CeilingSearch:
+        """A search from plain fields (lists for the pairs), on top of ``base`` (default: the
+        defaults); an unknown field is refused, naming the allowed ones."""
+        allowed = {f.name for f in dataclasses.fields(cls)}
+        bad = sorted(set(fields) - allowed)
+        if bad:
+            raise ValueError(f"search: unknown field(s) {bad}; allowed: {', '.join(sorted(allowed))}")
+        merged = (base or cls()).to_dict() | dict(fields)
+        return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in merged.items()})
+
+    @classmethod
     def quick(cls) -> CeilingSearch:
         """A search about eight times cheaper than the default, for screening many readings
         (``somrl ceiling --quick``; benchmarks/ceiling_readings.py)."""
@@ -146,16 +157,19 @@ class Ceiling:
                    exhaustive=bool(d["exhaustive"]), policy=np.array([c == "R" for c in d["policy"]], dtype=np.uint8),
                    successes=int(d["successes"]), starts=int(d["starts"]), visits=np.array(d["visits"], dtype=np.int64),
                    interval=tuple(d["interval"]), policies_scored=int(d["policies_scored"]),
-                   seconds=float(d["seconds"]), seed=int(d["seed"]), search=CeilingSearch(
-                       **{k: tuple(v) if isinstance(v, list) else v for k, v in d["search"].items()}),
+                   seconds=float(d["seconds"]), seed=int(d["seed"]), search=CeilingSearch.from_dict(d["search"]),
                    seeds=dict(d.get("learner_policies", {})))
 
 
 def ceiling_config(task: Task, units: int, overrides: dict | None = None) -> LearnerConfig:
     """The version-1 configuration whose partition the ceiling is over: the task's defaults
-    (:meth:`LearnerConfig.for_task`: its arithmetic decides how inputs are read) at ``units``."""
+    (:meth:`LearnerConfig.for_task`: its arithmetic decides how inputs are read) at ``units``.
+    Checks the request: a size of at least 2, and an exact task (the ceiling is defined on it)."""
     if isinstance(units, bool) or not isinstance(units, (int, np.integer)) or units < 2:
         raise ValueError(f"units: must be an integer >= 2, got {units!r}")
+    if task.noise.active:
+        raise ValueError(f"task: the ceiling is defined on the exact task; {task.name} has noise "
+                         f"({', '.join(task.noise.active)})")
     return LearnerConfig.for_task(task, **{"version": 1, "units": int(units), **(overrides or {})})
 
 
@@ -267,9 +281,6 @@ def find_ceiling(task: str | Task, units: int, search: CeilingSearch | None = No
     task = get_task(task)
     search = search or CeilingSearch()
     config = ceiling_config(task, units, overrides)
-    if task.noise.active:
-        raise ValueError(f"task: the ceiling is defined on the exact task; {task.name} has noise "
-                         f"({', '.join(task.noise.active)})")
     t0 = time.perf_counter()
     scorer = _Scorer(task, config, engine or LocalEngine(threads))
     n = config.units ** task.n_inputs
