@@ -31,8 +31,9 @@ def test_tiny_calibration_end_to_end(tmp_path, capsys):
     assert "Finalists re-scored on disjoint seeds" in text and "| 20000 |" in text
     st, spec = open_study(study)
     assert spec.cells == [(1, 4, 1), (1, 4, 6)] and [t.state.name for t in st.trials[:3]] == ["COMPLETE"] * 3
-    # the first trials are the baselines (today's float defaults, and the same point in integers)
-    assert [t.params["arithmetic"] for t in st.trials[:2]] == ["float", "integer"]
+    # the first trials are the baselines: today's defaults, then the previous calibration's
+    assert st.trials[0].params == BASELINES["one-trailer"][0] and st.trials[1].params == BASELINES["one-trailer"][1]
+    assert [t.params["arithmetic"] for t in st.trials[:2]] == ["float", "float"]
 
 
 def test_the_screen_score_is_the_mad_over_every_cell():
