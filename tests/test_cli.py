@@ -20,7 +20,9 @@ def test_tasks_lists_every_task(capsys):
 def test_tasks_json(capsys):
     assert main(["tasks", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
-    assert data["two-trailers"]["start"]["hitch_angle_deg"] == [[-6.0, 6.0], [-6.0, 6.0]]
+    assert data["two-trailers"]["start"]["hitch_angle_deg"] == [[-5.0, 5.0], [-5.0, 5.0]]
+    assert data["two-trailers"]["failure"]["hitch_limit_deg"] == 45.0 and data["small-angles"]["success"][
+        "target_radius_in"] == 3.0
     assert data["large-angles"]["failure"] == {"hitch_limit_deg": 90.0, "hitches_checked": 1, "goal_limit_deg": None,
                                                "max_steps": 1000}
 
@@ -119,7 +121,7 @@ def test_grid_size_fields_are_not_overrides(tmp_path, capsys):
     (["plot", "partitions", "--task", "small-angles", "--slice", "10", "--out", "{dir}/p.png"],
      "slice: only a task with three inputs has one to fix; small-angles has 2"),
     (["plot", "partitions", "--task", "two-trailers", "--slice", "200", "--out", "{dir}/p.png"],
-     "slice: must be a hitch_2 angle in [-90, 90] degrees, got 200"),
+     "slice: must be a hitch_2 angle in [-45, 45] degrees, got 200"),
 ])
 def test_bad_figure_options_are_one_line_exit_2(tmp_path, capsys, argv, message):
     assert main([a.replace("{dir}", str(tmp_path)) for a in argv]) == 2

@@ -27,10 +27,11 @@ BEFORE = {
 # the configurations and tasks those digests were computed with: the calibrated defaults of the time
 # (one-trailer point and two-trailer set) on the tasks before somrl.tasks.TASK_READINGS
 PREVIOUS_ONE = {"saturation": 9225, "output_init": 176, "half_life": 271, "som_width_start": 6.0,
-                "som_width_trials": 49}
+                "som_width_trials": 49, "sign_zero": "negative"}
 PREVIOUS_TWO = {"arithmetic": "integer", "input_resolution": 3.6860272152435787, "word_size": 16,
                 "overflow": "saturate", "base_eligibility": 285, "saturation": 369, "output_init": 230, "half_life": 57,
-                "fire_on": "entry", "som_width_start": 4.0, "som_width_trials": 47, "som_update": "joint"}
+                "fire_on": "entry", "som_width_start": 4.0, "som_width_trials": 47, "som_update": "joint",
+                "sign_zero": "negative"}
 
 
 @pytest.mark.parametrize("name,version", sorted(BEFORE))

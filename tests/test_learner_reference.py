@@ -9,6 +9,7 @@ from reference_learner import ReferenceLearner
 from somrl.learner import LearnerConfig
 from somrl.runner import run_batch, run_seeds
 from somrl.tasks import TASKS
+from somrl.tasks.tasks import literal_task
 
 LARGE_NEAR = TASKS["large-angles"].replace(distance_range=(24.0, 24.0))
 TWO_NEAR = TASKS["two-trailers"].replace(distance_range=(12.0, 12.0))
@@ -22,7 +23,8 @@ CASES = {
     "large-near-grid-exp": (LARGE_NEAR, 4, 40, 1, {"som_width_trials": 20, "som_width_shape": "exponential",
                                                    "som_init": "grid", "som_width_start": 6.0,
                                                    "som_update": "gamma-first"}),
-    "two-trailers": ("two-trailers", 3, 25, 2, {"fire_on": "entry", "decay": "exact", "base_eligibility": 1.0,
+    # (the two-trailer task as the text states it: with hitches failing past 45 deg these 25 trials hold no success)
+    "two-trailers": (literal_task("two-trailers"), 3, 25, 2, {"fire_on": "entry", "decay": "exact", "base_eligibility": 1.0,
                                                 "saturation": 2.5, "som_width_start": 2.0, "half_life": 20,
                                                 "output_init": 1.0, "sign_zero": "zero"}),
     # integer systems (C division, quantised inputs, words)

@@ -94,7 +94,7 @@ def test_request_round_trip_and_key_stability():
     from somrl.tasks.tasks import literal_task
 
     then = LearnerConfig(version=6, units=8, saturation=9225, output_init=176, half_life=271, som_width_start=6.0,
-                         som_width_trials=49)
+                         som_width_trials=49, sign_zero="negative")
     old = CellRequest(literal_task("small-angles").to_dict(), then.to_dict(), 100, 500, 0)
     assert old.key == "small-angles-hougen-v6-u08-d5264f49095e"
     assert req.key == CellRequest(req.task, dict(req.config), 100, req.trials, 0).key
