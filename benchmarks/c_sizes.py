@@ -16,7 +16,7 @@ from pathlib import Path
 
 from somrl.export import export_c
 from somrl.learner.config import LearnerConfig
-from somrl.learner.memory import ROBOT_SET
+from somrl.learner.config import ROBOT_SET
 from somrl.tasks import get_task
 
 
@@ -36,7 +36,7 @@ def main() -> None:
     for v in range(1, 7):
         with tempfile.TemporaryDirectory() as tmp:
             cfg = LearnerConfig(version=v, units=args.units, **ROBOT_SET)
-            export_c(tmp, cfg, task.input_bounds, check_memory=False)
+            export_c(tmp, cfg, task.input_bounds, check_memory=False, thesis_versions=False)
             obj = Path(tmp) / "l.o"
             subprocess.run([cc, *args.flags.split(), "-c", "somrl_learner.c", "-o", str(obj)], cwd=tmp, check=True)
             text, data, bss = (int(x) for x in subprocess.run([size, str(obj)], capture_output=True, text=True)

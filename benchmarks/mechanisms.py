@@ -17,6 +17,7 @@ import argparse
 import time
 
 from somrl.learner import LearnerConfig
+from somrl.learner.config import configure
 from somrl.report.tables import thesis_values
 from somrl.runner import run_many
 from somrl.tasks import TASKS
@@ -54,7 +55,7 @@ def main() -> None:
     print(f"| thesis (trials 41-50 / ultimate) | {thesis} |")
     t0 = time.perf_counter()
     for name, fields in READINGS:
-        batches = [(task, LearnerConfig.for_task(task, version=v, units=u, **fields), args.runs, None, args.seed)
+        batches = [(task, configure(task, v, u, **fields), args.runs, None, args.seed)
                    for v, u, _ in CELLS]
         results = run_many(batches, threads=args.threads)
         row = " | ".join(f"{r.success[:, 40:50].mean() * 100:.0f} / {r.ultimate_success_rate():.1f}"

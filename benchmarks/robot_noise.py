@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 
 from somrl.runner.batch import run_many
-from somrl.runner.robot import ROBOT_VERSIONS, robot_config
+from somrl.runner.robot import ROBOT_VERSIONS, robot_configs
 from somrl.tasks import NO_NOISE, ROBOT_NOISE, get_task, robot
 
 
@@ -21,7 +21,7 @@ def main() -> None:
     p.add_argument("--seed", type=int, default=0)
     args = p.parse_args()
     tasks = (robot(ROBOT_NOISE), robot(NO_NOISE), get_task("small-angles"))
-    batches = [(t, robot_config(v), args.runs, args.trials, args.seed) for v in ROBOT_VERSIONS for t in tasks]
+    batches = [(t, c, args.runs, args.trials, args.seed) for c in robot_configs().values() for t in tasks]
     results = run_many(batches)
     print(f"| version | robot, its noise | robot, no noise | small-angles |  ({args.runs} runs, seed {args.seed}, "
           f"success over trials {args.trials - 49}-{args.trials}, %)")

@@ -16,7 +16,7 @@ import argparse
 import time
 
 from somrl.learner import LearnerConfig
-from somrl.learner.memory import ROBOT_SET
+from somrl.learner.config import ROBOT_SET, configure
 from somrl.runner import run_many
 from somrl.tasks import get_task
 
@@ -31,7 +31,7 @@ def _rates(cells, runs, seed):
     batches = []
     for task, version, units, build in cells:
         t = get_task(task)
-        batches.append((t, LearnerConfig.for_task(t, version=version, units=units, **BUILDS[build]), runs, None, seed))
+        batches.append((t, configure(t, version, units, **BUILDS[build]), runs, None, seed))
     return {cell: r.ultimate_success_rate() for cell, r in zip(cells, run_many(batches))}
 
 

@@ -9,6 +9,7 @@ import pytest
 
 from somrl.cli import main
 from somrl.learner import LearnerConfig
+from somrl.learner.config import configure
 from somrl.runner import run_batch
 from somrl.runner.ceiling import (Ceiling, CeilingSearch, CeilingTable, ceiling_config, clopper_pearson,
                                   find_ceiling, policy_table)
@@ -112,7 +113,7 @@ def test_exhaustive_ceiling_at_2_units_is_the_best_of_every_policy_on_its_confir
 def test_the_ceiling_bounds_the_fixed_learners():
     c = find_ceiling(SMALL, 2, CeilingSearch.tiny(), seed=0)
     for version in (1, 2):
-        cfg = LearnerConfig.for_task(SMALL, version=version, units=2)
+        cfg = configure(SMALL, version, 2)
         rate = run_batch(SMALL, cfg, runs=4, seed=1, threads=2).ultimate_success_rate()
         assert rate <= c.interval[1] + 5.0  # 4 runs x 50 trials: a few points of noise
 

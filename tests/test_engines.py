@@ -9,6 +9,7 @@ import pytest
 
 from somrl.cli import main
 from somrl.learner import LearnerConfig
+from somrl.learner.config import configure
 from somrl.runner import run_batch, run_many
 from somrl.runner.engines import DaskEngine, Job, LocalEngine, make_engine
 from somrl.runner.grid import grid_requests, run_grid
@@ -19,8 +20,7 @@ distributed = pytest.importorskip("distributed")
 
 def _jobs():
     return [Job.make("small-angles", LearnerConfig(version=3, units=3), 3, 15, 7),
-            Job.make("two-trailers", LearnerConfig.for_task(Job.make("two-trailers", LearnerConfig(), 1, 1, 0).task,
-                                                            version=4, units=3), 2, 12, 7),
+            Job.make("two-trailers", configure("two-trailers", 4, 3), 2, 12, 7),
             Job.make("large-angles", LearnerConfig(version=6, units=4), 4, 10, 3)]
 
 

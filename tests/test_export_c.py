@@ -13,7 +13,7 @@ import somrl
 from somrl.cli import main
 from somrl.export import export_c
 from somrl.learner import Agent, LearnerConfig
-from somrl.learner.memory import ROBOT_SET
+from somrl.learner.config import ROBOT_SET
 from somrl.tasks import TASKS
 
 CC = shutil.which("cc") or shutil.which("gcc")
@@ -22,7 +22,7 @@ FLAGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2"]
 
 
 def _build(tmp_path, cfg, task):
-    export_c(tmp_path, cfg, task.input_bounds, check_memory=False)
+    export_c(tmp_path, cfg, task.input_bounds, check_memory=False, thesis_versions=False)
     subprocess.run([CC, *FLAGS, "-c", "somrl_learner.c", "-o", "somrl_learner.o"], cwd=tmp_path, check=True)
     subprocess.run([CC, *FLAGS, "-shared", "-fPIC", "somrl_learner.c", "-o", "libsomrl.so"], cwd=tmp_path,
                    check=True)
@@ -87,9 +87,8 @@ def test_export_command_and_refusals(tmp_path, capsys):
     subprocess.run([CC, *FLAGS, "-c", "somrl_learner.c", "-o", "l.o"], cwd=out, check=True)
     assert main(["export-c", str(tmp_path / "x"), "--version", "3"]) == 2
     err = capsys.readouterr().err
-    assert "versions 3 and 4 did not fit the Handyboard" in err and "1,568 B of data + 16,384 B" in err
-    assert "--no-memory-check skips this check" in err and not (tmp_path / "x").exists()
-    assert main(["export-c", str(tmp_path / "x"), "--version", "4", "--no-memory-check"]) == 0
+    assert "the thesis ran versions 1, 2, 5, 6 on the robot" in err and not (tmp_path / "x").exists()
+    assert main(["export-c", str(tmp_path / "x"), "--version", "4", "--any-version"]) == 0
     assert "#define SOMRL_DIRECT 1" in (tmp_path / "x" / "somrl_learner.h").read_text()
     capsys.readouterr()
     assert main(["export-c", str(tmp_path / "z"), "--version", "6", "--units", "60"]) == 2

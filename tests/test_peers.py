@@ -12,6 +12,7 @@ import pytest
 
 from somrl.cli import main
 from somrl.learner import LearnerConfig
+from somrl.learner.config import configure
 from somrl.peers import METHODS, method_config
 from somrl.report.comparison import iqm, stratified_bootstrap, summarise_method, trials_to_threshold, ultimate_after
 from somrl.runner.batch import run_many
@@ -201,8 +202,8 @@ def test_hougen_enters_at_the_thesis_best_size():
     assert [best_units(TASKS[t], v) for t in ("small-angles", "large-angles", "two-trailers") for v in (2, 6)] \
         == [8, 9, 7, 8, 8, 6]
     cfg = method_entry("v6", TASKS["two-trailers"])
-    assert isinstance(cfg, LearnerConfig) and cfg.units == 6 and cfg == LearnerConfig.for_task(
-        TASKS["two-trailers"], version=6, units=6)
+    assert isinstance(cfg, LearnerConfig) and cfg.units == 6 and cfg == configure(
+        TASKS["two-trailers"], 6, 6)
 
 
 def test_the_last_50_column_appears_only_for_budgets_other_than_500():

@@ -10,8 +10,12 @@ import numpy as np
 import pytest
 
 from somrl.cli import main
-from somrl.learner.memory import ROBOT_SET
-from somrl.runner.robot import noise_sensitivity, robot_config, robot_experiment
+from somrl.learner.config import ROBOT_SET
+from somrl.runner.robot import noise_sensitivity, robot_configs, robot_experiment
+
+
+def robot_config(version, units=8, check_memory=True, thesis_versions=True, **fields):
+    return robot_configs((version,), units, fields, check_memory, thesis_versions)[version]
 from somrl.store import ResultStore
 from somrl.tasks import NO_NOISE, ROBOT_NOISE
 
@@ -21,9 +25,14 @@ def test_the_robot_build_is_the_16_bit_learner_and_versions_3_and_4_are_refused(
     assert (c.arithmetic, c.word_size, c.log_every, c.log_length, c.units) == ("integer", 16, 5, 200, 8)
     assert robot_config(2, units=6, half_life=40).half_life == 40
     for v in (3, 4):
-        with pytest.raises(ValueError, match=r"version: versions 3 and 4 did not fit the Handyboard .* [\d,]+ B of data"):
+        # a fact about the thesis, separate from the measurement (version 3 at 8 units fits 32 KB)
+        with pytest.raises(ValueError, match=r"version: the thesis ran versions 1, 2, 5, 6 on the robot \(§5.2, §6.3.3\), "
+                                             r"not %d; thesis_versions=False runs it anyway" % v):
             robot_config(v)
-        assert robot_config(v, check_memory=False).version == v
+        assert robot_config(v, thesis_versions=False).version == v
+    with pytest.raises(ValueError, match=r"units: version 3 at 60 units does not fit the Handyboard"):
+        robot_config(3, units=60, thesis_versions=False)
+    assert robot_config(3, units=60, check_memory=False, thesis_versions=False).units == 60
     with pytest.raises(ValueError, match=r"units: version 6 at 60 units does not fit the Handyboard \(37,040 B"):
         robot_config(6, units=60)
     with pytest.raises(ValueError, match=r"config: unknown field\(s\) \['colour'\]"):
@@ -107,7 +116,7 @@ def test_robot_experiment_command_end_to_end(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("extra,message", [
-    (["--version", "3"], "version: versions 3 and 4 did not fit the Handyboard"),
+    (["--version", "3"], "version: the thesis ran versions 1, 2, 5, 6 on the robot"),
     (["--units", "60"], "units: version 1 at 60 units does not fit the Handyboard"),
     (["--trials", "20"], "trials: the robot's runs need at least 50 trials"),
     (["--trials", "300", "--sim-trials", "100"], "sim_trials: the simulated runs must cover the robot's 300 trials"),
@@ -136,7 +145,7 @@ def test_robot_sensitivity_command_end_to_end_and_bad_input(tmp_path, capsys):
                            (["--levels", "-1"], "levels: must be comma-separated numbers >= 0"),
                            (["--source", "bumps"], "source: must be one of jitter, nonlinearity"),
                            (["--levels", "0,100"], "noise.jitter: must be a number in [0, 30] degrees"),
-                           (["--version", "4"], "version: versions 3 and 4 did not fit the Handyboard")):
+                           (["--version", "4"], "version: the thesis ran versions 1, 2, 5, 6 on the robot")):
         assert main(["robot-sensitivity", "--out", str(tmp_path / "bad"), "--no-progress"] + extra) == 2
         err = capsys.readouterr().err.strip()
         assert message in err and "\n" not in err

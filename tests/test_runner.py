@@ -80,16 +80,16 @@ def test_unknown_task():
 
 
 def test_the_two_trailer_set_applies_to_two_trailer_rigs_only():
-    from somrl.learner.config import TWO_TRAILER_SET
+    from somrl.learner.config import TWO_TRAILER_SET, configure
     from somrl.tasks import TASKS
 
     assert TWO_TRAILER_SET, "the calibrated two-trailer set is not empty"
     for name in ("small-angles", "large-angles"):
-        assert LearnerConfig.for_task(TASKS[name], version=6, units=6) == LearnerConfig(version=6, units=6)
-    two = LearnerConfig.for_task(TASKS["two-trailers"], version=6, units=6)
+        assert configure(TASKS[name], 6, 6) == LearnerConfig(version=6, units=6)
+    two = configure(TASKS["two-trailers"], 6, 6)
     assert two == LearnerConfig(version=6, units=6, **TWO_TRAILER_SET) != LearnerConfig(version=6, units=6)
     # explicit fields win over the set, and the set passes the integer build's checks at the largest size
-    assert LearnerConfig.for_task(TASKS["two-trailers"], half_life=9).half_life == 9
-    assert LearnerConfig.for_task(TASKS["two-trailers"], version=4, units=10).kernel_params(3).word_hi == 2 ** 15 - 1
+    assert configure(TASKS["two-trailers"], half_life=9).half_life == 9
+    assert configure(TASKS["two-trailers"], 4, 10).kernel_params(3).word_hi == 2 ** 15 - 1
     short = run_batch("two-trailers", two, runs=1, trials=3, seed=0)
     assert short.success.shape == (1, 3)

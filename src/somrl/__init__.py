@@ -25,6 +25,10 @@ def __getattr__(name: str):
         from somrl import learner
 
         return getattr(learner, name)
+    if name == "configure":
+        from somrl.learner.config import configure
+
+        return configure
     if name in ("run_batch",):
         from somrl import runner
 
@@ -32,4 +36,4 @@ def __getattr__(name: str):
     raise AttributeError(f"module 'somrl' has no attribute {name!r}")
 
 
-__all__ = ["ENV_ID", "__version__", "Agent", "LearnerConfig", "run_agent", "run_batch"]
+__all__ = ["ENV_ID", "__version__", "Agent", "LearnerConfig", "configure", "run_agent", "run_batch"]

@@ -145,18 +145,13 @@ def _assignments(items: list[str] | None, option: str, what: str) -> dict:
     return out
 
 
-def _config(version: int, units: int, overrides: list[str] | None, task=None, base: dict | None = None):
-    """A LearnerConfig from --version/--units and --set FIELD=VALUE (JSON values): the calibrated
-    configuration for ``task`` (when given), then the fields of ``base`` (e.g. the robot build's),
-    then those on top."""
-    from somrl.learner import LearnerConfig
+def _config(version: int, units: int, overrides: list[str] | None, task=None, build: str = "simulation"):
+    """A LearnerConfig from --version/--units and --set FIELD=VALUE (JSON values), through the
+    library's one path (:func:`somrl.learner.config.configure`)."""
+    from somrl.learner.config import checked_overrides, configure
 
-    from somrl.learner.config import checked_overrides
-
-    fields = {"version": version, "units": units} | (base or {})
-    fields |= checked_overrides(_assignments(overrides, "--set", "FIELD"))
-    config = LearnerConfig.from_dict(fields)  # validates the fields
-    return config if task is None else LearnerConfig.for_task(task, **fields)
+    fields = checked_overrides(_assignments(overrides, "--set", "FIELD"))
+    return configure(task, version, units, build=build, **fields)
 
 
 class _LineProgress:
@@ -277,9 +272,9 @@ def train(
             "success_rate_by_block": [{"first": a, "last": b, "percent": r} for a, b, r in result.block_rates()],
             "success_rate_by_trial": result.success_rate_by_trial().tolist(),
             "success_by_run": ["".join("1" if b else "0" for b in row) for row in result.success],
+            "lengths_by_run": result.lengths.tolist(),
             "mean_trial_length": float(result.lengths.mean()), "wall_seconds": wall,
-            "config": config.to_dict(),
-        })))
+        }) | {"config": config.to_dict()}))  # the config exactly, so that it rebuilds the same learner
         return
     from rich.console import Console
     from rich.table import Table
@@ -763,10 +758,10 @@ def memory(
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
 ) -> None:
     """The robot build's memory (bytes, from its arrays) and work (operations) for one version (Table 6.1)."""
-    from somrl.learner.memory import CODE_AND_STACK, HANDYBOARD_RAM, ROBOT_SET, footprint
+    from somrl.learner.memory import CODE_AND_STACK, HANDYBOARD_RAM, footprint
 
     t = _task(task)
-    config = _config(version, units, overrides, task=t, base=ROBOT_SET)
+    config = _config(version, units, overrides, task=t, build="robot")
     f = footprint(config, t.n_inputs, CODE_AND_STACK if reserved is None else reserved)
     if as_json:
         typer.echo(json.dumps({"task": t.name, "config": config.to_dict(), **f.to_dict()}))
@@ -795,26 +790,28 @@ def memory(
 def export_c_command(
     out: str = typer.Argument(..., help="Folder for somrl_learner.h and somrl_learner.c (created)."),
     version: int = typer.Option(6, "--version", help="Learning-system version 1-6 (3 and 4 only with "
-                                                     "--no-memory-check)."),
+                                                     "--any-version)."),
     units: int = typer.Option(8, "--units", help="Units per input dimension."),
     task: str = typer.Option("small-angles", "--task", help="Task name (sets the inputs and their bounds)."),
     overrides: list[str] = typer.Option(None, "--set", metavar="FIELD=VALUE",
         help="Override a field of the robot build (integer, 16-bit words, every 5th state logged). " + _SET_FIELDS),
     no_memory_check: bool = typer.Option(False, "--no-memory-check",
                                          help="Export even what would not fit the Handyboard's 32 KB."),
+    any_version: bool = typer.Option(False, "--any-version",
+                                     help="Export versions 3 and 4 too, which the thesis did not run on the robot."),
 ) -> None:
     """Write a dependency-free C99 implementation of the 16-bit learner (no malloc; init, act, end_trial)."""
     from pathlib import Path
 
     from somrl.export import export_c
-    from somrl.learner.memory import ROBOT_SET, footprint
+    from somrl.learner.memory import footprint
 
     t = _task(task)
-    config = _config(version, units, overrides, task=t, base=ROBOT_SET)
+    config = _config(version, units, overrides, task=t, build="robot")
     f = footprint(config, t.n_inputs)
     if Path(out).exists() and not Path(out).is_dir():
         raise ValueError(f"out: {out} exists and is not a folder")
-    paths = export_c(out, config, t.input_bounds, check_memory=not no_memory_check)
+    paths = export_c(out, config, t.input_bounds, check_memory=not no_memory_check, thesis_versions=not any_version)
     for p in paths:
         typer.echo(str(p))
     typer.echo(f"version {version}, {units} units/dim, {t.name}: {f.data_bytes:,} bytes of state "
@@ -857,22 +854,21 @@ def _with_store(out: str, threads, engine: str, scheduler, no_progress: bool, wh
 _ROBOT_VERSIONS_HELP = "Version 1, 2, 5 or 6 (repeatable) [default: all four]."
 
 
-def _robot_arguments(version, units: int, overrides, fmt: str, runs: int, trials, seed: int, check_memory: bool):
+def _robot_arguments(version, units: int, overrides, fmt: str, runs: int, trials, seed: int, check_memory: bool,
+                     thesis_versions: bool):
     """The versions and the robot build's --set fields of a robot command, checked (with the figure
-    format and the run counts) before anything runs; what would not fit the Handyboard (versions 3
-    and 4 among it) is refused unless ``check_memory`` is off."""
+    format and the run counts) before anything runs (:func:`somrl.runner.robot.robot_configs`)."""
     from somrl.learner.config import checked_overrides
     from somrl.plots import FORMATS
     from somrl.runner.batch import check_run_arguments
-    from somrl.runner.robot import ROBOT_VERSIONS, robot_config
+    from somrl.runner.robot import ROBOT_VERSIONS, robot_configs
 
     if fmt not in FORMATS:
         raise ValueError(f"format: must be one of {', '.join(FORMATS)}, got {fmt!r}")
     versions = tuple(version) if version else ROBOT_VERSIONS
     fields = checked_overrides(_assignments(overrides, "--set", "FIELD"))
     check_run_arguments(runs=runs, trials=trials, seed=seed)
-    for v in versions:
-        robot_config(v, units, check_memory, **fields)
+    robot_configs(versions, units, fields, check_memory, thesis_versions)
     return versions, fields
 
 
@@ -899,7 +895,9 @@ def robot_experiment_command(
     no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
     as_json: bool = typer.Option(False, "--json", help="Print the summary as one JSON object."),
     no_memory_check: bool = typer.Option(False, "--no-memory-check",
-                                         help="Run even what would not fit the Handyboard (versions 3 and 4)."),
+                                         help="Run even what would not fit the Handyboard's 32 KB."),
+    any_version: bool = typer.Option(False, "--any-version",
+                                     help="Run versions 3 and 4 too, which the thesis did not run on the robot."),
 ) -> None:
     """§5.2 emulated: the 16-bit build learns on the noisy robot; its runs in 10-trial blocks over the simulation average (Figures 5.31-5.42)."""
     _fast_kernel_start()
@@ -908,12 +906,14 @@ def robot_experiment_command(
 
     from somrl.runner.robot import RobotExperiment
 
-    versions, fields = _robot_arguments(version, units, overrides, fmt, runs, trials, seed, not no_memory_check)
+    versions, fields = _robot_arguments(version, units, overrides, fmt, runs, trials, seed, not no_memory_check,
+                                        not any_version)
     nz = _noise(noise, no_noise)
     check_run_arguments(runs=sim_runs, trials=sim_trials)
     RobotExperiment.check_trials(150 if trials is None else trials, sim_trials)
     exp = _with_store(out, threads, engine, scheduler, no_progress, "robot experiment", lambda **kw: robot_experiment(
-        versions, runs, units, seed, nz, trials, sim_runs, sim_trials, fields, check_memory=not no_memory_check, **kw))
+        versions, runs, units, seed, nz, trials, sim_runs, sim_trials, fields, check_memory=not no_memory_check,
+        thesis_versions=not any_version, **kw))
     paths = exp.write(out, fmt)
     summary = exp.summary()
     if as_json:
@@ -949,14 +949,17 @@ def robot_sensitivity_command(
     scheduler: str = typer.Option(None, "--scheduler", help="With --engine dask: the scheduler's address."),
     no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
     no_memory_check: bool = typer.Option(False, "--no-memory-check",
-                                         help="Run even what would not fit the Handyboard (versions 3 and 4)."),
+                                         help="Run even what would not fit the Handyboard's 32 KB."),
+    any_version: bool = typer.Option(False, "--any-version",
+                                     help="Run versions 3 and 4 too, which the thesis did not run on the robot."),
 ) -> None:
     """How the robot build's ultimate success rate falls as each noise source grows alone: one plot per source."""
     _fast_kernel_start()
     from somrl.runner.robot import noise_sensitivity, sensitivity_magnitudes
     from somrl.tasks import NOISE_SOURCES
 
-    versions, fields = _robot_arguments(version, units, overrides, fmt, runs, trials, seed, not no_memory_check)
+    versions, fields = _robot_arguments(version, units, overrides, fmt, runs, trials, seed, not no_memory_check,
+                                        not any_version)
     try:
         level_list = [float(x) for x in levels.split(",") if x.strip()]
     except ValueError:
@@ -970,7 +973,8 @@ def robot_sensitivity_command(
     sensitivity_magnitudes(sources, level_list)  # every magnitude checked before anything is written
     result = _with_store(out, threads, engine, scheduler, no_progress, "noise sensitivity",
                                lambda **kw: noise_sensitivity(versions, sources, level_list, runs, trials, units, seed,
-                                                              fields, check_memory=not no_memory_check, **kw))
+                                                              fields, check_memory=not no_memory_check,
+        thesis_versions=not any_version, **kw))
     for p in result.write(out, fmt):
         typer.echo(str(p))
 

@@ -23,7 +23,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from somrl.learner.config import DIRECT, FIXED, LearnerConfig
-from somrl.learner.memory import memory_check
+from somrl.learner.memory import memory_check, robot_version_check
 
 __all__ = ["export_c", "C_VERSIONS"]
 
@@ -52,9 +52,11 @@ def _radius_table(p) -> list[int]:
     return out or [0]
 
 
-def export_c(directory: str | Path, config: LearnerConfig, bounds, check_memory: bool = True) -> list[Path]:
+def export_c(directory: str | Path, config: LearnerConfig, bounds, check_memory: bool = True,
+             thesis_versions: bool = True) -> list[Path]:
     """Write the C files for ``config`` on inputs with ``bounds`` (radians, ``(d, 2)``) into
-    ``directory``. ``check_memory``: refuse what would not fit the Handyboard (:func:`memory_check`)."""
+    ``directory``. ``check_memory``: refuse what would not fit the Handyboard (:func:`memory_check`);
+    ``thesis_versions``: refuse the versions the thesis did not run on it (:func:`robot_version_check`)."""
     import numpy as np
 
     from somrl.files import write_atomic
@@ -63,6 +65,8 @@ def export_c(directory: str | Path, config: LearnerConfig, bounds, check_memory:
     _check(config)
     bounds = np.asarray(bounds, dtype=np.float64)
     d = bounds.shape[0]
+    if thesis_versions:
+        robot_version_check(config.version)
     if check_memory:
         memory_check(config, d)
     p = config.kernel_params(d)

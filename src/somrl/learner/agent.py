@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from somrl.files import write_atomic
-from somrl.learner.config import LearnerConfig
+from somrl.learner.config import LearnerConfig, configure
 from somrl.learner.system import (TRIALS_DONE, SystemArrays, act, allocate, end_trial, init_system, reindex,
                                   system_bounds)
 
@@ -42,7 +42,7 @@ class Agent:
 
     >>> import gymnasium as gym, somrl
     >>> env = gym.make("somrl/TruckBacking-v0", task="small-angles")
-    >>> agent = somrl.Agent(version=6, units=6, observation_space=env.observation_space, seed=0)
+    >>> agent = somrl.Agent(version=6, units=6, task="small-angles", seed=0)
     >>> obs, _ = env.reset(seed=1)
     >>> agent.act(obs) in (0, 1)
     True
@@ -53,10 +53,17 @@ class Agent:
         Table 5.1 version (1-6) and units per input dimension (eta >= 2).
     bounds:
         ``[(lo, hi), ...]`` per input: the range split by fixed partitioning and the range of
-        the SOMs' random initial weights. Defaults to ``observation_space``'s bounds when
-        they are finite.
+        the SOMs' random initial weights. Defaults to the task's (``task``), else to
+        ``observation_space``'s bounds when they are finite.
+    task:
+        One of the thesis's tasks (a name or a :class:`somrl.tasks.Task`): the configuration is the
+        task's calibrated one (:func:`somrl.learner.config.configure`, the same as ``run_batch``
+        and the CLI give for the same request) and the bounds are the task's fixed partition.
+        Without a task, the configuration is :class:`LearnerConfig`'s defaults, calibrated to the
+        one-trailer truck (see its docstring for a starting point on other plants).
     observation_space:
-        A 1-D ``gymnasium.spaces.Box``, used for the bounds when ``bounds`` is not given.
+        A 1-D ``gymnasium.spaces.Box``, used for the bounds when neither ``bounds`` nor ``task``
+        is given.
     seed:
         Seeds the generator of the initial weights (the only random draws the learner makes).
     config:
@@ -69,16 +76,26 @@ class Agent:
     the trained system without changing it.
     """
 
-    def __init__(self, version: int | None = None, units: int | None = None, bounds=None, *,
+    def __init__(self, version: int | None = None, units: int | None = None, bounds=None, *, task=None,
                  observation_space=None, seed: int | None = None, config: LearnerConfig | None = None,
                  **overrides) -> None:
-        base = config if config is not None else LearnerConfig()
-        changes = dict(overrides)
-        if version is not None:
-            changes["version"] = version
-        if units is not None:
-            changes["units"] = units
-        self.config = base.replace(**changes) if changes else base
+        if task is not None:
+            from somrl.tasks import get_task
+
+            task = get_task(task)
+            if bounds is None:
+                bounds = task.input_bounds
+        if config is None and task is not None:
+            self.config = configure(task, 6 if version is None else version, 6 if units is None else units,
+                                    **overrides)
+        else:
+            base = config if config is not None else LearnerConfig()
+            changes = dict(overrides)
+            if version is not None:
+                changes["version"] = version
+            if units is not None:
+                changes["units"] = units
+            self.config = base.replace(**changes) if changes else base
         if bounds is None:
             if observation_space is None:
                 raise ValueError("bounds: give bounds=[(lo, hi), ...] or an observation_space with finite bounds")

@@ -13,10 +13,16 @@ readings (``somrl calibrate``, search space somrl-space-4; docs/calibration.md):
 saturation 16.06 x the base eligibility, initial output weights within +-0.375 x base, L = 212,
 W(1) = 6 falling linearly to 0 at trial 163, the staircase schedule, a firing every step,
 sign(0) = +1, random SOMs. The numbers are whole (base 1000) so that ``arithmetic="integer"``
-accepts them as they are; float results depend only on the ratios. They are calibrated to the
-truck: L is in its steps (about one trial) and W(T) in its trials.
+accepts them as they are; float results depend only on the ratios.
+
+Which default is calibrated to what: every default is fitted on the one-trailer tasks
+(``small-angles``, ``large-angles``; Tables 5.2-5.3); the two-trailer task has its own set on top
+(:data:`TWO_TRAILER_SET`), and the robot build its own fields (:data:`ROBOT_SET`). Four defaults
+carry the truck's scale: L (``half_life``) and ``log_length`` are in its steps (a trial lasts about
+330), and ``som_width_trials`` and ``coop_trials`` in its trials (runs of 500). On another plant
+start from :func:`plant_scale`, which rescales those four to the plant's trial and run lengths.
 Rigs with two trailers get a second calibrated set on top (:data:`TWO_TRAILER_SET`, through
-:meth:`LearnerConfig.for_task`): the 16-bit integer build, which a study of Table 5.4 preferred.
+:func:`configure`): the 16-bit integer build, which a study of Table 5.4 preferred.
 """
 
 from __future__ import annotations
@@ -30,7 +36,8 @@ from somrl.fields import check_fields
 from somrl.thesis import DIRECT, FIXED, INDEXED, PARTITIONS, RESPONSES  # Table 5.1, written once
 
 __all__ = ["LearnerConfig", "PARTITIONS", "FIXED", "DIRECT", "INDEXED", "KernelParams", "word_range",
-           "TWO_TRAILER_SET", "checked_overrides"]
+           "TWO_TRAILER_SET", "ROBOT_SET", "BUILDS", "configure", "checked_overrides", "plant_scale",
+           "TRUCK_TRIAL_STEPS", "TRUCK_TRIALS"]
 
 
 
@@ -81,7 +88,15 @@ at 1.56 input units per degree in 16-bit words whose output weights wrap, as the
 would, base eligibility 684, saturation 3405 (4.98 x base), initial output weights within +-4716
 (6.9 x base), L = 39, sign(0) = -1, W(1) = 4 falling linearly to 0 at trial 23, the joint form of
 eq 4.6. Re-scored with 30 runs per cell on a disjoint seed it misses Table 5.4 by a MAD of 13.26 pp.
-Fields given explicitly (``LearnerConfig.for_task(task, **fields)``, ``--set``) override these."""
+Fields given explicitly (``configure(task, **fields)``, ``--set``) override these."""
+
+ROBOT_SET: dict = {"arithmetic": "integer", "word_size": 16, "log_every": 5, "log_length": 200}
+"""The robot build's settings (§6.2, §6.3.3): integers in 16-bit words, and a state log of every
+fifth state, one-fifth as long as in simulation (200 states)."""
+
+BUILDS: dict[str, dict] = {"simulation": {}, "robot": ROBOT_SET}
+"""What a build sets on top of a task's calibrated configuration (:func:`configure`):
+``"simulation"`` nothing; ``"robot"`` :data:`ROBOT_SET`, the Handyboard build of §5.2."""
 
 ARITHMETICS = ("float", "integer")
 WORD_SIZES = (16, 32)
@@ -338,13 +353,6 @@ class LearnerConfig:
     def replace(self, **changes) -> LearnerConfig:
         return dataclasses.replace(self, **changes)
 
-    @classmethod
-    def for_task(cls, task, **fields) -> LearnerConfig:
-        """The calibrated configuration for ``task`` (a :class:`somrl.tasks.Task`), with ``fields``
-        on top: the defaults, and for rigs with two trailers the fields of :data:`TWO_TRAILER_SET`."""
-        base = dict(TWO_TRAILER_SET) if task.rig.n_trailers == 2 else {}
-        return cls(**(base | fields))
-
     def to_dict(self) -> dict:
         """Every field as plain data; it is part of a result store's key
         (:class:`somrl.store.CellRequest`). ``log_every`` was added after results were stored, so it
@@ -419,3 +427,78 @@ class LearnerConfig:
             log_length=int(self.log_length),
             log_every=int(self.log_every),
         )
+
+
+def configure(task=None, version: int = 6, units: int = 6, *, build: str = "simulation", **fields) -> LearnerConfig:
+    """The configuration for a request: the one way the library, the CLI, the grid, the comparison,
+    the robot commands and the benchmarks turn a request into a :class:`LearnerConfig`.
+
+    >>> configure("two-trailers", version=6, units=6).arithmetic
+    'integer'
+    >>> configure("small-angles", version=2, units=8, half_life=40).half_life
+    40
+
+    Parameters
+    ----------
+    task:
+        A task name (``somrl tasks``) or a :class:`somrl.tasks.Task`, or ``None`` for a plant that
+        is not one of the thesis's tasks (the defaults, calibrated to the truck: see
+        :class:`LearnerConfig`).
+    version, units:
+        Table 5.1's version (1-6) and the units per input dimension (eta >= 2).
+    build:
+        ``"simulation"`` (default) or ``"robot"``: the Handyboard build (:data:`ROBOT_SET`).
+    **fields:
+        Any other :class:`LearnerConfig` field, on top of everything else.
+
+    The fields are layered, later ones winning: the :class:`LearnerConfig` defaults (calibrated on
+    the one-trailer tasks), then for rigs with two trailers :data:`TWO_TRAILER_SET`, then the
+    build's fields (:data:`BUILDS`), then ``fields``.
+    """
+    if build not in BUILDS:
+        raise ValueError(f"build: must be one of {', '.join(repr(b) for b in BUILDS)}, got {build!r}")
+    layers: dict = {}
+    if task is not None:
+        if isinstance(task, str):
+            from somrl.tasks import get_task
+
+            task = get_task(task)
+        if task.rig.n_trailers == 2:
+            layers |= TWO_TRAILER_SET
+    layers |= BUILDS[build]
+    layers |= fields
+    return LearnerConfig.from_dict(layers | {"version": version, "units": units})
+
+
+TRUCK_TRIAL_STEPS = 330
+"""The trial length the step-valued defaults are calibrated at: the mean trial of version 6 at 6
+units on ``small-angles`` with the defaults (329 steps over 10 runs of 500 trials, seed 0)."""
+TRUCK_TRIALS = 500
+"""The run length the trial-valued defaults are calibrated at (§5.1: 500 trials per run)."""
+
+
+def plant_scale(trial_steps: int, trials: int) -> dict:
+    """A starting point for a plant that is not one of the thesis's tasks: the defaults that are
+    counted in steps or in trials, scaled from the truck's (:data:`TRUCK_TRIAL_STEPS`,
+    :data:`TRUCK_TRIALS`) to a plant whose trials last about ``trial_steps`` steps, in runs of
+    ``trials`` trials. Not tuned: a first point to search from.
+
+    * in steps: the half-life L (212 on the truck, about two thirds of a trial) and the state log
+      ``log_length`` (1000, about three trials);
+    * in trials: the end of the SOM width schedule W(T) (``som_width_trials``, 163 of 500) and of
+      cooperation (``coop_trials``, 250 of 500, §4.3.1);
+    * unchanged: the ratios of saturation and initial weights to the base eligibility, W(1), and
+      sigma's and beta's schedules (eq 4.4, 4.11: the thesis's own, in tens of trials).
+
+    >>> plant_scale(trial_steps=660, trials=1000)["half_life"]
+    424
+    >>> configure(None, 6, 6, **plant_scale(100, 200)).coop_trials
+    100
+    """
+    _int("trial_steps", trial_steps, 1, "an integer >= 1 (steps)")
+    _int("trials", trials, 1, "an integer >= 1")
+    d = LearnerConfig()
+    steps, runs = trial_steps / TRUCK_TRIAL_STEPS, trials / TRUCK_TRIALS
+    return {"half_life": max(1, round(d.half_life * steps)), "log_length": max(1, round(d.log_length * steps)),
+            "som_width_trials": max(1, round(d.som_width_trials * runs)),
+            "coop_trials": max(0, round(d.coop_trials * runs))}

@@ -29,9 +29,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from somrl.learner.config import DIRECT, FIXED, LearnerConfig
+from somrl.learner.config import DIRECT, FIXED, ROBOT_SET, LearnerConfig
 
-__all__ = ["HANDYBOARD_RAM", "HANDYBOARD_VERSIONS", "CODE_AND_STACK", "memory_check", "ROBOT_SET", "Footprint", "footprint"]
+__all__ = ["HANDYBOARD_RAM", "HANDYBOARD_VERSIONS", "CODE_AND_STACK", "memory_check", "robot_version_check", "ROBOT_SET", "Footprint", "footprint"]
 
 HANDYBOARD_RAM = 32 * 1024
 """The Handyboard's RAM, bytes (§6.3.3: "The 32 kilobytes of random access memory")."""
@@ -44,10 +44,6 @@ CODE_AND_STACK = 16 * 1024
 (its p-code interpreter and libraries), the program's code, the stack and the robot's other tasks. The
 thesis gives no figure; this is our assumption, exposed as ``footprint(..., reserved=...)`` and
 ``somrl memory --reserved``."""
-
-ROBOT_SET: dict = {"arithmetic": "integer", "word_size": 16, "log_every": 5, "log_length": 200}
-"""The robot build's settings (§6.2, §6.3.3): integers in 16-bit words, and a state log of every
-fifth state, one-fifth as long as in simulation (200 states)."""
 
 _LABEL_BYTES = 2  # last-firing times, fired-unit labels
 
@@ -134,17 +130,20 @@ def table_markdown(d: int, sizes, reserved: int = CODE_AND_STACK, **fields) -> s
 
 
 def memory_check(config: LearnerConfig, d: int, reserved: int | None = None) -> None:
-    """Refuse a configuration that would not fit the Handyboard: versions 3 and 4 (§5.2), and any
-    whose data with ``reserved`` bytes of code and stack (:data:`somrl.learner.memory.CODE_AND_STACK`)
-    exceeds its 32 KB. The message gives the numbers."""
+    """Refuse a configuration whose data with ``reserved`` bytes of code and stack
+    (:data:`CODE_AND_STACK`) exceeds the Handyboard's 32 KB: a measurement of our build. The
+    message gives the numbers."""
     f = footprint(config, d, CODE_AND_STACK if reserved is None else reserved)
-    total = f"{f.data_bytes:,} B of data + {f.reserved:,} B for code, run-time and stack = " \
-            f"{f.data_bytes + f.reserved:,} of {HANDYBOARD_RAM:,} B"
-    if config.version not in HANDYBOARD_VERSIONS:
-        raise ValueError(f"version: versions 3 and 4 did not fit the Handyboard (§5.2: its 32 KB could not hold "
-                         f"their code and data together); version {config.version} at {config.units} units: {total}, "
-                         f"and its direct-map search scans up to {f.per_step['classification distance terms']:,} "
-                         f"distance terms per step; --no-memory-check skips this check")
     if not f.fits:
         raise ValueError(f"units: version {config.version} at {config.units} units does not fit the Handyboard "
-                         f"({total}); --no-memory-check skips this check")
+                         f"({f.data_bytes:,} B of data + {f.reserved:,} B for code, run-time and stack = "
+                         f"{f.data_bytes + f.reserved:,} of {HANDYBOARD_RAM:,} B); check_memory=False skips this check")
+
+
+def robot_version_check(version: int) -> None:
+    """Refuse a version the thesis did not run on the robot: a fact about the thesis (§5.2, §6.3.3:
+    "there was not enough memory available to run learning system versions 3 and 4", with the
+    thesis's own code), not a measurement of ours (:func:`memory_check` is that)."""
+    if version not in HANDYBOARD_VERSIONS:
+        raise ValueError(f"version: the thesis ran versions {', '.join(map(str, HANDYBOARD_VERSIONS))} on the robot "
+                         f"(§5.2, §6.3.3), not {version}; thesis_versions=False runs it anyway")

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from somrl.learner.config import KernelParams, LearnerConfig
+from somrl.learner.config import KernelParams, LearnerConfig, configure
 from somrl.learner.system import (SystemArrays, act_arrays, allocate, borrowed_system, end_trial, init_system,
                                   reindex, system_bounds)
 from somrl.runner.seeds import generators, run_seeds
@@ -163,7 +163,7 @@ def check_run_arguments(runs=None, trials=None, threads=None, seed=None) -> None
 
 def run_batch(
     task: str | Task,
-    config: LearnerConfig,
+    config: LearnerConfig | None = None,
     runs: int = 100,
     trials: int | None = None,
     seed: int = 0,
@@ -171,14 +171,26 @@ def run_batch(
     progress: Callable[[int], None] | None = None,
     keep_first: bool = False,
     first_run: int = 0,
+    *,
+    version: int | None = None,
+    units: int | None = None,
 ) -> BatchResult:
     """Run ``runs`` independent runs of ``trials`` trials (default: the task's) of ``task``.
+
+    ``config``: the learner, as given; without one, ``version`` and ``units`` (default 6 and 6)
+    choose the task's calibrated configuration (:func:`somrl.learner.config.configure`, as the CLI
+    does): ``run_batch("two-trailers", version=6, units=6)``.
 
     Run ``i`` (``first_run <= i < first_run + runs``) uses the generators of
     ``somrl.runner.seeds.run_seeds(seed, i)``. ``progress(n)`` is called with the number of
     runs finished. ``keep_first`` keeps the first run's trained system.
     """
     task = get_task(task)
+    if config is None:
+        config = configure(task, 6 if version is None else version, 6 if units is None else units)
+    elif version is not None or units is not None:
+        raise ValueError("config: give either a config or version/units, not both "
+                         "(config.replace(version=..., units=...) changes a config)")
     check_run_arguments(runs, trials, threads, seed)
     trials = task.trials if trials is None else int(trials)
     threads = int(os.cpu_count() or 1) if threads is None else int(threads)

@@ -44,7 +44,7 @@ from pathlib import Path
 
 import numpy as np
 
-from somrl.learner.config import LearnerConfig
+from somrl.learner.config import LearnerConfig, configure
 from somrl.runner.policy import draw_starts, improve_policy, policy_outcomes, score_policies
 from somrl.tasks.tasks import Task, get_task
 
@@ -163,14 +163,14 @@ class Ceiling:
 
 def ceiling_config(task: Task, units: int, overrides: dict | None = None) -> LearnerConfig:
     """The version-1 configuration whose partition the ceiling is over: the task's defaults
-    (:meth:`LearnerConfig.for_task`: its arithmetic decides how inputs are read) at ``units``.
+    (:func:`somrl.learner.config.configure`: its arithmetic decides how inputs are read) at ``units``.
     Checks the request: a size of at least 2, and an exact task (the ceiling is defined on it)."""
     if isinstance(units, bool) or not isinstance(units, (int, np.integer)) or units < 2:
         raise ValueError(f"units: must be an integer >= 2, got {units!r}")
     if task.noise.active:
         raise ValueError(f"task: the ceiling is defined on the exact task; {task.name} has noise "
                          f"({', '.join(task.noise.active)})")
-    return LearnerConfig.for_task(task, **{"version": 1, "units": int(units), **(overrides or {})})
+    return configure(task, 1, int(units), **(overrides or {}))
 
 
 def partition_reading(config: LearnerConfig) -> dict:
@@ -262,7 +262,7 @@ def _settled_policies(task: Task, units: int, search: CeilingSearch, seed: int, 
 
     out = {}
     for version in (1, 2):
-        cfg = LearnerConfig.for_task(task, **{"version": version, "units": units, **(overrides or {})})
+        cfg = configure(task, version, units, **(overrides or {}))
         for i in range(search.learner_runs):
             w = run_batch(task, cfg, runs=1, seed=seed, first_run=i, keep_first=True, threads=1).first_system.out_w
             out[f"v{version} run {i}"] = (w > 0).astype(np.uint8)

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from somrl.learner.config import LearnerConfig
+from somrl.learner.config import LearnerConfig, configure
 from somrl.runner.batch import BatchResult
 from somrl.runner.grid import compute_batches
 from somrl.tasks import Task, get_task
@@ -49,7 +49,7 @@ def method_entry(name: str, task: Task):
         raise ValueError(f"methods: must be among {', '.join(COMPARE_METHODS)}, got {name!r}")
     if name.startswith("v"):
         v = int(name[1:])
-        return LearnerConfig.for_task(task, version=v, units=best_units(task, v))
+        return configure(task, v, best_units(task, v))
     return method_config(name, **PRESETS.get(task.name, {}).get(name, {}))
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 
-from somrl.learner.config import LearnerConfig, checked_overrides
+from somrl.learner.config import LearnerConfig, checked_overrides, configure
 from somrl.runner.batch import BatchResult
 from somrl.store.store import CellRequest, ResultStore
 from somrl.tasks.tasks import Task, get_task
@@ -62,7 +62,7 @@ def grid_requests(
         task = get_task(CASE_TASKS[case])
         for u in units:
             for v in versions:
-                cfg = LearnerConfig.for_task(task, version=v, units=u, **(overrides or {}))
+                cfg = configure(task, v, u, **(overrides or {}))
                 out.append(CellRequest(task.to_dict(), cfg.to_dict(), runs,
                                        task.trials if trials is None else trials, seed))
     return out

@@ -1,7 +1,7 @@
 """The real-robot experiment of §5.2, emulated, and the robot's noise sensitivity.
 
 :func:`robot_experiment` is §5.2's protocol. Versions 1, 2, 5 and 6 of the 16-bit robot build
-(:data:`somrl.learner.memory.ROBOT_SET`: integers, 16-bit words, every 5th state logged), at 8
+(:data:`somrl.learner.config.ROBOT_SET`: integers, 16-bit words, every 5th state logged), at 8
 units per input, each learn on the ``robot`` task (the cab's front 8 ft out and the robot's
 noise, :mod:`somrl.tasks.noise`) for 150 trials per run. Each run is drawn as 10-trial block
 means against the per-trial average of 100 simulated runs of 500 trials of the same version on
@@ -31,7 +31,8 @@ from pathlib import Path
 import numpy as np
 
 from somrl.learner.config import LearnerConfig
-from somrl.learner.memory import HANDYBOARD_VERSIONS, ROBOT_SET, memory_check
+from somrl.learner.config import configure
+from somrl.learner.memory import HANDYBOARD_VERSIONS, memory_check, robot_version_check
 from somrl.runner.batch import BatchResult
 from somrl.runner.grid import compute_batches
 from somrl.tasks import (
@@ -47,11 +48,11 @@ from somrl.tasks import (
 )
 from somrl.thesis import ultimate_rates
 
-__all__ = ["ROBOT_VERSIONS", "ROBOT_UNITS", "SIM_RUNS", "SIM_TRIALS", "LEVELS", "robot_config", "RobotExperiment",
+__all__ = ["ROBOT_VERSIONS", "ROBOT_UNITS", "SIM_RUNS", "SIM_TRIALS", "LEVELS", "robot_configs", "RobotExperiment",
            "robot_experiment", "Sensitivity", "noise_sensitivity", "sensitivity_magnitudes"]
 
 ROBOT_VERSIONS = HANDYBOARD_VERSIONS
-"""The versions run on the robot (§5.2: versions 3 and 4 did not fit its memory)."""
+"""The versions the thesis ran on the robot (§5.2, §6.3.3: there was not enough memory for versions 3 and 4)."""
 ROBOT_UNITS = 8
 """Units per input on the robot (§5.2: "the number of neural units per dimension was chosen to be 8")."""
 SIM_RUNS, SIM_TRIALS = 100, 500
@@ -61,14 +62,24 @@ LEVELS = (0.0, 1.0, 2.0, 4.0, 8.0)
 (:data:`somrl.tasks.noise.REFERENCE`: its robot default, or one A/D count for the quantisation)."""
 
 
-def robot_config(version: int, units: int = ROBOT_UNITS, check_memory: bool = True, **fields) -> LearnerConfig:
-    """The robot build (``ROBOT_SET``) of a version, with ``fields`` on top. ``check_memory``:
-    refuse what would not fit the Handyboard (:func:`somrl.learner.memory.memory_check`: versions
-    3 and 4, which the robot did not run, and data beyond its 32 KB)."""
-    config = LearnerConfig.from_dict(ROBOT_SET | fields | {"version": version, "units": units})
-    if check_memory:
-        memory_check(config, 2)
-    return config
+def robot_configs(versions: Sequence[int] = ROBOT_VERSIONS, units: int = ROBOT_UNITS, fields: dict | None = None,
+                  check_memory: bool = True, thesis_versions: bool = True) -> dict[int, LearnerConfig]:
+    """The robot build of each version on the robot task (:func:`somrl.learner.config.configure`
+    with ``build="robot"``), ``fields`` on top, checked: ``thesis_versions`` refuses the versions the
+    thesis did not run on the robot (:func:`~somrl.learner.memory.robot_version_check`),
+    ``check_memory`` what would not fit its 32 KB (:func:`~somrl.learner.memory.memory_check`)."""
+    versions = tuple(dict.fromkeys(int(v) for v in versions))
+    if not versions:
+        raise ValueError("version: give at least one of 1-6")
+    out = {}
+    for v in versions:
+        config = configure("robot", v, units, build="robot", **(fields or {}))
+        if thesis_versions:
+            robot_version_check(v)
+        if check_memory:
+            memory_check(config, 2)
+        out[v] = config
+    return out
 
 
 @dataclass
@@ -167,15 +178,14 @@ def robot_experiment(versions: Sequence[int] = ROBOT_VERSIONS, runs: int = 3, un
                      seed: int = 0, noise: Noise = ROBOT_NOISE, trials: int | None = None,
                      sim_runs: int = SIM_RUNS, sim_trials: int = SIM_TRIALS, fields: dict | None = None,
                      threads: int | None = None, progress: Callable[[int], None] | None = None,
-                     engine=None, store=None, check_memory: bool = True) -> RobotExperiment:
+                     engine=None, store=None, check_memory: bool = True,
+                     thesis_versions: bool = True) -> RobotExperiment:
     """§5.2's experiment: ``runs`` runs of each version on the robot (``trials``, default 150),
     and ``sim_runs`` simulated runs of ``sim_trials`` on small-angles behind them."""
-    versions = tuple(dict.fromkeys(int(v) for v in versions))
-    if not versions:
-        raise ValueError("version: give at least one of 1, 2, 5, 6")
     task = robot(noise)
     RobotExperiment.check_trials(task.trials if trials is None else int(trials), int(sim_trials))
-    configs = {v: robot_config(v, units, check_memory, **(fields or {})) for v in versions}
+    configs = robot_configs(versions, units, fields, check_memory, thesis_versions)
+    versions = tuple(configs)
     background = get_task("small-angles")
     batches = [(task, configs[v], runs, trials, seed) for v in versions] + \
               [(background, configs[v], sim_runs, sim_trials, seed) for v in versions]
@@ -251,14 +261,15 @@ def noise_sensitivity(versions: Sequence[int] = ROBOT_VERSIONS, sources: Sequenc
                       levels: Sequence[float] = LEVELS, runs: int = 50, trials: int = SIM_TRIALS,
                       units: int = ROBOT_UNITS, seed: int = 0, fields: dict | None = None,
                       threads: int | None = None, progress: Callable[[int], None] | None = None,
-                      engine=None, store=None, check_memory: bool = True) -> Sensitivity:
+                      engine=None, store=None, check_memory: bool = True,
+                      thesis_versions: bool = True) -> Sensitivity:
     """Each source alone, at ``levels`` times its reference magnitude, on the robot task: the ultimate
     success rate of each version's robot build. Level 0 (every source off) is computed once."""
     from somrl.stats import bootstrap_ci
 
-    versions = tuple(dict.fromkeys(int(v) for v in versions))
     magnitudes = sensitivity_magnitudes(sources, levels)
-    configs = {v: robot_config(v, units, check_memory, **(fields or {})) for v in versions}
+    configs = robot_configs(versions, units, fields, check_memory, thesis_versions)
+    versions = tuple(configs)
     noises: dict[Noise, None] = {}
     for s, mags in magnitudes.items():
         for m in mags:
