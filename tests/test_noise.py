@@ -57,6 +57,13 @@ def _reference_episode(task: Task, rng_sense: np.random.Generator, values: np.nd
             if nz.quantisation:
                 q = math.radians(nz.quantisation)
                 v = q * round(v / q)
+            lim = task.observation_bounds[k, 1]  # a noisy reading stays in its sensor's range
+            if not nz.sensing:
+                pass
+            elif k == n and task.goal_limit is None:
+                v = v - 2 * math.pi if v > math.pi else (v + 2 * math.pi if v <= -math.pi else v)
+            else:
+                v = min(lim, max(-lim, v))
             if k < n:
                 v = last_hitch[k] if drop else v
                 last_hitch[k] = v

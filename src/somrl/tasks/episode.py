@@ -128,6 +128,19 @@ def _read_noisy(tp: PlantParams, true_inputs: np.ndarray, inputs: np.ndarray, me
             v += tp.nonlinearity * math.sin(2.0 * v)
         if tp.quantisation > 0.0:
             v = tp.quantisation * math.floor(v / tp.quantisation + 0.5)
+        # A reading lies in its sensor's range, the task's observation bounds (Task.observation_bounds):
+        # the hitch pots and a bounded goal tracker read no further than the failure bounds (the
+        # reading is clipped), and a goal angle that wraps (goal_limit inf) wraps into (-pi, pi].
+        lim = tp.hitch_limit if k < n else tp.goal_limit
+        if math.isinf(lim):
+            if v > math.pi:
+                v -= 2.0 * math.pi
+            elif v <= -math.pi:
+                v += 2.0 * math.pi
+        elif v > lim:
+            v = lim
+        elif v < -lim:
+            v = -lim
         if k < n:
             if dropped:
                 v = mem[1 + k]
