@@ -1,0 +1,245 @@
+"""Commands that look inside the tasks and compare methods: probe, ceiling, compare."""
+
+from __future__ import annotations
+
+import json
+
+import typer
+
+from somrl.cli.app import app
+from somrl.cli.options import (
+    _SET_FIELDS,
+    _assignments,
+    _checked_overrides,
+    _config,
+    _per_method,
+    _readings,
+    _task,
+    _task_list,
+)
+from somrl.cli.output import _fast_kernel_start, _progress, _rows_in_order, _tidy, _with_store
+from somrl.files import check_writable
+
+
+@app.command(short_help="Score every sign policy at 2 units.")
+def probe(
+    task: str = typer.Option("two-trailers", "--task", help="Task name."),
+    start_angle: float = typer.Option(None, "--start-angle", help="Two trailers: start angles ±this many degrees."),
+    success: str = typer.Option(None, "--success", help="Success test: bumper or point."),
+    failure_hitches: int = typer.Option(None, "--failure-hitches", help="Hitch angles the failure test checks."),
+    update: str = typer.Option(None, "--update", help="Rig update order: simultaneous or sequential."),
+    trials: int = typer.Option(1000, "--trials", help="Start positions each sign policy is scored on."),
+    runs: int = typer.Option(30, "--runs", help="Runs of the 2- and 3-unit fixed learners."),
+    seed: int = typer.Option(1, "--seed", help="Seed of the policy scores and of the learners' runs."),
+    overrides: list[str] = typer.Option(None, "--set", metavar="FIELD=VALUE",
+        help="Override a learner config field. " + _SET_FIELDS),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+) -> None:
+    """Score every sign policy (2 units per input) on a task, and where the fixed learners settle."""
+    _fast_kernel_start()
+    import numpy as np
+
+    from somrl.runner import run_batch
+    from somrl.runner.batch import check_run_arguments
+    from somrl.runner.probe import policy_label, settled_policies, sign_policy_rates
+    from somrl.thesis import thesis_values
+
+    check_run_arguments(runs, trials, seed=seed)
+    t = _task(task).with_readings(success, failure_hitches, update, start_angle)
+    d = t.n_inputs
+    rates = sign_policy_rates(t, trials, seed)
+    order = np.argsort(-rates, kind="stable")
+    learners = {}
+    for units in (2, 3):
+        for version in (1, 2):
+            cfg = _config(version, units, overrides, t)
+            learners[f"v{version}@{units}"] = run_batch(t, cfg, runs=runs, seed=seed).ultimate_success_rate()
+    settled = {f"v{v}": settled_policies(t, _config(v, 2, overrides, t), runs=min(runs, 20), seed=seed) for v in (1, 2)}
+    thesis = thesis_values()
+    ref = {f"v{v}@{u}": thesis.get((t.case, u, v)) for u in (2, 3) for v in (1, 2)}
+    data = {
+        "task": t.summary(),
+        "policies": len(rates), "best": [{"policy": policy_label(int(k), d), "percent": float(rates[k])}
+                                         for k in order[:5]],
+        "policies_above_5_percent": int((rates > 5).sum()),
+        "learners_ultimate": learners, "thesis": ref,
+        "settled": {v: [{"policy": policy_label(k, d), "runs": n, "percent": float(rates[k])}
+                        for k, n in c.most_common(5)] for v, c in settled.items()},
+    }
+    if as_json:
+        typer.echo(json.dumps(_tidy(data)))
+        return
+    typer.echo(f"{t.name} (case {t.case}): {len(rates)} sign policies scored on {trials} starts; "
+               f"{data['policies_above_5_percent']} succeed more than 5 % of the time")
+    typer.echo("best: " + ", ".join(f"{b['policy']} {b['percent']:.1f} %" for b in data["best"]))
+    typer.echo("fixed learners, ultimate success rate (thesis): " + ", ".join(
+        f"{k} {x:.1f} %" + (f" ({ref[k]:.2f})" if ref.get(k) is not None else "") for k, x in learners.items()))
+    for v, rows in data["settled"].items():
+        typer.echo(f"{v} at 2 units settles on: " + ", ".join(f"{r['policy']} x{r['runs']} ({r['percent']:.1f} %)"
+                                                            for r in rows))
+
+
+@app.command(short_help="The best sign policy on a fixed partition.")
+def ceiling(
+    task: str = typer.Option("small-angles", "--task", help="Task name, a comma-separated list, or 'all' "
+                                                           "(the three simulated tasks)."),
+    units: str = typer.Option("4", "--units", help="Units per input: one size, a range like 2-10 or a list."),
+    version: int = typer.Option(1, "--version", "-v", help="The fixed partition's version: 1 or 2 (the same "
+                                                          "regions; versions 3-6 learn theirs)."),
+    readings: list[str] = typer.Option(None, "--reading", metavar="NAME=VALUE",
+        help="A reading of the task's text, repeatable; see `somrl ceiling --list-readings`."),
+    list_readings: bool = typer.Option(False, "--list-readings", help="List the task readings and exit."),
+    seed: int = typer.Option(0, "--seed", help="Seed of the search's starts and draws."),
+    fresh: int = typer.Option(None, "--fresh", help="Fresh starts the answer is re-scored on [5000]."),
+    search_fields: list[str] = typer.Option(None, "--search", metavar="FIELD=VALUE",
+        help="A number of the search (somrl.runner.ceiling.CeilingSearch), repeatable."),
+    overrides: list[str] = typer.Option(None, "--set", metavar="FIELD=VALUE",
+        help="Override a learner config field (the arithmetic the partition is read in). " + _SET_FIELDS),
+    out: str = typer.Option(None, "--out", help="Folder of found ceilings (created; re-running resumes)."),
+    ours: list[str] = typer.Option(None, "--ours", help="A CSV of our ultimate success rates in the thesis "
+                                                        "layout (somrl report's table-5.x.csv), for the table; "
+                                                        "repeatable."),
+    quick: bool = typer.Option(False, "--quick", help="The quick search (CeilingSearch.quick: about 8x cheaper)."),
+    markdown: str = typer.Option(None, "--markdown", help="Write the ceiling table as markdown to this file."),
+    threads: int = typer.Option(None, "--threads", help="Worker threads [default: all cores]."),
+    engine: str = typer.Option("local", "--engine", help="local or dask (the [cluster] extra)."),
+    scheduler: str = typer.Option(None, "--scheduler", help="With --engine dask: the scheduler's address."),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+    no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
+) -> None:
+    """The best sign policy over the fixed partition: what no version 1 or 2 can exceed on a task."""
+    if list_readings:
+        from somrl.tasks import READINGS
+
+        for r in READINGS.values():
+            typer.echo(f"{r.name}: {r.allowed} [default {r.default}] -- {r.reads} ({r.source})")
+        return
+    _fast_kernel_start()
+    from somrl.report.ceilings import thesis_margin
+    from somrl.runner.batch import check_run_arguments
+    from somrl.runner.ceiling import CeilingSearch, CeilingTable, ceiling_config, find_ceiling, policy_table
+    from somrl.runner.engines import make_engine
+    from somrl.runner.grid import parse_int_set
+
+    if version not in (1, 2):
+        raise ValueError(f"version: the ceiling is defined for the fixed partition of versions 1-2, got {version}"
+                         f" (versions 3-6 learn their partitions)")
+    check_run_arguments(threads=threads, seed=seed)
+    unit_list = parse_int_set(units, "units", 2, 1000)
+    reading = _readings(readings)
+    tasks = [t.with_reading(**reading) for t in _task_list(task)]
+    fields = _assignments(search_fields, "--search", "FIELD")
+    if fresh is not None:
+        fields["fresh"] = fresh
+    search = CeilingSearch.from_dict(fields, CeilingSearch.quick() if quick else None)
+    over = _checked_overrides(overrides)
+    for t in tasks:  # every request checked before any work
+        ceiling_config(t, unit_list[0], over)
+    ours_values = None
+    if ours:
+        from somrl.thesis import thesis_values
+
+        ours_values = {}
+        for path in ours:
+            try:
+                ours_values |= thesis_values(path)
+            except (OSError, KeyError, ValueError) as e:
+                raise ValueError(f"ours: cannot read {path} as a table in the thesis layout ({e})") from None
+    if markdown is not None:
+        check_writable(markdown, "markdown")
+    table = CeilingTable(out) if out is not None else None
+    found = []
+    runner = make_engine(engine, threads=threads, scheduler=scheduler)
+    with runner, _progress(not no_progress) as bar:
+        job = bar.add_task("ceilings", total=len(tasks) * len(unit_list))
+        for t in tasks:
+            for u in unit_list:
+                bar.update(job, description=f"{t.name}, {u} units")
+                if table is not None:
+                    c, _ = table.get(t, u, search, seed, over, engine=runner)
+                else:
+                    c = find_ceiling(t, u, search, seed, engine=runner, overrides=over)
+                found.append(c)
+                bar.advance(job)
+    from somrl.report.ceilings import ceiling_markdown, ceiling_rows
+
+    rows = ceiling_rows(found, ours_values)
+    if markdown is not None:
+        from somrl.files import write_atomic
+
+        write_atomic(markdown, ceiling_markdown(rows).encode())
+    if as_json:
+        typer.echo(json.dumps(_tidy({"ceilings": [c.to_dict() | {"table": policy_table(c)} for c in found],
+                                     "rows": rows})))
+        return
+    for c, r in zip(found, _rows_in_order(found, rows)):
+        lo, hi = c.interval
+        how = (f"every one of the {2 ** (c.units ** c.task.n_inputs)} policies" if c.exhaustive
+               else "a lower bound: cross-entropy search and greedy flips")
+        typer.echo(f"{c.task.name}, {c.units} units per input: ceiling {c.percent:.1f} % [{lo:.1f}, {hi:.1f}] on "
+                   f"{c.starts} fresh starts ({how}; {c.seconds:.0f} s)")
+        th = [f"v{v} {value:.2f} %" + (" (above the ceiling)" if above else "")
+              for v in (1, 2) for value, above in [thesis_margin(c, v)] if value is not None]
+        if th:
+            typer.echo("  thesis: " + ", ".join(th))
+        typer.echo(policy_table(c))
+        typer.echo("")
+    if markdown is not None:
+        typer.echo(f"table: {markdown}")
+
+
+@app.command(short_help="Learning speed against the peer methods.")
+def compare(
+    task: str = typer.Option("large-angles", "--task", help="Task name (see `somrl tasks`)."),
+    runs: list[str] = typer.Option(None, "--runs", metavar="N|METHOD=N",
+                                   help="Runs per method: N for every method, or METHOD=N (repeatable) [30]."),
+    methods: str = typer.Option(",".join(("v2", "v6", "boxes", "ase-ace", "sarsa", "dqn", "ppo")), "--methods",
+                                help="Comma-separated: v1-v6 (Hougen's versions at the thesis's best size), boxes, "
+                                     "ase-ace, sarsa, dqn, ppo (dqn and ppo need the [baselines] extra)."),
+    budget: list[str] = typer.Option(None, "--budget", metavar="N|METHOD=N",
+                                     help="Trials per run: N for every method, or METHOD=N (repeatable) "
+                                          "[default: the task's trials]."),
+    seed: int = typer.Option(0, "--seed", help="Seed (run i of every method starts from the same states)."),
+    out: str = typer.Option("comparison", "--out", help="Output folder (created; re-running resumes)."),
+    fmt: str = typer.Option("png", "--format", help="Figure format: png, svg or pdf."),
+    threads: int = typer.Option(None, "--threads", help="Worker threads [default: all cores]."),
+    engine: str = typer.Option("local", "--engine", help="local or dask (the [cluster] extra)."),
+    scheduler: str = typer.Option(None, "--scheduler", help="With --engine dask: the scheduler's address."),
+    no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
+    as_json: bool = typer.Option(False, "--json", help="Print the table as one JSON object."),
+) -> None:
+    """Learning speed from a bare success/failure signal: Hougen's versions against BOXES, ASE/ACE, SARSA(λ), DQN, PPO."""
+    _fast_kernel_start()
+    from somrl.plots import FORMATS
+    from somrl.runner.batch import check_run_arguments
+    from somrl.runner.compare import COMPARE_METHODS
+    from somrl.runner.compare import compare as run_compare
+
+    t = _task(task)
+    if fmt not in FORMATS:
+        raise ValueError(f"format: must be one of {', '.join(FORMATS)}, got {fmt!r}")
+    names = [m.strip() for m in methods.split(",") if m.strip()]
+    for m in names:
+        if m not in COMPARE_METHODS:
+            raise ValueError(f"methods: must be among {', '.join(COMPARE_METHODS)}, got {m!r}")
+    if not names:
+        raise ValueError(f"methods: give at least one of {', '.join(COMPARE_METHODS)}")
+    budgets = _per_method(budget, names, "budget", "trials")
+    run_counts = {m: 30 for m in names} | _per_method(runs, names, "runs", "runs")
+    check_run_arguments(seed=seed)
+    if any(m in ("dqn", "ppo") for m in names):
+        from somrl.peers.deep import baselines_available
+
+        if not baselines_available():
+            raise ValueError("methods: dqn and ppo need stable-baselines3; install the baselines extra "
+                             "(pip install 'somrl[baselines]') or leave them out of --methods")
+    result = _with_store(out, threads, engine, scheduler, no_progress, f"compare on {t.name}",
+                               lambda **kw: run_compare(t, names, run_counts, budgets, seed, **kw))
+    paths = result.write(out, fmt)
+    if as_json:
+        typer.echo(json.dumps(_tidy({"task": t.name, "methods": {
+            n: result.summaries[n].to_dict() for n in names}, "files": [str(p) for p in paths]})))
+        return
+    typer.echo(result.table_markdown())
+    for p in paths:
+        typer.echo(str(p))

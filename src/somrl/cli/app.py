@@ -1,0 +1,80 @@
+"""The ``somrl`` application: the typer app, its ``plot`` group and the entry point that turns bad input into one line and exit code 2."""
+
+from __future__ import annotations
+
+import sys
+
+import typer
+
+app = typer.Typer(
+    name="somrl",
+    help="Hougen's connectionist reinforcement learning system and its truck-backing tasks.",
+    add_completion=False,
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    rich_markup_mode=None,
+)
+
+
+def _click_class(name: str) -> type[Exception]:
+    """typer's (vendored or external) click exception class of this name."""
+    for cls in typer.BadParameter.__mro__:
+        if cls.__name__ == name:
+            return cls
+    raise ImportError(name)  # pragma: no cover
+
+
+_UsageError = _click_class("UsageError")
+
+
+_ClickException = _click_class("ClickException")
+
+
+def _version(value: bool) -> None:
+    if value:
+        from somrl import __version__
+
+        typer.echo(f"somrl {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
+                                 help="Print the version and exit."),
+) -> None:
+    """Hougen's connectionist reinforcement learning system and its truck-backing tasks."""
+
+
+plot_app = typer.Typer(help="Figures: trajectories, animations, partitions, learning curves, size curves, "
+                                    "single runs.", no_args_is_help=True)
+
+
+app.add_typer(plot_app, name="plot", short_help="Figures for a paper (trajectories, curves...).")
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Console-script entry point: usage errors and bad input become one line and exit code 2."""
+    try:
+        rc = app(args=argv, standalone_mode=False)
+        if isinstance(rc, int):
+            return rc
+    except typer.Exit as e:
+        return e.exit_code
+    except typer.Abort:  # Ctrl-C (click turns KeyboardInterrupt into Abort)
+        print("somrl: interrupted", file=sys.stderr)
+        return 130
+    except _UsageError as e:
+        if type(e).__name__ == "NoArgsIsHelpError":  # bare `somrl`: show the help
+            print(e.format_message())
+            return 0
+        msg = " ".join(e.format_message().split())
+        print(f"somrl: error: {msg}", file=sys.stderr)
+        return 2
+    except _ClickException as e:
+        print(f"somrl: error: {e.format_message()}", file=sys.stderr)
+        return e.exit_code
+    except ValueError as e:
+        print(f"somrl: error: {e}", file=sys.stderr)
+        return 2
+    return 0

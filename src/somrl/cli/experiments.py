@@ -1,0 +1,230 @@
+"""Commands that run the Chapter 5 grid into a result store, report it, upgrade it, and calibrate."""
+
+from __future__ import annotations
+
+import json
+
+import typer
+
+from somrl.cli.app import app
+from somrl.cli.options import _SET_FIELDS, _assignments, _config, _override_keys
+from somrl.cli.output import _fast_kernel_start, _progress
+
+
+@app.command(short_help="Run the Chapter 5 grid into a store.")
+def reproduce(
+    out: str = typer.Option(..., "--out", help="Result store folder (created; re-running resumes)."),
+    case: str = typer.Option("all", "--case", help="Cases: 1, 2, 3, a list like 1,3, or 'all'."),
+    runs: int = typer.Option(100, "--runs", help="Runs per cell (the thesis: 100)."),
+    units: str = typer.Option("2-10", "--units", help="Units per dimension: a range like 2-10 or a list."),
+    versions: str = typer.Option("1-6", "--versions", help="Versions: a range like 1-6 or a list."),
+    seed: int = typer.Option(0, "--seed", help="Seed of every cell (run i of each cell uses child i)."),
+    trials: int = typer.Option(None, "--trials", help="Trials per run [default: the task's, 500 or 1000]."),
+    threads: int = typer.Option(None, "--threads", help="Worker threads, or with --engine dask and no "
+                                                        "--scheduler the LocalCluster's workers [default: all cores]."),
+    overrides: list[str] = typer.Option(None, "--set", metavar="FIELD=VALUE",
+        help="Override a config field in every cell. " + _SET_FIELDS),
+    overwrite: bool = typer.Option(False, "--overwrite", help="Recompute the requested cells even if finished."),
+    engine: str = typer.Option("local", "--engine", help="Where the runs are computed: local (this machine's "
+                                                         "cores) or dask (a Dask cluster; the [cluster] extra)."),
+    scheduler: str = typer.Option(None, "--scheduler", help="With --engine dask: the scheduler's address, "
+                                                            "e.g. tcp://host:8786 [default: start a LocalCluster]."),
+    no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
+) -> None:
+    """Run the Chapter 5 grid (cases x units x versions) into a resumable result store."""
+    _fast_kernel_start()
+    import time
+
+    from somrl.runner.engines import make_engine
+    from somrl.runner.grid import grid_requests, parse_int_set, run_grid
+    from somrl.store import ResultStore
+
+    cases = parse_int_set(case, "case", 1, 3)
+    unit_list = parse_int_set(units, "units", 2, 1000)
+    version_list = parse_int_set(versions, "versions", 1, 6)
+    from somrl.runner.batch import check_run_arguments
+
+    check_run_arguments(threads=threads)
+    extra = _config(1, 2, overrides).to_dict()
+    extra = {k: v for k, v in extra.items() if k not in ("version", "units") and k in _override_keys(overrides)}
+    requests = grid_requests(cases, unit_list, version_list, runs, seed, trials, extra)
+    runner = make_engine(engine, threads=threads, scheduler=scheduler)
+    start = time.perf_counter()
+    with runner, _progress(not no_progress) as bar:  # reach the cluster before anything is written
+        store = ResultStore(out)
+        state = {"cells": 0}
+
+        def on_start(todo):
+            state["todo"] = len(todo)
+            state["total"] = bar.add_task(f"{len(todo)} cells to run", total=sum(r.runs for r in todo) or 1)
+
+        def on_runs(n):
+            bar.update(state["total"], completed=n)
+
+        def on_cell(req):
+            state["cells"] += 1
+            bar.update(state["total"], description=f"{state['cells']} of {state['todo']} cells")
+
+        def on_damaged(cells):
+            for key, reason in cells:
+                typer.echo(f"recomputing cell {key}: {reason}", err=True)
+
+        try:
+            computed, reused = run_grid(store, requests, overwrite=overwrite, on_start=on_start, on_runs=on_runs,
+                                        on_damaged=on_damaged, on_cell=on_cell, engine=runner)
+        except KeyboardInterrupt:
+            kept = sum(store.diagnose(r.key)[0] == "finished" for r in requests)
+            typer.echo(f"\ninterrupted: {kept} of {len(requests)} cells are kept in {out}; the same command "
+                       f"resumes with the others", err=True)
+            raise typer.Exit(130) from None
+    wall = time.perf_counter() - start
+    typer.echo(f"{len(computed)} cells computed, {len(reused)} reused from {out} ({wall:.1f} s, engine {engine}); "
+               f"`somrl report {out}` writes the tables and figures")
+
+
+@app.command("upgrade-store", short_help="Convert a somrl 0.1 store in place.")
+def upgrade_store(
+    store_dir: str = typer.Argument(..., help="A result store written by somrl 0.1 (cells named caseN-uUU-vV)."),
+) -> None:
+    """Convert a somrl 0.1 result store in place to cells keyed by their whole request."""
+    from somrl.store.store import upgrade
+    from somrl.tasks import get_task
+    from somrl.thesis import CASE_TASKS
+
+    tasks = {case: (get_task(name).to_dict(), get_task(name).summary()) for case, name in CASE_TASKS.items()}
+    done = upgrade(store_dir, tasks)
+    typer.echo(f"{len(done)} cells of {store_dir} keyed by their request" + (f" (e.g. {done[0][0]} -> {done[0][1]})"
+                                                                             if done else ""))
+
+
+@app.command(short_help="Tables 5.2-5.4 and a report from a store.")
+def report(
+    store_dir: str = typer.Argument(..., help="A result store written by `somrl reproduce`."),
+    out: str = typer.Option(None, "--out", help="Where to write [default: the store folder]."),
+    thesis: str = typer.Option(None, "--thesis", help="Thesis CSV [default: the copy shipped with somrl]."),
+    no_curves: bool = typer.Option(False, "--no-curves", help="Skip the learning-curve pages."),
+    allow_missing: bool = typer.Option(False, "--allow-missing",
+                                       help="Report the finished cells even if some cells are damaged."),
+) -> None:
+    """Tables 5.2-5.4 (CSV), a markdown report against the thesis, and learning-curve pages."""
+    from pathlib import Path
+
+    from somrl.report import write_report
+
+    if thesis is not None and not Path(thesis).is_file():
+        raise ValueError(f"thesis: {thesis} is not a file")
+    pages = None
+    if not no_curves:
+        from somrl.plots.curves import learning_curve_pages as pages
+    paths = write_report(store_dir, out, thesis, curves=pages, allow_damaged=allow_missing)
+    for p in paths:
+        typer.echo(str(p))
+
+
+@app.command(short_help="Fit what the thesis leaves open (Optuna).")
+def calibrate(
+    study: str = typer.Option(..., "--study", help="Study file (Optuna journal; created, or resumed)."),
+    trials: int = typer.Option(0, "--trials", help="Trials to add to the study (each scores one point)."),
+    case: str = typer.Option(None, "--case", help="New study: cases, 1,2 (one trailer) or 3 (two trailers) [1,2]."),
+    units: str = typer.Option(None, "--units", help="New study: units per dimension [2-10]."),
+    versions: str = typer.Option(None, "--versions", help="New study: versions [1-6]."),
+    runs: int = typer.Option(None, "--runs", help="New study: screening runs per cell [4]."),
+    seed: int = typer.Option(None, "--seed", help="New study: screening seed [10000]."),
+    target: str = typer.Option(None, "--target", help="New study: a CSV of target rates in the thesis layout "
+                                                      "[the thesis's Tables 5.2-5.4]."),
+    fix: list[str] = typer.Option(None, "--fix", help="New study: hold a search parameter at a value, "
+                                                      "e.g. --fix arithmetic=integer."),
+    start_from: str = typer.Option(None, "--start-from", help="Queue the best point of this other study first."),
+    rescore_top: int = typer.Option(0, "--rescore", help="Re-score the best K points with --rescore-runs runs."),
+    rescore_runs: int = typer.Option(30, "--rescore-runs", help="Runs per cell when re-scoring."),
+    rescore_seed: int = typer.Option(20_000, "--rescore-seed", help="Seed when re-scoring (not the screen's, not 0)."),
+    report_out: str = typer.Option(None, "--report", help="Write the study's report (markdown) to this file."),
+    threads: int = typer.Option(None, "--threads", help="Worker threads, or with --engine dask and no "
+                                                        "--scheduler the LocalCluster's workers [default: all cores]."),
+    engine: str = typer.Option("local", "--engine", help="Where each trial's runs are computed: local or dask "
+                                                         "(a Dask cluster; the [cluster] extra)."),
+    scheduler: str = typer.Option(None, "--scheduler", help="With --engine dask: the scheduler's address "
+                                                            "[default: start a LocalCluster]."),
+    no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
+) -> None:
+    """Search the parameters and readings the thesis leaves open, jointly, against its tables (Optuna TPE)."""
+    _fast_kernel_start()
+    import dataclasses
+    from pathlib import Path
+
+    from somrl.runner.grid import parse_int_set
+
+    if trials < 0:
+        raise ValueError(f"trials: must be an integer >= 0, got {trials}")
+    if rescore_top < 0 or rescore_runs < 1:
+        raise ValueError("rescore, rescore-runs: must be >= 0 and >= 1")
+    if threads is not None and threads < 1:
+        raise ValueError(f"threads: must be an integer >= 1, got {threads}")
+    if target is not None and not Path(target).is_file():
+        raise ValueError(f"target: {target} is not a file")
+    if start_from is not None and not Path(start_from).is_file():
+        raise ValueError(f"start-from: {start_from} is not a file")
+    if report_out is not None and not Path(report_out).resolve().parent.is_dir():
+        raise ValueError(f"report: folder {Path(report_out).resolve().parent} does not exist")
+    from somrl.calibrate import StudySpec
+    from somrl.calibrate.study import (
+        best_point,
+        open_study,
+        report_markdown,
+        rescore,
+        run_study,
+        start_points,
+    )
+
+    fixed = _assignments(fix, "fix", "PARAMETER")
+    given = [v is not None for v in (case, units, versions, runs, seed, target)] + [bool(fixed)]
+    spec = None
+    if not Path(study).exists() or any(given):
+        # options left out of a resumed study are the stored ones; those given must match them
+        stored = open_study(study, None)[1] if Path(study).exists() else StudySpec()
+        spec = StudySpec.make(
+            parse_int_set(case, "case", 1, 3) if case is not None else stored.cases,
+            parse_int_set(units, "units", 2, 1000) if units is not None else stored.units,
+            parse_int_set(versions, "versions", 1, 6) if versions is not None else stored.versions,
+            stored.runs if runs is None else runs, stored.seed if seed is None else seed, target,
+            fixed if fix else dict(stored.fixed))
+        if target is None and Path(study).exists():  # keep the stored target (maybe from a user's CSV)
+            spec = dataclasses.replace(spec, target=stored.target, target_name=stored.target_name)
+    from somrl.runner.engines import make_engine
+
+    runner = make_engine(engine, threads=threads, scheduler=scheduler)
+    with runner, _progress(not no_progress) as bar:  # reach the cluster before the study is touched
+        job = {}
+
+        def start(number, what="trial"):
+            if "id" in job:
+                bar.remove_task(job["id"])
+            job["id"] = bar.add_task(f"{what} {number}", total=None)
+
+        def runs_done(n, total):
+            bar.update(job["id"], completed=n, total=total)
+
+        def end(number, score):
+            bar.console.print(f"trial {number}: MAD {score.mad:.2f} ("
+                              + ", ".join(f"case {c} {m:.2f}" for c, m in score.mad_by_case.items())
+                              + f"), claims {len(score.claims_held)}/{score.claims_decided}")
+
+        scope = spec.scope if spec is not None else open_study(study, None)[1].scope
+        first = start_points(start_from, scope) if start_from else None
+        st, spec = run_study(study, spec, trials, threads, start, runs_done, end, first, engine=runner)
+        if rescore_top:
+            for number, score in rescore(study, rescore_top, rescore_runs, rescore_seed, threads,
+                                         lambda n: start(n, "re-scoring trial"), runs_done, engine=runner):
+                bar.console.print(f"trial {number} re-scored ({rescore_runs} runs, seed {rescore_seed}): "
+                                  f"MAD {score.mad:.2f}, claims {len(score.claims_held)}/{score.claims_decided}")
+    st, spec = open_study(study, None)
+    best = best_point(st, spec)
+    if best is not None:
+        number, point, score = best
+        typer.echo(f"best: trial {number}, MAD {score.mad:.2f}; config " + json.dumps(point.config)
+                   + (f"; task {json.dumps(point.task)}" if point.task else ""))
+    if report_out is not None:
+        from somrl.files import write_atomic
+
+        write_atomic(report_out, report_markdown(st, spec).encode())
+        typer.echo(f"report: {report_out}")

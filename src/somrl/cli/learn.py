@@ -1,0 +1,165 @@
+"""Commands that list tasks, train a learner and evaluate a saved one."""
+
+from __future__ import annotations
+
+import json
+
+import typer
+
+from somrl.cli.app import app
+from somrl.cli.options import _SET_FIELDS, _config, _task
+from somrl.cli.output import _fast_kernel_start, _progress, _tidy
+from somrl.files import check_writable
+
+
+@app.command(short_help="List the tasks and their parameters.")
+def tasks(
+    as_json: bool = typer.Option(False, "--json", help="Print the tasks as one JSON object."),
+) -> None:
+    """List the tasks (the simulations of thesis §5.1 and the robot of §5.2) with their parameters."""
+    from somrl.tasks import TASKS
+
+    data = {name: t.summary() for name, t in TASKS.items()}
+    if as_json:
+        typer.echo(json.dumps(_tidy(data), indent=2))
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    console = Console()
+    for name, s in data.items():
+        case = f"case {s['case']}, " if s["case"] else ""
+        table = Table(title=f"{name}  ({case}thesis §{s['section']})", show_header=False,
+                      title_justify="left")
+        table.add_column("parameter", style="bold")
+        table.add_column("value")
+        rig = s["rig"]
+        table.add_row("rig", f"{rig['name']}: lengths {rig['lengths_in']} in (cab first), "
+                             f"r = {rig['r_in']:.4g} in/step, steering ±{rig['steer_deg']:g}°, width {rig['width_in']} in")
+        table.add_row("inputs", ", ".join(s["inputs"]))
+        table.add_row("input bounds", ", ".join(f"[{a:g}°, {b:g}°]" for a, b in s["input_bounds_deg"]))
+        st = s["start"]
+        d0, d1 = st["distance_in"]
+        where = " (the cab's front)" if s.get("start_from") == "cab-front" else ""
+        table.add_row("start distance" + where, f"{d0:g} in" if d0 == d1 else f"U({d0:g}, {d1:g}) in")
+        table.add_row("start goal angle", "U({:g}°, {:g}°)".format(*st["goal_angle_deg"]))
+        for k, r in enumerate(st["hitch_angle_deg"], start=1):
+            label = "start hitch angle" if len(st["hitch_angle_deg"]) == 1 else f"start hitch angle {k}"
+            table.add_row(label, "U({:g}°, {:g}°)".format(*r))
+        f = s["failure"]
+        fail = [f"|hitch| > {f['hitch_limit_deg']:g}°"]
+        fail.append(f"|goal| > {f['goal_limit_deg']:g}°" if f["goal_limit_deg"] is not None
+                    else "no goal-angle limit (wraps at ±180°)")
+        if f["max_steps"] is not None:
+            fail.append(f"{f['max_steps']} steps without success")
+        table.add_row("failure", "; ".join(fail))
+        sc = s["success"]
+        along = " (along the path)" if sc.get("along") == "path" else ""
+        table.add_row("success", (f"rear bumper ({sc['bumper_width_in']:g} in) within {sc['target_radius_in']:g} in "
+                                  f"of the goal" if sc["test"] == "bumper"
+                                  else f"rear point within {sc['target_radius_in']:g} in of the goal") + along)
+        if "goal_reference" in s:
+            table.add_row("goal angle seen from", f"the last trailer's {s['goal_reference']}")
+        table.add_row("trials per run", str(s["trials_per_run"]))
+        if "noise" in s:
+            table.add_row("noise", ", ".join(f"{k} {v:.3g}" for k, v in s["noise"].items()))
+        console.print(table)
+
+
+@app.command(short_help="Train a learner: many runs, in parallel.")
+def train(
+    task: str = typer.Option("small-angles", "--task", help="Task name (see `somrl tasks`)."),
+    version: int = typer.Option(6, "--version", "-v", help="Learning-system version 1-6 (Table 5.1)."),
+    units: int = typer.Option(6, "--units", "-u", help="Units per input dimension (>= 2)."),
+    trials: int = typer.Option(None, "--trials", help="Trials per run [default: the task's, 500 or 1000]."),
+    runs: int = typer.Option(20, "--runs", help="Independent runs."),
+    seed: int = typer.Option(0, "--seed", help="Seed of the batch (run i uses SeedSequence(seed) child i)."),
+    threads: int = typer.Option(None, "--threads", help="Worker threads [default: all cores]."),
+    overrides: list[str] = typer.Option(None, "--set", metavar="FIELD=VALUE",
+        help="Override a config field: --set half_life=40. " + _SET_FIELDS),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object instead of a table."),
+    save: str = typer.Option(None, "--save", help="Write the first run's trained system to this .npz file."),
+    no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
+) -> None:
+    """Train the learning system on a task: many independent runs, compiled and in parallel."""
+    _fast_kernel_start()
+    import time
+
+    t = _task(task)
+    config = _config(version, units, overrides, t)
+    from somrl.runner.batch import check_run_arguments
+
+    check_run_arguments(runs, trials, threads, seed)  # before anything is trained
+    if save is not None:
+        check_writable(save, "save")
+    from somrl.runner import run_batch
+
+    start = time.perf_counter()
+    with _progress(not no_progress and not as_json) as bar:
+        job = bar.add_task(f"{t.name} v{config.version} η={config.units}", total=runs)
+        result = run_batch(t, config, runs=runs, trials=trials, seed=seed, threads=threads,
+                           progress=lambda n: bar.update(job, completed=n), keep_first=save is not None)
+    wall = time.perf_counter() - start
+    if save is not None:
+        from somrl.learner.agent import save_system
+
+        save_system(save, config, t.input_bounds, result.first_system, task=t.name, seed=seed, run=0)
+    usr = result.ultimate_success_rate()
+    if as_json:
+        typer.echo(json.dumps(_tidy({
+            "task": t.name, "version": config.version, "units": config.units, "runs": result.runs,
+            "trials": result.trials, "seed": seed, "ultimate_success_rate": usr,
+            "success_rate_by_block": [{"first": a, "last": b, "percent": r} for a, b, r in result.block_rates()],
+            "success_rate_by_trial": result.success_rate_by_trial().tolist(),
+            "success_by_run": ["".join("1" if b else "0" for b in row) for row in result.success],
+            "lengths_by_run": result.lengths.tolist(),
+            "mean_trial_length": float(result.lengths.mean()), "wall_seconds": wall,
+        }) | {"config": config.to_dict()}))  # the config exactly, so that it rebuilds the same learner
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    console = Console()
+    console.print(f"[bold]{t.name}[/bold], version {config.version} ({config.partition} partitioning, "
+                  f"{config.response} response learning), {config.units} units/dim, {result.runs} runs of "
+                  f"{result.trials} trials, seed {seed}")
+    table = Table()
+    table.add_column("trials", justify="right")
+    table.add_column("success %", justify="right")
+    for a, b, r in result.block_rates():
+        table.add_row(f"{a}-{b}", f"{r:.1f}")
+    console.print(table)
+    console.print(f"ultimate success rate (last 50 trials, mean over runs): [bold]{usr:.2f} %[/bold]"
+                  f"   ({wall:.1f} s)")
+    if save is not None:
+        console.print(f"saved the first run's system to {save}")
+
+
+@app.command(short_help="Run a saved system without learning.")
+def evaluate(
+    file: str = typer.Argument(..., help="A system saved by `somrl train --save`."),
+    task: str = typer.Option(None, "--task", help="Task name [default: the task it was trained on]."),
+    trials: int = typer.Option(100, "--trials", help="Trials to run."),
+    seed: int = typer.Option(0, "--seed", help="Seed of the start draws."),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+) -> None:
+    """Run a saved system on a task without learning and report its success rate."""
+    _fast_kernel_start()
+    from somrl.learner.agent import check_fits, load_system
+    from somrl.runner import evaluate_system
+
+    config, bounds, system, meta = load_system(file)
+    name = task if task is not None else meta.get("task")
+    if name is None:
+        raise ValueError("task: the file names no task; give --task")
+    t = _task(name)
+    check_fits(bounds, t, file)
+    result = evaluate_system(t, config, system, trials, seed)
+    rate = 100.0 * float(result.success.mean())
+    if as_json:
+        typer.echo(json.dumps({"task": t.name, "version": config.version, "units": config.units,
+                               "trials": trials, "seed": seed, "success_rate": rate,
+                               "mean_trial_length": float(result.lengths.mean())}))
+    else:
+        typer.echo(f"{t.name}: {rate:.1f} % success over {trials} trials (version {config.version}, "
+                   f"{config.units} units/dim, no learning)")

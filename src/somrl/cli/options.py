@@ -1,0 +1,147 @@
+"""Options and parsers shared by the commands: task and config lookups, ``NAME=VALUE`` lists, store cells."""
+
+from __future__ import annotations
+
+import json
+
+from somrl.files import check_writable
+
+
+def _task(name: str):
+    from somrl.tasks import get_task
+
+    return get_task(name)
+
+
+def _config_fields() -> str:
+    import dataclasses
+
+    from somrl.learner.config import LearnerConfig
+
+    return ", ".join(f.name for f in dataclasses.fields(LearnerConfig) if f.name not in ("version", "units"))
+
+
+_SET_FIELDS = f"Repeatable; FIELD is one of: {_config_fields()}."
+
+
+def _assignments(items: list[str] | None, option: str, what: str) -> dict:
+    """``NAME=VALUE`` options as a dict; a value is JSON where it parses, else the bare string
+    (``decay=exact``)."""
+    out: dict = {}
+    for item in items or []:
+        key, sep, raw = item.partition("=")
+        if not sep or not key:
+            raise ValueError(f"{option}: expected {what}=VALUE, got {item!r}")
+        try:
+            out[key] = json.loads(raw)
+        except json.JSONDecodeError:
+            out[key] = raw
+    return out
+
+
+def _config(version: int, units: int, overrides: list[str] | None, task=None, build: str = "simulation"):
+    """A LearnerConfig from --version/--units and --set FIELD=VALUE (JSON values), through the
+    library's one path (:func:`somrl.learner.config.configure`)."""
+    from somrl.learner.config import checked_overrides, configure
+
+    fields = checked_overrides(_assignments(overrides, "--set", "FIELD"))
+    return configure(task, version, units, build=build, **fields)
+
+
+def _override_keys(overrides: list[str] | None) -> set[str]:
+    return {item.partition("=")[0] for item in overrides or []}
+
+
+def _readings(items: list[str] | None) -> dict:
+    """``--reading NAME=VALUE`` options (JSON values, else the bare string), checked by name."""
+    from somrl.tasks import READINGS
+
+    out = _assignments(items, "--reading", "NAME")
+    unknown = sorted(set(out) - set(READINGS))
+    if unknown:
+        raise ValueError(f"reading: unknown reading(s) {unknown}; allowed: {', '.join(READINGS)}")
+    return out
+
+
+def _task_list(spec: str) -> list:
+    from somrl.thesis import CASE_TASKS
+
+    names = list(CASE_TASKS.values()) if spec == "all" else [x.strip() for x in spec.split(",") if x.strip()]
+    if not names:
+        raise ValueError(f"task: expected a task name, a comma-separated list or 'all', got {spec!r}")
+    return [_task(n) for n in names]
+
+
+def _checked_overrides(overrides: list[str] | None) -> dict:
+    from somrl.learner.config import checked_overrides
+
+    return checked_overrides(_assignments(overrides, "--set", "FIELD"))
+
+
+def _noise(items: list[str] | None, off: bool):
+    """The robot's noise: its defaults, or none with --no-noise, and --noise SOURCE=VALUE on top."""
+    from somrl.tasks import NO_NOISE, ROBOT_NOISE
+
+    changes = _assignments(items, "--noise", "SOURCE")
+    return (NO_NOISE if off else ROBOT_NOISE).replace(**changes)
+
+
+def _per_method(items: list[str] | None, names: list[str], option: str, what: str) -> dict[str, int]:
+    """``N`` (every method) or ``METHOD=N`` options as ``{method: N}``, later ones on top."""
+    from somrl.runner.batch import check_count
+
+    out: dict[str, int] = {}
+    for item in items or []:
+        key, sep, raw = item.rpartition("=")
+        try:
+            n = int(raw)
+        except ValueError:
+            raise ValueError(f"{option}: expected N or METHOD=N with N a whole number of {what}, got {item!r}") from None
+        check_count(option, n)
+        for m in ([key] if sep else names):
+            if m not in names:
+                raise ValueError(f"{option}: {m!r} is not among the methods compared ({', '.join(names)})")
+            out[m] = n
+    return out
+
+
+def _check_figure_path(out: str) -> None:
+    """Bad figure file names fail before any training starts."""
+    from pathlib import Path
+
+    from somrl.plots import FORMATS
+
+    if Path(out).suffix.lower().lstrip(".") not in FORMATS:
+        raise ValueError(f"out: the file name must end in .png, .svg or .pdf, got {out!r}")
+    check_writable(out, "out")
+
+
+def _store_cells(store_dir: str, **key) -> list:
+    """The finished cells of a store whose request matches ``key`` (case, units, version)."""
+    from somrl.store import CellRequest, ResultStore
+    from somrl.thesis import CASE_TASKS
+
+    store = ResultStore(store_dir, create=False)
+    cases = {name: case for case, name in CASE_TASKS.items()}
+    for k, reason in store.damaged():
+        pos = CellRequest.position(k)
+        if pos is None:
+            continue
+        where = {"case": cases.get(pos[0], 0), "version": pos[1], "units": pos[2]}
+        if all(where[f] == v for f, v in key.items()):
+            raise ValueError(f"store: cell {k} is damaged ({reason}); `somrl reproduce` recomputes it")
+    return [c for c in store.cells() if all(getattr(c.request, k) == v for k, v in key.items())]
+
+
+def _start_options(distance, goal_angle, hitch_angles) -> dict:
+    opts = {}
+    if distance is not None:
+        opts["distance"] = distance
+    if goal_angle is not None:
+        opts["goal_angle"] = goal_angle
+    if hitch_angles is not None:
+        try:
+            opts["hitch_angles"] = [float(x) for x in hitch_angles.split(",")]
+        except ValueError:
+            raise ValueError(f"hitch-angles: expected degrees separated by commas, got {hitch_angles!r}") from None
+    return opts

@@ -1,0 +1,128 @@
+"""What the commands print: rounded JSON, progress (a rich bar, or a line every 30 s in a log), the store wiring."""
+
+from __future__ import annotations
+
+import sys
+
+import typer
+
+
+def _tidy(obj, digits: int = 10):
+    """Floats rounded for printing (``66.10000000000001`` -> ``66.1``), recursively."""
+    if isinstance(obj, float):
+        return round(obj, digits)
+    if isinstance(obj, dict):
+        return {k: _tidy(v, digits) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_tidy(v, digits) for v in obj]
+    return obj
+
+
+class _LineProgress:
+    """Progress for a log file: a line on stderr at most every ``every`` seconds (the
+    interface of the part of ``rich.progress.Progress`` the commands use)."""
+
+    def __init__(self, every: float = 30.0) -> None:
+        import time
+
+        from rich.console import Console
+
+        self.console = Console(stderr=True, highlight=False)
+        self._clock = time.monotonic
+        self._every = every
+        self._start = self._last = self._clock()
+        self._tasks: dict[int, list] = {}
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        return None
+
+    def add_task(self, description: str, total=None) -> int:
+        self._tasks[len(self._tasks)] = [description, 0, total]
+        return len(self._tasks) - 1
+
+    def remove_task(self, task_id: int) -> None:
+        self._tasks.pop(task_id, None)
+
+    def update(self, task_id: int, completed=None, total=None, description=None) -> None:
+        task = self._tasks[task_id]
+        for i, value in ((0, description), (1, completed), (2, total)):
+            if value is not None:
+                task[i] = value
+        now = self._clock()
+        if now - self._last >= self._every:
+            self._last = now
+            done = f"{task[1]}/{task[2]}" if task[2] else f"{task[1]}"
+            self.console.print(f"{task[0]}: {done} ({now - self._start:.0f} s)")
+
+
+def _fast_kernel_start() -> None:
+    """Before a command's first compiled kernel: numba, when it first sets up its compiler (also to
+    load kernels from its cache), imports scipy's BLAS wrappers only to note whether np.convolve-
+    style helpers may call BLAS (``numba.np.arraymath._HAVE_BLAS``). somrl's kernels use no linear
+    algebra, and that import is a third of a warm command's start-up (0.13 s of 0.9, measured), so
+    the CLI's process hides scipy from that one probe; linear algebra still works (numba imports
+    BLAS when a kernel needs it) and scipy imports normally afterwards."""
+    import sys
+
+    if "numba.np.arraymath" in sys.modules or "scipy.linalg.cython_blas" in sys.modules:
+        return
+    sys.modules["scipy.linalg.cython_blas"] = None  # type: ignore[assignment]  (import -> ImportError)
+    try:
+        import numba.np.arraymath  # noqa: F401  (runs the probe once)
+    finally:
+        del sys.modules["scipy.linalg.cython_blas"]
+
+
+def _progress(enabled: bool):
+    """Progress on stderr (stdout stays clean for --json): a rich bar on a terminal, and a
+    line every 30 s when stderr goes to a file or a pipe."""
+    from rich.console import Console
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
+    if enabled and not sys.stderr.isatty():
+        return _LineProgress()
+    return Progress(
+        TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+        TimeRemainingColumn(), transient=True, disable=not enabled, console=Console(stderr=True),
+    )
+
+
+def _rows_in_order(found, rows):
+    """``rows`` (sorted by case and size) in the order of ``found``."""
+    by = {(r["task"], r["units"]): r for r in rows}
+    return [by[(c.task.name, c.units)] for c in found]
+
+
+def _with_store(out: str, threads, engine: str, scheduler, no_progress: bool, what: str, compute):
+    """Run ``compute(store=, threads=, engine=, progress=)`` on the engine asked for, its batches
+    kept as cells of the result store ``out/store`` (an interrupted run resumes)."""
+    from pathlib import Path
+
+    from somrl.runner.batch import check_run_arguments
+    from somrl.runner.engines import make_engine
+    from somrl.store import ResultStore
+
+    check_run_arguments(threads=threads)
+    if Path(out).exists() and not Path(out).is_dir():
+        raise ValueError(f"out: {out} exists and is not a folder")
+    runner = make_engine(engine, threads=threads, scheduler=scheduler)
+    with runner, _progress(not no_progress) as bar:
+        store = ResultStore(Path(out) / "store")
+        task_id = bar.add_task(what, total=None)
+        try:
+            return compute(store=store, threads=threads, engine=runner,
+                           progress=lambda n: bar.update(task_id, completed=n))
+        except KeyboardInterrupt:
+            typer.echo(f"\ninterrupted: the finished batches are kept in {out}/store; the same command resumes",
+                       err=True)
+            raise typer.Exit(130) from None

@@ -1,0 +1,209 @@
+"""Commands of the robot build (§5.2, §6.3.3): memory, the C export, the emulated experiment, noise sensitivity."""
+
+from __future__ import annotations
+
+import json
+
+import typer
+
+from somrl.cli.app import app
+from somrl.cli.options import _SET_FIELDS, _assignments, _config, _noise, _task
+from somrl.cli.output import _fast_kernel_start, _tidy, _with_store
+
+
+@app.command(short_help="The robot build's bytes and work (Table 6.1).")
+def memory(
+    version: int = typer.Option(6, "--version", help="Learning-system version, 1-6."),
+    units: int = typer.Option(8, "--units", help="Units per input dimension."),
+    task: str = typer.Option("small-angles", "--task", help="Task name (sets the number of inputs)."),
+    reserved: int = typer.Option(None, "--reserved", help="Bytes of the 32 KB set aside for code, run-time "
+                                                          "and stack [16384]."),
+    overrides: list[str] = typer.Option(None, "--set", metavar="FIELD=VALUE",
+        help="Override a field of the robot build (integer, 16-bit words, every 5th state logged). " + _SET_FIELDS),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+) -> None:
+    """The robot build's memory (bytes, from its arrays) and work (operations) for one version (Table 6.1)."""
+    from somrl.learner.memory import CODE_AND_STACK, HANDYBOARD_RAM, footprint
+
+    t = _task(task)
+    config = _config(version, units, overrides, task=t, build="robot")
+    f = footprint(config, t.n_inputs, CODE_AND_STACK if reserved is None else reserved)
+    if as_json:
+        typer.echo(json.dumps({"task": t.name, "config": config.to_dict(), **f.to_dict()}))
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title=f"version {version}, {units} units/dim, {t.name} ({t.n_inputs} inputs), "
+                        f"{config.word_size}-bit words")
+    table.add_column("array")
+    table.add_column("elements", justify="right")
+    table.add_column("bytes", justify="right")
+    for name, (n, b) in f.arrays.items():
+        table.add_row(name, f"{n:,}", f"{b:,}")
+    table.add_row("[bold]data[/bold]", "", f"[bold]{f.data_bytes:,}[/bold]")
+    console = Console()
+    console.print(table)
+    verdict = "fits" if f.fits else "does NOT fit"
+    console.print(f"{f.data_bytes:,} B of data + {f.reserved:,} B reserved for code, run-time and stack "
+                  f"= {f.data_bytes + f.reserved:,} of {HANDYBOARD_RAM:,} B: {verdict}")
+    for name, n in (f.per_step | f.per_trial).items():
+        console.print(f"  {name}: {n:,}" + (" per step" if name in f.per_step else " per trial"))
+
+
+@app.command("export-c", short_help="Write the 16-bit learner as C99.")
+def export_c_command(
+    out: str = typer.Argument(..., help="Folder for somrl_learner.h and somrl_learner.c (created)."),
+    version: int = typer.Option(6, "--version", help="Learning-system version 1-6 (3 and 4 only with "
+                                                     "--any-version)."),
+    units: int = typer.Option(8, "--units", help="Units per input dimension."),
+    task: str = typer.Option("small-angles", "--task", help="Task name (sets the inputs and their bounds)."),
+    overrides: list[str] = typer.Option(None, "--set", metavar="FIELD=VALUE",
+        help="Override a field of the robot build (integer, 16-bit words, every 5th state logged). " + _SET_FIELDS),
+    no_memory_check: bool = typer.Option(False, "--no-memory-check",
+                                         help="Export even what would not fit the Handyboard's 32 KB."),
+    any_version: bool = typer.Option(False, "--any-version",
+                                     help="Export versions 3 and 4 too, which the thesis did not run on the robot."),
+) -> None:
+    """Write a dependency-free C99 implementation of the 16-bit learner (no malloc; init, act, end_trial)."""
+    from pathlib import Path
+
+    from somrl.export import export_c
+    from somrl.learner.memory import footprint
+
+    t = _task(task)
+    config = _config(version, units, overrides, task=t, build="robot")
+    f = footprint(config, t.n_inputs)
+    if Path(out).exists() and not Path(out).is_dir():
+        raise ValueError(f"out: {out} exists and is not a folder")
+    paths = export_c(out, config, t.input_bounds, check_memory=not no_memory_check, thesis_versions=not any_version)
+    for p in paths:
+        typer.echo(str(p))
+    typer.echo(f"version {version}, {units} units/dim, {t.name}: {f.data_bytes:,} bytes of state "
+               f"(static arrays); compile with any C99 compiler, e.g. cc -std=c99 -O2 -c {paths[1].name}")
+
+
+_ROBOT_VERSIONS_HELP = "Version 1, 2, 5 or 6 (repeatable) [default: all four]."
+
+
+def _robot_arguments(version, units: int, overrides, fmt: str, runs: int, trials, seed: int, check_memory: bool,
+                     thesis_versions: bool):
+    """The versions and the robot build's --set fields of a robot command, checked (with the figure
+    format and the run counts) before anything runs (:func:`somrl.runner.robot.robot_configs`)."""
+    from somrl.learner.config import checked_overrides
+    from somrl.plots import FORMATS
+    from somrl.runner.batch import check_run_arguments
+    from somrl.runner.robot import ROBOT_VERSIONS, robot_configs
+
+    if fmt not in FORMATS:
+        raise ValueError(f"format: must be one of {', '.join(FORMATS)}, got {fmt!r}")
+    versions = tuple(version) if version else ROBOT_VERSIONS
+    fields = checked_overrides(_assignments(overrides, "--set", "FIELD"))
+    check_run_arguments(runs=runs, trials=trials, seed=seed)
+    robot_configs(versions, units, fields, check_memory, thesis_versions)
+    return versions, fields
+
+
+@app.command("robot-experiment", short_help="§5.2's robot experiment, emulated.")
+def robot_experiment_command(
+    version: list[int] = typer.Option(None, "--version", "-v", help=_ROBOT_VERSIONS_HELP),
+    runs: int = typer.Option(3, "--runs", help="Runs per version on the robot (the thesis: 3)."),
+    trials: int = typer.Option(None, "--trials", help="Trials per run on the robot [150]."),
+    units: int = typer.Option(8, "--units", help="Units per input dimension (the thesis: 8)."),
+    seed: int = typer.Option(0, "--seed", help="Seed (run i uses child i)."),
+    noise: list[str] = typer.Option(None, "--noise", metavar="SOURCE=VALUE",
+        help="Set a noise source's magnitude (repeatable); SOURCE is one of: jitter, nonlinearity, quantisation, "
+             "steering_slop, steering_delay, wheel_slip, positioning, hitch_dropout."),
+    no_noise: bool = typer.Option(False, "--no-noise", help="Start from no noise instead of the robot's defaults."),
+    sim_runs: int = typer.Option(100, "--sim-runs", help="Simulated runs drawn behind each version (the thesis: 100)."),
+    sim_trials: int = typer.Option(500, "--sim-trials", help="Trials of each simulated run (the thesis: 500)."),
+    overrides: list[str] = typer.Option(None, "--set", metavar="FIELD=VALUE",
+        help="Override a field of the robot build (integer, 16-bit words, every 5th state logged). " + _SET_FIELDS),
+    out: str = typer.Option("robot-experiment", "--out", help="Output folder (created; re-running resumes)."),
+    fmt: str = typer.Option("png", "--format", help="Figure format: png, svg or pdf."),
+    threads: int = typer.Option(None, "--threads", help="Worker threads [default: all cores]."),
+    engine: str = typer.Option("local", "--engine", help="local or dask (the [cluster] extra)."),
+    scheduler: str = typer.Option(None, "--scheduler", help="With --engine dask: the scheduler's address."),
+    no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
+    as_json: bool = typer.Option(False, "--json", help="Print the summary as one JSON object."),
+    no_memory_check: bool = typer.Option(False, "--no-memory-check",
+                                         help="Run even what would not fit the Handyboard's 32 KB."),
+    any_version: bool = typer.Option(False, "--any-version",
+                                     help="Run versions 3 and 4 too, which the thesis did not run on the robot."),
+) -> None:
+    """§5.2 emulated: the 16-bit build learns on the noisy robot; its runs in 10-trial blocks over the simulation average (Figures 5.31-5.42)."""
+    _fast_kernel_start()
+    from somrl.runner.batch import check_run_arguments
+    from somrl.runner.robot import RobotExperiment, robot_experiment
+
+    versions, fields = _robot_arguments(version, units, overrides, fmt, runs, trials, seed, not no_memory_check,
+                                        not any_version)
+    nz = _noise(noise, no_noise)
+    check_run_arguments(runs=sim_runs, trials=sim_trials)
+    RobotExperiment.check_trials(150 if trials is None else trials, sim_trials)
+    exp = _with_store(out, threads, engine, scheduler, no_progress, "robot experiment", lambda **kw: robot_experiment(
+        versions, runs, units, seed, nz, trials, sim_runs, sim_trials, fields, check_memory=not no_memory_check,
+        thesis_versions=not any_version, **kw))
+    paths = exp.write(out, fmt)
+    summary = exp.summary()
+    if as_json:
+        typer.echo(json.dumps(_tidy({"noise": nz.active, "versions": {str(v): s for v, s in summary.items()},
+                                     "files": [str(p) for p in paths]})))
+        return
+    for v, sm in summary.items():
+        runs_text = ", ".join(f"{x:.0f} %" for x in sm["robot_last50_percent"])
+        typer.echo(f"version {v}: robot runs, last 50 trials: {runs_text}; simulation over the same trials "
+                   f"{sm['simulation_same_trials_last50_percent']:.1f} %, after {sim_trials} trials "
+                   f"{sm['simulation_ultimate_percent']:.1f} %")
+    for p in paths:
+        typer.echo(str(p))
+
+
+@app.command("robot-sensitivity", short_help="Success against each robot noise source.")
+def robot_sensitivity_command(
+    version: list[int] = typer.Option(None, "--version", "-v", help=_ROBOT_VERSIONS_HELP),
+    source: list[str] = typer.Option(None, "--source", help="A noise source (repeatable) [default: all eight]."),
+    levels: str = typer.Option("0,1,2,4,8", "--levels", help="Magnitudes as multiples of each source's reference "
+                                                            "(its robot default; one 8-bit A/D count for the "
+                                                            "quantisation), comma-separated."),
+    runs: int = typer.Option(50, "--runs", help="Runs per point."),
+    trials: int = typer.Option(500, "--trials", help="Trials per run (the ultimate rate is over the last 50)."),
+    units: int = typer.Option(8, "--units", help="Units per input dimension."),
+    seed: int = typer.Option(0, "--seed", help="Seed of every point (run i uses child i)."),
+    overrides: list[str] = typer.Option(None, "--set", metavar="FIELD=VALUE",
+        help="Override a field of the robot build. " + _SET_FIELDS),
+    out: str = typer.Option("robot-sensitivity", "--out", help="Output folder (created; re-running resumes)."),
+    fmt: str = typer.Option("png", "--format", help="Figure format: png, svg or pdf."),
+    threads: int = typer.Option(None, "--threads", help="Worker threads [default: all cores]."),
+    engine: str = typer.Option("local", "--engine", help="local or dask (the [cluster] extra)."),
+    scheduler: str = typer.Option(None, "--scheduler", help="With --engine dask: the scheduler's address."),
+    no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
+    no_memory_check: bool = typer.Option(False, "--no-memory-check",
+                                         help="Run even what would not fit the Handyboard's 32 KB."),
+    any_version: bool = typer.Option(False, "--any-version",
+                                     help="Run versions 3 and 4 too, which the thesis did not run on the robot."),
+) -> None:
+    """How the robot build's ultimate success rate falls as each noise source grows alone: one plot per source."""
+    _fast_kernel_start()
+    from somrl.runner.robot import noise_sensitivity, sensitivity_magnitudes
+    from somrl.tasks import NOISE_SOURCES
+
+    versions, fields = _robot_arguments(version, units, overrides, fmt, runs, trials, seed, not no_memory_check,
+                                        not any_version)
+    try:
+        level_list = [float(x) for x in levels.split(",") if x.strip()]
+    except ValueError:
+        raise ValueError(f"levels: must be comma-separated numbers >= 0, got {levels!r}") from None
+    if not level_list or any(not (x >= 0) for x in level_list):
+        raise ValueError(f"levels: must be comma-separated numbers >= 0, got {levels!r}")
+    sources = tuple(source) if source else NOISE_SOURCES
+    for s in sources:
+        if s not in NOISE_SOURCES:
+            raise ValueError(f"source: must be one of {', '.join(NOISE_SOURCES)}, got {s!r}")
+    sensitivity_magnitudes(sources, level_list)  # every magnitude checked before anything is written
+    result = _with_store(out, threads, engine, scheduler, no_progress, "noise sensitivity",
+                               lambda **kw: noise_sensitivity(versions, sources, level_list, runs, trials, units, seed,
+                                                              fields, check_memory=not no_memory_check,
+        thesis_versions=not any_version, **kw))
+    for p in result.write(out, fmt):
+        typer.echo(str(p))
