@@ -199,9 +199,33 @@ def _locked(path: Path) -> Iterator[None]:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
             raise ValueError(f"study: another process is working on {path} (lock {lock.name})") from None
-        yield
+        try:
+            yield
+        finally:
+            lock.unlink(missing_ok=True)  # still held: no lock file is left behind
     finally:
         os.close(fd)
+
+
+def _make_folder(path: Path) -> None:
+    """A new study's folder is made, as ``reproduce --out`` makes its own."""
+    if not path.parent.is_dir():
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            raise ValueError(f"study: cannot create the folder {path.parent} ({e.strerror})") from None
+
+
+def release_study_files(path: str | Path) -> None:
+    """Leave no empty file behind after an error or an interrupt: the journal Optuna creates on open
+    (when nothing was written to it) and the lock of an interrupted write (Optuna's
+    ``<journal>.lock``). Only for a study this process was writing: another writer's lock is live."""
+    path = Path(path)
+    lock = Path(str(path) + ".lock")
+    if lock.is_symlink() or (lock.is_file() and lock.stat().st_size == 0):
+        lock.unlink(missing_ok=True)
+    if path.is_file() and path.stat().st_size == 0:
+        path.unlink(missing_ok=True)
 
 
 def open_study(path: str | Path, spec: StudySpec | None = None, start: list[dict] | None = None):
@@ -215,20 +239,21 @@ def open_study(path: str | Path, spec: StudySpec | None = None, start: list[dict
     path = Path(path)
     if path.exists() and not path.is_file():
         raise ValueError(f"study: {path} is not a file")
-    if not path.parent.is_dir():
-        raise ValueError(f"study: folder {path.parent} does not exist")
     exists = path.exists() and path.stat().st_size > 0
+    if not exists and spec is None:
+        raise ValueError(f"study: {path} does not exist; give the cells to create it")
+    _make_folder(path)
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     try:
         storage = JournalStorage(JournalFileBackend(str(path)))
         names = [s.study_name for s in storage.get_all_studies()] if exists else []
     except Exception as e:  # a file that is not an Optuna journal
+        if not exists:
+            release_study_files(path)
         raise ValueError(f"study: {path} is not a somrl calibration study ({type(e).__name__})") from None
     if exists and STUDY_NAME not in names:
         raise ValueError(f"study: {path} is not a somrl calibration study")
     if not exists:
-        if spec is None:
-            raise ValueError(f"study: {path} does not exist; give the cells to create it")
         study = optuna.create_study(storage=storage, study_name=STUDY_NAME, direction="minimize",
                                     sampler=_sampler(spec, 0))
         study.set_user_attr("spec", spec.to_json())
@@ -304,6 +329,8 @@ def run_study(path: str | Path, spec: StudySpec | None, n_trials: int, threads: 
     from optuna.trial import TrialState
 
     path = Path(path)
+    if spec is not None and not path.exists():
+        _make_folder(path)
     with _locked(path):
         study, spec = open_study(path, spec, start)
         redo = _interrupted(study)
@@ -350,6 +377,8 @@ def rescore(path: str | Path, top: int, runs: int, seed: int, threads: int | Non
     screen's seed and from the report's). Results are kept in the study (already re-scored
     finalists are not run again)."""
     path = Path(path)
+    if spec is not None and not path.exists():
+        _make_folder(path)
     with _locked(path):
         study, spec = open_study(path, None)
         if seed in (spec.seed, REPORT_SEED):

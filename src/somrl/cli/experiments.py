@@ -211,12 +211,22 @@ def calibrate(
 
         scope = spec.scope if spec is not None else open_study(study, None)[1].scope
         first = start_points(start_from, scope) if start_from else None
-        st, spec = run_study(study, spec, trials, threads, start, runs_done, end, first, engine=runner)
-        if rescore_top:
-            for number, score in rescore(study, rescore_top, rescore_runs, rescore_seed, threads,
-                                         lambda n: start(n, "re-scoring trial"), runs_done, engine=runner):
-                bar.console.print(f"trial {number} re-scored ({rescore_runs} runs, seed {rescore_seed}): "
-                                  f"MAD {score.mad:.2f}, claims {len(score.claims_held)}/{score.claims_decided}")
+        try:
+            st, spec = run_study(study, spec, trials, threads, start, runs_done, end, first, engine=runner)
+            if rescore_top:
+                for number, score in rescore(study, rescore_top, rescore_runs, rescore_seed, threads,
+                                             lambda n: start(n, "re-scoring trial"), runs_done, engine=runner):
+                    bar.console.print(f"trial {number} re-scored ({rescore_runs} runs, seed {rescore_seed}): "
+                                      f"MAD {score.mad:.2f}, claims {len(score.claims_held)}/{score.claims_decided}")
+        except KeyboardInterrupt:
+            from somrl.calibrate.study import release_study_files
+
+            release_study_files(study)
+            done = Path(study).is_file()
+            typer.echo(f"\ninterrupted: {'the finished trials are kept in ' + study if done else 'no trial finished'}"
+                       f"; the same command {'resumes' if done else 'starts again'} (the trial that was running "
+                       f"is scored again)", err=True)
+            raise typer.Exit(130) from None
     st, spec = open_study(study, None)
     best = best_point(st, spec)
     if best is not None:
