@@ -37,3 +37,24 @@ def test_ctrl_c_in_calibrate_says_what_was_kept(tmp_path, capsys, monkeypatch):
     assert main(["calibrate", "--study", str(new), "--trials", "1", *TINY, "--no-progress"]) == 130
     assert "no trial finished; the same command starts again" in capsys.readouterr().err
     assert not new.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["s.journal"]
+
+
+def test_a_scheduler_that_is_not_dask_is_one_line_within_the_timeout(tmp_path, capsys):
+    import http.server
+    import threading
+    import time
+
+    pytest.importorskip("distributed")
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), http.server.SimpleHTTPRequestHandler)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    try:
+        start = time.monotonic()
+        code = main(["reproduce", "--out", str(tmp_path / "g"), "--engine", "dask", "--scheduler",
+                     f"tcp://127.0.0.1:{server.server_address[1]}", "--no-progress"])
+        elapsed = time.monotonic() - start
+    finally:
+        server.shutdown()
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and "\n" not in err and err.startswith("somrl: error: scheduler:"), err
+    assert elapsed < 12.0  # the engine's 10 s, and the start-up around it
+    assert not (tmp_path / "g").exists()

@@ -193,13 +193,13 @@ class DaskEngine:
     ``scheduler``: the address of a running scheduler (``tcp://host:8786``); ``None`` starts a
     ``LocalCluster`` of ``workers`` single-threaded worker processes (default: all cores) for the
     session. ``chunk``: runs per task (default: about 16 tasks per worker thread, a job's runs
-    never split finer than needed). ``timeout``: seconds to reach the scheduler before giving up.
+    never split finer than needed). ``timeout``: seconds to reach the scheduler and hear it answer before giving up (8).
     """
 
     name = "dask"
 
     def __init__(self, scheduler: str | None = None, workers: int | None = None, chunk: int | None = None,
-                 timeout: float = 10.0) -> None:
+                 timeout: float = 8.0) -> None:
         for name, value in (("workers", workers), ("chunk", chunk)):
             if value is not None:
                 check_count(name, value)
@@ -218,12 +218,34 @@ class DaskEngine:
                                          processes=True, dashboard_address=None)
             self.client = Client(self._cluster)
         else:
-            try:
-                self.client = Client(self.scheduler, timeout=self.timeout)
-            except (OSError, TimeoutError, ValueError) as e:
-                raise ValueError(f"scheduler: cannot reach {self.scheduler} within {self.timeout:g} s "
-                                 f"({type(e).__name__})") from None
+            self.client = self._connect(Client)
         return self
+
+    def _connect(self, client_class):
+        """A client of the scheduler at ``self.scheduler``, or a one-line error within ``timeout``
+        seconds: Dask's own timeout covers reaching the address, not a peer that accepts the
+        connection and then answers as something else (an HTTP server: the handshake waits forever,
+        or reads a message length of exabytes), so the connection runs in a daemon thread that is
+        abandoned when it does not answer in time."""
+        import threading
+
+        box: dict = {}
+
+        def connect() -> None:
+            try:
+                box["client"] = client_class(self.scheduler, timeout=max(1.0, self.timeout - 1.0))
+            except BaseException as e:  # OSError, TimeoutError, ValueError, MemoryError from a foreign peer
+                box["error"] = e
+
+        thread = threading.Thread(target=connect, name="somrl-dask-connect", daemon=True)
+        thread.start()
+        thread.join(self.timeout)
+        if "client" in box:
+            return box["client"]
+        if "error" in box:
+            raise ValueError(f"scheduler: cannot reach a Dask scheduler at {self.scheduler} "
+                             f"({type(box['error']).__name__})")
+        raise ValueError(f"scheduler: no Dask scheduler answered at {self.scheduler} within {self.timeout:g} s")
 
     def __exit__(self, *exc) -> None:
         if self.client is not None:
