@@ -58,3 +58,38 @@ def test_a_scheduler_that_is_not_dask_is_one_line_within_the_timeout(tmp_path, c
     assert code == 2 and "\n" not in err and err.startswith("somrl: error: scheduler:"), err
     assert elapsed < 12.0  # the engine's 10 s, and the start-up around it
     assert not (tmp_path / "g").exists()
+
+
+def _two_grids(tmp_path):
+    """A store holding two cells at one position (the same grid with two half-lives)."""
+    from somrl.runner.grid import grid_requests, run_grid
+    from somrl.store import ResultStore
+
+    store = ResultStore(tmp_path / "s")
+    for over in (None, {"half_life": 10}):
+        run_grid(store, grid_requests([1], [2], [1], runs=2, seed=0, trials=60, overrides=over), threads=1)
+    return tmp_path / "s"
+
+
+def test_plot_curves_refuses_a_store_with_two_cells_at_one_position(tmp_path, capsys):
+    store = _two_grids(tmp_path)
+    assert main(["plot", "curves", str(store), "--case", "1", "--units", "2", "--out", str(tmp_path / "c.png")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "two cells for case 1, 2 units, version 1" in err and "\n" not in err
+    assert not (tmp_path / "c.png").exists()
+
+
+def test_report_refuses_a_thesis_file_that_is_not_a_thesis_table(tmp_path, capsys):
+    from somrl.runner.grid import grid_requests, run_grid
+    from somrl.store import ResultStore
+
+    run_grid(ResultStore(tmp_path / "s"), grid_requests([1], [2], [1], runs=2, seed=0, trials=60), threads=1)
+    assert main(["report", str(tmp_path / "s"), "--out", str(tmp_path / "r"), "--no-curves"]) == 0
+    before = (tmp_path / "r" / "report.md").read_text()
+    capsys.readouterr()
+    (tmp_path / "result.json").write_text('{"task": "small-angles", "ultimate_success_rate": 50.0}\n')
+    assert main(["report", str(tmp_path / "s"), "--out", str(tmp_path / "r"), "--no-curves",
+                 "--thesis", str(tmp_path / "result.json")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("somrl: error: thesis:") and "is not a table of rates in the thesis CSV layout" in err
+    assert (tmp_path / "r" / "report.md").read_text() == before  # not overwritten with less

@@ -51,9 +51,18 @@ def thesis_values(path: str | Path | None = None) -> dict[tuple[int, int, int], 
     if path is None:
         text = resources.files("somrl.data").joinpath("thesis-ultimate-success-rates.csv").read_text()
     else:
-        text = Path(path).read_text()
+        try:
+            text = Path(path).read_text()
+        except (OSError, UnicodeDecodeError) as e:
+            raise ValueError(f"{path} cannot be read as a CSV table ({type(e).__name__})") from None
+    layout = "the thesis CSV layout: a header case,units_per_dim,v1,...,v6 and one row per case and size"
     out = {}
-    for row in csv.DictReader(io.StringIO(text)):
-        for v in VERSIONS:
-            out[(int(row["case"]), int(row["units_per_dim"]), v)] = float(row[f"v{v}"])
+    try:
+        for row in csv.DictReader(io.StringIO(text)):
+            for v in VERSIONS:
+                out[(int(row["case"]), int(row["units_per_dim"]), v)] = float(row[f"v{v}"])
+    except (KeyError, TypeError, ValueError, csv.Error):
+        out = {}
+    if not out:
+        raise ValueError(f"{path} is not a table of rates in {layout}")
     return out

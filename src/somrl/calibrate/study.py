@@ -90,9 +90,8 @@ class StudySpec:
 
         try:
             values = thesis_values(target_csv)
-        except (OSError, KeyError, ValueError) as e:
-            raise ValueError(f"target: {target_csv} is not a table of target rates in the thesis CSV layout "
-                             f"(case,units_per_dim,v1..v6): {e}") from None
+        except ValueError as e:
+            raise ValueError(f"target: {e}") from None
         cells = [(c, u, v) for c in cases for u in units for v in versions]
         missing = [k for k in cells if k not in values or not math.isfinite(values[k])]
         if missing:

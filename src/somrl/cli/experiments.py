@@ -111,8 +111,15 @@ def report(
 
     from somrl.report import write_report
 
-    if thesis is not None and not Path(thesis).is_file():
-        raise ValueError(f"thesis: {thesis} is not a file")
+    if thesis is not None:
+        if not Path(thesis).is_file():
+            raise ValueError(f"thesis: {thesis} is not a file")
+        from somrl.thesis import thesis_values
+
+        try:
+            thesis_values(thesis)  # before anything is written: a report is never overwritten with less
+        except ValueError as e:
+            raise ValueError(f"thesis: {e}") from None
     pages = None
     if not no_curves:
         from somrl.plots.curves import learning_curve_pages as pages

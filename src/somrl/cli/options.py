@@ -117,20 +117,10 @@ def _check_figure_path(out: str) -> None:
 
 
 def _store_cells(store_dir: str, **key) -> list:
-    """The finished cells of a store whose request matches ``key`` (case, units, version)."""
-    from somrl.store import CellRequest, ResultStore
-    from somrl.thesis import CASE_TASKS
+    """The finished cells of a store at a grid position (:meth:`somrl.store.ResultStore.cells_at`)."""
+    from somrl.store import ResultStore
 
-    store = ResultStore(store_dir, create=False)
-    cases = {name: case for case, name in CASE_TASKS.items()}
-    for k, reason in store.damaged():
-        pos = CellRequest.position(k)
-        if pos is None:
-            continue
-        where = {"case": cases.get(pos[0], 0), "version": pos[1], "units": pos[2]}
-        if all(where[f] == v for f, v in key.items()):
-            raise ValueError(f"store: cell {k} is damaged ({reason}); `somrl reproduce` recomputes it")
-    return [c for c in store.cells() if all(getattr(c.request, k) == v for k, v in key.items())]
+    return ResultStore(store_dir, create=False).cells_at(**key)
 
 
 def _start_options(distance, goal_angle, hitch_angles) -> dict:

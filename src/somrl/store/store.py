@@ -280,6 +280,34 @@ class ResultStore:
             out.append(Cell(CellRequest.from_dict(meta["request"]), success, lengths, meta))
         return out
 
+    def cells_at(self, **position) -> list[Cell]:
+        """The finished cells at a grid position (any of ``case``, ``units``, ``version``), one per
+        position: a damaged cell there, or two cells (other requests) at one position, is refused,
+        as the report refuses them (one grid per store)."""
+        from somrl.thesis import CASE_TASKS
+
+        unknown = sorted(set(position) - {"case", "units", "version"})
+        if unknown:
+            raise ValueError(f"position: unknown field(s) {unknown}; allowed: case, units, version")
+        cases = {name: case for case, name in CASE_TASKS.items()}
+        for k, reason in self.damaged():
+            pos = CellRequest.position(k)
+            if pos is None:
+                continue
+            where = {"case": cases.get(pos[0], 0), "version": pos[1], "units": pos[2]}
+            if all(where[f] == v for f, v in position.items()):
+                raise ValueError(f"store: cell {k} is damaged ({reason}); `somrl reproduce` recomputes it")
+        found = [c for c in self.cells() if all(getattr(c.request, k) == v for k, v in position.items())]
+        seen: dict[tuple, str] = {}
+        for c in found:
+            r = c.request
+            key = (r.case, r.units, r.version)
+            if key in seen:
+                raise ValueError(f"store: two cells for case {key[0]}, {key[1]} units, version {key[2]} "
+                                 f"({seen[key]} and {r.key}: other requests); one grid per store")
+            seen[key] = r.key
+        return found
+
 
 def upgrade(root: str | Path, tasks: dict[int, tuple[dict, dict]]) -> list[tuple[str, str]]:
     """Convert a somrl 0.1 store (format 1) in place: each ``caseN-uUU-vV`` cell gets the key of
