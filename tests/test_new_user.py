@@ -45,7 +45,11 @@ def test_a_scheduler_that_is_not_dask_is_one_line_within_the_timeout(tmp_path, c
     import time
 
     pytest.importorskip("distributed")
-    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), http.server.SimpleHTTPRequestHandler)
+    class Quiet(http.server.BaseHTTPRequestHandler):
+        def log_message(self, *args):
+            pass
+
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), Quiet)
     threading.Thread(target=server.serve_forever, daemon=True).start()
     try:
         start = time.monotonic()
@@ -93,3 +97,28 @@ def test_report_refuses_a_thesis_file_that_is_not_a_thesis_table(tmp_path, capsy
     err = capsys.readouterr().err.strip()
     assert err.startswith("somrl: error: thesis:") and "is not a table of rates in the thesis CSV layout" in err
     assert (tmp_path / "r" / "report.md").read_text() == before  # not overwritten with less
+
+
+def test_compare_defaults_to_what_the_install_can_run(monkeypatch):
+    import somrl.peers.deep as deep
+    from somrl.runner.compare import DEFAULT_METHODS, check_methods, runnable_defaults
+
+    monkeypatch.setattr(deep, "baselines_available", lambda: False)
+    kept, left = runnable_defaults()
+    assert left == ["dqn", "ppo"] and kept == [m for m in DEFAULT_METHODS if m not in ("dqn", "ppo")]
+    with pytest.raises(ValueError, match="methods: dqn and ppo need stable-baselines3"):
+        check_methods(["v6", "ppo"])
+    monkeypatch.setattr(deep, "baselines_available", lambda: True)
+    assert runnable_defaults() == (list(DEFAULT_METHODS), [])
+
+
+def test_a_budget_below_500_has_no_ultimate_after_500(tmp_path, capsys):
+    import json
+
+    assert main(["compare", "--task", "small-angles", "--methods", "v2,boxes", "--runs", "2", "--budget", "60",
+                 "--out", str(tmp_path / "c"), "--no-progress", "--json", "--threads", "1"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    for m in ("v2", "boxes"):
+        assert data["methods"][m]["ultimate_iqm"] is None  # n/a, not the last 50 of 60 trials
+    table = (tmp_path / "c" / "compare-small-angles.md").read_text()
+    assert "| n/a |" in table and "last 50 trials (IQM, %)" in table

@@ -193,9 +193,10 @@ def compare(
     task: str = typer.Option("large-angles", "--task", help="Task name (see `somrl tasks`)."),
     runs: list[str] = typer.Option(None, "--runs", metavar="N|METHOD=N",
                                    help="Runs per method: N for every method, or METHOD=N (repeatable) [30]."),
-    methods: str = typer.Option(",".join(("v2", "v6", "boxes", "ase-ace", "sarsa", "dqn", "ppo")), "--methods",
+    methods: str = typer.Option(None, "--methods",
                                 help="Comma-separated: v1-v6 (Hougen's versions at the thesis's best size), boxes, "
-                                     "ase-ace, sarsa, dqn, ppo (dqn and ppo need the [baselines] extra)."),
+                                     "ase-ace, sarsa, dqn, ppo (dqn and ppo need the [baselines] extra) "
+                                     "[default: v2,v6,boxes,ase-ace,sarsa,dqn,ppo, those this install can run]."),
     budget: list[str] = typer.Option(None, "--budget", metavar="N|METHOD=N",
                                      help="Trials per run: N for every method, or METHOD=N (repeatable) "
                                           "[default: the task's trials]."),
@@ -212,27 +213,22 @@ def compare(
     _fast_kernel_start()
     from somrl.plots import FORMATS
     from somrl.runner.batch import check_run_arguments
-    from somrl.runner.compare import COMPARE_METHODS
+    from somrl.runner.compare import check_methods, runnable_defaults
     from somrl.runner.compare import compare as run_compare
 
     t = _task(task)
     if fmt not in FORMATS:
         raise ValueError(f"format: must be one of {', '.join(FORMATS)}, got {fmt!r}")
-    names = [m.strip() for m in methods.split(",") if m.strip()]
-    for m in names:
-        if m not in COMPARE_METHODS:
-            raise ValueError(f"methods: must be among {', '.join(COMPARE_METHODS)}, got {m!r}")
-    if not names:
-        raise ValueError(f"methods: give at least one of {', '.join(COMPARE_METHODS)}")
+    if methods is None:
+        names, left_out = runnable_defaults()
+        if left_out:
+            typer.echo(f"left out {', '.join(left_out)}: they need stable-baselines3 "
+                       f"(pip install 'somrl[baselines]')", err=True)
+    else:
+        names = check_methods([m.strip() for m in methods.split(",") if m.strip()])
     budgets = _per_method(budget, names, "budget", "trials")
     run_counts = {m: 30 for m in names} | _per_method(runs, names, "runs", "runs")
     check_run_arguments(seed=seed)
-    if any(m in ("dqn", "ppo") for m in names):
-        from somrl.peers.deep import baselines_available
-
-        if not baselines_available():
-            raise ValueError("methods: dqn and ppo need stable-baselines3; install the baselines extra "
-                             "(pip install 'somrl[baselines]') or leave them out of --methods")
     result = _with_store(out, threads, engine, scheduler, no_progress, f"compare on {t.name}",
                                lambda **kw: run_compare(t, names, run_counts, budgets, seed, **kw))
     paths = result.write(out, fmt)

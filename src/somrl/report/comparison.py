@@ -3,7 +3,7 @@
 For each method, over its runs (each run a fresh learner, trial by trial):
 
 * **ultimate success after N trials**: each run's success over trials N-49..N (N = 500, the
-  thesis's budget; §5.1's measure), in percent;
+  thesis's budget; §5.1's measure), in percent; n/a (NaN) for a run shorter than N trials;
 * **trials to 80 %**: the first trial T at which the success over trials T-49..T reaches 80 %
   (``inf``: not within the run's budget);
 * **success over the last 50 trials** of each run's budget, percent: the same as the ultimate rate
@@ -113,7 +113,7 @@ class MethodSummary:
             return None if x is None or not math.isfinite(x) else x
 
         return {"method": self.name, "description": self.description, "runs": self.runs, "budget": self.budget,
-                "ultimate_iqm": self.ultimate, "ultimate_ci": list(self.ultimate_ci),
+                "ultimate_iqm": num(self.ultimate), "ultimate_ci": [num(x) for x in self.ultimate_ci],
                 "trials_to_80_iqm": num(self.to_threshold),
                 "trials_to_80_ci": [num(self.to_threshold_ci[0]), num(self.to_threshold_ci[1])],
                 "reached_80": self.reached, "final_iqm": num(self.final),
@@ -124,14 +124,17 @@ def summarise_method(name: str, description: str, success: np.ndarray, compute_s
                      after: int = 500, seed: int = 0) -> MethodSummary:
     """The row of one method from its ``success[run, trial]``."""
     s = np.asarray(success)
-    ult = ultimate_after(s, after)
     ttt = trials_to_threshold(s)
-    ult_ci = stratified_bootstrap([ult], seed=seed)
+    if s.shape[1] >= after:
+        ult = ultimate_after(s, after)
+        ult_iqm, ult_ci = iqm(ult), stratified_bootstrap([ult], seed=seed)
+    else:  # a budget shorter than ``after`` has no ultimate rate after ``after`` trials: n/a, not its last 50
+        ult_iqm, ult_ci = math.nan, (math.nan, math.nan)
     if s.shape[1] == after:  # the last 50 trials are the ultimate rate's
-        final, final_ci = iqm(ult), ult_ci
+        final, final_ci = ult_iqm, ult_ci
     else:
         last = ultimate_after(s, s.shape[1])
         final, final_ci = iqm(last), stratified_bootstrap([last], seed=seed)
-    return MethodSummary(name, description, s.shape[0], s.shape[1], iqm(ult), ult_ci,
+    return MethodSummary(name, description, s.shape[0], s.shape[1], ult_iqm, ult_ci,
                          iqm(ttt), stratified_bootstrap([ttt], seed=seed), float(np.isfinite(ttt).mean()),
                          None if compute_seconds is None else float(compute_seconds) / s.shape[0], final, final_ci)

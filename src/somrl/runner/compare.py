@@ -22,7 +22,7 @@ from somrl.runner.batch import BatchResult
 from somrl.runner.grid import compute_batches
 from somrl.tasks import Task, get_task
 
-__all__ = ["COMPARE_METHODS", "DEFAULT_METHODS", "best_units", "method_entry", "Comparison", "compare", "curves"]
+__all__ = ["COMPARE_METHODS", "DEFAULT_METHODS", "check_methods", "runnable_defaults", "best_units", "method_entry", "Comparison", "compare", "curves"]
 
 PEERS = ("boxes", "ase-ace", "sarsa", "dqn", "ppo")
 COMPARE_METHODS = ("v1", "v2", "v3", "v4", "v5", "v6") + PEERS
@@ -38,6 +38,37 @@ def best_units(task: Task, version: int) -> int:
     table = thesis_values()
     rates = {u: r for (c, u, v), r in table.items() if c == task.case and v == version}
     return 6 if not rates else max(sorted(rates), key=lambda u: rates[u])
+
+
+DEEP = ("dqn", "ppo")
+"""The methods that need stable-baselines3 (the ``[baselines]`` extra)."""
+
+
+def check_methods(names: Sequence[str]) -> list[str]:
+    """``names`` checked: at least one, each a comparison method, and the deep ones installed."""
+    names = list(names)
+    if not names:
+        raise ValueError(f"methods: give at least one of {', '.join(COMPARE_METHODS)}")
+    for m in names:
+        if m not in COMPARE_METHODS:
+            raise ValueError(f"methods: must be among {', '.join(COMPARE_METHODS)}, got {m!r}")
+    if any(m in DEEP for m in names):
+        from somrl.peers.deep import baselines_available
+
+        if not baselines_available():
+            raise ValueError("methods: dqn and ppo need stable-baselines3; install the baselines extra "
+                             "(pip install 'somrl[baselines]') or leave them out")
+    return names
+
+
+def runnable_defaults() -> tuple[list[str], list[str]]:
+    """``DEFAULT_METHODS`` split into those this install can run and those it cannot (the deep
+    methods without stable-baselines3)."""
+    from somrl.peers.deep import baselines_available
+
+    deep_ok = baselines_available()
+    kept = [m for m in DEFAULT_METHODS if deep_ok or m not in DEEP]
+    return kept, [m for m in DEFAULT_METHODS if m not in kept]
 
 
 def method_entry(name: str, task: Task):
@@ -79,7 +110,7 @@ class Comparison:
         import math
 
         def interval(x, ci):
-            return f"{x:.1f} [{ci[0]:.1f}, {ci[1]:.1f}]"
+            return "n/a" if math.isnan(x) else f"{x:.1f} [{ci[0]:.1f}, {ci[1]:.1f}]"
 
         longer = any(self.summaries[n].budget != self.after for n in self.names)
         head = f"| method | runs x trials | ultimate after {self.after} (IQM, %) | trials to 80 % (IQM) | reached 80 % |"
@@ -131,9 +162,7 @@ def compare(task: str | Task, methods: Sequence[str] = DEFAULT_METHODS, runs: in
     """Every method's runs on ``task``: ``runs`` (or ``runs[name]``) runs of ``budgets[name]``
     trials (default: the task's trials). The ultimate rate is measured after ``after`` trials."""
     task = get_task(task)
-    names = list(dict.fromkeys(methods))
-    if not names:
-        raise ValueError(f"methods: give at least one of {', '.join(COMPARE_METHODS)}")
+    names = check_methods(list(dict.fromkeys(methods)))
     budgets = budgets or {}
     unknown = sorted(set(budgets) - set(names))
     if unknown:
