@@ -122,3 +122,32 @@ def test_a_budget_below_500_has_no_ultimate_after_500(tmp_path, capsys):
         assert data["methods"][m]["ultimate_iqm"] is None  # n/a, not the last 50 of 60 trials
     table = (tmp_path / "c" / "compare-small-angles.md").read_text()
     assert "| n/a |" in table and "last 50 trials (IQM, %)" in table
+
+
+def test_the_log_progress_line_ends_at_what_was_done(capsys):
+    from somrl.cli import _LineProgress
+
+    bar = _LineProgress(every=3600.0)  # no line on time: only the finished and the last states
+    with bar:
+        job = bar.add_task("small-angles, version 6, 6 units/input: runs", total=20)
+        bar.update(job, completed=1)
+        for n in range(2, 21):
+            bar.update(job, completed=n)
+        other = bar.add_task("cells", total=None)
+        bar.update(other, completed=7)
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert [ln.split(" (")[0] for ln in lines] == ["small-angles, version 6, 6 units/input: runs: 20/20", "cells: 7"]
+
+
+def test_the_probe_names_the_regions_its_policy_letters_stand_for():
+    from somrl.learner import Agent
+    from somrl.runner.probe import policy_key, policy_label
+    from somrl.tasks import TASKS
+
+    task = TASKS["small-angles"]
+    key = policy_key(task)
+    assert key.endswith("1: hitch- goal-; 2: hitch- goal+; 3: hitch+ goal-; 4: hitch+ goal+")
+    agent = Agent(version=1, units=2, task=task, seed=0)  # the regions the letters are in the order of
+    assert agent.units_of([(-0.5, -0.5), (-0.5, 0.5), (0.5, -0.5), (0.5, 0.5)]).tolist() == [0, 1, 2, 3]
+    assert policy_label(0b0010, 2) == "LRLL"  # region 2 (hitch- goal+) steers right
+    assert policy_key(TASKS["two-trailers"]).split("; ")[1] == "2: hitch_1- hitch_2- goal+"

@@ -427,9 +427,11 @@ def report_markdown(study, spec: StudySpec, top: int = 10) -> str:
     """The study as markdown: the best points, the re-scored finalists and the importances."""
     from optuna.trial import TrialState
 
+    from somrl.runner.grid import format_int_set
+
     states = {s: len(study.get_trials(deepcopy=False, states=(s,))) for s in TrialState}
     lines = [f"Study `{STUDY_NAME}`, search space `{spec.space}`: cases {', '.join(map(str, spec.cases))}, "
-             f"units {min(spec.units)}-{max(spec.units)}, versions {min(spec.versions)}-{max(spec.versions)} "
+             f"units {format_int_set(spec.units)}, versions {format_int_set(spec.versions)} "
              f"({len(spec.cells)} cells), {spec.runs} runs per cell on seed {spec.seed}, target: {spec.target_name}"
              + ("; held fixed: " + ", ".join(f"{k} = {v}" for k, v in spec.fixed) if spec.fixed else "") + ". "
              f"Trials: {states[TrialState.COMPLETE]} complete, {states[TrialState.FAIL]} failed "

@@ -41,7 +41,7 @@ def probe(
 
     from somrl.runner import run_batch
     from somrl.runner.batch import check_run_arguments
-    from somrl.runner.probe import policy_label, settled_policies, sign_policy_rates
+    from somrl.runner.probe import policy_key, policy_label, settled_policies, sign_policy_rates
     from somrl.thesis import thesis_values
 
     check_run_arguments(runs, trials, seed=seed)
@@ -58,7 +58,7 @@ def probe(
     thesis = thesis_values()
     ref = {f"v{v}@{u}": thesis.get((t.case, u, v)) for u in (2, 3) for v in (1, 2)}
     data = {
-        "task": t.summary(),
+        "task": t.summary(), "policy_key": policy_key(t),
         "policies": len(rates), "best": [{"policy": policy_label(int(k), d), "percent": float(rates[k])}
                                          for k in order[:5]],
         "policies_above_5_percent": int((rates > 5).sum()),
@@ -71,6 +71,7 @@ def probe(
         return
     typer.echo(f"{t.name} (case {t.case}): {len(rates)} sign policies scored on {trials} starts; "
                f"{data['policies_above_5_percent']} succeed more than 5 % of the time")
+    typer.echo(f"policies as letters: {data['policy_key']}")
     typer.echo("best: " + ", ".join(f"{b['policy']} {b['percent']:.1f} %" for b in data["best"]))
     typer.echo("fixed learners, ultimate success rate (thesis): " + ", ".join(
         f"{k} {x:.1f} %" + (f" ({ref[k]:.2f})" if ref.get(k) is not None else "") for k, x in learners.items()))

@@ -61,8 +61,12 @@ def tasks(
         if "goal_reference" in s:
             table.add_row("goal angle seen from", f"the last trailer's {s['goal_reference']}")
         table.add_row("trials per run", str(s["trials_per_run"]))
-        if "noise" in s:
-            table.add_row("noise", ", ".join(f"{k} {v:.3g}" for k, v in s["noise"].items()))
+        if "noise" in s:  # every source, with its unit, the ones that are off too
+            from somrl.tasks import NOISE_UNITS
+
+            noise = TASKS[name].noise.to_dict()
+            table.add_row("noise", "; ".join(f"{k} {v:.3g} {NOISE_UNITS[k]}" + ("" if v else " (off)")
+                                             for k, v in noise.items()))
         console.print(table)
 
 
@@ -96,7 +100,7 @@ def train(
 
     start = time.perf_counter()
     with _progress(not no_progress and not as_json) as bar:
-        job = bar.add_task(f"{t.name} v{config.version} η={config.units}", total=runs)
+        job = bar.add_task(f"{t.name}, version {config.version}, {config.units} units/input: runs", total=runs)
         result = run_batch(t, config, runs=runs, trials=trials, seed=seed, threads=threads,
                            progress=lambda n: bar.update(job, completed=n), keep_first=save is not None)
     wall = time.perf_counter() - start

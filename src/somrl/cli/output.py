@@ -37,14 +37,18 @@ class _LineProgress:
         return self
 
     def __exit__(self, *exc) -> None:
-        return None
+        if exc[0] is None:  # the last state of every task, so that a log ends at what was done
+            for task_id in list(self._tasks):
+                self._print(task_id)
 
     def add_task(self, description: str, total=None) -> int:
-        self._tasks[len(self._tasks)] = [description, 0, total]
+        self._tasks[len(self._tasks)] = [description, 0, total, None]
         return len(self._tasks) - 1
 
     def remove_task(self, task_id: int) -> None:
-        self._tasks.pop(task_id, None)
+        if task_id in self._tasks:
+            self._print(task_id)
+            del self._tasks[task_id]
 
     def update(self, task_id: int, completed=None, total=None, description=None) -> None:
         task = self._tasks[task_id]
@@ -52,10 +56,19 @@ class _LineProgress:
             if value is not None:
                 task[i] = value
         now = self._clock()
-        if now - self._last >= self._every:
+        finished = task[2] is not None and task[1] >= task[2]
+        if finished or now - self._last >= self._every:
             self._last = now
-            done = f"{task[1]}/{task[2]}" if task[2] else f"{task[1]}"
-            self.console.print(f"{task[0]}: {done} ({now - self._start:.0f} s)")
+            self._print(task_id)
+
+    def _print(self, task_id: int) -> None:
+        task = self._tasks[task_id]
+        state = (task[0], task[1], task[2])
+        if state == task[3]:  # printed already
+            return
+        task[3] = state
+        done = f"{task[1]}/{task[2]}" if task[2] else f"{task[1]}"
+        self.console.print(f"{task[0]}: {done} ({self._clock() - self._start:.0f} s)")
 
 
 def _fast_kernel_start() -> None:

@@ -11,13 +11,33 @@ from somrl.store.store import CellRequest, ResultStore
 from somrl.tasks.tasks import Task, get_task
 from somrl.thesis import CASE_TASKS
 
-__all__ = ["CASE_TASKS", "grid_requests", "run_grid", "parse_int_set", "compute_batches"]
+__all__ = ["CASE_TASKS", "grid_requests", "run_grid", "parse_int_set", "format_int_set", "compute_batches"]
 
 """Case numbers of Tables 5.2-5.4 and their tasks (§5.1.1-5.1.3)."""
 
 
+def format_int_set(values) -> str:
+    """The inverse of :func:`parse_int_set`: ``[2, 3, 4, 6]`` -> ``"2-4, 6"`` (runs of consecutive
+    integers as ranges, the others listed)."""
+    out, run = [], []
+    for v in sorted(set(int(x) for x in values)):
+        if run and v == run[-1] + 1:
+            run.append(v)
+            continue
+        if run:
+            out.append(f"{run[0]}-{run[-1]}" if len(run) > 2 else ", ".join(map(str, run)))
+        run = [v]
+    if run:
+        out.append(f"{run[0]}-{run[-1]}" if len(run) > 2 else ", ".join(map(str, run)))
+    return ", ".join(out)
+
+
 def parse_int_set(text: str, name: str, lo: int, hi: int) -> list[int]:
-    """``"2-10"``, ``"2,4,6"``, ``"3"`` or ``"all"`` -> sorted integers within [lo, hi]."""
+    """``"2-10"``, ``"2,4,6"``, ``"3"`` or ``"all"`` -> sorted integers within [lo, hi].
+
+    >>> parse_int_set("2-4,6", "units", 2, 10), format_int_set([2, 3, 4, 6]), format_int_set([2, 6])
+    ([2, 3, 4, 6], '2-4, 6', '2, 6')
+    """
     text = str(text).strip()
     if text == "all":
         return list(range(lo, hi + 1))

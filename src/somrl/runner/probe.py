@@ -22,6 +22,18 @@ from somrl.tasks.tasks import Task, get_task
 __all__ = ["sign_policy_rates", "settled_policies", "policy_label"]
 
 
+def policy_key(task) -> str:
+    """What the letters of :func:`policy_label` mean on ``task``: one letter per region, regions
+    in label order, each region named by the side (- or +) of each input, first input first."""
+    names = task.input_names
+    regions = []
+    for u in range(2 ** len(names)):
+        sides = [(u >> (len(names) - 1 - i)) & 1 for i in range(len(names))]
+        regions.append(" ".join(f"{n}{'+' if s else '-'}" for n, s in zip(names, sides)))
+    return "letter k is the action (L left, R right) in region k: " + "; ".join(
+        f"{k + 1}: {r}" for k, r in enumerate(regions))
+
+
 def policy_label(policy: int, d: int) -> str:
     """The actions of a sign policy, region by region in label order (L = left, R = right).
 
