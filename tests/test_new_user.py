@@ -151,3 +151,17 @@ def test_the_probe_names_the_regions_its_policy_letters_stand_for():
     assert agent.units_of([(-0.5, -0.5), (-0.5, 0.5), (0.5, -0.5), (0.5, 0.5)]).tolist() == [0, 1, 2, 3]
     assert policy_label(0b0010, 2) == "LRLL"  # region 2 (hitch- goal+) steers right
     assert policy_key(TASKS["two-trailers"]).split("; ")[1] == "2: hitch_1- hitch_2- goal+"
+
+
+def test_plot_sizes_without_version_1_draws_its_legend_where_there_is_a_line(tmp_path):
+    import warnings
+
+    from somrl.plots.curves import sizes_figure
+    from somrl.report.tables import CellSummary
+
+    summary = {(1, u, 5): CellSummary(1, u, 5, 2, 40.0 + u, (30.0, 50.0), 3.2) for u in (2, 3)}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # matplotlib's "No artists with labels found" would fail this
+        path = sizes_figure(summary, 1, tmp_path / "sizes.svg", thesis={(1, 2, 5): 3.2, (1, 3, 5): 2.2})
+    svg = path.read_text()
+    assert svg.count('<g id="legend_') == 1  # one legend box, on the version 5 panel

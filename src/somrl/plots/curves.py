@@ -223,6 +223,7 @@ def sizes_figure(summary: dict, case: int, path: Path, thesis: dict | None = Non
     fig = Figure(figsize=(8.5, 9.0), dpi=100)
     FigureCanvasAgg(fig)
     axes = fig.subplots(3, 2, sharex=True, sharey=True)
+    legend_ax = None  # the first panel with something drawn (an empty legend box warns and shows nothing)
     for v, (r, c) in LAYOUT.items():
         ax = axes[r, c]
         ax.set_ylim(-2, 102)
@@ -242,12 +243,14 @@ def sizes_figure(summary: dict, case: int, path: Path, thesis: dict | None = Non
             th = [(u, thesis[(case, u, v)]) for u in units if (case, u, v) in thesis]
             if th:
                 ax.plot(*zip(*th), "s--", ms=3.5, lw=1.0, color="#c0392b", label="thesis")
+        legend_ax = ax if legend_ax is None else legend_ax
         ax.set_xticks(units)
         if r == 2:
             ax.set_xlabel("units per input dimension")
         if c == 0:
             ax.set_ylabel("ultimate success rate (%)")
-    axes[0, 0].legend(fontsize=8, loc="lower right")
+    if legend_ax is not None:
+        legend_ax.legend(fontsize=8, loc="lower right")
     fig.suptitle(f"Case {case} ({CASE_NAMES.get(case, '')}): ultimate success rate by size "
                  "(last 50 trials, mean over runs; band: 95 % bootstrap interval)", fontsize=10)
     fig.tight_layout(rect=(0, 0, 1, 0.96))
