@@ -100,9 +100,13 @@ def train(
 
     start = time.perf_counter()
     with _progress(not no_progress and not as_json) as bar:
-        job = bar.add_task(f"{t.name}, version {config.version}, {config.units} units/input: runs", total=runs)
+        from somrl.runner.batch import kernels_cached
+
+        label = f"{t.name}, version {config.version}, {config.units} units/input: runs"
+        job = bar.add_task(label if kernels_cached() else "compiling (first run only), then " + label, total=runs)
         result = run_batch(t, config, runs=runs, trials=trials, seed=seed, threads=threads,
-                           progress=lambda n: bar.update(job, completed=n), keep_first=save is not None)
+                           progress=lambda n: bar.update(job, completed=n, description=label),
+                           keep_first=save is not None)
     wall = time.perf_counter() - start
     if save is not None:
         from somrl.learner.agent import save_system

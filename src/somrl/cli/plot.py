@@ -17,21 +17,21 @@ def _trained_agent(system: str | None, task: str, version: int, units: int, tria
     """The agent to plot: a saved system, or the first run of a fresh `train` with these options."""
     _fast_kernel_start()
     from somrl.learner import Agent
-    from somrl.learner.agent import check_fits
+    from somrl.learner.agent import load_for_task
 
     if system is not None:
-        agent = Agent.load(system)
-        name = task or agent.metadata.get("task")
-        if name is None:
-            raise ValueError("task: the file names no task; give --task")
-        t = _task(name)
-        check_fits(agent.bounds, t, system)
-        return agent, t
+        return load_for_task(system, task)
+    from rich.console import Console
+
     from somrl.runner import run_batch
+    from somrl.runner.batch import kernels_cached
 
     t = _task(task or "small-angles")
     config = _config(version, units, overrides, t)
-    result = run_batch(t, config, runs=1, trials=trials, seed=seed, keep_first=True)
+    n = t.trials if trials is None else trials
+    what = f"training version {config.version}, {config.units} units/input, one run of {n} trials on {t.name}"
+    with Console(stderr=True).status(what if kernels_cached() else "compiling (first run only), then " + what):
+        result = run_batch(t, config, runs=1, trials=trials, seed=seed, keep_first=True)
     return Agent.from_system(config, t.input_bounds, result.first_system), t
 
 

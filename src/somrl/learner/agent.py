@@ -13,10 +13,18 @@ import numpy as np
 
 from somrl.files import write_atomic
 from somrl.learner.config import LearnerConfig, configure
-from somrl.learner.system import (TRIALS_DONE, SystemArrays, act, allocate, end_trial, init_system, reindex,
-                                  system_bounds)
+from somrl.learner.system import (
+    TRIALS_DONE,
+    SystemArrays,
+    act,
+    allocate,
+    end_trial,
+    init_system,
+    reindex,
+    system_bounds,
+)
 
-__all__ = ["Agent", "run_agent", "Outcomes", "FORMAT"]
+__all__ = ["Agent", "run_agent", "Outcomes", "FORMAT", "load_for_task"]
 
 FORMAT = "somrl-system"
 FORMAT_VERSION = 1
@@ -290,3 +298,18 @@ def check_fits(bounds: np.ndarray, task, source: str) -> None:
     if not np.allclose(bounds, task.input_bounds):
         raise ValueError(f"task: {task.name!r} bounds its inputs otherwise than the task the system in {source} "
                          f"was trained on (its partition covers other angles)")
+
+
+def load_for_task(path, task=None):
+    """``(agent, task)``: the system saved at ``path`` and the task to run it on -- ``task`` (a name
+    or a :class:`somrl.tasks.Task`), or the one it was trained on -- checked to fit it
+    (:func:`check_fits`)."""
+    from somrl.tasks import get_task
+
+    agent = Agent.load(path)
+    name = task if task is not None else agent.metadata.get("task")
+    if name is None:
+        raise ValueError(f"task: {path} names no task; give one")
+    t = get_task(name)
+    check_fits(agent.bounds, t, str(path))
+    return agent, t

@@ -20,8 +20,16 @@ import numpy as np
 from numba import njit
 
 from somrl.learner.config import KernelParams, LearnerConfig, configure
-from somrl.learner.system import (SystemArrays, act_arrays, allocate, borrowed_system, end_trial, init_system,
-                                  reindex, system_bounds)
+from somrl.learner.system import (
+    SystemArrays,
+    act_arrays,
+    allocate,
+    borrowed_system,
+    end_trial,
+    init_system,
+    reindex,
+    system_bounds,
+)
 from somrl.runner.seeds import generators, run_seeds
 from somrl.tasks.episode import STEP_CAP, Plant, advance, begin_random, episode_arrays
 from somrl.tasks.kernels import RUNNING, SUCCESS
@@ -159,6 +167,18 @@ def check_run_arguments(runs=None, trials=None, threads=None, seed=None) -> None
             check_count(name, value)
     if seed is not None:
         run_seeds(seed, 0)
+
+
+def kernels_cached() -> bool:
+    """Whether numba's on-disk cache holds the batch kernel (so a first call loads it in about a
+    second rather than compiling it for tens of seconds). Best effort: it reads numba's cache index
+    through a private attribute, and says ``False`` when it cannot tell."""
+    import os
+
+    try:
+        return os.path.exists(run_task._cache._cache_file._index_path)
+    except AttributeError:  # another numba: cannot tell
+        return False
 
 
 def run_batch(
