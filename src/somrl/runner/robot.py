@@ -30,8 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from somrl.learner.config import LearnerConfig
-from somrl.learner.config import configure
+from somrl.learner.config import LearnerConfig, configure
 from somrl.learner.memory import HANDYBOARD_VERSIONS, memory_check, robot_version_check
 from somrl.runner.batch import BatchResult
 from somrl.runner.grid import compute_batches
