@@ -376,8 +376,6 @@ def rescore(path: str | Path, top: int, runs: int, seed: int, threads: int | Non
     screen's seed and from the report's). Results are kept in the study (already re-scored
     finalists are not run again)."""
     path = Path(path)
-    if spec is not None and not path.exists():
-        _make_folder(path)
     with _locked(path):
         study, spec = open_study(path, None)
         if seed in (spec.seed, REPORT_SEED):
