@@ -8,7 +8,6 @@ import typer
 
 from somrl.cli.app import app
 from somrl.cli.options import (
-    _SET_FIELDS,
     _assignments,
     _checked_overrides,
     _config,
@@ -16,6 +15,16 @@ from somrl.cli.options import (
     _readings,
     _task,
     _task_list,
+    engine_option,
+    json_option,
+    no_progress_option,
+    scheduler_option,
+    seed_option,
+    set_option,
+    task_option,
+    threads_option,
+    units_option,
+    version_option,
 )
 from somrl.cli.output import _fast_kernel_start, _progress, _rows_in_order, _tidy, _with_store
 from somrl.files import check_writable
@@ -23,17 +32,16 @@ from somrl.files import check_writable
 
 @app.command(short_help="Score every sign policy at 2 units.")
 def probe(
-    task: str = typer.Option("two-trailers", "--task", help="Task name."),
+    task: str = task_option("two-trailers", help="Task name."),
     start_angle: float = typer.Option(None, "--start-angle", help="Two trailers: start angles ±this many degrees."),
     success: str = typer.Option(None, "--success", help="Success test: bumper or point."),
     failure_hitches: int = typer.Option(None, "--failure-hitches", help="Hitch angles the failure test checks."),
     update: str = typer.Option(None, "--update", help="Rig update order: simultaneous or sequential."),
     trials: int = typer.Option(1000, "--trials", help="Start positions each sign policy is scored on."),
     runs: int = typer.Option(30, "--runs", help="Runs of the 2- and 3-unit fixed learners."),
-    seed: int = typer.Option(1, "--seed", help="Seed of the policy scores and of the learners' runs."),
-    overrides: list[str] = typer.Option(None, "--set", metavar="FIELD=VALUE",
-        help="Override a learner config field. " + _SET_FIELDS),
-    as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+    seed: int = seed_option(1, help="Seed of the policy scores and of the learners' runs."),
+    overrides: list[str] = set_option("Override a learner config field."),
+    as_json: bool = json_option(help="Print one JSON object."),
 ) -> None:
     """Score every sign policy (2 units per input) on a task, and where the fixed learners settle."""
     _fast_kernel_start()
@@ -82,31 +90,30 @@ def probe(
 
 @app.command(short_help="The best sign policy on a fixed partition.")
 def ceiling(
-    task: str = typer.Option("small-angles", "--task", help="Task name, a comma-separated list, or 'all' "
+    task: str = task_option("small-angles", help="Task name, a comma-separated list, or 'all' "
                                                            "(the three simulated tasks)."),
-    units: str = typer.Option("4", "--units", help="Units per input: one size, a range like 2-10 or a list."),
-    version: int = typer.Option(1, "--version", "-v", help="The fixed partition's version: 1 or 2 (the same "
+    units: str = units_option("4", help="Units per input: one size, a range like 2-10 or a list."),
+    version: int = version_option(1, help="The fixed partition's version: 1 or 2 (the same "
                                                           "regions; versions 3-6 learn theirs)."),
     readings: list[str] = typer.Option(None, "--reading", metavar="NAME=VALUE",
         help="A reading of the task's text, repeatable; see `somrl ceiling --list-readings`."),
     list_readings: bool = typer.Option(False, "--list-readings", help="List the task readings and exit."),
-    seed: int = typer.Option(0, "--seed", help="Seed of the search's starts and draws."),
+    seed: int = seed_option(0, help="Seed of the search's starts and draws."),
     fresh: int = typer.Option(None, "--fresh", help="Fresh starts the answer is re-scored on [5000]."),
     search_fields: list[str] = typer.Option(None, "--search", metavar="FIELD=VALUE",
         help="A number of the search (somrl.runner.ceiling.CeilingSearch), repeatable."),
-    overrides: list[str] = typer.Option(None, "--set", metavar="FIELD=VALUE",
-        help="Override a learner config field (the arithmetic the partition is read in). " + _SET_FIELDS),
+    overrides: list[str] = set_option("Override a learner config field (the arithmetic the partition is read in)."),
     out: str = typer.Option(None, "--out", help="Folder of found ceilings (created; re-running resumes)."),
     ours: list[str] = typer.Option(None, "--ours", help="A CSV of our ultimate success rates in the thesis "
                                                         "layout (somrl report's table-5.x.csv), for the table; "
                                                         "repeatable."),
     quick: bool = typer.Option(False, "--quick", help="The quick search (CeilingSearch.quick: about 8x cheaper)."),
     markdown: str = typer.Option(None, "--markdown", help="Write the ceiling table as markdown to this file."),
-    threads: int = typer.Option(None, "--threads", help="Worker threads [default: all cores]."),
-    engine: str = typer.Option("local", "--engine", help="local or dask (the [cluster] extra)."),
-    scheduler: str = typer.Option(None, "--scheduler", help="With --engine dask: the scheduler's address."),
-    as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
-    no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
+    threads: int = threads_option(help="Worker threads [default: all cores]."),
+    engine: str = engine_option(help="local or dask (the [cluster] extra)."),
+    scheduler: str = scheduler_option(help="With --engine dask: the scheduler's address."),
+    as_json: bool = json_option(help="Print one JSON object."),
+    no_progress: bool = no_progress_option(),
 ) -> None:
     """The best sign policy over the fixed partition: what no version 1 or 2 can exceed on a task."""
     if list_readings:
@@ -191,7 +198,7 @@ def ceiling(
 
 @app.command(short_help="Learning speed against the peer methods.")
 def compare(
-    task: str = typer.Option("large-angles", "--task", help="Task name (see `somrl tasks`)."),
+    task: str = task_option("large-angles", help="Task name (see `somrl tasks`)."),
     runs: list[str] = typer.Option(None, "--runs", metavar="N|METHOD=N",
                                    help="Runs per method: N for every method, or METHOD=N (repeatable) [30]."),
     methods: str = typer.Option(None, "--methods",
@@ -201,14 +208,14 @@ def compare(
     budget: list[str] = typer.Option(None, "--budget", metavar="N|METHOD=N",
                                      help="Trials per run: N for every method, or METHOD=N (repeatable) "
                                           "[default: the task's trials]."),
-    seed: int = typer.Option(0, "--seed", help="Seed (run i of every method starts from the same states)."),
+    seed: int = seed_option(0, help="Seed (run i of every method starts from the same states)."),
     out: str = typer.Option("comparison", "--out", help="Output folder (created; re-running resumes)."),
     fmt: str = typer.Option("png", "--format", help="Figure format: png, svg or pdf."),
-    threads: int = typer.Option(None, "--threads", help="Worker threads [default: all cores]."),
-    engine: str = typer.Option("local", "--engine", help="local or dask (the [cluster] extra)."),
-    scheduler: str = typer.Option(None, "--scheduler", help="With --engine dask: the scheduler's address."),
-    no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
-    as_json: bool = typer.Option(False, "--json", help="Print the table as one JSON object."),
+    threads: int = threads_option(help="Worker threads [default: all cores]."),
+    engine: str = engine_option(help="local or dask (the [cluster] extra)."),
+    scheduler: str = scheduler_option(help="With --engine dask: the scheduler's address."),
+    no_progress: bool = no_progress_option(),
+    as_json: bool = json_option(help="Print the table as one JSON object."),
 ) -> None:
     """Learning speed from a bare success/failure signal: Hougen's versions against BOXES, ASE/ACE, SARSA(λ), DQN, PPO."""
     _fast_kernel_start()

@@ -7,7 +7,18 @@ import json
 import typer
 
 from somrl.cli.app import app
-from somrl.cli.options import _SET_FIELDS, _assignments, _config, _override_keys
+from somrl.cli.options import (
+    _assignments,
+    _config,
+    _override_keys,
+    engine_option,
+    no_progress_option,
+    scheduler_option,
+    seed_option,
+    set_option,
+    threads_option,
+    units_option,
+)
 from somrl.cli.output import _fast_kernel_start, _progress
 
 
@@ -16,20 +27,19 @@ def reproduce(
     out: str = typer.Option(..., "--out", help="Result store folder (created; re-running resumes)."),
     case: str = typer.Option("all", "--case", help="Cases: 1, 2, 3, a list like 1,3, or 'all'."),
     runs: int = typer.Option(100, "--runs", help="Runs per cell (the thesis: 100)."),
-    units: str = typer.Option("2-10", "--units", help="Units per dimension: a range like 2-10 or a list."),
+    units: str = units_option("2-10", help="Units per dimension: a range like 2-10 or a list."),
     versions: str = typer.Option("1-6", "--versions", help="Versions: a range like 1-6 or a list."),
-    seed: int = typer.Option(0, "--seed", help="Seed of every cell (run i of each cell uses child i)."),
+    seed: int = seed_option(0, help="Seed of every cell (run i of each cell uses child i)."),
     trials: int = typer.Option(None, "--trials", help="Trials per run [default: the task's, 500 or 1000]."),
-    threads: int = typer.Option(None, "--threads", help="Worker threads, or with --engine dask and no "
+    threads: int = threads_option(help="Worker threads, or with --engine dask and no "
                                                         "--scheduler the LocalCluster's workers [default: all cores]."),
-    overrides: list[str] = typer.Option(None, "--set", metavar="FIELD=VALUE",
-        help="Override a config field in every cell. " + _SET_FIELDS),
+    overrides: list[str] = set_option("Override a config field in every cell."),
     overwrite: bool = typer.Option(False, "--overwrite", help="Recompute the requested cells even if finished."),
-    engine: str = typer.Option("local", "--engine", help="Where the runs are computed: local (this machine's "
+    engine: str = engine_option(help="Where the runs are computed: local (this machine's "
                                                          "cores) or dask (a Dask cluster; the [cluster] extra)."),
-    scheduler: str = typer.Option(None, "--scheduler", help="With --engine dask: the scheduler's address, "
+    scheduler: str = scheduler_option(help="With --engine dask: the scheduler's address, "
                                                             "e.g. tcp://host:8786 [default: start a LocalCluster]."),
-    no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
+    no_progress: bool = no_progress_option(),
 ) -> None:
     """Run the Chapter 5 grid (cases x units x versions) into a resumable result store."""
     _fast_kernel_start()
@@ -133,10 +143,10 @@ def calibrate(
     study: str = typer.Option(..., "--study", help="Study file (Optuna journal; created, or resumed)."),
     trials: int = typer.Option(0, "--trials", help="Trials to add to the study (each scores one point)."),
     case: str = typer.Option(None, "--case", help="New study: cases, 1,2 (one trailer) or 3 (two trailers) [1,2]."),
-    units: str = typer.Option(None, "--units", help="New study: units per dimension [2-10]."),
+    units: str = units_option(None, help="New study: units per dimension [2-10]."),
     versions: str = typer.Option(None, "--versions", help="New study: versions [1-6]."),
     runs: int = typer.Option(None, "--runs", help="New study: screening runs per cell [4]."),
-    seed: int = typer.Option(None, "--seed", help="New study: screening seed [10000]."),
+    seed: int = seed_option(None, help="New study: screening seed [10000]."),
     target: str = typer.Option(None, "--target", help="New study: a CSV of target rates in the thesis layout "
                                                       "[the thesis's Tables 5.2-5.4]."),
     fix: list[str] = typer.Option(None, "--fix", help="New study: hold a search parameter at a value, "
@@ -146,13 +156,13 @@ def calibrate(
     rescore_runs: int = typer.Option(30, "--rescore-runs", help="Runs per cell when re-scoring."),
     rescore_seed: int = typer.Option(20_000, "--rescore-seed", help="Seed when re-scoring (not the screen's, not 0)."),
     report_out: str = typer.Option(None, "--report", help="Write the study's report (markdown) to this file."),
-    threads: int = typer.Option(None, "--threads", help="Worker threads, or with --engine dask and no "
+    threads: int = threads_option(help="Worker threads, or with --engine dask and no "
                                                         "--scheduler the LocalCluster's workers [default: all cores]."),
-    engine: str = typer.Option("local", "--engine", help="Where each trial's runs are computed: local or dask "
+    engine: str = engine_option(help="Where each trial's runs are computed: local or dask "
                                                          "(a Dask cluster; the [cluster] extra)."),
-    scheduler: str = typer.Option(None, "--scheduler", help="With --engine dask: the scheduler's address "
+    scheduler: str = scheduler_option(help="With --engine dask: the scheduler's address "
                                                             "[default: start a LocalCluster]."),
-    no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
+    no_progress: bool = no_progress_option(),
 ) -> None:
     """Search the parameters and readings the thesis leaves open, jointly, against its tables (Optuna TPE)."""
     _fast_kernel_start()

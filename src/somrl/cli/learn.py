@@ -7,14 +7,25 @@ import json
 import typer
 
 from somrl.cli.app import app
-from somrl.cli.options import _SET_FIELDS, _config, _task
+from somrl.cli.options import (
+    _config,
+    _task,
+    json_option,
+    no_progress_option,
+    seed_option,
+    set_option,
+    task_option,
+    threads_option,
+    units_option,
+    version_option,
+)
 from somrl.cli.output import _fast_kernel_start, _progress, _tidy
 from somrl.files import check_writable
 
 
 @app.command(short_help="List the tasks and their parameters.")
 def tasks(
-    as_json: bool = typer.Option(False, "--json", help="Print the tasks as one JSON object."),
+    as_json: bool = json_option(help="Print the tasks as one JSON object."),
 ) -> None:
     """List the tasks (the simulations of thesis §5.1 and the robot of §5.2) with their parameters."""
     from somrl.tasks import TASKS
@@ -72,18 +83,17 @@ def tasks(
 
 @app.command(short_help="Train a learner: many runs, in parallel.")
 def train(
-    task: str = typer.Option("small-angles", "--task", help="Task name (see `somrl tasks`)."),
-    version: int = typer.Option(6, "--version", "-v", help="Learning-system version 1-6 (Table 5.1)."),
-    units: int = typer.Option(6, "--units", "-u", help="Units per input dimension (>= 2)."),
+    task: str = task_option("small-angles", help="Task name (see `somrl tasks`)."),
+    version: int = version_option(6, help="Learning-system version 1-6 (Table 5.1)."),
+    units: int = units_option(6, help="Units per input dimension (>= 2)."),
     trials: int = typer.Option(None, "--trials", help="Trials per run [default: the task's, 500 or 1000]."),
     runs: int = typer.Option(20, "--runs", help="Independent runs."),
-    seed: int = typer.Option(0, "--seed", help="Seed of the batch (run i uses SeedSequence(seed) child i)."),
-    threads: int = typer.Option(None, "--threads", help="Worker threads [default: all cores]."),
-    overrides: list[str] = typer.Option(None, "--set", metavar="FIELD=VALUE",
-        help="Override a config field: --set half_life=40. " + _SET_FIELDS),
-    as_json: bool = typer.Option(False, "--json", help="Print one JSON object instead of a table."),
+    seed: int = seed_option(0, help="Seed of the batch (run i uses SeedSequence(seed) child i)."),
+    threads: int = threads_option(help="Worker threads [default: all cores]."),
+    overrides: list[str] = set_option("Override a config field: --set half_life=40."),
+    as_json: bool = json_option(help="Print one JSON object instead of a table."),
     save: str = typer.Option(None, "--save", help="Write the first run's trained system to this .npz file."),
-    no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
+    no_progress: bool = no_progress_option(),
 ) -> None:
     """Train the learning system on a task: many independent runs, compiled and in parallel."""
     _fast_kernel_start()
@@ -146,10 +156,10 @@ def train(
 @app.command(short_help="Run a saved system without learning.")
 def evaluate(
     file: str = typer.Argument(..., help="A system saved by `somrl train --save`."),
-    task: str = typer.Option(None, "--task", help="Task name [default: the task it was trained on]."),
+    task: str = task_option(None, help="Task name [default: the task it was trained on]."),
     trials: int = typer.Option(100, "--trials", help="Trials to run."),
-    seed: int = typer.Option(0, "--seed", help="Seed of the start draws."),
-    as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+    seed: int = seed_option(0, help="Seed of the start draws."),
+    as_json: bool = json_option(help="Print one JSON object."),
 ) -> None:
     """Run a saved system on a task without learning and report its success rate."""
     _fast_kernel_start()

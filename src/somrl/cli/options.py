@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 
+import typer
+
 from somrl.files import check_writable
 
 
@@ -135,3 +137,46 @@ def _start_options(distance, goal_angle, hitch_angles) -> dict:
         except ValueError:
             raise ValueError(f"hitch-angles: expected degrees separated by commas, got {hitch_angles!r}") from None
     return opts
+
+
+# ---- the options every command shares, declared once: the same flags (with -v and -u alike) and the
+# same meaning everywhere; a command may word its help for what the option does there.
+
+def task_option(default: str | None = "small-angles", help: str = "Task name (see `somrl tasks`).") -> typer.models.OptionInfo:
+    return typer.Option(default, "--task", help=help)
+
+
+def version_option(default=6, help: str = "Learning-system version 1-6 (Table 5.1).") -> typer.models.OptionInfo:
+    return typer.Option(default, "--version", "-v", help=help)
+
+
+def units_option(default=6, help: str = "Units per input dimension (>= 2).") -> typer.models.OptionInfo:
+    return typer.Option(default, "--units", "-u", help=help)
+
+
+def seed_option(default: int | None = 0, help: str = "Seed (run i uses SeedSequence(seed) child i).") -> typer.models.OptionInfo:
+    return typer.Option(default, "--seed", help=help)
+
+
+def threads_option(help: str = "Worker threads [default: all cores].") -> typer.models.OptionInfo:
+    return typer.Option(None, "--threads", help=help)
+
+
+def engine_option(help: str = "local or dask (the [cluster] extra).") -> typer.models.OptionInfo:
+    return typer.Option("local", "--engine", help=help)
+
+
+def scheduler_option(help: str = "With --engine dask: the scheduler's address.") -> typer.models.OptionInfo:
+    return typer.Option(None, "--scheduler", help=help)
+
+
+def set_option(help: str = "Override a config field: --set half_life=40.") -> typer.models.OptionInfo:
+    return typer.Option(None, "--set", metavar="FIELD=VALUE", help=help + " " + _SET_FIELDS)
+
+
+def json_option(help: str = "Print one JSON object.") -> typer.models.OptionInfo:
+    return typer.Option(False, "--json", help=help)
+
+
+def no_progress_option() -> typer.models.OptionInfo:
+    return typer.Option(False, "--no-progress", help="Hide the progress bar.")

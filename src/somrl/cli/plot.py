@@ -7,7 +7,18 @@ import json
 import typer
 
 from somrl.cli.app import plot_app
-from somrl.cli.options import _SET_FIELDS, _check_figure_path, _config, _start_options, _store_cells, _task
+from somrl.cli.options import (
+    _check_figure_path,
+    _config,
+    _start_options,
+    _store_cells,
+    _task,
+    seed_option,
+    set_option,
+    task_option,
+    units_option,
+    version_option,
+)
 from somrl.cli.output import _fast_kernel_start
 from somrl.files import check_writable
 
@@ -38,23 +49,22 @@ def _trained_agent(system: str | None, task: str, version: int, units: int, tria
 _SYSTEM = typer.Option(None, "--system", help="A system saved by `somrl train --save` [default: train one now].")
 
 
-_TASK = typer.Option(None, "--task", help="Task [default: the system's, or small-angles].")
+_TASK = task_option(None, help="Task [default: the system's, or small-angles].")
 
 
-_VERSION = typer.Option(6, "--version", "-v", help="Version to train when no --system is given.")
+_VERSION = version_option(6, help="Version to train when no --system is given.")
 
 
-_UNITS = typer.Option(6, "--units", "-u", help="Units per input to train when no --system is given.")
+_UNITS = units_option(6, help="Units per input to train when no --system is given.")
 
 
 _TRIALS = typer.Option(None, "--trials", help="Training trials [default: the task's].")
 
 
-_SEED = typer.Option(0, "--seed", help="Training seed.")
+_SEED = seed_option(0, help="Training seed.")
 
 
-_SET = typer.Option(None, "--set", metavar="FIELD=VALUE",
-    help="Override a config field for training. " + _SET_FIELDS)
+_SET = set_option("Override a config field for training.")
 
 
 _TRIAL_SEED = typer.Option(0, "--trial-seed", help="Seed of the plotted trial's start.")
@@ -111,15 +121,14 @@ def plot_animate(
 @plot_app.command("partitions", short_help="A system's regions and their actions.")
 def plot_partitions(
     out: str = typer.Option(..., "--out", help="Output file (.png, .svg or .pdf)."),
-    task: str = typer.Option("small-angles", "--task", help="Task name."),
-    version: int = typer.Option(6, "--version", "-v", help="Version 1-6."),
-    units: int = typer.Option(6, "--units", "-u", help="Units per input."),
+    task: str = task_option("small-angles", help="Task name."),
+    version: int = version_option(6, help="Version 1-6."),
+    units: int = units_option(6, help="Units per input."),
     after: str = typer.Option("0,50,500", "--after", help="Snapshots after these trial counts."),
-    seed: int = typer.Option(0, "--seed", help="Seed of the run (run 0 of this seed)."),
+    seed: int = seed_option(0, help="Seed of the run (run 0 of this seed)."),
     slice_at: float = typer.Option(None, "--slice",
                                    help="Two trailers: the hitch-2 angle of the slice (degrees) [0]."),
-    overrides: list[str] = typer.Option(None, "--set", metavar="FIELD=VALUE",
-        help="Override a config field. " + _SET_FIELDS),
+    overrides: list[str] = set_option("Override a config field."),
 ) -> None:
     """The partition of the input space after chosen trials, coloured by the learned action."""
     from somrl.plots.partitions import panel_points, partition_figure
@@ -138,7 +147,7 @@ def plot_partitions(
 def plot_curves(
     source: str = typer.Argument(..., help="A result store (`somrl reproduce`) or a JSON file (`somrl train --json`)."),
     case: int = typer.Option(None, "--case", help="With a store: case 1, 2 or 3."),
-    units: int = typer.Option(None, "--units", help="With a store: units per input."),
+    units: int = units_option(None, help="With a store: units per input."),
     out: str = typer.Option(..., "--out", help="Output file (.png, .svg or .pdf)."),
 ) -> None:
     """Learning curves with 95 % bootstrap bands: a store's six-panel page, or one `train` result."""
@@ -195,8 +204,8 @@ def plot_sizes(
 def plot_run(
     store_dir: str = typer.Argument(..., help="A result store written by `somrl reproduce`."),
     case: int = typer.Option(..., "--case", help="Case 1, 2 or 3."),
-    units: int = typer.Option(..., "--units", help="Units per input."),
-    version: int = typer.Option(..., "--version", "-v", help="Version 1-6."),
+    units: int = units_option(..., help="Units per input."),
+    version: int = version_option(..., help="Version 1-6."),
     run: int = typer.Option(0, "--run", help="Which run of the cell to draw."),
     block: int = typer.Option(10, "--block", help="Trials per block."),
     out: str = typer.Option(..., "--out", help="Output file (.png, .svg or .pdf)."),

@@ -7,20 +7,34 @@ import json
 import typer
 
 from somrl.cli.app import app
-from somrl.cli.options import _SET_FIELDS, _assignments, _config, _noise, _task
+from somrl.cli.options import (
+    _assignments,
+    _config,
+    _noise,
+    _task,
+    engine_option,
+    json_option,
+    no_progress_option,
+    scheduler_option,
+    seed_option,
+    set_option,
+    task_option,
+    threads_option,
+    units_option,
+    version_option,
+)
 from somrl.cli.output import _fast_kernel_start, _tidy, _with_store
 
 
 @app.command(short_help="The robot build's bytes and work (Table 6.1).")
 def memory(
-    version: int = typer.Option(6, "--version", help="Learning-system version, 1-6."),
-    units: int = typer.Option(8, "--units", help="Units per input dimension."),
-    task: str = typer.Option("small-angles", "--task", help="Task name (sets the number of inputs)."),
+    version: int = version_option(6, help="Learning-system version, 1-6."),
+    units: int = units_option(8, help="Units per input dimension."),
+    task: str = task_option("small-angles", help="Task name (sets the number of inputs)."),
     reserved: int = typer.Option(None, "--reserved", help="Bytes of the 32 KB set aside for code, run-time "
                                                           "and stack [16384]."),
-    overrides: list[str] = typer.Option(None, "--set", metavar="FIELD=VALUE",
-        help="Override a field of the robot build (integer, 16-bit words, every 5th state logged). " + _SET_FIELDS),
-    as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+    overrides: list[str] = set_option("Override a field of the robot build (integer, 16-bit words, every 5th state logged)."),
+    as_json: bool = json_option(help="Print one JSON object."),
 ) -> None:
     """The robot build's memory (bytes, from its arrays) and work (operations) for one version (Table 6.1)."""
     from somrl.learner.memory import CODE_AND_STACK, HANDYBOARD_RAM, footprint
@@ -54,12 +68,11 @@ def memory(
 @app.command("export-c", short_help="Write the 16-bit learner as C99.")
 def export_c_command(
     out: str = typer.Argument(..., help="Folder for somrl_learner.h and somrl_learner.c (created)."),
-    version: int = typer.Option(6, "--version", help="Learning-system version 1-6 (3 and 4 only with "
+    version: int = version_option(6, help="Learning-system version 1-6 (3 and 4 only with "
                                                      "--any-version)."),
-    units: int = typer.Option(8, "--units", help="Units per input dimension."),
-    task: str = typer.Option("small-angles", "--task", help="Task name (sets the inputs and their bounds)."),
-    overrides: list[str] = typer.Option(None, "--set", metavar="FIELD=VALUE",
-        help="Override a field of the robot build (integer, 16-bit words, every 5th state logged). " + _SET_FIELDS),
+    units: int = units_option(8, help="Units per input dimension."),
+    task: str = task_option("small-angles", help="Task name (sets the inputs and their bounds)."),
+    overrides: list[str] = set_option("Override a field of the robot build (integer, 16-bit words, every 5th state logged)."),
     no_memory_check: bool = typer.Option(False, "--no-memory-check",
                                          help="Export even what would not fit the Handyboard's 32 KB."),
     any_version: bool = typer.Option(False, "--any-version",
@@ -106,26 +119,25 @@ def _robot_arguments(version, units: int, overrides, fmt: str, runs: int, trials
 
 @app.command("robot-experiment", short_help="§5.2's robot experiment, emulated.")
 def robot_experiment_command(
-    version: list[int] = typer.Option(None, "--version", "-v", help=_ROBOT_VERSIONS_HELP),
+    version: list[int] = version_option(None, help=_ROBOT_VERSIONS_HELP),
     runs: int = typer.Option(3, "--runs", help="Runs per version on the robot (the thesis: 3)."),
     trials: int = typer.Option(None, "--trials", help="Trials per run on the robot [150]."),
-    units: int = typer.Option(8, "--units", help="Units per input dimension (the thesis: 8)."),
-    seed: int = typer.Option(0, "--seed", help="Seed (run i uses child i)."),
+    units: int = units_option(8, help="Units per input dimension (the thesis: 8)."),
+    seed: int = seed_option(0, help="Seed (run i uses child i)."),
     noise: list[str] = typer.Option(None, "--noise", metavar="SOURCE=VALUE",
         help="Set a noise source's magnitude (repeatable); SOURCE is one of: jitter, nonlinearity, quantisation, "
              "steering_slop, steering_delay, wheel_slip, positioning, hitch_dropout."),
     no_noise: bool = typer.Option(False, "--no-noise", help="Start from no noise instead of the robot's defaults."),
     sim_runs: int = typer.Option(100, "--sim-runs", help="Simulated runs drawn behind each version (the thesis: 100)."),
     sim_trials: int = typer.Option(500, "--sim-trials", help="Trials of each simulated run (the thesis: 500)."),
-    overrides: list[str] = typer.Option(None, "--set", metavar="FIELD=VALUE",
-        help="Override a field of the robot build (integer, 16-bit words, every 5th state logged). " + _SET_FIELDS),
+    overrides: list[str] = set_option("Override a field of the robot build (integer, 16-bit words, every 5th state logged)."),
     out: str = typer.Option("robot-experiment", "--out", help="Output folder (created; re-running resumes)."),
     fmt: str = typer.Option("png", "--format", help="Figure format: png, svg or pdf."),
-    threads: int = typer.Option(None, "--threads", help="Worker threads [default: all cores]."),
-    engine: str = typer.Option("local", "--engine", help="local or dask (the [cluster] extra)."),
-    scheduler: str = typer.Option(None, "--scheduler", help="With --engine dask: the scheduler's address."),
-    no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
-    as_json: bool = typer.Option(False, "--json", help="Print the summary as one JSON object."),
+    threads: int = threads_option(help="Worker threads [default: all cores]."),
+    engine: str = engine_option(help="local or dask (the [cluster] extra)."),
+    scheduler: str = scheduler_option(help="With --engine dask: the scheduler's address."),
+    no_progress: bool = no_progress_option(),
+    as_json: bool = json_option(help="Print the summary as one JSON object."),
     no_memory_check: bool = typer.Option(False, "--no-memory-check",
                                          help="Run even what would not fit the Handyboard's 32 KB."),
     any_version: bool = typer.Option(False, "--any-version",
@@ -161,23 +173,22 @@ def robot_experiment_command(
 
 @app.command("robot-sensitivity", short_help="Success against each robot noise source.")
 def robot_sensitivity_command(
-    version: list[int] = typer.Option(None, "--version", "-v", help=_ROBOT_VERSIONS_HELP),
+    version: list[int] = version_option(None, help=_ROBOT_VERSIONS_HELP),
     source: list[str] = typer.Option(None, "--source", help="A noise source (repeatable) [default: all eight]."),
     levels: str = typer.Option("0,1,2,4,8", "--levels", help="Magnitudes as multiples of each source's reference "
                                                             "(its robot default; one 8-bit A/D count for the "
                                                             "quantisation), comma-separated."),
     runs: int = typer.Option(50, "--runs", help="Runs per point."),
     trials: int = typer.Option(500, "--trials", help="Trials per run (the ultimate rate is over the last 50)."),
-    units: int = typer.Option(8, "--units", help="Units per input dimension."),
-    seed: int = typer.Option(0, "--seed", help="Seed of every point (run i uses child i)."),
-    overrides: list[str] = typer.Option(None, "--set", metavar="FIELD=VALUE",
-        help="Override a field of the robot build. " + _SET_FIELDS),
+    units: int = units_option(8, help="Units per input dimension."),
+    seed: int = seed_option(0, help="Seed of every point (run i uses child i)."),
+    overrides: list[str] = set_option("Override a field of the robot build."),
     out: str = typer.Option("robot-sensitivity", "--out", help="Output folder (created; re-running resumes)."),
     fmt: str = typer.Option("png", "--format", help="Figure format: png, svg or pdf."),
-    threads: int = typer.Option(None, "--threads", help="Worker threads [default: all cores]."),
-    engine: str = typer.Option("local", "--engine", help="local or dask (the [cluster] extra)."),
-    scheduler: str = typer.Option(None, "--scheduler", help="With --engine dask: the scheduler's address."),
-    no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
+    threads: int = threads_option(help="Worker threads [default: all cores]."),
+    engine: str = engine_option(help="local or dask (the [cluster] extra)."),
+    scheduler: str = scheduler_option(help="With --engine dask: the scheduler's address."),
+    no_progress: bool = no_progress_option(),
     no_memory_check: bool = typer.Option(False, "--no-memory-check",
                                          help="Run even what would not fit the Handyboard's 32 KB."),
     any_version: bool = typer.Option(False, "--any-version",
