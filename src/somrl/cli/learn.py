@@ -124,15 +124,8 @@ def train(
         save_system(save, config, t.input_bounds, result.first_system, task=t.name, seed=seed, run=0)
     usr = result.ultimate_success_rate()
     if as_json:
-        typer.echo(json.dumps(_tidy({
-            "task": t.name, "version": config.version, "units": config.units, "runs": result.runs,
-            "trials": result.trials, "seed": seed, "ultimate_success_rate": usr,
-            "success_rate_by_block": [{"first": a, "last": b, "percent": r} for a, b, r in result.block_rates()],
-            "success_rate_by_trial": result.success_rate_by_trial().tolist(),
-            "success_by_run": ["".join("1" if b else "0" for b in row) for row in result.success],
-            "lengths_by_run": result.lengths.tolist(),
-            "mean_trial_length": float(result.lengths.mean()), "wall_seconds": wall,
-        }) | {"config": config.to_dict()}))  # the config exactly, so that it rebuilds the same learner
+        data = result.to_json(wall_seconds=wall)
+        typer.echo(json.dumps(_tidy(data) | {"config": data["config"]}))  # the config exactly: it rebuilds the learner
         return
     from rich.console import Console
     from rich.table import Table

@@ -158,12 +158,11 @@ def plot_curves(
     _check_figure_path(out)
     src = Path(source)
     if src.is_file():
+        from somrl.runner.batch import BatchResult
+
         try:
             data = json.loads(src.read_text())
-            rows = data["success_by_run"]
-            import numpy as np
-
-            success = np.array([[c == "1" for c in r] for r in rows], dtype=bool)
+            success = BatchResult.success_from_json(data)
             title = (f"{data['task']}, version {data['version']}, {data['units']} units/input: "
                      f"mean of {success.shape[0]} runs, 95 % bootstrap band")
         except (ValueError, KeyError, TypeError):

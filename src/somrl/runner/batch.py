@@ -134,6 +134,31 @@ class BatchResult:
             out.append((start + 1, stop, float(100.0 * self.success[:, start:stop].mean())))
         return out
 
+    def to_json(self, **extra) -> dict:
+        """The batch as plain data, ``somrl train --json``'s schema: the summary (ultimate rate, 50-trial
+        blocks, per-trial rate) and every run's outcomes (success as a string of 0/1 per run, trial
+        lengths), with the config exactly (it rebuilds the same learner). ``extra`` fields go first."""
+        return {**extra, "task": self.task, "version": self.config.version, "units": self.config.units,
+                "runs": self.runs, "trials": self.trials, "seed": self.seed,
+                "ultimate_success_rate": self.ultimate_success_rate(),
+                "success_rate_by_block": [{"first": a, "last": b, "percent": r} for a, b, r in self.block_rates()],
+                "success_rate_by_trial": self.success_rate_by_trial().tolist(),
+                "success_by_run": ["".join("1" if b else "0" for b in row) for row in self.success],
+                "lengths_by_run": self.lengths.tolist(), "mean_trial_length": float(self.lengths.mean()),
+                "config": self.config.to_dict()}
+
+    @staticmethod
+    def success_from_json(data: dict) -> np.ndarray:
+        """``success[run, trial]`` from :meth:`to_json`'s data; ``ValueError`` if it is not that."""
+        try:
+            rows = data["success_by_run"]
+            success = np.array([[c == "1" for c in r] for r in rows], dtype=bool)
+        except (KeyError, TypeError):
+            raise ValueError("not the JSON of a batch (somrl train --json)") from None
+        if success.ndim != 2 or success.size == 0:
+            raise ValueError("not the JSON of a batch (somrl train --json)")
+        return success
+
 
 def task_arguments(task: Task, p: KernelParams) -> tuple:
     """The task as ``run_task`` takes it after the generators, for a system ``p``: the input
