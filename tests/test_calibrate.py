@@ -23,6 +23,13 @@ def test_tiny_calibration_end_to_end(tmp_path, capsys):
     assert best.startswith("best: trial")
     config = json.loads(best.split("config ", 1)[1].split("; task", 1)[0])
     LearnerConfig(version=6, units=4, **config)  # the best point is a valid configuration
+    # ... and it is the point of the trial with the lowest MAD, its number and MAD printed with it
+    st, _ = open_study(study)
+    number = int(best.split("best: trial ", 1)[1].split(",", 1)[0])
+    done = [t for t in st.trials if t.state.name == "COMPLETE"]
+    assert len(done) == 2 and st.trials[number].value == min(t.value for t in done)
+    assert f"MAD {st.trials[number].value:.2f};" in best
+    assert config == point_from_params(st.trials[number].params).config
     # resume: two more trials, one re-scored finalist, and the report
     assert main(["calibrate", "--study", str(study), "--trials", "1", "--rescore", "1", "--rescore-runs", "2",
                  "--report", str(report), "--no-progress"]) == 0
@@ -164,6 +171,7 @@ def test_train_runs_the_integer_build(capsys):
     assert out["config"]["arithmetic"] == "integer" and out["config"]["input_resolution"] == 4
 
 
+@pytest.mark.slow
 def test_kill_9_during_a_trial_loses_only_that_trial(tmp_path):
     """A real `somrl calibrate` process killed mid-trial (SIGKILL): the journal still loads, the
     finished trials are kept, and the next run scores the interrupted point first."""

@@ -102,8 +102,12 @@ def test_exhaustive_ceiling_at_2_units_is_the_best_of_every_policy_on_its_confir
     assert confirm[chosen] == confirm.max()
     fresh = ps.score(c.policy[None, :], draw_starts(SMALL, search.fresh, 3, 9))[0]
     assert fresh == c.successes  # the reported score is on the fresh starts
-    lo, hi = c.interval
-    assert lo <= c.percent <= hi
+    # the percent and its exact 95 % interval, computed here with scipy from the same counts
+    from scipy.stats import binomtest
+
+    assert 0 < c.successes < c.starts and c.percent == pytest.approx(100 * c.successes / c.starts)
+    ci = binomtest(c.successes, c.starts).proportion_ci(0.95, method="exact")
+    assert c.interval == pytest.approx((100 * ci.low, 100 * ci.high), abs=1e-9)
     # the same search with another number of threads: the same answer, bitwise
     again = find_ceiling(SMALL, 2, search, seed=3, threads=1)
     np.testing.assert_array_equal(again.policy, c.policy)
@@ -208,6 +212,7 @@ def test_ceiling_cli_bad_input_is_one_line_exit_2(args, message, capsys):
     assert message in err and err.count("\n") == 1
 
 
+@pytest.mark.slow
 def test_ceiling_on_a_dask_cluster_equals_the_local_one():
     pytest.importorskip("distributed")
     from somrl.runner.engines import DaskEngine, LocalEngine

@@ -4,8 +4,11 @@ import json
 import subprocess
 import sys
 
+import gymnasium as gym
+import numpy as np
 import pytest
 
+import somrl
 from somrl.cli import main
 
 
@@ -51,12 +54,32 @@ def test_train_json_and_save_then_evaluate(tmp_path, capsys):
         assert key in out
     assert (out["task"], out["version"], out["units"], out["runs"], out["trials"], out["seed"]) == \
         ("small-angles", 2, 5, 3, 60, 4)
-    assert len(out["success_rate_by_trial"]) == 60
-    assert 0 <= out["ultimate_success_rate"] <= 100
+    # the numbers are those of the batch itself, run again here from the printed configuration, and the
+    # rates are computed from its successes by their definitions (last 50 trials of each run; per trial)
+    from somrl.learner import Agent, LearnerConfig, run_agent
+    from somrl.learner.config import configure
+    from somrl.runner import run_batch, run_seeds
+    from somrl.tasks import TASKS
+
+    assert out["config"] == configure(TASKS["small-angles"], 2, 5).to_dict()
+    again = run_batch("small-angles", LearnerConfig.from_dict(out["config"]), runs=3, trials=60, seed=4, threads=1)
+    assert out["success_by_run"] == ["".join("1" if b else "0" for b in row) for row in again.success]
+    assert out["lengths_by_run"] == again.lengths.tolist()
+    success = np.array([[c == "1" for c in row] for row in out["success_by_run"]])
+    assert 0 < success.sum() < success.size  # both outcomes, so that the rates below can be told apart
+    assert out["ultimate_success_rate"] == pytest.approx(100 * success[:, -50:].mean())
+    np.testing.assert_allclose(out["success_rate_by_trial"], 100 * success.mean(axis=0))
     assert path.exists()
     assert main(["evaluate", str(path), "--trials", "20", "--seed", "1", "--json"]) == 0
     ev = json.loads(capsys.readouterr().out)
-    assert ev["task"] == "small-angles" and ev["trials"] == 20 and 0 <= ev["success_rate"] <= 100
+    assert ev["task"] == "small-angles" and ev["trials"] == 20
+    # the saved system (run 0's), replayed without learning step by step through the environment on
+    # the start positions of run 0 of seed 1
+    agent = Agent.load(path)
+    agent.learning = False
+    replay = run_agent(agent, gym.make(somrl.ENV_ID, task="small-angles"), 20, seed=run_seeds(1, 0)[1])
+    assert ev["success_rate"] == pytest.approx(100 * replay.success.mean())
+    assert ev["mean_trial_length"] == pytest.approx(replay.lengths.mean())
     assert main(["evaluate", str(path), "--task", "two-trailers"]) == 2
     assert "task" in capsys.readouterr().err
 

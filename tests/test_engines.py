@@ -1,7 +1,9 @@
 """The engines: one local pool over every job's runs, and a Dask cluster (2-worker LocalCluster)."""
 
+import importlib.util
 import os
 import signal
+import sys
 import time
 
 import numpy as np
@@ -15,7 +17,9 @@ from somrl.runner.engines import DaskEngine, Job, LocalEngine, make_engine
 from somrl.runner.grid import grid_requests, run_grid
 from somrl.store import ResultStore
 
-distributed = pytest.importorskip("distributed")
+# only the Dask cases need dask.distributed (the [cluster] extra); the local engine's run without it
+needs_dask = pytest.mark.skipif(importlib.util.find_spec("distributed") is None,
+                                reason="dask.distributed is not installed (pip install 'somrl[cluster]')")
 
 
 def _jobs():
@@ -57,6 +61,8 @@ def test_run_many_is_the_local_engine():
         np.testing.assert_array_equal(r.success, _alone(job).success)
 
 
+@pytest.mark.slow
+@needs_dask
 def test_dask_engine_on_a_local_cluster_equals_the_local_engine_bitwise():
     jobs = _jobs()
     local = LocalEngine(threads=2).run(jobs)
@@ -70,6 +76,8 @@ def test_dask_engine_on_a_local_cluster_equals_the_local_engine_bitwise():
         np.testing.assert_array_equal(a.lengths, b.lengths)
 
 
+@pytest.mark.slow
+@needs_dask
 def test_dask_engine_recomputes_the_runs_of_a_lost_worker():
     """Kill one worker process in the middle: Dask starts another and reruns its chunks; every
     job still arrives whole and equal to the local result."""
@@ -90,6 +98,8 @@ def test_dask_engine_recomputes_the_runs_of_a_lost_worker():
     np.testing.assert_array_equal(remote[0].lengths, local[0].lengths)
 
 
+@pytest.mark.slow
+@needs_dask
 def test_reproduce_on_dask_writes_the_same_store_as_local(tmp_path):
     args = ["--case", "1,3", "--units", "2,3", "--versions", "1,4", "--runs", "2", "--trials", "12", "--no-progress"]
     assert main(["reproduce", "--out", str(tmp_path / "local"), *args]) == 0
@@ -103,6 +113,8 @@ def test_reproduce_on_dask_writes_the_same_store_as_local(tmp_path):
         assert b[k].meta["compute_seconds"] > 0
 
 
+@pytest.mark.slow
+@needs_dask
 def test_run_grid_on_dask_resumes_like_local(tmp_path):
     requests = grid_requests([1], [2, 3], [1, 3], runs=2, seed=0, trials=10)
     store = ResultStore(tmp_path / "s")
@@ -112,6 +124,8 @@ def test_run_grid_on_dask_resumes_like_local(tmp_path):
     assert sorted(reused) == sorted(r.key for r in requests[:2]) and len(computed) == 2
 
 
+@pytest.mark.slow
+@needs_dask
 def test_unreachable_scheduler_is_one_line_exit_2_and_writes_nothing(tmp_path, capsys):
     out = tmp_path / "s"
     t0 = time.perf_counter()
@@ -119,7 +133,8 @@ def test_unreachable_scheduler_is_one_line_exit_2_and_writes_nothing(tmp_path, c
                  "--engine", "dask", "--scheduler", "tcp://127.0.0.1:9", "--no-progress"])
     assert code == 2 and time.perf_counter() - t0 < 30
     err = capsys.readouterr().err.strip()
-    assert err.startswith("somrl: error: scheduler: cannot reach tcp://127.0.0.1:9") and "\n" not in err
+    assert err.startswith("somrl: error: scheduler: cannot reach a Dask scheduler at tcp://127.0.0.1:9") \
+        and "\n" not in err
     assert not out.exists()
 
 
@@ -135,13 +150,27 @@ def test_engine_options_bad_input(tmp_path, capsys, args, message):
     assert not (tmp_path / "s").exists() and not (tmp_path / "st").exists()
 
 
+def test_without_distributed_the_dask_engine_names_the_extra_to_install(monkeypatch):
+    monkeypatch.setitem(sys.modules, "distributed", None)  # as if the [cluster] extra were not installed
+    with pytest.raises(ValueError, match=r"engine: 'dask' needs dask.distributed; install the cluster extra"), \
+            DaskEngine(workers=1):
+        pass
+
+
 def test_make_engine():
-    assert isinstance(make_engine("local", threads=2), LocalEngine)
-    assert isinstance(make_engine("dask", scheduler="tcp://127.0.0.1:9"), DaskEngine)
+    local = make_engine("local", threads=2)
+    assert isinstance(local, LocalEngine) and local.threads == 2
+    remote = make_engine("dask", scheduler="tcp://127.0.0.1:9")
+    assert isinstance(remote, DaskEngine) and (remote.scheduler, remote.workers) == ("tcp://127.0.0.1:9", None)
+    assert make_engine("dask", threads=3).workers == 3  # the workers of the LocalCluster it starts
+    with pytest.raises(ValueError, match="scheduler: only with --engine dask"):
+        make_engine("local", scheduler="tcp://127.0.0.1:9")
     with pytest.raises(ValueError, match="threads"):
         make_engine("local", threads=0)
 
 
+@pytest.mark.slow
+@needs_dask
 def test_calibrate_on_dask_scores_trials_as_local(tmp_path, capsys):
     """A tiny study's trials, scored on a 2-worker LocalCluster, get the local scores exactly."""
     from somrl.calibrate.study import open_study

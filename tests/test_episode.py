@@ -25,13 +25,29 @@ BEFORE = {
 
 
 # the configurations and tasks those digests were computed with: the calibrated defaults of the time
-# (one-trailer point and two-trailer set) on the tasks before somrl.tasks.TASK_READINGS
-PREVIOUS_ONE = {"saturation": 9225, "output_init": 176, "half_life": 271, "som_width_start": 6.0,
-                "som_width_trials": 49, "sign_zero": "negative"}
-PREVIOUS_TWO = {"arithmetic": "integer", "input_resolution": 3.6860272152435787, "word_size": 16,
-                "overflow": "saturate", "base_eligibility": 285, "saturation": 369, "output_init": 230, "half_life": 57,
-                "fire_on": "entry", "som_width_start": 4.0, "som_width_trials": 47, "som_update": "joint",
-                "sign_zero": "negative"}
+# (one-trailer point and two-trailer set) on the tasks before somrl.tasks.TASK_READINGS. Every field of
+# LearnerConfig but version and units is given, so that a recalibration of today's defaults leaves the
+# digests alone (test_the_pinned_configurations_name_every_field keeps the list whole).
+PINNED = {"arithmetic": "float", "input_resolution": 1.4, "word_size": 32, "overflow": "saturate",
+          "base_eligibility": 1000, "saturation": 16058, "half_life": 212, "decay": "half-life",
+          "fire_on": "every-step", "output_init": 375, "sign_zero": "positive", "som_width_start": 6.0,
+          "som_width_trials": 163, "som_width_shape": "linear", "som_init": "random", "som_update": "joint",
+          "coop_width": 2, "coop_trials": 250, "schedule": "staircase", "log_length": 1000, "log_every": 1}
+PREVIOUS_ONE = PINNED | {"saturation": 9225, "output_init": 176, "half_life": 271, "som_width_start": 6.0,
+                         "som_width_trials": 49, "sign_zero": "negative"}
+PREVIOUS_TWO = PINNED | {"arithmetic": "integer", "input_resolution": 3.6860272152435787, "word_size": 16,
+                         "overflow": "saturate", "base_eligibility": 285, "saturation": 369, "output_init": 230,
+                         "half_life": 57, "fire_on": "entry", "som_width_start": 4.0, "som_width_trials": 47,
+                         "som_update": "joint", "sign_zero": "negative"}
+
+
+def test_the_pinned_configurations_name_every_field():
+    import dataclasses
+
+    fields = {f.name for f in dataclasses.fields(LearnerConfig)} - {"version", "units"}
+    for pinned in (PREVIOUS_ONE, PREVIOUS_TWO):
+        assert set(pinned) == fields, (f"pin every LearnerConfig field (a new one with the value that keeps "
+                                       f"BEFORE): {sorted(fields ^ set(pinned))}")
 
 
 @pytest.mark.parametrize("name,version", sorted(BEFORE))

@@ -41,6 +41,7 @@ def test_explicit_start_and_formats(tmp_path):
         trajectory_figure(trial, tmp_path / "t.jpg")
 
 
+@pytest.mark.slow
 def test_cli_trajectory_and_animation(tmp_path, capsys):
     from PIL import Image
 
@@ -183,7 +184,18 @@ def test_partition_panels_cover_the_input_bounds(task, version):
     snaps = run_snapshots(t, cfg, [0, 20])
     agent = Agent.from_system(cfg, t.input_bounds, snaps[-1][1])
     units = agent.units_of(pts)
-    assert units.min() >= 0 and units.max() < 4 ** t.n_inputs
+    # every point's unit is the winner by the definition (eq 4.1-4.2), computed here from the weights:
+    # the nearest unit in Manhattan distance for a direct map, the nearest unit of each input's map
+    # (first input most significant) for the fixed and indexed partitions; ties to the lowest label
+    in_w = agent.system.in_w
+    if cfg.partition == "direct":
+        expected = np.abs(pts[:, None, :] - in_w[None, :, :]).sum(axis=2).argmin(axis=1)
+    else:
+        expected = np.zeros(len(pts), dtype=np.int64)
+        for k in range(t.n_inputs):
+            expected = expected * 4 + np.abs(pts[:, k:k + 1] - in_w[k][None, :]).argmin(axis=1)
+    np.testing.assert_array_equal(units, expected)
+    assert len(np.unique(units)) > 4  # the panel meets many regions, not one
     if version in (1, 5):  # rectangles: the first input's coordinate depends on the column alone and
         lab = units.reshape(50, 50)  # the goal angle's on the row alone (rows: goal, columns: first input)
         first = lab // 4 ** (t.n_inputs - 1)

@@ -1,6 +1,7 @@
 """Sign policies of the 2-unit fixed partition (somrl probe)."""
 
 import json
+from collections import Counter
 
 import numpy as np
 
@@ -20,8 +21,23 @@ def test_sign_policies_of_one_trailer():
 
 
 def test_settled_policies_count_every_run():
-    counts = settled_policies("small-angles", LearnerConfig(version=1, units=2), runs=3, seed=0)
-    assert sum(counts.values()) == 3 and all(0 <= k < 16 for k in counts)
+    """Each run's settled policy, read here from the actions of its trained system (run_snapshots after
+    the run's 500 trials) at the centre of each of the 4 regions, region u steering right <=> bit u."""
+    from somrl.learner import Agent
+    from somrl.runner import run_snapshots
+    from somrl.tasks import TASKS
+
+    task, cfg = TASKS["small-angles"], LearnerConfig(version=1, units=2)
+    counts = settled_policies(task, cfg, runs=3, seed=0)
+    lo, hi = task.input_bounds[:, 0], task.input_bounds[:, 1]
+    centres = [lo + (np.array([j, k]) + 0.5) * (hi - lo) / 2 for j in (0, 1) for k in (0, 1)]  # label 2j + k
+    expected = Counter()
+    for run in range(3):
+        (_, system), = run_snapshots(task, cfg, [task.trials], seed=0, run=run)
+        agent = Agent.from_system(cfg, task.input_bounds, system)
+        agent.learning = False
+        expected[sum(agent.act(x) << u for u, x in enumerate(centres))] += 1
+    assert counts == expected and sum(counts.values()) == 3
 
 
 def test_probe_command(capsys):

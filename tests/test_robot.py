@@ -87,8 +87,17 @@ def test_the_sensitivity_computes_level_0_once_and_scales_each_default(tmp_path)
     np.testing.assert_allclose(s.magnitudes["wheel_slip"], [0, 0.1, 0.4])
     assert s.rates["jitter"][6][0] == s.rates["wheel_slip"][6][0]  # the same noiseless batch
     assert s.rates["jitter"][6].shape == (3,) and s.intervals["jitter"][6].shape == (3, 2)
-    lo, hi = s.intervals["wheel_slip"][6].T
-    assert np.all(lo <= s.rates["wheel_slip"][6]) and np.all(s.rates["wheel_slip"][6] <= hi)
+    # each level's rate and interval, from a batch run here on the robot task with that wheel slip alone
+    from somrl.report import bootstrap_ci
+    from somrl.runner import run_batch
+    from somrl.tasks import robot
+
+    for i, slip in enumerate((0.0, 0.1, 0.4)):
+        r = run_batch(robot(NO_NOISE.replace(wheel_slip=slip)), robot_config(6), runs=3, trials=20, seed=1)
+        per_run = 100 * r.success[:, -50:].mean(axis=1)
+        assert s.rates["wheel_slip"][6][i] == pytest.approx(per_run.mean())
+        np.testing.assert_allclose(s.intervals["wheel_slip"][6][i], bootstrap_ci(per_run))
+    assert len(set(s.rates["wheel_slip"][6])) == 3  # levels that a mix-up would swap
     paths = s.write(tmp_path)
     assert [p.name for p in paths] == ["sensitivity-jitter.png", "sensitivity-wheel_slip.png", "sensitivity.csv"]
     assert len(paths[-1].read_text().splitlines()) == 1 + 2 * 3

@@ -45,10 +45,13 @@ def test_result_summaries():
     cfg = LearnerConfig(version=2, units=6)
     r = run_batch("small-angles", cfg, runs=3, trials=120, seed=0)
     assert r.success.shape == (3, 120) and r.lengths.min() > 0
+    assert 0 < r.success.sum() < r.success.size  # both outcomes: the rates below can be told apart
     blocks = r.block_rates(50)
     assert [(a, b) for a, b, _ in blocks] == [(1, 50), (51, 100), (101, 120)]
+    for a, b, percent in blocks:
+        assert percent == pytest.approx(100 * r.success[:, a - 1:b].mean())
     assert r.ultimate_success_rate() == pytest.approx(100 * r.success[:, -50:].mean())
-    assert r.success_rate_by_trial().shape == (120,)
+    np.testing.assert_allclose(r.success_rate_by_trial(), 100 * r.success.mean(axis=0))
 
 
 def test_evaluate_without_learning_leaves_the_system_unchanged():

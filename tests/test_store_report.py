@@ -7,7 +7,6 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -89,12 +88,21 @@ def test_request_round_trip_and_key_stability():
     assert req.key.startswith("small-angles-hougen-v6-u08-") and len(req.key.rsplit("-", 1)[1]) == 12
     # pinned: the key of this cell in the stores computed on 2026-12-14, rebuilt from the task and the
     # configuration of the time; fields added since (the config's log_every, the task's noise sources,
-    # start_from and the other task readings) must leave it alone at their defaults
+    # start_from and the other task readings) must leave it alone at their defaults. Every config field
+    # is given (not taken from today's defaults), so that a recalibration leaves this key alone.
+    import dataclasses
+
     from somrl.learner import LearnerConfig
     from somrl.tasks.tasks import literal_task
 
-    then = LearnerConfig(version=6, units=8, saturation=9225, output_init=176, half_life=271, som_width_start=6.0,
-                         som_width_trials=49, sign_zero="negative")
+    then_fields = {"arithmetic": "float", "input_resolution": 1.4, "word_size": 32, "overflow": "saturate",
+                   "base_eligibility": 1000, "saturation": 9225, "half_life": 271, "decay": "half-life",
+                   "fire_on": "every-step", "output_init": 176, "sign_zero": "negative", "som_width_start": 6.0,
+                   "som_width_trials": 49, "som_width_shape": "linear", "som_init": "random",
+                   "som_update": "joint", "coop_width": 2, "coop_trials": 250, "schedule": "staircase",
+                   "log_length": 1000, "log_every": 1}
+    assert set(then_fields) == {f.name for f in dataclasses.fields(LearnerConfig)} - {"version", "units"}
+    then = LearnerConfig(version=6, units=8, **then_fields)
     old = CellRequest(literal_task("small-angles").to_dict(), then.to_dict(), 100, 500, 0)
     assert old.key == "small-angles-hougen-v6-u08-d5264f49095e"
     assert req.key == CellRequest(req.task, dict(req.config), 100, req.trials, 0).key
@@ -159,10 +167,16 @@ def test_kill_9_leaves_no_cell_that_reads_as_finished_but_is_not(tmp_path):
     store = ResultStore(out)
     finished = {c.request.key for c in store.cells()}
     assert 3 <= len(finished) < 108
-    for c in store.cells():  # every cell that reads as finished is complete
-        assert c.success.shape == (3, 300) and c.lengths.min() > 0
     requests = grid_requests([1, 2], range(2, 11), range(1, 7), 3, 0, 300)
     assert {r.key for r in requests} >= finished
+    # every cell that reads as finished is complete: bitwise the cell computed afresh from its request
+    fresh = ResultStore(tmp_path / "fresh")
+    run_grid(fresh, [r for r in requests if r.key in finished], threads=2)
+    again = {c.request.key: c for c in fresh.cells()}
+    for c in store.cells():
+        assert c.success.shape == (3, 300)
+        np.testing.assert_array_equal(c.success, again[c.request.key].success)
+        np.testing.assert_array_equal(c.lengths, again[c.request.key].lengths)
     unfinished = [r for r in requests if r.key not in finished]
     computed, reused = run_grid(store, unfinished[:2] + [r for r in requests if r.key in finished], threads=1)
     assert set(reused) == finished and len(computed) == 2
@@ -172,20 +186,35 @@ def test_report_layout_matches_the_thesis_csv(tmp_path):
     store = ResultStore(tmp_path / "s")
     run_grid(store, grid_requests([1, 3], [2, 3], range(1, 7), 2, 0, 10), threads=2)
     assert main(["report", str(tmp_path / "s"), "--out", str(tmp_path / "r")]) == 0
-    thesis_csv = Path(__file__).resolve().parents[2] / "shared" / "thesis" / "ultimate-success-rates.csv"
-    shipped = thesis_values()
-    if thesis_csv.exists():
-        assert thesis_values(thesis_csv) == shipped
+    # each value: the cell's ultimate success rate, by its definition (the mean success over the last
+    # 50 trials of every run, here all 10), in percent with two decimals
+    rates = {(c.request.case, c.request.units, c.request.version): 100 * c.success[:, -50:].mean()
+             for c in store.cells()}
+    assert len(rates) == 24 and len(set(rates.values())) > 1  # values that a mix-up of cells would change
     for table, case in (("5.2", 1), ("5.4", 3)):
         rows = list(csv.reader((tmp_path / "r" / f"table-{table}.csv").open()))
         assert rows[0] == ["case", "units_per_dim", "v1", "v2", "v3", "v4", "v5", "v6"]
         assert [r[:2] for r in rows[1:]] == [[str(case), "2"], [str(case), "3"]]
-        assert all(0 <= float(x) <= 100 for r in rows[1:] for x in r[2:])
+        for r in rows[1:]:
+            assert r[2:] == [f"{rates[case, int(r[1]), v]:.2f}" for v in range(1, 7)]
     assert not (tmp_path / "r" / "table-5.3.csv").exists()  # case 2 was not run
     md = (tmp_path / "r" / "report.md").read_text()
     assert "Table 5.2" in md and "MAD over 12 cells" in md and "Table 5.3" not in md
     pages = sorted((tmp_path / "r" / "curves").glob("*.png"))
     assert [p.name for p in pages] == ["case1-u02.png", "case1-u03.png", "case3-u02.png", "case3-u03.png"]
+
+
+def test_the_shipped_thesis_table_holds_the_values_of_the_thesis():
+    """Tables 5.2-5.4, cases 1-3 at 2-10 units and versions 1-6; spot values typed from the text."""
+    shipped = thesis_values()
+    assert sorted(shipped) == [(c, u, v) for c in (1, 2, 3) for u in range(2, 11) for v in range(1, 7)]
+    rows = {(1, 2): [4.24, 2.34, 47.08, 45.40, 3.24, 2.94],  # Table 5.2, first row
+            (1, 10): [92.82, 98.70, 73.80, 86.26, 91.38, 96.32],  # its last row, misaligned in the text
+            (2, 8): [62.44, 62.36, 32.44, 34.16, 60.24, 86.24],  # Table 5.3
+            (3, 2): [10.32, 10.32, 25.70, 28.46, 12.74, 25.84],  # Table 5.4, first and last rows
+            (3, 10): [42.40, 60.12, 34.72, 35.74, 64.28, 75.62]}
+    for (case, units), values in rows.items():
+        assert [shipped[case, units, v] for v in range(1, 7)] == values
 
 
 def test_mad_and_bootstrap_on_hand_made_data():
@@ -224,6 +253,7 @@ def test_parse_int_set():
         parse_int_set("3-1", "case", 1, 3)
 
 
+@pytest.mark.slow
 def test_small_grid_end_to_end(tmp_path, capsys):
     """The whole pipeline on a small grid: all cases, all versions, 2 sizes, 2 runs, full-length runs."""
     out = tmp_path / "grid"
@@ -232,8 +262,11 @@ def test_small_grid_end_to_end(tmp_path, capsys):
     assert main(["reproduce", "--out", str(out), "--runs", "2", "--units", "2,3", "--no-progress"]) == 0
     assert "0 cells computed, 36 reused" in capsys.readouterr().out
     assert main(["report", str(out)]) == 0
-    for table in ("5.2", "5.3", "5.4"):
-        assert (out / f"table-{table}.csv").exists()
+    rates = {(c.request.case, c.request.units, c.request.version): 100 * c.success[:, -50:].mean()
+             for c in ResultStore(out, create=False).cells()}
+    for table, case in (("5.2", 1), ("5.3", 2), ("5.4", 3)):  # every cell's ultimate rate, in its place
+        rows = list(csv.reader((out / f"table-{table}.csv").open()))
+        assert rows[1:] == [[str(case), str(u)] + [f"{rates[case, u, v]:.2f}" for v in range(1, 7)] for u in (2, 3)]
     (path,) = (out / "cells").glob("two-trailers-hougen-v6-u03-*.json")
     meta = json.loads(path.read_text())
     assert meta["request"]["trials"] == 1000 and meta["request"]["runs"] == 2
