@@ -14,6 +14,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from somrl.learner.config import (ARITHMETICS, FIRE_ONS, OVERFLOWS, SCHEDULES, SIGN_ZERO, SOM_INITS, SOM_UPDATES,
+                                  WIDTH_SHAPES, WORD_SIZES)
+
 __all__ = ["SPACE_VERSION", "SCOPES", "Point", "suggest", "point_from_params", "BASELINES"]
 
 SPACE_VERSION = "somrl-space-4"
@@ -78,22 +81,22 @@ def suggest(trial, scope: str = "one-trailer") -> Point:
     """
     if scope not in SCOPES:
         raise ValueError(f"scope: must be one of {', '.join(SCOPES)}, got {scope!r}")
-    arithmetic = trial.suggest_categorical("arithmetic", ["float", "integer"])
+    arithmetic = trial.suggest_categorical("arithmetic", list(ARITHMETICS))
     resolution = trial.suggest_float("input_resolution", 0.5, 64.0, log=True)
-    word_size = trial.suggest_categorical("word_size", [16, 32])
-    overflow = trial.suggest_categorical("overflow", ["saturate", "wrap"])
+    word_size = trial.suggest_categorical("word_size", list(WORD_SIZES))
+    overflow = trial.suggest_categorical("overflow", list(OVERFLOWS))
     base = trial.suggest_int("base_eligibility", 1, 1024, log=True)
     sat_ratio = trial.suggest_float("saturation_ratio", 1.0, 64.0, log=True)
     init_ratio = trial.suggest_float("output_init_ratio", 1e-3, 100.0, log=True)
     half_life = trial.suggest_int("half_life", 5, 1000, log=True)
-    fire_on = trial.suggest_categorical("fire_on", ["every-step", "entry"])
-    sign_zero = trial.suggest_categorical("sign_zero", ["negative", "zero", "positive"])
-    schedule = trial.suggest_categorical("schedule", ["staircase", "smooth"])
-    som_init = trial.suggest_categorical("som_init", ["random", "grid"])
+    fire_on = trial.suggest_categorical("fire_on", list(FIRE_ONS))
+    sign_zero = trial.suggest_categorical("sign_zero", list(SIGN_ZERO))
+    schedule = trial.suggest_categorical("schedule", list(SCHEDULES))
+    som_init = trial.suggest_categorical("som_init", list(SOM_INITS))
     width = trial.suggest_categorical("som_width_start", list(WIDTHS))
     width_trials = trial.suggest_int("som_width_trials", 2, 500, log=True)
-    shape = trial.suggest_categorical("som_width_shape", ["linear", "exponential"])
-    som_update = trial.suggest_categorical("som_update", ["joint", "alpha-first", "gamma-first"])
+    shape = trial.suggest_categorical("som_width_shape", list(WIDTH_SHAPES))
+    som_update = trial.suggest_categorical("som_update", list(SOM_UPDATES))
     success_test = trial.suggest_categorical("success_test", ["bumper", "point"])
     reading = trial.suggest_categorical("task_reading", list(TASK_READINGS[scope]))
     start_angle = None

@@ -23,6 +23,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from somrl.learner.config import DIRECT, FIXED, LearnerConfig
+from somrl.codes import SIGN_NEGATIVE, SIGN_POSITIVE, SOM_ALPHA_FIRST, SOM_JOINT
 from somrl.learner.memory import memory_check, robot_version_check
 
 __all__ = ["export_c", "C_VERSIONS"]
@@ -77,6 +78,8 @@ def export_c(directory: str | Path, config: LearnerConfig, bounds, check_memory:
         "IN_ROWS": int(p.n_units if p.partition == DIRECT else d), "IN_COLS": int(d if p.partition == DIRECT else p.eta),
         "COOPERATIVE": int(p.cooperative), "BASE": int(p.base), "SATURATION": int(p.saturation),
         "HALF_LIFE": p.half_life, "FIRE_ON_ENTRY": int(p.fire_on_entry), "SIGN_ZERO": p.sign_zero,
+        "SIGN_NEGATIVE": SIGN_NEGATIVE, "SIGN_POSITIVE": SIGN_POSITIVE, "SOM_JOINT": SOM_JOINT,
+        "SOM_ALPHA_FIRST": SOM_ALPHA_FIRST,
         "SOM_UPDATE": p.som_update, "WORD_LO": p.word_lo, "WORD_HI": p.word_hi, "WRAP": int(p.wrap),
         "COOP_RADIUS": _coop_radius(p), "COOP_TRIALS": p.coop_trials, "LOG_LENGTH": p.log_length,
         "LOG_EVERY": p.log_every, "OUTPUT_INIT": int(p.output_init), "N_RADII": len(radii),
@@ -321,9 +324,9 @@ int somrl_act(const int16_t x[SOMRL_D])  /* one step: classify (eq 4.1-4.2), log
 static int32_t som_step(int32_t diff, int32_t T, int32_t t_final)  /* eq 4.6-4.8 in integers */
 {
     if (t_final <= 2) return diff / T;
-#if SOMRL_SOM_UPDATE == 0
+#if SOMRL_SOM_UPDATE == SOMRL_SOM_JOINT
     return (2 * diff) / (T * t_final);
-#elif SOMRL_SOM_UPDATE == 1
+#elif SOMRL_SOM_UPDATE == SOMRL_SOM_ALPHA_FIRST
     return (2 * (diff / T)) / t_final;
 #else
     return (2 * (diff / t_final)) / T;
@@ -366,8 +369,8 @@ void somrl_end_trial(int success)
         int32_t e = decay(somrl_elig[u], t_final - last_t[u]);
         int32_t stepw = (e / (1 + (T - 1) / 10)) * f;
         int32_t w = somrl_out_w[u];
-        if (w > 0 || (w == 0 && SOMRL_SIGN_ZERO == 2)) somrl_out_w[u] = narrow(w + stepw);
-        else if (w < 0 || SOMRL_SIGN_ZERO == 0) somrl_out_w[u] = narrow(w - stepw);
+        if (w > 0 || (w == 0 && SOMRL_SIGN_ZERO == SOMRL_SIGN_POSITIVE)) somrl_out_w[u] = narrow(w + stepw);
+        else if (w < 0 || SOMRL_SIGN_ZERO == SOMRL_SIGN_NEGATIVE) somrl_out_w[u] = narrow(w - stepw);
         somrl_elig[u] = 0;
     }
 #if SOMRL_COOPERATIVE  /* eq 4.10 with beta = 1 / (2 + (T-1) div 10), synchronous, edge-clipped */

@@ -30,8 +30,9 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
-from typing import ClassVar, Literal, NamedTuple
+from typing import ClassVar, Literal, NamedTuple, get_args
 
+from somrl.codes import SIGN_ZERO_CODES, SOM_UPDATE_CODES
 from somrl.fields import check_fields
 from somrl.thesis import DIRECT, FIXED, INDEXED, PARTITIONS, RESPONSES  # Table 5.1, written once
 
@@ -57,7 +58,7 @@ class KernelParams(NamedTuple):
     exact_decay: bool
     fire_on_entry: bool
     output_init: float | int
-    sign_zero: int  # 0: sign(0) = -1, 1: sign(0) = 0, 2: sign(0) = +1
+    sign_zero: int  # somrl.codes.SIGN_ZERO_CODES
     som_update: int
     word_lo: int
     word_hi: int
@@ -98,10 +99,22 @@ BUILDS: dict[str, dict] = {"simulation": {}, "robot": ROBOT_SET}
 """What a build sets on top of a task's calibrated configuration (:func:`configure`):
 ``"simulation"`` nothing; ``"robot"`` :data:`ROBOT_SET`, the Handyboard build of §5.2."""
 
-ARITHMETICS = ("float", "integer")
+# The readings' choices, written once: the field annotations, the validation below and the
+# calibration space (somrl.calibrate.space) all take them from here.
+Arithmetic = Literal["float", "integer"]
+Overflow = Literal["saturate", "wrap"]
+Decay = Literal["half-life", "exact"]
+FireOn = Literal["every-step", "entry"]
+SignZero = Literal["negative", "zero", "positive"]
+WidthShape = Literal["linear", "exponential"]
+SomInit = Literal["random", "grid"]
+SomUpdate = Literal["joint", "alpha-first", "gamma-first"]
+Schedule = Literal["staircase", "smooth"]
+ARITHMETICS, OVERFLOWS, DECAYS, FIRE_ONS = get_args(Arithmetic), get_args(Overflow), get_args(Decay), get_args(FireOn)
+SIGN_ZERO, WIDTH_SHAPES, SOM_INITS = get_args(SignZero), get_args(WidthShape), get_args(SomInit)
+SOM_UPDATES, SCHEDULES = get_args(SomUpdate), get_args(Schedule)
 WORD_SIZES = (16, 32)
-SOM_UPDATES = ("joint", "alpha-first", "gamma-first")
-SIGN_ZERO = ("negative", "zero", "positive")
+assert set(SIGN_ZERO) == set(SIGN_ZERO_CODES) and set(SOM_UPDATES) == set(SOM_UPDATE_CODES)
 
 
 def checked_overrides(fields: dict | None) -> dict:
@@ -262,25 +275,25 @@ class LearnerConfig:
 
     version: int = 6
     units: int = 6
-    arithmetic: Literal["float", "integer"] = "float"
+    arithmetic: Arithmetic = "float"
     input_resolution: float = 1.4
     word_size: int = 32
-    overflow: Literal["saturate", "wrap"] = "saturate"
+    overflow: Overflow = "saturate"
     base_eligibility: float = 1000
     saturation: float = 16058
     half_life: int = 212
-    decay: Literal["half-life", "exact"] = "half-life"
-    fire_on: Literal["every-step", "entry"] = "every-step"
+    decay: Decay = "half-life"
+    fire_on: FireOn = "every-step"
     output_init: float = 375
-    sign_zero: Literal["negative", "zero", "positive"] = "positive"
+    sign_zero: SignZero = "positive"
     som_width_start: float | None = 6.0
     som_width_trials: int = 163
-    som_width_shape: Literal["linear", "exponential"] = "linear"
-    som_init: Literal["random", "grid"] = "random"
-    som_update: Literal["joint", "alpha-first", "gamma-first"] = "joint"
+    som_width_shape: WidthShape = "linear"
+    som_init: SomInit = "random"
+    som_update: SomUpdate = "joint"
     coop_width: int = 2
     coop_trials: int = 250
-    schedule: Literal["smooth", "staircase"] = "staircase"
+    schedule: Schedule = "staircase"
     log_length: int = 1000
     log_every: int = 1
 
@@ -291,7 +304,7 @@ class LearnerConfig:
         _choice("arithmetic", self.arithmetic, ARITHMETICS)
         _pos("input_resolution", self.input_resolution, "a finite number > 0 (input units per degree)")
         _choice("word_size", self.word_size, WORD_SIZES)
-        _choice("overflow", self.overflow, ("saturate", "wrap"))
+        _choice("overflow", self.overflow, OVERFLOWS)
         _pos("base_eligibility", self.base_eligibility)
         _pos("saturation", self.saturation)
         if self.saturation < self.base_eligibility:
@@ -299,8 +312,8 @@ class LearnerConfig:
                 f"saturation: must be >= base_eligibility ({self.base_eligibility}), got {self.saturation!r}"
             )
         _int("half_life", self.half_life, 1, "an integer >= 1 (steps)")
-        _choice("decay", self.decay, ("half-life", "exact"))
-        _choice("fire_on", self.fire_on, ("every-step", "entry"))
+        _choice("decay", self.decay, DECAYS)
+        _choice("fire_on", self.fire_on, FIRE_ONS)
         _pos("output_init", self.output_init)
         _choice("sign_zero", self.sign_zero, SIGN_ZERO)
         if self.som_width_start is not None:
@@ -308,12 +321,12 @@ class LearnerConfig:
                     or not math.isfinite(self.som_width_start) or self.som_width_start < 0:
                 raise ValueError(f"som_width_start: must be a finite number >= 0 or None, got {self.som_width_start!r}")
         _int("som_width_trials", self.som_width_trials, 1, "an integer >= 1 (trials)")
-        _choice("som_width_shape", self.som_width_shape, ("linear", "exponential"))
-        _choice("som_init", self.som_init, ("random", "grid"))
+        _choice("som_width_shape", self.som_width_shape, WIDTH_SHAPES)
+        _choice("som_init", self.som_init, SOM_INITS)
         _choice("som_update", self.som_update, SOM_UPDATES)
         _int("coop_width", self.coop_width, 0, "an integer >= 0")
         _int("coop_trials", self.coop_trials, 0, "an integer >= 0 (trials)")
-        _choice("schedule", self.schedule, ("smooth", "staircase"))
+        _choice("schedule", self.schedule, SCHEDULES)
         _int("log_length", self.log_length, 1, "an integer >= 1 (states)")
         _int("log_every", self.log_every, 1, "an integer >= 1 (steps)")
         if self.integer:
@@ -366,21 +379,8 @@ class LearnerConfig:
     def from_dict(cls, data: dict) -> LearnerConfig:
         return cls(**check_fields(cls, data, "config"))
 
-    # ---- the engines' protocol (somrl.peers.base.PeerConfig): one batch, then its runs
-    def prepare(self, task):
-        """The kernel parameters and task arguments of a batch on ``task``."""
-        from somrl.runner.batch import task_arguments
-
-        p = self.kernel_params(task.n_inputs)
-        return p, task_arguments(task, p)
-
-    def run_one(self, prepared, seed: int, run: int, trials: int, success_row, length_row) -> None:
-        """Run ``run`` of a batch (:func:`somrl.runner.batch.run_one`)."""
-        from somrl.runner.batch import run_one
-
-        p, targs = prepared
-        run_one(p, targs, seed, run, trials, success_row, length_row)
-
+    # ---- what the engines ask of a method besides its data (somrl.peers.base.PeerConfig); they run
+    # its batches through somrl.runner.protocol, which runs this configuration with the batch runner
     def cost(self, task, trials: int) -> float:
         """A relative cost of one run, to start the longest first (measured: a direct map's step
         costs about 1 + (its units)/100 times a fixed or indexed one's; 8 units on two trailers:
@@ -412,8 +412,8 @@ class LearnerConfig:
             exact_decay=self.decay == "exact",
             fire_on_entry=self.fire_on == "entry",
             output_init=num(self.output_init),
-            sign_zero=SIGN_ZERO.index(self.sign_zero),
-            som_update=SOM_UPDATES.index(self.som_update),
+            sign_zero=SIGN_ZERO_CODES[self.sign_zero],
+            som_update=SOM_UPDATE_CODES[self.som_update],
             word_lo=word_lo,
             word_hi=word_hi,
             wrap=self.overflow == "wrap",

@@ -11,6 +11,7 @@ import numpy as np
 from numba import njit
 
 from somrl.arithmetic import halve, narrow_word, scale_frac, schedule_divisor, tdiv
+from somrl.codes import SIGN_NEGATIVE, SIGN_POSITIVE
 from somrl.lattice import neighbourhood
 
 __all__ = ["decay", "fired_trace", "learn_responses", "cooperate"]
@@ -65,9 +66,10 @@ def learn_responses(out_w: np.ndarray, elig: np.ndarray, last_t: np.ndarray, fir
     10...", §4.1.3; integer division for integer systems). Each unit's trace is first decayed to
     the end of the trial (eq 6.2-6.3). Units that did not fire have e = 0 and are unchanged.
 
-    sign(0) (``LearnerConfig.sign_zero``): ``sign_zero`` 0: sign(0) = -1 (a zero weight acts
-    "left", §4.1.3, and learns as a negative one); 1: the literal sign(0) = 0, so a weight that is
-    exactly 0 stays 0 (only eq 4.10 can move it); 2: sign(0) = +1. The new weight is stored with ``narrow_word`` (integer words:
+    sign(0) (``LearnerConfig.sign_zero``, codes in :mod:`somrl.codes`): ``SIGN_NEGATIVE``: sign(0) = -1
+    (a zero weight acts "left", §4.1.3, and learns as a negative one); ``SIGN_ZERO``: the literal
+    sign(0) = 0, so a weight that is exactly 0 stays 0 (only eq 4.10 can move it); ``SIGN_POSITIVE``:
+    sign(0) = +1. The new weight is stored with ``narrow_word`` (integer words:
     clamped to [word_lo, word_hi], or wrapped with ``wrap``). Resets the traces for the next trial.
     """
     f = 1 if success else -1
@@ -76,9 +78,9 @@ def learn_responses(out_w: np.ndarray, elig: np.ndarray, last_t: np.ndarray, fir
         e = decay(elig[u], t_final - last_t[u], half_life, exact)
         step = tdiv(e, schedule_divisor(T, 1, staircase, e)) * f
         w = out_w[u]
-        if w > 0 or (w == 0 and sign_zero == 2):
+        if w > 0 or (w == 0 and sign_zero == SIGN_POSITIVE):
             out_w[u] = narrow_word(w + step, word_lo, word_hi, wrap)
-        elif w < 0 or sign_zero == 0:
+        elif w < 0 or sign_zero == SIGN_NEGATIVE:
             out_w[u] = narrow_word(w - step, word_lo, word_hi, wrap)  # -(|w| + step), without negating a word
         elig[u] = 0
         last_t[u] = -1

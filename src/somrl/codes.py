@@ -1,0 +1,23 @@
+"""The integer codes by which the compiled kernels and the C export take the configuration's readings.
+
+The names (``LearnerConfig.sign_zero``, ``LearnerConfig.som_update``) are what users write; each
+maps to one code here, by name, never by its position in a tuple. No numba: the configuration
+imports this module.
+"""
+
+from __future__ import annotations
+
+__all__ = ["SIGN_NEGATIVE", "SIGN_ZERO", "SIGN_POSITIVE", "SIGN_ZERO_CODES",
+           "SOM_JOINT", "SOM_ALPHA_FIRST", "SOM_GAMMA_FIRST", "SOM_UPDATE_CODES"]
+
+SIGN_NEGATIVE, SIGN_ZERO, SIGN_POSITIVE = 0, 1, 2
+"""sign(0) in eq 4.3 (``LearnerConfig.sign_zero``): -1, the literal 0, or +1."""
+
+SIGN_ZERO_CODES: dict[str, int] = {"negative": SIGN_NEGATIVE, "zero": SIGN_ZERO, "positive": SIGN_POSITIVE}
+
+SOM_JOINT, SOM_ALPHA_FIRST, SOM_GAMMA_FIRST = 0, 1, 2
+"""The integer forms of eq 4.6's step alpha(T) gamma(t_final) (x - v) (``LearnerConfig.som_update``):
+``2(x - v) div (T t_final)``, ``2((x - v) div T) div t_final`` and ``2((x - v) div t_final) div T``."""
+
+SOM_UPDATE_CODES: dict[str, int] = {"joint": SOM_JOINT, "alpha-first": SOM_ALPHA_FIRST,
+                                    "gamma-first": SOM_GAMMA_FIRST}
