@@ -4,10 +4,14 @@ Three partitionings share one weight array ``in_w`` (2-D; float64, or integer wo
 system's input units for ``arithmetic="integer"``, see :mod:`somrl.arithmetic`):
 
 * fixed (§4.1.1): ``in_w`` is (d, eta): unit j of dimension i sits at the centre of the j-th
-  of eta equal intervals of the input's bounds. On a uniform grid the Manhattan winner
-  (eq 4.1) of the eta**d product units is the per-dimension nearest centre, and the lowest
-  label among ties is the lowest index in each dimension, so classification costs O(d eta)
-  (Table 6.1 treats versions 1-2 this way too).
+  of eta equal intervals of the input's bounds (:func:`fixed_centres`). On a uniform grid the
+  Manhattan winner (eq 4.1) of the eta**d product units is the per-dimension nearest centre,
+  and the lowest label among ties is the lowest index in each dimension:
+  :func:`fixed_region`, the one implementation of these regions (BOXES's and ASE/ACE's boxes
+  are the same function, :mod:`somrl.peers`). It computes each input's interval arithmetically
+  and confirms it by its neighbours' distances, so it costs O(d), not the O(d eta) of the
+  per-dimension scan (which Table 6.1 counts for versions 1-2), and returns bit for bit what
+  that scan returns.
 * direct (§4.2.1): ``in_w`` is (eta**d, d): one d-dimensional SOM; the winner is the unit of
   least Manhattan distance over all units, ties to the lowest label. It is found without
   scanning every unit: the units are kept sorted by the sum of their weights (the *key*), and
@@ -28,7 +32,7 @@ from somrl.arithmetic import key_slack, quantize_inputs, tdiv, uniform_value, wi
 from somrl.lattice import neighbourhood, radius_of_width
 from somrl.thesis import DIRECT, FIXED, INDEXED  # noqa: F401  (the partition ids, written once)
 
-__all__ = ["init_input_weights", "index_units", "nearest_unit", "nearest_unit_certified", "cert_length", "uncertify", "CERT_K", "classify", "classify_many", "som_width", "som_step", "learn_partition",
+__all__ = ["init_input_weights", "fixed_centres", "fixed_region", "index_units", "nearest_unit", "nearest_unit_certified", "cert_length", "uncertify", "CERT_K", "classify", "classify_many", "som_width", "som_step", "learn_partition",
            "SOM_JOINT", "SOM_ALPHA_FIRST", "SOM_GAMMA_FIRST"]
 
 
@@ -49,16 +53,14 @@ def init_input_weights(rng, partition: int, eta: int, lo: np.ndarray, hi: np.nda
     unit, component by component, in label order. ``lo``, ``hi`` are in the system's units."""
     d = lo.shape[0]
     if partition == FIXED or (grid and partition == INDEXED):
-        for i in range(d):
-            for j in range(eta):
-                in_w[i, j] = lo[i] + tdiv((2 * j + 1) * (hi[i] - lo[i]), 2 * eta)
+        fixed_centres(lo, hi, eta, in_w)
     elif grid:  # direct map on the grid of region centres
         for u in range(in_w.shape[0]):
             rest = u
             for i in range(d - 1, -1, -1):
                 c = rest % eta
                 rest //= eta
-                in_w[u, i] = lo[i] + tdiv((2 * c + 1) * (hi[i] - lo[i]), 2 * eta)
+                in_w[u, i] = _centre(lo[i], hi[i], c, eta)
     elif partition == DIRECT:
         for u in range(in_w.shape[0]):
             for i in range(d):
@@ -67,6 +69,130 @@ def init_input_weights(rng, partition: int, eta: int, lo: np.ndarray, hi: np.nda
         for i in range(d):
             for j in range(eta):
                 in_w[i, j] = uniform_value(rng.random(), lo[i], hi[i])
+
+
+@njit(cache=True, inline="always")
+def _centre(lo, hi, j: int, eta: int):
+    """The centre of the j-th of ``eta`` equal intervals of [lo, hi]: ``lo + (2j + 1)(hi - lo) / (2 eta)``,
+    the division truncated toward zero for integers (``tdiv``)."""
+    return lo + tdiv((2 * j + 1) * (hi - lo), 2 * eta)
+
+
+@njit(cache=True)
+def fixed_centres(lo: np.ndarray, hi: np.ndarray, eta: int, out: np.ndarray) -> None:
+    """The fixed partition's weights (§4.1.1) into ``out`` (d, eta): ``out[i, j]`` is the centre of
+    the j-th of ``eta`` equal intervals of input i's bounds ``[lo[i], hi[i]]`` (in the system's
+    units; integer systems truncate the division). Non-decreasing along each row, as
+    :func:`fixed_region` needs."""
+    for i in range(lo.shape[0]):
+        for j in range(eta):
+            out[i, j] = _centre(lo[i], hi[i], j, eta)
+
+
+@njit(cache=True, inline="always")
+def _nearest_from(c: np.ndarray, i: int, x, g: int) -> int:
+    """The lowest j of least ``|c[i, j] - x|`` along row i of ``c`` (non-decreasing), found by a
+    walk from ``g``; the result is the same from any ``g``.
+
+    The distances are computed as the scan of the definition computes them. Along a
+    non-decreasing row they fall and then rise (rounding is monotone), so the answer is the first
+    index of the least: step down while the lower neighbour is not farther (this ends at or below
+    the answer), then up while the upper one is not farther, keeping the first of the least. Only
+    equal distances (centres nearer each other than the rounding of ``x``, or repeated integer
+    centres) make the walk long. A NaN distance compares as equal to all: the scan's 0."""
+    last = c.shape[1] - 1
+    j = g
+    dj = abs(c[i, j] - x)
+    while j > 0:
+        dl = abs(c[i, j - 1] - x)
+        if dl > dj:
+            break
+        j -= 1
+        dj = dl
+    best = j
+    while j < last:
+        dn = abs(c[i, j + 1] - x)
+        if dn > dj:
+            break
+        j += 1
+        if dn < dj:
+            best = j
+        dj = dn
+    return best
+
+
+@njit(cache=True, inline="always")
+def _fixed_interval(c: np.ndarray, i: int, x) -> int:
+    """Input i's interval for :func:`fixed_region`: the nearest of the centres ``c[i]``, ties to
+    the lower, by arithmetic, confirmed.
+
+    Equal intervals put the centres at equal steps from ``c[i, 0]`` (up to the truncation of
+    integer centres), so the nearest is the step count ``g = round((x - c[i, 0]) / step)``,
+    clipped to the row (a NaN gives 0). ``g`` is the answer when it is strictly nearer than both
+    its neighbours: the distances along the row fall and then rise (see :func:`_nearest_from`), so
+    every other centre is then farther. Otherwise (a point on a boundary, within rounding of one,
+    or a run of equal distances) the walk from ``g`` decides, ties included."""
+    last = c.shape[1] - 1
+    c0 = c[i, 0]
+    g = 0
+    span = float(c[i, last]) - float(c0)
+    if span > 0.0:
+        t = (float(x) - float(c0)) / span * last + 0.5
+        if not t >= 0.0:  # below the first centre's half step, or NaN
+            t = 0.0
+        g = int(min(t, float(last)))
+    dg = abs(c[i, g] - x)
+    nearer_than_lower = (g == 0) | (abs(c[i, max(g - 1, 0)] - x) > dg)
+    nearer_than_upper = (g == last) | (abs(c[i, min(g + 1, last)] - x) > dg)
+    if nearer_than_lower & nearer_than_upper:
+        return g
+    return _nearest_from(c, i, x, g)
+
+
+@njit(cache=True, inline="always")
+def fixed_region(centres: np.ndarray, x: np.ndarray) -> int:
+    """The region of input ``x`` in the fixed uniform partition (§4.1.1): version 1's and 2's
+    winning unit, and BOXES's and ASE/ACE's box.
+
+    The winner is the unit of least Manhattan distance to ``x`` (eq 4.1), ties to the lowest
+    label (eq 4.2). On the product grid of equal intervals the Manhattan distance is a sum of one
+    term per input, so the winner is, in each input, the nearest centre, ties to the lower index:
+    the interval that holds the input, a point exactly on a boundary (equally far from two centres)
+    going to the lower interval, and an input beyond a bound to the end interval.
+
+    Parameters
+    ----------
+    centres : ndarray, shape (d, eta)
+        The centres of each input's intervals, non-decreasing along each row: a fixed system's
+        ``in_w``, or :func:`fixed_centres` of the bounds. Float64, or integer words in input
+        units for integer systems.
+    x : ndarray, shape (d,)
+        The input, in the same units as ``centres`` (integer systems: quantised, see
+        ``quantize_inputs``).
+
+    Returns
+    -------
+    int
+        The flat label ``sum_i j_i eta**(d-1-i)``: row-major, the first input most significant.
+
+    Notes
+    -----
+    The result is bit for bit the scan of the definition, ``argmin_j |c_ij - x_i|`` with the first
+    least kept, in either arithmetic: each input's interval is computed from the row's ends in
+    O(1) and confirmed by its neighbours' distances, computed exactly as the scan computes them
+    (a walk along the row settles the rare points the check leaves open), so the cost is O(d),
+    not O(d eta). (A closed form such as ``ceil((x - lo) eta / (hi - lo)) - 1``
+    alone is not equal to the scan: it differs within a few ulps of boundaries that binary floats
+    cannot hold, e.g. 1/3 of [-1, 1], and for integer systems, whose truncated centres move
+    the boundaries off the equal division.) Where the distances round to a tie, the scan's lowest
+    label is kept: e.g. for ``|x|`` of the order of 2**53 intervals' widths every centre is equally
+    far, and the region is 0 in that input, not the end interval.
+    """
+    eta = centres.shape[1]
+    s = 0
+    for i in range(x.shape[0]):
+        s = s * eta + _fixed_interval(centres, i, x[i])
+    return s
 
 
 @njit(cache=True, inline="always")
@@ -318,7 +444,9 @@ def classify(partition: int, in_w: np.ndarray, x: np.ndarray, guess: int, order:
         if cert.shape[0] == 0:
             return nearest_unit(in_w, x, guess, order, keys)
         return nearest_unit_certified(in_w, x, guess, order, keys, cert)
-    d = x.shape[0]
+    if partition == FIXED:
+        return fixed_region(in_w, x)
+    d = x.shape[0]  # indexed: the 1-D SOMs' weights are in no order, so each is scanned
     s = 0
     eta = in_w.shape[1]
     for i in range(d):

@@ -1,5 +1,6 @@
 """ASE/ACE (A. G. Barto, R. S. Sutton and C. W. Anderson, "Neuronlike adaptive elements that can
-solve difficult learning control problems", IEEE Trans. SMC 13(5), 1983) on the fixed boxes.
+solve difficult learning control problems", IEEE Trans. SMC 13(5), 1983) on the fixed boxes,
+version 1's regions (:func:`somrl.partition.kernels.fixed_region`, as BOXES's).
 
 The associative search element (ASE) chooses the action from its weight in the current box plus
 Gaussian noise; the adaptive critic element (ACE) learns a prediction p of the outcome and turns
@@ -28,7 +29,8 @@ from typing import ClassVar
 import numpy as np
 from numba import njit
 
-from somrl.peers.base import CompiledPeer, box_index, check_fraction, check_positive
+from somrl.partition.kernels import fixed_centres, fixed_region
+from somrl.peers.base import CompiledPeer, check_fraction, check_positive
 from somrl.tasks.episode import advance, begin_random, episode_arrays
 from somrl.tasks.kernels import RUNNING, SUCCESS
 
@@ -42,7 +44,7 @@ class AseAceConfig(CompiledPeer):
     Attributes
     ----------
     units:
-        Intervals per input (``units ** d`` boxes, version 1's grid).
+        Intervals per input (``units ** d`` boxes, version 1's regions with as many units).
     alpha, beta:
         The ASE's and the ACE's learning rates (1000 and 0.5).
     gamma:
@@ -87,6 +89,8 @@ def run_ase_ace(plant, lo, hi, eta, alpha, beta, gamma, delta, lam, sigma, learn
     tp, lengths, start_lo, start_hi = plant
     d = start_lo.shape[0] - 1
     nb = eta ** d
+    centres = np.empty((d, eta))  # version 1's weights: its regions are the boxes
+    fixed_centres(lo, hi, eta, centres)
     w = np.zeros(nb)
     v = np.zeros(nb)
     e = np.zeros(nb)
@@ -96,7 +100,7 @@ def run_ase_ace(plant, lo, hi, eta, alpha, beta, gamma, delta, lam, sigma, learn
         begin_random(tp, lengths, start_lo, start_hi, rng_start, values, state, true_inputs, inputs, mem, rng_sense)
         e[:] = 0.0
         xbar[:] = 0.0
-        b = box_index(inputs, lo, hi, eta)
+        b = fixed_region(centres, inputs)
         p_old = v[b]
         t = 0
         status = RUNNING
@@ -108,7 +112,7 @@ def run_ase_ace(plant, lo, hi, eta, alpha, beta, gamma, delta, lam, sigma, learn
             status = advance(tp, lengths, state, true_inputs, inputs, mem, 1 if y > 0 else 0, t, rng_sense)
             if status == RUNNING:
                 r = 0.0
-                b = box_index(inputs, lo, hi, eta)
+                b = fixed_region(centres, inputs)
                 p = v[b]
             else:
                 r = 1.0 if status == SUCCESS else -1.0

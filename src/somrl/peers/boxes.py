@@ -1,6 +1,11 @@
 """BOXES (D. Michie and R. A. Chambers, "BOXES: An experiment in adaptive control", Machine
 Intelligence 2, 1968) on the fixed partition.
 
+Its boxes are version 1's regions: the same function classifies both
+(:func:`somrl.partition.kernels.fixed_region`, eq 4.1-4.2 on the grid of ``units`` equal intervals
+per input), so an input exactly on a boundary between two boxes is in the lower one, as it is
+version 1's, and an input beyond a bound is in the end box.
+
 Each box keeps, for each action, a decayed count of its uses N and a decayed sum V of the values
 of those uses; it takes the action of higher merit, the mean value shrunk towards the global mean
 by a trust weight K (the original's "target" and K):
@@ -29,7 +34,8 @@ from typing import ClassVar
 import numpy as np
 from numba import njit
 
-from somrl.peers.base import CompiledPeer, box_index, check_fraction, check_positive
+from somrl.partition.kernels import fixed_centres, fixed_region
+from somrl.peers.base import CompiledPeer, check_fraction, check_positive
 from somrl.tasks.episode import advance, begin_random, episode_arrays
 from somrl.tasks.kernels import RUNNING, SUCCESS
 
@@ -43,7 +49,8 @@ class BoxesConfig(CompiledPeer):
     Attributes
     ----------
     units:
-        Intervals per input (the boxes are ``units ** d``; the same grid as version 1's).
+        Intervals per input: the boxes are the ``units ** d`` regions of version 1 with as many
+        units (:func:`somrl.partition.kernels.fixed_region`), boundaries included.
     trust:
         K, the weight of the global success rate in each box's merit (ours: 5 uses).
     decay:
@@ -83,6 +90,8 @@ def run_boxes(plant, lo, hi, eta, trust, dk, life, success_life, learn, rng_agen
     tp, lengths, start_lo, start_hi = plant
     d = start_lo.shape[0] - 1
     nb = eta ** d
+    centres = np.empty((d, eta))  # version 1's weights: its regions are the boxes
+    fixed_centres(lo, hi, eta, centres)
     uses_n = np.zeros((nb, 2))
     uses_v = np.zeros((nb, 2))
     used = np.zeros((nb, 2))
@@ -98,7 +107,7 @@ def run_boxes(plant, lo, hi, eta, trust, dk, life, success_life, learn, rng_agen
         t = 0
         status = RUNNING
         while status == RUNNING:
-            b = box_index(inputs, lo, hi, eta)
+            b = fixed_region(centres, inputs)
             m0 = (uses_v[b, 0] + trust * target) / (uses_n[b, 0] + trust)
             m1 = (uses_v[b, 1] + trust * target) / (uses_n[b, 1] + trust)
             if m1 > m0:
