@@ -21,7 +21,7 @@ import math
 
 from somrl.peers import method_config
 from somrl.report.comparison import iqm, trials_to_threshold, ultimate_after
-from somrl.runner.batch import run_many
+from somrl.runner import run_many
 from somrl.tasks import get_task
 
 GRID = {

@@ -16,7 +16,6 @@ from __future__ import annotations
 import argparse
 import time
 
-from somrl.learner import LearnerConfig
 from somrl.learner.config import configure
 from somrl.report.tables import thesis_values
 from somrl.runner import run_many

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import argparse
 
-from somrl.runner.batch import run_many
+from somrl.runner import run_many
 from somrl.runner.robot import ROBOT_VERSIONS, robot_configs
 from somrl.tasks import NO_NOISE, ROBOT_NOISE, get_task, robot
 

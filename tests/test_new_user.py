@@ -39,6 +39,7 @@ def test_ctrl_c_in_calibrate_says_what_was_kept(tmp_path, capsys, monkeypatch):
     assert not new.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["s.journal"]
 
 
+@pytest.mark.slow  # waits out the engine's timeout
 def test_a_scheduler_that_is_not_dask_is_one_line_within_the_timeout(tmp_path, capsys):
     import http.server
     import threading

@@ -14,8 +14,9 @@ from somrl.cli import main
 from somrl.learner import LearnerConfig
 from somrl.learner.config import configure
 from somrl.peers import METHODS, method_config
-from somrl.report.comparison import iqm, stratified_bootstrap, summarise_method, trials_to_threshold, ultimate_after
-from somrl.runner.batch import run_many
+from somrl.report.comparison import (comparison_table, iqm, stratified_bootstrap, summarise_method,
+                                     trials_to_threshold, ultimate_after)
+from somrl.runner import protocol, run_many
 from somrl.runner.engines import compute_runs
 from somrl.tasks import TASKS
 
@@ -53,6 +54,7 @@ def test_each_classic_peer_learns_the_easy_task_and_not_without_its_update(metho
     assert off.ultimate_success_rate() <= 70.0, off.ultimate_success_rate()
 
 
+@pytest.mark.slow  # SB3's DQN and PPO learning: minutes on 2 cores
 @pytest.mark.parametrize("method", ["ppo", "dqn"])
 def test_sb3_learns_the_easy_task_and_not_without_its_update(method):
     pytest.importorskip("stable_baselines3")
@@ -87,8 +89,18 @@ def _tiles_reference(x, lo, hi, tilings, tiles):
     return feats
 
 
+def _box_reference(x, lo, hi, eta):
+    """Version 1's region (eq 4.1-4.2) in plain Python: in each input the nearest of the eta
+    interval centres lo + (2j + 1)(hi - lo) / (2 eta), ties to the lower; first input most significant."""
+    ref = 0
+    for i in range(len(x)):
+        centres = [lo[i] + ((2 * j + 1) * (hi[i] - lo[i])) / (2 * eta) for j in range(eta)]
+        ref = ref * eta + min(range(eta), key=lambda j: (abs(centres[j] - x[i]), j))
+    return ref
+
+
 def test_tile_features_and_boxes_match_plain_references():
-    from somrl.peers.base import box_index
+    from somrl.partition import fixed_centres, fixed_region
     from somrl.peers.sarsa import n_features, tile_features
 
     rng = np.random.default_rng(0)
@@ -101,12 +113,12 @@ def test_tile_features_and_boxes_match_plain_references():
                 tile_features(x, lo, hi, tilings, tiles, out)
                 assert out.tolist() == _tiles_reference(x, lo, hi, tilings, tiles)
                 assert np.all(out < n_features(d, tilings, tiles))
-        for eta in (2, 6, 7):
-            for x in points:
-                ref = 0
-                for i in range(d):
-                    ref = ref * eta + min(max(int(math.floor((x[i] - lo[i]) / (hi[i] - lo[i]) * eta)), 0), eta - 1)
-                assert box_index(x, lo, hi, eta) == ref
+        for eta in (2, 6, 7):  # the boxes of BOXES and ASE/ACE (their kernels' fixed_region)
+            centres = np.zeros((d, eta))
+            fixed_centres(lo, hi, eta, centres)
+            edges = [lo + k * (hi - lo) / eta for k in range(eta + 1)]  # boundaries: the lower box
+            for x in points + edges:
+                assert fixed_region(centres, x) == _box_reference(x, lo, hi, eta)
 
 
 def test_runs_are_the_same_on_any_engine_and_thread_count():
@@ -121,7 +133,7 @@ def test_runs_are_the_same_on_any_engine_and_thread_count():
     for method, c in (("sarsa", cfg), ("hougen", LearnerConfig(version=6, units=5))):
         s0, n0, _ = compute_runs(TASKS["small-angles"].to_dict(), c.to_dict(), 30, 2, 0, 1, method)
         fresh_s, fresh_n = np.zeros(30, dtype=np.bool_), np.zeros(30, dtype=np.int64)
-        c.run_one(c.prepare(TASKS["small-angles"]), 2, 0, 30, fresh_s, fresh_n)
+        protocol.run_one(c, protocol.prepare(c, TASKS["small-angles"]), 2, 0, 30, fresh_s, fresh_n)
         np.testing.assert_array_equal(n0[0], fresh_n)
         np.testing.assert_array_equal(s0[0], fresh_s)
     assert set(METHODS) == {"hougen", "boxes", "ase-ace", "sarsa", "dqn", "ppo"}
@@ -157,6 +169,7 @@ def test_trials_to_threshold_and_the_summaries_on_hand_made_curves():
     assert stratified_bootstrap([np.zeros(3), np.ones(3)], statistic=np.mean, reps=200) == (0.5, 0.5)
 
 
+@pytest.mark.slow  # includes SB3's DQN and PPO
 def test_compare_command_end_to_end_on_a_tiny_budget(tmp_path, capsys):
     pytest.importorskip("stable_baselines3")
     out = tmp_path / "cmp"
@@ -176,7 +189,8 @@ def test_compare_command_end_to_end_on_a_tiny_budget(tmp_path, capsys):
     text = capsys.readouterr().out
     assert "| v6: version 6, 9 units/input | 2 x 60 |" in text and "not within budget" in text
     assert "| last 50 trials (IQM, %) |" in text  # the budgets are not the 500 the ultimate rate is read at
-    assert data["methods"]["v6"]["final_iqm"] == data["methods"]["v6"]["ultimate_iqm"]  # 60 < 500: both the last 50
+    v6 = data["methods"]["v6"]
+    assert v6["ultimate_iqm"] is None and v6["final_iqm"] is not None  # 60 < 500: no rate after 500, the last 50 of 60
 
 
 @pytest.mark.parametrize("extra,message", [
@@ -210,8 +224,8 @@ def test_the_last_50_column_appears_only_for_budgets_other_than_500():
     from somrl.runner.compare import compare
 
     at_500 = compare("small-angles", ["v6", "boxes"], runs=2, threads=1)
-    assert "last 50 trials" not in at_500.table_markdown()
+    assert "last 50 trials" not in comparison_table(at_500)
     longer = compare("small-angles", ["v6", "boxes"], runs=2, budgets={"boxes": 600}, threads=1)
-    table = longer.table_markdown()
+    table = comparison_table(longer)
     assert "| last 50 trials (IQM, %) |" in table and "| 2 x 600 |" in table
     assert all(line.count("|") == table.splitlines()[0].count("|") for line in table.splitlines())

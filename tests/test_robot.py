@@ -11,6 +11,8 @@ import pytest
 
 from somrl.cli import main
 from somrl.learner.config import ROBOT_SET
+from somrl.plots.curves import robot_experiment_result_figure, sensitivity_result_figures
+from somrl.report.robot import write_robot_experiment, write_sensitivity
 from somrl.runner.robot import noise_sensitivity, robot_configs, robot_experiment
 
 
@@ -49,7 +51,7 @@ def test_the_experiment_runs_the_protocol_and_writes_its_files(tmp_path):
     r = next(x for x in rows if x["version"] == 6 and x["run"] == 2 and x["first_trial"] == 11)
     assert r["robot_percent"] == 100 * exp.robot[6].success[1, 10:20].mean()
     assert r["simulation_percent"] == pytest.approx(100 * exp.simulation[6].success[:, 10:20].mean())
-    paths = exp.write(tmp_path, "svg")
+    paths = [robot_experiment_result_figure(exp, tmp_path, "svg"), *write_robot_experiment(exp, tmp_path)]
     assert [p.name for p in paths] == ["robot-experiment-v16.svg", "robot-experiment-v16-blocks.csv",
                                        "robot-experiment-v16.npz", "robot-experiment-v16.json"]
     with np.load(paths[2], allow_pickle=False) as z:
@@ -98,7 +100,7 @@ def test_the_sensitivity_computes_level_0_once_and_scales_each_default(tmp_path)
         assert s.rates["wheel_slip"][6][i] == pytest.approx(per_run.mean())
         np.testing.assert_allclose(s.intervals["wheel_slip"][6][i], bootstrap_ci(per_run))
     assert len(set(s.rates["wheel_slip"][6])) == 3  # levels that a mix-up would swap
-    paths = s.write(tmp_path)
+    paths = [*sensitivity_result_figures(s, tmp_path), write_sensitivity(s, tmp_path)]
     assert [p.name for p in paths] == ["sensitivity-jitter.png", "sensitivity-wheel_slip.png", "sensitivity.csv"]
     assert len(paths[-1].read_text().splitlines()) == 1 + 2 * 3
     with pytest.raises(ValueError, match="source: unknown noise source"):

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 __all__ = ["VERSIONS", "PARTITIONS", "FIXED", "DIRECT", "INDEXED", "RESPONSES", "VERSION_NAMES", "CASE_TASKS", "CASE_NAMES", "TABLES",
-           "ULTIMATE_TRIALS", "ultimate_rates", "thesis_values"]
+           "ULTIMATE_TRIALS", "ROBOT_UNITS", "ultimate_rates", "thesis_values"]
 
 VERSIONS = range(1, 7)
 PARTITIONS = ("fixed", "direct", "indexed")  # §4.1.1, §4.2.1, §4.2.3
@@ -36,6 +36,9 @@ TABLES = {1: "5.2", 2: "5.3", 3: "5.4"}
 
 ULTIMATE_TRIALS = 50
 """The ultimate success rate is the success rate over the last 50 trials of a run (§5.1)."""
+
+ROBOT_UNITS = 8
+"""Units per input on the robot (§5.2: "the number of neural units per dimension was chosen to be 8")."""
 
 
 def ultimate_rates(success: np.ndarray, last: int = ULTIMATE_TRIALS) -> np.ndarray:

@@ -239,11 +239,15 @@ def compare(
     check_run_arguments(seed=seed)
     result = _with_store(out, threads, engine, scheduler, no_progress, f"compare on {t.name}",
                                lambda **kw: run_compare(t, names, run_counts, budgets, seed, **kw))
-    paths = result.write(out, fmt)
+    from somrl.plots.curves import comparison_result_figure
+    from somrl.report.comparison import comparison_table, summarise_comparison, write_comparison
+
+    summaries = summarise_comparison(result)
+    paths = [comparison_result_figure(result, out, fmt), *write_comparison(result, out, summaries)]
     if as_json:
         typer.echo(json.dumps(_tidy({"task": t.name, "methods": {
-            n: result.summaries[n].to_dict() for n in names}, "files": [str(p) for p in paths]})))
+            n: summaries[n].to_dict() for n in names}, "files": [str(p) for p in paths]})))
         return
-    typer.echo(result.table_markdown())
+    typer.echo(comparison_table(result, summaries))
     for p in paths:
         typer.echo(str(p))

@@ -156,7 +156,10 @@ def robot_experiment_command(
     exp = _with_store(out, threads, engine, scheduler, no_progress, "robot experiment", lambda **kw: robot_experiment(
         versions, runs, units, seed, nz, trials, sim_runs, sim_trials, fields, check_memory=not no_memory_check,
         thesis_versions=not any_version, **kw))
-    paths = exp.write(out, fmt)
+    from somrl.plots.curves import robot_experiment_result_figure
+    from somrl.report.robot import write_robot_experiment
+
+    paths = [robot_experiment_result_figure(exp, out, fmt), *write_robot_experiment(exp, out)]
     summary = exp.summary()
     if as_json:
         typer.echo(json.dumps(_tidy({"noise": nz.active, "versions": {str(v): s for v, s in summary.items()},
@@ -216,5 +219,8 @@ def robot_sensitivity_command(
                                lambda **kw: noise_sensitivity(versions, sources, level_list, runs, trials, units, seed,
                                                               fields, check_memory=not no_memory_check,
         thesis_versions=not any_version, **kw))
-    for p in result.write(out, fmt):
+    from somrl.plots.curves import sensitivity_result_figures
+    from somrl.report.robot import write_sensitivity
+
+    for p in [*sensitivity_result_figures(result, out, fmt), write_sensitivity(result, out)]:
         typer.echo(str(p))

@@ -16,10 +16,16 @@ import numpy as np
 from numba import njit
 
 from somrl.arithmetic import quantize_inputs, uniform_value
-from somrl.learner.config import DIRECT, FIXED, KernelParams
 from somrl.lattice import radius_of_width
-from somrl.partition.kernels import (cert_length, classify, index_units, init_input_weights, learn_partition,
-                                     uncertify)
+from somrl.learner.config import DIRECT, FIXED, KernelParams
+from somrl.partition.kernels import (
+    cert_length,
+    classify,
+    index_units,
+    init_input_weights,
+    learn_partition,
+    uncertify,
+)
 from somrl.response.kernels import cooperate, fired_trace, learn_responses
 from somrl.views import borrowed
 

@@ -1,12 +1,12 @@
-"""What every method of the comparison shares: its configuration's protocol, the fixed boxes, and
-the per-run streams.
+"""What every method of the comparison shares: its configuration's protocol and the per-run streams.
+(The fixed boxes of BOXES and ASE/ACE are version 1's regions, :func:`somrl.partition.kernels.fixed_region`.)
 
 A method is a frozen dataclass of its parameters (``to_dict``/``from_dict``, the result store's
 ``config``) with a class attribute ``method`` (the store's method name) and two functions the
 engines call (:mod:`somrl.runner.engines`): ``prepare(task)`` once per batch, and
 ``run_one(prepared, seed, run, trials, success_row, length_row)`` for run ``run``. Every method sees
 the same episodes as Hougen's learner: the task's compiled episode (:mod:`somrl.tasks.episode`),
-and the start and noise streams of :func:`somrl.runner.seeds.generators`, so run ``i`` of every
+and the start and noise streams of :func:`somrl.seeds.generators`, so run ``i`` of every
 method starts its trials from the same states. The method's own draws (exploration, initial
 weights) come from the run's first stream, the learner's.
 
@@ -20,11 +20,10 @@ import math
 from typing import ClassVar
 
 import numpy as np
-from numba import njit
 
 from somrl.fields import check_fields
 
-__all__ = ["PeerConfig", "CompiledPeer", "box_index", "check_positive", "check_fraction"]
+__all__ = ["PeerConfig", "CompiledPeer", "check_positive", "check_fraction"]
 
 
 def check_positive(name: str, value, integer: bool = False, allow_zero: bool = False) -> None:
@@ -85,24 +84,8 @@ class CompiledPeer(PeerConfig):
         return task.kernel_params(), b[:, 0].copy(), b[:, 1].copy()
 
     def run_one(self, prepared, seed: int, run: int, trials: int, success_row, length_row) -> None:
-        from somrl.runner.seeds import generators
+        from somrl.seeds import generators
 
         plant, lo, hi = prepared
         type(self).kernel(plant, lo, hi, *self.kernel_args(), bool(self.learn), *generators(seed, run), trials,
                           success_row, length_row)
-
-
-@njit(cache=True, inline="always")
-def box_index(x: np.ndarray, lo: np.ndarray, hi: np.ndarray, eta: int) -> int:
-    """The box of ``x`` in the fixed partition of ``eta`` equal intervals per input between ``lo``
-    and ``hi`` (version 1's boxes, §4.1.1), flat, first input most significant; inputs beyond a
-    bound fall in the end interval."""
-    b = 0
-    for i in range(x.shape[0]):
-        j = int(math.floor((x[i] - lo[i]) / (hi[i] - lo[i]) * eta))
-        if j < 0:
-            j = 0
-        elif j >= eta:
-            j = eta - 1
-        b = b * eta + j
-    return b

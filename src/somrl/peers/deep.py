@@ -4,7 +4,7 @@ A run trains one model on ``somrl/TruckBacking-v0`` for the task, in a process o
 counts its training episodes as trials. The outcome of each episode is recorded while the model learns, which is what the
 tables record for every other method: success during learning, trial by trial. Training stops
 after ``trials`` episodes (a callback; SB3 itself counts steps). The environment is seeded with the
-run's start seed (:func:`somrl.runner.seeds.run_seeds`), so its trials start where every other
+run's start seed (:func:`somrl.seeds.run_seeds`), so its trials start where every other
 method's run ``i`` starts. The model is seeded with the run's learner seed, and torch is held to one
 thread, so a run repeats bitwise on the same machine.
 
@@ -70,7 +70,7 @@ class _DeepConfig(PeerConfig):
         return task
 
     def run_one(self, prepared, seed: int, run: int, trials: int, success_row, length_row) -> None:
-        from somrl.runner.seeds import run_seeds
+        from somrl.seeds import run_seeds
 
         agent_seed, env_seed = run_seeds(seed, run)
         if self.policy == "stub":

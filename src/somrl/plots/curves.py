@@ -1,4 +1,8 @@
-"""Learning curves: success rate against trial, averaged over runs (Figures 5.3-5.30)."""
+"""Learning curves: success rate against trial, averaged over runs (Figures 5.3-5.30).
+
+The ``*_result_figure(s)`` functions draw the runner's results as they are (a comparison, the robot
+experiment, the noise sensitivity: :mod:`somrl.runner.compare`, :mod:`somrl.runner.robot`) into a
+folder, named as the result names its files."""
 
 from __future__ import annotations
 
@@ -7,11 +11,12 @@ from pathlib import Path
 import numpy as np
 
 from somrl.plots import save_figure
-from somrl.stats import bootstrap_interval
-from somrl.thesis import CASE_NAMES, VERSION_NAMES, thesis_values, ultimate_rates
+from somrl.stats import bootstrap_interval, moving_success_rate
+from somrl.thesis import CASE_NAMES, ROBOT_UNITS, VERSION_NAMES, thesis_values, ultimate_rates
 
 __all__ = ["learning_curve_pages", "six_panel_page", "single_curve_figure", "bootstrap_band", "robot_run_figure",
-           "robot_experiment_figure", "sensitivity_figure", "comparison_figure", "sizes_figure"]
+           "robot_experiment_figure", "sensitivity_figure", "comparison_figure", "sizes_figure",
+           "comparison_result_figure", "robot_experiment_result_figure", "sensitivity_result_figures"]
 
 LAYOUT = {1: (0, 0), 2: (0, 1), 3: (1, 0), 4: (1, 1), 5: (2, 0), 6: (2, 1)}  # Table 5.1
 NAMES = VERSION_NAMES
@@ -281,3 +286,47 @@ def comparison_figure(curves: dict[str, np.ndarray], path: Path, title: str = ""
     ax.set_title(title, fontsize=9)
     fig.tight_layout()
     return save_figure(fig, path)
+
+
+def comparison_result_figure(comparison, out_dir: str | Path, fmt: str = "png") -> Path:
+    """The curves of a :class:`~somrl.runner.compare.Comparison` (:func:`comparison_figure`: each
+    method's success over the last 50 trials, mean of its runs), ``<name>.<fmt>`` in ``out_dir``."""
+    c = comparison
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    title = f"{c.task.name}: success rate over the last 50 trials, mean of the runs; seed {c.seed}"
+    longest = max(r.trials for r in c.results.values())
+    labels = {n: f"{n} ({c.results[n].runs} run{'s' if c.results[n].runs > 1 else ''})" for n in c.names}
+    return comparison_figure({labels[n]: moving_success_rate(c.results[n].success) for n in c.names},
+                             out / f"{c.name}.{fmt}", title, log_x=longest > 2000)
+
+
+def robot_experiment_result_figure(experiment, out_dir: str | Path, fmt: str = "png") -> Path:
+    """A :class:`~somrl.runner.robot.RobotExperiment` as Figures 5.31-5.42 on one page
+    (:func:`robot_experiment_figure`), ``<name>.<fmt>`` in ``out_dir``."""
+    exp = experiment
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    units = next(iter(exp.configs.values())).units
+    title = (f"{exp.task.name}: {units} units/input, 16-bit build, blocks of {exp.block} trials; "
+             f"grey: {exp.background_task.name}, mean of {next(iter(exp.simulation.values())).runs} runs")
+    return robot_experiment_figure({v: r.success for v, r in exp.robot.items()},
+                                   {v: r.success for v, r in exp.simulation.items()},
+                                   out / f"{exp.name}.{fmt}", exp.block, title)
+
+
+def sensitivity_result_figures(sensitivity, out_dir: str | Path, fmt: str = "png") -> list[Path]:
+    """One figure per noise source of a :class:`~somrl.runner.robot.Sensitivity`
+    (:func:`sensitivity_figure`), ``sensitivity-<source>.<fmt>`` in ``out_dir``."""
+    from somrl.tasks import NOISE_UNITS, ROBOT_NOISE
+
+    sens = sensitivity
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for s, mags in sens.magnitudes.items():
+        title = (f"robot task, 16-bit build, {ROBOT_UNITS} units/input: {s.replace('_', ' ')} alone\n"
+                 f"ultimate success rate, {sens.runs} runs of {sens.trials} trials; band: 95 % bootstrap")
+        paths.append(sensitivity_figure(s, NOISE_UNITS[s], mags, sens.rates[s], sens.intervals[s],
+                                        getattr(ROBOT_NOISE, s), out / f"sensitivity-{s}.{fmt}", title))
+    return paths

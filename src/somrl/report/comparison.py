@@ -19,6 +19,10 @@ that pip installs today, and its summary is a few lines.
 
 A trials-to-threshold IQM is ``inf`` when more than a quarter of the runs never reach 80 %: it is
 then reported as "not within budget", with the share of runs that did reach it.
+
+A comparison's outcomes (:class:`somrl.runner.compare.Comparison`) are summarised by
+:func:`summarise_comparison`, tabled by :func:`comparison_table` and written (markdown and JSON) by
+:func:`write_comparison`; its curves are the plots' (:func:`somrl.plots.curves.comparison_result_figure`).
 """
 
 from __future__ import annotations
@@ -30,7 +34,8 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["WINDOW", "THRESHOLD", "ultimate_after", "trials_to_threshold", "iqm", "stratified_bootstrap",
-           "MethodSummary", "summarise_method"]
+           "MethodSummary", "summarise_method", "summarise_comparison", "comparison_table", "comparison_json",
+           "write_comparison"]
 
 WINDOW = 50
 """Trials of the moving success rate (and of the ultimate rate)."""
@@ -138,3 +143,68 @@ def summarise_method(name: str, description: str, success: np.ndarray, compute_s
     return MethodSummary(name, description, s.shape[0], s.shape[1], ult_iqm, ult_ci,
                          iqm(ttt), stratified_bootstrap([ttt], seed=seed), float(np.isfinite(ttt).mean()),
                          None if compute_seconds is None else float(compute_seconds) / s.shape[0], final, final_ci)
+
+
+def summarise_comparison(comparison) -> dict[str, MethodSummary]:
+    """The row of every method of a :class:`~somrl.runner.compare.Comparison`, by name, in its order."""
+    c = comparison
+    return {n: summarise_method(n, c.configs[n].describe(), c.results[n].success, c.results[n].compute_seconds,
+                                c.after, c.seed)
+            for n in c.names}
+
+
+def comparison_table(comparison, summaries: dict[str, MethodSummary] | None = None) -> str:
+    """The comparison table, markdown (IQM over runs, 95 % stratified bootstrap intervals). A column of the
+    success over each run's last 50 trials joins it when some method's budget is not ``after``.
+    ``summaries``: :func:`summarise_comparison`'s (computed when not given)."""
+    c = comparison
+    summaries = summarise_comparison(c) if summaries is None else summaries
+
+    def interval(x, ci):
+        return "n/a" if math.isnan(x) else f"{x:.1f} [{ci[0]:.1f}, {ci[1]:.1f}]"
+
+    longer = any(summaries[n].budget != c.after for n in c.names)
+    head = f"| method | runs x trials | ultimate after {c.after} (IQM, %) | trials to 80 % (IQM) | reached 80 % |"
+    rows = [head + (" last 50 trials (IQM, %) |" if longer else "") + " s per run |",
+            "|---|---|---|---|---|" + ("---|" if longer else "") + "---|"]
+    for n in c.names:
+        m = summaries[n]
+        if math.isinf(m.to_threshold):
+            ttt = "not within budget"
+        else:
+            tlo, thi = m.to_threshold_ci
+            ttt = f"{m.to_threshold:.0f} [{tlo:.0f}, {'∞' if math.isinf(thi) else f'{thi:.0f}'}]"
+        secs = "" if m.seconds_per_run is None else f"{m.seconds_per_run:.2f}"
+        final = f" {interval(m.final, m.final_ci)} |" if longer else ""
+        rows.append(f"| {n}: {m.description} | {m.runs} x {m.budget} | {interval(m.ultimate, m.ultimate_ci)} | "
+                    f"{ttt} | {100 * m.reached:.0f} % |{final} {secs} |")
+    return "\n".join(rows)
+
+
+def comparison_json(comparison, summaries: dict[str, MethodSummary] | None = None) -> dict:
+    """The comparison as plain data (``compare-<task>.json``): the task, the seed, and each method's
+    configuration and summary."""
+    c = comparison
+    summaries = summarise_comparison(c) if summaries is None else summaries
+    return {"format": "somrl-comparison", "task": c.task.to_dict(), "seed": c.seed, "after": c.after,
+            "methods": {n: {"config": c.configs[n].to_dict(), "method": c.configs[n].method,
+                            **summaries[n].to_dict()} for n in c.names}}
+
+
+def write_comparison(comparison, out_dir, summaries: dict[str, MethodSummary] | None = None) -> list:
+    """The table (``compare-<task>.md``) and the comparison's JSON (``compare-<task>.json``), written
+    atomically into ``out_dir`` (created); return their paths."""
+    import json
+    from pathlib import Path
+
+    from somrl.files import write_atomic
+
+    c = comparison
+    summaries = summarise_comparison(c) if summaries is None else summaries
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    md = out / f"{c.name}.md"
+    write_atomic(md, (f"## {c.task.name}\n\n" + comparison_table(c, summaries) + "\n").encode())
+    js = out / f"{c.name}.json"
+    write_atomic(js, (json.dumps(comparison_json(c, summaries), indent=1) + "\n").encode())
+    return [md, js]

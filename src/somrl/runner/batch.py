@@ -1,7 +1,7 @@
 """The compiled batch runner: many independent runs of a thesis task, in parallel.
 
 Each run is one call of the compiled ``run_task`` (no Python per step), with its own
-random generators (:mod:`somrl.runner.seeds`: the learner's, the start stream and the sensing
+random generators (:mod:`somrl.seeds`: the learner's, the start stream and the sensing
 stream derived from it); runs are spread over threads (the kernel releases the GIL). A run's
 results depend only on the seed and its index, so they are bitwise identical whatever the
 number of threads, and identical to driving :class:`somrl.Agent` through
@@ -30,14 +30,14 @@ from somrl.learner.system import (
     reindex,
     system_bounds,
 )
-from somrl.runner.seeds import generators, run_seeds
+from somrl.seeds import generators, run_seeds
 from somrl.tasks.episode import STEP_CAP, Plant, advance, begin_random, episode_arrays
 from somrl.tasks.kernels import RUNNING, SUCCESS
 from somrl.tasks.tasks import Task, get_task
 from somrl.thesis import ULTIMATE_TRIALS, ultimate_rates
 from somrl.views import borrowed
 
-__all__ = ["BatchResult", "run_batch", "run_many", "run_snapshots", "evaluate_system", "STEP_CAP"]
+__all__ = ["BatchResult", "run_batch", "run_snapshots", "evaluate_system", "STEP_CAP"]
 
 @njit(cache=True, nogil=True)
 def run_task(
@@ -170,7 +170,7 @@ def task_arguments(task: Task, p: KernelParams) -> tuple:
 def run_one(p: KernelParams, targs: tuple, seed: int, run: int, trials: int, success_out: np.ndarray,
             length_out: np.ndarray) -> SystemArrays:
     """Run ``run`` of a batch seeded with ``seed``: a fresh system (its generators from
-    :func:`somrl.runner.seeds.generators`) learning for ``trials`` trials; its outcomes go into the
+    :func:`somrl.seeds.generators`) learning for ``trials`` trials; its outcomes go into the
     rows ``success_out``/``length_out``. ``targs``: :func:`task_arguments`. Every runner (the
     batch's threads, the engines of :mod:`somrl.runner.engines`) computes a run this way."""
     s = allocate(p)
@@ -227,7 +227,7 @@ def run_batch(
     does): ``run_batch("two-trailers", version=6, units=6)``.
 
     Run ``i`` (``first_run <= i < first_run + runs``) uses the generators of
-    ``somrl.runner.seeds.run_seeds(seed, i)``. ``progress(n)`` is called with the number of
+    ``somrl.seeds.run_seeds(seed, i)``. ``progress(n)`` is called with the number of
     runs finished. ``keep_first`` keeps the first run's trained system.
     """
     task = get_task(task)
@@ -312,26 +312,3 @@ def run_snapshots(task: str | Task, config: LearnerConfig, after: list[int], see
         out.append((a, type(s)(*(x.copy() for x in s))))
     return out
 
-
-def run_many(
-    batches: list[tuple[Task | str, LearnerConfig, int, int | None, int]],
-    threads: int | None = None,
-    progress: Callable[[int], None] | None = None,
-    engine=None,
-) -> list[BatchResult]:
-    """Run many batches ``(task, config, runs, trials, seed)`` with all their runs in one pool.
-
-    The runs of every batch are spread over ``threads`` workers, the most expensive first, so
-    that the cores stay busy to the end -- or over a cluster, with ``engine`` a
-    :class:`somrl.runner.engines.DaskEngine` (entered). Run ``i`` of a batch is exactly run ``i``
-    of ``run_batch`` with the same arguments (same generators, same results). ``progress(n)`` is
-    called with the number of runs finished.
-    """
-    from somrl.runner.engines import Job, LocalEngine
-
-    for _, _, runs, trials, _ in batches:
-        check_run_arguments(runs=runs, trials=trials)
-    jobs = [Job.make(task, config, runs, trials, seed) for task, config, runs, trials, seed in batches]
-    results = (engine or LocalEngine(threads)).run(jobs, on_runs=progress)
-    return [BatchResult(job.task.name, job.config, job.seed, r.success, r.lengths, compute_seconds=r.compute_seconds)
-            for job, r in zip(jobs, results)]

@@ -1,10 +1,10 @@
 """A fair comparison of learning speed: Hougen's versions and the peers on the same task.
 
 Every method (:mod:`somrl.peers`) learns the same task from the same start states (run ``i`` of each
-uses the start stream of :func:`somrl.runner.seeds.generators`), is told only each trial's outcome,
-and is measured the same way (:mod:`somrl.report.comparison`). The thesis's versions enter at the
-size where the thesis's own table has their best ultimate success rate on the task's case
-(:func:`best_units`), with somrl's calibrated configuration. The peers enter with their defaults,
+uses the start stream of :func:`somrl.seeds.generators`), is told only each trial's outcome,
+and is measured the same way (:mod:`somrl.report.comparison` summarises a :class:`Comparison`). The
+thesis's versions enter at the size where the thesis's own table has their best ultimate success
+rate on the task's case (:func:`best_units`), with somrl's calibrated configuration. The peers enter with their defaults,
 or with the settings a documented sweep chose for the task (:data:`somrl.peers.presets.PRESETS`).
 
 Each method's batch is a cell of a result store when one is given, so a comparison resumes.
@@ -13,13 +13,12 @@ Each method's batch is a cell of a result store when one is given, so a comparis
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
-import numpy as np
-
-from somrl.learner.config import LearnerConfig, configure
+from somrl.learner.config import configure
 from somrl.runner.batch import BatchResult
 from somrl.runner.grid import compute_batches
+from somrl.stats import moving_success_rate
 from somrl.tasks import Task, get_task
 
 __all__ = ["COMPARE_METHODS", "DEFAULT_METHODS", "check_methods", "runnable_defaults", "best_units", "method_entry", "Comparison", "compare", "curves"]
@@ -86,7 +85,9 @@ def method_entry(name: str, task: Task):
 
 @dataclass
 class Comparison:
-    """The outcomes of every method on one task."""
+    """The outcomes of every method on one task, as data. The statistics, the table and its files
+    are the report's (:mod:`somrl.report.comparison`: ``summarise_comparison``, ``comparison_table``,
+    ``write_comparison``), the curves the plots' (:func:`somrl.plots.curves.comparison_result_figure`)."""
 
     task: Task
     names: list[str]
@@ -94,66 +95,11 @@ class Comparison:
     results: dict[str, BatchResult]
     seed: int
     after: int = 500
-    summaries: dict = field(default_factory=dict)
 
-    def summarise(self):
-        from somrl.report.comparison import summarise_method
-
-        self.summaries = {n: summarise_method(n, self.configs[n].describe(), self.results[n].success,
-                                              self.results[n].compute_seconds, self.after, self.seed)
-                          for n in self.names}
-        return self.summaries
-
-    def table_markdown(self) -> str:
-        """The comparison table (IQM over runs, 95 % stratified bootstrap intervals). A column of the
-        success over each run's last 50 trials joins it when some method's budget is not ``after``."""
-        import math
-
-        def interval(x, ci):
-            return "n/a" if math.isnan(x) else f"{x:.1f} [{ci[0]:.1f}, {ci[1]:.1f}]"
-
-        longer = any(self.summaries[n].budget != self.after for n in self.names)
-        head = f"| method | runs x trials | ultimate after {self.after} (IQM, %) | trials to 80 % (IQM) | reached 80 % |"
-        rows = [head + (" last 50 trials (IQM, %) |" if longer else "") + " s per run |",
-                "|---|---|---|---|---|" + ("---|" if longer else "") + "---|"]
-        for n in self.names:
-            m = self.summaries[n]
-            if math.isinf(m.to_threshold):
-                ttt = "not within budget"
-            else:
-                tlo, thi = m.to_threshold_ci
-                ttt = f"{m.to_threshold:.0f} [{tlo:.0f}, {'∞' if math.isinf(thi) else f'{thi:.0f}'}]"
-            secs = "" if m.seconds_per_run is None else f"{m.seconds_per_run:.2f}"
-            final = f" {interval(m.final, m.final_ci)} |" if longer else ""
-            rows.append(f"| {n}: {m.description} | {m.runs} x {m.budget} | {interval(m.ultimate, m.ultimate_ci)} | "
-                        f"{ttt} | {100 * m.reached:.0f} % |{final} {secs} |")
-        return "\n".join(rows)
-
-    def write(self, out_dir, fmt: str = "png") -> list:
-        """The table (markdown and JSON) and the curves, written atomically into ``out_dir``."""
-        import json
-        from pathlib import Path
-
-        from somrl.files import write_atomic
-        from somrl.plots.curves import comparison_figure
-
-        out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
-        stem = f"compare-{self.task.name}"
-        title = (f"{self.task.name}: success rate over the last 50 trials, mean of the runs; "
-                 f"seed {self.seed}")
-        longest = max(r.trials for r in self.results.values())
-        labels = {n: f"{n} ({self.results[n].runs} run{'s' if self.results[n].runs > 1 else ''})" for n in self.names}
-        fig = comparison_figure({labels[n]: curves(self.results[n].success) for n in self.names},
-                                out / f"{stem}.{fmt}", title, log_x=longest > 2000)
-        md = out / f"{stem}.md"
-        write_atomic(md, (f"## {self.task.name}\n\n" + self.table_markdown() + "\n").encode())
-        js = out / f"{stem}.json"
-        data = {"format": "somrl-comparison", "task": self.task.to_dict(), "seed": self.seed, "after": self.after,
-                "methods": {n: {"config": self.configs[n].to_dict(), "method": self.configs[n].method,
-                                **self.summaries[n].to_dict()} for n in self.names}}
-        write_atomic(js, (json.dumps(data, indent=1) + "\n").encode())
-        return [fig, md, js]
+    @property
+    def name(self) -> str:
+        """The stem of the comparison's files: ``compare-<task>``."""
+        return f"compare-{self.task.name}"
 
 
 def compare(task: str | Task, methods: Sequence[str] = DEFAULT_METHODS, runs: int | dict[str, int] = 30,
@@ -171,15 +117,9 @@ def compare(task: str | Task, methods: Sequence[str] = DEFAULT_METHODS, runs: in
     counts = runs if isinstance(runs, dict) else {n: runs for n in names}
     batches = [(task, configs[n], int(counts.get(n, 30)), int(budgets.get(n, task.trials)), seed) for n in names]
     results = compute_batches(batches, store, threads, progress, engine)
-    out = Comparison(task, names, configs, dict(zip(names, results)), int(seed), int(after))
-    out.summarise()
-    return out
+    return Comparison(task, names, configs, dict(zip(names, results)), int(seed), int(after))
 
 
-def curves(success: np.ndarray, window: int = 50) -> np.ndarray:
-    """The success rate (percent) over the last ``window`` trials at each trial, mean over runs."""
-    s = np.asarray(success, dtype=np.float64).mean(axis=0)
-    c = np.concatenate([[0.0], np.cumsum(s)])
-    k = np.arange(1, s.size + 1)
-    lo = np.maximum(0, k - window)
-    return 100.0 * (c[k] - c[lo]) / (k - lo)
+curves = moving_success_rate
+"""The success rate (percent) over the last ``window`` trials at each trial, mean over runs
+(:func:`somrl.stats.moving_success_rate`)."""

@@ -2,8 +2,9 @@
 
 A *job* is one batch, ``(task, config, runs, trials, seed)`` -- a cell of a grid, or of a
 calibration screen. Its runs are independent (run ``i`` depends only on ``(seed, i)``,
-:mod:`somrl.runner.seeds`), so an engine may compute them anywhere, in any order and in any
-grouping, and the results are bitwise those of :func:`somrl.runner.run_batch`.
+:mod:`somrl.seeds`), so an engine may compute them anywhere, in any order and in any
+grouping, and the results are bitwise those of :func:`somrl.runner.run_batch`. A run of any method is
+run through :mod:`somrl.runner.protocol`.
 
 * :class:`LocalEngine`: one pool of threads (the compiled runner releases the GIL) over the runs
   of every job, the most expensive first, so the cores stay busy to the end.
@@ -13,7 +14,8 @@ grouping, and the results are bitwise those of :func:`somrl.runner.run_batch`.
   the only writer. A chunk lost with its worker is recomputed by Dask on another.
 
 Both call ``on_job(index, result)`` as each job completes (in completion order) and
-``on_runs(n)`` with the number of runs finished so far.
+``on_runs(n)`` with the number of runs finished so far. :func:`run_many` runs a list of batches
+on an engine and returns them as :class:`~somrl.runner.batch.BatchResult`.
 """
 
 from __future__ import annotations
@@ -28,11 +30,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from somrl.learner.config import LearnerConfig
-from somrl.runner.batch import check_count
+from somrl.runner import protocol
+from somrl.runner.batch import BatchResult, check_count, check_run_arguments
 from somrl.tasks.tasks import Task, get_task
 
 __all__ = ["Job", "JobResult", "ENGINES", "LocalEngine", "DaskEngine", "make_engine", "compute_runs",
-           "load_kernels"]
+           "load_kernels", "run_many"]
 
 ENGINES = ("local", "dask")
 
@@ -76,7 +79,7 @@ def load_kernels(config, prepared, seed: int) -> None:
     the runs' own and not the loading (or compiling) of its kernels. A run depends only on
     ``(seed, run)``, so this changes no outcome. A method that is not compiled (SB3) is left alone."""
     if getattr(config, "compiled", False):
-        config.run_one(prepared, seed, 0, 1, np.zeros(1, dtype=np.bool_), np.zeros(1, dtype=np.int64))
+        protocol.run_one(config, prepared, seed, 0, 1, np.zeros(1, dtype=np.bool_), np.zeros(1, dtype=np.int64))
 
 
 def compute_runs(task: dict, config: dict, trials: int, seed: int, first: int, count: int, method: str = "hougen"
@@ -88,13 +91,13 @@ def compute_runs(task: dict, config: dict, trials: int, seed: int, first: int, c
 
     t = Task.from_dict(task)
     cfg = config_from_dict(method, config)
-    prepared = cfg.prepare(t)
+    prepared = protocol.prepare(cfg, t)
     success = np.zeros((count, trials), dtype=np.bool_)
     lengths = np.zeros((count, trials), dtype=np.int64)
     load_kernels(cfg, prepared, seed)
     t0 = time.perf_counter()
     for k in range(count):
-        cfg.run_one(prepared, seed, first + k, trials, success[k], lengths[k])
+        protocol.run_one(cfg, prepared, seed, first + k, trials, success[k], lengths[k])
     return success, lengths, time.perf_counter() - t0
 
 
@@ -153,7 +156,7 @@ class LocalEngine:
     def run(self, jobs: Sequence[Job], on_job: Callable[[int, JobResult], None] | None = None,
             on_runs: Callable[[int], None] | None = None) -> list[JobResult]:
         acc = _Assembler(jobs, on_job, on_runs)
-        prepared = [job.config.prepare(job.task) for job in acc.jobs]
+        prepared = [protocol.prepare(job.config, job.task) for job in acc.jobs]
         for job, p in zip(acc.jobs, prepared):
             load_kernels(job.config, p, job.seed)
         order = sorted(((b, i) for b, job in enumerate(acc.jobs) for i in range(job.runs)),
@@ -163,7 +166,8 @@ class LocalEngine:
             acc.start(b)
             job = acc.jobs[b]
             t0 = time.perf_counter()
-            job.config.run_one(prepared[b], job.seed, i, job.trials, acc.success[b][i], acc.lengths[b][i])
+            protocol.run_one(job.config, prepared[b], job.seed, i, job.trials, acc.success[b][i],
+                             acc.lengths[b][i])
             return b, i, time.perf_counter() - t0
 
         with ThreadPoolExecutor(max_workers=max(1, min(self.threads, len(order)))) as pool:
@@ -315,3 +319,25 @@ def make_engine(name: str, threads: int | None = None, scheduler: str | None = N
             raise ValueError("scheduler: only with --engine dask")
         return LocalEngine(threads)
     return DaskEngine(scheduler, threads)
+
+
+def run_many(
+    batches: list[tuple[Task | str, LearnerConfig, int, int | None, int]],
+    threads: int | None = None,
+    progress: Callable[[int], None] | None = None,
+    engine=None,
+) -> list[BatchResult]:
+    """Run many batches ``(task, config, runs, trials, seed)`` with all their runs in one pool.
+
+    The runs of every batch are spread over ``threads`` workers, the most expensive first, so
+    that the cores stay busy to the end -- or over a cluster, with ``engine`` a
+    :class:`DaskEngine` (entered). Run ``i`` of a batch is exactly run ``i`` of
+    :func:`somrl.runner.run_batch` with the same arguments (same generators, same results).
+    ``progress(n)`` is called with the number of runs finished.
+    """
+    for _, _, runs, trials, _ in batches:
+        check_run_arguments(runs=runs, trials=trials)
+    jobs = [Job.make(task, config, runs, trials, seed) for task, config, runs, trials, seed in batches]
+    results = (engine or LocalEngine(threads)).run(jobs, on_runs=progress)
+    return [BatchResult(job.task.name, job.config, job.seed, r.success, r.lengths, compute_seconds=r.compute_seconds)
+            for job, r in zip(jobs, results)]

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 
-from somrl.learner.config import LearnerConfig, checked_overrides, configure
+from somrl.learner.config import checked_overrides, configure
 from somrl.runner.batch import BatchResult
 from somrl.store.store import CellRequest, ResultStore
 from somrl.tasks.tasks import Task, get_task
@@ -143,10 +143,10 @@ def run_grid(
 def compute_batches(batches: Sequence[tuple], store: ResultStore | None = None, threads: int | None = None,
                     progress: Callable[[int], None] | None = None, engine=None) -> list[BatchResult]:
     """The batches ``(task, config, runs, trials, seed)`` of any method (:mod:`somrl.peers`) on one
-    engine (:func:`somrl.runner.batch.run_many`), or, with a ``store``, as cells of it: the cells it
+    engine (:func:`somrl.runner.engines.run_many`), or, with a ``store``, as cells of it: the cells it
     holds are reused, the others computed and written, so an interrupted caller resumes. Each
     result's ``compute_seconds`` is its runs' compute time, summed, when known."""
-    from somrl.runner.batch import run_many
+    from somrl.runner.engines import run_many
 
     if store is None:
         return run_many(list(batches), threads=threads, progress=progress, engine=engine)

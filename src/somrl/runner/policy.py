@@ -21,8 +21,15 @@ from numba import njit
 
 from somrl.arithmetic import quantize_inputs
 from somrl.learner.config import KernelParams, LearnerConfig
+from somrl.learner.system import (
+    SystemArrays,
+    act_arrays,
+    allocate,
+    borrowed_system,
+    init_system,
+    system_bounds,
+)
 from somrl.partition.kernels import classify
-from somrl.learner.system import SystemArrays, act_arrays, allocate, borrowed_system, init_system, system_bounds
 from somrl.tasks.episode import Plant, advance, begin, episode_arrays
 from somrl.tasks.kernels import RUNNING, SUCCESS
 from somrl.tasks.tasks import Task

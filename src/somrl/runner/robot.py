@@ -13,20 +13,21 @@ falls as one noise source grows, with every other source off. The magnitudes are
 the source's reference magnitude (its robot default; one A/D count for the quantisation), and the runs have 500 trials so that "ultimate" means what it
 means in the simulations.
 
-Every run is a run of the batch runner, seeded as any other (:mod:`somrl.runner.seeds`): the
+Every run is a run of the batch runner, seeded as any other (:mod:`somrl.seeds`): the
 robot's runs, the background and each sensitivity point use the seed given, and results do not
 depend on the number of threads. Given a :class:`somrl.store.ResultStore`, each batch is a cell
 of it, so an interrupted experiment resumes where it stopped and a repeated one reuses its cells.
+
+The results are data: the report writes them (:mod:`somrl.report.robot`: an experiment's block
+means, outcomes and summary, a sensitivity's points) and the plots draw them
+(:func:`somrl.plots.curves.robot_experiment_result_figure`,
+:func:`somrl.plots.curves.sensitivity_result_figures`).
 """
 
 from __future__ import annotations
 
-import csv
-import io
-import json
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
@@ -37,7 +38,6 @@ from somrl.runner.grid import compute_batches
 from somrl.tasks import (
     NO_NOISE,
     NOISE_SOURCES,
-    NOISE_UNITS,
     REFERENCE,
     ROBOT_NOISE,
     Noise,
@@ -45,15 +45,13 @@ from somrl.tasks import (
     get_task,
     robot,
 )
-from somrl.thesis import ultimate_rates
+from somrl.thesis import ROBOT_UNITS, ultimate_rates
 
 __all__ = ["ROBOT_VERSIONS", "ROBOT_UNITS", "SIM_RUNS", "SIM_TRIALS", "LEVELS", "robot_configs", "RobotExperiment",
            "robot_experiment", "Sensitivity", "noise_sensitivity", "sensitivity_magnitudes"]
 
 ROBOT_VERSIONS = HANDYBOARD_VERSIONS
 """The versions the thesis ran on the robot (§5.2, §6.3.3: there was not enough memory for versions 3 and 4)."""
-ROBOT_UNITS = 8
-"""Units per input on the robot (§5.2: "the number of neural units per dimension was chosen to be 8")."""
 SIM_RUNS, SIM_TRIALS = 100, 500
 """The background of Figures 5.31-5.42: "the average success rate of 100 runs of 500 trials each in simulation"."""
 LEVELS = (0.0, 1.0, 2.0, 4.0, 8.0)
@@ -93,6 +91,12 @@ class RobotExperiment:
     seed: int
     block: int = 10
 
+    @property
+    def name(self) -> str:
+        """The stem of the experiment's files: ``robot-experiment-v`` and its versions
+        (``robot-experiment-v1256``)."""
+        return "robot-experiment-v" + "".join(str(v) for v in sorted(self.robot))
+
     def block_means(self) -> list[dict]:
         """One row per version, run and block of ``block`` trials: the run's success rate (percent)
         and the background's mean over the same trials."""
@@ -129,48 +133,6 @@ class RobotExperiment:
                              f"reported), got {trials}")
         if sim_trials < trials:
             raise ValueError(f"sim_trials: the simulated runs must cover the robot's {trials} trials, got {sim_trials}")
-
-    def write(self, out_dir: str | Path, fmt: str = "png") -> list[Path]:
-        """The figure, the block means (CSV), the outcomes (npz) and what was run (JSON), each
-        written atomically into ``out_dir``."""
-        from somrl.files import write_atomic
-        from somrl.plots.curves import robot_experiment_figure
-
-        out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
-        paths = []
-        name = "robot-experiment-v" + "".join(str(v) for v in sorted(self.robot))
-        units = next(iter(self.configs.values())).units
-        title = (f"{self.task.name}: {units} units/input, 16-bit build, blocks of {self.block} trials; grey: {self.background_task.name}, "
-                 f"mean of {next(iter(self.simulation.values())).runs} runs")
-        paths.append(robot_experiment_figure({v: r.success for v, r in self.robot.items()},
-                                             {v: r.success for v, r in self.simulation.items()},
-                                             out / f"{name}.{fmt}", self.block, title))
-        buf = io.StringIO()
-        rows = self.block_means()
-        w = csv.DictWriter(buf, fieldnames=list(rows[0]) if rows else ["version"], lineterminator="\n")
-        w.writeheader()
-        w.writerows(rows)
-        write_atomic(out / f"{name}-blocks.csv", buf.getvalue().encode())
-        paths.append(out / f"{name}-blocks.csv")
-        arrays = {}
-        for v in self.robot:
-            arrays[f"v{v}_robot_success"] = self.robot[v].success
-            arrays[f"v{v}_robot_lengths"] = self.robot[v].lengths
-            arrays[f"v{v}_simulation_success"] = self.simulation[v].success
-        buf = io.BytesIO()
-        np.savez_compressed(buf, **arrays)
-        write_atomic(out / f"{name}.npz", buf.getvalue())
-        paths.append(out / f"{name}.npz")
-        meta = {"format": "somrl-robot-experiment", "seed": self.seed, "block": self.block,
-                "task": self.task.to_dict(), "background_task": self.background_task.to_dict(),
-                "configs": {str(v): c.to_dict() for v, c in self.configs.items()},
-                "runs": {str(v): r.runs for v, r in self.robot.items()},
-                "background_runs": {str(v): r.runs for v, r in self.simulation.items()},
-                "summary": {str(v): s for v, s in self.summary().items()}}
-        write_atomic(out / f"{name}.json", (json.dumps(meta, indent=1) + "\n").encode())
-        paths.append(out / f"{name}.json")
-        return paths
 
 
 def robot_experiment(versions: Sequence[int] = ROBOT_VERSIONS, runs: int = 3, units: int = ROBOT_UNITS,
@@ -214,28 +176,6 @@ class Sensitivity:
         return [{"source": s, "magnitude": float(m), "version": v, "ultimate_percent": float(self.rates[s][v][i]),
                  "ci_low": float(self.intervals[s][v][i, 0]), "ci_high": float(self.intervals[s][v][i, 1])}
                 for s, mags in self.magnitudes.items() for v in self.versions for i, m in enumerate(mags)]
-
-    def write(self, out_dir: str | Path, fmt: str = "png") -> list[Path]:
-        """One figure per source, and every point in ``sensitivity.csv``, written atomically."""
-        from somrl.files import write_atomic
-        from somrl.plots.curves import sensitivity_figure
-
-        out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
-        paths = []
-        for s, mags in self.magnitudes.items():
-            title = (f"robot task, 16-bit build, {ROBOT_UNITS} units/input: {s.replace('_', ' ')} alone\n"
-                     f"ultimate success rate, {self.runs} runs of {self.trials} trials; band: 95 % bootstrap")
-            paths.append(sensitivity_figure(s, NOISE_UNITS[s], mags, self.rates[s], self.intervals[s],
-                                            getattr(ROBOT_NOISE, s), out / f"sensitivity-{s}.{fmt}", title))
-        buf = io.StringIO()
-        rows = self.rows()
-        w = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
-        w.writeheader()
-        w.writerows(rows)
-        write_atomic(out / "sensitivity.csv", buf.getvalue().encode())
-        paths.append(out / "sensitivity.csv")
-        return paths
 
 
 def sensitivity_magnitudes(sources: Sequence[str], levels: Sequence[float]) -> dict[str, np.ndarray]:

@@ -1,4 +1,4 @@
-"""Per-run random streams.
+"""Per-run random streams: the seeding contract every method shares.
 
 Run ``i`` of a batch with seed ``seed`` uses three generators, made from
 ``SeedSequence(seed).spawn(...)[i]``: one for the learner's initial weights, one for the
@@ -7,6 +7,9 @@ task's start draws, and the episode's sensing stream, a child of the start strea
 the number of runs, threads or processes. :func:`run_seeds` gives the first two as integers so
 the same run can be replayed step by step: ``Agent(..., seed=agent_seed)`` with
 ``env.reset(seed=env_seed)`` (the environment derives the sensing stream from its seed the same way).
+
+The batch runner (:mod:`somrl.runner`, which re-exports both functions) and the peers
+(:mod:`somrl.peers`) draw their runs' streams here, so neither imports the other for them.
 """
 
 from __future__ import annotations
