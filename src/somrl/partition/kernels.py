@@ -29,6 +29,7 @@ import numpy as np
 from numba import njit
 
 from somrl.arithmetic import key_slack, quantize_inputs, tdiv, uniform_value, widen
+from somrl.codes import SOM_ALPHA_FIRST, SOM_GAMMA_FIRST, SOM_JOINT
 from somrl.lattice import neighbourhood, radius_of_width
 from somrl.thesis import DIRECT, FIXED, INDEXED  # noqa: F401  (the partition ids, written once)
 
@@ -36,12 +37,10 @@ __all__ = ["init_input_weights", "fixed_centres", "fixed_region", "index_units",
            "SOM_JOINT", "SOM_ALPHA_FIRST", "SOM_GAMMA_FIRST"]
 
 
-SOM_JOINT, SOM_ALPHA_FIRST, SOM_GAMMA_FIRST = 0, 1, 2
-"""The integer forms of eq 4.6's step alpha(T) gamma(t_final) (x - v) (``LearnerConfig.som_update``):
-``2(x - v) div (T t_final)``, ``2((x - v) div T) div t_final`` and ``2((x - v) div t_final) div T``.
-(Nested truncating divisions compose, ``(a div b) div c == a div (b c)``, so e.g.
-``(2(x - v) div t_final) div T`` is the joint form; the forms differ only where the factor 2 comes
-after a truncation.) They agree for floats (up to rounding)."""
+# SOM_JOINT, SOM_ALPHA_FIRST, SOM_GAMMA_FIRST (defined in somrl.codes) are eq 4.6's integer forms:
+# 2(x - v) div (T t_final), 2((x - v) div T) div t_final and 2((x - v) div t_final) div T. Nested
+# truncating divisions compose, (a div b) div c == a div (b c), so (2(x - v) div t_final) div T is the
+# joint form; the forms differ only where the factor 2 comes after a truncation, and agree for floats.
 
 
 @njit(cache=True)
