@@ -4,7 +4,8 @@
     python benchmarks/tune_all.py --methods v6,boxes --tasks small-angles
 
 Each (method, task) is one resumable study in results/tune/ (re-running adds only what is missing);
-its result goes to docs/comparison/tuned/<method>-<task>.json, which the comparison's "tuned" rows read.
+its result goes to src/somrl/data/tuned/<method>-<task>.json, shipped with the package: the
+comparison's "tuned" entries read it (somrl.calibrate.tuning.shipped_tuning).
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ def main() -> None:
     ap.add_argument("--threads", type=int, default=None)
     args = ap.parse_args()
     root = Path(__file__).resolve().parents[1]
-    studies, out = root / "results" / "tune", root / "docs" / "comparison" / "tuned"
+    studies, out = root / "results" / "tune", root / "src" / "somrl" / "data" / "tuned"
     studies.mkdir(parents=True, exist_ok=True)
     out.mkdir(parents=True, exist_ok=True)
     for task in args.tasks.split(","):

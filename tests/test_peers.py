@@ -181,7 +181,8 @@ def test_compare_command_end_to_end_on_a_tiny_budget(tmp_path, capsys):
     pytest.importorskip("stable_baselines3")
     out = tmp_path / "cmp"
     args = ["compare", "--task", "small-angles", "--runs", "2", "--runs", "ppo=1", "--methods", "v6,boxes,ase-ace,sarsa,dqn,ppo",
-            "--budget", "60", "--budget", "dqn=3", "--budget", "ppo=3", "--out", str(out), "--no-progress"]
+            "--budget", "60", "--budget", "dqn=3", "--budget", "ppo=3", "--settings", "published", "--out", str(out),
+            "--no-progress"]
     assert main(args + ["--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert list(data["methods"]) == ["v6", "boxes", "ase-ace", "sarsa", "dqn", "ppo"]
@@ -208,6 +209,12 @@ def test_compare_command_end_to_end_on_a_tiny_budget(tmp_path, capsys):
     (["--task", "easy"], "task: unknown task 'easy'"),
     (["--runs", "0"], "runs: must be an integer >= 1"),
     (["--runs", "dqn=2", "--methods", "v2"], "runs: 'dqn' is not among the methods compared"),
+    (["--runs", "boxes:tuned=2", "--methods", "boxes", "--settings", "published"],
+     "runs: 'boxes:tuned' is not among the methods compared"),
+    (["--settings", "best"], "settings: must be published, tuned or both"),
+    (["--methods", "v2:fast"], "methods: the setting after ':' must be one of published, tuned"),
+    (["--methods", "dqn:tuned"], "methods: dqn has no tuned setting"),
+    (["--task", "cart-pole", "--methods", "boxes:tuned"], "methods: no tuned setting of boxes on cart-pole"),
 ])
 def test_compare_bad_input_is_one_line_and_exit_2(tmp_path, capsys, extra, message):
     out = tmp_path / "cmp"
@@ -227,12 +234,39 @@ def test_hougen_enters_at_the_thesis_best_size():
         TASKS["two-trailers"], 6, 6)
 
 
+def test_compare_enters_each_method_as_published_and_tuned(tmp_path, capsys):
+    from somrl.calibrate.tuning import shipped_config
+    from somrl.runner.compare import method_entry
+
+    out = tmp_path / "cmp"
+    args = ["compare", "--task", "small-angles", "--methods", "v2,boxes", "--runs", "2", "--runs", "v2:tuned=1",
+            "--runs", "boxes=3", "--budget", "60", "--out", str(out), "--no-progress", "--json"]
+    assert main(args) == 0
+    data = json.loads(capsys.readouterr().out)["methods"]
+    assert list(data) == ["v2", "v2:tuned", "boxes", "boxes:tuned"]
+    assert [data[n]["runs"] for n in data] == [2, 1, 3, 3]  # METHOD=N sets both entries, ENTRY=N one
+    stored = json.loads((out / "compare-small-angles.json").read_text())["methods"]
+    task = TASKS["small-angles"]
+    for name in data:
+        method, _, setting = name.partition(":")
+        want = shipped_config(method, task) if setting else method_entry(method, task)
+        assert stored[name]["config"] == want.to_dict()
+    assert stored["v2"]["config"] != stored["v2:tuned"]["config"]
+    assert stored["boxes"]["config"] == method_config("boxes").to_dict()  # as published: the defaults, no sweep preset
+    # a method with no tuning shipped on the task enters as published, and the CLI says so
+    assert main(["compare", "--task", "cart-pole", "--methods", "boxes", "--runs", "1", "--budget", "2",
+                 "--out", str(tmp_path / "cp"), "--no-progress", "--json"]) == 0
+    captured = capsys.readouterr()
+    assert list(json.loads(captured.out)["methods"]) == ["boxes"]
+    assert "as published only: boxes (no tuned setting on cart-pole)" in captured.err
+
+
 def test_the_last_50_column_appears_only_for_budgets_other_than_500():
     from somrl.runner.compare import compare
 
-    at_500 = compare("small-angles", ["v6", "boxes"], runs=2, threads=1)
+    at_500 = compare("small-angles", ["v6", "boxes"], runs=2, threads=1, settings="published")
     assert "last 50 trials" not in comparison_table(at_500)
-    longer = compare("small-angles", ["v6", "boxes"], runs=2, budgets={"boxes": 600}, threads=1)
+    longer = compare("small-angles", ["v6", "boxes"], runs=2, budgets={"boxes": 600}, threads=1, settings="published")
     table = comparison_table(longer)
     assert "| last 50 trials (IQM, %) |" in table and "| 2 x 600 |" in table
     assert all(line.count("|") == table.splitlines()[0].count("|") for line in table.splitlines())

@@ -38,8 +38,30 @@ def test_the_published_setting_is_in_every_space_and_is_what_compare_enters(task
         config = tuned_config(method, t, TUNING_SPACES[method](trial, t))
         for name, value in params.items():  # inside its distribution: not replaced by a draw
             assert trial.distributions[name]._contains(trial.distributions[name].to_internal_repr(value)), name
-        published = method_entry(method, t) if method.startswith("v") else method_config(method)
+        published = method_entry(method, t)  # the comparison's "as published" entry
         assert config.to_dict() == published.to_dict(), method
+
+
+def test_every_shipped_tuning_is_what_its_fields_make_today_and_starts_as_published():
+    """The comparison's tuned entries are the shipped ``best_config``s: each must still be what its
+    fields make (a change of the calibrated defaults beneath it fails here), and each study's first
+    setting must be today's as-published entry."""
+    from importlib.resources import files
+
+    from somrl.calibrate.tuning import SHIPPED, shipped_config, shipped_tuning
+
+    shipped = sorted(p.name for p in files("somrl.data").joinpath(SHIPPED).iterdir() if p.name.endswith(".json"))
+    assert len(shipped) >= 15
+    for name in shipped:
+        method, task = next((m, name[len(m) + 1:-5]) for m in TUNED_METHODS if name.startswith(m + "-"))
+        t = get_task(task)
+        result = shipped_tuning(method, t)
+        assert (result.method, result.task, result.seed) == (method, task, 1), name
+        assert tuned_config(method, t, result.best_fields).to_dict() == result.best_config, name
+        assert shipped_config(method, t).to_dict() == result.best_config, name
+        assert tuned_config(method, t, result.published_fields).to_dict() == method_entry(method, t).to_dict(), name
+        assert result.best_score == min(s.score for s in result.settings) <= result.published_score, name
+    assert shipped_tuning("boxes", "robot") is None and shipped_config("boxes", "robot") is None
 
 
 @pytest.mark.parametrize("method", ["sarsa", "v6"])
@@ -47,7 +69,7 @@ def test_a_search_starts_as_published_never_ends_worse_and_repeats(method):
     result = tune(method, TASK, **SMALL)
     assert len(result.settings) == 3 == result.budget
     first = result.settings[0]
-    published = method_entry(method, TASK) if method.startswith("v") else method_config(method)
+    published = method_entry(method, TASK)
     assert tuned_config(method, TASK, first.fields).to_dict() == published.to_dict()
     assert result.published_fields == first.fields and result.published_score == first.score
     assert result.best_score <= result.published_score

@@ -52,7 +52,7 @@ from somrl.calibrate.study import (
 )
 
 __all__ = ["TUNING_SPACES", "TUNED_METHODS", "TUNING_VERSION", "STARTUP", "TuneResult", "TunedSetting", "tune",
-           "published_params", "tuned_config", "setting_score"]
+           "published_params", "tuned_config", "setting_score", "shipped_tuning", "shipped_config"]
 
 TUNING_VERSION = "somrl-tuning-1"
 """Name of the tuning spaces below. A study made with other spaces is refused; change it whenever a
@@ -318,6 +318,40 @@ class TuneResult:
         import json
 
         return json.dumps(self.to_dict(), indent=2) + "\n"
+
+
+# ---------------------------------------------------------------- the shipped results
+SHIPPED = "tuned"
+"""The folder of :mod:`somrl.data` that holds the shipped tuning results, one
+``<method>-<task>.json`` (:meth:`TuneResult.to_json`) per method and task, written by
+``python benchmarks/tune_all.py``."""
+
+
+def shipped_tuning(method: str, task) -> TuneResult | None:
+    """The shipped result of the shared tuning budget for ``method`` on ``task`` (a name or a
+    :class:`~somrl.tasks.Task`), or ``None`` when the package holds none for them."""
+    import json
+    from importlib.resources import files
+
+    name = task if isinstance(task, str) else task.name
+    path = files("somrl.data").joinpath(SHIPPED, f"{method}-{name}.json")
+    if not path.is_file():
+        return None
+    return TuneResult.from_dict(json.loads(path.read_text(encoding="utf-8")))
+
+
+def shipped_config(method: str, task):
+    """The configuration ``method`` enters as *tuned* on ``task``: the best setting of its shipped
+    result (:func:`shipped_tuning`), exactly as it was scored (its ``best_config``); ``None`` when
+    none is shipped. A test checks that every shipped ``best_config`` is still what
+    :func:`tuned_config` makes of its ``best_fields``, so that a change of the calibrated defaults
+    beneath a tuned setting is caught rather than shipped."""
+    from somrl.peers import config_from_dict
+
+    result = shipped_tuning(check_method(method), task)
+    if result is None:
+        return None
+    return config_from_dict("hougen" if method.startswith("v") else method, result.best_config)
 
 
 # ---------------------------------------------------------------- the search

@@ -171,8 +171,12 @@ def compare(
                                    help="Runs per method: N for every method, or METHOD=N (repeatable) [30]."),
     methods: str = typer.Option(None, "--methods",
                                 help="Comma-separated: v1-v6 (Hougen's versions at the thesis's best size), boxes, "
-                                     "ase-ace, sarsa, dqn, ppo (dqn and ppo need the [baselines] extra) "
+                                     "ase-ace, sarsa, dqn, ppo (dqn and ppo need the [baselines] extra); METHOD:tuned "
+                                     "or METHOD:published for one setting only "
                                      "[default: v2,v6,boxes,ase-ace,sarsa,dqn,ppo, those this install can run]."),
+    settings: str = typer.Option("both", "--settings",
+                                 help="published (the thesis's calibration, the peers' published values), tuned "
+                                      "(the shared tuning budget's best, shipped with somrl) or both."),
     budget: list[str] = typer.Option(None, "--budget", metavar="N|METHOD=N",
                                      help="Trials per run: N for every method, or METHOD=N (repeatable) "
                                           "[default: the task's trials]."),
@@ -189,7 +193,13 @@ def compare(
     _fast_kernel_start()
     from somrl.plots import check_format
     from somrl.runner.batch import check_run_arguments
-    from somrl.runner.compare import check_methods, runnable_defaults
+    from somrl.runner.compare import (
+        check_methods,
+        check_settings,
+        comparison_entries,
+        runnable_defaults,
+        split_entry,
+    )
     from somrl.runner.compare import compare as run_compare
 
     t = _task(task)
@@ -201,11 +211,18 @@ def compare(
                        f"(pip install 'somrl[baselines]')", err=True)
     else:
         names = check_methods([m.strip() for m in methods.split(",") if m.strip()])
-    budgets = _per_method(budget, names, "budget", "trials")
-    run_counts = _per_method(runs, names, "runs", "runs")  # the library's default for the others
+    chosen = check_settings(settings)
+    entries, untuned = comparison_entries(t, names, chosen)
+    groups: dict[str, list[str]] = {}
+    for e in entries:
+        groups.setdefault(split_entry(e)[0], []).append(e)
+    budgets = _per_method(budget, entries, "budget", "trials", groups)
+    run_counts = _per_method(runs, entries, "runs", "runs", groups)  # the library's default for the others
     check_run_arguments(seed=seed)
+    if untuned:
+        typer.echo(f"as published only: {', '.join(untuned)} (no tuned setting on {t.name})", err=True)
     result = _with_store(out, threads, engine, scheduler, no_progress, f"compare on {t.name}",
-                               lambda **kw: run_compare(t, names, run_counts, budgets, seed, **kw))
+                         lambda **kw: run_compare(t, names, run_counts, budgets, seed, settings=chosen, **kw))
     from somrl.plots.curves import comparison_result_figure
     from somrl.report.comparison import comparison_table, summarise_comparison, write_comparison
 
@@ -213,7 +230,7 @@ def compare(
     paths = [comparison_result_figure(result, out, fmt), *write_comparison(result, out, summaries)]
     if as_json:
         typer.echo(json.dumps(_tidy({"task": t.name, "methods": {
-            n: summaries[n].to_dict() for n in names}, "files": [str(p) for p in paths]})))
+            n: summaries[n].to_dict() for n in result.names}, "files": [str(p) for p in paths]})))
         return
     typer.echo(comparison_table(result, summaries))
     for p in paths:

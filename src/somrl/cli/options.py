@@ -88,10 +88,14 @@ def _noise(items: list[str] | None, off: bool):
     return (NO_NOISE if off else ROBOT_NOISE).replace(**changes)
 
 
-def _per_method(items: list[str] | None, names: list[str], option: str, what: str) -> dict[str, int]:
-    """``N`` (every method) or ``METHOD=N`` options as ``{method: N}``, later ones on top."""
+def _per_method(items: list[str] | None, names: list[str], option: str, what: str,
+                groups: dict[str, list[str]] | None = None) -> dict[str, int]:
+    """``N`` (every method) or ``METHOD=N`` options as ``{method: N}``, later ones on top.
+    ``groups``: other keys ``METHOD=N`` may name, each standing for some of ``names`` (a comparison's
+    method for its entries, as published and tuned)."""
     from somrl.runner.batch import check_count
 
+    groups = {n: [n] for n in names} | (groups or {})
     out: dict[str, int] = {}
     for item in items or []:
         key, sep, raw = item.rpartition("=")
@@ -100,9 +104,9 @@ def _per_method(items: list[str] | None, names: list[str], option: str, what: st
         except ValueError:
             raise ValueError(f"{option}: expected N or METHOD=N with N a whole number of {what}, got {item!r}") from None
         check_count(option, n)
-        for m in ([key] if sep else names):
-            if m not in names:
-                raise ValueError(f"{option}: {m!r} is not among the methods compared ({', '.join(names)})")
+        if sep and key not in groups:
+            raise ValueError(f"{option}: {key!r} is not among the methods compared ({', '.join(groups)})")
+        for m in (groups[key] if sep else names):
             out[m] = n
     return out
 

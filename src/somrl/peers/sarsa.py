@@ -42,8 +42,8 @@ TRACE_FLOOR = 1e-6
 
 @dataclass(frozen=True)
 class SarsaConfig(CompiledPeer):
-    """SARSA(lambda)'s parameters (ours; the comparison's settings per task come from the sweep in
-    docs/comparison/sweep.md).
+    """SARSA(lambda)'s parameters (ours: the "as published" setting of the comparison; its tuned
+    settings per task come from the shared tuning budget, :mod:`somrl.calibrate.tuning`).
 
     Attributes
     ----------

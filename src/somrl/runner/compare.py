@@ -2,10 +2,19 @@
 
 Every method (:mod:`somrl.peers`) learns the same task from the same start states (run ``i`` of each
 uses the start stream of :func:`somrl.seeds.generators`), is told only each trial's outcome,
-and is measured the same way (:mod:`somrl.report.comparison` summarises a :class:`Comparison`). The
-thesis's versions enter at the size where the thesis's own table has their best ultimate success
-rate on the task's case (:func:`best_units`), with somrl's calibrated configuration. The peers enter with their defaults,
-or with the settings a documented sweep chose for the task (:data:`somrl.peers.presets.PRESETS`).
+and is measured the same way (:mod:`somrl.report.comparison` summarises a :class:`Comparison`).
+
+A method enters with one or both of two settings (:data:`SETTINGS`):
+
+* **as published** (entry name ``<method>``): the thesis's versions at the size where the thesis's
+  own table has their best ultimate success rate on the task's case (:func:`best_units`), with
+  somrl's calibrated configuration (``somrl.configure``, fitted to the thesis's tables); the peers
+  with their defaults (ASE/ACE the 1983 paper's parameters, BOXES the original's K 20 and DK 0.99);
+  the deep peers with stable-baselines3's defaults;
+* **tuned** (entry name ``<method>:tuned``): the best setting of the shared tuning budget, the same
+  search for every method (:mod:`somrl.calibrate.tuning`), as shipped with the package
+  (:func:`somrl.calibrate.tuning.shipped_config`). The deep peers are not tuned; a method with no
+  shipped tuning on the task enters as published only (:attr:`Comparison.untuned` lists them).
 
 Each method's batch is a cell of a result store when one is given, so a comparison resumes.
 """
@@ -13,7 +22,7 @@ Each method's batch is a cell of a result store when one is given, so a comparis
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from somrl.learner.config import configure
 from somrl.runner.batch import BatchResult
@@ -22,7 +31,9 @@ from somrl.stats import moving_success_rate
 from somrl.tasks import Task, get_task
 from somrl.thesis import VERSIONS
 
-__all__ = ["COMPARE_METHODS", "DEFAULT_METHODS", "check_methods", "runnable_defaults", "best_units", "method_entry", "Comparison", "compare", "curves"]
+__all__ = ["COMPARE_METHODS", "DEFAULT_METHODS", "SETTINGS", "check_methods", "check_settings", "split_entry",
+           "entry_name", "comparison_entries", "runnable_defaults", "best_units", "method_entry", "Comparison",
+           "compare", "curves"]
 
 PEERS = ("boxes", "ase-ace", "sarsa", "dqn", "ppo")
 COMPARE_METHODS = tuple(f"v{v}" for v in VERSIONS) + PEERS
@@ -44,21 +55,86 @@ DEEP = ("dqn", "ppo")
 """The methods that need stable-baselines3 (the ``[baselines]`` extra)."""
 
 
+SETTINGS = ("published", "tuned")
+"""A method's settings in a comparison: as published, or tuned by the shared budget (module docstring)."""
+
+
+def split_entry(name: str) -> tuple[str, str]:
+    """``(method, setting)`` of an entry name: ``"v2"`` is v2 as published, ``"v2:tuned"`` v2 tuned
+    (``"v2:published"`` is also v2 as published)."""
+    method, sep, setting = str(name).partition(":")
+    if method not in COMPARE_METHODS:
+        raise ValueError(f"methods: must be among {', '.join(COMPARE_METHODS)} (optionally with :tuned), got {name!r}")
+    if not sep:
+        return method, "published"
+    if setting not in SETTINGS:
+        raise ValueError(f"methods: the setting after ':' must be one of {', '.join(SETTINGS)}, got {name!r}")
+    if setting == "tuned" and method in DEEP:
+        raise ValueError(f"methods: {method} has no tuned setting (the deep peers enter with stable-baselines3's "
+                         f"defaults); give {method} alone")
+    return method, setting
+
+
+def entry_name(method: str, setting: str) -> str:
+    """The entry name of ``method`` with ``setting`` (the inverse of :func:`split_entry`)."""
+    return method if setting == "published" else f"{method}:{setting}"
+
+
+def check_settings(settings) -> tuple[str, ...]:
+    """``settings`` as a tuple of :data:`SETTINGS`: ``"published"``, ``"tuned"``, ``"both"``, or a
+    sequence of the first two."""
+    if isinstance(settings, str):
+        settings = SETTINGS if settings == "both" else (settings,)
+    out = tuple(dict.fromkeys(settings))
+    if not out or any(x not in SETTINGS for x in out):
+        raise ValueError(f"settings: must be published, tuned or both, got {settings!r}")
+    return out
+
+
 def check_methods(names: Sequence[str]) -> list[str]:
-    """``names`` checked: at least one, each a comparison method, and the deep ones installed."""
+    """``names`` checked: at least one, each a comparison method (optionally ``method:setting``),
+    and the deep ones installed."""
     names = list(names)
     if not names:
         raise ValueError(f"methods: give at least one of {', '.join(COMPARE_METHODS)}")
-    for m in names:
-        if m not in COMPARE_METHODS:
-            raise ValueError(f"methods: must be among {', '.join(COMPARE_METHODS)}, got {m!r}")
-    if any(m in DEEP for m in names):
+    methods = [split_entry(m)[0] for m in names]
+    if any(m in DEEP for m in methods):
         from somrl.peers.deep import baselines_available
 
         if not baselines_available():
             raise ValueError("methods: dqn and ppo need stable-baselines3; install the baselines extra "
                              "(pip install 'somrl[baselines]') or leave them out")
     return names
+
+
+def comparison_entries(task: Task, names: Sequence[str], settings="both") -> tuple[list[str], list[str]]:
+    """The entries of a comparison of ``names`` on ``task`` with ``settings``, and the methods left
+    as published only because they have no tuned setting on ``task`` (the deep peers, and any method
+    the package ships no tuning for on the task).
+
+    A name with a setting (``"v2:tuned"``) is that entry alone; asking for a tuned setting that is not
+    shipped is a ``ValueError``. A bare name gets every setting of ``settings`` it has, in order."""
+    from somrl.calibrate.tuning import shipped_tuning
+
+    settings = check_settings(settings)
+    entries: list[str] = []
+    untuned: list[str] = []
+    for name in check_methods(names):
+        method, setting = split_entry(name)
+        has_tuned = method not in DEEP and shipped_tuning(method, task) is not None
+        if ":" in name:
+            if setting == "tuned" and not has_tuned:
+                raise ValueError(f"methods: no tuned setting of {method} on {task.name} is shipped; tune it "
+                                 f"(somrl tune --method {method} --task {task.name}) or ask for {method} as published")
+            wanted = [setting]
+        else:
+            wanted = [x for x in settings if x == "published" or has_tuned]
+            if "tuned" in settings and not has_tuned:
+                untuned.append(method)
+            if not wanted:  # tuned only, and none: as published, said in ``untuned``
+                wanted = ["published"]
+        entries += [entry_name(method, x) for x in wanted]
+    return list(dict.fromkeys(entries)), list(dict.fromkeys(untuned))
 
 
 def runnable_defaults() -> tuple[list[str], list[str]]:
@@ -72,16 +148,21 @@ def runnable_defaults() -> tuple[list[str], list[str]]:
 
 
 def method_entry(name: str, task: Task):
-    """The configuration ``name`` enters the comparison on ``task`` with."""
+    """The configuration the entry ``name`` (``method`` or ``method:setting``, :func:`split_entry`)
+    enters the comparison on ``task`` with."""
+    from somrl.calibrate.tuning import shipped_config
     from somrl.peers import method_config
-    from somrl.peers.presets import PRESETS
 
-    if name not in COMPARE_METHODS:
-        raise ValueError(f"methods: must be among {', '.join(COMPARE_METHODS)}, got {name!r}")
-    if name.startswith("v"):
-        v = int(name[1:])
+    method, setting = split_entry(name)
+    if setting == "tuned":
+        config = shipped_config(method, task)
+        if config is None:
+            raise ValueError(f"methods: no tuned setting of {method} on {task.name} is shipped")
+        return config
+    if method.startswith("v"):
+        v = int(method[1:])
         return configure(task, v, best_units(task, v))
-    return method_config(name, **PRESETS.get(task.name, {}).get(name, {}))
+    return method_config(method)
 
 
 @dataclass
@@ -96,6 +177,8 @@ class Comparison:
     results: dict[str, BatchResult]
     seed: int
     after: int = 500
+    untuned: list[str] = field(default_factory=list)
+    """Methods asked for tuned that entered as published only (no tuned setting on the task)."""
 
     @property
     def name(self) -> str:
@@ -107,26 +190,36 @@ RUNS = 30
 """Runs per method when a comparison is not told otherwise."""
 
 
+def _per_entry(values: dict[str, int], entries: list[str], what: str) -> dict[str, int]:
+    """``{entry: value}`` from values keyed by method (every entry of that method) or by entry (that
+    entry; it wins over its method's)."""
+    methods = {split_entry(e)[0] for e in entries}
+    unknown = sorted(k for k in values if k not in entries and k not in methods)
+    if unknown:
+        raise ValueError(f"{what}: {', '.join(unknown)} not among the methods compared")
+    out = {e: values[split_entry(e)[0]] for e in entries if split_entry(e)[0] in values}
+    return out | {e: values[e] for e in entries if e in values}
+
+
 def compare(task: str | Task, methods: Sequence[str] = DEFAULT_METHODS, runs: int | dict[str, int] = RUNS,
             budgets: dict[str, int] | None = None, seed: int = 0, store=None, threads: int | None = None,
-            progress: Callable[[int], None] | None = None, engine=None, after: int = 500) -> Comparison:
-    """Every method's runs on ``task``: ``runs`` (or ``runs[name]``) runs of ``budgets[name]``
-    trials (default: the task's trials); a method ``runs`` leaves out gets :data:`RUNS`. The ultimate
-    rate is measured after ``after`` trials."""
+            progress: Callable[[int], None] | None = None, engine=None, after: int = 500,
+            settings="both") -> Comparison:
+    """Every entry's runs on ``task``: each method of ``methods`` with each of ``settings`` it has
+    (:func:`comparison_entries`; ``"both"``: as published and tuned), ``runs`` (or ``runs[key]``) runs
+    of ``budgets[key]`` trials (default: the task's trials), a key being a method (all its entries) or
+    an entry (``"v2:tuned"``); an entry ``runs`` leaves out gets :data:`RUNS`. The ultimate rate is
+    measured after ``after`` trials."""
     task = get_task(task)
-    names = check_methods(list(dict.fromkeys(methods)))
-    budgets = budgets or {}
-    unknown = sorted(set(budgets) - set(names))
-    if unknown:
-        raise ValueError(f"budget: {', '.join(unknown)} not among the methods compared")
+    names, untuned = comparison_entries(task, list(dict.fromkeys(methods)), settings)
+    budgets = _per_entry(budgets or {}, names, "budget")
+    counts = _per_entry(runs if isinstance(runs, dict) else {}, names, "runs")
+    if not isinstance(runs, dict):
+        counts = {n: runs for n in names}
     configs = {n: method_entry(n, task) for n in names}
-    counts = runs if isinstance(runs, dict) else {n: runs for n in names}
-    unknown = sorted(set(counts) - set(names))
-    if unknown:
-        raise ValueError(f"runs: {', '.join(unknown)} not among the methods compared")
     batches = [(task, configs[n], int(counts.get(n, RUNS)), int(budgets.get(n, task.trials)), seed) for n in names]
     results = compute_batches(batches, store, threads, progress, engine)
-    return Comparison(task, names, configs, dict(zip(names, results)), int(seed), int(after))
+    return Comparison(task, names, configs, dict(zip(names, results)), int(seed), int(after), untuned)
 
 
 curves = moving_success_rate
