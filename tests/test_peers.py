@@ -259,6 +259,7 @@ def test_compare_enters_each_method_as_published_and_tuned(tmp_path, capsys):
     captured = capsys.readouterr()
     assert list(json.loads(captured.out)["methods"]) == ["boxes"]
     assert "as published only: boxes (no tuned setting on cart-pole)" in captured.err
+    assert "| first success (IQM) | runs with a success |" in (tmp_path / "cp" / "compare-cart-pole.md").read_text()
 
 
 def test_the_last_50_column_appears_only_for_budgets_other_than_500():

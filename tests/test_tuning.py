@@ -64,6 +64,17 @@ def test_every_shipped_tuning_is_what_its_fields_make_today_and_starts_as_publis
     assert shipped_tuning("boxes", "robot") is None and shipped_config("boxes", "robot") is None
 
 
+def test_the_cart_pole_is_scored_by_its_first_balanced_trial():
+    s = np.zeros((3, 100))
+    s[0, 64] = 1  # balanced first at trial 65
+    s[1, [9, 50]] = 1  # at trial 10 (and later)
+    score, reached, final = setting_score(s, 100, get_task("cart-pole").headline)
+    assert (score, reached) == (65.0, 2) and final == pytest.approx(200 / 150)  # trials 65 and 51 are among the last 50
+    assert setting_score(s, 100, "to-80")[:2] == (101.0, 0)  # 80 % of balanced trials: flat
+    with pytest.raises(ValueError, match="headline: must be one of to-80, first-success"):
+        setting_score(s, 100, "first")
+
+
 @pytest.mark.parametrize("method", ["sarsa", "v6"])
 def test_a_search_starts_as_published_never_ends_worse_and_repeats(method):
     result = tune(method, TASK, **SMALL)

@@ -12,9 +12,11 @@ published values or a small sweep. :func:`tune` gives every method the same sear
 * **the same seeds**: every setting is scored on ``runs`` runs of ``trials`` trials on the tuning
   seed (1 by default; never 0, the seed of the comparison's table), the same runs for every
   setting and every method (run i starts from the same states);
-* **the same score**, the comparison's headline, the trials to 80 %
-  (:func:`somrl.report.comparison.trials_to_threshold`: each run's first trial whose last-50-trial
-  success is >= 80 %): the median over the runs, a run that never gets there counted as
+* **the same score**, the comparison's headline on the task (``task.headline``): on the truck the
+  trials to 80 % (:func:`somrl.report.comparison.trials_to_threshold`: each run's first trial whose
+  last-50-trial success is >= 80 %), on the cart-pole the 1983 paper's measure, the first trial
+  that balances the pole (:func:`somrl.report.comparison.first_success`): the median over the
+  runs, a run that never gets there counted as
   ``trials + 1``, so that a setting most of whose runs never get there still ranks below one that
   gets more of them there (lower is better). Settings with the same score are ranked by the runs
   that got there (more first), then by the mean success over each run's last 50 trials (higher
@@ -231,17 +233,19 @@ def tuned_config(method: str, task, fields: dict):
     return method_config(method, **fields)
 
 
-def setting_score(success, trials: int) -> tuple[float, int, float]:
+def setting_score(success, trials: int, headline: str = "to-80") -> tuple[float, int, float]:
     """``(score, reached, final)`` of one setting's runs (``success``: runs x trials): the median
-    over the runs of the trials to 80 % (a run that never gets there counts ``trials + 1``), the runs
-    that got there, and the mean success over each run's last 50 trials (percent)."""
+    over the runs of the task's headline trials (:func:`somrl.report.comparison.headline_trials`:
+    the trials to 80 %, or on the cart-pole the first balanced trial; a run that never gets there
+    counts ``trials + 1``), the runs that got there, and the mean success over each run's last 50
+    trials (percent)."""
     import numpy as np
 
-    from somrl.report.comparison import trials_to_threshold
+    from somrl.report.comparison import headline_trials
     from somrl.thesis import ULTIMATE_TRIALS
 
     s = np.asarray(success, dtype=np.float64)
-    to = trials_to_threshold(s)
+    to = headline_trials(s, headline)
     reached = int(np.isfinite(to).sum())
     score = float(np.median(np.where(np.isfinite(to), to, trials + 1)))
     final = float(100.0 * s[:, -ULTIMATE_TRIALS:].mean())
@@ -278,7 +282,8 @@ class TuneResult:
     """A search's outcome: the best setting, the as-published one and every setting, in order.
 
     ``best_fields`` are the fields to give :func:`tuned_config` (``best_config`` is the whole
-    configuration they make); scores are the median trials to 80 % over ``runs`` runs of ``trials``
+    configuration they make); scores are the median trials by the task's ``headline`` (the trials to
+    80 %, or the first success) over ``runs`` runs of ``trials``
     trials on ``seed``, a run that never gets there counted ``trials + 1`` (lower is better)."""
 
     method: str
@@ -294,6 +299,14 @@ class TuneResult:
     best_config: dict
     settings: list[TunedSetting] = field(default_factory=list)
     space: str = TUNING_VERSION
+    headline: str = "to-80"
+
+    @property
+    def headline_label(self) -> str:
+        """What the scores count: "trials to 80 %" or "first success" (the task's headline)."""
+        from somrl.report.comparison import HEADLINES
+
+        return HEADLINES[self.headline][0]
 
     @property
     def best(self) -> TunedSetting:
@@ -302,7 +315,8 @@ class TuneResult:
     def to_dict(self) -> dict:
         return {"method": self.method, "task": self.task, "space": self.space, "budget": self.budget,
                 "runs": self.runs, "trials": self.trials, "seed": self.seed,
-                "scoring": "median over runs of the trials to 80 % (a run that never gets there: trials + 1)",
+                "headline": self.headline,
+                "scoring": f"median over runs of the {self.headline_label} (a run that never gets there: trials + 1)",
                 "best_fields": dict(self.best_fields), "best_score": self.best_score,
                 "published_fields": dict(self.published_fields), "published_score": self.published_score,
                 "best_config": dict(self.best_config), "settings": [s.to_dict() for s in self.settings]}
@@ -312,7 +326,8 @@ class TuneResult:
         return cls(d["method"], d["task"], int(d["budget"]), int(d["runs"]), int(d["trials"]), int(d["seed"]),
                    dict(d["best_fields"]), float(d["best_score"]), dict(d["published_fields"]),
                    float(d["published_score"]), dict(d["best_config"]),
-                   [TunedSetting.from_dict(s) for s in d["settings"]], d.get("space", TUNING_VERSION))
+                   [TunedSetting.from_dict(s) for s in d["settings"]], d.get("space", TUNING_VERSION),
+                   d.get("headline", "to-80"))
 
     def to_json(self) -> str:
         import json
@@ -356,8 +371,11 @@ def shipped_config(method: str, task):
 
 # ---------------------------------------------------------------- the search
 def _spec(method: str, task, runs: int, trials: int, seed: int) -> dict:
-    return {"space": TUNING_VERSION, "method": method, "task": task.to_dict(), "runs": int(runs),
+    spec = {"space": TUNING_VERSION, "method": method, "task": task.to_dict(), "runs": int(runs),
             "trials": int(trials), "seed": int(seed)}
+    if task.headline != "to-80":  # the truck's studies keep the spec they were made with
+        spec["headline"] = task.headline
+    return spec
 
 
 def _check(method, budget, runs, trials, seed, threads, task):
@@ -438,7 +456,7 @@ def _search(study, method, task, budget, runs, trials, seed, threads, engine, pr
         on_runs = (lambda n, k=k: progress(k * runs + n, missing * runs)) if progress else None
         res = compute_batches([(task, config, runs, trials, seed)], threads=threads, progress=on_runs,
                               engine=engine)[0]
-        score, reached, final = setting_score(res.success, trials)
+        score, reached, final = setting_score(res.success, trials, task.headline)
         trial.set_user_attr("fields", fields)
         trial.set_user_attr("reached", reached)
         trial.set_user_attr("final", final)
@@ -454,7 +472,8 @@ def _result(study, method, task, budget, runs, trials, seed, published: dict) ->
     first = next((s for s in settings if s.fields == published), settings[0])
     best = min(settings, key=lambda s: s.key)
     return TuneResult(method, task.name, budget, runs, trials, seed, best.fields, best.score, first.fields,
-                      first.score, tuned_config(method, task, best.fields).to_dict(), settings)
+                      first.score, tuned_config(method, task, best.fields).to_dict(), settings,
+                      headline=task.headline)
 
 
 def tune(method: str, task, budget: int, runs: int, trials: int | None = None, seed: int = 1,

@@ -32,7 +32,7 @@ def tune(
     no_progress: bool = no_progress_option(),
     as_json: bool = json_option(help="Print the result as one JSON object."),
 ) -> None:
-    """Search a method's open parameters (Optuna TPE) for the fewest trials to 80 %, on a budget shared by every method."""
+    """Search a method's open parameters (Optuna TPE) for the fewest trials to the task's headline (80 %; on the cart-pole the first balanced trial), on a budget shared by every method."""
     _fast_kernel_start()
     from pathlib import Path
 
@@ -45,11 +45,14 @@ def tune(
         check_writable(out, "out")
     if study is not None and Path(study).exists() and not Path(study).is_file():
         raise ValueError(f"study: {study} is not a file")
+    from somrl.report.comparison import HEADLINES
+
+    label = HEADLINES[t.headline][0]
     with _progress(not no_progress) as bar:
         job = bar.add_task(f"tune {method} on {t.name}", total=None)
 
         def setting_done(s):
-            bar.console.print(f"setting {s.number}: {s.score:g} trials to 80 % ({s.reached} runs reached it); "
+            bar.console.print(f"setting {s.number}: {label} {s.score:g} ({s.reached} runs reached it); "
                               + _fields(s.fields), soft_wrap=True)
 
         result = run_tune(method, t, budget, runs, trials, seed, study, threads=threads,
@@ -63,7 +66,7 @@ def tune(
         typer.echo(json.dumps(_tidy(result.to_dict())))
         return
     typer.echo(f"{result.method} on {result.task}: {len(result.settings)} settings, {result.runs} runs of "
-               f"{result.trials} trials each on seed {result.seed}; score: the median trials to 80 % "
+               f"{result.trials} trials each on seed {result.seed}; score: the median {result.headline_label} "
                f"(a run that never gets there: {result.trials + 1})")
     typer.echo(f"as published: {result.published_score:g}; " + _fields(result.published_fields))
     typer.echo(f"best: {result.best_score:g} (setting {result.best.number}); " + _fields(result.best_fields))

@@ -7,6 +7,9 @@ For each method, over its runs (each run a fresh learner, trial by trial):
   budget), in percent; n/a (NaN) for a run shorter than N trials;
 * **trials to 80 %**: the first trial T at which the success over the same window ending at T
   reaches 80 % (``inf``: not within the run's budget);
+* **first success** (the cart-pole's headline, the 1983 paper's measure): each run's first trial
+  that succeeds, on the cart-pole the first that balances the pole for the whole trial cap
+  (``inf``: none within the run's budget);
 * **success over the last trials** (the same window) of each run's budget, percent: the same as the
   ultimate rate when the budget is 500, and what a longer budget ended at when it is not;
 * **wall time**: the compute time of a run, in seconds (its share of the batch's).
@@ -18,6 +21,10 @@ resampled within each stratum: one task here, or every task for the aggregate ov
 rliable's summary (Agarwal et al., "Deep RL at the edge of the statistical precipice", 2021),
 computed with numpy and scipy. rliable 1.2 does not import beside the arch and pandas releases
 that pip installs today, and its summary is a few lines.
+
+A task's *headline* (``task.headline``, :data:`HEADLINES`) is the measure the table leads with and
+the tuning ranks by: the trials to 80 % on the truck, the first success on the cart-pole, where 80 %
+of balanced trials is out of reach within the paper's 100 trials.
 
 A trials-to-threshold IQM is ``inf`` when more than a quarter of the runs never reach 80 %: it is
 then reported as "not within budget", with the share of runs that did reach it.
@@ -37,7 +44,7 @@ import numpy as np
 from somrl.stats import iqm, stratified_bootstrap
 from somrl.thesis import ULTIMATE_TRIALS, ultimate_rates
 
-__all__ = ["THRESHOLD", "ultimate_after", "trials_to_threshold", "iqm", "stratified_bootstrap",
+__all__ = ["THRESHOLD", "HEADLINES", "ultimate_after", "trials_to_threshold", "first_success", "headline_trials", "iqm", "stratified_bootstrap",
            "MethodSummary", "summarise_method", "summarise_comparison", "comparison_table", "comparison_json",
            "write_comparison"]
 
@@ -72,6 +79,28 @@ def trials_to_threshold(success: np.ndarray, window: int = ULTIMATE_TRIALS, thre
     return out
 
 
+def first_success(success: np.ndarray) -> np.ndarray:
+    """Each run's first trial (1-based) that succeeded; ``inf`` if none within the run's trials."""
+    s = np.asarray(success, dtype=bool)
+    if s.ndim == 1:
+        s = s[None, :]
+    hit = s.any(axis=1)
+    return np.where(hit, s.argmax(axis=1) + 1.0, np.inf)
+
+
+HEADLINES = {"to-80": ("trials to 80 %", trials_to_threshold),
+             "first-success": ("first success", first_success)}
+"""``headline -> (label, measure)``: a task's headline measure (``task.headline``), each run's trial
+count (``inf``: not within the budget), from ``success[run, trial]``."""
+
+
+def headline_trials(success: np.ndarray, headline: str = "to-80") -> np.ndarray:
+    """Each run's trials by the ``headline`` measure of :data:`HEADLINES`."""
+    if headline not in HEADLINES:
+        raise ValueError(f"headline: must be one of {', '.join(HEADLINES)}, got {headline!r}")
+    return HEADLINES[headline][1](success)
+
+
 @dataclass
 class MethodSummary:
     """One method's row of a comparison table."""
@@ -88,6 +117,9 @@ class MethodSummary:
     seconds_per_run: float | None
     final: float = math.nan  # IQM of the success over each run's last ULTIMATE_TRIALS trials, percent
     final_ci: tuple[float, float] = (math.nan, math.nan)
+    first: float = math.inf  # IQM of each run's first successful trial (inf: not within budget)
+    first_ci: tuple[float, float] = (math.inf, math.inf)
+    reached_first: float = 0.0  # share of runs with a success
 
     def to_dict(self) -> dict:
         def num(x):
@@ -98,7 +130,9 @@ class MethodSummary:
                 "trials_to_80_iqm": num(self.to_threshold),
                 "trials_to_80_ci": [num(self.to_threshold_ci[0]), num(self.to_threshold_ci[1])],
                 "reached_80": self.reached, "final_iqm": num(self.final),
-                "final_ci": [num(self.final_ci[0]), num(self.final_ci[1])], "seconds_per_run": self.seconds_per_run}
+                "final_ci": [num(self.final_ci[0]), num(self.final_ci[1])],
+                "first_success_iqm": num(self.first), "first_success_ci": [num(x) for x in self.first_ci],
+                "reached_success": self.reached_first, "seconds_per_run": self.seconds_per_run}
 
 
 def summarise_method(name: str, description: str, success: np.ndarray, compute_seconds: float | None,
@@ -116,9 +150,11 @@ def summarise_method(name: str, description: str, success: np.ndarray, compute_s
     else:
         last = ultimate_after(s, s.shape[1])
         final, final_ci = iqm(last), stratified_bootstrap([last], seed=seed)
+    first = first_success(s)
     return MethodSummary(name, description, s.shape[0], s.shape[1], ult_iqm, ult_ci,
                          iqm(ttt), stratified_bootstrap([ttt], seed=seed), float(np.isfinite(ttt).mean()),
-                         None if compute_seconds is None else float(compute_seconds) / s.shape[0], final, final_ci)
+                         None if compute_seconds is None else float(compute_seconds) / s.shape[0], final, final_ci,
+                         iqm(first), stratified_bootstrap([first], seed=seed), float(np.isfinite(first).mean()))
 
 
 def summarise_comparison(comparison) -> dict[str, MethodSummary]:
@@ -140,21 +176,25 @@ def comparison_table(comparison, summaries: dict[str, MethodSummary] | None = No
     def interval(x, ci):
         return "n/a" if math.isnan(x) else f"{x:.1f} [{ci[0]:.1f}, {ci[1]:.1f}]"
 
+    def trials(x, ci):
+        if math.isinf(x):
+            return "not within budget"
+        return f"{x:.0f} [{ci[0]:.0f}, {'∞' if math.isinf(ci[1]) else f'{ci[1]:.0f}'}]"
+
+    first = getattr(c.task, "headline", "to-80") == "first-success"
+    head_measure = "first success (IQM) | runs with a success |" if first else "trials to 80 % (IQM) | reached 80 % |"
     longer = any(summaries[n].budget != c.after for n in c.names)
-    head = f"| method | runs x trials | ultimate after {c.after} (IQM, %) | trials to 80 % (IQM) | reached 80 % |"
+    head = f"| method | runs x trials | ultimate after {c.after} (IQM, %) | {head_measure}"
     rows = [head + (f" last {ULTIMATE_TRIALS} trials (IQM, %) |" if longer else "") + " s per run |",
             "|---|---|---|---|---|" + ("---|" if longer else "") + "---|"]
     for n in c.names:
         m = summaries[n]
-        if math.isinf(m.to_threshold):
-            ttt = "not within budget"
-        else:
-            tlo, thi = m.to_threshold_ci
-            ttt = f"{m.to_threshold:.0f} [{tlo:.0f}, {'∞' if math.isinf(thi) else f'{thi:.0f}'}]"
+        measure = (f"{trials(m.first, m.first_ci)} | {100 * m.reached_first:.0f} %" if first
+                   else f"{trials(m.to_threshold, m.to_threshold_ci)} | {100 * m.reached:.0f} %")
         secs = "" if m.seconds_per_run is None else f"{m.seconds_per_run:.2f}"
         final = f" {interval(m.final, m.final_ci)} |" if longer else ""
         rows.append(f"| {n}: {m.description} | {m.runs} x {m.budget} | {interval(m.ultimate, m.ultimate_ci)} | "
-                    f"{ttt} | {100 * m.reached:.0f} % |{final} {secs} |")
+                    f"{measure} |{final} {secs} |")
     return "\n".join(rows)
 
 

@@ -148,6 +148,11 @@ class CartPoleTask:
 
     plant: ClassVar[str] = "cart-pole"
     """The plant's name in :meth:`to_dict` (``somrl.codes.PLANT_CODES``)."""
+    headline: ClassVar[str] = "first-success"
+    """The 1983 measure, what the comparison and the tuning rank methods by here
+    (:data:`somrl.report.comparison.HEADLINES`): the first trial that balances the pole for
+    ``trial_cap`` steps (a trial that succeeds). Trials to 80 % of balanced trials would be flat
+    over the paper's 100 trials."""
 
     name: str = "cart-pole"
     section: str = "Barto, Sutton & Anderson (1983), appendix"

@@ -48,7 +48,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import ClassVar, Literal
 
 import numpy as np
 
@@ -138,6 +138,11 @@ class Task:
         Case number in Tables 5.2-5.4 (1, 2, 3; 0, the default, for a task outside them): the thesis
         tasks take theirs from :data:`somrl.thesis.CASE_TASKS` (:func:`somrl.thesis.case_of`).
     """
+
+    headline: ClassVar[str] = "to-80"
+    """What the comparison and the tuning rank methods by on this task
+    (:data:`somrl.report.comparison.HEADLINES`): the trials until the last-50-trial success first
+    reaches 80 %."""
 
     name: str
     section: str
