@@ -25,7 +25,7 @@ TASK = EASY.replace(trials=60)
 SMALL = {"budget": 3, "runs": 2, "trials": 60, "threads": 2}
 
 
-@pytest.mark.parametrize("task", ["small-angles", "large-angles", "two-trailers"])
+@pytest.mark.parametrize("task", ["small-angles", "large-angles", "two-trailers", "cart-pole"])
 def test_the_published_setting_is_in_every_space_and_is_what_compare_enters(task):
     import optuna
 
@@ -40,6 +40,8 @@ def test_the_published_setting_is_in_every_space_and_is_what_compare_enters(task
             assert trial.distributions[name]._contains(trial.distributions[name].to_internal_repr(value)), name
         published = method_entry(method, t)  # the comparison's "as published" entry
         assert config.to_dict() == published.to_dict(), method
+        if method in ("boxes", "ase-ace"):  # the cart-pole's own 162 boxes, as published; the grid elsewhere
+            assert published.boxes == ("task" if task == "cart-pole" else "grid")
 
 
 def test_every_shipped_tuning_is_what_its_fields_make_today_and_starts_as_published():

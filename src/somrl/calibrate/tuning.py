@@ -73,13 +73,28 @@ def _horizon(x: float) -> float:
     return round(1.0 - 1.0 / x, 6)
 
 
+def _decoder(trial, task, fields: dict, method: str) -> dict:
+    """On a task with boxes of its own (the cart-pole's 162), a box peer's decoder is searched too:
+    ``boxes`` ``"task"`` (its thresholds; ``units`` is then unused and set to the default, so that
+    one decoder is one configuration) or ``"grid"`` (``units`` intervals per input)."""
+    if getattr(task, "box_table", None) is None:
+        return fields
+    boxes = trial.suggest_categorical("boxes", ["task", "grid"])
+    if boxes == "task":
+        from somrl.peers import method_config
+
+        fields["units"] = method_config(method).units
+    return fields | {"boxes": boxes}
+
+
 def _boxes(trial, task) -> dict:
     """BOXES: K (``trust``) 0.5-500, log; dk (``decay``) 0.8-1 (1: no ageing); the ``merit``, the
-    original's ``"life"`` or the ``"outcome"``; ``units`` 4-16 intervals per input."""
-    return {"units": trial.suggest_int("units", 4, 16),
-            "trust": trial.suggest_float("trust", 0.5, 500.0, log=True),
-            "decay": trial.suggest_float("decay", 0.8, 1.0),
-            "merit": trial.suggest_categorical("merit", ["life", "outcome"])}
+    original's ``"life"`` or the ``"outcome"``; ``units`` 4-16 intervals per input (and the decoder,
+    :func:`_decoder`)."""
+    return _decoder(trial, task, {"units": trial.suggest_int("units", 4, 16),
+                                  "trust": trial.suggest_float("trust", 0.5, 500.0, log=True),
+                                  "decay": trial.suggest_float("decay", 0.8, 1.0),
+                                  "merit": trial.suggest_categorical("merit", ["life", "outcome"])}, "boxes")
 
 
 ASE_ALPHA = 1000.0
@@ -90,7 +105,8 @@ def _ase_ace(trial, task) -> dict:
     """ASE/ACE: the ACE's discount ``gamma`` 0.8-1.0; the ASE's eligibility decay ``delta`` and the
     ACE's trace decay ``lam`` as horizons 1/(1 - x) of 2-1000 steps, log (0.5-0.999: the 1983
     values, 0.9 and 0.8, are horizons of 10 and 5 steps, and a truck trial lasts 190-950 steps);
-    the noise ``sigma`` 1e-4-100, log, with ``alpha`` held at 1000; ``units`` 4-16.
+    the noise ``sigma`` 1e-4-100, log, with ``alpha`` held at 1000; ``units`` 4-16 (and the decoder,
+    :func:`_decoder`).
 
     sigma and alpha are one axis: the ASE acts by sign(w + sigma n), n ~ N(0, 1), and its weights
     start at 0 and move by alpha r^ e, where neither r^ (the critic's) nor e depends on w; so w is
@@ -98,12 +114,12 @@ def _ase_ace(trial, task) -> dict:
     Searching both would spend the budget on a line of identical learners; sigma is searched on a
     log scale at the published alpha (the sweep's alpha = 100, sigma = 0.1 is sigma = 1 here).
     The critic's rate ``beta`` stays at the published 0.5."""
-    return {"units": trial.suggest_int("units", 4, 16),
-            "gamma": trial.suggest_float("gamma", 0.8, 1.0),
-            "delta": _horizon(trial.suggest_float("delta_horizon", 2.0, 1000.0, log=True)),
-            "lam": _horizon(trial.suggest_float("lam_horizon", 2.0, 1000.0, log=True)),
-            "alpha": ASE_ALPHA,
-            "sigma": trial.suggest_float("sigma", 1e-4, 100.0, log=True)}
+    return _decoder(trial, task, {"units": trial.suggest_int("units", 4, 16),
+                                  "gamma": trial.suggest_float("gamma", 0.8, 1.0),
+                                  "delta": _horizon(trial.suggest_float("delta_horizon", 2.0, 1000.0, log=True)),
+                                  "lam": _horizon(trial.suggest_float("lam_horizon", 2.0, 1000.0, log=True)),
+                                  "alpha": ASE_ALPHA,
+                                  "sigma": trial.suggest_float("sigma", 1e-4, 100.0, log=True)}, "ase-ace")
 
 
 def _sarsa(trial, task) -> dict:
@@ -186,7 +202,7 @@ def published_params(method: str, task) -> dict:
     Hougen's versions, ``somrl.configure(task, version, units)`` at the size where the thesis's
     table gives the version its best rate (:func:`somrl.runner.compare.best_units`), as ``somrl
     compare`` enters it."""
-    from somrl.peers import method_config
+    from somrl.peers import published_config
 
     check_method(method)
     if method.startswith("v"):
@@ -202,12 +218,13 @@ def published_params(method: str, task) -> dict:
             w = c.som_width_start
             params |= {"som_width_start": "whole" if w is None else f"{w:g}", "som_width_trials": c.som_width_trials}
         return params
-    c = method_config(method)
+    c = published_config(method, task)
+    decoder = {} if getattr(task, "box_table", None) is None else {"boxes": getattr(c, "boxes", None)}
     if method == "boxes":
-        return {"units": c.units, "trust": c.trust, "decay": c.decay, "merit": c.merit}
+        return {"units": c.units, "trust": c.trust, "decay": c.decay, "merit": c.merit} | decoder
     if method == "ase-ace":
         return {"units": c.units, "gamma": c.gamma, "delta_horizon": 1.0 / (1.0 - c.delta),
-                "lam_horizon": 1.0 / (1.0 - c.lam), "sigma": c.sigma * ASE_ALPHA / c.alpha}
+                "lam_horizon": 1.0 / (1.0 - c.lam), "sigma": c.sigma * ASE_ALPHA / c.alpha} | decoder
     return {"alpha": c.alpha, "lam": c.lam, "tiles": c.tiles, "tilings": c.tilings, "epsilon": c.epsilon}
 
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import importlib
 
-__all__ = ["METHODS", "method_class", "method_config", "config_from_dict"]
+__all__ = ["METHODS", "BOX_PEERS", "method_class", "method_config", "config_from_dict", "published_config"]
 
 _CLASSES = {
     "hougen": ("somrl.learner.config", "LearnerConfig"),
@@ -46,3 +46,16 @@ def config_from_dict(method: str, data: dict):
 def method_config(method: str, **fields):
     """A configuration of ``method`` with ``fields`` (validated; the defaults for the rest)."""
     return config_from_dict(method, fields)
+
+
+BOX_PEERS = ("boxes", "ase-ace")
+"""The peers on boxes (:class:`somrl.peers.base.BoxPeer`): the grid, or a task's own thresholds."""
+
+
+def published_config(method: str, task):
+    """``method`` as published, on ``task``: its defaults, and for BOXES and ASE/ACE on a task with
+    boxes of its own (the cart-pole's 162, ``task.box_table``) those boxes (``boxes="task"``), as
+    they were published."""
+    if method in BOX_PEERS and getattr(task, "box_table", None) is not None:
+        return method_config(method, boxes="task")
+    return method_config(method)

@@ -9,7 +9,8 @@ A method enters with one or both of two settings (:data:`SETTINGS`):
 * **as published** (entry name ``<method>``): the thesis's versions at the size where the thesis's
   own table has their best ultimate success rate on the task's case (:func:`best_units`), with
   somrl's calibrated configuration (``somrl.configure``, fitted to the thesis's tables); the peers
-  with their defaults (ASE/ACE the 1983 paper's parameters, BOXES the original's K 20 and DK 0.99);
+  with their defaults (ASE/ACE the 1983 paper's parameters, BOXES the original's K 20 and DK 0.99),
+  on a task's own boxes where it has them (:func:`somrl.peers.published_config`: the cart-pole's 162);
   the deep peers with stable-baselines3's defaults;
 * **tuned** (entry name ``<method>:tuned``): the best setting of the shared tuning budget, the same
   search for every method (:mod:`somrl.calibrate.tuning`), as shipped with the package
@@ -151,7 +152,7 @@ def method_entry(name: str, task: Task):
     """The configuration the entry ``name`` (``method`` or ``method:setting``, :func:`split_entry`)
     enters the comparison on ``task`` with."""
     from somrl.calibrate.tuning import shipped_config
-    from somrl.peers import method_config
+    from somrl.peers import published_config
 
     method, setting = split_entry(name)
     if setting == "tuned":
@@ -162,7 +163,7 @@ def method_entry(name: str, task: Task):
     if method.startswith("v"):
         v = int(method[1:])
         return configure(task, v, best_units(task, v))
-    return method_config(method)
+    return published_config(method, task)
 
 
 @dataclass
