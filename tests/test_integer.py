@@ -143,7 +143,7 @@ def test_eq_4_3_at_the_ends_of_a_16_bit_word():
 def test_eq_4_10_in_integers_on_a_3x3_lattice():
     w = np.array([1, 2, 3, 4, 5, 6, 7, 8, 9], dtype=np.int32)
     old = w.copy()
-    cooperate(w, 1, 1, True, 3, 2, np.zeros(9, dtype=np.int64), np.zeros(8, dtype=np.int64), np.zeros(9, dtype=np.int64))
+    cooperate(w, 1, 1, True, np.full(2, 3), 2, np.zeros(9, dtype=np.int64), np.zeros(8, dtype=np.int64), np.zeros(9, dtype=np.int64))
     # corner (0,0): neighbourhood {1, 2, 4, 5}, sum 12, mean 12 div 4 = 3; D = 2: (1*1 + 3) div 2 = 2
     # edge (0,1): {1..6} sum 21 div 6 = 3; (2 + 3) div 2 = 2; centre: 45 div 9 = 5; (5 + 5) div 2 = 5
     hood = {0: [0, 1, 3, 4], 1: [0, 1, 2, 3, 4, 5], 4: list(range(9)), 8: [4, 5, 7, 8]}
@@ -151,7 +151,7 @@ def test_eq_4_10_in_integers_on_a_3x3_lattice():
         assert w[i] == cdiv(old[i] + cdiv(int(old[members].sum()), len(members)), 2)
     assert list(w[[0, 1, 4]]) == [2, 2, 5]
     neg = -np.array([1, 2, 3, 4, 5, 6, 7, 8, 9], dtype=np.int32)
-    cooperate(neg, 1, 1, True, 3, 2, np.zeros(9, dtype=np.int64), np.zeros(8, dtype=np.int64), np.zeros(9, dtype=np.int64))
+    cooperate(neg, 1, 1, True, np.full(2, 3), 2, np.zeros(9, dtype=np.int64), np.zeros(8, dtype=np.int64), np.zeros(9, dtype=np.int64))
     assert list(neg[[0, 1, 4]]) == [-2, -2, -5]  # truncation toward zero is symmetric
 
 

@@ -183,7 +183,7 @@ def test_far_inputs_and_version_1s_weights():
             fixed_centres(lo, hi, eta, centres)
             np.testing.assert_array_equal(in_w, centres)
             for x in rng.uniform(-60, 60, size=(100, 3)).astype(dtype):
-                got = classify(FIXED, in_w, x, -1, np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0))
+                got = classify(FIXED, in_w, x, -1, np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0), np.zeros(0, dtype=np.int64))
                 assert got == fixed_region(in_w, x)
 
 

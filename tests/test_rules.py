@@ -32,7 +32,7 @@ _NO_INDEX = (np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0, dtype=np.int6
 
 def _classify(partition, in_w, x, guess=-1):
     order, keys, _, _ = _index(in_w) if partition == DIRECT else _NO_INDEX
-    return classify(partition, in_w, x, guess, order, keys, np.zeros(0))
+    return classify(partition, in_w, x, guess, order, keys, np.zeros(0), np.zeros(0, dtype=np.int64))
 
 
 def _full_scan(in_w, x):
@@ -123,7 +123,7 @@ def test_half_life_approximation_against_exact_decay(L):
 # ---------------------------------------------------------------- eq 4.10
 def test_eq_4_10_on_a_3x3_lattice():
     w = np.arange(1.0, 10.0)  # row-major: (r, c) -> 3r + c + 1
-    cooperate(w, 1, 1, True, 3, 2, np.zeros(9), np.zeros(8, dtype=np.int64), np.zeros(9, dtype=np.int64))  # beta(1) = 1/2
+    cooperate(w, 1, 1, True, np.full(2, 3), 2, np.zeros(9), np.zeros(8, dtype=np.int64), np.zeros(9, dtype=np.int64))  # beta(1) = 1/2
     # by hand: corner (0,0) averages {1,2,4,5} = 3 -> 0.5*1 + 0.5*3 = 2; edge (0,1) averages
     # {1..6} = 3.5 -> 2.75; centre averages all nine = 5 -> 5; and so on
     np.testing.assert_allclose(w, [2.0, 2.75, 3.5, 4.25, 5.0, 5.75, 6.5, 7.25, 8.0])
@@ -133,7 +133,7 @@ def test_eq_4_10_neighbourhood_size_m_is_edge_clipped_in_3d():
     w = np.zeros(27)
     w[0] = 8.0  # corner of a 3x3x3 cube
     # T = 11: beta = 1/3
-    cooperate(w, 1, 11, True, 3, 3, np.zeros(27), np.zeros(12, dtype=np.int64), np.zeros(27, dtype=np.int64))
+    cooperate(w, 1, 11, True, np.full(3, 3), 3, np.zeros(27), np.zeros(12, dtype=np.int64), np.zeros(27, dtype=np.int64))
     assert w[0] == pytest.approx(8.0 * 2 / 3 + (8.0 / 8) / 3)  # a corner's neighbourhood has 2*2*2 units
     assert w[13] == pytest.approx((8.0 / 27) / 3)  # the centre's has all 27
     assert w[26] == 0.0  # the far corner is not a neighbour
@@ -150,7 +150,7 @@ def test_neighbourhood_matches_brute_force():
         labels = list(itertools.product(range(eta), repeat=d))
         expected = [i for i, lab in enumerate(labels) if max(abs(a - b) for a, b in zip(lab, labels[u])) <= radius]
         out = np.zeros(eta**d, dtype=np.int64)
-        m = neighbourhood(u, radius, eta, d, np.zeros(4 * d, dtype=np.int64), out)
+        m = neighbourhood(u, radius, eta, d, np.zeros(5 * d, dtype=np.int64), out)
         assert list(out[:m]) == expected
 
 
@@ -309,7 +309,7 @@ def test_direct_winner_does_not_depend_on_the_guess():
         expected = int(np.flatnonzero(dists == dists.min())[0])
         order, keys, _, _ = _index(in_w)
         for guess in [-1, *range(n)]:
-            assert classify(DIRECT, in_w, x, guess, order, keys, np.zeros(0)) == expected
+            assert classify(DIRECT, in_w, x, guess, order, keys, np.zeros(0), np.zeros(0, dtype=np.int64)) == expected
 
 
 @pytest.mark.parametrize("dtype", [np.float64, np.int16])

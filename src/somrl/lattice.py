@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["unit_coords", "neighbourhood", "radius_of_width"]
+__all__ = ["unit_coords", "neighbourhood", "neighbourhood_sized", "radius_of_width"]
 
 
 @njit(cache=True, inline="always")
@@ -38,24 +38,40 @@ def unit_coords(u: int, eta: int, d: int, out: np.ndarray) -> None:
 
 @njit(cache=True)
 def neighbourhood(u: int, radius: int, eta: int, d: int, ibuf: np.ndarray, out: np.ndarray) -> int:
-    """Flat indices of N_u (eq 4.5) with half-side ``radius``, edge-clipped, in label order.
+    """Flat indices of N_u (eq 4.5) with half-side ``radius``, edge-clipped, in label order, on
+    the lattice of ``eta`` units along each of ``d`` inputs.
 
-    Writes them to ``out`` and returns their number m. ``ibuf`` is int64 scratch of length >= 4d.
+    Writes them to ``out`` and returns their number m. ``ibuf`` is int64 scratch of length >= 5d
+    (:func:`neighbourhood_sized` on the sizes ``eta``, written to its last d entries).
     """
+    sizes = ibuf[4 * d : 5 * d]
+    for i in range(d):
+        sizes[i] = eta
+    return neighbourhood_sized(u, radius, sizes, d, ibuf, out)
+
+
+@njit(cache=True)
+def neighbourhood_sized(u: int, radius: int, sizes: np.ndarray, d: int, ibuf: np.ndarray, out: np.ndarray) -> int:
+    """:func:`neighbourhood` on a lattice of ``sizes[i]`` units along input i (a task's own boxes,
+    :mod:`somrl.partition.kernels` ``THRESHOLDS``): flat labels row-major, input 0 most
+    significant. ``ibuf``: int64 scratch of length >= 4d (not overlapping ``sizes``)."""
     coords = ibuf[0:d]
     lo = ibuf[d : 2 * d]
     hi = ibuf[2 * d : 3 * d]
     cur = ibuf[3 * d : 4 * d]
-    unit_coords(u, eta, d, coords)
+    rest = u
+    for i in range(d - 1, -1, -1):
+        coords[i] = rest % sizes[i]
+        rest //= sizes[i]
     for i in range(d):
         lo[i] = max(coords[i] - radius, 0)
-        hi[i] = min(coords[i] + radius, eta - 1)
+        hi[i] = min(coords[i] + radius, sizes[i] - 1)
         cur[i] = lo[i]
     m = 0
     while True:
         flat = 0
         for i in range(d):
-            flat = flat * eta + cur[i]
+            flat = flat * sizes[i] + cur[i]
         out[m] = flat
         m += 1
         # odometer: advance the last coordinate first

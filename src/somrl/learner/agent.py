@@ -86,7 +86,7 @@ class Agent:
 
     def __init__(self, version: int | None = None, units: int | None = None, bounds=None, *, task=None,
                  observation_space=None, seed: int | None = None, config: LearnerConfig | None = None,
-                 **overrides) -> None:
+                 box_table=None, **overrides) -> None:
         if task is not None:
             from somrl.tasks import get_task
 
@@ -118,7 +118,10 @@ class Agent:
             bounds = np.stack([low, high], axis=1)
         self.bounds = _check_bounds(bounds)
         self.d = self.bounds.shape[0]
-        self._p = self.config.kernel_params(self.d)
+        if box_table is None and task is not None:
+            box_table = self.config.box_table(task)
+        self.box_table = None if self.config.boxes == "grid" else box_table
+        self._p = self.config.kernel_params(self.d, self.box_table)
         self.system: SystemArrays = allocate(self._p)
         self.learning = True
         self.seed = seed
@@ -132,6 +135,9 @@ class Agent:
         n = getattr(env.action_space, "n", None)
         if n != 2:
             raise ValueError(f"env: the action space must be Discrete(2), got {env.action_space}")
+        task = getattr(getattr(env, "unwrapped", env), "task", None)
+        if task is not None and "box_table" not in kwargs and getattr(task, "box_table", None) is not None:
+            kwargs["box_table"] = task.box_table  # used only with boxes="task"
         return cls(observation_space=env.observation_space, **kwargs)
 
     @property
@@ -160,7 +166,7 @@ class Agent:
         out = np.empty(pts.shape[0], dtype=np.int64)
         s = self.system
         classify_many(self._p.partition, s.in_w, pts, self._p.input_scale, np.zeros_like(s.xq), s.order, s.keys,
-                      s.cert, out)
+                      s.cert, self._p.box_counts, out)
         return out
 
     def input_weights(self) -> np.ndarray:
@@ -174,12 +180,16 @@ class Agent:
     # ------------------------------------------------------------------ persistence
     def save(self, path: str | os.PathLike, **metadata) -> None:
         """Write the trained system to ``path`` (npz: arrays plus a JSON header), atomically."""
+        if self.box_table is not None:
+            metadata = {"box_table": {"thresholds": np.asarray(self.box_table[0]).tolist(),
+                                      "counts": np.asarray(self.box_table[1]).tolist()}} | metadata
         save_system(path, self.config, self.bounds, self.system, **metadata)
 
     @classmethod
-    def from_system(cls, config: LearnerConfig, bounds, system: SystemArrays) -> Agent:
-        """An agent holding a copy of a trained system's weights (e.g. a batch run's first system)."""
-        agent = cls(config=config, bounds=bounds, seed=0)
+    def from_system(cls, config: LearnerConfig, bounds, system: SystemArrays, box_table=None) -> Agent:
+        """An agent holding a copy of a trained system's weights (e.g. a batch run's first system);
+        ``box_table``: the task's thresholds, for ``boxes="task"``."""
+        agent = cls(config=config, bounds=bounds, seed=0, box_table=box_table)
         for name in ("out_w", "in_w"):
             getattr(agent.system, name)[...] = getattr(system, name)
         reindex(agent._p, agent.system)
@@ -190,7 +200,7 @@ class Agent:
     def load(cls, path: str | os.PathLike) -> Agent:
         """An agent with the system saved at ``path`` (learning continues from it)."""
         config, bounds, system, meta = load_system(path)
-        agent = cls.from_system(config, bounds, system)
+        agent = cls.from_system(config, bounds, system, _stored_table(meta))
         agent.metadata = meta
         return agent
 
@@ -207,6 +217,15 @@ def save_system(path, config: LearnerConfig, bounds: np.ndarray, system: SystemA
     buf = io.BytesIO()
     np.savez(buf, header=np.array(json.dumps(header)), out_w=system.out_w, in_w=system.in_w)
     write_atomic(path, buf.getvalue())
+
+
+def _stored_table(header: dict):
+    """The ``(thresholds, counts)`` a saved system of ``boxes="task"`` keeps in its header (None
+    for the grid)."""
+    t = header.get("box_table")
+    if t is None:
+        return None
+    return np.asarray(t["thresholds"], dtype=np.float64), np.asarray(t["counts"], dtype=np.int64)
 
 
 def load_system(path) -> tuple[LearnerConfig, np.ndarray, SystemArrays, dict]:
@@ -228,7 +247,10 @@ def load_system(path) -> tuple[LearnerConfig, np.ndarray, SystemArrays, dict]:
                          f"this somrl reads {FORMAT_VERSION}")
     config = LearnerConfig.from_dict(header.get("config"))
     bounds = _check_bounds(header.get("bounds"))
-    p = config.kernel_params(bounds.shape[0])
+    try:
+        p = config.kernel_params(bounds.shape[0], _stored_table(header))
+    except (ValueError, TypeError, KeyError) as e:
+        raise ValueError(f"file: {path}: {e}") from None
     system = allocate(p)
     if out_w.shape != system.out_w.shape or in_w.shape != system.in_w.shape:
         raise ValueError(f"file: {path} has networks of the wrong shape for its config")

@@ -28,9 +28,12 @@ Rigs with two trailers get a second calibrated set on top (:data:`TWO_TRAILER_SE
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 from dataclasses import dataclass
 from typing import ClassVar, Literal, NamedTuple, get_args
+
+import numpy as np
 
 from somrl.codes import SIGN_ZERO_CODES, SOM_UPDATE_CODES
 from somrl.fields import check_fields
@@ -72,6 +75,9 @@ class KernelParams(NamedTuple):
     staircase: bool
     log_length: int
     log_every: int
+    sizes: np.ndarray  # (d,) int64: units along each input of the lattice (eta each on the grid)
+    box_table: np.ndarray  # (d, kmax) the task's thresholds in the system's units (partition THRESHOLDS); (0, 0)
+    box_counts: np.ndarray  # (d,) int64 thresholds per input (THRESHOLDS); (0,) on the grid
 
 
 TWO_TRAILER_SET: dict = {
@@ -110,9 +116,10 @@ WidthShape = Literal["linear", "exponential"]
 SomInit = Literal["random", "grid"]
 SomUpdate = Literal["joint", "alpha-first", "gamma-first"]
 Schedule = Literal["staircase", "smooth"]
+BoxDecoder = Literal["grid", "task"]
 ARITHMETICS, OVERFLOWS, DECAYS, FIRE_ONS = get_args(Arithmetic), get_args(Overflow), get_args(Decay), get_args(FireOn)
 SIGN_ZERO, WIDTH_SHAPES, SOM_INITS = get_args(SignZero), get_args(WidthShape), get_args(SomInit)
-SOM_UPDATES, SCHEDULES = get_args(SomUpdate), get_args(Schedule)
+SOM_UPDATES, SCHEDULES, BOX_DECODERS = get_args(SomUpdate), get_args(Schedule), get_args(BoxDecoder)
 WORD_SIZES = (16, 32)
 assert set(SIGN_ZERO) == set(SIGN_ZERO_CODES) and set(SOM_UPDATES) == set(SOM_UPDATE_CODES)
 
@@ -259,6 +266,14 @@ class LearnerConfig:
         simulation; 5 on the robot, whose log "contained only a subsample of the inputs, saving
         only every fifth state, and was therefore only one-fifth as long" (§6.2; there
         ``log_length`` = 200).
+    boxes:
+        The fixed partition's boxes (versions 1 and 2; **ours**, for tasks beyond the thesis):
+        ``"grid"`` (default), ``units`` equal intervals of each input's bounds (§4.1.1);
+        ``"task"``, the task's own thresholds (``task.box_table``: the cart-pole's 162 boxes of
+        Barto, Sutton & Anderson, 1983), read as the peers' ``boxes="task"`` read them
+        (:func:`somrl.partition.kernels.threshold_region`: a point on a threshold is in the lower
+        box). The lattice then has ``counts[i] + 1`` units along input i (3 x 3 x 6 x 3), over
+        which cooperation's neighbourhoods (eq 4.5) are taken; ``units`` is unused.
 
     Fixed readings, not parameters: alpha(T) = 1/T (eq 4.7); gamma = min(1, 2/t_final) (eq 4.8,
     with the text's 0 <= gamma <= 1); f' = 1 on failure, 0 on success (§4.2.1), so a successful
@@ -296,6 +311,7 @@ class LearnerConfig:
     schedule: Schedule = "staircase"
     log_length: int = 1000
     log_every: int = 1
+    boxes: BoxDecoder = "grid"
 
     def __post_init__(self) -> None:
         if isinstance(self.version, bool) or self.version not in VERSIONS:
@@ -328,6 +344,10 @@ class LearnerConfig:
         _choice("schedule", self.schedule, SCHEDULES)
         _int("log_length", self.log_length, 1, "an integer >= 1 (states)")
         _int("log_every", self.log_every, 1, "an integer >= 1 (steps)")
+        _choice("boxes", self.boxes, BOX_DECODERS)
+        if self.boxes == "task" and self.partition != "fixed":
+            raise ValueError(f"boxes: 'task' (a task's own thresholds) needs the fixed partition, versions 1 and 2; "
+                             f"version {self.version} learns its partition, use boxes='grid'")
         if self.integer:
             self._check_integer()
 
@@ -367,11 +387,14 @@ class LearnerConfig:
 
     def to_dict(self) -> dict:
         """Every field as plain data; it is part of a result store's key
-        (:class:`somrl.store.CellRequest`). ``log_every`` was added after results were stored, so it
-        appears only when it is not 1 (every state logged), and stored keys stay what they were."""
+        (:class:`somrl.store.CellRequest`). ``log_every`` and ``boxes`` were added after results were
+        stored, so they appear only when they are not 1 (every state logged) and ``"grid"``, and
+        stored keys stay what they were."""
         d = dataclasses.asdict(self)
         if d["log_every"] == 1:
             del d["log_every"]
+        if d["boxes"] == "grid":  # added later too: stored keys stay what they were
+            del d["boxes"]
         return d
 
     @classmethod
@@ -388,20 +411,59 @@ class LearnerConfig:
         return trials * per_step
 
     def describe(self) -> str:
+        if self.boxes == "task":
+            return f"version {self.version}, the task's boxes"
         return f"version {self.version}, {self.units} units/input"
 
-    def kernel_params(self, d: int) -> KernelParams:
-        """The configuration for input dimension ``d`` as the compiled kernels take it."""
+    def box_table(self, task) -> tuple[np.ndarray, np.ndarray] | None:
+        """The task's thresholds ``(thresholds, counts)`` (:attr:`somrl.tasks.CartPoleTask.box_table`,
+        in the inputs' units) when ``boxes="task"``, else ``None`` (the grid). A task without
+        thresholds of its own is a ``ValueError``."""
+        if self.boxes == "grid":
+            return None
+        table = getattr(task, "box_table", None)
+        if table is None:
+            raise ValueError(f"boxes: 'task' needs a task with box thresholds of its own (box_thresholds); "
+                             f"task {task.name!r} has none, use boxes='grid'")
+        if table[1].shape[0] != task.n_inputs:
+            raise ValueError(f"boxes: task {task.name!r} gives thresholds for {table[1].shape[0]} inputs, "
+                             f"it has {task.n_inputs}")
+        return table
+
+    def task_params(self, task) -> KernelParams:
+        """:meth:`kernel_params` for ``task``: its input dimension and, with ``boxes="task"``, its
+        thresholds."""
+        return self.kernel_params(task.n_inputs, self.box_table(task))
+
+    def kernel_params(self, d: int, box_table: tuple[np.ndarray, np.ndarray] | None = None) -> KernelParams:
+        """The configuration for input dimension ``d`` as the compiled kernels take it;
+        ``box_table``: the thresholds of ``boxes="task"`` (:meth:`box_table`), in the inputs' units.
+
+        With thresholds the kernels' partition is ``THRESHOLDS``
+        (:data:`somrl.partition.kernels.THRESHOLDS`): the lattice has ``counts[i] + 1`` units along
+        input i (``sizes``), the input weights are the thresholds in the system's units (integer
+        systems floor them to whole input units, as they read inputs, which must keep them strictly increasing), and
+        ``eta`` is the longest row of thresholds (the input weights' columns)."""
+        from somrl.partition.kernels import THRESHOLDS
+
         _int("d", d, 1, "an integer >= 1 (input dimension)")
+        if self.boxes == "task" and box_table is None:
+            raise ValueError("boxes: 'task' needs the task's thresholds (LearnerConfig.task_params(task))")
         eta = self.units
         w0 = 2.0 * (eta - 1) if self.som_width_start is None else float(self.som_width_start)
         num = int if self.integer else float
         word_lo, word_hi = word_range(self.word_size)
+        partition = PARTITIONS.index(self.partition)
+        sizes = np.full(d, eta, dtype=np.int64)
+        table, counts = np.zeros((0, 0)), np.zeros(0, dtype=np.int64)
+        if self.boxes == "task":
+            table, counts = self._system_thresholds(d, *box_table, word_lo, word_hi)
+            partition, eta, sizes = THRESHOLDS, max(1, table.shape[1]), counts + 1
         return KernelParams(
             d=d,
             eta=eta,
-            n_units=eta**d,
-            partition=PARTITIONS.index(self.partition),
+            n_units=int(np.prod(sizes)),
+            partition=partition,
             cooperative=self.cooperative,
             integer=self.integer,
             input_scale=float(self.input_resolution * 180.0 / math.pi) if self.integer else 1.0,
@@ -425,7 +487,33 @@ class LearnerConfig:
             staircase=self.schedule == "staircase",
             log_length=int(self.log_length),
             log_every=int(self.log_every),
+            sizes=sizes,
+            box_table=table,
+            box_counts=counts,
         )
+
+    def _system_thresholds(self, d: int, thresholds: np.ndarray, counts: np.ndarray, word_lo: int, word_hi: int):
+        """The thresholds in the system's units (float64; integers floored as inputs are read,
+        ``input_resolution`` units per degree of a radian input), padded beyond each row's count
+        with a value no input exceeds."""
+        counts = np.asarray(counts, dtype=np.int64)
+        if counts.shape != (d,):
+            raise ValueError(f"boxes: thresholds for {counts.shape[0]} inputs, the task has {d}")
+        kmax = int(counts.max()) if d else 0
+        out = np.full((d, max(1, kmax)), float(word_hi) if self.integer else float(np.finfo(np.float64).max))
+        scale = self.input_resolution * 180.0 / math.pi if self.integer else 1.0
+        for i in range(d):
+            row = [float(v) * scale for v in thresholds[i, :counts[i]]]
+            if self.integer:
+                row = [float(math.floor(v)) for v in row]  # as inputs are read (quantize_inputs)
+                if any(not word_lo < v < word_hi for v in row):
+                    raise ValueError(f"boxes: input {i}'s thresholds do not fit the {self.word_size}-bit word at "
+                                     f"input_resolution {self.input_resolution:g}")
+            if any(b <= a for a, b in itertools.pairwise(row)):
+                raise ValueError(f"boxes: input {i}'s thresholds are not strictly increasing in the system's units "
+                                 f"(input_resolution {self.input_resolution:g} merges some); raise input_resolution")
+            out[i, :len(row)] = row
+        return out, counts
 
 
 def configure(task=None, version: int = 6, units: int = 6, *, build: str = "simulation", **fields) -> LearnerConfig:

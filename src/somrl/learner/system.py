@@ -17,8 +17,9 @@ from numba import njit
 
 from somrl.arithmetic import quantize_inputs, uniform_value
 from somrl.lattice import radius_of_width
-from somrl.learner.config import DIRECT, FIXED, KernelParams
+from somrl.learner.config import DIRECT, INDEXED, KernelParams
 from somrl.partition.kernels import (
+    THRESHOLDS,
     cert_length,
     classify,
     index_units,
@@ -36,17 +37,23 @@ __all__ = ["SystemArrays", "allocate", "word_dtype", "system_bounds", "init_syst
 N_FIRED, STEP, N_LOG, PREV_UNIT, TRIALS_DONE = 0, 1, 2, 3, 4
 
 
+@njit(cache=True, inline="always")
+def learns_partition(partition: int) -> bool:
+    """A partition the SOM learns (direct, indexed), whose inputs are logged for it."""
+    return partition == DIRECT or partition == INDEXED
+
+
 class SystemArrays(NamedTuple):
     """The state of one learning system (numba-compatible)."""
 
     out_w: np.ndarray  # (eta**d,) output weights; action = right if w > 0 (§4.1.3)
     elig: np.ndarray  # (eta**d,) eligibility at the unit's last firing
     last_t: np.ndarray  # (eta**d,) int64 step of the last firing this trial, -1 if none
-    in_w: np.ndarray  # (d, eta) fixed/indexed, (eta**d, d) direct: input weights (system units)
+    in_w: np.ndarray  # (d, eta) fixed/indexed, (eta**d, d) direct, (d, kmax) thresholds: input weights (system units)
     log: np.ndarray  # (log_length, d) this trial's inputs (system units), for partition learning
     fired: np.ndarray  # (eta**d,) int64 units that fired this trial, in order of first firing
     counters: np.ndarray  # int64 [n_fired, step, n_log, previous unit, trials done]
-    ibuf: np.ndarray  # int64 scratch for lattice neighbourhoods (4d)
+    ibuf: np.ndarray  # int64 scratch for lattice neighbourhoods (5d)
     units_buf: np.ndarray  # int64 scratch (eta**d,)
     tmp: np.ndarray  # scratch (eta**d,) for eq 4.10, in the weights' arithmetic (int64 for integers)
     xq: np.ndarray  # (d,) the current input in system units
@@ -70,7 +77,7 @@ def allocate(p: KernelParams) -> SystemArrays:
     n, d = p.n_units, p.d
     dt = word_dtype(p)
     in_shape = (n, d) if p.partition == DIRECT else (d, p.eta)
-    log_rows = p.log_length if p.partition != FIXED else 1
+    log_rows = p.log_length if learns_partition(p.partition) else 1
     n_index = n if p.partition == DIRECT else 0
     wide = np.int64 if p.integer else np.float64  # intermediate sums (somrl.arithmetic.widen)
     return SystemArrays(
@@ -81,7 +88,7 @@ def allocate(p: KernelParams) -> SystemArrays:
         log=np.zeros((log_rows, d), dtype=dt),
         fired=np.zeros(n, dtype=np.int64),
         counters=np.array([0, 0, 0, -1, 0], dtype=np.int64),
-        ibuf=np.zeros(4 * d, dtype=np.int64),
+        ibuf=np.zeros(5 * d, dtype=np.int64),
         units_buf=np.zeros(n, dtype=np.int64),
         tmp=np.zeros(n, dtype=wide),
         xq=np.zeros(d, dtype=dt),
@@ -140,6 +147,10 @@ def init_system(rng, p: KernelParams, lo: np.ndarray, hi: np.ndarray, s: SystemA
     for u in range(p.n_units):
         s.out_w[u] = uniform_value(rng.random(), -w0, w0)
     init_input_weights(rng, p.partition, p.eta, lo, hi, s.in_w, p.som_grid_init)
+    if p.partition == THRESHOLDS:  # the task's thresholds (KernelParams.box_table), fixed
+        for i in range(p.box_table.shape[0]):
+            for j in range(p.box_table.shape[1]):
+                s.in_w[i, j] = p.box_table[i, j]
     reindex(p, s)
     s.elig[:] = 0
     s.last_t[:] = -1
@@ -163,11 +174,11 @@ def act_arrays(p: KernelParams, in_w: np.ndarray, out_w: np.ndarray, elig: np.nd
     (The arrays are passed one by one so that compiled loops can hoist them; see ``act``.)
     """
     quantize_inputs(x, p.input_scale, xq)
-    unit = classify(p.partition, in_w, xq, c[PREV_UNIT] if learn else -1, order, keys, cert)
+    unit = classify(p.partition, in_w, xq, c[PREV_UNIT] if learn else -1, order, keys, cert, p.box_counts)
     if learn:
         t = c[STEP] + 1
         c[STEP] = t
-        if p.partition != FIXED and c[N_LOG] < p.log_length and (p.log_every == 1 or (t - 1) % p.log_every == 0):
+        if learns_partition(p.partition) and c[N_LOG] < p.log_length and (p.log_every == 1 or (t - 1) % p.log_every == 0):
             row = c[N_LOG]
             for i in range(xq.shape[0]):
                 log[row, i] = xq[i]
@@ -207,7 +218,7 @@ def end_trial(p: KernelParams, s: SystemArrays, success: bool) -> None:
     if p.cooperative and T <= p.coop_trials:
         radius = radius_of_width(float(p.coop_width))
         if radius > 0:
-            cooperate(s.out_w, radius, T, p.staircase, p.eta, p.d, s.tmp, s.ibuf, s.units_buf)
+            cooperate(s.out_w, radius, T, p.staircase, p.sizes, p.d, s.tmp, s.ibuf, s.units_buf)
     c[N_FIRED] = 0
     c[STEP] = 0
     c[N_LOG] = 0

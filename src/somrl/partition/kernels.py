@@ -37,7 +37,7 @@ from somrl.lattice import neighbourhood, radius_of_width
 from somrl.thesis import DIRECT, FIXED, INDEXED
 from somrl.thresholds import threshold_table
 
-__all__ = ["init_input_weights", "fixed_centres", "fixed_region", "threshold_table", "NO_THRESHOLDS", "threshold_region", "box_region", "box_count", "index_units", "nearest_unit", "nearest_unit_certified", "cert_length", "uncertify", "CERT_K", "classify", "classify_many", "som_width", "som_step", "learn_partition",
+__all__ = ["init_input_weights", "fixed_centres", "fixed_region", "threshold_table", "THRESHOLDS", "NO_THRESHOLDS", "threshold_region", "box_region", "box_count", "index_units", "nearest_unit", "nearest_unit_certified", "cert_length", "uncertify", "CERT_K", "classify", "classify_many", "som_width", "som_step", "learn_partition",
            "SOM_JOINT", "SOM_ALPHA_FIRST", "SOM_GAMMA_FIRST"]
 
 
@@ -55,6 +55,8 @@ def init_input_weights(rng, partition: int, eta: int, lo: np.ndarray, hi: np.nda
     uniformly random within the bounds (Figure 4.9), one ``rng.random()`` per component, unit by
     unit, component by component, in label order. ``lo``, ``hi`` are in the system's units."""
     d = lo.shape[0]
+    if partition == THRESHOLDS:  # the task's thresholds: set with the system's arrays (init_system)
+        return
     if partition == FIXED or (grid and partition == INDEXED):
         fixed_centres(lo, hi, eta, in_w)
     elif grid:  # direct map on the grid of region centres
@@ -197,6 +199,12 @@ def fixed_region(centres: np.ndarray, x: np.ndarray) -> int:
         s = s * eta + _fixed_interval(centres, i, x[i])
     return s
 
+
+THRESHOLDS = 3
+"""The kernels' code of the fixed partition on a task's own thresholds (a ``LearnerConfig`` of
+versions 1-2 with ``boxes="task"``; Table 5.1's partitions are 0-2): the input weights are the
+thresholds (d, kmax) in the system's units, classified by :func:`threshold_region`, and never
+learned."""
 
 NO_THRESHOLDS = (np.zeros((0, 0)), np.zeros(0, dtype=np.int64))
 """The ``(thresholds, counts)`` of :func:`box_region` that mean the grid: no thresholds."""
@@ -500,14 +508,15 @@ def nearest_unit_certified(in_w: np.ndarray, x: np.ndarray, guess: int, order: n
 
 @njit(cache=True, inline="always")
 def classify(partition: int, in_w: np.ndarray, x: np.ndarray, guess: int, order: np.ndarray,
-             keys: np.ndarray, cert: np.ndarray) -> int:
+             keys: np.ndarray, cert: np.ndarray, counts: np.ndarray) -> int:
     """The winning unit's flat label for input ``x`` (eq 4.1-4.2; indexed: §4.2.3).
 
     ``x`` is in the system's units (see ``quantize_inputs``). Direct maps: ``guess`` is a likely
     winner (e.g. the previous step's), ``order``, ``keys`` the map's index
     (:func:`index_units`) and ``cert`` the certificate of :func:`nearest_unit_certified` (or an
     empty array: search every time); none of them changes the result. The other partitions
-    ignore them.
+    ignore them. ``counts``: the thresholds per input of :data:`THRESHOLDS` (whose ``in_w`` are
+    the thresholds); ignored by the others.
     """
     if partition == DIRECT:
         if cert.shape[0] == 0:
@@ -515,6 +524,8 @@ def classify(partition: int, in_w: np.ndarray, x: np.ndarray, guess: int, order:
         return nearest_unit_certified(in_w, x, guess, order, keys, cert)
     if partition == FIXED:
         return fixed_region(in_w, x)
+    if partition == THRESHOLDS:
+        return threshold_region(in_w, counts, x)
     d = x.shape[0]  # indexed: the 1-D SOMs' weights are in no order, so each is scanned
     s = 0
     eta = in_w.shape[1]
@@ -525,14 +536,15 @@ def classify(partition: int, in_w: np.ndarray, x: np.ndarray, guess: int, order:
 
 @njit(cache=True)
 def classify_many(partition: int, in_w: np.ndarray, points: np.ndarray, scale: float, xq: np.ndarray,
-                  order: np.ndarray, keys: np.ndarray, cert: np.ndarray, out: np.ndarray) -> None:
+                  order: np.ndarray, keys: np.ndarray, cert: np.ndarray, counts: np.ndarray, out: np.ndarray) -> None:
     """``classify`` for each row of ``points`` (n, d; radians, quantized into the system's
     units through the scratch row ``xq``), into ``out`` (n,) (for figures and analysis).
-    ``order``, ``keys``, ``cert``: the system's search index (direct maps; see ``classify``)."""
+    ``order``, ``keys``, ``cert``: the system's search index (direct maps; see ``classify``);
+    ``counts``: the thresholds per input (:data:`THRESHOLDS`)."""
     guess = -1
     for k in range(points.shape[0]):
         quantize_inputs(points[k], scale, xq)
-        guess = classify(partition, in_w, xq, guess, order, keys, cert)
+        guess = classify(partition, in_w, xq, guess, order, keys, cert, counts)
         out[k] = guess
 
 
@@ -595,7 +607,7 @@ def learn_partition(
     (``cert``, :func:`nearest_unit_certified`) is charged with every move, so each replayed input
     finds the winner of the weights as they stand; the certificate is left invalid.
     """
-    if partition == FIXED or not failure or t_final <= 0:
+    if partition == FIXED or partition == THRESHOLDS or not failure or t_final <= 0:
         return
     radius = radius_of_width(som_width(T, w_start, w_trials, w_exponential))
     d = log.shape[1]

@@ -63,12 +63,20 @@ class PeerConfig:
         return float(trials)
 
     def describe(self) -> str:
-        """One line: the method and the parameters it sets away from its defaults (``units`` always)."""
+        """One line: the method and the parameters it sets away from its defaults (``units`` always,
+        unless the boxes are the task's), floats to 4 significant digits."""
         defaults = type(self)().to_dict()
-        shown = {k: v for k, v in self.to_dict().items() if k != "learn" and (k == "units" or v != defaults.get(k))}
+        data = self.to_dict()
+        shown = {k: v for k, v in data.items() if k != "learn" and (k == "units" or v != defaults.get(k))}
+        if data.get("boxes") == "task":
+            shown.pop("units", None)
         if not self.learn:
             shown["learn"] = False
-        return self.label + (" (" + ", ".join(f"{k}={v}" for k, v in shown.items()) + ")" if shown else "")
+
+        def value(v):
+            return f"{v:.4g}" if isinstance(v, float) else str(v)
+
+        return self.label + (" (" + ", ".join(f"{k}={value(v)}" for k, v in shown.items()) + ")" if shown else "")
 
 
 class CompiledPeer(PeerConfig):

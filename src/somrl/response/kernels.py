@@ -12,7 +12,7 @@ from numba import njit
 
 from somrl.arithmetic import halve, narrow_word, scale_frac, schedule_divisor, tdiv
 from somrl.codes import SIGN_NEGATIVE, SIGN_POSITIVE
-from somrl.lattice import neighbourhood
+from somrl.lattice import neighbourhood_sized
 
 __all__ = ["decay", "fired_trace", "learn_responses", "cooperate"]
 
@@ -87,7 +87,7 @@ def learn_responses(out_w: np.ndarray, elig: np.ndarray, last_t: np.ndarray, fir
 
 
 @njit(cache=True)
-def cooperate(out_w: np.ndarray, radius: int, T: int, staircase: bool, eta: int, d: int, tmp: np.ndarray,
+def cooperate(out_w: np.ndarray, radius: int, T: int, staircase: bool, sizes: np.ndarray, d: int, tmp: np.ndarray,
               ibuf: np.ndarray, units_buf: np.ndarray) -> None:
     """Eq 4.10 for every unit at once: w_i = (1 - beta) w_i + beta sum_{n in N_i} w_n / m.
 
@@ -97,14 +97,15 @@ def cooperate(out_w: np.ndarray, radius: int, T: int, staircase: bool, eta: int,
 
     (integer divisions for integer systems, each truncating toward zero; the result lies between
     w_i and the neighbourhood mean, so it never leaves the word). N_i is the edge-clipped
-    neighbourhood of half-side ``radius`` (it includes i), m its size; all units are updated
-    from the weights before this call (synchronous update).
+    neighbourhood of half-side ``radius`` (it includes i), m its size, on the lattice of
+    ``sizes[i]`` units along input i (eta each on the grid); all units are updated from the weights
+    before this call (synchronous update). ``ibuf``: int64 scratch of length >= 4d.
     """
     n_units = out_w.shape[0]
     for i in range(n_units):
         tmp[i] = out_w[i]
     for i in range(n_units):
-        m = neighbourhood(i, radius, eta, d, ibuf, units_buf)
+        m = neighbourhood_sized(i, radius, sizes, d, ibuf, units_buf)
         acc = tmp[units_buf[0]]
         for j in range(1, m):
             acc += tmp[units_buf[j]]

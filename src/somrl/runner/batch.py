@@ -243,7 +243,7 @@ def run_batch(
     check_run_arguments(runs, trials, threads, seed)
     trials = task.trials if trials is None else int(trials)
     threads = int(os.cpu_count() or 1) if threads is None else int(threads)
-    p = config.kernel_params(task.n_inputs)
+    p = config.task_params(task)
     targs = task_arguments(task, p)
     success = np.zeros((runs, trials), dtype=np.bool_)
     lengths = np.zeros((runs, trials), dtype=np.int64)
@@ -277,7 +277,7 @@ def evaluate_system(
     """Run a trained system on ``trials`` trials without learning (env stream of run 0 of ``seed``)."""
     task = get_task(task)
     check_run_arguments(trials=trials, seed=seed)
-    p = config.kernel_params(task.n_inputs)
+    p = config.task_params(task)
     fresh = allocate(p)
     if system.out_w.shape != (p.n_units,) or system.in_w.shape != fresh.in_w.shape \
             or system.out_w.dtype != fresh.out_w.dtype:
@@ -302,7 +302,7 @@ def run_snapshots(task: str | Task, config: LearnerConfig, after: list[int], see
     after = list(after)
     if sorted(set(after)) != after or any(a < 0 for a in after):
         raise ValueError(f"after: must be increasing trial counts >= 0, got {after}")
-    p = config.kernel_params(task.n_inputs)
+    p = config.task_params(task)
     s = allocate(p)
     rngs = generators(seed, run)
     targs = task_arguments(task, p)

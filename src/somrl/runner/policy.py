@@ -64,7 +64,7 @@ def _trial(p: KernelParams, s: SystemArrays, plant: Plant, start: np.ndarray, va
 @njit(cache=True, inline="always")
 def _region(p: KernelParams, s: SystemArrays, inputs: np.ndarray) -> int:
     quantize_inputs(inputs, p.input_scale, s.xq)
-    return classify(p.partition, s.in_w, s.xq, -1, s.order, s.keys, s.cert)
+    return classify(p.partition, s.in_w, s.xq, -1, s.order, s.keys, s.cert, p.box_counts)
 
 
 @njit(cache=True, nogil=True)
@@ -111,7 +111,7 @@ class PolicySystem:
             raise ValueError(f"config: sign policies are the policies of a fixed partition (versions 1-2), "
                              f"not of version {config.version}")
         self.task, self.config = task, config
-        self.p = config.kernel_params(task.n_inputs)
+        self.p = config.task_params(task)
         self.s = allocate(self.p)
         b = task.input_bounds
         lo, hi = system_bounds(self.p, b[:, 0], b[:, 1])

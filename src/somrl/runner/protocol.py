@@ -23,7 +23,7 @@ def prepare(config, task):
     Hougen's learner, its kernel parameters and the task's arguments
     (:func:`somrl.runner.batch.task_arguments`); for a peer, its own ``prepare(task)``."""
     if isinstance(config, LearnerConfig):
-        p = config.kernel_params(task.n_inputs)
+        p = config.task_params(task)
         return p, task_arguments(task, p)
     return config.prepare(task)
 
