@@ -8,8 +8,10 @@ import numpy as np
 import pytest
 
 from somrl.calibrate.tuning import (
+    PEER_UNITS,
     TUNED_METHODS,
     TUNING_SPACES,
+    TuneResult,
     published_params,
     setting_score,
     tune,
@@ -42,6 +44,8 @@ def test_the_published_setting_is_in_every_space_and_is_what_compare_enters(task
         assert config.to_dict() == published.to_dict(), method
         if method in ("boxes", "ase-ace"):  # the cart-pole's own 162 boxes, as published; the grid elsewhere
             assert published.boxes == ("task" if task == "cart-pole" else "grid")
+            assert method_config(method).units == PEER_UNITS
+        assert ("boxes" in params) == (task == "cart-pole" and method in ("boxes", "ase-ace", "v2"))
 
 
 def test_every_shipped_tuning_is_what_its_fields_make_today_and_starts_as_published():
@@ -75,6 +79,20 @@ def test_the_cart_pole_is_scored_by_its_first_balanced_trial():
     assert setting_score(s, 100, "to-80")[:2] == (101.0, 0)  # 80 % of balanced trials: flat
     with pytest.raises(ValueError, match="headline: must be one of to-80, first-success"):
         setting_score(s, 100, "first")
+
+
+@pytest.mark.parametrize("method", ["v2", "ase-ace"])
+def test_a_cart_pole_search_scores_the_first_balance_and_searches_the_decoder(method):
+    cart = get_task("cart-pole").replace(trial_cap=300)  # "balanced" at 300 steps: a tiny, fast search
+    result = tune(method, cart, budget=4, runs=2, trials=50, threads=2)
+    assert result.headline == "first-success" and "first success" in result.to_dict()["scoring"]
+    assert {s.fields["boxes"] for s in result.settings} <= {"task", "grid"}
+    for s in result.settings:
+        config = tuned_config(method, cart, s.fields)
+        assert config.boxes == s.fields["boxes"]
+        if s.fields["boxes"] == "task":  # units unused: one configuration per decoder
+            assert config.units == 6
+    assert TuneResult.from_dict(json.loads(result.to_json())).headline == "first-success"
 
 
 @pytest.mark.parametrize("method", ["sarsa", "v6"])

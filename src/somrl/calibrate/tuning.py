@@ -73,18 +73,21 @@ def _horizon(x: float) -> float:
     return round(1.0 - 1.0 / x, 6)
 
 
-def _decoder(trial, task, fields: dict, method: str) -> dict:
-    """On a task with boxes of its own (the cart-pole's 162), a box peer's decoder is searched too:
-    ``boxes`` ``"task"`` (its thresholds; ``units`` is then unused and set to the default, so that
-    one decoder is one configuration) or ``"grid"`` (``units`` intervals per input)."""
+def _decoder(trial, task, fields: dict, units: int) -> dict:
+    """On a task with boxes of its own (the cart-pole's 162), the decoder of a method on fixed
+    boxes (BOXES, ASE/ACE, Hougen's version 2) is searched too: ``boxes`` ``"task"`` (its
+    thresholds; ``units`` is then unused and set to its default ``units``, so that one decoder is
+    one configuration) or ``"grid"`` (``units`` intervals per input)."""
     if getattr(task, "box_table", None) is None:
         return fields
     boxes = trial.suggest_categorical("boxes", ["task", "grid"])
     if boxes == "task":
-        from somrl.peers import method_config
-
-        fields["units"] = method_config(method).units
+        fields["units"] = units
     return fields | {"boxes": boxes}
+
+
+PEER_UNITS = 6
+"""The box peers' default ``units`` (:class:`somrl.peers.boxes.BoxesConfig`, :class:`somrl.peers.ase.AseAceConfig`)."""
 
 
 def _boxes(trial, task) -> dict:
@@ -94,7 +97,7 @@ def _boxes(trial, task) -> dict:
     return _decoder(trial, task, {"units": trial.suggest_int("units", 4, 16),
                                   "trust": trial.suggest_float("trust", 0.5, 500.0, log=True),
                                   "decay": trial.suggest_float("decay", 0.8, 1.0),
-                                  "merit": trial.suggest_categorical("merit", ["life", "outcome"])}, "boxes")
+                                  "merit": trial.suggest_categorical("merit", ["life", "outcome"])}, PEER_UNITS)
 
 
 ASE_ALPHA = 1000.0
@@ -119,7 +122,7 @@ def _ase_ace(trial, task) -> dict:
                                   "delta": _horizon(trial.suggest_float("delta_horizon", 2.0, 1000.0, log=True)),
                                   "lam": _horizon(trial.suggest_float("lam_horizon", 2.0, 1000.0, log=True)),
                                   "alpha": ASE_ALPHA,
-                                  "sigma": trial.suggest_float("sigma", 1e-4, 100.0, log=True)}, "ase-ace")
+                                  "sigma": trial.suggest_float("sigma", 1e-4, 100.0, log=True)}, PEER_UNITS)
 
 
 def _sarsa(trial, task) -> dict:
@@ -141,7 +144,8 @@ def _hougen(version: int) -> Callable:
         (``half_life``) 5-1000 steps, log; the saturation and the initial output weights as ratios
         to the base eligibility of the task's calibrated set (1-64 and 0.001-100, log; only the
         ratios matter in float systems, and integer ones keep their base); cooperation's width
-        (``coop_width``) 1-6 and its end (``coop_trials``) 10-1000 trials, log{som}. The rest
+        (``coop_width``) 1-6 and its end (``coop_trials``) 10-1000 trials, log{som} (and, for the
+        fixed partition on a task with boxes of its own, the decoder, :func:`_decoder`). The rest
         (arithmetic, sign(0), the schedule, ...) stay as ``somrl.configure`` calibrates them for
         the task."""
         from somrl.learner.config import configure, word_range
@@ -164,6 +168,8 @@ def _hougen(version: int) -> Callable:
             width = trial.suggest_categorical("som_width_start", list(WIDTHS))
             fields |= {"som_width_start": None if width == "whole" else float(width),
                        "som_width_trials": trial.suggest_int("som_width_trials", 2, 500, log=True)}
+        if base.partition == "fixed":
+            fields = _decoder(trial, task, fields, 6)
         return fields
 
     space.__doc__ = space.__doc__.format(
@@ -217,6 +223,8 @@ def published_params(method: str, task) -> dict:
         if c.partition == "indexed":
             w = c.som_width_start
             params |= {"som_width_start": "whole" if w is None else f"{w:g}", "som_width_trials": c.som_width_trials}
+        if c.partition == "fixed" and getattr(task, "box_table", None) is not None:
+            params["boxes"] = c.boxes
         return params
     c = published_config(method, task)
     decoder = {} if getattr(task, "box_table", None) is None else {"boxes": getattr(c, "boxes", None)}
