@@ -214,7 +214,17 @@ def test_compare_command_end_to_end_on_a_tiny_budget(tmp_path, capsys):
     (["--settings", "best"], "settings: must be published, tuned or both"),
     (["--methods", "v2:fast"], "methods: the setting after ':' must be one of published, tuned"),
     (["--methods", "dqn:tuned"], "methods: dqn has no tuned setting"),
-    (["--task", "cart-pole", "--methods", "boxes:tuned"], "methods: no tuned setting of boxes on cart-pole"),
+    (["--task", "robot", "--methods", "boxes:tuned"], "methods: no tuned setting of boxes on robot"),
+    (["--set", "ase-ace.gamma=2", "--methods", "ase-ace"], "gamma: must be a number in [0, 1], got 2"),
+    (["--set", "sarsa.lam=-1", "--methods", "sarsa"], "lam: must be a number in [0, 1], got -1"),
+    (["--set", "ase-ace.bogus=1", "--methods", "ase-ace"], "set: unknown field(s) ['bogus'] of ase-ace"),
+    (["--set", "gamma=1"], "set: expected METHOD.FIELD=VALUE"),
+    (["--set", "sarsa.lam=1", "--methods", "v2"], "set: sarsa not among the methods compared"),
+    (["--task", "cart-pole", "--task-set", "trial_cap=0"], "trial_cap: must be an integer >= 1"),
+    (["--task", "cart-pole", "--task-set", "run_cap=0"], "run_cap: must be an integer >= 1 or None"),
+    (["--task", "cart-pole", "--task-set", "box_thresholds=[[0.8,-0.8],[0],[0],[0]]"],
+     "box_thresholds: input 0 (x)'s thresholds must increase strictly"),
+    (["--task", "cart-pole", "--task-set", "spin=1"], "task-set: unknown field(s) ['spin'] of cart-pole"),
 ])
 def test_compare_bad_input_is_one_line_and_exit_2(tmp_path, capsys, extra, message):
     out = tmp_path / "cmp"
@@ -254,12 +264,28 @@ def test_compare_enters_each_method_as_published_and_tuned(tmp_path, capsys):
     assert stored["v2"]["config"] != stored["v2:tuned"]["config"]
     assert stored["boxes"]["config"] == method_config("boxes").to_dict()  # as published: the defaults, no sweep preset
     # a method with no tuning shipped on the task enters as published, and the CLI says so
-    assert main(["compare", "--task", "cart-pole", "--methods", "boxes", "--runs", "1", "--budget", "2",
-                 "--out", str(tmp_path / "cp"), "--no-progress", "--json"]) == 0
+    assert main(["compare", "--task", "robot", "--methods", "boxes", "--runs", "1", "--budget", "2",
+                 "--out", str(tmp_path / "rb"), "--no-progress", "--json"]) == 0
     captured = capsys.readouterr()
     assert list(json.loads(captured.out)["methods"]) == ["boxes"]
-    assert "as published only: boxes (no tuned setting on cart-pole)" in captured.err
+    assert "as published only: boxes (no tuned setting on robot)" in captured.err
+    # the cart-pole's table leads with its headline, the first balanced trial
+    assert main(["compare", "--task", "cart-pole", "--task-set", "trial_cap=100", "--methods", "boxes", "--runs", "1",
+                 "--budget", "2", "--settings", "published", "--out", str(tmp_path / "cp"), "--no-progress"]) == 0
+    capsys.readouterr()
     assert "| first success (IQM) | runs with a success |" in (tmp_path / "cp" / "compare-cart-pole.md").read_text()
+
+
+def test_compare_sets_a_methods_fields_and_a_tasks(tmp_path, capsys):
+    out = tmp_path / "cmp"
+    assert main(["compare", "--task", "cart-pole", "--task-set", "trial_cap=200", "--methods", "ase-ace",
+                 "--set", "ase-ace.gamma=1", "--set", "ase-ace.delta=0.99", "--settings", "published", "--runs", "2",
+                 "--budget", "5", "--out", str(out), "--no-progress", "--json"]) == 0
+    capsys.readouterr()
+    stored = json.loads((out / "compare-cart-pole.json").read_text())
+    assert stored["task"]["trial_cap"] == 200
+    config = stored["methods"]["ase-ace"]["config"]
+    assert (config["gamma"], config["delta"], config["boxes"]) == (1, 0.99, "task")  # the rest as published
 
 
 def test_the_last_50_column_appears_only_for_budgets_other_than_500():

@@ -21,6 +21,7 @@ from somrl.cli.options import (
     seed_option,
     set_option,
     task_option,
+    task_set_option,
     threads_option,
     units_option,
     version_option,
@@ -164,9 +165,21 @@ def ceiling(
         typer.echo(f"table: {markdown}")
 
 
+def _method_sets(items: list[str] | None) -> dict[str, dict]:
+    """``--set METHOD.FIELD=VALUE`` options as ``{method: {field: value}}`` (JSON values)."""
+    out: dict[str, dict] = {}
+    for key, value in _assignments(items, "--set", "METHOD.FIELD").items():
+        method, dot, field = key.partition(".")
+        if not dot or not field:
+            raise ValueError(f"set: expected METHOD.FIELD=VALUE, e.g. ase-ace.gamma=1, got {key!r}")
+        out.setdefault(method, {})[field] = value
+    return out
+
+
 @app.command(short_help="Learning speed against the peer methods.")
 def compare(
     task: str = task_option("large-angles", help="Task name (see `somrl tasks`)."),
+    task_sets: list[str] = task_set_option(),
     runs: list[str] = typer.Option(None, "--runs", metavar="N|METHOD=N",
                                    help="Runs per method: N for every method, or METHOD=N (repeatable) [30]."),
     methods: str = typer.Option(None, "--methods",
@@ -174,6 +187,9 @@ def compare(
                                      "ase-ace, sarsa, dqn, ppo (dqn and ppo need the [baselines] extra); METHOD:tuned "
                                      "or METHOD:published for one setting only "
                                      "[default: v2,v6,boxes,ase-ace,sarsa,dqn,ppo, those this install can run]."),
+    method_sets: list[str] = typer.Option(None, "--set", metavar="METHOD.FIELD=VALUE",
+                                          help="Override a field of a method's configuration, as published and tuned "
+                                               "(JSON values): --set ase-ace.gamma=1. Repeatable."),
     settings: str = typer.Option("both", "--settings",
                                  help="published (the thesis's calibration, the peers' published values), tuned "
                                       "(the shared tuning budget's best, shipped with somrl) or both."),
@@ -196,13 +212,13 @@ def compare(
     from somrl.runner.compare import (
         check_methods,
         check_settings,
-        comparison_entries,
+        comparison_configs,
         runnable_defaults,
         split_entry,
     )
     from somrl.runner.compare import compare as run_compare
 
-    t = _task(task)
+    t = _task(task, task_sets)
     check_format(fmt)
     if methods is None:
         names, left_out = runnable_defaults()
@@ -212,7 +228,8 @@ def compare(
     else:
         names = check_methods([m.strip() for m in methods.split(",") if m.strip()])
     chosen = check_settings(settings)
-    entries, untuned = comparison_entries(t, names, chosen)
+    changes = _method_sets(method_sets)
+    entries, _, untuned = comparison_configs(t, names, chosen, changes)  # every check before the store
     groups: dict[str, list[str]] = {}
     for e in entries:
         groups.setdefault(split_entry(e)[0], []).append(e)
@@ -222,7 +239,8 @@ def compare(
     if untuned:
         typer.echo(f"as published only: {', '.join(untuned)} (no tuned setting on {t.name})", err=True)
     result = _with_store(out, threads, engine, scheduler, no_progress, f"compare on {t.name}",
-                         lambda **kw: run_compare(t, names, run_counts, budgets, seed, settings=chosen, **kw))
+                         lambda **kw: run_compare(t, names, run_counts, budgets, seed, settings=chosen,
+                                                   changes=changes, **kw))
     from somrl.plots.curves import comparison_result_figure
     from somrl.report.comparison import comparison_table, summarise_comparison, write_comparison
 

@@ -15,6 +15,7 @@ from somrl.cli.options import (
     seed_option,
     set_option,
     task_option,
+    task_set_option,
     threads_option,
     units_option,
     version_option,
@@ -94,6 +95,7 @@ def tasks(
 @app.command(short_help="Train a learner: many runs, in parallel.")
 def train(
     task: str = task_option("small-angles", help="Task name (see `somrl tasks`)."),
+    task_sets: list[str] = task_set_option(),
     version: int = version_option(6, help="Learning-system version 1-6 (Table 5.1)."),
     units: int = units_option(6, help="Units per input dimension (>= 2)."),
     trials: int = typer.Option(None, "--trials", help="Trials per run [default: the task's, 500 or 1000]."),
@@ -109,7 +111,7 @@ def train(
     _fast_kernel_start()
     import time
 
-    t = _task(task)
+    t = _task(task, task_sets)
     config = _config(version, units, overrides, t)
     from somrl.runner.batch import check_run_arguments
 

@@ -9,10 +9,32 @@ import typer
 from somrl.files import check_writable
 
 
-def _task(name: str):
+def _task(name: str, sets: list[str] | None = None):
+    """The task ``name``, with ``--task-set FIELD=VALUE`` options (JSON values; lists read as
+    tuples) on top, validated as any task."""
+    import dataclasses
+
     from somrl.tasks import get_task
 
-    return get_task(name)
+    task = get_task(name)
+    fields = _assignments(sets, "--task-set", "FIELD")
+    if not fields:
+        return task
+    allowed = [f.name for f in dataclasses.fields(task) if f.name not in ("name", "section", "description")]
+    unknown = sorted(set(fields) - set(allowed))
+    if unknown:
+        raise ValueError(f"task-set: unknown field(s) {unknown} of {task.name}; allowed: {', '.join(allowed)}")
+
+    def tuples(v):
+        return tuple(tuples(x) for x in v) if isinstance(v, list) else v
+
+    return task.replace(**{k: tuples(v) for k, v in fields.items()})
+
+
+def task_set_option() -> typer.models.OptionInfo:
+    return typer.Option(None, "--task-set", metavar="FIELD=VALUE",
+                        help="Override a task field (JSON values), e.g. --task-set trial_cap=300 on the cart-pole. "
+                             "Repeatable; the fields are the task's (`somrl tasks --json`).")
 
 
 def _config_fields() -> str:

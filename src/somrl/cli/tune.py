@@ -7,7 +7,15 @@ import json
 import typer
 
 from somrl.cli.app import app
-from somrl.cli.options import _task, json_option, no_progress_option, seed_option, task_option, threads_option
+from somrl.cli.options import (
+    _task,
+    json_option,
+    no_progress_option,
+    seed_option,
+    task_option,
+    task_set_option,
+    threads_option,
+)
 from somrl.cli.output import _fast_kernel_start, _progress, _tidy
 from somrl.files import check_writable
 
@@ -21,6 +29,7 @@ def tune(
     method: str = typer.Option(..., "--method", help="v2, v6 (Hougen's versions), boxes, ase-ace or sarsa "
                                                      "(dqn and ppo are not tuned: stable-baselines3's defaults)."),
     task: str = task_option("small-angles", help="Task name (see `somrl tasks`)."),
+    task_sets: list[str] = task_set_option(),
     budget: int = typer.Option(20, "--budget", help="Settings to try in all (the first: the method as published)."),
     runs: int = typer.Option(10, "--runs", help="Runs per setting."),
     trials: int = typer.Option(None, "--trials", help="Trials per run [default: the task's]."),
@@ -40,7 +49,7 @@ def tune(
     from somrl.calibrate.tuning import tune as run_tune
 
     check_method(method)
-    t = _task(task)
+    t = _task(task, task_sets)
     if out is not None:
         check_writable(out, "out")
     if study is not None and Path(study).exists() and not Path(study).is_file():

@@ -33,7 +33,7 @@ from somrl.tasks import Task, get_task
 from somrl.thesis import VERSIONS
 
 __all__ = ["COMPARE_METHODS", "DEFAULT_METHODS", "SETTINGS", "check_methods", "check_settings", "split_entry",
-           "entry_name", "comparison_entries", "runnable_defaults", "best_units", "method_entry", "Comparison",
+           "entry_name", "comparison_entries", "comparison_configs", "runnable_defaults", "best_units", "method_entry", "Comparison",
            "compare", "curves"]
 
 PEERS = ("boxes", "ase-ace", "sarsa", "dqn", "ppo")
@@ -202,22 +202,52 @@ def _per_entry(values: dict[str, int], entries: list[str], what: str) -> dict[st
     return out | {e: values[e] for e in entries if e in values}
 
 
+def _changed(config, fields: dict):
+    """``config`` with ``fields`` set, validated; an unknown field names the allowed ones."""
+    import dataclasses
+
+    allowed = [f.name for f in dataclasses.fields(config) if f.name not in ("version",)]
+    unknown = sorted(set(fields) - set(allowed))
+    if unknown:
+        raise ValueError(f"set: unknown field(s) {unknown} of {config.method}; allowed: {', '.join(allowed)}")
+    return config.replace(**fields)
+
+
+def comparison_configs(task: Task, methods: Sequence[str], settings="both", changes: dict[str, dict] | None = None
+                       ) -> tuple[list[str], dict[str, object], list[str]]:
+    """The entries of a comparison (:func:`comparison_entries`), the configuration of each
+    (:func:`method_entry`, with ``changes`` set on every entry of their method) and the methods left
+    as published only: all that :func:`compare` checks before it runs anything."""
+    names, untuned = comparison_entries(task, list(dict.fromkeys(methods)), settings)
+    changes = dict(changes or {})
+    unknown = sorted(set(changes) - {split_entry(n)[0] for n in names})
+    if unknown:
+        raise ValueError(f"set: {', '.join(unknown)} not among the methods compared")
+    configs = {n: method_entry(n, task) for n in names}
+    for n in names:
+        fields = changes.get(split_entry(n)[0])
+        if fields:
+            configs[n] = _changed(configs[n], fields)
+    return names, configs, untuned
+
+
 def compare(task: str | Task, methods: Sequence[str] = DEFAULT_METHODS, runs: int | dict[str, int] = RUNS,
             budgets: dict[str, int] | None = None, seed: int = 0, store=None, threads: int | None = None,
             progress: Callable[[int], None] | None = None, engine=None, after: int = 500,
-            settings="both") -> Comparison:
+            settings="both", changes: dict[str, dict] | None = None) -> Comparison:
     """Every entry's runs on ``task``: each method of ``methods`` with each of ``settings`` it has
     (:func:`comparison_entries`; ``"both"``: as published and tuned), ``runs`` (or ``runs[key]``) runs
     of ``budgets[key]`` trials (default: the task's trials), a key being a method (all its entries) or
     an entry (``"v2:tuned"``); an entry ``runs`` leaves out gets :data:`RUNS`. The ultimate rate is
-    measured after ``after`` trials."""
+    measured after ``after`` trials. ``changes``: ``{method: {field: value}}`` set on every entry of
+    that method (as published and tuned; ``{"ase-ace": {"gamma": 1.0}}``), validated as the
+    method's configuration."""
     task = get_task(task)
-    names, untuned = comparison_entries(task, list(dict.fromkeys(methods)), settings)
+    names, configs, untuned = comparison_configs(task, methods, settings, changes)
     budgets = _per_entry(budgets or {}, names, "budget")
     counts = _per_entry(runs if isinstance(runs, dict) else {}, names, "runs")
     if not isinstance(runs, dict):
         counts = {n: runs for n in names}
-    configs = {n: method_entry(n, task) for n in names}
     batches = [(task, configs[n], int(counts.get(n, RUNS)), int(budgets.get(n, task.trials)), seed) for n in names]
     results = compute_batches(batches, store, threads, progress, engine)
     return Comparison(task, names, configs, dict(zip(names, results)), int(seed), int(after), untuned)
