@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-__all__ = ["threshold_table"]
+__all__ = ["threshold_table", "task_box_table"]
 
 
 def threshold_table(rows, name: str = "thresholds", inputs=None) -> tuple[np.ndarray, np.ndarray]:
@@ -36,3 +36,18 @@ def threshold_table(rows, name: str = "thresholds", inputs=None) -> tuple[np.nda
     for i, row in enumerate(table):
         out[i, :len(row)] = row
     return out, np.array([len(row) for row in table], dtype=np.int64)
+
+
+def task_box_table(task) -> tuple[np.ndarray, np.ndarray]:
+    """``task``'s own boxes, ``(thresholds, counts)`` in the inputs' units (``task.box_table``), for
+    a method whose ``boxes`` field is ``"task"``; a task without them, or with thresholds for another
+    number of inputs, is a ``ValueError`` naming the field."""
+    table = getattr(task, "box_table", None)
+    if table is None:
+        raise ValueError(f"boxes: 'task' needs a task with box thresholds of its own (box_thresholds); "
+                         f"task {task.name!r} has none, use boxes='grid'")
+    thresholds, counts = table
+    if counts.shape[0] != task.n_inputs:
+        raise ValueError(f"boxes: task {task.name!r} gives thresholds for {counts.shape[0]} inputs, "
+                         f"it has {task.n_inputs}")
+    return thresholds, counts

@@ -419,16 +419,9 @@ class LearnerConfig:
         """The task's thresholds ``(thresholds, counts)`` (:attr:`somrl.tasks.CartPoleTask.box_table`,
         in the inputs' units) when ``boxes="task"``, else ``None`` (the grid). A task without
         thresholds of its own is a ``ValueError``."""
-        if self.boxes == "grid":
-            return None
-        table = getattr(task, "box_table", None)
-        if table is None:
-            raise ValueError(f"boxes: 'task' needs a task with box thresholds of its own (box_thresholds); "
-                             f"task {task.name!r} has none, use boxes='grid'")
-        if table[1].shape[0] != task.n_inputs:
-            raise ValueError(f"boxes: task {task.name!r} gives thresholds for {table[1].shape[0]} inputs, "
-                             f"it has {task.n_inputs}")
-        return table
+        from somrl.thresholds import task_box_table
+
+        return None if self.boxes == "grid" else task_box_table(task)
 
     def task_params(self, task) -> KernelParams:
         """:meth:`kernel_params` for ``task``: its input dimension and, with ``boxes="task"``, its

@@ -151,18 +151,9 @@ class BoxPeer(CompiledPeer):
     def box_tables(self, task) -> tuple[np.ndarray, np.ndarray]:
         """``(thresholds, counts)`` of this peer's boxes on ``task`` (see the class docstring)."""
         from somrl.partition.kernels import NO_THRESHOLDS
+        from somrl.thresholds import task_box_table
 
-        if self.boxes == "grid":
-            return NO_THRESHOLDS
-        table = getattr(task, "box_table", None)
-        if table is None:
-            raise ValueError(f"boxes: 'task' needs a task with box thresholds of its own (box_thresholds); "
-                             f"task {task.name!r} has none, use boxes='grid'")
-        thresholds, counts = table
-        if counts.shape[0] != task.n_inputs:
-            raise ValueError(f"boxes: task {task.name!r} gives thresholds for {counts.shape[0]} inputs, "
-                             f"it has {task.n_inputs}")
-        return thresholds, counts
+        return NO_THRESHOLDS if self.boxes == "grid" else task_box_table(task)
 
     def prepare(self, task):
         plant, lo, hi = super().prepare(task)
