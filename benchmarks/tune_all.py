@@ -2,6 +2,7 @@
 
     python benchmarks/tune_all.py                       # every method on every task: budget 20, 10 runs
     python benchmarks/tune_all.py --methods v6,boxes --tasks small-angles
+    python benchmarks/tune_all.py --table                # the shipped results as a markdown table
 
 Each (method, task) is one resumable study in results/tune/ (re-running adds only what is missing);
 its result goes to src/somrl/data/tuned/<method>-<task>.json, shipped with the package: the
@@ -20,6 +21,23 @@ from somrl.files import write_atomic
 TASKS = ("small-angles", "large-angles", "two-trailers", "cart-pole")
 
 
+def table(tasks, methods) -> str:
+    """The shipped results (somrl.calibrate.tuning.shipped_tuning): as published and tuned scores,
+    the runs of 10 that reached the headline, and the tuned setting's fields."""
+    from somrl.calibrate.tuning import shipped_tuning
+
+    rows = ["| task | method | as published | tuned | runs there (tuned) | the tuned setting |", "|---|---|---|---|---|---|"]
+    for task in tasks:
+        for method in methods:
+            r = shipped_tuning(method, task)
+            if r is None:
+                continue
+            fields = ", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}" for k, v in r.best_fields.items())
+            rows.append(f"| {task} | {method} | {r.published_score:g} | {r.best_score:g} | {r.best.reached} of {r.runs} "
+                        f"| {fields} |")
+    return "\n".join(rows)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--methods", default=",".join(TUNED_METHODS))
@@ -28,7 +46,11 @@ def main() -> None:
     ap.add_argument("--runs", type=int, default=10)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--threads", type=int, default=None)
+    ap.add_argument("--table", action="store_true", help="print the shipped results as a markdown table and exit")
     args = ap.parse_args()
+    if args.table:
+        print(table(args.tasks.split(","), args.methods.split(",")))
+        return
     root = Path(__file__).resolve().parents[1]
     studies, out = root / "results" / "tune", root / "src" / "somrl" / "data" / "tuned"
     studies.mkdir(parents=True, exist_ok=True)
