@@ -11,8 +11,8 @@ trials. Entries:
 * Hougen's versions 1-6 at 6 units per input with the travelling defaults (``somrl.configure``
   on a task outside the thesis's tables: LearnerConfig's defaults), and versions 1-2 on the paper's
   162 boxes (``boxes="task"``);
-* BOXES and ASE/ACE as published on the cart-pole (the paper's 162 boxes and parameters), and on a
-  6-unit grid;
+* BOXES and ASE/ACE as published on the cart-pole (the paper's 162 boxes and parameters), and with
+  the same parameters on a 6-unit grid;
 * SARSA(lambda) with its defaults;
 * every method the shared tuning budget tuned on the cart-pole (``<method>:tuned``,
   somrl/data/tuned).
@@ -30,7 +30,7 @@ from pathlib import Path
 
 from somrl.calibrate.tuning import TUNED_METHODS, shipped_config
 from somrl.learner.config import configure
-from somrl.peers import method_config, published_config
+from somrl.peers import published_config
 from somrl.report.comparison import comparison_table, write_comparison
 from somrl.runner.compare import Comparison
 from somrl.runner.grid import compute_batches
@@ -43,13 +43,35 @@ def entries(task) -> dict:
     out |= {f"v{v} (162 boxes)": configure(task, v, 6, boxes="task") for v in (1, 2)}
     for m in ("boxes", "ase-ace"):
         out[f"{m} (162 boxes)"] = published_config(m, task)
-        out[f"{m} (6-unit grid)"] = method_config(m, units=6)
+        out[f"{m} (6-unit grid)"] = published_config(m, task).replace(boxes="grid", units=6)
     out["sarsa"] = published_config("sarsa", task)
     for m in TUNED_METHODS:
         tuned = shipped_config(m, task)
         if tuned is not None:
             out[f"{m}:tuned"] = tuned
     return out
+
+
+def paper_table(comparison) -> str:
+    """The paper's measure per entry: the runs that balance within the budget, the first balanced
+    trial of those runs (median [quartiles]), and the mean trial length over the first and the last
+    10 trials (steps, all runs)."""
+    import numpy as np
+
+    from somrl.report.comparison import first_success
+
+    head = ("| method | runs balancing within 100 trials | first balanced trial, median [quartiles] of those runs "
+            "| mean steps per trial, trials 1-10 | trials 91-100 |")
+    rows = [head, "|---|---|---|---|---|"]
+    for n in comparison.names:
+        r = comparison.results[n]
+        first = first_success(r.success)
+        hit = first[np.isfinite(first)]
+        where = "-" if hit.size == 0 else (f"{np.median(hit):g} [{np.percentile(hit, 25):g}, "
+                                            f"{np.percentile(hit, 75):g}]")
+        rows.append(f"| {n} | {hit.size} of {r.success.shape[0]} | {where} | {r.lengths[:, :10].mean():.0f} | "
+                    f"{r.lengths[:, -10:].mean():.0f} |")
+    return "\n".join(rows)
 
 
 def main() -> None:
@@ -70,6 +92,8 @@ def main() -> None:
     comparison = Comparison(task, names, configs, dict(zip(names, results)), args.seed, after=task.trials)
     write_comparison(comparison, out)
     print(comparison_table(comparison))
+    print()
+    print(paper_table(comparison))
     print(f"\n{args.runs} runs x {task.trials} trials per entry, seed {args.seed}: "
           f"{time.perf_counter() - start:.0f} s; {out / comparison.name}.md")
 

@@ -262,7 +262,8 @@ def test_compare_enters_each_method_as_published_and_tuned(tmp_path, capsys):
         want = shipped_config(method, task) if setting else method_entry(method, task)
         assert stored[name]["config"] == want.to_dict()
     assert stored["v2"]["config"] != stored["v2:tuned"]["config"]
-    assert stored["boxes"]["config"] == method_config("boxes").to_dict()  # as published: the defaults, no sweep preset
+    # as published: the 1983 paper's K 20 and DK 0.99 on BOXES's defaults, no sweep preset
+    assert stored["boxes"]["config"] == method_config("boxes", trust=20.0, decay=0.99).to_dict()
     # a method with no tuning shipped on the task enters as published, and the CLI says so
     assert main(["compare", "--task", "robot", "--methods", "boxes", "--runs", "1", "--budget", "2",
                  "--out", str(tmp_path / "rb"), "--no-progress", "--json"]) == 0

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import importlib
 
-__all__ = ["METHODS", "BOX_PEERS", "method_class", "method_config", "config_from_dict", "published_config"]
+__all__ = ["METHODS", "BOX_PEERS", "PUBLISHED", "method_class", "method_config", "config_from_dict", "published_config"]
 
 _CLASSES = {
     "hougen": ("somrl.learner.config", "LearnerConfig"),
@@ -52,10 +52,18 @@ BOX_PEERS = ("boxes", "ase-ace")
 """The peers on boxes (:class:`somrl.peers.base.BoxPeer`): the grid, or a task's own thresholds."""
 
 
+PUBLISHED: dict[str, dict] = {"boxes": {"trust": 20.0, "decay": 0.99}}
+"""The published values of a peer where they are not its defaults: BOXES's K 20 and DK 0.99, the
+values Barto, Sutton and Anderson (1983) ran it with on the cart-pole (its defaults, K 5, are
+ours). ASE/ACE's defaults are the 1983 paper's; SARSA(lambda)'s are ours, as the method has no
+published setting for these tasks."""
+
+
 def published_config(method: str, task):
-    """``method`` as published, on ``task``: its defaults, and for BOXES and ASE/ACE on a task with
-    boxes of its own (the cart-pole's 162, ``task.box_table``) those boxes (``boxes="task"``), as
-    they were published."""
+    """``method`` as published, on ``task``: its defaults with :data:`PUBLISHED` on top, and for
+    BOXES and ASE/ACE on a task with boxes of its own (the cart-pole's 162, ``task.box_table``)
+    those boxes (``boxes="task"``), as they were published."""
+    fields = dict(PUBLISHED.get(method, {}))
     if method in BOX_PEERS and getattr(task, "box_table", None) is not None:
-        return method_config(method, boxes="task")
-    return method_config(method)
+        fields["boxes"] = "task"
+    return method_config(method, **fields)

@@ -83,9 +83,10 @@ class BoxesConfig(BoxPeer):
         (the cart-pole's: the 1983 paper's 162 boxes; a truck task has none), see
         :class:`somrl.peers.base.BoxPeer`.
     trust:
-        K, the weight of the global success rate in each box's merit (ours: 5 uses).
+        K, the weight of the global success rate in each box's merit (ours: 5 uses; the comparison's
+        "as published" setting is the 1983 paper's 20, :data:`somrl.peers.PUBLISHED`).
     decay:
-        dk, the ageing of every count after each trial (ours: 0.99).
+        dk, the ageing of every count after each trial (0.99, the 1983 paper's DK).
     merit, success_life:
         What a use is worth (see the module docstring): ``"life"`` (default) or ``"outcome"``.
     learn:
