@@ -273,19 +273,23 @@ def sizes_figure(summary: dict, case: int, path: Path, thesis: dict | None = Non
 
 
 def comparison_figure(curves: dict[str, np.ndarray], path: Path, title: str = "", threshold: float = 80.0,
-                      log_x: bool = False) -> Path:
+                      log_x: bool = False, styles: dict[str, tuple[str, str]] | None = None) -> Path:
     """Success rate over the last trials (:func:`somrl.stats.moving_success_rate`: the last
     :data:`~somrl.thesis.ULTIMATE_TRIALS`) against trial, mean over runs, one line per method
-    (``curves[label]``), with the 80 % threshold dashed."""
+    (``curves[label]``), with the 80 % threshold dashed. ``styles[label]``: a line's ``(colour,
+    linestyle)`` (default: the colour cycle, solid). More than 8 lines put the legend beside the axes."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(7.0, 4.2), dpi=100)
+    styles = styles or {}
+    beside = len(curves) > 8
+    fig = Figure(figsize=(9.0 if beside else 7.0, 4.2), dpi=100)
     FigureCanvasAgg(fig)
     ax = fig.add_subplot(1, 1, 1)
     for label, y in curves.items():
         y = np.asarray(y, dtype=np.float64)
-        ax.plot(np.arange(1, y.size + 1), y, lw=1.2, label=label)
+        colour, ls = styles.get(label, (None, "-"))
+        ax.plot(np.arange(1, y.size + 1), y, lw=1.2, label=label, color=colour, ls=ls)
     ax.axhline(threshold, color="#c0392b", lw=0.8, ls="--")
     if log_x:
         ax.set_xscale("log")
@@ -293,7 +297,10 @@ def comparison_figure(curves: dict[str, np.ndarray], path: Path, title: str = ""
     ax.set_xlabel("trial")
     ax.set_ylabel(f"success rate, last {ULTIMATE_TRIALS} trials (%)")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="lower right")
+    if beside:
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+    else:
+        ax.legend(fontsize=7, loc="lower right")
     ax.set_title(title, fontsize=9)
     fig.tight_layout()
     return save_figure(fig, path)
@@ -309,8 +316,13 @@ def comparison_result_figure(comparison, out_dir: str | Path, fmt: str = "png") 
     title = f"{c.task.name}: success rate over the last {ULTIMATE_TRIALS} trials, mean of the runs; seed {c.seed}"
     longest = max(r.trials for r in c.results.values())
     labels = {n: f"{n} ({c.results[n].runs} run{'s' if c.results[n].runs > 1 else ''})" for n in c.names}
+    # one colour per method, its tuned entry dashed beside its published one
+    methods = list(dict.fromkeys(n.partition(":")[0] for n in c.names))
+    palette = [f"C{i}" for i in range(10)] + ["#7f3c8d", "#11a579", "#3969ac", "#f2b701", "#e73f74"]
+    styles = {labels[n]: (palette[methods.index(n.partition(":")[0]) % len(palette)],
+                          "--" if n.partition(":")[2] == "tuned" else "-") for n in c.names}
     return comparison_figure({labels[n]: moving_success_rate(c.results[n].success) for n in c.names},
-                             out / f"{c.name}.{fmt}", title, log_x=longest > 2000)
+                             out / f"{c.name}.{fmt}", title, log_x=longest > 2000, styles=styles)
 
 
 def robot_experiment_result_figure(experiment, out_dir: str | Path, fmt: str = "png") -> Path:
