@@ -1,13 +1,15 @@
 """One tuning budget for every method: the same search for Hougen's versions and the classic peers.
 
-``somrl compare`` runs Hougen's versions with the thesis's calibration and the peers with their
-published values or a small sweep. :func:`tune` gives every method the same search instead:
+``somrl compare`` enters every method twice: *as published* (Hougen's versions with the thesis's
+calibration, the peers with their published values) and *tuned*, by the search of :func:`tune`,
+the same for every method:
 
 * **the same budget**: exactly ``budget`` settings of the method's open parameters
   (:data:`TUNING_SPACES`), drawn by Optuna's TPE (multivariate, seeded from ``seed``; the first
   :data:`STARTUP` settings are random draws, as TPE's default). The first setting is always the
-  method's *as published* configuration (:func:`published_params`: the peer's defaults, the
-  thesis calibration of ``somrl.configure`` at the thesis's best size), so the search includes it
+  method's *as published* configuration (:func:`published_params`: the peer's published values,
+  :func:`somrl.peers.published_config`; the thesis calibration of ``somrl.configure`` at the
+  thesis's best size), so the search includes it
   and the best is never worse than it;
 * **the same seeds**: every setting is scored on ``runs`` runs of ``trials`` trials on the tuning
   seed (1 by default; never 0, the seed of the comparison's table), the same runs for every
@@ -115,7 +117,7 @@ def _ase_ace(trial, task) -> dict:
     start at 0 and move by alpha r^ e, where neither r^ (the critic's) nor e depends on w; so w is
     alpha times what it would be with alpha = 1, and the decisions depend on sigma / alpha only.
     Searching both would spend the budget on a line of identical learners; sigma is searched on a
-    log scale at the published alpha (the sweep's alpha = 100, sigma = 0.1 is sigma = 1 here).
+    log scale at the published alpha (alpha = 100, sigma = 0.1 is sigma = 1 here).
     The critic's rate ``beta`` stays at the published 0.5."""
     return _decoder(trial, task, {"units": trial.suggest_int("units", 4, 16),
                                   "gamma": trial.suggest_float("gamma", 0.8, 1.0),
@@ -127,7 +129,7 @@ def _ase_ace(trial, task) -> dict:
 
 def _sarsa(trial, task) -> dict:
     """SARSA(lambda): the step size ``alpha`` 0.01-1, log; ``lam`` one of 0.5-1.0 (1.0 included:
-    the sweep chose it on two tasks); ``tiles`` per input 8, 16, 32 or 64; ``tilings`` 4, 8 or 16;
+    an earlier sweep chose it on two tasks); ``tiles`` per input 8, 16, 32 or 64; ``tilings`` 4, 8 or 16;
     ``epsilon`` 0-0.2."""
     return {"alpha": trial.suggest_float("alpha", 0.01, 1.0, log=True),
             "lam": trial.suggest_categorical("lam", [0.5, 0.8, 0.9, 0.95, 0.98, 0.99, 1.0]),
@@ -204,7 +206,8 @@ def check_method(method: str) -> str:
 
 def published_params(method: str, task) -> dict:
     """The parameters of ``method``'s space that give its *as published* configuration on ``task``:
-    the peer's defaults (BOXES's and SARSA's are ours, ASE/ACE's the 1983 paper's), or, for
+    the peer's published values (:func:`somrl.peers.published_config`: ASE/ACE's and BOXES's the
+    1983 paper's, SARSA's ours; on the cart-pole the paper's 162 boxes), or, for
     Hougen's versions, ``somrl.configure(task, version, units)`` at the size where the thesis's
     table gives the version its best rate (:func:`somrl.runner.compare.best_units`), as ``somrl
     compare`` enters it."""
