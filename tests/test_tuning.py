@@ -54,9 +54,10 @@ def test_every_shipped_tuning_is_what_its_fields_make_today_and_starts_as_publis
     setting must be today's as-published entry."""
     from importlib.resources import files
 
-    from somrl.calibrate.tuning import SHIPPED, shipped_config, shipped_tuning
+    from somrl.calibrate.tuning import shipped_config, shipped_tuning
+    from somrl.data import TUNED
 
-    shipped = sorted(p.name for p in files("somrl.data").joinpath(SHIPPED).iterdir() if p.name.endswith(".json"))
+    shipped = sorted(p.name for p in files("somrl.data").joinpath(TUNED).iterdir() if p.name.endswith(".json"))
     assert len(shipped) >= 15
     for name in shipped:
         method, task = next((m, name[len(m) + 1:-5]) for m in TUNED_METHODS if name.startswith(m + "-"))
@@ -185,7 +186,7 @@ def test_somrl_tune_writes_and_prints_the_result(capsys, tmp_path):
     printed = json.loads(capsys.readouterr().out)
     stored = json.loads(out.read_text())
     assert printed["best_fields"] == pytest.approx(stored["best_fields"]) and len(stored["settings"]) == 2
-    assert stored["settings"][0]["fields"] == {"units": 6, "trust": 5.0, "decay": 0.99, "merit": "life"}
+    assert stored["settings"][0]["fields"] == {"units": 6, "trust": 20.0, "decay": 0.99, "merit": "life"}  # K 20: 1983
     assert stored["seed"] == 1 and stored["trials"] == 60 and stored["method"] == "boxes"
 
 

@@ -364,37 +364,25 @@ class TuneResult:
 
 
 # ---------------------------------------------------------------- the shipped results
-SHIPPED = "tuned"
-"""The folder of :mod:`somrl.data` that holds the shipped tuning results, one
-``<method>-<task>.json`` (:meth:`TuneResult.to_json`) per method and task, written by
-``python benchmarks/tune_all.py``."""
-
-
 def shipped_tuning(method: str, task) -> TuneResult | None:
     """The shipped result of the shared tuning budget for ``method`` on ``task`` (a name or a
-    :class:`~somrl.tasks.Task`), or ``None`` when the package holds none for them."""
-    import json
-    from importlib.resources import files
+    :class:`~somrl.tasks.Task`; :func:`somrl.data.tuned_result`), or ``None`` when the package
+    holds none for them."""
+    from somrl.data import tuned_result
 
-    name = task if isinstance(task, str) else task.name
-    path = files("somrl.data").joinpath(SHIPPED, f"{method}-{name}.json")
-    if not path.is_file():
-        return None
-    return TuneResult.from_dict(json.loads(path.read_text(encoding="utf-8")))
+    data = tuned_result(method, task if isinstance(task, str) else task.name)
+    return None if data is None else TuneResult.from_dict(data)
 
 
 def shipped_config(method: str, task):
-    """The configuration ``method`` enters as *tuned* on ``task``: the best setting of its shipped
-    result (:func:`shipped_tuning`), exactly as it was scored (its ``best_config``); ``None`` when
-    none is shipped. A test checks that every shipped ``best_config`` is still what
-    :func:`tuned_config` makes of its ``best_fields``, so that a change of the calibrated defaults
-    beneath a tuned setting is caught rather than shipped."""
-    from somrl.peers import config_from_dict
+    """The configuration ``method`` enters the comparison with as *tuned* on ``task``
+    (:func:`somrl.runner.compare.tuned_entry`, which reads the shipped result's ``best_config``, the
+    setting exactly as it was scored); ``None`` when none is shipped. A test checks that every
+    shipped ``best_config`` is still what :func:`tuned_config` makes of its ``best_fields``, so that
+    a change of the calibrated defaults beneath a tuned setting is caught rather than shipped."""
+    from somrl.runner.compare import tuned_entry
 
-    result = shipped_tuning(check_method(method), task)
-    if result is None:
-        return None
-    return config_from_dict("hougen" if method.startswith("v") else method, result.best_config)
+    return tuned_entry(check_method(method), task)
 
 
 # ---------------------------------------------------------------- the search

@@ -14,7 +14,7 @@ A method enters with one or both of two settings (:data:`SETTINGS`):
   the deep peers with stable-baselines3's defaults;
 * **tuned** (entry name ``<method>:tuned``): the best setting of the shared tuning budget, the same
   search for every method (:mod:`somrl.calibrate.tuning`), as shipped with the package
-  (:func:`somrl.calibrate.tuning.shipped_config`). The deep peers are not tuned; a method with no
+  (:func:`tuned_entry`). The deep peers are not tuned; a method with no
   shipped tuning on the task enters as published only (:attr:`Comparison.untuned` lists them).
 
 Each method's batch is a cell of a result store when one is given, so a comparison resumes.
@@ -33,7 +33,7 @@ from somrl.tasks import Task, get_task
 from somrl.thesis import VERSIONS
 
 __all__ = ["COMPARE_METHODS", "DEFAULT_METHODS", "SETTINGS", "check_methods", "check_settings", "split_entry",
-           "entry_name", "comparison_entries", "comparison_configs", "runnable_defaults", "best_units", "method_entry", "Comparison",
+           "entry_name", "comparison_entries", "comparison_configs", "tuned_entry", "runnable_defaults", "best_units", "method_entry", "Comparison",
            "compare", "curves"]
 
 PEERS = ("boxes", "ase-ace", "sarsa", "dqn", "ppo")
@@ -115,14 +115,14 @@ def comparison_entries(task: Task, names: Sequence[str], settings="both") -> tup
 
     A name with a setting (``"v2:tuned"``) is that entry alone; asking for a tuned setting that is not
     shipped is a ``ValueError``. A bare name gets every setting of ``settings`` it has, in order."""
-    from somrl.calibrate.tuning import shipped_tuning
+    from somrl.data import tuned_result
 
     settings = check_settings(settings)
     entries: list[str] = []
     untuned: list[str] = []
     for name in check_methods(names):
         method, setting = split_entry(name)
-        has_tuned = method not in DEEP and shipped_tuning(method, task) is not None
+        has_tuned = method not in DEEP and tuned_result(method, task.name) is not None
         if ":" in name:
             if setting == "tuned" and not has_tuned:
                 raise ValueError(f"methods: no tuned setting of {method} on {task.name} is shipped; tune it "
@@ -148,15 +148,28 @@ def runnable_defaults() -> tuple[list[str], list[str]]:
     return kept, [m for m in DEFAULT_METHODS if m not in kept]
 
 
+def tuned_entry(method: str, task):
+    """The configuration ``method`` enters as *tuned* on ``task`` (a name or a task): the best setting
+    of its shipped tuning result (:func:`somrl.data.tuned_result`, the shared budget of
+    :mod:`somrl.calibrate.tuning`), exactly as it was scored (its ``best_config``); ``None`` when none
+    is shipped."""
+    from somrl.data import tuned_result
+    from somrl.peers import config_from_dict
+
+    data = tuned_result(method, task if isinstance(task, str) else task.name)
+    if data is None:
+        return None
+    return config_from_dict("hougen" if method.startswith("v") else method, data["best_config"])
+
+
 def method_entry(name: str, task: Task):
     """The configuration the entry ``name`` (``method`` or ``method:setting``, :func:`split_entry`)
     enters the comparison on ``task`` with."""
-    from somrl.calibrate.tuning import shipped_config
     from somrl.peers import published_config
 
     method, setting = split_entry(name)
     if setting == "tuned":
-        config = shipped_config(method, task)
+        config = tuned_entry(method, task)
         if config is None:
             raise ValueError(f"methods: no tuned setting of {method} on {task.name} is shipped")
         return config
