@@ -8,8 +8,8 @@ The measure is the paper's (the task's headline, somrl.report.comparison.first_s
 first trial that balances the pole for 100,000 steps, and the share of runs that do so within 100
 trials. Entries:
 
-* Hougen's versions 1-6 at 6 units per input with the travelling defaults (``somrl.configure``
-  on a task outside the thesis's tables: LearnerConfig's defaults), and versions 1-2 on the paper's
+* Hougen's versions 1-6 at 6 units per input with the defaults of a task outside the thesis's
+  tables (``somrl.configure``: LearnerConfig's defaults), and versions 1-2 on the paper's
   162 boxes (``boxes="task"``);
 * BOXES and ASE/ACE as published on the cart-pole (the paper's 162 boxes and parameters), and with
   the same parameters on a 6-unit grid;
