@@ -9,7 +9,7 @@ from __future__ import annotations
 
 __all__ = ["SIGN_NEGATIVE", "SIGN_ZERO", "SIGN_POSITIVE", "SIGN_ZERO_CODES",
            "SOM_JOINT", "SOM_ALPHA_FIRST", "SOM_GAMMA_FIRST", "SOM_UPDATE_CODES",
-           "PLANT_TRUCK", "PLANT_CART_POLE", "PLANT_CODES"]
+           "PLANT_TRUCK", "PLANT_CART_POLE", "PLANT_CODES", "THRESHOLDS"]
 
 SIGN_NEGATIVE, SIGN_ZERO, SIGN_POSITIVE = 0, 1, 2
 """sign(0) in eq 4.3 (``LearnerConfig.sign_zero``): -1, the literal 0, or +1."""
@@ -28,3 +28,9 @@ PLANT_TRUCK, PLANT_CART_POLE = 0, 1
 truck backer (Appendix A) or the cart-pole of Barto, Sutton and Anderson (1983)."""
 
 PLANT_CODES: dict[str, int] = {"truck": PLANT_TRUCK, "cart-pole": PLANT_CART_POLE}
+
+THRESHOLDS = 3
+"""The kernels' code of the fixed partition on a task's own thresholds (a ``LearnerConfig`` of
+versions 1-2 with ``boxes="task"``), beside Table 5.1's partitions 0-2 (:data:`somrl.thesis.FIXED`,
+``DIRECT``, ``INDEXED``): the input weights are the thresholds (d, kmax) in the system's units,
+classified by :func:`somrl.partition.kernels.threshold_region`, and never learned."""

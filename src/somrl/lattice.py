@@ -53,7 +53,7 @@ def neighbourhood(u: int, radius: int, eta: int, d: int, ibuf: np.ndarray, out: 
 @njit(cache=True)
 def neighbourhood_sized(u: int, radius: int, sizes: np.ndarray, d: int, ibuf: np.ndarray, out: np.ndarray) -> int:
     """:func:`neighbourhood` on a lattice of ``sizes[i]`` units along input i (a task's own boxes,
-    :mod:`somrl.partition.kernels` ``THRESHOLDS``): flat labels row-major, input 0 most
+    :data:`somrl.codes.THRESHOLDS`): flat labels row-major, input 0 most
     significant. ``ibuf``: int64 scratch of length >= 4d (not overlapping ``sizes``)."""
     coords = ibuf[0:d]
     lo = ibuf[d : 2 * d]

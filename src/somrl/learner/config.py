@@ -35,7 +35,7 @@ from typing import ClassVar, Literal, NamedTuple, get_args
 
 import numpy as np
 
-from somrl.codes import SIGN_ZERO_CODES, SOM_UPDATE_CODES
+from somrl.codes import SIGN_ZERO_CODES, SOM_UPDATE_CODES, THRESHOLDS
 from somrl.fields import check_fields
 from somrl.thesis import DIRECT, FIXED, INDEXED, PARTITIONS, RESPONSES, VERSIONS  # Table 5.1, written once
 
@@ -433,12 +433,10 @@ class LearnerConfig:
         ``box_table``: the thresholds of ``boxes="task"`` (:meth:`box_table`), in the inputs' units.
 
         With thresholds the kernels' partition is ``THRESHOLDS``
-        (:data:`somrl.partition.kernels.THRESHOLDS`): the lattice has ``counts[i] + 1`` units along
+        (:data:`somrl.codes.THRESHOLDS`): the lattice has ``counts[i] + 1`` units along
         input i (``sizes``), the input weights are the thresholds in the system's units (integer
         systems floor them to whole input units, as they read inputs, which must keep them strictly increasing), and
         ``eta`` is the longest row of thresholds (the input weights' columns)."""
-        from somrl.partition.kernels import THRESHOLDS
-
         _int("d", d, 1, "an integer >= 1 (input dimension)")
         if self.boxes == "task" and box_table is None:
             raise ValueError("boxes: 'task' needs the task's thresholds (LearnerConfig.task_params(task))")

@@ -32,7 +32,7 @@ import numpy as np
 from numba import njit
 
 from somrl.arithmetic import key_slack, quantize_inputs, tdiv, uniform_value, widen
-from somrl.codes import SOM_ALPHA_FIRST, SOM_GAMMA_FIRST, SOM_JOINT
+from somrl.codes import SOM_ALPHA_FIRST, SOM_GAMMA_FIRST, SOM_JOINT, THRESHOLDS
 from somrl.lattice import neighbourhood, radius_of_width
 from somrl.thesis import DIRECT, FIXED, INDEXED
 from somrl.thresholds import threshold_table
@@ -199,12 +199,6 @@ def fixed_region(centres: np.ndarray, x: np.ndarray) -> int:
         s = s * eta + _fixed_interval(centres, i, x[i])
     return s
 
-
-THRESHOLDS = 3
-"""The kernels' code of the fixed partition on a task's own thresholds (a ``LearnerConfig`` of
-versions 1-2 with ``boxes="task"``; Table 5.1's partitions are 0-2): the input weights are the
-thresholds (d, kmax) in the system's units, classified by :func:`threshold_region`, and never
-learned."""
 
 NO_THRESHOLDS = (np.zeros((0, 0)), np.zeros(0, dtype=np.int64))
 """The ``(thresholds, counts)`` of :func:`box_region` that mean the grid: no thresholds."""
