@@ -58,6 +58,9 @@ class ReferenceLearner:
             self.v = [[self._uniform(rng.random(), lo, hi) for _ in range(self.eta)] for lo, hi in self.bounds]
         self.v0 = [list(row) for row in self.v]
         self.T = 0
+        self.measures = []  # the relative critic's history: every trial's measure, in order
+        self.feedback = []  # (f, scale, success) of every trial
+        self.b = None  # the exponential baseline
         self._new_trial()
 
     # --------------------------------------------------------------- arithmetic
@@ -158,10 +161,51 @@ class ReferenceLearner:
             return self.div(2 * self.div(diff, T), t_final)
         return self.div(2 * self.div(diff, t_final), T)
 
-    def end_trial(self, success):
+    # --------------------------------------------------------------- the critic
+    def _feedback(self, success, measure):
+        """(f, scale): eq 4.3's feedback f/scale. The task's critic: +1/-1. The relative critic
+        (LearnerConfig.critic): the trial against the mean of the last K measures or an exponential
+        average (half-life H trials); the first trial gets the task's f; a tie is not better."""
+        cfg = self.cfg
+        if getattr(cfg, "critic", "task") == "task":
+            return (1 if success else -1), 1
+        if self.integer:
+            lo, hi = self.word
+            m = max(lo, min(hi, math.floor(measure)))
+            scale = int(cfg.critic_scale)
+        else:
+            m, scale = float(measure), float(cfg.critic_scale)
+        first = not self.measures
+        if first:
+            better, diff = False, 0
+        elif cfg.critic_baseline == "mean":
+            recent = self.measures[-cfg.critic_trials:]
+            total = sum(recent)
+            better = m * len(recent) > total
+            diff = self.div(m * len(recent) - total, len(recent))
+        else:
+            better, diff = m > self.b, m - self.b
+        self.measures.append(m)
+        if cfg.critic_baseline == "exponential":
+            D = 1.0 / (1.0 - 0.5 ** (1.0 / cfg.critic_half_life))
+            if self.integer:
+                D = max(1, round(D))
+            self.b = m if first else self.b + self.div(m - self.b, D)
+        if cfg.critic_signal == "binary":
+            return (1 if success or better else -1), 1
+        if success:
+            return scale, scale
+        if first:
+            return -scale, scale
+        return max(-scale, min(scale, diff)), scale
+
+    def end_trial(self, success, measure=0.0):
         self.T += 1
         T, t_final, cfg = self.T, self.t, self.cfg
-        if self.partition != "fixed" and not success and t_final > 0:
+        f, scale = self._feedback(success, measure)
+        self.feedback.append((f, scale, bool(success)))
+        graded = getattr(cfg, "critic_signal", "binary") == "graded" and getattr(cfg, "critic", "task") != "task"
+        if self.partition != "fixed" and f < 0 and t_final > 0:
             W0 = 2 * (self.eta - 1) if cfg.som_width_start is None else cfg.som_width_start
             if cfg.som_width_trials <= 1 or T >= cfg.som_width_trials:
                 W = 0.0
@@ -182,10 +226,10 @@ class ReferenceLearner:
                         for j in range(self.eta):
                             if abs(j - c) <= W / 2:
                                 self.v[i][j] += self._som_step(x[i] - self.v[i][j], T, t_final)
-        f = 1 if success else -1
         for u, (e, t0) in self.trace.items():
             e = self._decayed(e, t_final - t0)
-            step = self.div(e, self._divisor(T, 1)) * f  # e sigma(T) f, eq 4.3-4.4
+            step = self.div(e, self._divisor(T, 1))  # e sigma(T), eq 4.3-4.4
+            step = self.div(step * f, scale) if graded else step * f
             w = self.w[u]
             if w == 0 and cfg.sign_zero == "zero":
                 continue  # sign(0) = 0: the weight stays 0

@@ -1,20 +1,20 @@
 """The C export: compiles cleanly as C99 and is the Python 16-bit build, trial by trial."""
 
 import ctypes
+import math
 import re
 import shutil
 import subprocess
 
-import gymnasium as gym
 import numpy as np
 import pytest
 
-import somrl
 from somrl.cli import main
+from somrl.env import make_env
 from somrl.export import export_c
 from somrl.learner import Agent, LearnerConfig
 from somrl.learner.config import ROBOT_SET
-from somrl.tasks import TASKS
+from somrl.tasks import TASKS, cart_pole
 
 CC = shutil.which("cc") or shutil.which("gcc")
 pytestmark = pytest.mark.skipif(CC is None, reason="no C compiler")
@@ -30,16 +30,22 @@ def _build(tmp_path, cfg, task):
 
 
 @pytest.mark.parametrize("version", [1, 2, 3, 4, 5, 6])
-@pytest.mark.parametrize("case", ["small-angles", "large-near-wrap"])
+@pytest.mark.parametrize("case", ["small-angles", "large-near-wrap", "critic-mean-truck", "critic-exp-graded-pole"])
 def test_the_c_learner_acts_and_learns_as_the_python_16_bit_build(tmp_path, version, case):
     if case == "small-angles":
         task, extra, trials = TASKS["small-angles"], {}, 80
-    else:  # from 2 ft, both outcomes often; weights near the word's limit wrap; a short, subsampled log
+    elif case == "large-near-wrap":  # from 2 ft, both outcomes often; weights near the word's limit wrap; a short log
         task = TASKS["large-angles"].replace(distance_range=(24.0, 24.0))
         extra, trials = {"overflow": "wrap", "base_eligibility": 20000, "saturation": 30000, "output_init": 30000,
                          "som_update": "gamma-first", "som_init": "grid", "som_width_start": 6.0,
                          "som_width_trials": 20, "som_width_shape": "exponential", "input_resolution": 50.0,
                          "log_length": 15}, 40
+    elif case == "critic-mean-truck":  # the relative critic on the truck's nearness: a ring of 3 that wraps
+        task, extra, trials = TASKS["small-angles"], {"critic": "relative", "critic_trials": 3}, 60
+    else:  # the cart-pole's lengths against an exponential baseline, graded
+        task = cart_pole(trial_cap=300, theta_range=(-3.0, 3.0))
+        extra, trials = {"critic": "relative", "critic_baseline": "exponential", "critic_half_life": 2.0,
+                         "critic_signal": "graded", "critic_scale": 40, "input_resolution": 20.0, "half_life": 5}, 50
     cfg = LearnerConfig(version=version, units=5, **(ROBOT_SET | extra))
     lib = _build(tmp_path, cfg, task)
     agent = Agent(config=cfg, bounds=task.input_bounds, seed=3)
@@ -51,7 +57,7 @@ def test_the_c_learner_acts_and_learns_as_the_python_16_bit_build(tmp_path, vers
     elig = (ctypes.c_int16 * n).in_dll(lib, "somrl_elig")
     lib.somrl_set_weights((ctypes.c_int16 * n)(*s.out_w.tolist()), (ctypes.c_int16 * (rows * cols))(*s.in_w.ravel().tolist()))
     scale = cfg.kernel_params(d).input_scale
-    env = gym.make(somrl.ENV_ID, task=task)
+    env = make_env(task)
     obs, _ = env.reset(seed=5)
     outcomes = []
     for trial in range(trials):
@@ -66,10 +72,14 @@ def test_the_c_learner_acts_and_learns_as_the_python_16_bit_build(tmp_path, vers
                 break
         ok = bool(info["is_success"])
         outcomes.append(ok)
-        agent.end_trial(ok)
-        lib.somrl_end_trial(int(ok))
+        measure = math.floor(info["measure"])  # a whole number, as the robot's program would count it
+        agent.end_trial(ok, measure)
+        lib.somrl_end_trial(int(ok), ctypes.c_int32(measure))
         np.testing.assert_array_equal(np.array(out_w[:]), s.out_w, err_msg=f"trial {trial}: output weights")
         np.testing.assert_array_equal(np.array(in_w[:]).reshape(rows, cols), s.in_w, err_msg=f"trial {trial}")
+        if cfg.critic == "relative":
+            baseline = (ctypes.c_int16 * s.baseline.size).in_dll(lib, "somrl_baseline")
+            np.testing.assert_array_equal(np.array(baseline[:]), s.baseline, err_msg=f"trial {trial}: baseline")
         obs, _ = env.reset()
     assert not all(outcomes)  # failures: eq 4.3 with f = -1, and eq 4.6's replay
     if case == "small-angles":

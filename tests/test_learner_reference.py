@@ -1,17 +1,18 @@
 """The compiled batch runner against the independent plain-Python reference learner."""
 
-import gymnasium as gym
 import numpy as np
 import pytest
 
-import somrl
 from reference_learner import ReferenceLearner
+from somrl.env import make_env
 from somrl.learner import LearnerConfig
 from somrl.runner import run_batch, run_seeds
-from somrl.tasks import TASKS
+from somrl.tasks import TASKS, cart_pole
 from somrl.tasks.tasks import literal_task
 
 LARGE_NEAR = TASKS["large-angles"].replace(distance_range=(24.0, 24.0))
+# the cart-pole from random starts (the relative critic's ties and wins both), trials of at most 400 steps
+CART_SHORT = cart_pole(trial_cap=400, x_range=(-0.5, 0.5), theta_range=(-3.0, 3.0))
 TWO_NEAR = TASKS["two-trailers"].replace(distance_range=(12.0, 12.0))
 
 CASES = {
@@ -52,12 +53,32 @@ CASES = {
                                                     "base_eligibility": 10, "saturation": 25, "som_width_start": 2.0, "half_life": 20,
                                                     "output_init": 10, "som_update": "alpha-first",
                                                     "word_size": 16, "input_resolution": 100.0}),
+    # the relative critic (LearnerConfig.critic): the truck's nearness (a float measure), the mean of
+    # the last K over a ring that wraps; the exponential baseline; the graded signal; integers
+    "critic-mean-truck": (LARGE_NEAR, 4, 40, 1, {"critic": "relative", "critic_trials": 3, "half_life": 7,
+                                                 "som_width_trials": 8, "coop_trials": 12}),
+    "critic-exp-graded-truck": ("small-angles", 4, 40, 0, {"critic": "relative", "critic_baseline": "exponential",
+                                                           "critic_half_life": 2.5, "critic_signal": "graded",
+                                                           "critic_scale": 30.0}),
+    "critic-cart-pole": (CART_SHORT, 4, 40, 0, {"critic": "relative", "critic_trials": 4, "half_life": 9}),
+    "critic-cart-pole-graded": (CART_SHORT, 4, 40, 2, {"critic": "relative", "critic_baseline": "exponential",
+                                                       "critic_half_life": 1.7, "critic_signal": "graded",
+                                                       "critic_scale": 9.0, "half_life": 30}),
+    "int-critic-cart-pole": (CART_SHORT, 4, 40, 0, {"arithmetic": "integer", "critic": "relative", "critic_trials": 5,
+                                                    "critic_signal": "graded", "critic_scale": 60, "input_resolution": 8.0,
+                                                    "base_eligibility": 64, "saturation": 256, "output_init": 40,
+                                                    "half_life": 9}),
+    # 16-bit words: the measures (up to 400 steps) read into words; the exponential baseline's divisor
+    "int16-critic-exp-truck": (LARGE_NEAR, 4, 40, 1, {"arithmetic": "integer", "word_size": 16, "critic": "relative",
+                                                      "critic_baseline": "exponential", "critic_half_life": 3.0,
+                                                      "base_eligibility": 200, "saturation": 900, "output_init": 100,
+                                                      "input_resolution": 3.0, "half_life": 7}),
 }
 
 
 def _reference_run(task, cfg, seed, run, trials):
     agent_seed, env_seed = run_seeds(seed, run)
-    env = gym.make(somrl.ENV_ID, task=task)
+    env = make_env(task)
     learner = ReferenceLearner(cfg, env.unwrapped.task.input_bounds, agent_seed)
     obs, _ = env.reset(seed=env_seed)
     success, lengths = [], []
@@ -68,7 +89,7 @@ def _reference_run(task, cfg, seed, run, trials):
             t += 1
             if term or trunc:
                 break
-        learner.end_trial(info["is_success"])
+        learner.end_trial(info["is_success"], info["measure"])
         success.append(info["is_success"])
         lengths.append(t)
         obs, _ = env.reset()
@@ -97,5 +118,10 @@ def test_runner_reproduces_the_reference_trial_by_trial(version, case):
                 np.testing.assert_allclose(batch.first_system.in_w, np.array(ref.v), rtol=1e-9, atol=1e-12)
             if cfg.partition != "fixed":  # the replay of eq 4.6 did run
                 assert not np.allclose(ref.v, ref.v0)
-    # both branches of eq 4.3 (f = +1 and f = -1) were exercised
-    assert batch.success.any() and not batch.success.all()
+    fs = ref.feedback
+    if cfg.critic == "task":  # both branches of eq 4.3 (f = +1 and f = -1) were exercised
+        assert batch.success.any() and not batch.success.all()
+    else:  # the relative critic rewarded failed trials that beat the baseline, and punished others
+        assert any(f > 0 and not ok for f, _, ok in fs) and any(f < 0 for f, _, ok in fs)
+        if cfg.critic_signal == "graded":  # and scaled some steps
+            assert any(0 < abs(f) < scale for f, scale, _ in fs)

@@ -21,7 +21,7 @@ from numba import types
 from numba.extending import intrinsic, overload
 
 __all__ = ["tdiv", "halve", "scale_frac", "uniform_value", "schedule_divisor", "narrow_word", "quantize_inputs", "widen",
-           "key_slack"]
+           "key_slack", "read_measure"]
 
 
 def tdiv(a, b):  # pragma: no cover - replaced by the compiled overloads
@@ -218,4 +218,27 @@ def _quantize_inputs(x, scale, out):
     def impl(x, scale, out):
         for i in range(x.shape[0]):
             out[i] = x[i]
+    return impl
+
+
+def read_measure(measure, like, lo, hi):  # pragma: no cover
+    """A trial's measure (a float) in the critic's arithmetic, that of the word ``like``: as it is
+    for floats; for integers ``floor(measure)``, clamped to the word ``[lo, hi]`` (int64)."""
+    raise NotImplementedError("read_measure is compiled only (numba)")
+
+
+@overload(read_measure)
+def _read_measure(measure, like, lo, hi):
+    if isinstance(like, types.Integer):
+        def impl(measure, like, lo, hi):
+            if measure >= hi:
+                return np.int64(hi)
+            if measure <= lo:
+                return np.int64(lo)
+            q = int(measure)
+            return np.int64(q - (q > measure))  # the floor of a negative non-integer
+        return impl
+
+    def impl(measure, like, lo, hi):
+        return measure
     return impl

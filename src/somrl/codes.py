@@ -9,7 +9,9 @@ from __future__ import annotations
 
 __all__ = ["SIGN_NEGATIVE", "SIGN_ZERO", "SIGN_POSITIVE", "SIGN_ZERO_CODES",
            "SOM_JOINT", "SOM_ALPHA_FIRST", "SOM_GAMMA_FIRST", "SOM_UPDATE_CODES",
-           "PLANT_TRUCK", "PLANT_CART_POLE", "PLANT_CODES", "THRESHOLDS"]
+           "PLANT_TRUCK", "PLANT_CART_POLE", "PLANT_CODES", "THRESHOLDS",
+           "CRITIC_TASK", "CRITIC_RELATIVE", "CRITIC_CODES", "BASELINE_MEAN", "BASELINE_EXPONENTIAL", "BASELINE_CODES",
+           "MEASURE_LENGTH", "MEASURE_NEARNESS", "MEASURE_CODES"]
 
 SIGN_NEGATIVE, SIGN_ZERO, SIGN_POSITIVE = 0, 1, 2
 """sign(0) in eq 4.3 (``LearnerConfig.sign_zero``): -1, the literal 0, or +1."""
@@ -34,3 +36,22 @@ THRESHOLDS = 3
 versions 1-2 with ``boxes="task"``), beside Table 5.1's partitions 0-2 (:data:`somrl.thesis.FIXED`,
 ``DIRECT``, ``INDEXED``): the input weights are the thresholds (d, kmax) in the system's units,
 classified by :func:`somrl.partition.kernels.threshold_region`, and never learned."""
+
+CRITIC_TASK, CRITIC_RELATIVE = 0, 1
+"""Where eq 4.3's feedback f comes from (``LearnerConfig.critic``): the task's success or failure
+(the thesis's rule), or the trial's measure against a baseline of recent trials (ours)."""
+
+CRITIC_CODES: dict[str, int] = {"task": CRITIC_TASK, "relative": CRITIC_RELATIVE}
+
+BASELINE_MEAN, BASELINE_EXPONENTIAL = 0, 1
+"""The relative critic's baseline (``LearnerConfig.critic_baseline``): the mean of the last K trials'
+measures, or their exponential average with a half-life in trials."""
+
+BASELINE_CODES: dict[str, int] = {"mean": BASELINE_MEAN, "exponential": BASELINE_EXPONENTIAL}
+
+MEASURE_LENGTH, MEASURE_NEARNESS = 0, 1
+"""A compiled task's measure of a trial, what the relative critic compares (``PlantParams.measure``):
+its length in steps (a survival task: longer is better), or minus the distance from the success
+test's rear (bumper or point) to the goal at the trial's end, inches (a goal task: nearer is better)."""
+
+MEASURE_CODES: dict[str, int] = {"length": MEASURE_LENGTH, "nearness": MEASURE_NEARNESS}

@@ -58,7 +58,7 @@ from somrl.calibrate.study import (
 __all__ = ["TUNING_SPACES", "TUNED_METHODS", "TUNING_VERSION", "STARTUP", "TuneResult", "TunedSetting", "tune",
            "published_params", "tuned_config", "setting_score", "shipped_tuning", "shipped_config"]
 
-TUNING_VERSION = "somrl-tuning-1"
+TUNING_VERSION = "somrl-tuning-2"
 """Name of the tuning spaces below. A study made with other spaces is refused; change it whenever a
 parameter, a range or a mapping of :data:`TUNING_SPACES` changes."""
 
@@ -143,23 +143,28 @@ def _hougen(version: int) -> Callable:
         """Hougen's version {v}: the open parameters the calibration fitted to the thesis's tables
         (:class:`somrl.learner.config.LearnerConfig`, search space :mod:`somrl.calibrate.space`),
         now fitted to learning speed: ``units`` 2-10 per input (the thesis's sizes); L
-        (``half_life``) 5-1000 steps, log; the saturation and the initial output weights as ratios
-        to the base eligibility of the task's calibrated set (1-64 and 0.001-100, log; only the
-        ratios matter in float systems, and integer ones keep their base); cooperation's width
-        (``coop_width``) 1-6 and its end (``coop_trials``) 10-1000 trials, log{som} (and, for the
-        fixed partition on a task with boxes of its own, the decoder, :func:`_decoder`). The rest
-        (arithmetic, sign(0), the schedule, ...) stay as ``somrl.configure`` calibrates them for
-        the task."""
+        (``half_life``) 1-1000 steps, log; the saturation and the initial output weights as ratios
+        to the base eligibility of the task's calibrated set (1-256 and 0.001-100, log; only the
+        ratios matter in float systems, and integer ones keep their base); when a unit fires
+        (``fire_on``); cooperation's width (``coop_width``) 1-6 and its end (``coop_trials``)
+        1-1000 trials, log{som}; the critic (``critic``, the task's or the relative one) and, for the
+        relative one, its baseline (the mean of the last 1-50 trials, log, or an exponential average
+        with a half-life of 0.5-50 trials, log) and its signal (binary, or graded with a scale of
+        1-10,000 of the task's measure units, log); and, for the fixed partition on a task with boxes
+        of its own, the decoder (:func:`_decoder`). The rest (arithmetic, sign(0), the schedule, ...)
+        stay as ``somrl.configure`` calibrates them for the task."""
         from somrl.learner.config import configure, word_range
 
         base = configure(task, version, 6)
         units = trial.suggest_int("units", 2, 10)
-        half_life = trial.suggest_int("half_life", 5, 1000, log=True)
-        sat = trial.suggest_float("saturation_ratio", 1.0, 64.0, log=True)
+        half_life = trial.suggest_int("half_life", 1, 1000, log=True)
+        sat = trial.suggest_float("saturation_ratio", 1.0, 256.0, log=True)
         init = trial.suggest_float("output_init_ratio", 1e-3, 100.0, log=True)
         fields = {"units": units, "half_life": half_life,
+                  "fire_on": trial.suggest_categorical("fire_on", ["every-step", "entry"]),
                   "coop_width": trial.suggest_int("coop_width", 1, 6),
-                  "coop_trials": trial.suggest_int("coop_trials", 10, 1000, log=True)}
+                  "coop_trials": trial.suggest_int("coop_trials", 1, 1000, log=True)}
+        fields |= _critic(trial)
         b = base.base_eligibility
         if base.integer:
             hi = word_range(base.word_size)[1]
@@ -178,6 +183,22 @@ def _hougen(version: int) -> Callable:
         v=version, som="; W(1) (``som_width_start``) 0-8 or the whole map and the trial W(T) reaches 0 "
                        "(``som_width_trials``) 2-500, log" if version in (5, 6) else "")
     return space
+
+
+def _critic(trial) -> dict:
+    """The critic of Hougen's versions (``LearnerConfig.critic``; see :func:`_hougen`)."""
+    critic = trial.suggest_categorical("critic", ["task", "relative"])
+    if critic == "task":
+        return {"critic": "task"}
+    fields = {"critic": "relative", "critic_baseline": trial.suggest_categorical("critic_baseline", ["mean", "exponential"]),
+              "critic_signal": trial.suggest_categorical("critic_signal", ["binary", "graded"])}
+    if fields["critic_baseline"] == "mean":
+        fields["critic_trials"] = trial.suggest_int("critic_trials", 1, 50, log=True)
+    else:
+        fields["critic_half_life"] = round(trial.suggest_float("critic_half_life", 0.5, 50.0, log=True), 4)
+    if fields["critic_signal"] == "graded":
+        fields["critic_scale"] = round(trial.suggest_float("critic_scale", 1.0, 1e4, log=True), 3)
+    return fields
 
 
 TUNING_SPACES: dict[str, Callable] = {
@@ -221,8 +242,14 @@ def published_params(method: str, task) -> dict:
         v = int(method[1:])
         c = configure(task, v, best_units(task, v) if getattr(task, "case", 0) else 6)
         params = {"units": c.units, "half_life": c.half_life, "saturation_ratio": c.saturation / c.base_eligibility,
-                  "output_init_ratio": c.output_init / c.base_eligibility, "coop_width": c.coop_width,
-                  "coop_trials": c.coop_trials}
+                  "output_init_ratio": c.output_init / c.base_eligibility, "fire_on": c.fire_on,
+                  "coop_width": c.coop_width, "coop_trials": c.coop_trials, "critic": c.critic}
+        if c.critic == "relative":
+            params |= {"critic_baseline": c.critic_baseline, "critic_signal": c.critic_signal}
+            params |= ({"critic_trials": c.critic_trials} if c.critic_baseline == "mean"
+                       else {"critic_half_life": c.critic_half_life})
+            if c.critic_signal == "graded":
+                params["critic_scale"] = c.critic_scale
         if c.partition == "indexed":
             w = c.som_width_start
             params |= {"som_width_start": "whole" if w is None else f"{w:g}", "som_width_trials": c.som_width_trials}
@@ -261,7 +288,7 @@ def tuned_config(method: str, task, fields: dict):
     return method_config(method, **fields)
 
 
-def setting_score(success, trials: int, headline: str = "to-80") -> tuple[float, int, float]:
+def setting_score(success, trials: int, headline: str = "to-80", lengths=None) -> tuple[float, int, float]:
     """``(score, reached, final)`` of one setting's runs (``success``: runs x trials): the median
     over the runs of the task's headline trials (:func:`somrl.report.comparison.headline_trials`:
     the trials to 80 %, or on the cart-pole the first balanced trial; a run that never gets there
@@ -273,7 +300,7 @@ def setting_score(success, trials: int, headline: str = "to-80") -> tuple[float,
     from somrl.thesis import ULTIMATE_TRIALS
 
     s = np.asarray(success, dtype=np.float64)
-    to = headline_trials(s, headline)
+    to = headline_trials(s, headline, lengths)
     reached = int(np.isfinite(to).sum())
     score = float(np.median(np.where(np.isfinite(to), to, trials + 1)))
     final = float(100.0 * s[:, -ULTIMATE_TRIALS:].mean())
@@ -472,7 +499,7 @@ def _search(study, method, task, budget, runs, trials, seed, threads, engine, pr
         on_runs = (lambda n, k=k: progress(k * runs + n, missing * runs)) if progress else None
         res = compute_batches([(task, config, runs, trials, seed)], threads=threads, progress=on_runs,
                               engine=engine)[0]
-        score, reached, final = setting_score(res.success, trials, task.headline)
+        score, reached, final = setting_score(res.success, trials, task.headline, res.lengths)
         trial.set_user_attr("fields", fields)
         trial.set_user_attr("reached", reached)
         trial.set_user_attr("final", final)

@@ -184,15 +184,18 @@ def compare(
                                    help="Runs per method: N for every method, or METHOD=N (repeatable) [30]."),
     methods: str = typer.Option(None, "--methods",
                                 help="Comma-separated: v1-v6 (Hougen's versions at the thesis's best size), boxes, "
-                                     "ase-ace, sarsa, dqn, ppo (dqn and ppo need the [baselines] extra); METHOD:tuned "
-                                     "or METHOD:published for one setting only "
+                                     "ase-ace, sarsa, dqn, ppo (dqn and ppo need the [baselines] extra); METHOD:tuned, "
+                                     "METHOD:published, or for v1-v6 METHOD:task-critic or METHOD:relative-critic, "
+                                     "for one setting only "
                                      "[default: v2,v6,boxes,ase-ace,sarsa,dqn,ppo, those this install can run]."),
     method_sets: list[str] = typer.Option(None, "--set", metavar="METHOD.FIELD=VALUE",
                                           help="Override a field of a method's configuration, as published and tuned "
                                                "(JSON values): --set ase-ace.gamma=1. Repeatable."),
-    settings: str = typer.Option("both", "--settings",
+    settings: str = typer.Option("all", "--settings",
                                  help="published (the thesis's calibration, the peers' published values), tuned "
-                                      "(the shared tuning budget's best, shipped with somrl) or both."),
+                                      "(the shared tuning budget's best, shipped with somrl), both, critic (Hougen's "
+                                      "versions with the other critic than the task's own: the relative critic on "
+                                      "the truck, the thesis's on a cart-pole) or all three."),
     budget: list[str] = typer.Option(None, "--budget", metavar="N|METHOD=N",
                                      help="Trials per run: N for every method, or METHOD=N (repeatable) "
                                           "[default: the task's trials]."),

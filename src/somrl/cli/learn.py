@@ -8,6 +8,7 @@ import typer
 
 from somrl.cli.app import app
 from somrl.cli.options import (
+    _checked_overrides,
     _config,
     _task,
     json_option,
@@ -92,13 +93,43 @@ def tasks(
         console.print(table)
 
 
+MEASURES = {"length": "its length (steps)", "nearness": "its nearness to the goal (minus the rear's distance, in)",
+            "return": "its return (the sum of the rewards)"}
+"""How the output names a measure the relative critic compares (``Task.measure``; ``return`` for a
+user's environment)."""
+
+
+def critic_line(config, measure: str) -> str:
+    """One line saying which critic tells the learner how a trial went."""
+    if config.critic == "task":
+        return "critic: the task's (f = +1 on success, -1 on failure: the thesis's rule)"
+    if config.critic_baseline == "mean":
+        base = f"the mean of the last {config.critic_trials} trials'"
+    else:
+        base = f"their exponential average (half-life {config.critic_half_life:g} trials)"
+    graded = f", graded by {config.critic_scale:g}" if config.critic_signal == "graded" else ""
+    return (f"critic: relative, a trial's {MEASURES[measure].removeprefix('its ')} against {base}{graded} "
+            f"(--set critic=task: the thesis's rule)")
+
+
 @app.command(short_help="Train a learner: many runs, in parallel.")
 def train(
-    task: str = task_option("small-angles", help="Task name (see `somrl tasks`)."),
+    task: str = task_option(None, help="Task name (see `somrl tasks`) [default: small-angles]."),
     task_sets: list[str] = task_set_option(),
+    env: str = typer.Option(None, "--env", help="Train on a Gymnasium environment instead of a task, by its id "
+                                                "(e.g. CartPole-v1): a 1-D Box observation, discrete actions."),
+    bounds: str = typer.Option(None, "--bounds", metavar="LO:HI,...",
+                               help="With --env: each input's range, LO:HI or _ for the observation space's; "
+                                    "needed where the space is unbounded (--bounds=_,-3:3,_,-3.5:3.5)."),
+    action_map: str = typer.Option(None, "--action-map", metavar="A,B",
+                                   help="With --env: the environment's actions for the learner's 0 and 1, "
+                                        "needed with more than two actions (--action-map 0,2)."),
+    max_steps: int = typer.Option(None, "--max-steps", help="With --env: end an episode after this many steps "
+                                                            "(as a time limit would: a success)."),
     version: int = version_option(6, help="Learning-system version 1-6 (Table 5.1)."),
     units: int = units_option(6, help="Units per input dimension (>= 2)."),
-    trials: int = typer.Option(None, "--trials", help="Trials per run [default: the task's, 500 or 1000]."),
+    trials: int = typer.Option(None, "--trials", help="Trials per run [default: the task's, 500 or 1000; "
+                                                      "500 episodes with --env]."),
     runs: int = typer.Option(20, "--runs", help="Independent runs."),
     seed: int = seed_option(0, help="Seed of the batch (run i uses SeedSequence(seed) child i)."),
     threads: int = threads_option(help="Worker threads [default: all cores]."),
@@ -107,50 +138,86 @@ def train(
     save: str = typer.Option(None, "--save", help="Write the first run's trained system to this .npz file."),
     no_progress: bool = no_progress_option(),
 ) -> None:
-    """Train the learning system on a task: many independent runs, compiled and in parallel."""
+    """Train the learning system on a task (many independent runs, compiled and in parallel), or on a
+    Gymnasium environment (--env: the step-by-step Agent, one run after another)."""
     _fast_kernel_start()
     import time
 
-    t = _task(task, task_sets)
-    config = _config(version, units, overrides, t)
     from somrl.runner.batch import check_run_arguments
 
+    if env is not None:
+        if task is not None or task_sets:
+            raise ValueError("env: give a task (--task) or a Gymnasium environment (--env), not both")
+        from somrl.runner.envs import env_config, env_spec
+
+        spec = env_spec(env, bounds, action_map)
+        config = env_config(version, units, **_checked_overrides(overrides))
+        name, measure, input_bounds = spec.env_id, "return", spec.bounds
+        trials = 500 if trials is None else trials
+    else:
+        for flag, value in (("bounds", bounds), ("action-map", action_map), ("max-steps", max_steps)):
+            if value is not None:
+                raise ValueError(f"{flag}: is for a Gymnasium environment (--env); a task has its own")
+        t = _task(task or "small-angles", task_sets)
+        config = _config(version, units, overrides, t)
+        name, measure, input_bounds = t.name, t.measure, t.input_bounds
     check_run_arguments(runs, trials, threads, seed)  # before anything is trained
     if save is not None:
         check_writable(save, "save")
-    from somrl.runner import run_batch
-
     start = time.perf_counter()
     with _progress(not no_progress and not as_json) as bar:
-        from somrl.runner.batch import kernels_cached
+        label = f"{name}, version {config.version}, {config.units} units/input"
+        if env is not None:
+            from somrl.runner.envs import run_env
 
-        label = f"{t.name}, version {config.version}, {config.units} units/input: runs"
-        job = bar.add_task(label if kernels_cached() else "compiling (first run only), then " + label, total=runs)
-        result = run_batch(t, config, runs=runs, trials=trials, seed=seed, threads=threads,
-                           progress=lambda n: bar.update(job, completed=n, description=label),
-                           keep_first=save is not None)
+            job = bar.add_task(label + ": episodes", total=runs * trials)
+            result = run_env(spec, config, runs=runs, trials=trials, seed=seed, max_steps=max_steps,
+                             progress=lambda n: bar.update(job, completed=n), keep_first=save is not None)
+        else:
+            from somrl.runner import run_batch
+            from somrl.runner.batch import kernels_cached
+
+            label += ": runs"
+            job = bar.add_task(label if kernels_cached() else "compiling (first run only), then " + label, total=runs)
+            result = run_batch(t, config, runs=runs, trials=trials, seed=seed, threads=threads,
+                               progress=lambda n: bar.update(job, completed=n, description=label),
+                               keep_first=save is not None)
     wall = time.perf_counter() - start
     if save is not None:
         from somrl.learner.agent import save_system
 
-        save_system(save, config, t.input_bounds, result.first_system, task=t.name, seed=seed, run=0)
+        where = spec.to_dict() if env is not None else {"task": name}
+        save_system(save, config, input_bounds, result.first_system, **where, seed=seed, run=0)
     usr = result.ultimate_success_rate()
+    critic = critic_line(config, measure)
     if as_json:
-        data = result.to_json(wall_seconds=wall)
+        extra = spec.to_dict() if env is not None else {}
+        data = result.to_json(wall_seconds=wall, **extra)
+        data["critic"] = critic.removeprefix("critic: ")
         typer.echo(json.dumps(_tidy(data) | {"config": data["config"]}))  # the config exactly: it rebuilds the learner
         return
     from rich.console import Console
     from rich.table import Table
 
     console = Console()
-    console.print(f"[bold]{t.name}[/bold], version {config.version} ({config.partition} partitioning, "
-                  f"{config.response} response learning), {config.units} units/dim, {result.runs} runs of "
-                  f"{result.trials} trials, seed {seed}")
+    what = f"{result.runs} runs of {result.trials} {'episodes' if env is not None else 'trials'}"
+    console.print(f"[bold]{name}[/bold], version {config.version} ({config.partition} partitioning, "
+                  f"{config.response} response learning), {config.units} units/dim, {what}, seed {seed}")
+    if env is not None:
+        console.print("a user's environment: " + critic, highlight=False)
+    else:
+        console.print(critic, highlight=False)
     table = Table()
     table.add_column("trials", justify="right")
     table.add_column("success %", justify="right")
+    table.add_column("mean length", justify="right")
+    if result.returns is not None:
+        table.add_column("mean return", justify="right")
     for a, b, r in result.block_rates():
-        table.add_row(f"{a}-{b}", f"{r:.1f}")
+        row = [f"{a}-{b}", f"{r:.1f}", f"{result.lengths[:, a - 1:b].mean():.1f}"]
+        if result.returns is not None:
+            row.append(f"{result.returns[:, a - 1:b].mean():.1f}")
+        table.add_row(*row)
     console.print(table)
     console.print(f"ultimate success rate (last 50 trials, mean over runs): [bold]{usr:.2f} %[/bold]"
                   f"   ({wall:.1f} s)")

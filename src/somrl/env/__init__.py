@@ -10,9 +10,9 @@ __all__ = ["TruckBackingEnv", "CartPoleEnv", "ENV_ID", "CART_POLE_ENV_ID", "LEFT
 def env_id(task) -> str:
     """The registered environment of a task's plant: the cart-pole's for a
     :class:`somrl.tasks.cart_pole.CartPoleTask`, the truck's otherwise."""
-    from somrl.tasks import get_task
+    from somrl.tasks import CartPoleTask, get_task
 
-    return CART_POLE_ENV_ID if getattr(get_task(task), "plant", "truck") == "cart-pole" else ENV_ID
+    return CART_POLE_ENV_ID if isinstance(get_task(task), CartPoleTask) else ENV_ID
 
 
 def make_env(task, **kwargs):

@@ -8,6 +8,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from somrl.tasks.cart_pole import CartPoleTask
 from somrl.tasks.episode import (
     LEFT,
     RIGHT,
@@ -17,6 +18,7 @@ from somrl.tasks.episode import (
     push_force,
     sensing_generator,
     status_reward,
+    trial_measure,
 )
 from somrl.tasks.kernels import RUNNING, SUCCESS
 from somrl.tasks.tasks import get_task
@@ -66,7 +68,8 @@ class CartPoleEnv(gym.Env):
     ## Episode end
     ``terminated`` on success or failure; the environment never truncates. ``info["is_success"]``
     tells the outcome, ``info["state"]`` is the state, ``info["force"]`` the push of the last step (N;
-    ``None`` after a reset). Each step is one step of the compiled episode (:mod:`somrl.tasks.episode`)
+    ``None`` after a reset), ``info["measure"]`` the task's measure of the trial so far (its length in
+    steps, what the relative critic compares at the trial's end). Each step is one step of the compiled episode (:mod:`somrl.tasks.episode`)
     that the batch runner uses, so a seeded env and agent reproduce a batch run exactly. The task's
     run cap (``run_cap``) does not apply here: a run is the caller's loop over episodes.
 
@@ -89,7 +92,7 @@ class CartPoleEnv(gym.Env):
 
     def __init__(self, task="cart-pole", render_mode: str | None = None) -> None:
         self.task = get_task(task)
-        if getattr(self.task, "plant", "truck") != "cart-pole":
+        if not isinstance(self.task, CartPoleTask):
             raise ValueError(f"task: {self.task.name!r} is not a cart-pole task (somrl/TruckBacking-v0 runs the truck)")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
@@ -119,7 +122,8 @@ class CartPoleEnv(gym.Env):
 
     def _info(self) -> dict[str, Any]:
         return {"is_success": self._status == SUCCESS, "state": self.state.copy(), "inputs": self._inputs.copy(),
-                "true_inputs": self._true_inputs.copy(), "force": self._force, "t": self._t}
+                "true_inputs": self._true_inputs.copy(), "force": self._force, "t": self._t,
+                "measure": float(trial_measure(self._params, self.state, self._t))}
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)

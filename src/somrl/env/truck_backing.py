@@ -17,6 +17,7 @@ from somrl.tasks.episode import (
     sensing_generator,
     status_reward,
     steer_angle,
+    trial_measure,
 )
 from somrl.tasks.kernels import FAILURE, RUNNING, SUCCESS
 from somrl.tasks.tasks import Task, get_task
@@ -86,7 +87,9 @@ class TruckBackingEnv(gym.Env):
     failure of the task; a trial of a task without a limit that runs ``STEP_CAP`` = 100 000
     steps fails too, as in the batch runner). The environment never truncates; ``info["is_success"]`` tells the
     outcome, ``info["state"]`` is ``[x, y, theta_c, theta_1, ..., theta_n]`` (inches, radians),
-    ``info["steering"]`` the steering angle u of the last step (radians; ``None`` after a reset).
+    ``info["steering"]`` the steering angle u of the last step (radians; ``None`` after a reset),
+    ``info["measure"]`` the task's measure of the trial so far (minus the rear's distance to the goal,
+    inches; what the relative critic compares at the trial's end, :func:`somrl.tasks.episode.trial_measure`).
     Each step is one step of the compiled episode (:mod:`somrl.tasks.episode`) that the batch
     runner uses, so a seeded env and agent reproduce a batch run exactly.
 
@@ -117,7 +120,7 @@ class TruckBackingEnv(gym.Env):
         render_size: tuple[int, int] = (480, 480),
     ) -> None:
         self.task = get_task(task)
-        if getattr(self.task, "plant", "truck") != "truck":
+        if self.task.plant != "truck":
             raise ValueError(f"task: {self.task.name!r} is not a truck-backing task (somrl/CartPole1983-v0 runs "
                              f"the cart-pole)")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -155,6 +158,7 @@ class TruckBackingEnv(gym.Env):
             "true_inputs": self._true_inputs.copy(),
             "steering": self._u,
             "t": self._t,
+            "measure": float(trial_measure(self._plant.params, self.state, self._t)),
         }
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):

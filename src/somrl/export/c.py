@@ -10,7 +10,10 @@ Handyboard, §6.3.3), integer arithmetic in 16-bit words, every parameter a cons
 * ``int somrl_act(const int16_t x[SOMRL_D])``: one time step; ``x`` is the inputs in the system's
   units, as the A/D converters read them (``floor(angle_in_degrees * input_resolution)``; the bounds
   are ``SOMRL_IN_LO``/``SOMRL_IN_HI``); returns 1 (hard right) or 0 (hard left);
-* ``somrl_end_trial(int success)``: end-of-trial learning (eq 4.6, eq 4.3, eq 4.10).
+* ``somrl_end_trial(int success, int32_t measure)``: end-of-trial learning: the critic's f (the task's
+  success or failure, or with ``critic="relative"`` the trial's ``measure`` -- a whole number, e.g.
+  its length in steps -- against the recent trials', :mod:`somrl.response.critic`), eq 4.6, eq 4.3,
+  eq 4.10. With the task's critic ``measure`` is ignored.
 
 Each rule is the integer rule of the Python build (:mod:`somrl.arithmetic`: C division truncating
 toward zero, shifts, words saturated or wrapped), written out once more in C: the tests compile the
@@ -22,7 +25,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from somrl.codes import SIGN_NEGATIVE, SIGN_POSITIVE, SOM_ALPHA_FIRST, SOM_JOINT
+from somrl.codes import CRITIC_RELATIVE, SIGN_NEGATIVE, SIGN_POSITIVE, SOM_ALPHA_FIRST, SOM_JOINT
 from somrl.learner.config import DIRECT, FIXED, LearnerConfig
 from somrl.learner.memory import memory_check, robot_version_check
 from somrl.thesis import VERSIONS
@@ -38,6 +41,9 @@ def _check(config: LearnerConfig) -> None:
                          "(--set arithmetic=integer --set word_size=16)")
     if config.decay != "half-life":
         raise ValueError("decay: the C export uses the half-life approximation (eq 6.2-6.3), not 'exact'")
+    if config.critic == "relative" and config.critic_trials > 65535:
+        raise ValueError(f"critic_trials: the C export's mean baseline sums at most 65,535 16-bit measures in 32 "
+                         f"bits, got {config.critic_trials}")
 
 
 def _radius_table(p) -> list[int]:
@@ -62,7 +68,7 @@ def export_c(directory: str | Path, config: LearnerConfig, bounds, check_memory:
     import numpy as np
 
     from somrl.files import write_atomic
-    from somrl.learner.system import system_bounds
+    from somrl.learner.system import baseline_length, system_bounds
 
     _check(config)
     bounds = np.asarray(bounds, dtype=np.float64)
@@ -84,6 +90,9 @@ def export_c(directory: str | Path, config: LearnerConfig, bounds, check_memory:
         "SOM_UPDATE": p.som_update, "WORD_LO": p.word_lo, "WORD_HI": p.word_hi, "WRAP": int(p.wrap),
         "COOP_RADIUS": _coop_radius(p), "COOP_TRIALS": p.coop_trials, "LOG_LENGTH": p.log_length,
         "LOG_EVERY": p.log_every, "OUTPUT_INIT": int(p.output_init), "N_RADII": len(radii),
+        "CRITIC": int(p.critic == CRITIC_RELATIVE), "CRITIC_EXPONENTIAL": int(p.critic_exponential),
+        "CRITIC_WORDS": baseline_length(p), "CRITIC_DIVISOR": int(p.critic_divisor) if p.critic_exponential else 1,
+        "CRITIC_GRADED": int(p.critic_graded), "CRITIC_SCALE": int(p.critic_scale) if p.critic_graded else 1,
     }
     header = _HEADER.format(
         version=config.version, units=config.units, d=d,
@@ -124,7 +133,8 @@ void somrl_set_weights(const int16_t output_weights[SOMRL_N_UNITS],
                        const int16_t input_weights[SOMRL_IN_ROWS * SOMRL_IN_COLS]);
 void somrl_init_random(uint16_t seed);
 int somrl_act(const int16_t x[SOMRL_D]);
-void somrl_end_trial(int success);
+void somrl_end_trial(int success, int32_t measure);  /* measure: the trial's, a whole number (ignored
+                                                        unless SOMRL_CRITIC: the relative critic) */
 
 /* the state, readable by the robot's program */
 extern int16_t somrl_out_w[SOMRL_N_UNITS];   /* output weights: action = right if > 0 (section 4.1.3) */
@@ -132,6 +142,9 @@ extern int16_t somrl_in_w[SOMRL_IN_ROWS][SOMRL_IN_COLS]; /* input weights: per i
                                                           or 1-D SOM (D x ETA); a direct map: per unit (N_UNITS x D) */
 extern int16_t somrl_elig[SOMRL_N_UNITS];    /* eligibility at the last firing */
 extern uint16_t somrl_trials_done;
+extern int16_t somrl_baseline[SOMRL_CRITIC_WORDS]; /* the relative critic's memory: the last K measures, or
+                                                     the exponential baseline (unused with the task's critic) */
+extern uint32_t somrl_trials_measured;
 
 #endif
 """
@@ -143,6 +156,8 @@ int16_t somrl_out_w[SOMRL_N_UNITS];
 int16_t somrl_in_w[SOMRL_IN_ROWS][SOMRL_IN_COLS];
 int16_t somrl_elig[SOMRL_N_UNITS];
 uint16_t somrl_trials_done;
+int16_t somrl_baseline[SOMRL_CRITIC_WORDS];
+uint32_t somrl_trials_measured;
 
 static int16_t last_t[SOMRL_N_UNITS];    /* step of the unit's last firing this trial, -1 if none */
 static int16_t fired[SOMRL_N_UNITS];     /* units fired this trial, in order of first firing */
@@ -254,6 +269,8 @@ void somrl_set_weights(const int16_t output_weights[SOMRL_N_UNITS],
     for (i = 0; i < SOMRL_IN_ROWS; i++)
         for (j = 0; j < SOMRL_IN_COLS; j++) somrl_in_w[i][j] = input_weights[i * SOMRL_IN_COLS + j];
     somrl_trials_done = 0;
+    for (u = 0; u < SOMRL_CRITIC_WORDS; u++) somrl_baseline[u] = 0;
+    somrl_trials_measured = 0;
     reset_trial();
 }
 
@@ -335,12 +352,62 @@ static int32_t som_step(int32_t diff, int32_t T, int32_t t_final)  /* eq 4.6-4.8
 }
 #endif
 
-void somrl_end_trial(int success)
+/* The critic's feedback f / *scale (somrl.response.critic): the task's success or failure; or the
+ * trial's measure against the mean of the last CRITIC_WORDS measures (exactly: better when
+ * count m > their sum) or against the exponential baseline b, which then moves by (m - b) / DIVISOR.
+ * The first trial gets the task's f; a tie is not better. */
+static int32_t critic_feedback(int success, int32_t measure, int32_t *scale)
 {
-    int32_t T = (int32_t)somrl_trials_done + 1, t_final = step;
-    int32_t f = success ? 1 : -1;
-#if SOMRL_LEARNED  /* eq 4.6 over the logged states, failures only (f' = 0 on success) */
-    if (!success && t_final > 0) {
+#if SOMRL_CRITIC
+    int32_t m = measure > SOMRL_WORD_HI ? SOMRL_WORD_HI : (measure < SOMRL_WORD_LO ? SOMRL_WORD_LO : measure);
+    int32_t diff = 0;
+    int better = 0;
+    uint32_t n = somrl_trials_measured;
+#if SOMRL_CRITIC_EXPONENTIAL
+    int32_t b = somrl_baseline[0];
+#endif
+    if (n > 0) {
+#if SOMRL_CRITIC_EXPONENTIAL
+        better = m > b;
+        diff = m - b;
+#else
+        int32_t count = n < SOMRL_CRITIC_WORDS ? (int32_t)n : SOMRL_CRITIC_WORDS, total = 0;
+        uint32_t oldest = n < SOMRL_CRITIC_WORDS ? 0 : n % SOMRL_CRITIC_WORDS;
+        for (int32_t j = 0; j < count; j++) total += somrl_baseline[(oldest + (uint32_t)j) % SOMRL_CRITIC_WORDS];
+        better = m * count > total;
+        diff = (m * count - total) / count;
+#endif
+    }
+#if SOMRL_CRITIC_EXPONENTIAL  /* the trial joins the baseline */
+    somrl_baseline[0] = (int16_t)(n == 0 ? m : b + (m - b) / SOMRL_CRITIC_DIVISOR);
+#else
+    somrl_baseline[n % SOMRL_CRITIC_WORDS] = (int16_t)m;
+#endif
+    somrl_trials_measured = n + 1;
+#if SOMRL_CRITIC_GRADED
+    (void)better;
+    *scale = SOMRL_CRITIC_SCALE;
+    if (success) return SOMRL_CRITIC_SCALE;
+    if (n == 0) return -SOMRL_CRITIC_SCALE;
+    return diff > SOMRL_CRITIC_SCALE ? SOMRL_CRITIC_SCALE : (diff < -SOMRL_CRITIC_SCALE ? -SOMRL_CRITIC_SCALE : diff);
+#else
+    (void)diff;
+    *scale = 1;
+    return success || better ? 1 : -1;
+#endif
+#else
+    (void)measure;
+    *scale = 1;
+    return success ? 1 : -1;
+#endif
+}
+
+void somrl_end_trial(int success, int32_t measure)
+{
+    int32_t T = (int32_t)somrl_trials_done + 1, t_final = step, f_scale;
+    int32_t f = critic_feedback(success, measure, &f_scale);
+#if SOMRL_LEARNED  /* eq 4.6 over the logged states when f < 0 (f' = 0 otherwise; with the task's critic, on failures) */
+    if (f < 0 && t_final > 0) {
         int r = T <= SOMRL_N_RADII ? som_radius[T - 1] : 0;
 #if SOMRL_DIRECT  /* the winner's lattice neighbourhood N_s(T) (eq 4.5) */
         for (int k = 0; k < n_log; k++) {
@@ -368,7 +435,8 @@ void somrl_end_trial(int success)
     for (int k = 0; k < n_fired; k++) {  /* eq 4.3 for the units that fired; sigma as the divisor 1 + (T-1) div 10 */
         int u = fired[k];
         int32_t e = decay(somrl_elig[u], t_final - last_t[u]);
-        int32_t stepw = (e / (1 + (T - 1) / 10)) * f;
+        int32_t stepw = e / (1 + (T - 1) / 10);
+        stepw = SOMRL_CRITIC_GRADED ? (stepw * f) / f_scale : stepw * f;
         int32_t w = somrl_out_w[u];
         if (w > 0 || (w == 0 && SOMRL_SIGN_ZERO == SOMRL_SIGN_POSITIVE)) somrl_out_w[u] = narrow(w + stepw);
         else if (w < 0 || SOMRL_SIGN_ZERO == SOMRL_SIGN_NEGATIVE) somrl_out_w[u] = narrow(w - stepw);

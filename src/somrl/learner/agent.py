@@ -14,6 +14,7 @@ import numpy as np
 from somrl.files import write_atomic
 from somrl.learner.config import LearnerConfig, configure
 from somrl.learner.system import (
+    N_MEASURED,
     TRIALS_DONE,
     SystemArrays,
     act,
@@ -131,13 +132,23 @@ class Agent:
 
     @classmethod
     def for_env(cls, env, **kwargs) -> Agent:
-        """An agent for ``env``: bounds from its observation space; checks two discrete actions."""
+        """An agent for ``env``: bounds from its observation space; checks two discrete actions.
+
+        Without a ``config``, the learner is :class:`LearnerConfig`'s defaults with, on top, the
+        fields of the environment's somrl task (``task.learner_set``: the relative critic on a
+        cart-pole) or, on any other environment, :data:`somrl.runner.envs.ENV_SET` (the relative
+        critic on the episodes' returns), then ``kwargs``."""
         n = getattr(env.action_space, "n", None)
         if n != 2:
             raise ValueError(f"env: the action space must be Discrete(2), got {env.action_space}")
         task = getattr(getattr(env, "unwrapped", env), "task", None)
         if task is not None and "box_table" not in kwargs and getattr(task, "box_table", None) is not None:
             kwargs["box_table"] = task.box_table  # used only with boxes="task"
+        if "config" not in kwargs:
+            from somrl.runner.envs import ENV_SET
+
+            defaults = task.learner_set if hasattr(task, "learner_set") else ENV_SET
+            kwargs = dict(defaults) | kwargs
         return cls(observation_space=env.observation_space, **kwargs)
 
     @property
@@ -153,10 +164,23 @@ class Agent:
             raise ValueError(f"obs: inputs must be finite, got {x}")
         return int(act(self._p, self.system, x, self.learning))
 
-    def end_trial(self, success: bool) -> None:
-        """End the current trial with the critic's signal (success or failure) and learn."""
+    def end_trial(self, success: bool, measure: float | None = None) -> None:
+        """End the current trial and learn: ``success`` is the task's outcome, ``measure`` the
+        trial's measure (larger is better: its return, its length, ...), which the relative critic
+        compares with the recent trials' (``LearnerConfig.critic``; the task's critic ignores it)."""
+        if measure is None:
+            if self.config.critic == "relative":
+                raise ValueError("measure: the relative critic compares each trial's measure with the recent "
+                                 "trials'; give end_trial(success, measure), e.g. the trial's return")
+            measure = 0.0
+        try:
+            m = float(measure)
+        except (TypeError, ValueError):
+            raise ValueError(f"measure: must be a finite number, got {measure!r}") from None
+        if not math.isfinite(m):
+            raise ValueError(f"measure: must be a finite number, got {measure!r}")
         if self.learning:
-            end_trial(self._p, self.system, bool(success))
+            end_trial(self._p, self.system, bool(success), m)
 
     def units_of(self, points) -> np.ndarray:
         """The responding unit (flat label) for each input point ``(n, d)``, without learning."""
@@ -190,10 +214,11 @@ class Agent:
         """An agent holding a copy of a trained system's weights (e.g. a batch run's first system);
         ``box_table``: the task's thresholds, for ``boxes="task"``."""
         agent = cls(config=config, bounds=bounds, seed=0, box_table=box_table)
-        for name in ("out_w", "in_w"):
+        for name in ("out_w", "in_w", "baseline"):
             getattr(agent.system, name)[...] = getattr(system, name)
         reindex(agent._p, agent.system)
         agent.system.counters[TRIALS_DONE] = system.counters[TRIALS_DONE]
+        agent.system.counters[N_MEASURED] = system.counters[N_MEASURED]
         return agent
 
     @classmethod
@@ -214,8 +239,12 @@ def save_system(path, config: LearnerConfig, bounds: np.ndarray, system: SystemA
         "trials_done": int(system.counters[TRIALS_DONE]),
         **metadata,
     }
+    arrays = {"out_w": system.out_w, "in_w": system.in_w}
+    if config.critic == "relative":  # the critic's memory: its baseline and how many trials it has seen
+        header["trials_measured"] = int(system.counters[N_MEASURED])
+        arrays["baseline"] = system.baseline
     buf = io.BytesIO()
-    np.savez(buf, header=np.array(json.dumps(header)), out_w=system.out_w, in_w=system.in_w)
+    np.savez(buf, header=np.array(json.dumps(header)), **arrays)
     write_atomic(path, buf.getvalue())
 
 
@@ -236,6 +265,7 @@ def load_system(path) -> tuple[LearnerConfig, np.ndarray, SystemArrays, dict]:
             header = json.loads(str(z["header"][()]))
             out_w = np.array(z["out_w"])
             in_w = np.array(z["in_w"])
+            baseline = np.array(z["baseline"]) if "baseline" in z.files else None
     except FileNotFoundError:
         raise ValueError(f"file: {path} does not exist") from None
     except Exception as e:  # zip/npz/JSON errors of every kind
@@ -263,6 +293,16 @@ def load_system(path) -> tuple[LearnerConfig, np.ndarray, SystemArrays, dict]:
                              f"({system.out_w.dtype} words)")
         getattr(system, name)[...] = stored
     system.counters[TRIALS_DONE] = int(header.get("trials_done", 0))
+    if config.critic == "relative":  # a file saved before the critic existed has the task's critic
+        measured = header.get("trials_measured")
+        if baseline is None or isinstance(measured, bool) or not isinstance(measured, int) or measured < 0:
+            raise ValueError(f"file: {path} has the relative critic but not its baseline")
+        if baseline.shape != system.baseline.shape or baseline.dtype.kind not in "biuf" \
+                or not np.all(np.isfinite(baseline)) or not np.array_equal(baseline.astype(system.baseline.dtype),
+                                                                           baseline):
+            raise ValueError(f"file: {path} has a critic baseline that does not fit its config")
+        system.baseline[...] = baseline.astype(system.baseline.dtype)
+        system.counters[N_MEASURED] = measured
     meta = {k: v for k, v in header.items() if k not in ("config", "bounds")}
     return config, bounds, system, meta
 
@@ -273,41 +313,61 @@ class Outcomes:
 
     success: np.ndarray  # bool, one per trial
     lengths: np.ndarray  # steps per trial
+    returns: np.ndarray | None = None  # the sum of the environment's rewards per trial
+    measures: np.ndarray | None = None  # the measure the critic was given per trial (see run_agent)
 
     @property
     def success_rate(self) -> float:
         return float(100.0 * self.success.mean()) if self.success.size else float("nan")
 
 
-def run_agent(agent: Agent, env, trials: int, seed: int | None = None, max_steps: int | None = None) -> Outcomes:
+def run_agent(agent: Agent, env, trials: int, seed: int | None = None, max_steps: int | None = None,
+              action_map=None, progress=None) -> Outcomes:
     """Run ``agent`` on ``env`` for ``trials`` trials (episodes) and return their outcomes.
 
     The environment is reset with ``seed`` once, before the first trial. A trial ends when the
     env terminates or truncates (or after ``max_steps`` steps, counted as truncation):
     ``terminated`` is a success only if ``info["is_success"]`` is true, otherwise a failure;
     truncation is a success, as for plants whose goal is to survive (e.g. CartPole reaching
-    its time limit). With ``agent.learning`` the agent learns at the end of each trial.
+    its time limit). With ``agent.learning`` the agent learns at the end of each trial, told its
+    success and its *measure* (what the relative critic compares, ``LearnerConfig.critic``): the
+    last step's ``info["measure"]`` where the environment gives one (somrl's environments: the task's
+    measure), else the trial's return, the sum of its rewards.
+
+    ``action_map``: the environment's actions for the agent's 0 and 1, e.g. ``(0, 2)`` for an
+    environment of three actions; default the actions 0 and 1 themselves. ``progress(k)`` is called
+    after each trial with the number of trials done.
     """
     if isinstance(trials, bool) or not isinstance(trials, (int, np.integer)) or trials < 1:
         raise ValueError(f"trials: must be an integer >= 1, got {trials!r}")
+    actions = (0, 1) if action_map is None else tuple(int(a) for a in action_map)
     success = np.zeros(trials, dtype=bool)
     lengths = np.zeros(trials, dtype=np.int64)
+    returns = np.zeros(trials)
+    measures = np.zeros(trials)
     obs, _ = env.reset(seed=seed)
     for k in range(trials):
         t = 0
+        ret = 0.0
         while True:
-            obs, _, terminated, truncated, info = env.step(agent.act(obs))
+            obs, reward, terminated, truncated, info = env.step(actions[agent.act(obs)])
             t += 1
+            ret += float(reward)
             if max_steps is not None and t >= max_steps:
                 truncated = True
             if terminated or truncated:
                 break
         ok = bool(info.get("is_success", False)) if terminated else True
-        agent.end_trial(ok)
+        measure = float(info["measure"]) if "measure" in info else ret
+        agent.end_trial(ok, measure)
         success[k] = ok
         lengths[k] = t
+        returns[k] = ret
+        measures[k] = measure
+        if progress is not None:
+            progress(k + 1)
         obs, _ = env.reset()
-    return Outcomes(success, lengths)
+    return Outcomes(success, lengths, returns, measures)
 
 
 def check_fits(bounds: np.ndarray, task, source: str) -> None:

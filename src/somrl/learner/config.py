@@ -35,7 +35,14 @@ from typing import ClassVar, Literal, NamedTuple, get_args
 
 import numpy as np
 
-from somrl.codes import SIGN_ZERO_CODES, SOM_UPDATE_CODES, THRESHOLDS
+from somrl.codes import (
+    BASELINE_CODES,
+    BASELINE_EXPONENTIAL,
+    CRITIC_CODES,
+    SIGN_ZERO_CODES,
+    SOM_UPDATE_CODES,
+    THRESHOLDS,
+)
 from somrl.fields import check_fields
 from somrl.thesis import DIRECT, FIXED, INDEXED, PARTITIONS, RESPONSES, VERSIONS  # Table 5.1, written once
 
@@ -78,6 +85,12 @@ class KernelParams(NamedTuple):
     sizes: np.ndarray  # (d,) int64: units along each input of the lattice (eta each on the grid)
     box_table: np.ndarray  # (d, kmax) the task's thresholds in the system's units (partition THRESHOLDS); (0, 0)
     box_counts: np.ndarray  # (d,) int64 thresholds per input (THRESHOLDS); (0,) on the grid
+    critic: int  # somrl.codes.CRITIC_CODES
+    critic_exponential: bool  # the exponential baseline (else the mean of the last critic_trials)
+    critic_trials: int  # K, measures the mean baseline keeps (the length of SystemArrays.baseline)
+    critic_divisor: float | int  # the exponential baseline's D: b += (m - b) / D
+    critic_graded: bool
+    critic_scale: float | int  # the graded f's scale, in the measure's units
 
 
 TWO_TRAILER_SET: dict = {
@@ -117,11 +130,18 @@ SomInit = Literal["random", "grid"]
 SomUpdate = Literal["joint", "alpha-first", "gamma-first"]
 Schedule = Literal["staircase", "smooth"]
 BoxDecoder = Literal["grid", "task"]
+Critic = Literal["task", "relative"]
+Baseline = Literal["mean", "exponential"]
+Signal = Literal["binary", "graded"]
 ARITHMETICS, OVERFLOWS, DECAYS, FIRE_ONS = get_args(Arithmetic), get_args(Overflow), get_args(Decay), get_args(FireOn)
 SIGN_ZERO, WIDTH_SHAPES, SOM_INITS = get_args(SignZero), get_args(WidthShape), get_args(SomInit)
 SOM_UPDATES, SCHEDULES, BOX_DECODERS = get_args(SomUpdate), get_args(Schedule), get_args(BoxDecoder)
+CRITICS, BASELINES, SIGNALS = get_args(Critic), get_args(Baseline), get_args(Signal)
+CRITIC_FIELDS = ("critic_baseline", "critic_trials", "critic_half_life", "critic_signal", "critic_scale")
+"""The relative critic's parameters: stored (``to_dict``) only with ``critic="relative"``."""
 WORD_SIZES = (16, 32)
 assert set(SIGN_ZERO) == set(SIGN_ZERO_CODES) and set(SOM_UPDATES) == set(SOM_UPDATE_CODES)
+assert set(CRITICS) == set(CRITIC_CODES) and set(BASELINES) == set(BASELINE_CODES)
 
 
 def checked_overrides(fields: dict | None) -> dict:
@@ -275,9 +295,48 @@ class LearnerConfig:
         box). The lattice then has ``counts[i] + 1`` units along input i (3 x 3 x 6 x 3), over
         which cooperation's neighbourhoods (eq 4.5) are taken; ``units`` is unused.
 
+    critic:
+        Where eq 4.3's feedback f comes from. ``"task"`` (default, the thesis's rule): f = +1 when the
+        task signals success and -1 on failure (§4.1.3), and f' of eq 4.6 is 1 on failure (§4.2.1).
+        ``"relative"`` (**ours**): f = +1 when the trial succeeded *or* did better than a baseline of
+        the recent trials, -1 otherwise, so that a task whose early trials all fail (a pole to
+        balance) still tells good trials from bad ones; f' = 1 when f < 0. "Better" is the task's
+        *measure* of a trial (``Task.measure``: a survival task's length in steps, the truck's
+        nearness to the goal at the trial's end; through :meth:`somrl.Agent.end_trial`, whatever the
+        caller passes, the episode's return by default). The signal stays one number at trial end;
+        the critic keeps one number (an exponential baseline) or K (a mean). Sources: the thesis
+        names critics "that provide more gradations" than success or failure (§2.1.3); BOXES
+        compares each box's life-times with the global average (D. Michie and R. A. Chambers, 1968);
+        REINFORCE subtracts a baseline of recent returns from the return (R. J. Williams, 1992).
+        The first trial has no baseline: its f is the task's, and the baseline starts at its
+        measure. A tie with the baseline is not better (f = -1; 0 with the graded signal).
+    critic_baseline:
+        **Ours** (``critic="relative"``). ``"mean"``: the mean of the last ``critic_trials`` measures
+        (of all trials so far while there are fewer); ``"exponential"``: b <- b + (m - b)/D after
+        each trial, D = 1/(1 - 2^(-1/H)), H = ``critic_half_life`` trials (a measure's weight halves
+        every H trials; integer systems round D to a whole number >= 1). Each trial is compared
+        with the baseline of the trials before it, then joins it.
+    critic_trials:
+        **Ours.** K, the trials the mean baseline averages (10).
+    critic_half_life:
+        **Ours.** H, the exponential baseline's half-life in trials (10).
+    critic_signal:
+        **Ours.** ``"binary"`` (default): f = +1 or -1, as eq 4.3 has it; ``"graded"``: f =
+        clip((m - b)/``critic_scale``, -1, 1) for a trial without success (+1 with one), so that a
+        trial a little better than the baseline moves the weights a little.
+    critic_scale:
+        **Ours.** The graded signal's scale, in the measure's units (steps, inches): a trial that
+        beats the baseline by ``critic_scale`` or more gets f = +1 (a whole number in integer
+        systems).
+
+    Integer systems (``arithmetic="integer"``) read a trial's measure as a whole number,
+    ``floor(measure)``, clamped to the word, and keep the baseline in words: the mean's K measures,
+    compared exactly (a trial is better when K m > the sum of the K), or the exponential's one
+    word, b + (m - b) div D.
+
     Fixed readings, not parameters: alpha(T) = 1/T (eq 4.7); gamma = min(1, 2/t_final) (eq 4.8,
-    with the text's 0 <= gamma <= 1); f' = 1 on failure, 0 on success (§4.2.1), so a successful
-    trial leaves the partition unchanged; f = +1/-1 (eq 4.3); the SOM weights start uniformly
+    with the text's 0 <= gamma <= 1); with the task's critic f' = 1 on failure, 0 on success (§4.2.1),
+    so a successful trial leaves the partition unchanged, and f = +1/-1 (eq 4.3); the SOM weights start uniformly
     random within the input bounds (Figure 4.9); eq 4.10 updates all units at once from the
     weights after eq 4.3; winners by Manhattan distance, ties to the lowest label (eq 4.1-4.2).
     Only the ratios of ``saturation`` and ``output_init`` to ``base_eligibility`` matter in float
@@ -312,6 +371,12 @@ class LearnerConfig:
     log_length: int = 1000
     log_every: int = 1
     boxes: BoxDecoder = "grid"
+    critic: Critic = "task"
+    critic_baseline: Baseline = "mean"
+    critic_trials: int = 10
+    critic_half_life: float = 10.0
+    critic_signal: Signal = "binary"
+    critic_scale: float = 1.0
 
     def __post_init__(self) -> None:
         if isinstance(self.version, bool) or self.version not in VERSIONS:
@@ -348,6 +413,12 @@ class LearnerConfig:
         if self.boxes == "task" and self.partition != "fixed":
             raise ValueError(f"boxes: 'task' (a task's own thresholds) needs the fixed partition, versions 1 and 2; "
                              f"version {self.version} learns its partition, use boxes='grid'")
+        _choice("critic", self.critic, CRITICS)
+        _choice("critic_baseline", self.critic_baseline, BASELINES)
+        _int("critic_trials", self.critic_trials, 1, "an integer >= 1 (trials)")
+        _pos("critic_half_life", self.critic_half_life, "a finite number > 0 (trials)")
+        _choice("critic_signal", self.critic_signal, SIGNALS)
+        _pos("critic_scale", self.critic_scale, "a finite number > 0 (the measure's units)")
         if self.integer:
             self._check_integer()
 
@@ -362,6 +433,8 @@ class LearnerConfig:
         if largest_input > hi:
             raise ValueError(f"input_resolution: 180 deg must read as at most {hi} units ({bits}); "
                              f"{self.input_resolution!r} units per degree gives {largest_input}")
+        if self.critic_signal == "graded":
+            _whole("critic_scale", self.critic_scale, hi, f"<= {hi}, {bits}")
         if self.schedule != "staircase":
             raise ValueError("schedule: integer systems divide by 1 + (T-1) div 10 (the staircase of §4.1.3); "
                              f"set schedule=staircase or arithmetic=float, got {self.schedule!r}")
@@ -369,6 +442,13 @@ class LearnerConfig:
     @property
     def integer(self) -> bool:
         return self.arithmetic == "integer"
+
+    @property
+    def critic_divisor(self) -> float | int:
+        """The exponential baseline's divisor D = 1/(1 - 2^(-1/H)) (``critic_baseline``): b moves by
+        (m - b)/D after each trial; a whole number >= 1 in integer systems."""
+        exact = 1.0 / (1.0 - 2.0 ** (-1.0 / float(self.critic_half_life)))
+        return max(1, round(exact)) if self.integer else exact
 
     @property
     def partition(self) -> str:
@@ -389,12 +469,16 @@ class LearnerConfig:
         """Every field as plain data; it is part of a result store's key
         (:class:`somrl.store.CellRequest`). ``log_every`` and ``boxes`` were added after results were
         stored, so they appear only when they are not 1 (every state logged) and ``"grid"``, and
-        stored keys stay what they were."""
+        stored keys stay what they were; so do the critic's fields, which appear only with
+        ``critic="relative"`` (and then all of them)."""
         d = dataclasses.asdict(self)
         if d["log_every"] == 1:
             del d["log_every"]
         if d["boxes"] == "grid":  # added later too: stored keys stay what they were
             del d["boxes"]
+        if d["critic"] == "task":  # added later too; its parameters are stored only when they are used
+            for name in ("critic", *CRITIC_FIELDS):
+                del d[name]
         return d
 
     @classmethod
@@ -481,6 +565,12 @@ class LearnerConfig:
             sizes=sizes,
             box_table=table,
             box_counts=counts,
+            critic=CRITIC_CODES[self.critic],
+            critic_exponential=BASELINE_CODES[self.critic_baseline] == BASELINE_EXPONENTIAL,
+            critic_trials=int(self.critic_trials),
+            critic_divisor=self.critic_divisor,
+            critic_graded=self.critic_signal == "graded",
+            critic_scale=num(self.critic_scale),
         )
 
     def _system_thresholds(self, d: int, thresholds: np.ndarray, counts: np.ndarray, word_lo: int, word_hi: int):
@@ -530,8 +620,10 @@ def configure(task=None, version: int = 6, units: int = 6, *, build: str = "simu
         Any other :class:`LearnerConfig` field, on top of everything else.
 
     The fields are layered, later ones winning: the :class:`LearnerConfig` defaults (calibrated on
-    the one-trailer tasks), then for rigs with two trailers :data:`TWO_TRAILER_SET`, then the
-    build's fields (:data:`BUILDS`), then ``fields``.
+    the one-trailer tasks), then the task's own set (``task.learner_set``: none on the thesis's
+    tasks; the relative critic on a cart-pole, :data:`somrl.tasks.cart_pole.CART_POLE_SET`), then for
+    rigs with two trailers :data:`TWO_TRAILER_SET`, then the build's fields (:data:`BUILDS`), then
+    ``fields``.
     """
     if build not in BUILDS:
         raise ValueError(f"build: must be one of {', '.join(repr(b) for b in BUILDS)}, got {build!r}")
@@ -541,7 +633,8 @@ def configure(task=None, version: int = 6, units: int = 6, *, build: str = "simu
             from somrl.tasks import get_task
 
             task = get_task(task)
-        if getattr(task, "plant", "truck") == "truck" and task.rig.n_trailers == 2:  # a cart-pole: the defaults
+        layers |= task.learner_set  # e.g. a survival task's relative critic
+        if task.plant == "truck" and task.rig.n_trailers == 2:
             layers |= TWO_TRAILER_SET
     layers |= BUILDS[build]
     layers |= fields

@@ -16,6 +16,7 @@ import numpy as np
 from numba import njit
 
 from somrl.arithmetic import quantize_inputs, uniform_value
+from somrl.codes import CRITIC_RELATIVE, CRITIC_TASK
 from somrl.lattice import radius_of_width
 from somrl.learner.config import DIRECT, INDEXED, KernelParams
 from somrl.partition.kernels import (
@@ -27,14 +28,15 @@ from somrl.partition.kernels import (
     learn_partition,
     uncertify,
 )
+from somrl.response.critic import feedback
 from somrl.response.kernels import cooperate, fired_trace, learn_responses
 from somrl.views import borrowed
 
 __all__ = ["SystemArrays", "allocate", "word_dtype", "system_bounds", "init_system", "act", "act_arrays",
-           "end_trial", "borrowed_system", "reindex", "TRIALS_DONE"]
+           "end_trial", "borrowed_system", "reindex", "TRIALS_DONE", "N_MEASURED"]
 
 # counters[...]
-N_FIRED, STEP, N_LOG, PREV_UNIT, TRIALS_DONE = 0, 1, 2, 3, 4
+N_FIRED, STEP, N_LOG, PREV_UNIT, TRIALS_DONE, N_MEASURED = 0, 1, 2, 3, 4, 5
 
 
 @njit(cache=True, inline="always")
@@ -52,7 +54,7 @@ class SystemArrays(NamedTuple):
     in_w: np.ndarray  # (d, eta) fixed/indexed, (eta**d, d) direct, (d, kmax) thresholds: input weights (system units)
     log: np.ndarray  # (log_length, d) this trial's inputs (system units), for partition learning
     fired: np.ndarray  # (eta**d,) int64 units that fired this trial, in order of first firing
-    counters: np.ndarray  # int64 [n_fired, step, n_log, previous unit, trials done]
+    counters: np.ndarray  # int64 [n_fired, step, n_log, previous unit, trials done, trials measured by the critic]
     ibuf: np.ndarray  # int64 scratch for lattice neighbourhoods (5d)
     units_buf: np.ndarray  # int64 scratch (eta**d,)
     tmp: np.ndarray  # scratch (eta**d,) for eq 4.10, in the weights' arithmetic (int64 for integers)
@@ -61,6 +63,8 @@ class SystemArrays(NamedTuple):
     keys: np.ndarray  # direct maps: their keys (float64, or int64 for integers), ascending
     rank: np.ndarray  # direct maps: (eta**d,) int64 position of each unit in ``order``
     cert: np.ndarray  # direct maps: the last search's certificate (nearest_unit_certified; cert_length(d))
+    baseline: np.ndarray  # the relative critic's memory (somrl.response.critic): the mean baseline's last
+    # critic_trials measures (a ring), else one value; in the stored words
     # order/keys/rank/cert are the direct map's search index (somrl.partition.kernels), derived
     # from in_w; after setting in_w by hand, call ``reindex``.
 
@@ -87,7 +91,7 @@ def allocate(p: KernelParams) -> SystemArrays:
         in_w=np.zeros(in_shape, dtype=dt),
         log=np.zeros((log_rows, d), dtype=dt),
         fired=np.zeros(n, dtype=np.int64),
-        counters=np.array([0, 0, 0, -1, 0], dtype=np.int64),
+        counters=np.array([0, 0, 0, -1, 0, 0], dtype=np.int64),
         ibuf=np.zeros(5 * d, dtype=np.int64),
         units_buf=np.zeros(n, dtype=np.int64),
         tmp=np.zeros(n, dtype=wide),
@@ -96,7 +100,14 @@ def allocate(p: KernelParams) -> SystemArrays:
         keys=np.zeros(n_index, dtype=wide),
         rank=np.zeros(n_index, dtype=np.int64),
         cert=np.full(cert_length(d) if p.partition == DIRECT else 0, -1, dtype=wide),
+        baseline=np.zeros(baseline_length(p), dtype=dt),
     )
+
+
+def baseline_length(p: KernelParams) -> int:
+    """The words of the relative critic's memory: K measures for the mean baseline, one value for
+    the exponential one; one (unused) word with the task's critic."""
+    return p.critic_trials if p.critic == CRITIC_RELATIVE and not p.critic_exponential else 1
 
 
 def system_bounds(p: KernelParams, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -122,7 +133,7 @@ def borrowed_system(s: SystemArrays) -> SystemArrays:
     return SystemArrays(borrowed(s.out_w), borrowed(s.elig), borrowed(s.last_t), borrowed(s.in_w),
                         borrowed(s.log), borrowed(s.fired), borrowed(s.counters), borrowed(s.ibuf),
                         borrowed(s.units_buf), borrowed(s.tmp), borrowed(s.xq), borrowed(s.order),
-                        borrowed(s.keys), borrowed(s.rank), borrowed(s.cert))
+                        borrowed(s.keys), borrowed(s.rank), borrowed(s.cert), borrowed(s.baseline))
 
 
 @njit(cache=True)
@@ -159,6 +170,8 @@ def init_system(rng, p: KernelParams, lo: np.ndarray, hi: np.ndarray, s: SystemA
     s.counters[N_LOG] = 0
     s.counters[PREV_UNIT] = -1
     s.counters[TRIALS_DONE] = 0
+    s.counters[N_MEASURED] = 0
+    s.baseline[:] = 0
 
 
 @njit(cache=True, inline="always")
@@ -203,17 +216,24 @@ def act(p: KernelParams, s: SystemArrays, x: np.ndarray, learn: bool) -> int:
 
 
 @njit(cache=True)
-def end_trial(p: KernelParams, s: SystemArrays, success: bool) -> None:
-    """Learning at the end of trial T: partition learning (eq 4.6, direct/indexed), response
-    learning (eq 4.3), then cooperation (eq 4.10, cooperative versions, T <= coop_trials)."""
+def end_trial(p: KernelParams, s: SystemArrays, success: bool, measure: float) -> None:
+    """Learning at the end of trial T: the critic's feedback f (the task's success or failure, or
+    with ``critic="relative"`` the trial's ``measure`` against the recent trials';
+    :func:`somrl.response.critic.feedback`), partition learning (eq 4.6, direct/indexed; f' = 1
+    when f < 0), response learning (eq 4.3), then cooperation (eq 4.10, cooperative versions,
+    T <= coop_trials). ``measure`` is ignored with the task's critic."""
     s = borrowed_system(s)
     c = s.counters
     T = c[TRIALS_DONE] + 1
     t_final = c[STEP]
-    learn_partition(p.partition, p.eta, s.in_w, s.log, c[N_LOG], T, t_final, not success,
+    f, f_scale = feedback(p.critic, p.critic_exponential, p.critic_divisor, p.critic_graded, p.critic_scale,
+                          p.word_lo, p.word_hi, s.baseline, c[N_MEASURED], success, measure)
+    if p.critic != CRITIC_TASK:
+        c[N_MEASURED] += 1
+    learn_partition(p.partition, p.eta, s.in_w, s.log, c[N_LOG], T, t_final, f < 0,
                     p.som_width_start, p.som_width_trials, p.som_width_exponential, p.som_update,
                     s.ibuf, s.units_buf, s.order, s.keys, s.rank, s.cert)
-    learn_responses(s.out_w, s.elig, s.last_t, s.fired, c[N_FIRED], t_final, T, success,
+    learn_responses(s.out_w, s.elig, s.last_t, s.fired, c[N_FIRED], t_final, T, f, f_scale, p.critic_graded,
                     p.half_life, p.exact_decay, p.staircase, p.sign_zero, p.word_lo, p.word_hi, p.wrap)
     if p.cooperative and T <= p.coop_trials:
         radius = radius_of_width(float(p.coop_width))

@@ -10,6 +10,9 @@ For each method, over its runs (each run a fresh learner, trial by trial):
 * **first success** (the cart-pole's headline, the 1983 paper's measure): each run's first trial
   that succeeds, on the cart-pole the first that balances the pole for the whole trial cap
   (``inf``: none within the run's budget);
+* **episodes to solve** (CartPole-v1's headline, Gymnasium's criterion): each run's first episode N
+  whose last 100 episodes (N-99..N) last 475 steps on average, and the environment steps up to its
+  end (``inf``: not within the run's budget);
 * **success over the last trials** (the same window) of each run's budget, percent: the same as the
   ultimate rate when the budget is 500, and what a longer budget ended at when it is not;
 * **wall time**: the compute time of a run, in seconds (its share of the batch's).
@@ -44,7 +47,8 @@ import numpy as np
 from somrl.stats import iqm, stratified_bootstrap
 from somrl.thesis import ULTIMATE_TRIALS, ultimate_rates
 
-__all__ = ["THRESHOLD", "HEADLINES", "ultimate_after", "trials_to_threshold", "first_success", "headline_trials", "iqm", "stratified_bootstrap",
+__all__ = ["THRESHOLD", "HEADLINES", "ultimate_after", "trials_to_threshold", "first_success", "episodes_to_solve",
+           "steps_to_solve", "headline_trials", "iqm", "stratified_bootstrap",
            "MethodSummary", "summarise_method", "summarise_comparison", "comparison_table", "comparison_json",
            "write_comparison"]
 
@@ -88,17 +92,60 @@ def first_success(success: np.ndarray) -> np.ndarray:
     return np.where(hit, s.argmax(axis=1) + 1.0, np.inf)
 
 
-HEADLINES = {"to-80": ("trials to 80 %", trials_to_threshold),
-             "first-success": ("first success", first_success)}
+def _solved_at(lengths: np.ndarray, episodes: int, mean: float) -> np.ndarray:
+    """Each run's first episode N (1-based) whose ``episodes`` episodes ending at N last ``mean``
+    steps on average; -1 if none."""
+    x = np.asarray(lengths, dtype=np.float64)
+    if x.ndim == 1:
+        x = x[None, :]
+    out = np.full(x.shape[0], -1, dtype=np.int64)
+    if x.shape[1] < episodes:
+        return out
+    c = np.cumsum(x, axis=1)
+    sums = c[:, episodes - 1:] - np.concatenate([np.zeros((x.shape[0], 1)), c[:, :-episodes]], axis=1)
+    for r in range(x.shape[0]):
+        hit = np.flatnonzero(sums[r] >= mean * episodes - 1e-9)
+        if hit.size:
+            out[r] = hit[0] + episodes
+    return out
+
+
+def episodes_to_solve(lengths: np.ndarray, episodes: int | None = None, mean: float | None = None) -> np.ndarray:
+    """Each run's first episode N (1-based) at which the mean length of episodes N-``episodes``+1..N is
+    at least ``mean`` steps (Gymnasium's CartPole-v1: 100 episodes, 475 steps, its return being its
+    length; :mod:`somrl.tasks.cart_pole_v1`); ``inf`` if none within the run's episodes."""
+    from somrl.tasks.cart_pole_v1 import REWARD_THRESHOLD, SOLVE_EPISODES
+
+    at = _solved_at(lengths, SOLVE_EPISODES if episodes is None else int(episodes),
+                    REWARD_THRESHOLD if mean is None else float(mean))
+    return np.where(at > 0, at.astype(np.float64), np.inf)
+
+
+def steps_to_solve(lengths: np.ndarray, episodes: int | None = None, mean: float | None = None) -> np.ndarray:
+    """Each run's environment steps up to the end of the episode :func:`episodes_to_solve` finds
+    (``inf`` if none)."""
+    x = np.asarray(lengths, dtype=np.float64)
+    x = x[None, :] if x.ndim == 1 else x
+    at = episodes_to_solve(x, episodes, mean)
+    c = np.cumsum(x, axis=1)
+    return np.array([c[r, int(n) - 1] if np.isfinite(n) else np.inf for r, n in enumerate(at)])
+
+
+HEADLINES = {"to-80": ("trials to 80 %", lambda success, lengths: trials_to_threshold(success)),
+             "first-success": ("first success", lambda success, lengths: first_success(success)),
+             "solved": ("episodes to solve", lambda success, lengths: episodes_to_solve(lengths))}
 """``headline -> (label, measure)``: a task's headline measure (``task.headline``), each run's trial
-count (``inf``: not within the budget), from ``success[run, trial]``."""
+count (``inf``: not within the budget), from ``success[run, trial]`` and ``lengths[run, trial]``."""
 
 
-def headline_trials(success: np.ndarray, headline: str = "to-80") -> np.ndarray:
-    """Each run's trials by the ``headline`` measure of :data:`HEADLINES`."""
+def headline_trials(success: np.ndarray, headline: str = "to-80", lengths: np.ndarray | None = None) -> np.ndarray:
+    """Each run's trials by the ``headline`` measure of :data:`HEADLINES` (``"solved"`` needs the
+    trials' ``lengths``)."""
     if headline not in HEADLINES:
         raise ValueError(f"headline: must be one of {', '.join(HEADLINES)}, got {headline!r}")
-    return HEADLINES[headline][1](success)
+    if headline == "solved" and lengths is None:
+        raise ValueError("lengths: the 'solved' headline is a mean of the episodes' lengths; give them")
+    return HEADLINES[headline][1](success, lengths)
 
 
 @dataclass
@@ -120,6 +167,11 @@ class MethodSummary:
     first: float = math.inf  # IQM of each run's first successful trial (inf: not within budget)
     first_ci: tuple[float, float] = (math.inf, math.inf)
     reached_first: float = 0.0  # share of runs with a success
+    solved: float = math.inf  # IQM of each run's episodes to solve (episodes_to_solve; inf: not within budget)
+    solved_ci: tuple[float, float] = (math.inf, math.inf)
+    solved_steps: float = math.inf  # IQM of each run's environment steps to solve
+    solved_steps_ci: tuple[float, float] = (math.inf, math.inf)
+    reached_solved: float = 0.0  # share of runs that solved it
 
     def to_dict(self) -> dict:
         def num(x):
@@ -132,12 +184,17 @@ class MethodSummary:
                 "reached_80": self.reached, "final_iqm": num(self.final),
                 "final_ci": [num(self.final_ci[0]), num(self.final_ci[1])],
                 "first_success_iqm": num(self.first), "first_success_ci": [num(x) for x in self.first_ci],
-                "reached_success": self.reached_first, "seconds_per_run": self.seconds_per_run}
+                "reached_success": self.reached_first,
+                "episodes_to_solve_iqm": num(self.solved), "episodes_to_solve_ci": [num(x) for x in self.solved_ci],
+                "steps_to_solve_iqm": num(self.solved_steps),
+                "steps_to_solve_ci": [num(x) for x in self.solved_steps_ci], "reached_solved": self.reached_solved,
+                "seconds_per_run": self.seconds_per_run}
 
 
 def summarise_method(name: str, description: str, success: np.ndarray, compute_seconds: float | None,
-                     after: int = 500, seed: int = 0) -> MethodSummary:
-    """The row of one method from its ``success[run, trial]``."""
+                     after: int = 500, seed: int = 0, lengths: np.ndarray | None = None) -> MethodSummary:
+    """The row of one method from its ``success[run, trial]`` (and ``lengths[run, trial]``, for the
+    episodes to solve)."""
     s = np.asarray(success)
     ttt = trials_to_threshold(s)
     if s.shape[1] >= after:
@@ -151,17 +208,23 @@ def summarise_method(name: str, description: str, success: np.ndarray, compute_s
         last = ultimate_after(s, s.shape[1])
         final, final_ci = iqm(last), stratified_bootstrap([last], seed=seed)
     first = first_success(s)
+    solved = {}
+    if lengths is not None:
+        ep, st = episodes_to_solve(lengths), steps_to_solve(lengths)
+        solved = {"solved": iqm(ep), "solved_ci": stratified_bootstrap([ep], seed=seed), "solved_steps": iqm(st),
+                  "solved_steps_ci": stratified_bootstrap([st], seed=seed), "reached_solved": float(np.isfinite(ep).mean())}
     return MethodSummary(name, description, s.shape[0], s.shape[1], ult_iqm, ult_ci,
                          iqm(ttt), stratified_bootstrap([ttt], seed=seed), float(np.isfinite(ttt).mean()),
                          None if compute_seconds is None else float(compute_seconds) / s.shape[0], final, final_ci,
-                         iqm(first), stratified_bootstrap([first], seed=seed), float(np.isfinite(first).mean()))
+                         iqm(first), stratified_bootstrap([first], seed=seed), float(np.isfinite(first).mean()),
+                         **solved)
 
 
 def summarise_comparison(comparison) -> dict[str, MethodSummary]:
     """The row of every method of a :class:`~somrl.runner.compare.Comparison`, by name, in its order."""
     c = comparison
     return {n: summarise_method(n, c.configs[n].describe(), c.results[n].success, c.results[n].compute_seconds,
-                                c.after, c.seed)
+                                c.after, c.seed, c.results[n].lengths)
             for n in c.names}
 
 
@@ -181,16 +244,23 @@ def comparison_table(comparison, summaries: dict[str, MethodSummary] | None = No
             return "not within budget"
         return f"{x:.0f} [{ci[0]:.0f}, {'∞' if math.isinf(ci[1]) else f'{ci[1]:.0f}'}]"
 
-    first = getattr(c.task, "headline", "to-80") == "first-success"
-    head_measure = "first success (IQM) | runs with a success |" if first else "trials to 80 % (IQM) | reached 80 % |"
+    headline = c.task.headline
+    head_measure = {"first-success": "first success (IQM) | runs with a success |",
+                    "solved": "episodes to solve (IQM) | env steps to solve (IQM) | runs solved |"}.get(
+        headline, "trials to 80 % (IQM) | reached 80 % |")
     longer = any(summaries[n].budget != c.after for n in c.names)
     head = f"| method | runs x trials | ultimate after {c.after} (IQM, %) | {head_measure}"
     rows = [head + (f" last {ULTIMATE_TRIALS} trials (IQM, %) |" if longer else "") + " s per run |",
-            "|---|---|---|---|---|" + ("---|" if longer else "") + "---|"]
+            "|---|---|---|---|---|" + ("---|" if headline == "solved" else "") + ("---|" if longer else "") + "---|"]
     for n in c.names:
         m = summaries[n]
-        measure = (f"{trials(m.first, m.first_ci)} | {100 * m.reached_first:.0f} %" if first
-                   else f"{trials(m.to_threshold, m.to_threshold_ci)} | {100 * m.reached:.0f} %")
+        if headline == "first-success":
+            measure = f"{trials(m.first, m.first_ci)} | {100 * m.reached_first:.0f} %"
+        elif headline == "solved":
+            measure = (f"{trials(m.solved, m.solved_ci)} | {trials(m.solved_steps, m.solved_steps_ci)} | "
+                       f"{100 * m.reached_solved:.0f} %")
+        else:
+            measure = f"{trials(m.to_threshold, m.to_threshold_ci)} | {100 * m.reached:.0f} %"
         secs = "" if m.seconds_per_run is None else f"{m.seconds_per_run:.2f}"
         final = f" {interval(m.final, m.final_ci)} |" if longer else ""
         rows.append(f"| {n}: {m.description} | {m.runs} x {m.budget} | {interval(m.ultimate, m.ultimate_ci)} | "

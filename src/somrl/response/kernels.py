@@ -57,11 +57,14 @@ def fired_trace(e, n: int, first: bool, base, saturation, half_life: int, exact:
 
 @njit(cache=True)
 def learn_responses(out_w: np.ndarray, elig: np.ndarray, last_t: np.ndarray, fired: np.ndarray,
-                    n_fired: int, t_final: int, T: int, success: bool, half_life: int, exact: bool,
+                    n_fired: int, t_final: int, T: int, f, f_scale, graded: bool, half_life: int, exact: bool,
                     staircase: bool, sign_zero: int, word_lo: int, word_hi: int, wrap: bool) -> None:
     """Eq 4.3 at trial end for every unit that fired: w_new = sign(w)(|w| + e sigma(T) f).
 
-    f = +1 on success, -1 on failure; e sigma(T) is computed as e divided by
+    f is the critic's (:func:`somrl.response.critic.feedback`): +1 on success, -1 on failure with
+    the task's critic. A ``graded`` f is ``f / f_scale`` in [-1, 1], applied as ``(e sigma(T) f)
+    div f_scale``; otherwise f is +1 or -1 and the step is ``e sigma(T)`` times it. e sigma(T) is
+    computed as e divided by
     ``schedule_divisor(T, 1)`` ("dividing e by 1 for the first 10 trials, by 2 for the second
     10...", §4.1.3; integer division for integer systems). Each unit's trace is first decayed to
     the end of the trial (eq 6.2-6.3). Units that did not fire have e = 0 and are unchanged.
@@ -72,11 +75,11 @@ def learn_responses(out_w: np.ndarray, elig: np.ndarray, last_t: np.ndarray, fir
     sign(0) = +1. The new weight is stored with ``narrow_word`` (integer words:
     clamped to [word_lo, word_hi], or wrapped with ``wrap``). Resets the traces for the next trial.
     """
-    f = 1 if success else -1
     for k in range(n_fired):
         u = fired[k]
         e = decay(elig[u], t_final - last_t[u], half_life, exact)
-        step = tdiv(e, schedule_divisor(T, 1, staircase, e)) * f
+        step = tdiv(e, schedule_divisor(T, 1, staircase, e))
+        step = tdiv(step * f, f_scale) if graded else step * f
         w = out_w[u]
         if w > 0 or (w == 0 and sign_zero == SIGN_POSITIVE):
             out_w[u] = narrow_word(w + step, word_lo, word_hi, wrap)

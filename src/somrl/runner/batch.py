@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from somrl.codes import CRITIC_TASK
 from somrl.learner.config import KernelParams, LearnerConfig, configure
 from somrl.learner.system import (
     SystemArrays,
@@ -31,7 +32,15 @@ from somrl.learner.system import (
     system_bounds,
 )
 from somrl.seeds import generators, run_seeds
-from somrl.tasks.episode import STEP_CAP, Plant, advance, begin_random, episode_arrays, run_over
+from somrl.tasks.episode import (
+    STEP_CAP,
+    Plant,
+    advance,
+    begin_random,
+    episode_arrays,
+    run_over,
+    trial_measure,
+)
 from somrl.tasks.kernels import RUNNING, SUCCESS
 from somrl.tasks.tasks import Task, get_task
 from somrl.thesis import ULTIMATE_TRIALS, ultimate_rates
@@ -97,7 +106,7 @@ def _run_trials(p: KernelParams, s: SystemArrays, rng_start, rng_sense, plant: P
         success_out[trial] = status == SUCCESS
         length_out[trial] = t
         if learn:
-            end_trial(p, s, status == SUCCESS)
+            end_trial(p, s, status == SUCCESS, 0.0 if p.critic == CRITIC_TASK else trial_measure(tp, state, t))
 
 
 @dataclass
@@ -111,6 +120,7 @@ class BatchResult:
     lengths: np.ndarray
     first_system: SystemArrays | None = None
     compute_seconds: float | None = None  # the runs' compute time, summed (from an engine or a store)
+    returns: np.ndarray | None = None  # returns[run, trial]: the sum of an environment's rewards (run_env)
 
     @property
     def runs(self) -> int:
@@ -149,6 +159,7 @@ class BatchResult:
                 "success_rate_by_trial": self.success_rate_by_trial().tolist(),
                 "success_by_run": ["".join("1" if b else "0" for b in row) for row in self.success],
                 "lengths_by_run": self.lengths.tolist(), "mean_trial_length": float(self.lengths.mean()),
+                **({} if self.returns is None else {"returns_by_run": self.returns.tolist()}),
                 "config": self.config.to_dict()}
 
     @staticmethod

@@ -17,6 +17,11 @@ A method enters with one or both of two settings (:data:`SETTINGS`):
   (:func:`tuned_entry`). The deep peers are not tuned; a method with no
   shipped tuning on the task enters as published only (:attr:`Comparison.untuned` lists them).
 
+Hougen's versions enter a third time, with the *other critic* (``LearnerConfig.critic``): as published
+with the relative critic where the task's own is the thesis's (the truck: ``v2:relative-critic``), and
+with the thesis's rule where the task's own is the relative critic (the cart-poles: ``v2:task-critic``),
+so that a table always shows both.
+
 Each method's batch is a cell of a result store when one is given, so a comparison resumes.
 """
 
@@ -56,8 +61,21 @@ DEEP = ("dqn", "ppo")
 """The methods that need stable-baselines3 (the ``[baselines]`` extra)."""
 
 
-SETTINGS = ("published", "tuned")
-"""A method's settings in a comparison: as published, or tuned by the shared budget (module docstring)."""
+SETTINGS = ("published", "tuned", "task-critic", "relative-critic")
+"""A method's settings in a comparison: as published, tuned by the shared budget, or (Hougen's versions)
+as published with the thesis's critic or with the relative one (module docstring)."""
+CRITIC_SETTINGS = {"task-critic": "task", "relative-critic": "relative"}
+"""The critic settings and the ``LearnerConfig.critic`` each sets."""
+CHOICES = {"published": ("published",), "tuned": ("tuned",), "both": ("published", "tuned"),
+           "critic": ("critic",), "all": ("published", "tuned", "critic")}
+"""``--settings``: the settings each choice enters (``critic``: Hougen's versions with the other critic
+than the task's own)."""
+
+
+def other_critic(task: Task) -> str:
+    """The critic setting that is not ``task``'s own: ``"relative-critic"`` on the thesis's tasks,
+    ``"task-critic"`` where the task's default is the relative critic (``task.learner_set``)."""
+    return "task-critic" if task.learner_set.get("critic", "task") == "relative" else "relative-critic"
 
 
 def split_entry(name: str) -> tuple[str, str]:
@@ -70,6 +88,9 @@ def split_entry(name: str) -> tuple[str, str]:
         return method, "published"
     if setting not in SETTINGS:
         raise ValueError(f"methods: the setting after ':' must be one of {', '.join(SETTINGS)}, got {name!r}")
+    if setting in CRITIC_SETTINGS and method in PEERS:
+        raise ValueError(f"methods: {setting} is a setting of Hougen's versions (LearnerConfig.critic), not of "
+                         f"{method}")
     if setting == "tuned" and method in DEEP:
         raise ValueError(f"methods: {method} has no tuned setting (the deep peers enter with stable-baselines3's "
                          f"defaults); give {method} alone")
@@ -82,13 +103,16 @@ def entry_name(method: str, setting: str) -> str:
 
 
 def check_settings(settings) -> tuple[str, ...]:
-    """``settings`` as a tuple of :data:`SETTINGS`: ``"published"``, ``"tuned"``, ``"both"``, or a
-    sequence of the first two."""
+    """``settings`` as a tuple of ``"published"``, ``"tuned"`` and ``"critic"`` (Hougen's versions with
+    the other critic, :func:`other_critic`): one of :data:`CHOICES` (``"both"``: published and tuned;
+    ``"all"``: the three), or a sequence of those three."""
     if isinstance(settings, str):
-        settings = SETTINGS if settings == "both" else (settings,)
+        if settings not in CHOICES:
+            raise ValueError(f"settings: must be one of {', '.join(CHOICES)}, got {settings!r}")
+        settings = CHOICES[settings]
     out = tuple(dict.fromkeys(settings))
-    if not out or any(x not in SETTINGS for x in out):
-        raise ValueError(f"settings: must be published, tuned or both, got {settings!r}")
+    if not out or any(x not in CHOICES["all"] for x in out):
+        raise ValueError(f"settings: must be one of {', '.join(CHOICES)}, got {settings!r}")
     return out
 
 
@@ -108,7 +132,7 @@ def check_methods(names: Sequence[str]) -> list[str]:
     return names
 
 
-def comparison_entries(task: Task, names: Sequence[str], settings="both") -> tuple[list[str], list[str]]:
+def comparison_entries(task: Task, names: Sequence[str], settings="all") -> tuple[list[str], list[str]]:
     """The entries of a comparison of ``names`` on ``task`` with ``settings``, and the methods left
     as published only because they have no tuned setting on ``task`` (the deep peers, and any method
     the package ships no tuning for on the task).
@@ -129,10 +153,13 @@ def comparison_entries(task: Task, names: Sequence[str], settings="both") -> tup
                                  f"(somrl tune --method {method} --task {task.name}) or ask for {method} as published")
             wanted = [setting]
         else:
-            wanted = [x for x in settings if x == "published" or has_tuned]
+            hougen = method not in PEERS
+            wanted = [x for x in settings if x == "published" or (x == "tuned" and has_tuned)
+                      or (x == "critic" and hougen)]
+            wanted = [other_critic(task) if x == "critic" else x for x in wanted]
             if "tuned" in settings and not has_tuned:
                 untuned.append(method)
-            if not wanted:  # tuned only, and none: as published, said in ``untuned``
+            if not wanted:  # tuned (or the other critic) only, and none: as published, said in ``untuned``
                 wanted = ["published"]
         entries += [entry_name(method, x) for x in wanted]
     return list(dict.fromkeys(entries)), list(dict.fromkeys(untuned))
@@ -175,7 +202,8 @@ def method_entry(name: str, task: Task):
         return config
     if method.startswith("v"):
         v = int(method[1:])
-        return configure(task, v, best_units(task, v))
+        critic = {"critic": CRITIC_SETTINGS[setting]} if setting in CRITIC_SETTINGS else {}
+        return configure(task, v, best_units(task, v), **critic)
     return published_config(method, task)
 
 
@@ -226,7 +254,7 @@ def _changed(config, fields: dict):
     return config.replace(**fields)
 
 
-def comparison_configs(task: Task, methods: Sequence[str], settings="both", changes: dict[str, dict] | None = None
+def comparison_configs(task: Task, methods: Sequence[str], settings="all", changes: dict[str, dict] | None = None
                        ) -> tuple[list[str], dict[str, object], list[str]]:
     """The entries of a comparison (:func:`comparison_entries`), the configuration of each
     (:func:`method_entry`, with ``changes`` set on every entry of their method) and the methods left
@@ -247,9 +275,10 @@ def comparison_configs(task: Task, methods: Sequence[str], settings="both", chan
 def compare(task: str | Task, methods: Sequence[str] = DEFAULT_METHODS, runs: int | dict[str, int] = RUNS,
             budgets: dict[str, int] | None = None, seed: int = 0, store=None, threads: int | None = None,
             progress: Callable[[int], None] | None = None, engine=None, after: int = 500,
-            settings="both", changes: dict[str, dict] | None = None) -> Comparison:
+            settings="all", changes: dict[str, dict] | None = None) -> Comparison:
     """Every entry's runs on ``task``: each method of ``methods`` with each of ``settings`` it has
-    (:func:`comparison_entries`; ``"both"``: as published and tuned), ``runs`` (or ``runs[key]``) runs
+    (:func:`comparison_entries`; ``"all"``: as published, tuned and, for Hougen's versions, with the other
+    critic), ``runs`` (or ``runs[key]``) runs
     of ``budgets[key]`` trials (default: the task's trials), a key being a method (all its entries) or
     an entry (``"v2:tuned"``); an entry ``runs`` leaves out gets :data:`RUNS`. The ultimate rate is
     measured after ``after`` trials. ``changes``: ``{method: {field: value}}`` set on every entry of

@@ -55,6 +55,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from somrl.codes import MEASURE_CODES
 from somrl.fields import check_fields
 from somrl.tasks.noise import NO_NOISE, Noise
 
@@ -67,6 +68,11 @@ PAPER_BOX_THRESHOLDS: tuple[tuple[float, ...], ...] = ((-0.8, 0.8), (-0.5, 0.5),
                                                       (-50.0, 50.0))
 """The paper's boxes: x ±0.8 m, x' ±0.5 m/s, theta 0, ±1, ±6 deg, theta' ±50 deg/s,
 3 x 3 x 6 x 3 = 162 boxes (m, m/s, degrees, deg/s, as the task's fields)."""
+
+CART_POLE_SET: dict = {"critic": "relative"}
+"""The learner fields of a survival task (**ours**), on top of :class:`somrl.learner.LearnerConfig`'s
+defaults: the relative critic (``LearnerConfig.critic``), since every early trial of a pole fails and
+the thesis's f = -1 would only punish. ``--set critic=task`` is the thesis's rule."""
 
 _START = ("x_range", "x_dot_range", "theta_range", "theta_dot_range")
 _START_UNITS = {"x_range": "m", "x_dot_range": "m/s", "theta_range": "degrees", "theta_dot_range": "deg/s"}
@@ -154,6 +160,16 @@ class CartPoleTask:
     ``trial_cap`` steps (a trial that succeeds). Trials to 80 % of balanced trials would be flat
     over the paper's 100 trials."""
 
+    measure: ClassVar[str] = "length"
+    """The task's measure of a trial, what the relative critic compares (``LearnerConfig.critic``):
+    its length in steps, longer being better (a survival task)."""
+    learner_set: ClassVar[dict] = CART_POLE_SET
+    """The learner fields a cart-pole task sets on top of the defaults (:func:`somrl.configure`):
+    :data:`CART_POLE_SET`."""
+    gymnasium_form: ClassVar[bool] = False
+    """Whether the plant is stepped as Gymnasium's CartPole-v1 computes it
+    (:class:`somrl.tasks.cart_pole_v1.CartPoleV1Task`); here the 1983 equations, with friction."""
+
     name: str = "cart-pole"
     section: str = "Barto, Sutton & Anderson (1983), appendix"
     mass_cart: float = 1.0
@@ -229,6 +245,11 @@ class CartPoleTask:
 
     # ------------------------------------------------------------------ derived
     @property
+    def theta_limit_rad(self) -> float:
+        """The failure angle, radians."""
+        return math.radians(self.theta_limit)
+
+    @property
     def box_table(self) -> tuple[np.ndarray, np.ndarray]:
         """:attr:`box_thresholds` as :func:`somrl.partition.kernels.threshold_region` takes them, in
         the inputs' units (m, m/s, rad, rad/s): ``(thresholds, counts)``, a (4, kmax) float array padded
@@ -255,7 +276,7 @@ class CartPoleTask:
         x ±``x_limit`` m, x' ±``velocity_bound`` m/s, theta ±``theta_limit`` and theta'
         ±``angular_velocity_bound`` in radians and rad/s (see the module docstring)."""
         rows = [(-self.x_limit, self.x_limit), (-self.velocity_bound, self.velocity_bound),
-                (-math.radians(self.theta_limit), math.radians(self.theta_limit)),
+                (-self.theta_limit_rad, self.theta_limit_rad),
                 (-math.radians(self.angular_velocity_bound), math.radians(self.angular_velocity_bound))]
         return np.array(rows, dtype=np.float64)
 
@@ -263,7 +284,7 @@ class CartPoleTask:
     def observation_bounds(self) -> np.ndarray:
         """The range the inputs can take before the trial fails, shape ``(4, 2)``: the failure bounds
         for x and theta, unbounded velocities (the environment's observation space)."""
-        t = math.radians(self.theta_limit)
+        t = self.theta_limit_rad
         return np.array([(-self.x_limit, self.x_limit), (-math.inf, math.inf), (-t, t), (-math.inf, math.inf)],
                         dtype=np.float64)
 
@@ -289,8 +310,9 @@ class CartPoleTask:
             plant=PLANT_CART_POLE, mass_cart=float(self.mass_cart), mass_pole=float(self.mass_pole),
             half_length=float(self.half_length), friction_cart=float(self.friction_cart),
             friction_pole=float(self.friction_pole), force=float(self.force), gravity=float(self.gravity),
-            tau=float(self.tau), x_limit=float(self.x_limit), theta_limit=math.radians(self.theta_limit),
+            tau=float(self.tau), x_limit=float(self.x_limit), theta_limit=self.theta_limit_rad,
             trial_cap=int(self.trial_cap), run_cap=0 if self.run_cap is None else int(self.run_cap),
+            measure=MEASURE_CODES[self.measure], gymnasium_form=self.gymnasium_form,
         )
         return Plant(params, np.zeros(0, dtype=np.float64), lo, hi)
 

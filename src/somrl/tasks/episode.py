@@ -74,15 +74,17 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from somrl.codes import PLANT_CART_POLE, PLANT_TRUCK
+from somrl.codes import MEASURE_LENGTH, MEASURE_NEARNESS, PLANT_CART_POLE, PLANT_TRUCK
 from somrl.rig.kinematics import step_inplace_sc
 from somrl.tasks.kernels import (
     CUT,
     FAILURE,
     RUNNING,
     SUCCESS,
+    bumper_distance,
     cart_pole_outcome,
     cart_pole_step,
+    cart_pole_step_gymnasium,
     observe,
     outcome,
     sample_start,
@@ -91,7 +93,7 @@ from somrl.tasks.kernels import (
 
 __all__ = ["Plant", "PlantParams", "STEP_CAP", "LEFT", "RIGHT", "steering", "sense", "begin", "begin_random",
            "advance", "run_over", "sensing_generator", "steer_angle", "push_force", "episode_memory",
-           "episode_arrays", "status_reward"]
+           "episode_arrays", "status_reward", "trial_measure"]
 
 LEFT = 0
 """Action 0: hard left, steering angle u = +30 deg (counterclockwise); on the cart-pole, push left."""
@@ -150,6 +152,8 @@ class PlantParams(NamedTuple):
     theta_limit: float = 0.0  # rad: failure when |theta| exceeds it
     trial_cap: int = 0  # steps: a cart-pole trial that reaches it succeeds
     run_cap: int = 0  # steps per run, 0 = none (see "The run cap" in the module docstring)
+    measure: int = MEASURE_NEARNESS  # the task's measure of a trial (somrl.codes.MEASURE_CODES; trial_measure)
+    gymnasium_form: bool = False  # the cart-pole stepped as Gymnasium's CartPole-v1 (cart_pole_step_gymnasium)
 
 
 class Plant(NamedTuple):
@@ -312,8 +316,11 @@ def _advance_cart_pole(tp: PlantParams, state: np.ndarray, true_inputs: np.ndarr
                        mem: np.ndarray, action: int, t: int) -> int:
     # Stages 1-4 on the cart-pole: push, the Euler step, exact sensing, the outcome; then the run cap.
     push = tp.force if action == RIGHT else -tp.force
-    cart_pole_step(state, push, tp.mass_cart, tp.mass_pole, tp.half_length, tp.friction_cart, tp.friction_pole,
-                   tp.gravity, tp.tau)
+    if tp.gymnasium_form:
+        cart_pole_step_gymnasium(state, push, tp.mass_cart, tp.mass_pole, tp.half_length, tp.gravity, tp.tau)
+    else:
+        cart_pole_step(state, push, tp.mass_cart, tp.mass_pole, tp.half_length, tp.friction_cart, tp.friction_pole,
+                       tp.gravity, tp.tau)
     for k in range(4):
         true_inputs[k] = state[k]
         inputs[k] = state[k]
@@ -363,6 +370,18 @@ def run_over(tp: PlantParams, mem: np.ndarray, trial: int, success_out: np.ndarr
 
 
 @njit(cache=True)
+def trial_measure(tp: PlantParams, state: np.ndarray, t: int) -> float:
+    """The task's measure of a trial that ended after ``t`` steps in ``state``, what the relative
+    critic compares with the recent trials' (``LearnerConfig.critic``; larger is better):
+    ``MEASURE_LENGTH``, ``t`` (a survival task); ``MEASURE_NEARNESS``, minus the distance (inches)
+    from the success test's rear -- the bumper, or the rear point -- to the goal (a goal task).
+    The environments report the same number as ``info["measure"]``."""
+    if tp.measure == MEASURE_LENGTH:
+        return float(t)
+    return -bumper_distance(state, tp.half_width)
+
+
+@njit(cache=True)
 def episode_arrays(lengths: np.ndarray, d: int, plant: int = PLANT_TRUCK):
     """The work arrays of an episode of ``plant`` (a code of :mod:`somrl.codes`) with ``d`` inputs:
     state, true inputs, inputs, start values and the work array ``mem``. The truck's state is
@@ -384,7 +403,7 @@ def sensing_generator(rng_start: np.random.Generator) -> np.random.Generator:
 def episode_memory(task) -> np.ndarray:
     """The work array ``mem`` an episode of ``task`` needs (see the module docstring): the truck's
     noise memory (NaN: nothing read yet), the cart-pole's step counts (zero)."""
-    if getattr(task, "plant", "truck") == "cart-pole":
+    if task.plant != "truck":  # the cart-poles: the run's step counts
         return np.zeros(task.n_inputs)
     return np.full(task.rig.n_trailers + 1, np.nan)
 

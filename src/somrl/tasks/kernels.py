@@ -48,6 +48,7 @@ __all__ = [
     "start_state",
     "sample_start",
     "cart_pole_step",
+    "cart_pole_step_gymnasium",
     "cart_pole_outcome",
 ]
 
@@ -263,6 +264,38 @@ def cart_pole_step(state: np.ndarray, force: float, mass_cart: float, mass_pole:
     state[1] = x_dot + tau * x_acc
     state[2] = theta + tau * theta_dot
     state[3] = theta_dot + tau * theta_acc
+
+
+@njit(cache=True)
+def cart_pole_step_gymnasium(state: np.ndarray, force: float, mass_cart: float, mass_pole: float, half_length: float,
+                             gravity: float, tau: float) -> None:
+    """One Euler step of the frictionless cart-pole as Gymnasium's ``CartPole-v1`` computes it
+    (``gymnasium.envs.classic_control.cartpole``, its default ``"euler"`` integrator), operation for
+    operation, so that the same state and push give the same new state to the last bit. With M = m_c + m::
+
+        temp    = (F + m l theta'^2 sin theta) / M
+        theta'' = (g sin theta - cos theta temp) / (l (4/3 - m cos^2 theta / M))
+        x''     = temp - m l theta'' cos theta / M
+
+    These are the 1983 equations (:func:`cart_pole_step`) with mu_c = mu_p = 0, grouped otherwise,
+    so their last bits differ; then the same Euler step from the old state.
+    """
+    x = state[0]
+    x_dot = state[1]
+    theta = state[2]
+    theta_dot = state[3]
+    total_mass = mass_pole + mass_cart
+    polemass_length = mass_pole * half_length
+    costheta = math.cos(theta)
+    sintheta = math.sin(theta)
+    temp = (force + polemass_length * (theta_dot * theta_dot) * sintheta) / total_mass
+    thetaacc = (gravity * sintheta - costheta * temp) / (
+        half_length * (4.0 / 3.0 - mass_pole * (costheta * costheta) / total_mass))
+    xacc = temp - polemass_length * thetaacc * costheta / total_mass
+    state[0] = x + tau * x_dot
+    state[1] = x_dot + tau * xacc
+    state[2] = theta + tau * theta_dot
+    state[3] = theta_dot + tau * thetaacc
 
 
 @njit(cache=True, inline="always")

@@ -52,9 +52,11 @@ from typing import ClassVar, Literal
 
 import numpy as np
 
+from somrl.codes import MEASURE_CODES
 from somrl.fields import check_fields
 from somrl.rig.rigs import ONE_TRAILER, ROBOT_RIG, TWO_TRAILERS, Rig
 from somrl.tasks.cart_pole import CartPoleTask, cart_pole
+from somrl.tasks.cart_pole_v1 import CartPoleV1Task, cart_pole_v1
 from somrl.tasks.noise import NO_NOISE, ROBOT_NOISE, Noise
 from somrl.thesis import case_of
 
@@ -139,10 +141,20 @@ class Task:
         tasks take theirs from :data:`somrl.thesis.CASE_TASKS` (:func:`somrl.thesis.case_of`).
     """
 
+    plant: ClassVar[str] = "truck"
+    """The plant's name (a truck's :meth:`to_dict` has no ``plant`` key; the other plants' have theirs)."""
     headline: ClassVar[str] = "to-80"
     """What the comparison and the tuning rank methods by on this task
     (:data:`somrl.report.comparison.HEADLINES`): the trials until the last-50-trial success first
     reaches 80 %."""
+    measure: ClassVar[str] = "nearness"
+    """The task's measure of a trial, what the relative critic compares (``LearnerConfig.critic``;
+    :func:`somrl.tasks.episode.trial_measure`): minus the distance (inches) from the rear -- the
+    success test's bumper or point -- to the goal when the trial ends, nearer being better (**ours**:
+    the thesis's critic is the task's success alone)."""
+    learner_set: ClassVar[dict] = {}
+    """The learner fields this task sets on top of the defaults (:func:`somrl.configure`): none, so
+    that the thesis's tasks keep the thesis's critic, f from success and failure."""
 
     name: str
     section: str
@@ -298,6 +310,7 @@ class Task:
             rad(nz.jitter), rad(nz.nonlinearity), rad(nz.quantisation), rad(nz.steering_slop),
             2.0 * rig.steer / nz.steering_delay if nz.steering_delay else 0.0, nz.wheel_slip, rad(nz.positioning),
             nz.hitch_dropout, float(self.goal_offset), self.success_along == "path",
+            measure=MEASURE_CODES[self.measure],
         )
         return Plant(params, rig.lengths_array, lo, hi)
 
@@ -415,10 +428,11 @@ class Task:
             raise ValueError(f"task: must be a mapping of Task fields, got {type(data).__name__}")
         data = dict(data)
         plant = data.pop("plant", "truck")
-        if plant == CartPoleTask.plant:
-            return CartPoleTask.from_dict(data)
+        others = {cls.plant: cls for cls in (CartPoleTask, CartPoleV1Task)}
+        if plant in others:
+            return others[plant].from_dict(data)
         if plant != "truck":
-            raise ValueError(f"plant: must be 'truck' or {CartPoleTask.plant!r}, got {plant!r}")
+            raise ValueError(f"plant: must be one of 'truck', {', '.join(map(repr, others))}, got {plant!r}")
         jitter = data.pop("sensor_noise", None)
         noise = data.get("noise") or {}
         if not isinstance(noise, (dict, Noise)):
@@ -663,9 +677,10 @@ def robot(noise: Noise = ROBOT_NOISE) -> Task:
 
 TASKS: dict[str, Task] = {t.name: t for t in (small_angles(), large_angles(), two_trailers(), robot())}
 
-PLANT_TASKS: dict[str, CartPoleTask] = {t.name: t for t in (cart_pole(),)}
+PLANT_TASKS: dict[str, CartPoleTask] = {t.name: t for t in (cart_pole(), cart_pole_v1())}
 """The tasks of other plants than the thesis's truck, by name (:func:`get_task` finds them too): the
-cart-pole of Barto, Sutton & Anderson (1983), :mod:`somrl.tasks.cart_pole`. Apart from :data:`TASKS`,
+cart-pole of Barto, Sutton & Anderson (1983), :mod:`somrl.tasks.cart_pole`, and Gymnasium's
+CartPole-v1, :mod:`somrl.tasks.cart_pole_v1`. Apart from :data:`TASKS`,
 which lists the thesis's tasks (``somrl tasks``, the grids, the figures)."""
 
 
