@@ -17,6 +17,7 @@ import somrl
 from reference import bsa_cart_pole_step
 from somrl.cli import main
 from somrl.codes import PLANT_CART_POLE, PLANT_TRUCK
+from somrl.tasks.cart_pole import CART_POLE_SET
 from somrl.learner import Agent, LearnerConfig, run_agent
 from somrl.learner.config import configure
 from somrl.peers import method_config
@@ -133,7 +134,7 @@ def _env_run(task, config, seed, run, trials):
 ])
 def test_the_env_and_the_runner_run_one_episode(task, version, trials):
     batch = run_batch(task, version=version, units=6, runs=2, trials=trials, seed=0, threads=1, keep_first=True)
-    assert batch.config == configure(task, version, 6) == LearnerConfig(version=version, units=6)
+    assert batch.config == configure(task, version, 6) == LearnerConfig(version=version, units=6, **CART_POLE_SET)
     for run in range(2):
         out, agent = _env_run(task, batch.config, 0, run, trials)
         np.testing.assert_array_equal(out.success, batch.success[run])
@@ -297,7 +298,7 @@ def test_the_task_round_trips_as_plain_data():
     assert Task.from_dict(TASKS["small-angles"].to_dict() | {"plant": "truck"}) == TASKS["small-angles"]
     s = CART.summary()
     assert s["name"] == "cart-pole" and s["failure"] == {"x_limit_m": 2.4, "theta_limit_deg": 12.0}
-    assert configure("cart-pole", 6, 6) == LearnerConfig(version=6, units=6)
+    assert configure("cart-pole", 6, 6) == LearnerConfig(version=6, units=6, **CART_POLE_SET)
 
 
 @pytest.mark.parametrize("changes,field", [

@@ -25,8 +25,17 @@ def test_the_bytes_are_those_of_the_allocated_arrays_in_16_bit_words(version):
         assert f.arrays[name] == (n, 2 * n)
     assert f.arrays["state log"] == ((0, 0) if version in (1, 2) else (200 * d, 400 * d))
     assert f.arrays["cooperation copy"] == ((n, 2 * n) if version % 2 == 0 else (0, 0))
+    assert f.arrays["critic baseline"] == (0, 0)  # the task's critic keeps nothing
     assert f.data_bytes == sum(b for _, b in f.arrays.values())
     assert f.per_step["classification distance terms"] == (n * d if direct else d * eta)
+
+
+def test_the_relative_critic_adds_its_baseline_in_words():
+    plain = footprint(LearnerConfig(version=6, units=6, **ROBOT_SET), 2)
+    mean = footprint(LearnerConfig(version=6, units=6, critic="relative", critic_trials=12, **ROBOT_SET), 2)
+    ema = footprint(LearnerConfig(version=6, units=6, critic="relative", critic_baseline="exponential", **ROBOT_SET), 2)
+    assert mean.arrays["critic baseline"] == (12, 24) and mean.data_bytes == plain.data_bytes + 24
+    assert ema.arrays["critic baseline"] == (1, 2) and ema.data_bytes == plain.data_bytes + 2  # one 16-bit word
 
 
 def test_32_bit_words_double_the_word_arrays_and_the_verdict_follows_the_reservation():

@@ -100,7 +100,8 @@ def test_request_round_trip_and_key_stability():
                    "fire_on": "every-step", "output_init": 176, "sign_zero": "negative", "som_width_start": 6.0,
                    "som_width_trials": 49, "som_width_shape": "linear", "som_init": "random",
                    "som_update": "joint", "coop_width": 2, "coop_trials": 250, "schedule": "staircase",
-                   "log_length": 1000, "log_every": 1, "boxes": "grid"}
+                   "log_length": 1000, "log_every": 1, "boxes": "grid", "critic": "task", "critic_baseline": "mean",
+                   "critic_trials": 10, "critic_half_life": 10.0, "critic_signal": "binary", "critic_scale": 1.0}
     assert set(then_fields) == {f.name for f in dataclasses.fields(LearnerConfig)} - {"version", "units"}
     then = LearnerConfig(version=6, units=8, **then_fields)
     old = CellRequest(literal_task("small-angles").to_dict(), then.to_dict(), 100, 500, 0)

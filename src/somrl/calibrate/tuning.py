@@ -240,7 +240,7 @@ def published_params(method: str, task) -> dict:
         from somrl.runner.compare import best_units
 
         v = int(method[1:])
-        c = configure(task, v, best_units(task, v) if getattr(task, "case", 0) else 6)
+        c = configure(task, v, best_units(task, v))
         params = {"units": c.units, "half_life": c.half_life, "saturation_ratio": c.saturation / c.base_eligibility,
                   "output_init_ratio": c.output_init / c.base_eligibility, "fire_on": c.fire_on,
                   "coop_width": c.coop_width, "coop_trials": c.coop_trials, "critic": c.critic}

@@ -126,8 +126,10 @@ def train(
                                         "needed with more than two actions (--action-map 0,2)."),
     max_steps: int = typer.Option(None, "--max-steps", help="With --env: end an episode after this many steps "
                                                             "(as a time limit would: a success)."),
-    version: int = version_option(6, help="Learning-system version 1-6 (Table 5.1)."),
-    units: int = units_option(6, help="Units per input dimension (>= 2)."),
+    version: int = version_option(None, help="Learning-system version 1-6 (Table 5.1) [default: the task's: 6 "
+                                             "on the truck, 2 on a cart-pole; 6 with --env]."),
+    units: int = units_option(None, help="Units per input dimension (>= 2) [default: the task's: 6 on the truck, "
+                                         "3 on a cart-pole; 6 with --env]."),
     trials: int = typer.Option(None, "--trials", help="Trials per run [default: the task's, 500 or 1000; "
                                                       "500 episodes with --env]."),
     runs: int = typer.Option(20, "--runs", help="Independent runs."),
@@ -151,7 +153,8 @@ def train(
         from somrl.runner.envs import env_config, env_spec
 
         spec = env_spec(env, bounds, action_map)
-        config = env_config(version, units, **_checked_overrides(overrides))
+        config = env_config(6 if version is None else version, 6 if units is None else units,
+                            **_checked_overrides(overrides))
         name, measure, input_bounds = spec.env_id, "return", spec.bounds
         trials = 500 if trials is None else trials
     else:

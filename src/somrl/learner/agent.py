@@ -95,8 +95,7 @@ class Agent:
             if bounds is None:
                 bounds = task.input_bounds
         if config is None and task is not None:
-            self.config = configure(task, 6 if version is None else version, 6 if units is None else units,
-                                    **overrides)
+            self.config = configure(task, version, units, **overrides)
         else:
             base = config if config is not None else LearnerConfig()
             changes = dict(overrides)
@@ -136,7 +135,7 @@ class Agent:
 
         Without a ``config``, the learner is :class:`LearnerConfig`'s defaults with, on top, the
         fields of the environment's somrl task (``task.learner_set``: the relative critic on a
-        cart-pole) or, on any other environment, :data:`somrl.runner.envs.ENV_SET` (the relative
+        cart-pole) or, on any other environment, :data:`somrl.learner.config.ENV_SET` (the relative
         critic on the episodes' returns), then ``kwargs``."""
         n = getattr(env.action_space, "n", None)
         if n != 2:
@@ -145,7 +144,7 @@ class Agent:
         if task is not None and "box_table" not in kwargs and getattr(task, "box_table", None) is not None:
             kwargs["box_table"] = task.box_table  # used only with boxes="task"
         if "config" not in kwargs:
-            from somrl.runner.envs import ENV_SET
+            from somrl.learner.config import ENV_SET
 
             defaults = task.learner_set if hasattr(task, "learner_set") else ENV_SET
             kwargs = dict(defaults) | kwargs

@@ -47,7 +47,7 @@ from somrl.fields import check_fields
 from somrl.thesis import DIRECT, FIXED, INDEXED, PARTITIONS, RESPONSES, VERSIONS  # Table 5.1, written once
 
 __all__ = ["LearnerConfig", "PARTITIONS", "FIXED", "DIRECT", "INDEXED", "KernelParams", "word_range",
-           "TWO_TRAILER_SET", "ROBOT_SET", "BUILDS", "configure", "checked_overrides", "plant_scale",
+           "TWO_TRAILER_SET", "ROBOT_SET", "ENV_SET", "BUILDS", "configure", "checked_overrides", "plant_scale",
            "TRUCK_TRIAL_STEPS", "TRUCK_TRIALS"]
 
 
@@ -113,6 +113,12 @@ Fields given explicitly (``configure(task, **fields)``, ``--set``) override thes
 ROBOT_SET: dict = {"arithmetic": "integer", "word_size": 16, "log_every": 5, "log_length": 200}
 """The robot build's settings (§6.2, §6.3.3): integers in 16-bit words, and a state log of every
 fifth state, one-fifth as long as in simulation (200 states)."""
+
+ENV_SET: dict = {"critic": "relative"}
+"""The learner fields a user's own environment gets on top of the defaults (**ours**; ``Agent.for_env``,
+:func:`somrl.runner.envs.run_env`, ``somrl train --env``): the relative critic, comparing each
+episode's return with the recent ones', since an environment without a success state would give the
+thesis's critic failures only."""
 
 BUILDS: dict[str, dict] = {"simulation": {}, "robot": ROBOT_SET}
 """What a build sets on top of a task's calibrated configuration (:func:`configure`):
@@ -597,7 +603,8 @@ class LearnerConfig:
         return out, counts
 
 
-def configure(task=None, version: int = 6, units: int = 6, *, build: str = "simulation", **fields) -> LearnerConfig:
+def configure(task=None, version: int | None = None, units: int | None = None, *, build: str = "simulation",
+              **fields) -> LearnerConfig:
     """The configuration for a request: the one way the library, the CLI, the grid, the comparison,
     the robot commands and the benchmarks turn a request into a :class:`LearnerConfig`.
 
@@ -613,7 +620,9 @@ def configure(task=None, version: int = 6, units: int = 6, *, build: str = "simu
         is not one of the thesis's tasks (the defaults, calibrated to the truck: see
         :class:`LearnerConfig`); a task of another plant (``"cart-pole"``) gets those defaults too.
     version, units:
-        Table 5.1's version (1-6) and the units per input dimension (eta >= 2).
+        Table 5.1's version (1-6) and the units per input dimension (eta >= 2); ``None``: the task's
+        (``task.default_version``, ``task.default_units``: 6 and 6 on the truck, 2 and 3 on a
+        cart-pole), 6 and 6 without a task.
     build:
         ``"simulation"`` (default) or ``"robot"``: the Handyboard build (:data:`ROBOT_SET`).
     **fields:
@@ -633,12 +642,15 @@ def configure(task=None, version: int = 6, units: int = 6, *, build: str = "simu
             from somrl.tasks import get_task
 
             task = get_task(task)
+        version = task.default_version if version is None else version
+        units = task.default_units if units is None else units
         layers |= task.learner_set  # e.g. a survival task's relative critic
         if task.plant == "truck" and task.rig.n_trailers == 2:
             layers |= TWO_TRAILER_SET
     layers |= BUILDS[build]
     layers |= fields
-    return LearnerConfig.from_dict(layers | {"version": version, "units": units})
+    return LearnerConfig.from_dict(layers | {"version": 6 if version is None else version,
+                                             "units": 6 if units is None else units})
 
 
 TRUCK_TRIAL_STEPS = 330

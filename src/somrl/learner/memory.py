@@ -12,7 +12,9 @@ unit labels in 16-bit words (a trial is far shorter than 65,536 steps and no net
 * output weights, eligibilities and last-firing times: eta^d each;
 * the list of units fired this trial (eq 4.3 updates only those): eta^d;
 * the state log (direct and indexed partitions only): ``log_length`` rows of d inputs;
-* cooperation's copy of the output weights (eq 4.10 updates every unit from the old weights): eta^d.
+* cooperation's copy of the output weights (eq 4.10 updates every unit from the old weights): eta^d;
+* the relative critic's baseline (``LearnerConfig.critic``, :mod:`somrl.response.critic`): one word for
+  the exponential baseline, K for the mean of the last K trials; none with the task's critic.
 
 Not counted, because a microcontroller build does without them: the direct map's search index
 (:mod:`somrl.partition.kernels`; a plain scan finds the same winner) and the neighbourhood scratch of
@@ -99,6 +101,7 @@ def footprint(config: LearnerConfig, d: int, reserved: int = CODE_AND_STACK, mea
         "fired-unit list": (s.fired.size, s.fired.size * _LABEL_BYTES),
         "state log": (0, 0) if p.partition == FIXED else (s.log.size, s.log.size * word),
         "cooperation copy": (s.tmp.size, s.tmp.size * word) if p.cooperative else (0, 0),
+        "critic baseline": (s.baseline.size, s.baseline.size * word) if config.critic == "relative" else (0, 0),
     }
     classify = n * d if p.partition == DIRECT else d * eta
     per_step = {"classification distance terms": classify, "firing (eq 6.2-6.3) operations": 6,
@@ -112,6 +115,7 @@ def footprint(config: LearnerConfig, d: int, reserved: int = CODE_AND_STACK, mea
         "partition learning (eq 4.6) operations, widest neighbourhood": partition_updates,
         "response learning (eq 4.3) updates, at most": n,
         "cooperation (eq 4.10) neighbourhood terms": n * coop_hood if p.cooperative else 0,
+        "critic operations": (s.baseline.size + 2 if config.critic == "relative" else 0),
     }
     return Footprint(config.version, config.units, d, arrays, per_step, per_trial, int(reserved))
 

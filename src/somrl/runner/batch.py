@@ -237,8 +237,8 @@ def run_batch(
 ) -> BatchResult:
     """Run ``runs`` independent runs of ``trials`` trials (default: the task's) of ``task``.
 
-    ``config``: the learner, as given; without one, ``version`` and ``units`` (default 6 and 6)
-    choose the task's calibrated configuration (:func:`somrl.learner.config.configure`, as the CLI
+    ``config``: the learner, as given; without one, ``version`` and ``units`` (default: the task's,
+    6 and 6 on the truck) choose the task's calibrated configuration (:func:`somrl.learner.config.configure`, as the CLI
     does): ``run_batch("two-trailers", version=6, units=6)``.
 
     Run ``i`` (``first_run <= i < first_run + runs``) uses the generators of
@@ -247,7 +247,7 @@ def run_batch(
     """
     task = get_task(task)
     if config is None:
-        config = configure(task, 6 if version is None else version, 6 if units is None else units)
+        config = configure(task, version, units)
     elif version is not None or units is not None:
         raise ValueError("config: give either a config or version/units, not both "
                          "(config.replace(version=..., units=...) changes a config)")

@@ -49,12 +49,13 @@ DEFAULT_METHODS = ("v2", "v6", "boxes", "ase-ace", "sarsa", "dqn", "ppo")
 
 def best_units(task: Task, version: int) -> int:
     """The units per input where Tables 5.2-5.4 give ``version`` its best ultimate success rate on
-    the task's case (the smallest such size; 6 for a task outside the tables)."""
+    the task's case (the smallest such size; the task's own size, ``task.default_units``, for a task
+    outside the tables)."""
     from somrl.thesis import thesis_values
 
     table = thesis_values()
     rates = {u: r for (c, u, v), r in table.items() if c == task.case and v == version}
-    return 6 if not rates else max(sorted(rates), key=lambda u: rates[u])
+    return task.default_units if not rates else max(sorted(rates), key=lambda u: rates[u])
 
 
 DEEP = ("dqn", "ppo")

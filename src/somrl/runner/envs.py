@@ -30,15 +30,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from somrl.learner.config import LearnerConfig, checked_overrides, configure
+from somrl.learner.config import ENV_SET, LearnerConfig, checked_overrides, configure
 from somrl.runner.batch import BatchResult, check_run_arguments
 from somrl.seeds import run_seeds
 
 __all__ = ["ENV_SET", "EnvSpec", "env_spec", "parse_bounds", "parse_action_map", "run_env"]
-
-ENV_SET: dict = {"critic": "relative"}
-"""The learner fields a user's environment gets on top of :class:`~somrl.learner.LearnerConfig`'s
-defaults (**ours**): the relative critic, comparing each episode's return with the recent ones'."""
 
 UNBOUNDED = float(np.finfo(np.float32).max)
 """Bounds at or beyond this are unbounded (Gymnasium writes an unbounded float32 Box with it)."""
@@ -173,7 +169,9 @@ def run_env(env: str | EnvSpec, config: LearnerConfig | None = None, runs: int =
     ``units`` (default 6 and 6). ``progress(n)`` is called with the episodes done over all runs.
     ``keep_first`` keeps the first run's trained system (``BatchResult.first_system``).
 
-    >>> r = run_env("CartPole-v1", runs=1, trials=5, bounds="_,-3:3,_,-3.5:3.5")  # doctest: +SKIP
+    >>> r = run_env("CartPole-v1", runs=2, trials=3, bounds="_,-3:3,_,-3.5:3.5")
+    >>> r.lengths.shape, r.config.critic, bool((r.returns == r.lengths).all())
+    ((2, 3), 'relative', True)
     """
     spec = env if isinstance(env, EnvSpec) else env_spec(env, bounds, action_map, **env_kwargs)
     if config is None:

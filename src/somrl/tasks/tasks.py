@@ -155,6 +155,10 @@ class Task:
     learner_set: ClassVar[dict] = {}
     """The learner fields this task sets on top of the defaults (:func:`somrl.configure`): none, so
     that the thesis's tasks keep the thesis's critic, f from success and failure."""
+    default_version: ClassVar[int] = 6
+    """The version a request that names none gets (``somrl train``, :func:`somrl.configure`)."""
+    default_units: ClassVar[int] = 6
+    """The units per input a request that names none gets."""
 
     name: str
     section: str
