@@ -8,9 +8,10 @@ The measure is the paper's (the task's headline, somrl.report.comparison.first_s
 first trial that balances the pole for 100,000 steps, and the share of runs that do so within 100
 trials. Entries:
 
-* Hougen's versions 1-6 at 6 units per input with the defaults of a task outside the thesis's
-  tables (``somrl.configure``: LearnerConfig's defaults), and versions 1-2 on the paper's
-  162 boxes (``boxes="task"``);
+* Hougen's versions 1-6 with the cart-pole's defaults (``somrl.configure("cart-pole", v)``: 3 units per
+  input, the pole set and the relative critic, somrl.tasks.cart_pole.CART_POLE_SET), the same with the
+  thesis's critic (``:task-critic``), versions 1-2 on the paper's 162 boxes (``boxes="task"``), and
+  version 2 with the truck's calibration (LearnerConfig's defaults: L = 212) with either critic;
 * BOXES and ASE/ACE as published on the cart-pole (the paper's 162 boxes and parameters), and with
   the same parameters on a 6-unit grid;
 * SARSA(lambda) with its defaults;
@@ -29,7 +30,7 @@ import time
 from pathlib import Path
 
 from somrl.calibrate.tuning import TUNED_METHODS, shipped_config
-from somrl.learner.config import configure
+from somrl.learner.config import LearnerConfig, configure
 from somrl.peers import published_config
 from somrl.report.comparison import comparison_table, write_comparison
 from somrl.runner.compare import Comparison
@@ -39,8 +40,12 @@ from somrl.tasks import get_task
 
 
 def entries(task) -> dict:
-    out = {f"v{v}": configure(task, v, 6) for v in range(1, 7)}
-    out |= {f"v{v} (162 boxes)": configure(task, v, 6, boxes="task") for v in (1, 2)}
+    out = {f"v{v}": configure(task, v) for v in range(1, 7)}
+    out |= {f"v{v}:task-critic": configure(task, v, critic="task") for v in range(1, 7)}
+    out |= {f"v{v} (162 boxes)": configure(task, v, boxes="task") for v in (1, 2)}
+    truck = {f: getattr(LearnerConfig(), f) for f in ("half_life", "saturation", "output_init", "coop_trials")}
+    out["v2 (the truck's calibration)"] = configure(task, 2, 6, **truck)
+    out["v2 (the truck's calibration):task-critic"] = configure(task, 2, 6, **truck, critic="task")
     for m in ("boxes", "ase-ace"):
         out[f"{m} (162 boxes)"] = published_config(m, task)
         out[f"{m} (6-unit grid)"] = published_config(m, task).replace(boxes="grid", units=6)

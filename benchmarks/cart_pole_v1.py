@@ -114,8 +114,8 @@ def table(results: dict[str, list[dict]]) -> str:
         hi = "∞" if not np.isfinite(ci[1]) else f"{ci[1]:,.0f}"
         return f"{x:,.0f} [{ci[0]:,.0f}, {hi}]"
 
-    rows = ["| method | runs solved | episodes to solve, IQM [95 % CI] | median | env steps to solve, IQM [95 % CI] "
-            "| median | s per run |", "|---|---|---|---|---|---|---|"]
+    rows = [("| method | runs solved | episodes to solve, IQM [95 % CI] | median | env steps to solve, IQM [95 % CI] "
+             "| median | s per run |"), "|---|---|---|---|---|---|---|"]
     for name, runs in results.items():
         pts = [solve_point(r["lengths"], r["steps"]) for r in runs]
         ep = np.array([p[0] for p in pts])

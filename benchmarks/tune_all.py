@@ -18,7 +18,7 @@ from pathlib import Path
 from somrl.calibrate.tuning import TUNED_METHODS, tune
 from somrl.files import write_atomic
 
-TASKS = ("small-angles", "large-angles", "two-trailers", "cart-pole")
+TASKS = ("small-angles", "large-angles", "two-trailers", "cart-pole", "cartpole-v1")
 
 
 def table(tasks, methods) -> str:

@@ -17,12 +17,12 @@ import somrl
 from reference import bsa_cart_pole_step
 from somrl.cli import main
 from somrl.codes import PLANT_CART_POLE, PLANT_TRUCK
-from somrl.tasks.cart_pole import CART_POLE_SET
 from somrl.learner import Agent, LearnerConfig, run_agent
 from somrl.learner.config import configure
 from somrl.peers import method_config
 from somrl.runner import run_batch, run_many, run_seeds
 from somrl.tasks import TASKS, CartPoleTask, Task, get_task
+from somrl.tasks.cart_pole import CART_POLE_SET
 from somrl.tasks.episode import advance, begin, episode_arrays
 from somrl.tasks.kernels import CUT, FAILURE, RUNNING, SUCCESS, cart_pole_outcome, cart_pole_step
 

@@ -32,7 +32,9 @@ PINNED = {"arithmetic": "float", "input_resolution": 1.4, "word_size": 32, "over
           "base_eligibility": 1000, "saturation": 16058, "half_life": 212, "decay": "half-life",
           "fire_on": "every-step", "output_init": 375, "sign_zero": "positive", "som_width_start": 6.0,
           "som_width_trials": 163, "som_width_shape": "linear", "som_init": "random", "som_update": "joint",
-          "coop_width": 2, "coop_trials": 250, "schedule": "staircase", "log_length": 1000, "log_every": 1, "boxes": "grid"}
+          "coop_width": 2, "coop_trials": 250, "schedule": "staircase", "log_length": 1000, "log_every": 1, "boxes": "grid",
+          "critic": "task", "critic_baseline": "mean", "critic_trials": 10, "critic_half_life": 10.0,
+          "critic_signal": "binary", "critic_scale": 1.0}
 PREVIOUS_ONE = PINNED | {"saturation": 9225, "output_init": 176, "half_life": 271, "som_width_start": 6.0,
                          "som_width_trials": 49, "sign_zero": "negative"}
 PREVIOUS_TWO = PINNED | {"arithmetic": "integer", "input_resolution": 3.6860272152435787, "word_size": 16,

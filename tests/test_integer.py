@@ -114,7 +114,8 @@ def _learn_int(w, e, T, success, sign_zero=0, bits=32, wrap=False):
     dt = np.int16 if bits == 16 else np.int32
     out_w, elig = np.array([w], dtype=dt), np.array([e], dtype=dt)
     lo, hi = word_range(bits)
-    learn_responses(out_w, elig, np.array([0]), np.array([0]), 1, 0, T, success, 10, False, True,
+    f = 1 if success else -1  # the task's critic (somrl.response.critic)
+    learn_responses(out_w, elig, np.array([0]), np.array([0]), 1, 0, T, f, 1, False, 10, False, True,
                     sign_zero, lo, hi, wrap)
     return int(out_w[0])
 
@@ -303,5 +304,5 @@ def test_end_trial_keeps_counters_and_trials_in_integer_systems():
     lo, hi = system_bounds(p, np.array([-1.0, -1.0]), np.array([1.0, 1.0]))
     init_system(np.random.default_rng(0), p, lo, hi, s)
     assert np.all(np.abs(s.out_w) <= cfg.output_init) and s.out_w.dtype == np.int32
-    end_trial(p, s, False)
+    end_trial(p, s, False, 0.0)
     assert s.counters[4] == 1

@@ -211,7 +211,7 @@ def test_compare_command_end_to_end_on_a_tiny_budget(tmp_path, capsys):
     (["--runs", "dqn=2", "--methods", "v2"], "runs: 'dqn' is not among the methods compared"),
     (["--runs", "boxes:tuned=2", "--methods", "boxes", "--settings", "published"],
      "runs: 'boxes:tuned' is not among the methods compared"),
-    (["--settings", "best"], "settings: must be published, tuned or both"),
+    (["--settings", "best"], "settings: must be one of published, tuned, both, critic, all"),
     (["--methods", "v2:fast"], "methods: the setting after ':' must be one of published, tuned"),
     (["--methods", "dqn:tuned"], "methods: dqn has no tuned setting"),
     (["--task", "robot", "--methods", "boxes:tuned"], "methods: no tuned setting of boxes on robot"),
@@ -253,15 +253,18 @@ def test_compare_enters_each_method_as_published_and_tuned(tmp_path, capsys):
             "--runs", "boxes=3", "--budget", "60", "--out", str(out), "--no-progress", "--json"]
     assert main(args) == 0
     data = json.loads(capsys.readouterr().out)["methods"]
-    assert list(data) == ["v2", "v2:tuned", "boxes", "boxes:tuned"]
-    assert [data[n]["runs"] for n in data] == [2, 1, 3, 3]  # METHOD=N sets both entries, ENTRY=N one
+    # Hougen's versions enter a third time, with the other critic than the task's (the truck's: the relative one)
+    assert list(data) == ["v2", "v2:tuned", "v2:relative-critic", "boxes", "boxes:tuned"]
+    assert [data[n]["runs"] for n in data] == [2, 1, 2, 3, 3]  # METHOD=N sets all its entries, ENTRY=N one
     stored = json.loads((out / "compare-small-angles.json").read_text())["methods"]
     task = TASKS["small-angles"]
     for name in data:
         method, _, setting = name.partition(":")
-        want = shipped_config(method, task) if setting else method_entry(method, task)
+        want = shipped_config(method, task) if setting == "tuned" else method_entry(name, task)
         assert stored[name]["config"] == want.to_dict()
     assert stored["v2"]["config"] != stored["v2:tuned"]["config"]
+    assert stored["v2:relative-critic"]["config"] == method_entry("v2", task).replace(critic="relative").to_dict()
+    assert stored["v2"]["config"].get("critic", "task") == "task"
     # as published: the 1983 paper's K 20 and DK 0.99 on BOXES's defaults, no sweep preset
     assert stored["boxes"]["config"] == method_config("boxes", trust=20.0, decay=0.99).to_dict()
     # a method with no tuning shipped on the task enters as published, and the CLI says so

@@ -47,7 +47,8 @@ def _learn(w, e, T, success, t_final=0):
     out_w = np.array([w])
     elig = np.array([e])
     last_t = np.array([t_final], dtype=np.int64)  # fired at the end: no further decay
-    learn_responses(out_w, elig, last_t, np.array([0]), 1, t_final, T, success, 10, False, True, 0, 0, 0, False)
+    f = 1 if success else -1  # the task's critic (somrl.response.critic)
+    learn_responses(out_w, elig, last_t, np.array([0]), 1, t_final, T, f, 1, False, 10, False, True, 0, 0, 0, False)
     assert elig[0] == 0 and last_t[0] == -1  # traces reset for the next trial
     return out_w[0]
 
@@ -264,7 +265,7 @@ def test_cooperation_stops_after_coop_trials():
     init_system(np.random.default_rng(0), p, lo, hi, s)
     for T in range(1, 5):
         before = s.out_w.copy()
-        end_trial(p, s, False)  # no unit fired: only cooperation can change weights
+        end_trial(p, s, False, 0.0)  # no unit fired: only cooperation can change weights
         changed = not np.array_equal(before, s.out_w)
         assert changed == (T <= 2)
     assert s.counters[4] == 4
