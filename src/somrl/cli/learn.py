@@ -125,7 +125,10 @@ def train(
                                    help="With --env: the environment's actions for the learner's 0 and 1, "
                                         "needed with more than two actions (--action-map 0,2)."),
     max_steps: int = typer.Option(None, "--max-steps", help="With --env: end an episode after this many steps "
-                                                            "(as a time limit would: a success)."),
+                                                            "(as a time limit would)."),
+    success_on: str = typer.Option(None, "--success-on", metavar="truncation|termination",
+                                   help="With --env: which end of an episode is a success [truncation: a survival "
+                                        "task's time limit; termination: a goal task's goal]."),
     version: int = version_option(None, help="Learning-system version 1-6 (Table 5.1) [default: the task's: 6 "
                                              "on the truck, 2 on a cart-pole; 6 with --env]."),
     units: int = units_option(None, help="Units per input dimension (>= 2) [default: the task's: 6 on the truck, "
@@ -150,6 +153,10 @@ def train(
     if env is not None:
         if task is not None or task_sets:
             raise ValueError("env: give a task (--task) or a Gymnasium environment (--env), not both")
+        from somrl.learner.agent import SUCCESS_ON
+
+        if success_on is not None and success_on not in SUCCESS_ON:
+            raise ValueError(f"success-on: must be one of {', '.join(SUCCESS_ON)}, got {success_on!r}")
         from somrl.runner.envs import env_config, env_spec
 
         spec = env_spec(env, bounds, action_map)
@@ -158,7 +165,8 @@ def train(
         name, measure, input_bounds = spec.env_id, "return", spec.bounds
         trials = 500 if trials is None else trials
     else:
-        for flag, value in (("bounds", bounds), ("action-map", action_map), ("max-steps", max_steps)):
+        for flag, value in (("bounds", bounds), ("action-map", action_map), ("max-steps", max_steps),
+                            ("success-on", success_on)):
             if value is not None:
                 raise ValueError(f"{flag}: is for a Gymnasium environment (--env); a task has its own")
         t = _task(task or "small-angles", task_sets)
@@ -175,7 +183,8 @@ def train(
 
             job = bar.add_task(label + ": episodes", total=runs * trials)
             result = run_env(spec, config, runs=runs, trials=trials, seed=seed, max_steps=max_steps,
-                             progress=lambda n: bar.update(job, completed=n), keep_first=save is not None)
+                             progress=lambda n: bar.update(job, completed=n), keep_first=save is not None,
+                             success_on=success_on or "truncation")
         else:
             from somrl.runner import run_batch
             from somrl.runner.batch import kernels_cached
@@ -189,7 +198,8 @@ def train(
     if save is not None:
         from somrl.learner.agent import save_system
 
-        where = spec.to_dict() if env is not None else {"task": name}
+        where = ({k: v for k, v in spec.to_dict().items() if k != "bounds"} | {"success_on": success_on or "truncation"}
+                 if env is not None else {"task": name})
         save_system(save, config, input_bounds, result.first_system, **where, seed=seed, run=0)
     usr = result.ultimate_success_rate()
     critic = critic_line(config, measure)
@@ -236,19 +246,31 @@ def evaluate(
     seed: int = seed_option(0, help="Seed of the start draws."),
     as_json: bool = json_option(help="Print one JSON object."),
 ) -> None:
-    """Run a saved system on a task without learning and report its success rate."""
+    """Run a saved system on a task (or on the Gymnasium environment it was trained on) without
+    learning and report its success rate."""
     _fast_kernel_start()
-    from somrl.learner.agent import load_for_task
-    from somrl.runner import evaluate_system
+    from somrl.learner.agent import Agent, load_for_task
 
-    agent, t = load_for_task(file, task)
+    saved = Agent.load(file) if task is None else None
+    if saved is not None and "env" in saved.metadata:  # trained on a Gymnasium environment (train --env)
+        from somrl.runner.batch import check_run_arguments
+        from somrl.runner.envs import evaluate_env
+
+        check_run_arguments(trials=trials, seed=seed)
+        agent, name = saved, saved.metadata["env"]
+        result = evaluate_env(agent, trials, seed)
+    else:
+        from somrl.runner import evaluate_system
+
+        agent, t = load_for_task(file, task)
+        name = t.name
+        result = evaluate_system(t, agent.config, agent.system, trials, seed)
     config = agent.config
-    result = evaluate_system(t, config, agent.system, trials, seed)
     rate = 100.0 * float(result.success.mean())
     if as_json:
-        typer.echo(json.dumps({"task": t.name, "version": config.version, "units": config.units,
+        typer.echo(json.dumps({"task": name, "version": config.version, "units": config.units,
                                "trials": trials, "seed": seed, "success_rate": rate,
                                "mean_trial_length": float(result.lengths.mean())}))
     else:
-        typer.echo(f"{t.name}: {rate:.1f} % success over {trials} trials (version {config.version}, "
+        typer.echo(f"{name}: {rate:.1f} % success over {trials} trials (version {config.version}, "
                    f"{config.units} units/dim, no learning)")

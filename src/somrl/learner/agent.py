@@ -320,15 +320,21 @@ class Outcomes:
         return float(100.0 * self.success.mean()) if self.success.size else float("nan")
 
 
+SUCCESS_ON = ("truncation", "termination")
+"""Which end of an episode is a success without ``info["is_success"]`` (:func:`run_agent`)."""
+
+
 def run_agent(agent: Agent, env, trials: int, seed: int | None = None, max_steps: int | None = None,
-              action_map=None, progress=None) -> Outcomes:
+              action_map=None, progress=None, success_on: str = "truncation") -> Outcomes:
     """Run ``agent`` on ``env`` for ``trials`` trials (episodes) and return their outcomes.
 
     The environment is reset with ``seed`` once, before the first trial. A trial ends when the
-    env terminates or truncates (or after ``max_steps`` steps, counted as truncation):
-    ``terminated`` is a success only if ``info["is_success"]`` is true, otherwise a failure;
-    truncation is a success, as for plants whose goal is to survive (e.g. CartPole reaching
-    its time limit). With ``agent.learning`` the agent learns at the end of each trial, told its
+    env terminates or truncates (or after ``max_steps`` steps, counted as truncation). A terminated
+    episode's outcome is its last ``info["is_success"]`` where the environment gives one (somrl's
+    do). Otherwise ``success_on`` decides: ``"truncation"`` (default), a survival task's reading: an
+    episode that reaches its time limit succeeded, one that terminates failed (CartPole);
+    ``"termination"``, a goal task's: terminating is reaching the goal (MountainCar, Acrobot), and the
+    time limit a failure. With ``agent.learning`` the agent learns at the end of each trial, told its
     success and its *measure* (what the relative critic compares, ``LearnerConfig.critic``): the
     last step's ``info["measure"]`` where the environment gives one (somrl's environments: the task's
     measure), else the trial's return, the sum of its rewards.
@@ -339,6 +345,8 @@ def run_agent(agent: Agent, env, trials: int, seed: int | None = None, max_steps
     """
     if isinstance(trials, bool) or not isinstance(trials, (int, np.integer)) or trials < 1:
         raise ValueError(f"trials: must be an integer >= 1, got {trials!r}")
+    if success_on not in SUCCESS_ON:
+        raise ValueError(f"success_on: must be one of {', '.join(SUCCESS_ON)}, got {success_on!r}")
     actions = (0, 1) if action_map is None else tuple(int(a) for a in action_map)
     success = np.zeros(trials, dtype=bool)
     lengths = np.zeros(trials, dtype=np.int64)
@@ -356,7 +364,10 @@ def run_agent(agent: Agent, env, trials: int, seed: int | None = None, max_steps
                 truncated = True
             if terminated or truncated:
                 break
-        ok = bool(info.get("is_success", False)) if terminated else True
+        if terminated:
+            ok = bool(info["is_success"]) if "is_success" in info else success_on == "termination"
+        else:  # truncated: the time limit (or max_steps)
+            ok = success_on == "truncation"
         measure = float(info["measure"]) if "measure" in info else ret
         agent.end_trial(ok, measure)
         success[k] = ok

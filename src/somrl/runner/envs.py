@@ -13,8 +13,9 @@ What the environment must offer, each checked before anything runs (one-line err
   range the fixed partition splits and the SOMs start in;
 * ``Discrete(2)`` actions, or ``Discrete(n)`` and an ``action_map`` of the two actions to use.
 
-Episodes: a truncated episode (a time limit) is a success, a terminated one a failure unless its
-``info["is_success"]`` says otherwise (:func:`~somrl.learner.agent.run_agent`). The learner's default
+Episodes: by default a truncated episode (a time limit) is a success and a terminated one a failure
+unless its ``info["is_success"]`` says otherwise, a survival task's reading; ``success_on="termination"``
+reads a goal task (reaching the goal ends the episode; :func:`~somrl.learner.agent.run_agent`). The learner's default
 here is :data:`ENV_SET`: the relative critic on each episode's return, since an environment without
 a success state would give the thesis's critic failures only.
 
@@ -34,7 +35,7 @@ from somrl.learner.config import ENV_SET, LearnerConfig, checked_overrides, conf
 from somrl.runner.batch import BatchResult, check_run_arguments
 from somrl.seeds import run_seeds
 
-__all__ = ["ENV_SET", "EnvSpec", "env_spec", "parse_bounds", "parse_action_map", "run_env"]
+__all__ = ["ENV_SET", "EnvSpec", "env_spec", "parse_bounds", "parse_action_map", "run_env", "evaluate_env"]
 
 UNBOUNDED = float(np.finfo(np.float32).max)
 """Bounds at or beyond this are unbounded (Gymnasium writes an unbounded float32 Box with it)."""
@@ -162,12 +163,14 @@ def env_config(version: int = 6, units: int = 6, **fields) -> LearnerConfig:
 
 def run_env(env: str | EnvSpec, config: LearnerConfig | None = None, runs: int = 10, trials: int = 500,
             seed: int = 0, bounds=None, action_map=None, max_steps: int | None = None,
-            progress: Callable[[int], None] | None = None, keep_first: bool = False, *, version: int | None = None,
-            units: int | None = None, **env_kwargs) -> BatchResult:
+            progress: Callable[[int], None] | None = None, keep_first: bool = False, success_on: str = "truncation",
+            *, version: int | None = None, units: int | None = None, **env_kwargs) -> BatchResult:
     """``runs`` runs of ``trials`` episodes of the Gymnasium environment ``env`` (an id, or an
     :func:`env_spec`) with Hougen's system: ``config``, or :func:`env_config` of ``version`` and
     ``units`` (default 6 and 6). ``progress(n)`` is called with the episodes done over all runs.
-    ``keep_first`` keeps the first run's trained system (``BatchResult.first_system``).
+    ``keep_first`` keeps the first run's trained system (``BatchResult.first_system``). ``success_on``:
+    which end of an episode is a success, ``"truncation"`` (a survival task) or ``"termination"`` (a
+    goal task; :func:`~somrl.learner.agent.run_agent`).
 
     >>> r = run_env("CartPole-v1", runs=2, trials=3, bounds="_,-3:3,_,-3.5:3.5")
     >>> r.lengths.shape, r.config.critic, bool((r.returns == r.lengths).all())
@@ -181,7 +184,10 @@ def run_env(env: str | EnvSpec, config: LearnerConfig | None = None, runs: int =
     check_run_arguments(runs, trials, None, seed)
     if max_steps is not None:
         check_run_arguments(trials=max_steps)
-    from somrl.learner.agent import Agent, run_agent
+    from somrl.learner.agent import SUCCESS_ON, Agent, run_agent
+
+    if success_on not in SUCCESS_ON:
+        raise ValueError(f"success-on: must be one of {', '.join(SUCCESS_ON)}, got {success_on!r}")
 
     success = np.zeros((runs, trials), dtype=np.bool_)
     lengths = np.zeros((runs, trials), dtype=np.int64)
@@ -194,10 +200,30 @@ def run_env(env: str | EnvSpec, config: LearnerConfig | None = None, runs: int =
         try:
             done = i * trials
             out = run_agent(agent, e, trials, seed=env_seed, max_steps=max_steps, action_map=spec.action_map,
-                            progress=None if progress is None else (lambda k, done=done: progress(done + k)))
+                            progress=None if progress is None else (lambda k, done=done: progress(done + k)),
+                            success_on=success_on)
         finally:
             e.close()
         success[i], lengths[i], returns[i] = out.success, out.lengths, out.returns
         if keep_first and i == 0:
             first = agent.system
     return BatchResult(spec.env_id, config, int(seed), success, lengths, first, returns=returns)
+
+
+def evaluate_env(agent, trials: int, seed: int = 0) -> BatchResult:
+    """Run a system saved by ``somrl train --env`` (``agent``, :meth:`somrl.Agent.load`; its metadata
+    names the environment, its actions and how it was made) for ``trials`` episodes without learning,
+    the environment's first reset seeded with ``seed``."""
+    from somrl.learner.agent import run_agent
+
+    meta = agent.metadata
+    spec = EnvSpec(meta["env"], agent.bounds, tuple(meta.get("action_map", (0, 1))), dict(meta.get("env_kwargs", {})))
+    agent.learning = False
+    e = spec.make()
+    try:
+        out = run_agent(agent, e, trials, seed=seed, action_map=spec.action_map,
+                        success_on=meta.get("success_on", "truncation"))
+    finally:
+        e.close()
+    return BatchResult(spec.env_id, agent.config, int(seed), out.success[None, :], out.lengths[None, :],
+                       returns=out.returns[None, :])
