@@ -164,7 +164,7 @@ def _hougen(version: int) -> Callable:
                   "fire_on": trial.suggest_categorical("fire_on", ["every-step", "entry"]),
                   "coop_width": trial.suggest_int("coop_width", 1, 6),
                   "coop_trials": trial.suggest_int("coop_trials", 1, 1000, log=True)}
-        fields |= _critic(trial)
+        fields |= _critic(trial, base.integer)
         b = base.base_eligibility
         if base.integer:
             hi = word_range(base.word_size)[1]
@@ -185,8 +185,9 @@ def _hougen(version: int) -> Callable:
     return space
 
 
-def _critic(trial) -> dict:
-    """The critic of Hougen's versions (``LearnerConfig.critic``; see :func:`_hougen`)."""
+def _critic(trial, integer: bool) -> dict:
+    """The critic of Hougen's versions (``LearnerConfig.critic``; see :func:`_hougen`); an integer build's
+    graded scale is a whole number."""
     critic = trial.suggest_categorical("critic", ["task", "relative"])
     if critic == "task":
         return {"critic": "task"}
@@ -197,7 +198,8 @@ def _critic(trial) -> dict:
     else:
         fields["critic_half_life"] = round(trial.suggest_float("critic_half_life", 0.5, 50.0, log=True), 4)
     if fields["critic_signal"] == "graded":
-        fields["critic_scale"] = round(trial.suggest_float("critic_scale", 1.0, 1e4, log=True), 3)
+        scale = trial.suggest_float("critic_scale", 1.0, 1e4, log=True)
+        fields["critic_scale"] = float(round(scale)) if integer else round(scale, 3)
     return fields
 
 
