@@ -20,7 +20,9 @@ Which default is calibrated to what: every default is fitted on the one-trailer 
 (:data:`TWO_TRAILER_SET`), and the robot build its own fields (:data:`ROBOT_SET`). Four defaults
 carry the truck's scale: L (``half_life``) and ``log_length`` are in its steps (a trial lasts about
 330), and ``som_width_trials`` and ``coop_trials`` in its trials (runs of 500). On another plant
-start from :func:`plant_scale`, which rescales those four to the plant's trial and run lengths.
+start from :func:`plant_scale`, which rescales those four to the plant's trial and run lengths; the
+cart-poles bring their own set (``task.learner_set``: :data:`somrl.tasks.cart_pole.POLE_SET`, L = 2
+steps, with the critic each learns best with), which :func:`configure` applies.
 Rigs with two trailers get a second calibrated set on top (:data:`TWO_TRAILER_SET`, through
 :func:`configure`): the 16-bit integer build, which a study of Table 5.4 preferred.
 """
@@ -501,9 +503,10 @@ class LearnerConfig:
         return trials * per_step
 
     def describe(self) -> str:
+        critic = ", relative critic" if self.critic == "relative" else ""
         if self.boxes == "task":
-            return f"version {self.version}, the task's boxes"
-        return f"version {self.version}, {self.units} units/input"
+            return f"version {self.version}, the task's boxes{critic}"
+        return f"version {self.version}, {self.units} units/input{critic}"
 
     def box_table(self, task) -> tuple[np.ndarray, np.ndarray] | None:
         """The task's thresholds ``(thresholds, counts)`` (:attr:`somrl.tasks.CartPoleTask.box_table`,

@@ -440,6 +440,8 @@ class CartPoleTask:
             "success": {"trial_cap_steps": self.trial_cap},
             "run_cap_steps": self.run_cap,
             "trials_per_run": self.trials,
+            "measure": self.measure,
+            "default_learner": {"version": self.default_version, "units": self.default_units, **self.learner_set},
         }
 
 
