@@ -316,11 +316,13 @@ def comparison_result_figure(comparison, out_dir: str | Path, fmt: str = "png") 
     title = f"{c.task.name}: success rate over the last {ULTIMATE_TRIALS} trials, mean of the runs; seed {c.seed}"
     longest = max(r.trials for r in c.results.values())
     labels = {n: f"{n} ({c.results[n].runs} run{'s' if c.results[n].runs > 1 else ''})" for n in c.names}
-    # one colour per method, its tuned entry dashed beside its published one
+    # one colour per method, its tuned entry dashed and its entry with the other critic dotted beside its
+    # published one
     methods = list(dict.fromkeys(n.partition(":")[0] for n in c.names))
     palette = [f"C{i}" for i in range(10)] + ["#7f3c8d", "#11a579", "#3969ac", "#f2b701", "#e73f74"]
+    dashes = {"": "-", "tuned": "--", "task-critic": ":", "relative-critic": ":"}
     styles = {labels[n]: (palette[methods.index(n.partition(":")[0]) % len(palette)],
-                          "--" if n.partition(":")[2] == "tuned" else "-") for n in c.names}
+                          dashes.get(n.partition(":")[2], "-.")) for n in c.names}
     return comparison_figure({labels[n]: moving_success_rate(c.results[n].success) for n in c.names},
                              out / f"{c.name}.{fmt}", title, log_x=longest > 2000, styles=styles)
 
