@@ -78,12 +78,13 @@ def test_the_cli_trains_on_an_environment(tmp_path, capsys):
     assert main(["train", "--env", "CartPole-v1", f"--bounds={BOUNDS}", "-v", "2", "-u", "3", "--runs", "2",
                  "--trials", "10", "--seed", "4", "--json", "--save", str(out)]) == 0
     data = json.loads(capsys.readouterr().out)
-    lib = run_env("CartPole-v1", env_config(2, 3), runs=2, trials=10, seed=4, bounds=BOUNDS)
+    lib = run_env("CartPole-v1", env_config(2, 3), runs=2, trials=10, seed=4, bounds=BOUNDS, keep_first=True)
     assert data["task"] == data["env"] == "CartPole-v1" and data["action_map"] == [0, 1]
     assert data["lengths_by_run"] == lib.lengths.tolist() and data["returns_by_run"] == lib.returns.tolist()
     assert data["critic"].startswith("relative, a trial's return") and data["config"] == lib.config.to_dict()
     config, bounds, system, meta = load_system(out)
     assert config == lib.config and meta["env"] == "CartPole-v1" and bounds.tolist() == data["bounds"]
+    np.testing.assert_array_equal(system.out_w, lib.first_system.out_w)  # the first run's trained system
     assert main(["evaluate", str(out), "--trials", "4", "--json"]) == 0  # on the environment it was trained on
     ev = json.loads(capsys.readouterr().out)
     assert ev["task"] == "CartPole-v1" and ev["trials"] == 4 and ev["mean_trial_length"] >= 8
