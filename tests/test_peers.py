@@ -262,7 +262,7 @@ def test_compare_enters_each_method_as_published_and_tuned(tmp_path, capsys):
         method, _, setting = name.partition(":")
         want = shipped_config(method, task) if setting == "tuned" else method_entry(name, task)
         assert stored[name]["config"] == want.to_dict()
-    assert stored["v2"]["config"] != stored["v2:tuned"]["config"]
+    assert stored["boxes"]["config"] != stored["boxes:tuned"]["config"]
     assert stored["v2:relative-critic"]["config"] == method_entry("v2", task).replace(critic="relative").to_dict()
     assert stored["v2"]["config"].get("critic", "task") == "task"
     # as published: the 1983 paper's K 20 and DK 0.99 on BOXES's defaults, no sweep preset
