@@ -22,7 +22,7 @@ from somrl.learner.config import configure
 from somrl.peers import method_config
 from somrl.runner import run_batch, run_many, run_seeds
 from somrl.tasks import TASKS, CartPoleTask, Task, get_task
-from somrl.tasks.cart_pole import CART_POLE_SET
+from somrl.tasks.cart_pole import POLE_SET
 from somrl.tasks.episode import advance, begin, episode_arrays
 from somrl.tasks.kernels import CUT, FAILURE, RUNNING, SUCCESS, cart_pole_outcome, cart_pole_step
 
@@ -134,7 +134,7 @@ def _env_run(task, config, seed, run, trials):
 ])
 def test_the_env_and_the_runner_run_one_episode(task, version, trials):
     batch = run_batch(task, version=version, units=6, runs=2, trials=trials, seed=0, threads=1, keep_first=True)
-    assert batch.config == configure(task, version, 6) == LearnerConfig(version=version, units=6, **CART_POLE_SET)
+    assert batch.config == configure(task, version, 6) == LearnerConfig(version=version, units=6, **POLE_SET)
     for run in range(2):
         out, agent = _env_run(task, batch.config, 0, run, trials)
         np.testing.assert_array_equal(out.success, batch.success[run])
@@ -298,7 +298,7 @@ def test_the_task_round_trips_as_plain_data():
     assert Task.from_dict(TASKS["small-angles"].to_dict() | {"plant": "truck"}) == TASKS["small-angles"]
     s = CART.summary()
     assert s["name"] == "cart-pole" and s["failure"] == {"x_limit_m": 2.4, "theta_limit_deg": 12.0}
-    assert configure("cart-pole", 6, 6) == LearnerConfig(version=6, units=6, **CART_POLE_SET)
+    assert configure("cart-pole", 6, 6) == LearnerConfig(version=6, units=6, **POLE_SET)
 
 
 @pytest.mark.parametrize("changes,field", [

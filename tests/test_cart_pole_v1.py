@@ -83,9 +83,9 @@ def test_the_task_reads_cartpole_v1():
     assert Task.from_dict(get_task("cart-pole").to_dict()) == get_task("cart-pole")  # the 1983 task as it was
     assert get_task("cart-pole").friction_cart == 0.0005 and get_task("cart-pole").headline == "first-success"
     assert V1.summary()["solved"] == {"mean_length_steps": REWARD_THRESHOLD, "over_episodes": SOLVE_EPISODES}
-    # the pole's set (POLE_SET) with the thesis's critic, which solves it more often than the relative one here
-    assert configure(V1) == configure(V1, 2, 3) and configure(V1).critic == "task" and configure(V1).half_life == 2
-    assert configure("cart-pole").critic == "relative" and configure("cart-pole").critic_trials == 1
+    # both cart-poles: the pole's set (POLE_SET) with the thesis's critic, version 2 at 3 units
+    assert configure(V1) == configure(V1, 2, 3) == configure("cart-pole") and configure(V1).critic == "task"
+    assert configure(V1).half_life == 2 and configure(V1) != configure(None, 2, 3)
     with pytest.raises(ValueError, match="Gymnasium's CartPole-v1 has no friction"):
         V1.replace(friction_cart=0.1)
 

@@ -168,8 +168,9 @@ def _env_runs(task, config, seed, runs, trials):
 
 
 @pytest.mark.parametrize("task,version,fields", [
-    ("cart-pole", 2, {}),  # the cart-pole's own default: the relative critic
-    (cart_pole(trial_cap=300, theta_range=(-3.0, 3.0)), 6, {"critic_baseline": "exponential", "critic_half_life": 3.0,
+    ("cart-pole", 2, {"critic": "relative", "critic_trials": 1}),  # against the trial before
+    (cart_pole(trial_cap=300, theta_range=(-3.0, 3.0)), 6, {"critic": "relative", "critic_baseline": "exponential",
+                                                            "critic_half_life": 3.0,
                                                             "critic_signal": "graded", "critic_scale": 20.0}),
     ("small-angles", 5, {"critic": "relative", "critic_trials": 2}),
     ("two-trailers", 6, {"critic": "relative", "critic_baseline": "exponential"}),  # the 16-bit build
@@ -211,7 +212,7 @@ def test_the_agent_needs_a_measure_with_the_relative_critic():
 
 def test_the_relative_critic_round_trips_through_save_and_load(tmp_path):
     task = "cart-pole"
-    config = configure(task, 2, 4, critic_trials=3)
+    config = configure(task, 2, 4, critic="relative", critic_trials=3)
     agent = Agent(config=config, task=task, seed=4)
     env = make_env(task)
     run_agent(agent, env, 7, seed=2)
@@ -263,12 +264,12 @@ def test_a_users_environment_gets_the_relative_critic_on_the_return():
 
 def test_the_cli_says_which_critic(capsys):
     assert main(["train", "--task", "cart-pole", "-v", "2", "-u", "3", "--runs", "1", "--trials", "3",
-                 "--no-progress"]) == 0
+                 "--no-progress", "--set", "critic=relative"]) == 0
     assert "critic: relative, a trial's length (steps) against the mean of the last" in capsys.readouterr().out
     assert main(["train", "--task", "small-angles", "-v", "2", "-u", "3", "--runs", "1", "--trials", "3",
                  "--no-progress", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["critic"].startswith("the task's")
-    assert main(["train", "--task", "cart-pole", "-v", "2", "-u", "3", "--runs", "1", "--trials", "3", "--json",
-                 "--set", "critic=task"]) == 0
-    data = json.loads(capsys.readouterr().out)
+    assert main(["train", "--task", "cart-pole", "--runs", "1", "--trials", "3", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)  # a cart-pole's default: the thesis's critic
     assert "critic" not in data["config"] and data["critic"].startswith("the task's")
+    assert data["config"]["half_life"] == 2 and data["config"]["version"] == 2

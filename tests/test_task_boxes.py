@@ -55,7 +55,8 @@ def test_the_fixed_versions_read_the_tasks_boxes_as_the_paper_does(version):
     config = configure(CART, version, 6, boxes="task")
     agent = Agent(config=config, task=CART, seed=0)
     assert agent.system.out_w.shape == (162,)
-    assert config.describe() == f"version {version}, the task's boxes, relative critic"  # the cart-pole's critic
+    assert config.describe() == f"version {version}, the task's boxes"
+    assert config.replace(critic="relative").describe() == f"version {version}, the task's boxes, relative critic"
     pts = _points()
     np.testing.assert_array_equal(agent.units_of(pts), [_paper_box(x) for x in pts])
     assert set(agent.units_of(pts)) <= set(range(162)) and len(set(agent.units_of(pts))) > 60

@@ -22,7 +22,7 @@ carry the truck's scale: L (``half_life``) and ``log_length`` are in its steps (
 330), and ``som_width_trials`` and ``coop_trials`` in its trials (runs of 500). On another plant
 start from :func:`plant_scale`, which rescales those four to the plant's trial and run lengths; the
 cart-poles bring their own set (``task.learner_set``: :data:`somrl.tasks.cart_pole.POLE_SET`, L = 2
-steps, with the critic each learns best with), which :func:`configure` applies.
+steps, with the thesis's critic), which :func:`configure` applies.
 Rigs with two trailers get a second calibrated set on top (:data:`TWO_TRAILER_SET`, through
 :func:`configure`): the 16-bit integer build, which a study of Table 5.4 preferred.
 """
@@ -633,7 +633,7 @@ def configure(task=None, version: int | None = None, units: int | None = None, *
 
     The fields are layered, later ones winning: the :class:`LearnerConfig` defaults (calibrated on
     the one-trailer tasks), then the task's own set (``task.learner_set``: none on the thesis's
-    tasks; the relative critic on a cart-pole, :data:`somrl.tasks.cart_pole.CART_POLE_SET`), then for
+    tasks; the pole's response rule on a cart-pole, :data:`somrl.tasks.cart_pole.POLE_SET`), then for
     rigs with two trailers :data:`TWO_TRAILER_SET`, then the build's fields (:data:`BUILDS`), then
     ``fields``.
     """

@@ -59,7 +59,7 @@ from somrl.codes import MEASURE_CODES
 from somrl.fields import check_fields
 from somrl.tasks.noise import NO_NOISE, Noise
 
-__all__ = ["CartPoleTask", "cart_pole", "PAPER", "PAPER_BOX_THRESHOLDS", "POLE_SET", "CART_POLE_SET"]
+__all__ = ["CartPoleTask", "cart_pole", "PAPER", "PAPER_BOX_THRESHOLDS", "POLE_SET"]
 
 PAPER = ('A. G. Barto, R. S. Sutton and C. W. Anderson, "Neuronlike adaptive elements that can solve difficult '
          'learning control problems", IEEE Trans. SMC-13(5):834-846, 1983')
@@ -69,31 +69,29 @@ PAPER_BOX_THRESHOLDS: tuple[tuple[float, ...], ...] = ((-0.8, 0.8), (-0.5, 0.5),
 """The paper's boxes: x ±0.8 m, x' ±0.5 m/s, theta 0, ±1, ±6 deg, theta' ±50 deg/s,
 3 x 3 x 6 x 3 = 162 boxes (m, m/s, degrees, deg/s, as the task's fields)."""
 
-POLE_SET: dict = {"half_life": 2, "saturation": 130_000, "output_init": 10, "coop_trials": 8}
-"""The response rule's open parameters scaled to a pole (**ours**; the thesis's calibration is the truck's,
-:class:`somrl.learner.LearnerConfig`), on top of the defaults (base eligibility 1000):
+POLE_SET: dict = {"half_life": 2, "saturation": 130_000, "output_init": 2, "coop_trials": 1}
+"""A cart-pole's learner fields (**ours**; the thesis's calibration is the truck's,
+:class:`somrl.learner.LearnerConfig`), on top of the defaults (base eligibility 1000, the thesis's
+critic):
 
 * L = 2 steps: a pole falls within a few dozen steps of 0.02 s, and eq 4.3 should blame the last few
   regions before the fall; the truck's L of 212 steps spreads one failure's blame over the whole trial,
-  so that the unit of the start state, which fires in every trial, flips sign in most of them;
-* initial output weights within ±10 (±0.01 of the base eligibility): a region's first blame sets its
-  sign; the saturation, 130 x the base, is never reached at this L;
-* cooperation (eq 4.10) for the first 8 trials, with the thesis's width 2: it spreads the first
+  so that the unit of the start state, which fires in every trial, flips sign in most of them. With
+  L = 2 a failure punishes only what the system did in the last steps before the fall, and the
+  thesis's critic (f = -1 on every failure) learns from failure alone;
+* initial output weights within ±2 (±0.002 of the base eligibility): a region's first blame sets its
+  sign; the saturation, 130 x the base, is never reached at this L (46 x to 140 x balance the same runs);
+* cooperation (eq 4.10) in the first trial only, with the thesis's width 2: it spreads the first
   signs over the lattice, then leaves the learned signs alone.
 
-Chosen by a search (Optuna's TPE, a few hundred settings of 20-30 runs) of the response rule's
-parameters, the critic and the size on both cart-poles, and checked on the tuning seed (1), 100 runs
-of the 1983 task and 20 of CartPole-v1 (``python benchmarks/pole_set.py``): with the
-best critic of each, version 2 at 3 units per input balances the 1983 pole within 100 trials in 50
-of 100 runs and solves CartPole-v1 in 20 of 20. At 3 units per input the grid's boundaries are the
-1983 paper's thresholds of x, x' and theta' (±0.8 m, ±0.5 m/s, ±50 deg/s; theta at ±4 deg)."""
-
-CART_POLE_SET: dict = POLE_SET | {"critic": "relative", "critic_trials": 1}
-"""The 1983 cart-pole's learner fields (**ours**): :data:`POLE_SET` and the relative critic
-(``LearnerConfig.critic``), each trial against the one before it: every trial of a run but those that
-balance fails, and the relative critic tells a longer failure from a shorter one. Measured with the
-same set on the tuning seed (1), 100 runs of 100 trials of version 2 at 3 units: 50 runs balance with
-it, 41 with the thesis's critic (``--set critic=task``)."""
+Chosen by a search (Optuna's TPE, a few hundred settings of 20-40 runs on the tuning seed, 1) of the
+response rule's parameters, the critic (``LearnerConfig.critic``), the partition and the size on both
+cart-poles. Checked on seeds 1 and 2 (``python benchmarks/pole_set.py --seed 2``): version 2 at
+3 units per input balances the 1983 pole within 100 trials in 74 and 73 of 100 runs with the thesis's
+critic, 22 and 21 with the relative one; it solves CartPole-v1 in every one of 20 runs on each seed.
+The thesis's critic is therefore the cart-poles' default too; the relative critic is ``--set
+critic=relative``. At 3 units per input the grid's boundaries are the 1983 paper's thresholds of x, x'
+and theta' (±0.8 m, ±0.5 m/s, ±50 deg/s; theta at ±4 deg)."""
 
 _START = ("x_range", "x_dot_range", "theta_range", "theta_dot_range")
 _START_UNITS = {"x_range": "m", "x_dot_range": "m/s", "theta_range": "degrees", "theta_dot_range": "deg/s"}
@@ -184,9 +182,9 @@ class CartPoleTask:
     measure: ClassVar[str] = "length"
     """The task's measure of a trial, what the relative critic compares (``LearnerConfig.critic``):
     its length in steps, longer being better (a survival task)."""
-    learner_set: ClassVar[dict] = CART_POLE_SET
+    learner_set: ClassVar[dict] = POLE_SET
     """The learner fields a cart-pole task sets on top of the defaults (:func:`somrl.configure`):
-    :data:`CART_POLE_SET`."""
+    :data:`POLE_SET`."""
     default_version: ClassVar[int] = 2
     """The version a request that names none gets: version 2, fixed boxes with cooperation, the one
     that learns the pole (:data:`POLE_SET`)."""

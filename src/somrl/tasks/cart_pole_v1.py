@@ -30,10 +30,9 @@ import math
 from dataclasses import dataclass, field
 from typing import ClassVar
 
-from somrl.tasks.cart_pole import POLE_SET, CartPoleTask
+from somrl.tasks.cart_pole import CartPoleTask
 
-__all__ = ["CartPoleV1Task", "cart_pole_v1", "GYMNASIUM_SOURCE", "REWARD_THRESHOLD", "SOLVE_EPISODES",
-           "CART_POLE_V1_SET"]
+__all__ = ["CartPoleV1Task", "cart_pole_v1", "GYMNASIUM_SOURCE", "REWARD_THRESHOLD", "SOLVE_EPISODES"]
 
 GYMNASIUM_SOURCE = ("Gymnasium's CartPole-v1 (Farama Foundation, gymnasium.envs.classic_control.cartpole), "
                     "after Barto, Sutton & Anderson (1983)")
@@ -45,13 +44,6 @@ SOLVE_EPISODES = 100
 
 _START = math.degrees(0.05)  # ±0.05 rad, in the fields' degrees
 
-CART_POLE_V1_SET: dict = POLE_SET | {"critic": "task"}
-"""CartPole-v1's learner fields (**ours**): :data:`somrl.tasks.cart_pole.POLE_SET` with the thesis's critic.
-Here, unlike on the 1983 task, the relative critic loses: from random starts a trial's length says as
-much about its start as about the policy, and the comparison with the recent trials misleads. Measured
-on the tuning seed (1), 20 runs of 500 episodes of version 2 at 3 units: 20 solve CartPole-v1 with the
-thesis's critic (median 127 episodes, 49,738 steps), 8 with the relative one (``--set critic=relative``)."""
-
 
 @dataclass(frozen=True)
 class CartPoleV1Task(CartPoleTask):
@@ -59,7 +51,6 @@ class CartPoleV1Task(CartPoleTask):
     changed, stepped in Gymnasium's form, and solved at a mean length of 475 over 100 episodes."""
 
     plant: ClassVar[str] = "cartpole-v1"
-    learner_set: ClassVar[dict] = CART_POLE_V1_SET
     headline: ClassVar[str] = "solved"
     """Episodes until the mean length over the last :data:`SOLVE_EPISODES` reaches
     :data:`REWARD_THRESHOLD` (:data:`somrl.report.comparison.HEADLINES`)."""
