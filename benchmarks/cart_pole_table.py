@@ -9,9 +9,10 @@ first trial that balances the pole for 100,000 steps, and the share of runs that
 trials. Entries:
 
 * Hougen's versions 1-6 with the cart-pole's defaults (``somrl.configure("cart-pole", v)``: 3 units per
-  input, the pole set and the relative critic, somrl.tasks.cart_pole.CART_POLE_SET), the same with the
-  thesis's critic (``:task-critic``), versions 1-2 on the paper's 162 boxes (``boxes="task"``), and
-  version 2 with the truck's calibration (LearnerConfig's defaults: L = 212) with either critic;
+  input, the pole set and the thesis's critic, somrl.tasks.cart_pole.POLE_SET), the same with the
+  relative critic against the trial before (``:relative-critic``, ``critic_trials=1``), versions 1-2 on
+  the paper's 162 boxes (``boxes="task"``), and version 2 with the truck's calibration
+  (LearnerConfig's defaults: L = 212) with either critic;
 * BOXES and ASE/ACE as published on the cart-pole (the paper's 162 boxes and parameters), and with
   the same parameters on a 6-unit grid;
 * SARSA(lambda) with its defaults;
@@ -41,11 +42,12 @@ from somrl.tasks import get_task
 
 def entries(task) -> dict:
     out = {f"v{v}": configure(task, v) for v in range(1, 7)}
-    out |= {f"v{v}:task-critic": configure(task, v, critic="task") for v in range(1, 7)}
+    out |= {f"v{v}:relative-critic": configure(task, v, critic="relative", critic_trials=1) for v in range(1, 7)}
     out |= {f"v{v} (162 boxes)": configure(task, v, boxes="task") for v in (1, 2)}
     truck = {f: getattr(LearnerConfig(), f) for f in ("half_life", "saturation", "output_init", "coop_trials")}
     out["v2 (the truck's calibration)"] = configure(task, 2, 6, **truck)
-    out["v2 (the truck's calibration):task-critic"] = configure(task, 2, 6, **truck, critic="task")
+    out["v2 (the truck's calibration):relative-critic"] = configure(task, 2, 6, **truck, critic="relative",
+                                                                    critic_trials=1)
     for m in ("boxes", "ase-ace"):
         out[f"{m} (162 boxes)"] = published_config(m, task)
         out[f"{m} (6-unit grid)"] = published_config(m, task).replace(boxes="grid", units=6)

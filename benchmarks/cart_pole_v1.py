@@ -1,7 +1,7 @@
 """Gymnasium's CartPole-v1: Hougen's versions, the compiled peers and SB3's PPO and DQN, to Gymnasium's "solved".
 
     python benchmarks/cart_pole_v1.py                    # every method, 10 runs (seeds), 500 episodes
-    python benchmarks/cart_pole_v1.py --methods v2,v2:task-critic,boxes:tuned --runs 20
+    python benchmarks/cart_pole_v1.py --methods v2,v2:relative-critic,boxes:tuned --runs 20
     python benchmarks/cart_pole_v1.py --methods ppo,dqn  # stable-baselines3 (the [baselines] extra)
 
 Solved is Gymnasium's criterion for CartPole-v1 (somrl.report.comparison.episodes_to_solve): the first
@@ -47,7 +47,7 @@ ZOO = {
 """rl-baselines3-zoo's hyperparameters for CartPole-v1 (hyperparams/ppo.yml, dqn.yml); ("lin", x) is the
 zoo's ``lin_x``, a rate falling linearly from x to 0 over the run."""
 
-DEFAULT_METHODS = ("v1", "v2", "v3", "v4", "v5", "v6", "v2:task-critic", "v6:task-critic", "v2:tuned", "v6:tuned",
+DEFAULT_METHODS = ("v1", "v2", "v3", "v4", "v5", "v6", "v2:relative-critic", "v6:relative-critic", "v2:tuned", "v6:tuned",
                    "boxes", "boxes:tuned", "ase-ace", "ase-ace:tuned", "sarsa", "sarsa:tuned", "ppo", "dqn")
 
 

@@ -195,7 +195,7 @@ def compare(
                                  help="published (the thesis's calibration, the peers' published values), tuned "
                                       "(the shared tuning budget's best, shipped with somrl), both, critic (Hougen's "
                                       "versions with the other critic than the task's own: the relative critic on "
-                                      "the truck, the thesis's on a cart-pole) or all three."),
+                                      "every shipped task) or all three."),
     budget: list[str] = typer.Option(None, "--budget", metavar="N|METHOD=N",
                                      help="Trials per run: N for every method, or METHOD=N (repeatable) "
                                           "[default: the task's trials]."),

@@ -134,7 +134,7 @@ class Agent:
         """An agent for ``env``: bounds from its observation space; checks two discrete actions.
 
         Without a ``config``, the learner is :class:`LearnerConfig`'s defaults with, on top, the
-        fields of the environment's somrl task (``task.learner_set``: the relative critic on a
+        fields of the environment's somrl task (``task.learner_set``: the pole's set on a
         cart-pole) or, on any other environment, :data:`somrl.learner.config.ENV_SET` (the relative
         critic on the episodes' returns), then ``kwargs``."""
         n = getattr(env.action_space, "n", None)

@@ -647,7 +647,7 @@ def configure(task=None, version: int | None = None, units: int | None = None, *
             task = get_task(task)
         version = task.default_version if version is None else version
         units = task.default_units if units is None else units
-        layers |= task.learner_set  # e.g. a survival task's relative critic
+        layers |= task.learner_set  # e.g. a cart-pole's response rule (POLE_SET)
         if task.plant == "truck" and task.rig.n_trailers == 2:
             layers |= TWO_TRAILER_SET
     layers |= BUILDS[build]

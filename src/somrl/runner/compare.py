@@ -18,9 +18,9 @@ A method enters with one or both of two settings (:data:`SETTINGS`):
   shipped tuning on the task enters as published only (:attr:`Comparison.untuned` lists them).
 
 Hougen's versions enter a third time, with the *other critic* (``LearnerConfig.critic``): as published
-with the relative critic where the task's own is the thesis's (the truck: ``v2:relative-critic``), and
-with the thesis's rule where the task's own is the relative critic (the cart-poles: ``v2:task-critic``),
-so that a table always shows both.
+with the relative critic where the task's own is the thesis's (every shipped task: ``v2:relative-critic``),
+and with the thesis's rule where a task's own is the relative critic (``v2:task-critic``), so that a
+table always shows both.
 
 Each method's batch is a cell of a result store when one is given, so a comparison resumes.
 """
@@ -74,8 +74,9 @@ than the task's own)."""
 
 
 def other_critic(task: Task) -> str:
-    """The critic setting that is not ``task``'s own: ``"relative-critic"`` on the thesis's tasks,
-    ``"task-critic"`` where the task's default is the relative critic (``task.learner_set``)."""
+    """The critic setting that is not ``task``'s own: ``"relative-critic"`` where the task's default is
+    the thesis's critic (every shipped task), ``"task-critic"`` where it is the relative critic
+    (``task.learner_set``)."""
     return "task-critic" if task.learner_set.get("critic", "task") == "relative" else "relative-critic"
 
 
