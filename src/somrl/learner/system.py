@@ -30,10 +30,10 @@ from somrl.partition.kernels import (
 )
 from somrl.response.critic import feedback
 from somrl.response.kernels import cooperate, fired_trace, learn_responses
-from somrl.views import borrowed
+from somrl.views import borrowed_record
 
 __all__ = ["SystemArrays", "allocate", "word_dtype", "system_bounds", "init_system", "act", "act_arrays",
-           "end_trial", "borrowed_system", "reindex", "TRIALS_DONE", "N_MEASURED"]
+           "end_trial", "reindex", "TRIALS_DONE", "N_MEASURED"]
 
 # counters[...]
 N_FIRED, STEP, N_LOG, PREV_UNIT, TRIALS_DONE, N_MEASURED = 0, 1, 2, 3, 4, 5
@@ -126,16 +126,6 @@ def system_bounds(p: KernelParams, lo: np.ndarray, hi: np.ndarray) -> tuple[np.n
     return qlo, qhi
 
 
-@njit(cache=True, inline="always")
-def borrowed_system(s: SystemArrays) -> SystemArrays:
-    """``s`` as views that are not reference-counted (:mod:`somrl.views`), for compiled loops
-    that hold ``s`` as an argument."""
-    return SystemArrays(borrowed(s.out_w), borrowed(s.elig), borrowed(s.last_t), borrowed(s.in_w),
-                        borrowed(s.log), borrowed(s.fired), borrowed(s.counters), borrowed(s.ibuf),
-                        borrowed(s.units_buf), borrowed(s.tmp), borrowed(s.xq), borrowed(s.order),
-                        borrowed(s.keys), borrowed(s.rank), borrowed(s.cert), borrowed(s.baseline))
-
-
 @njit(cache=True)
 def reindex(p: KernelParams, s: SystemArrays) -> None:
     """Rebuild a direct map's search index from its input weights (after ``in_w`` was set by
@@ -222,7 +212,7 @@ def end_trial(p: KernelParams, s: SystemArrays, success: bool, measure: float) -
     :func:`somrl.response.critic.feedback`), partition learning (eq 4.6, direct/indexed; f' = 1
     when f < 0), response learning (eq 4.3), then cooperation (eq 4.10, cooperative versions,
     T <= coop_trials). ``measure`` is ignored with the task's critic."""
-    s = borrowed_system(s)
+    p, s = borrowed_record(p), borrowed_record(s)
     c = s.counters
     T = c[TRIALS_DONE] + 1
     t_final = c[STEP]

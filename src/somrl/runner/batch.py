@@ -25,7 +25,6 @@ from somrl.learner.system import (
     SystemArrays,
     act_arrays,
     allocate,
-    borrowed_system,
     end_trial,
     init_system,
     reindex,
@@ -44,7 +43,7 @@ from somrl.tasks.episode import (
 from somrl.tasks.kernels import RUNNING, SUCCESS
 from somrl.tasks.tasks import Task, get_task
 from somrl.thesis import ULTIMATE_TRIALS, ultimate_rates
-from somrl.views import borrowed
+from somrl.views import borrowed, borrowed_record
 
 __all__ = ["BatchResult", "run_batch", "run_snapshots", "evaluate_system", "STEP_CAP"]
 
@@ -82,11 +81,12 @@ def run_task(
 def _run_trials(p: KernelParams, s: SystemArrays, rng_start, rng_sense, plant: Plant, state: np.ndarray,
                 true_inputs: np.ndarray, inputs: np.ndarray, values: np.ndarray, mem: np.ndarray, trials: int,
                 learn: bool, success_out: np.ndarray, length_out: np.ndarray) -> None:
-    """The trial loop of :func:`run_task`, on borrowed views of its arrays (:mod:`somrl.views`:
+    """The trial loop of :func:`run_task`, on borrowed views of its arrays and records (:mod:`somrl.views`:
     without them, reference counting costs more than the step itself)."""
-    s = borrowed_system(s)
+    p, s, plant = borrowed_record(p), borrowed_record(s), borrowed_record(plant)
+    rng_start, rng_sense = borrowed(rng_start), borrowed(rng_sense)
     tp = plant.params
-    lengths, start_lo, start_hi = borrowed(plant.lengths), borrowed(plant.start_lo), borrowed(plant.start_hi)
+    lengths, start_lo, start_hi = plant.lengths, plant.start_lo, plant.start_hi
     state, true_inputs, inputs, values = borrowed(state), borrowed(true_inputs), borrowed(inputs), borrowed(values)
     mem = borrowed(mem)
     success_out, length_out = borrowed(success_out), borrowed(length_out)

@@ -25,7 +25,6 @@ from somrl.learner.system import (
     SystemArrays,
     act_arrays,
     allocate,
-    borrowed_system,
     init_system,
     system_bounds,
 )
@@ -33,7 +32,7 @@ from somrl.partition.kernels import classify
 from somrl.tasks.episode import Plant, advance, begin, episode_arrays
 from somrl.tasks.kernels import RUNNING, SUCCESS
 from somrl.tasks.tasks import Task
-from somrl.views import borrowed
+from somrl.views import borrowed, borrowed_record
 
 __all__ = ["PolicySystem", "score_policies", "policy_outcomes", "improve_policy", "draw_starts"]
 
@@ -76,7 +75,7 @@ def _set_signs(s: SystemArrays, policy: np.ndarray) -> None:
 @njit(cache=True, nogil=True)
 def _score_policies(p: KernelParams, s: SystemArrays, plant: Plant, policies: np.ndarray, starts: np.ndarray,
                     rng_sense, out: np.ndarray) -> None:
-    s = borrowed_system(s)
+    p, s, plant = borrowed_record(p), borrowed_record(s), borrowed_record(plant)
     policies, starts, out = borrowed(policies), borrowed(starts), borrowed(out)
     state, true_inputs, inputs, values, mem = episode_arrays(plant.lengths, p.d, plant.params.plant)
     no_visits = np.zeros(0, dtype=np.bool_)
@@ -91,7 +90,7 @@ def _score_policies(p: KernelParams, s: SystemArrays, plant: Plant, policies: np
 @njit(cache=True, nogil=True)
 def _policy_outcomes(p: KernelParams, s: SystemArrays, plant: Plant, policy: np.ndarray, starts: np.ndarray,
                      rng_sense, success: np.ndarray, visited: np.ndarray) -> None:
-    s = borrowed_system(s)
+    p, s, plant = borrowed_record(p), borrowed_record(s), borrowed_record(plant)
     state, true_inputs, inputs, values, mem = episode_arrays(plant.lengths, p.d, plant.params.plant)
     _set_signs(s, policy)
     for i in range(starts.shape[0]):

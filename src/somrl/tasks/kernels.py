@@ -65,8 +65,11 @@ def observe(state: np.ndarray, out: np.ndarray, goal_offset: float = 0.0) -> Non
     for k in range(1, n + 1):
         out[k - 1] = wrap_angle(state[1 + k] - state[2 + k])
     theta_n = state[2 + n]
-    px = state[0] + goal_offset * math.cos(theta_n)
-    py = state[1] + goal_offset * math.sin(theta_n)
+    px = state[0]
+    py = state[1]
+    if goal_offset != 0.0:  # a product with 0 is not free under IEEE rules: skip it on every step
+        px += goal_offset * math.cos(theta_n)
+        py += goal_offset * math.sin(theta_n)
     out[n] = wrap_angle(math.atan2(-py, -px) - (theta_n + math.pi))
 
 

@@ -1,0 +1,181 @@
+"""The speed guard: a git revision against the working tree, on the same work, alternating in one run.
+
+    python benchmarks/ab.py                  # the last commit on main against the working tree
+    python benchmarks/ab.py fc34ca6          # any revision (a commit, a tag, a branch)
+    python benchmarks/ab.py v0.1 --rounds 5 --configs one-trailer-v6-6,two-trailers-v4-8
+
+Run it before every change to a compiled path lands (README, "Contributing"). The revision's source
+tree (``git archive``) is unpacked into a cache directory of its own, ``.ab-cache/<commit>/`` at the
+top of the repository (so that its numba cache survives from one guard to the next), and imported
+from there with this environment's dependencies: both sides run the same numpy and numba, and the
+ratio is the code's. Each side is a fresh process per round (``benchmarks/ab_worker.py``) that
+compiles and warms up each configuration, then times its batch ``--repeats`` times on one thread;
+the rounds alternate (REV, tree, REV, tree, ...).
+
+The configurations (``CONFIGS``) are the per-step paths a user meets most: one trailer with versions
+1, 2 and 6 (v6 at 6 units on small-angles and at 8 on large-angles), two trailers with versions 4
+and 6 at 8 units, and the cart-pole with version 2 and the pole's set. Each is 10 runs of its task's
+trials, seed 0, with every field of the working tree's configuration and task given to both sides (a
+field the revision does not have is left out), so that a revision with other defaults builds the same
+learner on the same task.
+
+The work must be identical on both sides: every configuration's digest (each trial's length and
+outcome) is compared, and a difference is an error (exit 1). A configuration the revision cannot
+run (a task it does not have) is left out with a note; a revision that does not exist or can run
+none of them is one line and exit 2.
+
+The table: each side's median seconds per batch over all rounds and repeats, and the ratio
+REV / tree (above 1: the tree is faster) with its range over the rounds' ratios.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import subprocess
+import sys
+import tarfile
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+WORKER = Path(__file__).resolve().with_name("ab_worker.py")
+
+POLE = {"half_life": 2, "saturation": 130_000, "output_init": 2, "coop_trials": 1}
+CONFIGS = {
+    "one-trailer-v1-6": {"task": "small-angles", "version": 1, "units": 6},
+    "one-trailer-v2-6": {"task": "small-angles", "version": 2, "units": 6},
+    "one-trailer-v6-6": {"task": "small-angles", "version": 6, "units": 6},
+    "one-trailer-v6-8": {"task": "large-angles", "version": 6, "units": 8},
+    "two-trailers-v4-8": {"task": "two-trailers", "version": 4, "units": 8},
+    "two-trailers-v6-8": {"task": "two-trailers", "version": 6, "units": 8},
+    "cart-pole-v2-3": {"task": "cart-pole", "version": 2, "units": 3, "trials": 40, "fields": POLE | {"critic": "task"}},
+}
+"""The guard's configurations: name -> task, version, units and fields (on top of ``configure``'s)."""
+
+
+class GuardError(Exception):
+    """A one-line reason the guard cannot run (exit 2)."""
+
+
+def git(*args: str) -> str:
+    out = subprocess.run(["git", "-C", str(ROOT), *args], capture_output=True, text=True)
+    if out.returncode != 0:
+        raise GuardError(out.stderr.strip().splitlines()[-1] if out.stderr.strip() else f"git {' '.join(args)} failed")
+    return out.stdout.strip()
+
+
+def default_revision() -> str:
+    """The last commit on main (``main``, else ``origin/main``), else HEAD."""
+    for ref in ("main", "origin/main"):
+        try:
+            return git("rev-parse", "--verify", "--quiet", f"{ref}^{{commit}}")
+        except GuardError:
+            continue
+    return git("rev-parse", "HEAD")
+
+
+def unpack(rev: str) -> Path:
+    """The revision's ``src`` tree in the guard's cache (unpacked once per commit)."""
+    try:
+        sha = git("rev-parse", "--verify", "--quiet", f"{rev}^{{commit}}")
+    except GuardError:
+        raise GuardError(f"revision: {rev!r} is not a commit of this repository") from None
+    dest = ROOT / ".ab-cache" / sha
+    if (dest / "src" / "somrl" / "__init__.py").exists():
+        return dest / "src"
+    dest.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(dir=dest.parent) as tmp:
+        tar = Path(tmp) / "src.tar"
+        out = subprocess.run(["git", "-C", str(ROOT), "archive", "--format=tar", "-o", str(tar), sha, "src"],
+                             capture_output=True, text=True)
+        if out.returncode != 0:
+            raise GuardError(f"revision: {rev} has no src tree to time ({out.stderr.strip()})")
+        with tarfile.open(tar) as t:
+            t.extractall(Path(tmp) / "tree", filter="data")
+        (Path(tmp) / "tree" / "src").rename(dest / "src")
+    return dest / "src"
+
+
+def run_side(src: Path, configs: dict, repeats: int, describe: bool = False) -> dict:
+    """One worker process on ``src``: name -> its JSON line."""
+    payload = json.dumps([{"name": n, "seed": 0, "runs": 10, "trials": None} | c for n, c in configs.items()])
+    out = subprocess.run([sys.executable, str(WORKER), "--src", str(src), "--configs", payload,
+                          "--repeats", str(repeats), *(["--describe"] if describe else [])],
+                         capture_output=True, text=True, cwd=tempfile.gettempdir())
+    rows = {}
+    for line in out.stdout.splitlines():
+        if line.startswith("{"):
+            row = json.loads(line)
+            if "name" not in row:
+                raise GuardError(f"worker on {src}: {row.get('error', line)}")
+            rows[row["name"]] = row
+    if out.returncode != 0 and not rows:
+        tail = out.stderr.strip().splitlines()
+        raise GuardError(f"worker on {src} failed: {tail[-1] if tail else out.returncode}")
+    return rows
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("rev", nargs="?", default=None, help="the revision to time against (default: main)")
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--configs", default=",".join(CONFIGS), help="comma-separated names of CONFIGS")
+    args = ap.parse_args(argv)
+    try:
+        names = [n for n in args.configs.split(",") if n]
+        unknown = [n for n in names if n not in CONFIGS]
+        if unknown or not names:
+            raise GuardError(f"configs: must be among {', '.join(CONFIGS)}, got {args.configs!r}")
+        if args.rounds < 1 or args.repeats < 1:
+            raise GuardError("rounds, repeats: must be integers >= 1")
+        rev = args.rev or default_revision()
+        src_a = unpack(rev)
+        configs = {n: CONFIGS[n] for n in names}
+        # every field pinned to the tree's value, so that a revision with other defaults builds the same learner
+        pinned = run_side(ROOT / "src", configs, 1, describe=True)
+        configs = {n: c | {"fields": pinned[n]["fields"], "task_fields": pinned[n]["task_fields"]}
+                   if "fields" in pinned.get(n, {}) else c for n, c in configs.items()}
+        a_rounds, b_rounds = [], []
+        for k in range(args.rounds):
+            a_rounds.append(run_side(src_a, configs, args.repeats))
+            b_rounds.append(run_side(ROOT / "src", configs, args.repeats))
+            print(f"round {k + 1} of {args.rounds} done", file=sys.stderr, flush=True)
+    except GuardError as err:
+        print(f"ab: error: {err}", file=sys.stderr)
+        return 2
+    rows = ["| configuration | work (steps, successes) | REV s | tree s | REV / tree [range over rounds] |",
+            "|---|---|---|---|---|"]
+    notes, differ, ran = [], [], 0
+    for n in names:
+        a = [r.get(n, {}) for r in a_rounds]
+        b = [r.get(n, {}) for r in b_rounds]
+        if any("secs" not in x for x in a) or any("secs" not in x for x in b):
+            why = next((x.get("error") for x in a + b if "error" in x), "not run")
+            notes.append(f"{n}: left out ({why})")
+            continue
+        ran += 1
+        if len({x["digest"] for x in a + b}) != 1:
+            differ.append(n)
+        ta = statistics.median(s for x in a for s in x["secs"])
+        tb = statistics.median(s for x in b for s in x["secs"])
+        per = [statistics.median(x["secs"]) / statistics.median(y["secs"]) for x, y in zip(a, b)]
+        rows.append(f"| {n} | {b[0]['steps']:,}, {b[0]['successes']:,} | {ta:.3f} | {tb:.3f} | "
+                    f"{ta / tb:.2f} [{min(per):.2f}, {max(per):.2f}] |")
+    if not ran:
+        print(f"ab: error: revision {rev}: can run none of the configurations ({'; '.join(notes)})", file=sys.stderr)
+        return 2
+    print(f"REV {rev[:12]} against the working tree, {args.rounds} rounds x {args.repeats} repeats, one thread\n")
+    print("\n".join(rows))
+    for line in notes:
+        print(f"\n{line}")
+    if differ:
+        print(f"\nab: error: the work differs between the sides on {', '.join(differ)}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
