@@ -213,7 +213,7 @@ def test_eq_4_6_moves_only_units_inside_the_neighbourhood():
     log = x[None, :].copy()
     # T = 1, t_final = 4: alpha gamma = 1 * 2/4 = 0.5; W = 2 for every trial -> radius 1
     learn_partition(DIRECT, eta, in_w, log, 1, 1, 4, True, 2.0, 10**6, False, 0,
-                    np.zeros(4 * d, dtype=np.int64), np.zeros(eta**d, dtype=np.int64), *_index(in_w))
+                    np.zeros(5 * d, dtype=np.int64), np.zeros(eta**d, dtype=np.int64), *_index(in_w))
     for u, lab in enumerate(labels):
         if max(abs(lab[0] - 0), abs(lab[1] - 1)) <= 1:
             np.testing.assert_allclose(in_w[u], before[u] + 0.5 * (x - before[u]))
@@ -378,7 +378,7 @@ def test_eq_4_6_replay_keeps_the_search_index_exact(arithmetic):
     ref = ReferenceLearner(cfg, [(-math.pi, math.pi)] * d, seed=0)
     ref.v = [[int(v) if integer else float(v) for v in row] for row in in_w]
     order, keys, rank, cert = _index(in_w)
-    ibuf, units = np.zeros(4 * d, dtype=np.int64), np.zeros(eta**d, dtype=np.int64)
+    ibuf, units = np.zeros(5 * d, dtype=np.int64), np.zeros(eta**d, dtype=np.int64)
     for T in range(1, 25):
         # a slowly drifting stream (as a trial's inputs are) and, on some trials, large steps
         # (small T, small t_final) that move units far while the certificate holds
