@@ -23,11 +23,14 @@ import json, sys, time
 start = time.perf_counter()
 from numba.core import event
 records = []
+def name(ev):
+    f = ev.data["dispatcher"].py_func
+    return f"{f.__module__}.{f.__qualname__}"
 class Rec(event.Listener):
     def on_start(self, ev):
-        records.append(("start", ev.data["dispatcher"].py_func.__module__ + "." + ev.data["dispatcher"].py_func.__qualname__, time.perf_counter()))
+        records.append(("start", name(ev), time.perf_counter()))
     def on_end(self, ev):
-        records.append(("end", ev.data["dispatcher"].py_func.__module__ + "." + ev.data["dispatcher"].py_func.__qualname__, time.perf_counter()))
+        records.append(("end", name(ev), time.perf_counter()))
 event.register("numba:compile", Rec())
 from somrl.cli.app import main
 rc = main(["train", "--runs", "2", "--trials", "5", "--no-progress", *sys.argv[1:]])

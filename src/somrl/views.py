@@ -8,7 +8,8 @@ steer, move, sense, test), where they cost more than the step's arithmetic: abou
 per step, which made the batch runner 2.2x slower than the same loop written out by hand.
 
 :func:`borrowed` returns a view of an array that shares its data, shape and strides (or of a
-NumPy ``Generator``, sharing its bit generator) but owns no reference (its ``meminfo`` is null), so the counting on it does nothing. The view is
+NumPy ``Generator``, sharing its bit generator) but owns no reference (its ``meminfo`` is null),
+so the counting on it does nothing. The view is
 valid only while its owner is alive; somrl takes borrowed views only of a compiled
 function's *arguments*, which the caller keeps alive for the whole call, and never returns
 or stores them.
@@ -20,8 +21,8 @@ included): the learner's :class:`~somrl.learner.system.SystemArrays` and
 **The rule.** A compiled loop that receives a record holding arrays borrows it, once, before
 its loop: ``p = borrowed_record(p)``. A record is handed on to the inlined per-step helpers
 (``act_arrays``, ``classify``, ``advance``), and each of those bindings would otherwise count
-the record's every array on every step. ``tests/test_views.py`` checks the compiled trial
-loops' LLVM IR for reference-count calls inside their loops.
+the record's every array on every step. ``tests/test_views.py`` checks that the batch runner's
+compiled trial loop has no reference-count calls left in its LLVM IR.
 """
 
 from __future__ import annotations

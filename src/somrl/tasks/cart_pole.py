@@ -80,7 +80,8 @@ critic):
   L = 2 a failure punishes only what the system did in the last steps before the fall, and the
   thesis's critic (f = -1 on every failure) learns from failure alone;
 * initial output weights within ±2 (±0.002 of the base eligibility): a region's first blame sets its
-  sign; the saturation, 130 x the base, is never reached at this L (46 x to 140 x balance the same runs);
+  sign; the saturation, 130 x the base, is never reached at this L (60 x, 100 x and 130 x balance
+  exactly the same runs on seeds 1 and 2);
 * cooperation (eq 4.10) in the first trial only, with the thesis's width 2: it spreads the first
   signs over the lattice, then leaves the learned signs alone.
 
