@@ -2,29 +2,21 @@
 eligibility traces) and the truck-backing tasks it was demonstrated on.
 
 Importing somrl registers the Gymnasium environments ``somrl/TruckBacking-v0`` and
-``somrl/CartPole1983-v0`` (the cart-pole of Barto, Sutton & Anderson, 1983, a second plant).
+``somrl/CartPole1983-v0`` (the cart-pole of Barto, Sutton & Anderson, 1983, a second plant)
+with Gymnasium, whether Gymnasium is imported before somrl or after it
+(:mod:`somrl.package`); ``import somrl`` itself does not import Gymnasium, NumPy or numba,
+so that ``somrl --help`` starts at once.
 """
 
-from importlib.metadata import PackageNotFoundError, version
+from somrl.package import CART_POLE_ENV_ID, ENV_ID, register_on_import, version
 
-import gymnasium as _gym
-
-try:
-    __version__ = version("somrl")
-except PackageNotFoundError:  # pragma: no cover - running from a source tree
-    __version__ = "0.0.0"
-
-ENV_ID = "somrl/TruckBacking-v0"
-CART_POLE_ENV_ID = "somrl/CartPole1983-v0"
-
-if ENV_ID not in _gym.registry:
-    _gym.register(id=ENV_ID, entry_point="somrl.env.truck_backing:TruckBackingEnv")
-if CART_POLE_ENV_ID not in _gym.registry:
-    _gym.register(id=CART_POLE_ENV_ID, entry_point="somrl.env.cart_pole:CartPoleEnv")
+register_on_import()
 
 
 def __getattr__(name: str):
-    # the learner pulls in numba-compiled code: import it on first use, not with `import somrl`
+    # each of these pulls in more than `import somrl` needs: import it on first use
+    if name == "__version__":  # importlib.metadata takes 0.07 s to import
+        return version()
     if name in ("Agent", "LearnerConfig", "run_agent"):
         from somrl import learner
 

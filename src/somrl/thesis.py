@@ -3,10 +3,12 @@ the three cases of §5.1, their tasks and tables, the position of a cell in Tabl
 ultimate success rate (§5.1), and the thesis's Tables 5.2-5.4.
 
 Pure Python and numpy: importing it loads no compiled code, so reports and figures can use it
-on a machine that never compiles anything.
+on a machine that never compiles anything; NumPy itself is imported where it is used (the
+configuration reads this module, and ``somrl --help`` starts without NumPy).
 
 >>> VERSION_NAMES[4], CASE_NAMES[2], TABLES[3], case_of("two-trailers"), case_of("robot")
 ('direct & cooperative', 'large angles', '5.4', 3, 0)
+>>> import numpy as np
 >>> ultimate_rates(np.array([[0] * 60 + [1] * 40, [1] * 100], dtype=bool)).tolist()
 [80.0, 100.0]
 >>> CellPosition(case=2, units=8, version=6) == (2, 8, 6)
@@ -19,9 +21,10 @@ import csv
 import io
 from importlib import resources
 from pathlib import Path
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
-import numpy as np
+if TYPE_CHECKING:
+    import numpy as np
 
 __all__ = ["VERSIONS", "PARTITIONS", "FIXED", "DIRECT", "INDEXED", "RESPONSES", "VERSION_NAMES", "CASE_TASKS", "CASE_NAMES", "TABLES",
            "case_of", "CellPosition", "cell_position", "ULTIMATE_TRIALS", "ROBOT_UNITS", "ultimate_rates",
@@ -76,6 +79,8 @@ ROBOT_UNITS = 8
 
 def ultimate_rates(success: np.ndarray, last: int = ULTIMATE_TRIALS) -> np.ndarray:
     """Each run's ultimate success rate, percent, from ``success[run, trial]``."""
+    import numpy as np
+
     success = np.asarray(success)
     return 100.0 * success[:, -min(last, success.shape[1]):].mean(axis=1)
 

@@ -64,9 +64,9 @@ _ClickException = _click_class("ClickException")
 
 def _version(value: bool) -> None:
     if value:
-        from somrl import __version__
+        from somrl.package import version
 
-        typer.echo(f"somrl {__version__}")
+        typer.echo(f"somrl {version()}")
         raise typer.Exit()
 
 

@@ -33,9 +33,7 @@ import dataclasses
 import itertools
 import math
 from dataclasses import dataclass
-from typing import ClassVar, Literal, NamedTuple, get_args
-
-import numpy as np
+from typing import TYPE_CHECKING, ClassVar, Literal, NamedTuple, get_args
 
 from somrl.codes import (
     BASELINE_CODES,
@@ -47,6 +45,9 @@ from somrl.codes import (
 )
 from somrl.fields import check_fields
 from somrl.thesis import DIRECT, FIXED, INDEXED, PARTITIONS, RESPONSES, VERSIONS  # Table 5.1, written once
+
+if TYPE_CHECKING:  # NumPy is imported where the kernel packing needs it, so that the CLI's help starts without it
+    import numpy as np
 
 __all__ = ["LearnerConfig", "PARTITIONS", "FIXED", "DIRECT", "INDEXED", "KernelParams", "word_range",
            "TWO_TRAILER_SET", "ROBOT_SET", "ENV_SET", "BUILDS", "configure", "checked_overrides", "plant_scale",
@@ -530,6 +531,8 @@ class LearnerConfig:
         input i (``sizes``), the input weights are the thresholds in the system's units (integer
         systems floor them to whole input units, as they read inputs, which must keep them strictly increasing), and
         ``eta`` is the longest row of thresholds (the input weights' columns)."""
+        import numpy as np
+
         _int("d", d, 1, "an integer >= 1 (input dimension)")
         if self.boxes == "task" and box_table is None:
             raise ValueError("boxes: 'task' needs the task's thresholds (LearnerConfig.task_params(task))")
@@ -586,6 +589,8 @@ class LearnerConfig:
         """The thresholds in the system's units (float64; integers floored as inputs are read,
         ``input_resolution`` units per degree of a radian input), padded beyond each row's count
         with a value no input exceeds."""
+        import numpy as np
+
         counts = np.asarray(counts, dtype=np.int64)
         if counts.shape != (d,):
             raise ValueError(f"boxes: thresholds for {counts.shape[0]} inputs, the task has {d}")

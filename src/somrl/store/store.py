@@ -241,7 +241,7 @@ class ResultStore:
         ``compute_seconds``: its runs' compute times summed (its cost on one core), if known."""
         import numba
 
-        from somrl import __version__
+        from somrl.package import version
 
         npz, meta_path = self._paths(request.key)
         meta_path.unlink(missing_ok=True)  # an old marker must not vouch for new data
@@ -253,7 +253,7 @@ class ResultStore:
             "format": FORMAT,
             "format_version": FORMAT_VERSION,
             "request": request.as_dict(),
-            "somrl_version": __version__,
+            "somrl_version": version(),
             "numpy_version": np.__version__,
             "numba_version": numba.__version__,
             "python_version": platform.python_version(),
