@@ -100,17 +100,16 @@ def test_the_batch_runners_trial_loop_counts_no_references():
     # binding left unborrowed shows here as NRT_incref/NRT_decref calls in the loop's function
     from somrl.learner.config import configure
     from somrl.learner.system import allocate, init_system
-    from somrl.runner.batch import _run_trials, task_arguments
+    from somrl.runner.batch import episode_work, run_task, task_arguments
     from somrl.seeds import generators
     from somrl.tasks import get_task
-    from somrl.tasks.episode import episode_arrays
 
     task = get_task("small-angles")
     p = configure(task, 6, 3).task_params(task)
-    lo, hi, plant = task_arguments(task, p)
+    targs = task_arguments(task, p)
     s = allocate(p)
     rng_agent, rng_start, rng_sense = generators(0, 0)
-    init_system(rng_agent, p, lo, hi, s)
-    arrays = episode_arrays(plant.lengths, lo.shape[0], plant.params.plant)
-    args = (p, s, rng_start, rng_sense, plant, *arrays, 2, True, np.zeros(2, np.bool_), np.zeros(2, np.int64))
-    assert _nrt_calls(_run_trials.py_func, args, "11_run_trials") == 0
+    init_system(rng_agent, p, targs[0], targs[1], s)
+    args = (p, s, rng_start, rng_sense, targs[2], 2, True, np.zeros(2, np.bool_), np.zeros(2, np.int64),
+            episode_work(targs))
+    assert _nrt_calls(run_task.py_func, args, "8run_task") == 0

@@ -126,7 +126,7 @@ def system_bounds(p: KernelParams, lo: np.ndarray, hi: np.ndarray) -> tuple[np.n
     return qlo, qhi
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def reindex(p: KernelParams, s: SystemArrays) -> None:
     """Rebuild a direct map's search index from its input weights (after ``in_w`` was set by
     hand; the compiled rules keep it up to date themselves). Nothing to do for other maps."""
@@ -135,7 +135,7 @@ def reindex(p: KernelParams, s: SystemArrays) -> None:
         uncertify(s.cert)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def init_system(rng, p: KernelParams, lo: np.ndarray, hi: np.ndarray, s: SystemArrays) -> None:
     """Random initial weights for a new run (§5: "all of the weights ... random values").
 

@@ -51,45 +51,29 @@ __all__ = ["BatchResult", "run_batch", "run_snapshots", "evaluate_system", "STEP
 def run_task(
     p: KernelParams,
     s: SystemArrays,
-    rng_agent,
     rng_start,
     rng_sense,
-    bounds_lo: np.ndarray,
-    bounds_hi: np.ndarray,
     plant: Plant,
     trials: int,
     learn: bool,
-    init: bool,
     success_out: np.ndarray,
     length_out: np.ndarray,
+    work: tuple,
 ) -> None:
-    """Run ``trials`` trials of a task (``plant``, :meth:`Task.kernel_params`) with one learning
-    system, each trial an episode of :mod:`somrl.tasks.episode` (see the module docstring).
+    """Run ``trials`` trials of a task (``plant``, :meth:`Task.kernel_params`) with a learning system
+    ``s`` made ready by the caller (``init_system``, or ``reindex`` after setting its weights), each
+    trial an episode of :mod:`somrl.tasks.episode` (see the module docstring).
 
-    ``bounds_lo``, ``bounds_hi``: the input bounds in the system's units (``system_bounds``).
+    ``work``: the episode's work arrays (:func:`episode_work`), which the caller allocates and keeps
+    alive. The trial loop runs on borrowed views of every array and record (:mod:`somrl.views`:
+    without them, reference counting costs more than the step itself).
     """
-    if init:
-        init_system(rng_agent, p, bounds_lo, bounds_hi, s)
-    else:
-        reindex(p, s)  # the caller may have set the weights (evaluate_system, run_snapshots)
-    state, true_inputs, inputs, values, mem = episode_arrays(plant.lengths, bounds_lo.shape[0], plant.params.plant)
-    _run_trials(p, s, rng_start, rng_sense, plant, state, true_inputs, inputs, values, mem, trials, learn,
-                success_out, length_out)
-
-
-@njit(cache=True, nogil=True)
-def _run_trials(p: KernelParams, s: SystemArrays, rng_start, rng_sense, plant: Plant, state: np.ndarray,
-                true_inputs: np.ndarray, inputs: np.ndarray, values: np.ndarray, mem: np.ndarray, trials: int,
-                learn: bool, success_out: np.ndarray, length_out: np.ndarray) -> None:
-    """The trial loop of :func:`run_task`, on borrowed views of its arrays and records (:mod:`somrl.views`:
-    without them, reference counting costs more than the step itself)."""
     p, s, plant = borrowed_record(p), borrowed_record(s), borrowed_record(plant)
     rng_start, rng_sense = borrowed(rng_start), borrowed(rng_sense)
+    state, true_inputs, inputs, values, mem = borrowed_record(work)
+    success_out, length_out = borrowed(success_out), borrowed(length_out)
     tp = plant.params
     lengths, start_lo, start_hi = plant.lengths, plant.start_lo, plant.start_hi
-    state, true_inputs, inputs, values = borrowed(state), borrowed(true_inputs), borrowed(inputs), borrowed(values)
-    mem = borrowed(mem)
-    success_out, length_out = borrowed(success_out), borrowed(length_out)
     in_w, out_w, elig, last_t, log, fired, counters, xq = s.in_w, s.out_w, s.elig, s.last_t, s.log, s.fired, \
         s.counters, s.xq
     order, keys, cert = s.order, s.keys, s.cert
@@ -107,6 +91,14 @@ def _run_trials(p: KernelParams, s: SystemArrays, rng_start, rng_sense, plant: P
         length_out[trial] = t
         if learn:
             end_trial(p, s, status == SUCCESS, 0.0 if p.critic == CRITIC_TASK else trial_measure(tp, state, t))
+
+
+def episode_work(targs: tuple) -> tuple:
+    """The work arrays of one run's episodes (:func:`somrl.tasks.episode.episode_arrays`) for
+    ``run_task``, whose trial loop borrows them: one set per run, never shared between threads.
+    ``targs``: :func:`task_arguments`."""
+    bounds_lo, _, plant = targs
+    return episode_arrays(plant.lengths, bounds_lo.shape[0], plant.params.plant)
 
 
 @dataclass
@@ -176,8 +168,8 @@ class BatchResult:
 
 
 def task_arguments(task: Task, p: KernelParams) -> tuple:
-    """The task as ``run_task`` takes it after the generators, for a system ``p``: the input
-    bounds in the system's units and the plant (:meth:`Task.kernel_params`)."""
+    """The task for a system ``p``: the input bounds in the system's units (for ``init_system``) and
+    the plant (for ``run_task``: :meth:`Task.kernel_params`)."""
     bounds = task.input_bounds
     return (*system_bounds(p, bounds[:, 0], bounds[:, 1]), task.kernel_params())
 
@@ -189,7 +181,10 @@ def run_one(p: KernelParams, targs: tuple, seed: int, run: int, trials: int, suc
     rows ``success_out``/``length_out``. ``targs``: :func:`task_arguments`. Every runner (the
     batch's threads, the engines of :mod:`somrl.runner.engines`) computes a run this way."""
     s = allocate(p)
-    run_task(p, s, *generators(seed, run), *targs, trials, True, True, success_out, length_out)
+    rng_agent, rng_start, rng_sense = generators(seed, run)
+    bounds_lo, bounds_hi, plant = targs
+    init_system(rng_agent, p, bounds_lo, bounds_hi, s)
+    run_task(p, s, rng_start, rng_sense, plant, trials, True, success_out, length_out, episode_work(targs))
     return s
 
 
@@ -297,8 +292,10 @@ def evaluate_system(
         )
     success = np.zeros((1, trials), dtype=np.bool_)
     lengths = np.zeros((1, trials), dtype=np.int64)
-    run_task(p, system, *generators(seed, 0), *task_arguments(task, p), trials, False, False,
-             success[0], lengths[0])
+    targs = task_arguments(task, p)
+    _, rng_start, rng_sense = generators(seed, 0)
+    reindex(p, system)  # the caller may have set the weights
+    run_task(p, system, rng_start, rng_sense, targs[2], trials, False, success[0], lengths[0], episode_work(targs))
     return BatchResult(task.name, config, int(seed), success, lengths, None)
 
 
@@ -322,7 +319,9 @@ def run_snapshots(task: str | Task, config: LearnerConfig, after: list[int], see
     for a in after:
         n = a - done
         if n > 0:
-            run_task(p, s, *rngs, *targs, n, True, False, np.zeros(n, np.bool_), np.zeros(n, np.int64))
+            reindex(p, s)
+            run_task(p, s, rngs[1], rngs[2], targs[2], n, True, np.zeros(n, np.bool_), np.zeros(n, np.int64),
+                     episode_work(targs))
             done = a
         out.append((a, type(s)(*(x.copy() for x in s))))
     return out
