@@ -166,3 +166,35 @@ def test_plot_sizes_without_version_1_draws_its_legend_where_there_is_a_line(tmp
         path = sizes_figure(summary, 1, tmp_path / "sizes.svg", thesis={(1, 2, 5): 3.2, (1, 3, 5): 2.2})
     svg = path.read_text()
     assert svg.count('<g id="legend_') == 1  # one legend box, on the version 5 panel
+
+
+@pytest.mark.parametrize("assignment, message", [
+    ("hitch_limit=abc", "hitch_limit: must be in (0, 180] degrees, got 'abc'"),
+    ("goal_limit=abc", "goal_limit: must be in (0, 180] degrees or None, got 'abc'"),
+    ("target_radius=big", "target_radius: must be a finite positive number of inches, got 'big'"),
+    ("target_radius=null", "target_radius: must be a finite positive number of inches, got None"),
+    ("target_radius=[1]", "target_radius: must be a finite positive number of inches, got (1,)"),
+    ("target_radius=true", "target_radius: must be a finite positive number of inches, got True"),
+    ("rig=5", "rig: must be a somrl.rig.Rig (on the command line, a JSON mapping of its fields), got 5"),
+    ('rig={"lengths": [7, 11]}', "rig: missing field(s) ['name']"),
+    ('rig={"name": "r", "lengths": [7, 11], "r": "a"}', "r: must be in (0, 7) inches, got 'a'"),
+    ("distance_range=abc", "distance_range: must be a pair [low, high] of numbers (inches), got 'abc'"),
+    ("distance_range=[1]", "distance_range: must be a pair [low, high] of numbers (inches), got (1,)"),
+    ('hitch_angle_ranges=[[1, "a"]]', "hitch_angle_ranges[1]: must be a pair [low, high] of numbers (degrees)"),
+    ("case=abc", "case: must be 0 (a task outside Tables 5.2-5.4), 1, 2 or 3, got 'abc'"),
+    ("case=7", "case: must be 0 (a task outside Tables 5.2-5.4), 1, 2 or 3, got 7"),
+    ("trials=true", "trials: must be an integer >= 1, got True"),
+    ("max_steps=2.5", "max_steps: must be an integer >= 1 or None, got 2.5"),
+    ("success_test=[1]", "success_test: must be 'bumper' or 'point', got (1,)"),
+])
+def test_a_task_set_of_the_wrong_type_is_one_line_naming_the_field(assignment, message, capsys):
+    assert main(["train", "--runs", "1", "--trials", "1", "--no-progress", "--task-set", assignment]) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_task_set_rig_as_json_builds_the_rig(capsys):
+    from somrl.cli.options import _task
+
+    t = _task("small-angles", ['rig={"name": "long", "lengths": [7, 12]}'])
+    assert t.rig.lengths == (7.0, 12.0) and t.rig.name == "long" and t.rig.r == 0.25

@@ -16,13 +16,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from somrl.fields import check_integer
+
 __all__ = ["run_seeds", "generators"]
 
 
 def run_seeds(seed: int, run: int) -> tuple[int, int]:
     """``(agent_seed, env_seed)`` of run ``run`` of a batch seeded with ``seed``."""
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"seed: must be an integer >= 0, got {seed!r}")
+    check_integer("seed", seed, "an integer >= 0", lo=0)
     child = np.random.SeedSequence(int(seed), spawn_key=(int(run),))
     a, e = child.generate_state(2, dtype=np.uint32)
     return int(a), int(e)

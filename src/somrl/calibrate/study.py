@@ -34,6 +34,7 @@ from somrl.calibrate.space import (
     suggest,
 )
 from somrl.errors import Interrupted
+from somrl.fields import check_integer
 from somrl.thesis import VERSIONS
 
 __all__ = ["StudySpec", "Score", "score_point", "open_study", "run_study", "rescore", "finalists",
@@ -62,10 +63,8 @@ class StudySpec:
         if not self.cases or not scope:
             raise ValueError("cases: one study fits one parameter set: cases 1 and/or 2 (one trailer) or case 3 "
                              f"(two trailers), got {list(self.cases)}")
-        if isinstance(self.runs, bool) or not isinstance(self.runs, int) or self.runs < 1:
-            raise ValueError(f"runs: must be an integer >= 1, got {self.runs!r}")
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            raise ValueError(f"seed: must be an integer >= 0, got {self.seed!r}")
+        check_integer("runs", self.runs, "an integer >= 1", lo=1, plain=True)
+        check_integer("seed", self.seed, "an integer >= 0", lo=0, plain=True)
         if self.seed == REPORT_SEED:
             raise ValueError(f"seed: {REPORT_SEED} is the report's seed; a study screens on another")
         if self.fixed:

@@ -54,6 +54,7 @@ from somrl.calibrate.study import (
     _stored_spec,
     release_study_files,
 )
+from somrl.fields import check_integer
 
 __all__ = ["TUNING_SPACES", "TUNED_METHODS", "TUNING_VERSION", "STARTUP", "TuneResult", "TunedSetting", "tune",
            "published_params", "tuned_config", "setting_score", "shipped_tuning", "shipped_config"]
@@ -428,15 +429,13 @@ def _check(method, budget, runs, trials, seed, threads, task):
     from somrl.thesis import ULTIMATE_TRIALS
 
     check_method(method)
-    if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
-        raise ValueError(f"budget: must be an integer >= 1 (settings to try), got {budget!r}")
+    check_integer("budget", budget, "an integer >= 1 (settings to try)", lo=1, plain=True)
     check_count("runs", runs)
     trials = task.trials if trials is None else trials
     check_count("trials", trials)
     if trials < ULTIMATE_TRIALS:
         raise ValueError(f"trials: must be >= {ULTIMATE_TRIALS} (the window of the trials to 80 %), got {trials}")
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise ValueError(f"seed: must be an integer >= 1, got {seed!r}")
+    check_integer("seed", seed, "an integer >= 0", lo=0, plain=True)
     if seed == REPORT_SEED:
         raise ValueError(f"seed: {REPORT_SEED} is the seed of the comparison's table; tune on another (default 1)")
     check_run_arguments(threads=threads)

@@ -28,7 +28,12 @@ def _task(name: str, sets: list[str] | None = None):
     def tuples(v):
         return tuple(tuples(x) for x in v) if isinstance(v, list) else v
 
-    return task.replace(**{k: tuples(v) for k, v in fields.items()})
+    fields = {k: tuples(v) for k, v in fields.items()}
+    if isinstance(fields.get("rig"), dict):  # a rig as JSON: its fields (somrl tasks --json)
+        from somrl.rig import Rig
+
+        fields["rig"] = Rig.from_dict(fields["rig"])
+    return task.replace(**fields)
 
 
 def task_set_option() -> typer.models.OptionInfo:

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from somrl.fields import check_integer
 from somrl.files import write_atomic
 from somrl.learner.config import LearnerConfig, configure
 from somrl.learner.system import (
@@ -343,8 +344,7 @@ def run_agent(agent: Agent, env, trials: int, seed: int | None = None, max_steps
     environment of three actions; default the actions 0 and 1 themselves. ``progress(k)`` is called
     after each trial with the number of trials done.
     """
-    if isinstance(trials, bool) or not isinstance(trials, (int, np.integer)) or trials < 1:
-        raise ValueError(f"trials: must be an integer >= 1, got {trials!r}")
+    check_integer("trials", trials, "an integer >= 1", lo=1)
     if success_on not in SUCCESS_ON:
         raise ValueError(f"success_on: must be one of {', '.join(SUCCESS_ON)}, got {success_on!r}")
     actions = (0, 1) if action_map is None else tuple(int(a) for a in action_map)

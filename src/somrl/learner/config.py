@@ -43,7 +43,7 @@ from somrl.codes import (
     SOM_UPDATE_CODES,
     THRESHOLDS,
 )
-from somrl.fields import check_fields
+from somrl.fields import check_choice, check_fields, check_integer, check_number, is_number
 from somrl.thesis import DIRECT, FIXED, INDEXED, PARTITIONS, RESPONSES, VERSIONS  # Table 5.1, written once
 
 if TYPE_CHECKING:  # NumPy is imported where the kernel packing needs it, so that the CLI's help starts without it
@@ -171,24 +171,20 @@ def word_range(bits: int) -> tuple[int, int]:
 
 
 def _int(name: str, value, lo: int, allowed: str) -> None:
-    if isinstance(value, bool) or not isinstance(value, int) or value < lo:
-        raise ValueError(f"{name}: must be {allowed}, got {value!r}")
+    check_integer(name, value, allowed, lo=lo, plain=True)
 
 
 def _pos(name: str, value, allowed: str = "a finite number > 0") -> None:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-        raise ValueError(f"{name}: must be {allowed}, got {value!r}")
+    check_number(name, value, allowed, lo=0, lo_open=True, plain=True)
 
 
 def _choice(name: str, value, allowed: tuple) -> None:
-    if isinstance(value, bool) or value not in allowed:
-        raise ValueError(f"{name}: must be one of {', '.join(repr(a) for a in allowed)}, got {value!r}")
+    check_choice(name, value, allowed)
 
 
 def _whole(name: str, value, hi: int, why: str) -> int:
     """An integer-system quantity: a whole number in [1, hi]."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
-            or int(value) != value:
+    if not is_number(value, plain=True) or int(value) != value:
         raise ValueError(f"{name}: must be a whole number with arithmetic='integer', got {value!r}")
     if not 1 <= value <= hi:
         raise ValueError(f"{name}: must lie in 1-{hi} ({why}), got {value!r}")
@@ -388,8 +384,7 @@ class LearnerConfig:
     critic_scale: float = 1.0
 
     def __post_init__(self) -> None:
-        if isinstance(self.version, bool) or self.version not in VERSIONS:
-            raise ValueError(f"version: must be an integer 1-6 (Table 5.1), got {self.version!r}")
+        check_choice("version", self.version, VERSIONS, "an integer 1-6 (Table 5.1)")
         _int("units", self.units, 2, "an integer >= 2")
         _choice("arithmetic", self.arithmetic, ARITHMETICS)
         _pos("input_resolution", self.input_resolution, "a finite number > 0 (input units per degree)")
@@ -406,9 +401,8 @@ class LearnerConfig:
         _choice("fire_on", self.fire_on, FIRE_ONS)
         _pos("output_init", self.output_init)
         _choice("sign_zero", self.sign_zero, SIGN_ZERO)
-        w = self.som_width_start
-        if w is not None and (isinstance(w, bool) or not isinstance(w, (int, float)) or not math.isfinite(w) or w < 0):
-                raise ValueError(f"som_width_start: must be a finite number >= 0 or None, got {self.som_width_start!r}")
+        check_number("som_width_start", self.som_width_start, "a finite number >= 0 or None", lo=0, none=True,
+                     plain=True)
         _int("som_width_trials", self.som_width_trials, 1, "an integer >= 1 (trials)")
         _choice("som_width_shape", self.som_width_shape, WIDTH_SHAPES)
         _choice("som_init", self.som_init, SOM_INITS)

@@ -17,29 +17,26 @@ Every method is told only the trial's outcome: +1 on success, -1 on failure, and
 from __future__ import annotations
 
 import dataclasses
-import math
 from typing import ClassVar
 
 import numpy as np
 
-from somrl.fields import check_fields
+from somrl.fields import check_fields, check_integer, check_number
 
 __all__ = ["PeerConfig", "CompiledPeer", "BoxPeer", "BoxesPrepared", "BOX_DECODERS", "check_positive",
            "check_fraction"]
 
 
 def check_positive(name: str, value, integer: bool = False, allow_zero: bool = False) -> None:
-    ok_type = isinstance(value, (int, np.integer)) if integer else isinstance(value, (int, float, np.number))
-    lo_ok = (value >= 0) if allow_zero else (value > 0)
-    if isinstance(value, bool) or not ok_type or not math.isfinite(value) or not lo_ok:
-        kind = "an integer" if integer else "a number"
-        raise ValueError(f"{name}: must be {kind} {'>= 0' if allow_zero else '> 0'}, got {value!r}")
+    allowed = f"{'an integer' if integer else 'a number'} {'>= 0' if allow_zero else '> 0'}"
+    if integer:
+        check_integer(name, value, allowed, lo=0 if allow_zero else 1)
+    else:
+        check_number(name, value, allowed, lo=0, lo_open=not allow_zero)
 
 
 def check_fraction(name: str, value, closed_top: bool = True) -> None:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.number)) or not math.isfinite(value) \
-            or value < 0 or value > 1 or (not closed_top and value == 1):
-        raise ValueError(f"{name}: must be a number in [0, 1{']' if closed_top else ')'}, got {value!r}")
+    check_number(name, value, f"a number in [0, 1{']' if closed_top else ')'}", lo=0, hi=1, hi_open=not closed_top)
 
 
 class PeerConfig:

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from somrl.fields import check_integer
 from somrl.plots import save_figure
 
 __all__ = ["Trial", "rollout", "trajectory_figure", "animate_trial", "check_animation"]
@@ -92,10 +93,8 @@ def check_animation(path: str | Path, fps: int, every: int) -> Path:
     path = Path(path)
     if path.suffix.lower() != ".gif":
         raise ValueError(f"out: an animation is written as .gif, got {path.name!r}")
-    if isinstance(fps, bool) or not isinstance(fps, int) or not 1 <= fps <= 50:
-        raise ValueError(f"fps: must be an integer 1-50 (GIF frames per second), got {fps!r}")
-    if isinstance(every, bool) or not isinstance(every, int) or every < 1:
-        raise ValueError(f"every: must be an integer >= 1, got {every!r}")
+    check_integer("fps", fps, "an integer 1-50 (GIF frames per second)", lo=1, hi=50)
+    check_integer("every", every, "an integer >= 1", lo=1)
     return path
 
 

@@ -8,6 +8,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from somrl.fields import check_choice, check_fields, check_number
+
 __all__ = ["Rig", "ONE_TRAILER", "TWO_TRAILERS", "ROBOT_RIG"]
 
 
@@ -50,21 +52,28 @@ class Rig:
     drive: str = "front"
 
     def __post_init__(self) -> None:
-        if self.drive not in ("front", "rear"):
-            raise ValueError(f"drive: must be 'front' or 'rear', got {self.drive!r}")
-        if self.update not in ("simultaneous", "sequential"):
-            raise ValueError(f"update: must be one of 'simultaneous', 'sequential', got {self.update!r}")
-        if len(self.lengths) < 2:
+        check_choice("drive", self.drive, ("front", "rear"), "'front' or 'rear'")
+        check_choice("update", self.update, ("simultaneous", "sequential"))
+        if isinstance(self.lengths, (str, bytes)) or not hasattr(self.lengths, "__len__") or len(self.lengths) < 2:
             raise ValueError("lengths: need the cab length and at least one trailer length")
         for i, v in enumerate(self.lengths):
-            if not (math.isfinite(v) and v > 0):
-                raise ValueError(f"lengths[{i}]: must be a finite positive number of inches, got {v!r}")
-        if not (math.isfinite(self.r) and 0 < self.r < min(self.lengths)):
-            raise ValueError(f"r: must be in (0, {min(self.lengths)}) inches, got {self.r!r}")
-        if not (math.isfinite(self.steer) and 0 < self.steer < math.pi / 2):
-            raise ValueError(f"steer: must be in (0, pi/2) radians, got {self.steer!r}")
-        if not (math.isfinite(self.width) and self.width >= 0):
-            raise ValueError(f"width: must be a finite number >= 0 inches, got {self.width!r}")
+            check_number(f"lengths[{i}]", v, "a finite positive number of inches", lo=0, lo_open=True)
+        check_number("r", self.r, f"in (0, {min(self.lengths)}) inches", lo=0, hi=min(self.lengths), lo_open=True,
+                     hi_open=True)
+        check_number("steer", self.steer, "in (0, pi/2) radians", lo=0, hi=math.pi / 2, lo_open=True, hi_open=True)
+        check_number("width", self.width, "a finite number >= 0 inches", lo=0)
+
+    @classmethod
+    def from_dict(cls, data) -> Rig:
+        """The rig of :meth:`to_dict` (validated as any rig)."""
+        d = check_fields(cls, data, "rig")
+        if "lengths" in d and isinstance(d["lengths"], list):
+            d["lengths"] = tuple(d["lengths"])
+        missing = [f.name for f in dataclasses.fields(cls)
+                   if f.name not in d and f.default is dataclasses.MISSING]
+        if missing:
+            raise ValueError(f"rig: missing field(s) {missing}")
+        return cls(**d)
 
     @property
     def n_trailers(self) -> int:

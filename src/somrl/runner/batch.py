@@ -20,6 +20,7 @@ import numpy as np
 from numba import njit
 
 from somrl.codes import CRITIC_TASK
+from somrl.fields import check_integer
 from somrl.learner.config import KernelParams, LearnerConfig, configure
 from somrl.learner.system import (
     SystemArrays,
@@ -189,9 +190,7 @@ def run_one(p: KernelParams, targs: tuple, seed: int, run: int, trials: int, suc
 
 
 def check_count(name: str, value) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-        raise ValueError(f"{name}: must be an integer >= 1, got {value!r}")
-    return int(value)
+    return check_integer(name, value, "an integer >= 1", lo=1)
 
 
 def check_run_arguments(runs=None, trials=None, threads=None, seed=None) -> None:

@@ -45,6 +45,7 @@ from pathlib import Path
 
 import numpy as np
 
+from somrl.fields import check_integer
 from somrl.learner.config import LearnerConfig, configure
 from somrl.runner.policy import draw_starts, improve_policy, policy_outcomes, score_policies
 from somrl.tasks.tasks import Task, get_task
@@ -166,8 +167,7 @@ def ceiling_config(task: Task, units: int, overrides: dict | None = None) -> Lea
     """The version-1 configuration whose partition the ceiling is over: the task's defaults
     (:func:`somrl.learner.config.configure`: its arithmetic decides how inputs are read) at ``units``.
     Checks the request: a size of at least 2, and an exact task (the ceiling is defined on it)."""
-    if isinstance(units, bool) or not isinstance(units, (int, np.integer)) or units < 2:
-        raise ValueError(f"units: must be an integer >= 2, got {units!r}")
+    check_integer("units", units, "an integer >= 2", lo=2)
     if task.noise.active:
         raise ValueError(f"task: the ceiling is defined on the exact task; {task.name} has noise "
                          f"({', '.join(task.noise.active)})")

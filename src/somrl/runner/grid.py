@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 
+from somrl.fields import check_integer
 from somrl.learner.config import checked_overrides, configure
 from somrl.runner.batch import BatchResult
 from somrl.store.store import CellRequest, ResultStore
@@ -66,12 +67,9 @@ def grid_requests(
     """One request per cell. Every cell of a grid uses the same ``seed``: run i of every cell
     draws its start positions from the same stream (common random numbers across versions
     and sizes), and its initial weights from the same seed."""
-    if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
-        raise ValueError(f"runs: must be an integer >= 1, got {runs!r}")
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise ValueError(f"seed: must be an integer >= 0, got {seed!r}")
-    if trials is not None and (isinstance(trials, bool) or not isinstance(trials, int) or trials < 1):
-        raise ValueError(f"trials: must be an integer >= 1, got {trials!r}")
+    check_integer("runs", runs, "an integer >= 1", lo=1, plain=True)
+    check_integer("seed", seed, "an integer >= 0", lo=0, plain=True)
+    check_integer("trials", trials, "an integer >= 1", lo=1, none=True, plain=True)
     overrides = checked_overrides(overrides)
     out = []
     for case in cases:

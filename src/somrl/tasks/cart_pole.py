@@ -56,7 +56,7 @@ from typing import ClassVar
 import numpy as np
 
 from somrl.codes import MEASURE_CODES
-from somrl.fields import check_fields
+from somrl.fields import check_fields, check_integer, check_number, check_pair
 from somrl.tasks.noise import NO_NOISE, Noise
 
 __all__ = ["CartPoleTask", "cart_pole", "PAPER", "PAPER_BOX_THRESHOLDS", "POLE_SET"]
@@ -99,25 +99,17 @@ _START_UNITS = {"x_range": "m", "x_dot_range": "m/s", "theta_range": "degrees", 
 
 
 def _positive(name: str, value, unit: str, allow_zero: bool = False) -> None:
-    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) \
-        and (value >= 0 if allow_zero else value > 0)
-    if not ok:
-        raise ValueError(f"{name}: must be a finite number {'>= 0' if allow_zero else '> 0'} ({unit}), got {value!r}")
+    check_number(name, value, f"a finite number {'>= 0' if allow_zero else '> 0'} ({unit})", lo=0,
+                 lo_open=not allow_zero)
 
 
 def _cap(name: str, value, optional: bool) -> None:
-    if optional and value is None:
-        return
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-        none = " or None (no cap)" if optional else ""
-        raise ValueError(f"{name}: must be an integer >= 1{none} (steps), got {value!r}")
+    check_integer(name, value, f"an integer >= 1{' or None (no cap)' if optional else ''} (steps)", lo=1,
+                  none=optional)
 
 
 def _range(name: str, rng, bound: float | None, unit: str) -> None:
-    try:
-        a, b = (float(v) for v in rng)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: must be a pair (low, high) of numbers ({unit}), got {rng!r}") from None
+    a, b = check_pair(name, rng, f"a pair (low, high) of numbers ({unit})", finite=False)
     if not (math.isfinite(a) and math.isfinite(b)):
         raise ValueError(f"{name}: bounds must be finite, got {rng!r}")
     if a > b:
@@ -230,15 +222,12 @@ class CartPoleTask:
             _positive(name, getattr(self, name), unit)
         for name in ("friction_cart", "friction_pole"):
             _positive(name, getattr(self, name), "a coefficient", allow_zero=True)
-        v = self.theta_limit
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not (math.isfinite(v) and 0 < v < 90):
-            raise ValueError(f"theta_limit: must be a number of degrees in (0, 90), got {v!r}")
+        check_number("theta_limit", self.theta_limit, "a number of degrees in (0, 90)", lo=0, hi=90, lo_open=True,
+                     hi_open=True)
         _cap("trial_cap", self.trial_cap, optional=False)
         _cap("run_cap", self.run_cap, optional=True)
-        if isinstance(self.trials, bool) or not isinstance(self.trials, int) or self.trials < 1:
-            raise ValueError(f"trials: must be an integer >= 1, got {self.trials!r}")
-        if isinstance(self.case, bool) or not isinstance(self.case, int):
-            raise ValueError(f"case: must be an integer (0: not a thesis case), got {self.case!r}")
+        check_integer("trials", self.trials, "an integer >= 1", lo=1)
+        check_integer("case", self.case, "an integer (0: not a thesis case)")
         for name in _START:
             bound = {"x_range": self.x_limit, "theta_range": self.theta_limit}.get(name)
             _range(name, getattr(self, name), bound, _START_UNITS[name])

@@ -40,10 +40,9 @@ travel per step) and by the failed hitch readings.
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 
-from somrl.fields import check_fields
+from somrl.fields import check_fields, check_number
 
 __all__ = ["Noise", "NO_NOISE", "ROBOT_NOISE", "REFERENCE", "NOISE_SOURCES", "NOISE_UNITS"]
 
@@ -118,9 +117,8 @@ class Noise:
     def __post_init__(self) -> None:
         for name, (lo, hi, unit) in _LIMITS.items():
             v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not (math.isfinite(v) and lo <= v <= hi):
-                raise ValueError(f"noise.{name}: must be a number in [{lo:g}, {hi:g}] {unit}, got {v!r}")
-            object.__setattr__(self, name, float(v))
+            object.__setattr__(self, name, check_number(f"noise.{name}", v, f"a number in [{lo:g}, {hi:g}] {unit}",
+                                                        lo=lo, hi=hi))
 
     @property
     def sensing(self) -> bool:

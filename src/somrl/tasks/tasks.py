@@ -53,7 +53,7 @@ from typing import ClassVar, Literal
 import numpy as np
 
 from somrl.codes import MEASURE_CODES
-from somrl.fields import check_fields
+from somrl.fields import check_choice, check_fields, check_integer, check_number, check_pair
 from somrl.rig.rigs import ONE_TRAILER, ROBOT_RIG, TWO_TRAILERS, Rig
 from somrl.tasks.cart_pole import CartPoleTask, cart_pole
 from somrl.tasks.cart_pole_v1 import CartPoleV1Task, cart_pole_v1
@@ -72,7 +72,7 @@ _NEW_FIELDS = {"start_from": "rear", "success_along": "step-end", "goal_referenc
 
 
 def _check_range(field_name: str, rng: tuple[float, float], lo: float, hi: float, unit: str) -> None:
-    a, b = rng
+    a, b = check_pair(field_name, rng, f"a pair [low, high] of numbers ({unit})", finite=False)
     if not (math.isfinite(a) and math.isfinite(b)):
         raise ValueError(f"{field_name}: bounds must be finite, got {rng!r}")
     if a > b:
@@ -183,41 +183,31 @@ class Task:
     description: str = field(default="", compare=False)
 
     def __post_init__(self) -> None:
-        if len(self.hitch_angle_ranges) != self.rig.n_trailers:
-            raise ValueError(
-                f"hitch_angle_ranges: need one range per trailer ({self.rig.n_trailers}), "
-                f"got {len(self.hitch_angle_ranges)}"
-            )
-        if not (math.isfinite(self.hitch_limit) and 0 < self.hitch_limit <= 180):
-            raise ValueError(f"hitch_limit: must be in (0, 180] degrees, got {self.hitch_limit!r}")
-        if self.goal_limit is not None and not (math.isfinite(self.goal_limit) and 0 < self.goal_limit <= 180):
-            raise ValueError(f"goal_limit: must be in (0, 180] degrees or None, got {self.goal_limit!r}")
-        if self.max_steps is not None and (not isinstance(self.max_steps, int) or self.max_steps < 1):
-            raise ValueError(f"max_steps: must be an integer >= 1 or None, got {self.max_steps!r}")
+        if not isinstance(self.rig, Rig):
+            raise ValueError(f"rig: must be a somrl.rig.Rig (on the command line, a JSON mapping of its fields), "
+                             f"got {self.rig!r}")
         n = self.rig.n_trailers
-        if self.failure_hitches is not None and (isinstance(self.failure_hitches, bool)
-                                                 or self.failure_hitches not in range(1, n + 1)):
-            raise ValueError(f"failure_hitches: must be an integer 1-{n} or None (all), got {self.failure_hitches!r}")
-        if not (math.isfinite(self.target_radius) and self.target_radius > 0):
-            raise ValueError(f"target_radius: must be a finite positive number of inches, got {self.target_radius!r}")
-        if self.success_test not in ("bumper", "point"):
-            raise ValueError(f"success_test: must be 'bumper' or 'point', got {self.success_test!r}")
+        if not isinstance(self.hitch_angle_ranges, (tuple, list)) or len(self.hitch_angle_ranges) != n:
+            raise ValueError(f"hitch_angle_ranges: need one range per trailer ({n}), got {self.hitch_angle_ranges!r}")
+        check_number("hitch_limit", self.hitch_limit, "in (0, 180] degrees", lo=0, lo_open=True, hi=180)
+        check_number("goal_limit", self.goal_limit, "in (0, 180] degrees or None", lo=0, lo_open=True, hi=180,
+                     none=True)
+        check_integer("max_steps", self.max_steps, "an integer >= 1 or None", lo=1, none=True)
+        check_integer("failure_hitches", self.failure_hitches, f"an integer 1-{n} or None (all)", lo=1, hi=n,
+                      none=True)
+        check_number("target_radius", self.target_radius, "a finite positive number of inches", lo=0, lo_open=True)
+        check_choice("success_test", self.success_test, ("bumper", "point"), "'bumper' or 'point'")
         if not isinstance(self.noise, Noise):
             raise ValueError(f"noise: must be a somrl.tasks.Noise, got {type(self.noise).__name__}")
-        if self.start_from not in ("rear", "cab-front"):
-            raise ValueError(f"start_from: must be 'rear' or 'cab-front', got {self.start_from!r}")
-        if self.success_along not in ("step-end", "path"):
-            raise ValueError(f"success_along: must be 'step-end' or 'path', got {self.success_along!r}")
-        if self.goal_reference not in GOAL_REFERENCES:
-            raise ValueError(f"goal_reference: must be one of {', '.join(GOAL_REFERENCES)}, got {self.goal_reference!r}")
+        check_choice("start_from", self.start_from, ("rear", "cab-front"), "'rear' or 'cab-front'")
+        check_choice("success_along", self.success_along, ("step-end", "path"), "'step-end' or 'path'")
+        check_choice("goal_reference", self.goal_reference, GOAL_REFERENCES,
+                     f"one of {', '.join(GOAL_REFERENCES)}")
         for name in ("partition_hitch", "partition_goal"):
-            v = getattr(self, name)
-            if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v)
-                                  or not 0 < v <= 180):
-                raise ValueError(f"{name}: must be a number of degrees in (0, 180] or None (the failure bounds), "
-                                 f"got {v!r}")
-        if not isinstance(self.trials, int) or self.trials < 1:
-            raise ValueError(f"trials: must be an integer >= 1, got {self.trials!r}")
+            check_number(name, getattr(self, name), "a number of degrees in (0, 180] or None (the failure bounds)",
+                         lo=0, lo_open=True, hi=180, none=True)
+        check_integer("trials", self.trials, "an integer >= 1", lo=1)
+        check_choice("case", self.case, (0, 1, 2, 3), "0 (a task outside Tables 5.2-5.4), 1, 2 or 3")
         # the rear must start beyond the goal: for a cab-front start, by the whole rig's length
         reach = sum(self.rig.lengths) if self.start_from == "cab-front" else 0.0
         _check_range("distance_range", self.distance_range, reach + self.target_radius + self.rig.front_travel, math.inf,
@@ -450,9 +440,7 @@ class Task:
         data["noise"] = Noise.from_dict(noise)
         d = check_fields(cls, data, "task")
         try:
-            rig = dict(d["rig"])
-            rig["lengths"] = tuple(float(x) for x in rig["lengths"])
-            d["rig"] = Rig(**rig)
+            d["rig"] = Rig.from_dict(d["rig"])
             d["distance_range"] = tuple(d["distance_range"])
             d["goal_angle_range"] = tuple(d["goal_angle_range"])
             d["hitch_angle_ranges"] = tuple(tuple(r) for r in d["hitch_angle_ranges"])
@@ -493,9 +481,7 @@ class Task:
 
 
 def _number(name: str, value, allowed: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-        raise ValueError(f"{name}: must be {allowed}, got {value!r}")
-    return float(value)
+    return check_number(name, value, allowed, lo=0, lo_open=True, plain=True)
 
 
 @dataclass(frozen=True)
