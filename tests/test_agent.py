@@ -1,6 +1,7 @@
 """The step-by-step agent on any Gymnasium env; saving and loading."""
 
 import json
+import re
 import zipfile
 
 import gymnasium as gym
@@ -110,3 +111,23 @@ def test_saved_files_get_the_usual_permissions(tmp_path):
     os.umask(umask)
     assert stat.S_IMODE(path.stat().st_mode) == 0o666 & ~umask
     assert [p.name for p in tmp_path.iterdir()] == ["a.npz"]  # no temporary file left
+
+
+@pytest.mark.parametrize("success", ["yes", "", None, 2, 0.5, [True]])
+def test_end_trial_refuses_a_success_that_is_not_a_bool(success):
+    agent = Agent(bounds=[(-1, 1), (-1, 1)], version=2, units=4, seed=0)
+    agent.act(np.zeros(2))
+    before = agent.system.out_w.copy()
+    with pytest.raises(ValueError, match=r"^success: must be a bool \(or 0 or 1\), got "):
+        agent.end_trial(success)
+    assert np.array_equal(agent.system.out_w, before)  # nothing learnt
+    for ok in (True, np.bool_(False), 1, np.int64(0)):
+        agent.end_trial(ok)
+
+
+def test_save_into_a_missing_folder_names_the_file_not_its_temporary(tmp_path):
+    agent = Agent(bounds=[(-1, 1), (-1, 1)], version=2, units=4, seed=0)
+    target = tmp_path / "missing" / "system.npz"
+    with pytest.raises(FileNotFoundError, match=rf"cannot write {re.escape(str(target))} \(No such file"):
+        agent.save(target)
+    assert not (tmp_path / "missing").exists()

@@ -198,3 +198,49 @@ def test_a_task_set_rig_as_json_builds_the_rig(capsys):
 
     t = _task("small-angles", ['rig={"name": "long", "lengths": [7, 12]}'])
     assert t.rig.lengths == (7.0, 12.0) and t.rig.name == "long" and t.rig.r == 0.25
+
+
+def _store_with_one_cell(path):
+    assert main(["reproduce", "--out", str(path), "--case", "1", "--units", "4", "--versions", "1", "--runs", "1",
+                 "--trials", "60", "--no-progress"]) == 0
+
+
+@pytest.mark.parametrize("command", [
+    ["train", "--runs", "1", "--trials", "1", "--no-progress", "--save", "{ro}/system.npz"],
+    ["tune", "--method", "boxes", "--budget", "1", "--runs", "1", "--trials", "60", "--no-progress",
+     "--out", "{ro}/tuned.json"],
+    ["tune", "--method", "boxes", "--budget", "1", "--runs", "1", "--trials", "60", "--no-progress",
+     "--study", "{ro}/tuning.journal"],
+    ["calibrate", "--study", "{ro}/c.journal", "--trials", "1", *TINY, "--no-progress"],
+    ["ceiling", "--units", "2", "--quick", "--no-progress", "--markdown", "{ro}/ceilings.md"],
+    ["ceiling", "--units", "2", "--quick", "--no-progress", "--out", "{ro}"],
+    ["ceiling", "--units", "2", "--quick", "--no-progress", "--out", "{ro}/new/ceilings"],
+    ["reproduce", "--out", "{ro}", *TINY, "--no-progress"],
+    ["report", "{store}", "--out", "{ro}", "--no-curves"],
+    ["report", "{ro_store}", "--no-curves"],
+    ["report", "{store}", "--out", "{ro}/afile", "--no-curves"],
+    ["plot", "trajectory", "--task", "small-angles", "--version", "1", "--units", "4", "--out", "{ro}/t.png"],
+    ["export-c", "{ro}/c", "--version", "6", "--units", "4"],
+    ["compare", "--methods", "boxes", "--runs", "1", "--budget", "60", "--no-progress", "--out", "{ro}"],
+    ["robot-experiment", "--runs", "1", "--trials", "60", "--no-progress", "--out", "{ro}"],
+])
+def test_a_folder_that_cannot_be_written_to_is_one_line_before_the_work(command, tmp_path, capsys, monkeypatch):
+    """A read-only folder (the check is somrl.files._writable, os.access as any user but root sees it, so
+    the test holds under root too) is refused in one line, exit 2, and nothing is written or computed."""
+    import somrl.files
+
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    (ro / "afile").write_text("")  # an existing file where a folder is asked for
+    store = tmp_path / "store"
+    if "{store}" in command or "{ro_store}" in command:
+        _store_with_one_cell(store)
+        capsys.readouterr()
+    read_only = {ro.resolve(), (store.resolve() if "{ro_store}" in command else None)}
+    monkeypatch.setattr(somrl.files, "_writable", lambda folder: folder.resolve() not in read_only)
+    before = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*"))
+    argv = [a.format(ro=ro, store=store, ro_store=store) for a in command]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert ("not writable" in err or "exists and is not a folder" in err) and "Traceback" not in err and len(err.strip().splitlines()) == 1, err
+    assert sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*")) == before

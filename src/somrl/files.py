@@ -6,13 +6,16 @@ import os
 import tempfile
 from pathlib import Path
 
-__all__ = ["write_atomic", "check_writable"]
+__all__ = ["write_atomic", "check_writable", "check_folder"]
 
 
 def write_atomic(path, data: bytes) -> None:
     """Write ``data`` to ``path`` through a temporary file in the same folder and a rename."""
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
+    except OSError as e:  # name the file asked for, not the temporary one
+        raise type(e)(e.errno, f"cannot write {path} ({e.strerror})") from None
     try:
         umask = os.umask(0)
         os.umask(umask)
@@ -30,13 +33,41 @@ def write_atomic(path, data: bytes) -> None:
         raise
 
 
+def _writable(folder: Path) -> bool:
+    return os.access(folder, os.W_OK | os.X_OK)
+
+
 def check_writable(path, name: str) -> Path:
-    """Fail early, with a one-line message naming the option ``name``, when ``path`` cannot be
-    written as a file: its folder does not exist, or it is an existing folder."""
+    """Fail early, before any work, with a one-line message naming the option ``name``, when
+    ``path`` cannot be written as a file: its folder does not exist or cannot be written to, or it
+    is an existing folder."""
     p = Path(path)
     if p.is_dir():
         raise ValueError(f"{name}: {path} is a folder; give a file name")
     parent = p.resolve().parent
     if not parent.is_dir():
         raise ValueError(f"{name}: folder {parent} does not exist")
+    if not _writable(parent):
+        raise ValueError(f"{name}: folder {parent} is not writable")
+    return p
+
+
+def check_folder(path, name: str) -> Path:
+    """Fail early, before any work, with a one-line message naming the option ``name``, when
+    ``path`` cannot be an output folder: it is a file, or it cannot be written to, or (when it does
+    not exist yet) the folder it would be made in cannot."""
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise ValueError(f"{name}: {path} exists and is not a folder")
+    if p.is_dir():
+        if not _writable(p):
+            raise ValueError(f"{name}: folder {path} is not writable")
+        return p
+    above = p.resolve().parent
+    while not above.exists():
+        above = above.parent
+    if not above.is_dir():
+        raise ValueError(f"{name}: cannot create the folder {path} ({above} is not a folder)")
+    if not _writable(above):
+        raise ValueError(f"{name}: cannot create the folder {path} ({above} is not writable)")
     return p

@@ -35,6 +35,7 @@ from somrl.calibrate.space import (
 )
 from somrl.errors import Interrupted
 from somrl.fields import check_integer
+from somrl.files import check_writable
 from somrl.thesis import VERSIONS
 
 __all__ = ["StudySpec", "Score", "score_point", "open_study", "run_study", "rescore", "finalists",
@@ -201,7 +202,10 @@ def _locked(path: Path) -> Iterator[None]:
     import fcntl
 
     lock = path.with_name(path.name + ".somrl-lock")  # (Optuna's journal uses "<file>.lock" for its writes)
-    fd = os.open(lock, os.O_CREAT | os.O_RDWR, 0o644)
+    try:
+        fd = os.open(lock, os.O_CREAT | os.O_RDWR, 0o644)
+    except OSError as e:  # a folder that cannot be written to: refused before any trial runs
+        raise ValueError(f"study: cannot write the lock {lock} ({e.strerror})") from None
     try:
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -222,6 +226,7 @@ def _make_folder(path: Path) -> None:
             path.parent.mkdir(parents=True, exist_ok=True)
         except OSError as e:
             raise ValueError(f"study: cannot create the folder {path.parent} ({e.strerror})") from None
+    check_writable(path, "study")
 
 
 def release_study_files(path: str | Path) -> None:

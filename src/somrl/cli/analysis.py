@@ -27,7 +27,7 @@ from somrl.cli.options import (
     version_option,
 )
 from somrl.cli.output import _fast_kernel_start, _progress, _rows_in_order, _tidy, _with_store
-from somrl.files import check_writable
+from somrl.files import check_folder, check_writable
 
 
 @app.command(short_help="Score every sign policy at 2 units.")
@@ -127,6 +127,8 @@ def ceiling(
                 raise ValueError(f"ours: cannot read {path} as a table in the thesis layout ({e})") from None
     if markdown is not None:
         check_writable(markdown, "markdown")
+    if out is not None:
+        check_folder(out, "out")
     runner = make_engine(engine, threads=threads, scheduler=scheduler)
     with runner, _progress(not no_progress) as bar:
         job = bar.add_task("ceilings", total=len(tasks) * len(unit_list))

@@ -116,6 +116,9 @@ def report(
             thesis_values(thesis)  # before anything is written: a report is never overwritten with less
         except ValueError as e:
             raise ValueError(f"thesis: {e}") from None
+    from somrl.files import check_folder
+
+    check_folder(store_dir if out is None else out, "out")  # before the report is computed
     pages = None
     if not no_curves:
         from somrl.plots.curves import learning_curve_pages as pages

@@ -120,10 +120,10 @@ def _with_store(out: str, threads, engine: str, scheduler, no_progress: bool, wh
     of the result store ``out/store``, Ctrl-C saying what was kept), with a progress bar."""
     from pathlib import Path
 
+    from somrl.files import check_folder
     from somrl.runner.session import stored_session
 
-    if Path(out).exists() and not Path(out).is_dir():
-        raise ValueError(f"out: {out} exists and is not a folder")
+    check_folder(out, "out")
     with stored_session(Path(out) / "store", engine, threads, scheduler) as (store, runner), \
             _progress(not no_progress) as bar:
         task_id = bar.add_task(what, total=None)

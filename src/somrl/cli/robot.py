@@ -24,6 +24,7 @@ from somrl.cli.options import (
     version_option,
 )
 from somrl.cli.output import _fast_kernel_start, _tidy, _with_store
+from somrl.files import check_folder
 
 
 @app.command(short_help="The robot build's bytes and work (Table 6.1).")
@@ -79,7 +80,6 @@ def export_c_command(
                                      help="Export versions 3 and 4 too, which the thesis did not run on the robot."),
 ) -> None:
     """Write a dependency-free C99 implementation of the 16-bit learner (no malloc; init, act, end_trial)."""
-    from pathlib import Path
 
     from somrl.export import export_c
     from somrl.learner.memory import footprint
@@ -87,8 +87,7 @@ def export_c_command(
     t = _task(task)
     config = _config(version, units, overrides, task=t, build="robot")
     f = footprint(config, t.n_inputs)
-    if Path(out).exists() and not Path(out).is_dir():
-        raise ValueError(f"out: {out} exists and is not a folder")
+    check_folder(out, "out")
     paths = export_c(out, config, t.input_bounds, check_memory=not no_memory_check, thesis_versions=not any_version)
     for p in paths:
         typer.echo(str(p))

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from somrl.fields import check_integer
+from somrl.fields import check_integer, is_integer
 from somrl.files import write_atomic
 from somrl.learner.config import LearnerConfig, configure
 from somrl.learner.system import (
@@ -168,6 +168,10 @@ class Agent:
         """End the current trial and learn: ``success`` is the task's outcome, ``measure`` the
         trial's measure (larger is better: its return, its length, ...), which the relative critic
         compares with the recent trials' (``LearnerConfig.critic``; the task's critic ignores it)."""
+        if not (isinstance(success, (bool, np.bool_)) or (is_integer(success) and success in (0, 1))):
+            raise ValueError(f"success: must be a bool (or 0 or 1), got {success!r}")
+        if isinstance(measure, (str, bytes, bool, np.bool_)):
+            raise ValueError(f"measure: must be a finite number, got {measure!r}")
         if measure is None:
             if self.config.critic == "relative":
                 raise ValueError("measure: the relative critic compares each trial's measure with the recent "

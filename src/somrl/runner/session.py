@@ -18,6 +18,7 @@ from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 from somrl.errors import Interrupted
+from somrl.files import check_folder
 from somrl.runner.batch import check_run_arguments
 from somrl.runner.engines import make_engine
 
@@ -40,8 +41,7 @@ def stored_session(store_dir: str | Path, engine: str = "local", threads: int | 
 
     check_run_arguments(threads=threads)
     path = Path(store_dir)
-    if path.exists() and not path.is_dir():
-        raise ValueError(f"store: {path} exists and is not a folder")
+    check_folder(path, "out")
     runner = make_engine(engine, threads=threads, scheduler=scheduler)
     with runner:  # reach the cluster before anything is written
         store = ResultStore(path)

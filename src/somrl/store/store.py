@@ -34,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from somrl.files import write_atomic
+from somrl.files import check_folder, write_atomic
 from somrl.peers import METHODS  # the method names only; no method is imported
 from somrl.thesis import ULTIMATE_TRIALS, ultimate_rates
 
@@ -156,8 +156,8 @@ class ResultStore:
         self.root = Path(root)
         self.cells_dir = self.root / "cells"
         if create:
-            if self.root.exists() and not self.root.is_dir():
-                raise ValueError(f"out: {self.root} exists and is not a folder")
+            check_folder(self.root, "out")
+            check_folder(self.cells_dir, "out")  # a store copied read-only: refused before any cell is computed
             try:
                 self.cells_dir.mkdir(parents=True, exist_ok=True)
             except OSError as e:
