@@ -244,3 +244,42 @@ def test_a_folder_that_cannot_be_written_to_is_one_line_before_the_work(command,
     err = capsys.readouterr().err
     assert ("not writable" in err or "exists and is not a folder" in err) and "Traceback" not in err and len(err.strip().splitlines()) == 1, err
     assert sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*")) == before
+
+
+def _interrupt(*args, **kwargs):
+    raise KeyboardInterrupt
+
+
+def test_ctrl_c_in_train_and_compare_says_so_and_exits_130(tmp_path, capsys, monkeypatch):
+    import somrl.runner
+    import somrl.runner.compare
+
+    monkeypatch.setattr(somrl.runner, "run_batch", _interrupt)
+    assert main(["train", "--runs", "1", "--trials", "1", "--no-progress"]) == 130
+    assert capsys.readouterr().err.strip() == "somrl: interrupted"
+    monkeypatch.setattr(somrl.runner.compare, "compare", _interrupt)
+    assert main(["compare", "--methods", "boxes", "--runs", "1", "--budget", "60", "--no-progress",
+                 "--out", str(tmp_path / "c")]) == 130
+    assert capsys.readouterr().err.strip() == (f"interrupted: the finished batches are kept in {tmp_path / 'c' / 'store'}; "
+                                               f"the same command resumes")
+
+
+def test_ctrl_c_in_ceiling_says_how_many_ceilings_out_keeps(tmp_path, capsys, monkeypatch):
+    import somrl.runner.ceiling as ceiling_module
+
+    real = ceiling_module.find_ceiling
+    calls = []
+
+    def second_interrupted(*args, **kwargs):  # Ctrl-C while the second ceiling is searched for
+        calls.append(1)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(ceiling_module, "find_ceiling", second_interrupted)
+    out = tmp_path / "ceilings"
+    argv = ["ceiling", "--units", "2-3", "--quick", "--no-progress", "--out", str(out)]
+    assert main(argv) == 130
+    err = capsys.readouterr().err.strip()
+    assert err == f"interrupted: 1 of 2 ceilings are kept in {out}; the same command resumes with the others"
+    assert len(list(out.glob("*.json"))) == 1

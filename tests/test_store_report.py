@@ -314,16 +314,20 @@ def test_damaged_cells_are_named_by_report_plot_and_reproduce(tmp_path, capsys):
     npz = cells_dir / f"{k[3, 1]}.npz"
     npz.write_bytes(npz.read_bytes()[:50])  # truncated
     (cells_dir / f"{k[2, 4]}.json").write_text("{not json")  # garbage
+    (cells_dir / f"{k[2, 1]}.json").unlink()  # deleted: its .npz is left
     store = ResultStore(out, create=False)
     assert dict(store.damaged()) == {
+        k[2, 1]: "its .json is missing (interrupted before it was written, or deleted)",
         k[2, 4]: "its .json is not valid JSON",
         k[3, 1]: "its .npz does not match the checksum in its .json (truncated or changed)",
     }
+    assert store.diagnose(k[2, 1])[0] == "missing"  # what a resumed run recomputes
     capsys.readouterr()
-    # report refuses, naming both; --allow-damaged reports the rest
+    # report refuses, naming all three and the flag; --allow-damaged reports the rest
     assert main(["report", str(out), "--out", str(tmp_path / "r"), "--no-curves"]) == 2
     err = capsys.readouterr().err.strip()
-    assert "\n" not in err and "2 damaged cell(s)" in err and k[2, 4] in err and k[3, 1] in err
+    assert "\n" not in err and "3 damaged cell(s)" in err and all(k[c] in err for c in ((2, 1), (2, 4), (3, 1)))
+    assert "--allow-damaged" in err
     assert not (tmp_path / "r").exists()
     assert main(["report", str(out), "--out", str(tmp_path / "r"), "--no-curves", "--allow-damaged"]) == 0
     capsys.readouterr()

@@ -8,8 +8,9 @@ import typer
 
 
 def _saying_what_was_kept(command):
-    """``command``, with :class:`somrl.errors.Interrupted` (Ctrl-C in a resumable computation) turned
-    into one line on what was kept and exit code 130."""
+    """``command``, with Ctrl-C turned into one line and exit code 130: on what was kept, for
+    :class:`somrl.errors.Interrupted` (Ctrl-C in a resumable computation); ``somrl: interrupted``
+    otherwise (typer would turn it into exit code 130 with nothing said)."""
     import functools
 
     @functools.wraps(command)  # typer reads the options from the wrapped signature
@@ -20,6 +21,9 @@ def _saying_what_was_kept(command):
             return command(*args, **kwargs)
         except Interrupted as e:
             typer.echo(f"\ninterrupted: {e.kept}; the same command {e.then}", err=True)
+            raise typer.Exit(130) from None
+        except KeyboardInterrupt:
+            typer.echo("\nsomrl: interrupted", err=True)
             raise typer.Exit(130) from None
 
     return run

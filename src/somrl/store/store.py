@@ -200,10 +200,17 @@ class ResultStore:
         return self._inspect(key)[:2]
 
     def damaged(self) -> list[tuple[str, str]]:
-        """``(key, reason)`` of every cell whose files exist but cannot be read as a finished cell."""
-        keys = sorted({p.stem for p in self.cells_dir.glob("[!.]*.json")})
+        """``(key, reason)`` of every cell whose files exist but cannot be read as a finished cell,
+        among them a cell whose .npz has no .json (interrupted before the .json, which marks a cell
+        finished, was written, or the .json was deleted): a report must not drop it unnoticed, while
+        a run that resumes the store recomputes it (:meth:`diagnose` calls it missing)."""
+        metas = {p.stem for p in self.cells_dir.glob("[!.]*.json")}
+        arrays = {p.stem for p in self.cells_dir.glob("[!.]*.npz")}
         out = []
-        for key in keys:
+        for key in sorted(metas | arrays):
+            if key not in metas:
+                out.append((key, "its .json is missing (interrupted before it was written, or deleted)"))
+                continue
             state, reason = self.diagnose(key)
             if state == "damaged":
                 out.append((key, reason))
