@@ -283,3 +283,40 @@ def test_ctrl_c_in_ceiling_says_how_many_ceilings_out_keeps(tmp_path, capsys, mo
     err = capsys.readouterr().err.strip()
     assert err == f"interrupted: 1 of 2 ceilings are kept in {out}; the same command resumes with the others"
     assert len(list(out.glob("*.json"))) == 1
+
+
+def test_a_study_with_a_cut_last_record_is_repaired_before_anything_is_appended(tmp_path, capsys):
+    import json
+
+    study = tmp_path / "s.journal"
+    assert main(["calibrate", "--study", str(study), "--trials", "2", *TINY, "--no-progress"]) == 0
+    whole = study.read_bytes()
+    last = whole[:-1].rfind(b"\n") + 1  # the last record: trial 1's end
+    study.write_bytes(whole[:-40])  # a write cut off
+    records = whole[:last].count(b"\n")
+    capsys.readouterr()
+    assert main(["calibrate", "--study", str(study), "--trials", "1", "--no-progress"]) == 0
+    out, err = capsys.readouterr()
+    assert err.strip().splitlines()[0] == (f"somrl: repaired: study: {study} ended in a cut record "
+                                           f"({len(whole) - 40 - last} bytes of an interrupted write); it was "
+                                           f"dropped, and the study's {records} whole records kept")
+    assert "trial 0: MAD" not in out and "best: trial 0" in out  # trial 0 kept, read back from the file
+    assert study.read_bytes().startswith(whole[:last])  # nothing before the cut record changed
+    for line in study.read_bytes().splitlines():  # and every record whole after the new trial
+        json.loads(line)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.journal"]
+
+
+def test_a_study_with_a_damaged_record_is_refused_and_left_as_it_is(tmp_path, capsys):
+    study = tmp_path / "s.journal"
+    assert main(["calibrate", "--study", str(study), "--trials", "1", *TINY, "--no-progress"]) == 0
+    lines = study.read_bytes().splitlines(keepends=True)
+    lines[2] = lines[2][:10] + b"\n"
+    damaged = b"".join(lines)
+    study.write_bytes(damaged)
+    capsys.readouterr()
+    assert main(["calibrate", "--study", str(study), "--trials", "1", "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"somrl: error: study: {study} line 3 is not a journal record (") and "\n" not in err
+    assert err.endswith("the file is left as it is")
+    assert study.read_bytes() == damaged

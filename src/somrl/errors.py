@@ -1,4 +1,5 @@
-"""The one exception somrl adds: :class:`Interrupted`, Ctrl-C during a resumable computation.
+"""What somrl raises and warns of beyond Python's own: :class:`Interrupted`, Ctrl-C during a
+resumable computation, and :class:`Repaired`, a file mended before it was written to.
 
 Bad input is a :class:`ValueError` whose message starts with the name of the argument or field at
 fault (``"units: must be an integer >= 2, got 1"``); the command line prints that one line and
@@ -7,7 +8,7 @@ exits with code 2.
 
 from __future__ import annotations
 
-__all__ = ["Interrupted"]
+__all__ = ["Interrupted", "Repaired"]
 
 
 class Interrupted(KeyboardInterrupt):
@@ -23,3 +24,9 @@ class Interrupted(KeyboardInterrupt):
         super().__init__(f"{kept}; the same call {then}")
         self.kept = kept
         self.then = then
+
+
+class Repaired(UserWarning):
+    """A warning: a file was mended before somrl wrote to it, and the message says what was dropped
+    and what kept (a study journal's cut last record, :func:`somrl.calibrate.study._check_records`).
+    The command line prints it as one line."""

@@ -197,6 +197,10 @@ def score_point(point: Point, spec: StudySpec, runs: int | None = None, seed: in
 
 
 # ---------------------------------------------------------------- the study file
+_HELD: set[Path] = set()
+"""The study files this process holds the lock of (:func:`_locked`): the ones it may repair."""
+
+
 @contextlib.contextmanager
 def _locked(path: Path) -> Iterator[None]:
     import fcntl
@@ -211,9 +215,11 @@ def _locked(path: Path) -> Iterator[None]:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
             raise ValueError(f"study: another process is working on {path} (lock {lock.name})") from None
+        _HELD.add(path.resolve())
         try:
             yield
         finally:
+            _HELD.discard(path.resolve())
             lock.unlink(missing_ok=True)  # still held: no lock file is left behind
     finally:
         os.close(fd)
@@ -241,10 +247,48 @@ def release_study_files(path: str | Path) -> None:
         path.unlink(missing_ok=True)
 
 
+def _check_records(path: Path) -> None:
+    """A journal's records are whole before anything reads or appends to it, so that a study never
+    loses its finished trials. Each line is one JSON record, and a write that was cut off (a crash, a
+    full disk, a copy stopped early) leaves a last line without its end: Optuna would fail to read the
+    file, and a write appended after that line would join it into a line no reader can parse, after
+    which the study could not be opened at all. The writer (the process holding the study's lock)
+    drops the cut record, rewriting the file atomically, and warns (:class:`somrl.errors.Repaired`);
+    the trial whose record it was is then unfinished, as when it was cut. A reader takes the lock to do
+    the same, and is refused in one line while another process holds it (its write may be live). A
+    complete line that is not a record (damage no write makes) is refused and left as it is."""
+    data = path.read_bytes()
+    end = data.rfind(b"\n") + 1
+    for number, line in enumerate(data[:end].splitlines(), start=1):
+        try:
+            json.loads(line)
+        except ValueError as e:
+            if number == 1:  # not a journal at all: Optuna's reading refuses it (_journal)
+                return
+            raise ValueError(f"study: {path} line {number} is not a journal record ({e}); the file is left as it "
+                             f"is") from None
+    if end == len(data) or end == 0:  # whole; or no record at all, which is no journal to mend
+        return
+    if path.resolve() not in _HELD:  # a reader: no write is live once it holds the lock (else refused)
+        with _locked(path):
+            return _check_records(path)
+    import warnings
+
+    from somrl.errors import Repaired
+    from somrl.files import write_atomic
+
+    write_atomic(path, data[:end])
+    whole = data[:end].count(b"\n")
+    warnings.warn(Repaired(f"study: {path} ended in a cut record ({len(data) - end} bytes of an interrupted "
+                           f"write); it was dropped, and the study's {whole} whole records kept"),
+                  stacklevel=2)
+
+
 def _journal(path: Path, study_name: str, kind: str) -> tuple:
     """``(storage, exists)``: the Optuna journal at ``path`` (a file; ``exists`` when it holds
     anything), refused in one line when it is a folder or not a somrl ``kind`` study (a new
-    journal that fails to open leaves no file behind). Shared by the calibration and the tuning."""
+    journal that fails to open leaves no file behind), its records checked first
+    (:func:`_check_records`). Shared by the calibration and the tuning."""
     import optuna
     from optuna.storages import JournalStorage
     from optuna.storages.journal import JournalFileBackend
@@ -252,6 +296,8 @@ def _journal(path: Path, study_name: str, kind: str) -> tuple:
     if path.exists() and not path.is_file():
         raise ValueError(f"study: {path} is not a file")
     exists = path.exists() and path.stat().st_size > 0
+    if exists:
+        _check_records(path)
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     try:
         storage = JournalStorage(JournalFileBackend(str(path)))

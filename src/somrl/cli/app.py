@@ -91,7 +91,21 @@ app.add_typer(plot_app, name="plot", short_help="Figures for a paper (trajectori
 
 def main(argv: list[str] | None = None) -> int:
     """Console-script entry point: usage errors and bad input become one line and exit code 2;
-    Ctrl-C exits with code 130, saying what a resumable computation kept."""
+    Ctrl-C exits with code 130, saying what a resumable computation kept; a file somrl mended
+    (:class:`somrl.errors.Repaired`) is one line on stderr."""
+    import warnings
+
+    from somrl.errors import Repaired
+
+    show = warnings.showwarning
+
+    def one_line(message, category, *args, **kwargs):
+        if issubclass(category, Repaired):
+            print(f"somrl: repaired: {message}", file=sys.stderr)
+        else:
+            show(message, category, *args, **kwargs)
+
+    warnings.showwarning = one_line
     try:
         rc = app(args=argv, standalone_mode=False)
         if isinstance(rc, int):
@@ -114,4 +128,6 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as e:
         print(f"somrl: error: {e}", file=sys.stderr)
         return 2
+    finally:
+        warnings.showwarning = show
     return 0
