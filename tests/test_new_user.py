@@ -320,3 +320,20 @@ def test_a_study_with_a_damaged_record_is_refused_and_left_as_it_is(tmp_path, ca
     assert err.startswith(f"somrl: error: study: {study} line 3 is not a journal record (") and "\n" not in err
     assert err.endswith("the file is left as it is")
     assert study.read_bytes() == damaged
+
+
+@pytest.mark.parametrize("argv, said, unsaid", [
+    (["export-c", "{tmp}/c", "--version", "3"], "--any-version", None),
+    (["export-c", "{tmp}/c", "--units", "40"], "--no-memory-check", None),
+    (["compare", "--methods", "v6", "--set", "v6.tunde=1", "--out", "{tmp}/c"], "unknown field(s) ['tunde'] of v6;",
+     "hougen"),
+    (["train", "--set", "foo=3"], "set: unknown field(s) ['foo']; allowed: arithmetic,", "units"),
+    (["train", "--set", "foo=3"], "set: unknown field(s) ['foo']; allowed: arithmetic,", "version"),
+])
+def test_the_command_line_names_its_flags_and_methods_not_pythons(argv, said, unsaid, tmp_path, capsys):
+    assert main([a.format(tmp=tmp_path) for a in argv]) == 2
+    err = capsys.readouterr().err
+    assert said in err and len(err.strip().splitlines()) == 1
+    if unsaid is not None:
+        assert unsaid not in err
+    assert not list(tmp_path.iterdir())

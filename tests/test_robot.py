@@ -29,7 +29,7 @@ def test_the_robot_build_is_the_16_bit_learner_and_versions_3_and_4_are_refused(
     for v in (3, 4):
         # a fact about the thesis, separate from the measurement (version 3 at 8 units fits 32 KB)
         with pytest.raises(ValueError, match=r"version: the thesis ran versions 1, 2, 5, 6 on the robot \(§5.2, §6.3.3\), "
-                                             rf"not {v}; thesis_versions=False runs it anyway"):
+                                             rf"not {v}; thesis_versions=False \(somrl export-c --any-version\) runs it anyway"):
             robot_config(v)
         assert robot_config(v, thesis_versions=False).version == v
     with pytest.raises(ValueError, match=r"units: version 3 at 60 units does not fit the Handyboard"):

@@ -158,7 +158,12 @@ def checked_overrides(fields: dict | None) -> dict:
     not among them (a command chooses those with its own options, and two values for one field
     must not be resolved silently)."""
     fields = dict(fields or {})
-    clash = sorted(set(fields) & {"version", "units"})
+    chosen = ("version", "units")
+    allowed = [f.name for f in dataclasses.fields(LearnerConfig) if f.name not in chosen]
+    unknown = sorted(set(fields) - set(allowed) - set(chosen))
+    if unknown:
+        raise ValueError(f"set: unknown field(s) {unknown}; allowed: {', '.join(allowed)}")
+    clash = sorted(set(fields) & set(chosen))
     if clash:
         raise ValueError(f"set: {' and '.join(clash)} cannot be overridden; they are chosen as "
                          f"the version and the size")

@@ -245,14 +245,15 @@ def _per_entry(values: dict[str, int], entries: list[str], what: str) -> dict[st
     return out | {e: values[e] for e in entries if e in values}
 
 
-def _changed(config, fields: dict):
-    """``config`` with ``fields`` set, validated; an unknown field names the allowed ones."""
+def _changed(config, fields: dict, method: str):
+    """``config`` (of ``method``, as the comparison names it) with ``fields`` set, validated; an
+    unknown field names the allowed ones."""
     import dataclasses
 
     allowed = [f.name for f in dataclasses.fields(config) if f.name not in ("version",)]
     unknown = sorted(set(fields) - set(allowed))
     if unknown:
-        raise ValueError(f"set: unknown field(s) {unknown} of {config.method}; allowed: {', '.join(allowed)}")
+        raise ValueError(f"set: unknown field(s) {unknown} of {method}; allowed: {', '.join(allowed)}")
     return config.replace(**fields)
 
 
@@ -270,7 +271,7 @@ def comparison_configs(task: Task, methods: Sequence[str], settings="all", chang
     for n in names:
         fields = changes.get(split_entry(n)[0])
         if fields:
-            configs[n] = _changed(configs[n], fields)
+            configs[n] = _changed(configs[n], fields, split_entry(n)[0])
     return names, configs, untuned
 
 
