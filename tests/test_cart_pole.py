@@ -181,10 +181,10 @@ def test_the_env_passes_gymnasiums_checks_and_renders_small():
 @pytest.mark.parametrize("method", PEERS)
 def test_each_compiled_peer_runs_on_the_cart_pole(method):
     cfg = method_config(method)
-    a, b = run_many([(CART, cfg, 2, 6, 1), (CART, cfg, 2, 6, 1)], threads=2)
-    np.testing.assert_array_equal(a.lengths, b.lengths)
+    a, = run_many([(CART, cfg, 2, 6, 1)], threads=2)
     assert a.lengths.shape == (2, 6) and a.lengths.min() >= 1 and not a.success.any()
-    # the store's key gives the task back, and a worker's run (from the dicts) is the same run
+    assert not np.array_equal(a.lengths[0], a.lengths[1])  # two runs, two seeds
+    # the store's key gives the task back, and a worker's run (from the dicts, on its own) is run 1
     from somrl.runner.engines import compute_runs
 
     s, n, _ = compute_runs(CART.to_dict(), cfg.to_dict(), 6, 1, 1, 1, method)

@@ -107,3 +107,16 @@ def test_export_command_and_refusals(tmp_path, capsys):
     assert not (tmp_path / "z").exists()
     assert main(["export-c", str(tmp_path / "y"), "--set", "word_size=32"]) == 2
     assert "16-bit" in capsys.readouterr().err
+
+
+def test_the_module_docstring_lists_the_versions_the_export_implements_and_refuses_by_default():
+    import somrl.export.c as export_c_module
+    from somrl.export.c import C_VERSIONS
+    from somrl.learner.memory import HANDYBOARD_VERSIONS
+
+    def listed(versions):
+        return f"versions {', '.join(map(str, versions[:-1]))} and {versions[-1]}"
+
+    text = " ".join(export_c_module.__doc__.split())
+    assert f"configuration: {listed(C_VERSIONS)} (:data:`C_VERSIONS`" in text
+    assert f"by default only {listed(HANDYBOARD_VERSIONS)}, the versions that ran on the Handyboard" in text

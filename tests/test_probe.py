@@ -4,6 +4,7 @@ import json
 from collections import Counter
 
 import numpy as np
+import pytest
 
 from somrl.cli import main
 from somrl.learner import LearnerConfig
@@ -16,8 +17,26 @@ def test_sign_policies_of_one_trailer():
     assert rates[0] == 0.0 and rates[15] == 0.0  # always left / always right never reach the goal
     # the four sign regions are too coarse to back the rig in often (the thesis: 4.24 % and 2.34 %)
     assert 0 < rates.max() < 30
-    assert np.array_equal(rates, sign_policy_rates("small-angles", trials=60, seed=2))  # seeded
     assert policy_label(0b0110, 2) == "LRRL"
+
+
+def test_sign_policy_rates_are_the_policies_driven_through_the_gymnasium_environment():
+    """An independent count: each fixed sign policy as an Agent (learning off) on the environment,
+    started from the same 60 states (the env stream of run 0 of the seed)."""
+    from somrl.env import make_env
+    from somrl.learner import Agent, run_agent
+    from somrl.seeds import run_seeds
+    from somrl.tasks import TASKS
+
+    task = TASKS["small-angles"]
+    rates = sign_policy_rates(task, trials=60, seed=2)
+    for policy in range(16):
+        agent = Agent(bounds=task.input_bounds, version=1, units=2, seed=0)
+        agent.system.out_w[:] = [1.0 if (policy >> u) & 1 else -1.0 for u in range(4)]
+        agent.learning = False
+        outcomes = run_agent(agent, make_env(task), trials=60, seed=run_seeds(2, 0)[1])
+        assert rates[policy] == pytest.approx(outcomes.success_rate), policy
+    assert len(set(rates)) > 2  # the policies differ
 
 
 def test_settled_policies_count_every_run():

@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["unit_coords", "neighbourhood", "neighbourhood_sized", "radius_of_width"]
+__all__ = ["neighbourhood", "neighbourhood_sized", "radius_of_width"]
 
 
 @njit(cache=True, inline="always")
@@ -26,14 +26,6 @@ def radius_of_width(width: float) -> int:
     if width <= 0.0:
         return 0
     return int(np.floor(width / 2.0 + 1e-12))
-
-
-@njit(cache=True)
-def unit_coords(u: int, eta: int, d: int, out: np.ndarray) -> None:
-    """Write the lattice coordinates of flat unit ``u`` into ``out[:d]``."""
-    for i in range(d - 1, -1, -1):
-        out[i] = u % eta
-        u //= eta
 
 
 @njit(cache=True)

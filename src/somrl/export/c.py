@@ -1,9 +1,10 @@
 """A dependency-free C99 implementation of the 16-bit learner, for a microcontroller.
 
 :func:`export_c` writes ``somrl_learner.h`` and ``somrl_learner.c`` for one configuration: versions 1,
-2, 5 and 6 (fixed or indexed partitions, with or without cooperation; the versions that ran on the
-Handyboard, §6.3.3), integer arithmetic in 16-bit words, every parameter a constant. There is no
-``malloc``: the state is a handful of static arrays whose sizes ``somrl memory`` reports. The API:
+2, 3, 4, 5 and 6 (:data:`C_VERSIONS`: fixed, direct or indexed partitions, with or without cooperation),
+by default only versions 1, 2, 5 and 6, the versions that ran on the Handyboard (§6.3.3;
+``thesis_versions=False`` exports the others), integer arithmetic in 16-bit words, every parameter a
+constant. There is no ``malloc``: the state is a handful of static arrays whose sizes ``somrl memory`` reports. The API:
 
 * ``somrl_set_weights(output_weights, input_weights)``: start a run from given initial weights (e.g.
   the Python build's, or random ones: ``somrl_init_random(seed)`` fills them from a small LCG);
