@@ -34,8 +34,18 @@ class TruckBackingEnv(gym.Env):
     step the controller chooses hard left or hard right (±30 deg). It sees only angles: the
     hitch angle(s) and the goal angle, never the distance or position. A trial ends in
     success when the rear bumper of the last trailer touches the goal, and in failure when
-    the rig jack-knifes (a hitch angle past 90 deg), misses the goal (the goal angle past
-    90 deg, except for ``large-angles``) or, for ``large-angles``, after 1000 steps.
+    the rig jack-knifes (a hitch angle past its limit), misses the goal (the goal angle past
+    its limit, except for ``large-angles``) or, for ``large-angles``, after 1000 steps. The
+    shipped tasks (``somrl.tasks.TASKS``, under somrl's readings of the text):
+
+    <!-- task table: written by docs/task_docs.py from Task.summary(); do not edit -->
+    | task | thesis | trailers | inputs (observation bounds) | start distance | start goal angle | start hitch angle(s) | failure | success | trials per run | noise |
+    |---|---|---|---|---|---|---|---|---|---|---|
+    | `small-angles` | §5.1.1 | 1 | hitch ±90°, goal ±90° | 72 in | ±45° | ±15° | the hitch past 90°, the goal angle past 90° | the bumper (4.4 in) touches a 3 in disc | 500 | none |
+    | `large-angles` | §5.1.2 | 1 | hitch ±90°, goal ±180° (wraps) | 72 in | ±180° | ±65° | the hitch past 90°, 1,000 steps | the bumper (4.4 in) touches a 3 in disc | 500 | none |
+    | `two-trailers` | §5.1.3 | 2 | hitch_1 ±45°, hitch_2 ±45°, goal ±90° | 24–60 in | ±5° | ±5°, ±5° | either hitch past 45°, the goal angle past 90° | the bumper (4.4 in) touches a 1.5 in disc | 1,000 | none |
+    | `robot` | §5.2 | 1 | hitch ±90°, goal ±90° | 96 in (the cab's front) | ±45° | ±15° | the hitch past 90°, the goal angle past 90° | the bumper (4.4 in) touches a 1.5 in disc | 150 | jitter, nonlinearity, steering_slop, steering_delay, wheel_slip, positioning, hitch_dropout |
+    <!-- end of the task table -->
 
     ## Equations (Appendix A)
     With ``A = r cos u``, ``B = A cos(theta_c - theta_1)``, ``C = A sin(theta_c - theta_1)``
@@ -52,14 +62,8 @@ class TruckBackingEnv(gym.Env):
     ``Discrete(2)``: ``0`` = hard left (u = +30 deg), ``1`` = hard right (u = -30 deg).
 
     ## Observation space
-    ``Box(float64)`` of the task's inputs in radians, ordered ``[hitch_1, ..., hitch_n, goal]``:
-
-    | task           | inputs                    | bounds (rad)                  |
-    |----------------|---------------------------|-------------------------------|
-    | small-angles   | hitch, goal               | ±pi/2, ±pi/2                  |
-    | large-angles   | hitch, goal               | ±pi/2, ±pi (goal wraps)       |
-    | two-trailers   | hitch_1, hitch_2, goal    | ±pi/2, ±pi/2, ±pi/2           |
-    | robot          | hitch, goal               | ±pi/2, ±pi/2                  |
+    ``Box(float64)`` of the task's inputs in radians, ordered ``[hitch_1, ..., hitch_n, goal]``,
+    bounded by the failure limits (the table above, in degrees).
 
     Hitch angle k is the angle of the body in front of trailer k measured from trailer k;
     the goal angle is the direction of the goal seen from the rear of the last trailer,
@@ -75,10 +79,9 @@ class TruckBackingEnv(gym.Env):
     the trial ends (§5).
 
     ## Starting state
-    The rear of the last trailer starts at the task's distance from the goal (6 ft; 2-5 ft
-    for two trailers; on the robot the cab's front starts 8 ft out) with goal and hitch
-    angles drawn uniformly from the task's ranges (small and robot: ±45 / ±15 deg; large:
-    ±180 / ±65 deg; two trailers: ±6 deg each).
+    The rear of the last trailer starts at the task's distance from the goal (on the robot,
+    the cab's front) with goal and hitch angles drawn uniformly from the task's ranges (the
+    table above).
     ``reset(options={"distance": in, "goal_angle": deg, "hitch_angles": deg or [deg, deg]})``
     sets any of them explicitly; values are checked against the task's start ranges.
 
