@@ -137,7 +137,37 @@ def test_the_log_progress_line_ends_at_what_was_done(capsys):
         other = bar.add_task("cells", total=None)
         bar.update(other, completed=7)
     lines = capsys.readouterr().err.strip().splitlines()
-    assert [ln.split(" (")[0] for ln in lines] == ["small-angles, version 6, 6 units/input: runs: 20/20", "cells: 7"]
+    assert [ln.split(" (")[0] for ln in lines] == [
+        "small-angles, version 6, 6 units/input: runs: 0/20",  # what starts, also before its first update
+        "small-angles, version 6, 6 units/input: runs: 20/20", "cells: 0", "cells: 7"]
+
+
+def test_the_log_progress_says_it_is_still_working_through_a_long_silence(capsys):
+    import time
+
+    from somrl.cli import _LineProgress
+
+    with _LineProgress(every=0.2) as bar:
+        job = bar.add_task("ceilings", total=3)
+        time.sleep(0.7)  # one long piece of work, no update
+        bar.update(job, completed=1)
+    lines = [ln.split(" (")[0] + (" still" if "still working" in ln else "") for ln in
+             capsys.readouterr().err.strip().splitlines()]
+    assert lines[0] == "ceilings: 0/3" and "ceilings: 0/3 still" in lines and lines[-1] == "ceilings: 1/3"
+
+
+def test_a_stored_computation_shows_its_total_of_runs(tmp_path, capsys):
+    from somrl.cli import _LineProgress
+    from somrl.cli.output import _RunCount
+    from somrl.learner import LearnerConfig
+    from somrl.runner.engines import run_many
+
+    with _LineProgress(every=3600.0) as bar:
+        count = _RunCount(bar, "runs")
+        run_many([("small-angles", LearnerConfig(version=1, units=4), 3, 5, 0),
+                  ("small-angles", LearnerConfig(version=2, units=4), 2, 5, 0)], threads=1, progress=count)
+    lines = [ln.split(" (")[0] for ln in capsys.readouterr().err.strip().splitlines()]
+    assert lines[0] == "runs: 0" and lines[-1] == "runs: 5/5"
 
 
 def test_the_probe_names_the_regions_its_policy_letters_stand_for():

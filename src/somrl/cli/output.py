@@ -21,6 +21,7 @@ class _LineProgress:
     interface of the part of ``rich.progress.Progress`` the commands use)."""
 
     def __init__(self, every: float = 30.0) -> None:
+        import threading
         import time
 
         from rich.console import Console
@@ -30,17 +31,33 @@ class _LineProgress:
         self._every = every
         self._start = self._last = self._clock()
         self._tasks: dict[int, list] = {}
+        self._stop = threading.Event()
+        self._beat = threading.Thread(target=self._heartbeat, daemon=True)
 
     def __enter__(self):
+        self._beat.start()
         return self
 
     def __exit__(self, *exc) -> None:
+        self._stop.set()
         if exc[0] is None:  # the last state of every task, so that a log ends at what was done
             for task_id in list(self._tasks):
                 self._print(task_id)
 
+    def _heartbeat(self) -> None:
+        """A line every ``every`` seconds in which nothing was printed, also while one long piece of
+        work (a 100-unit trial, a large ceiling) gives no update: a log never falls silent."""
+        if self._every <= 0:  # every update prints already
+            return
+        while not self._stop.wait(max(self._every / 3, 0.05)):
+            if self._clock() - self._last >= self._every and self._tasks:
+                self._last = self._clock()
+                task_id = max(self._tasks)
+                self._print(task_id, still=True)
+
     def add_task(self, description: str, total=None) -> int:
         self._tasks[len(self._tasks)] = [description, 0, total, None]
+        self._print(len(self._tasks) - 1)  # what is starting (the first run: that it compiles)
         return len(self._tasks) - 1
 
     def remove_task(self, task_id: int) -> None:
@@ -59,14 +76,17 @@ class _LineProgress:
             self._last = now
             self._print(task_id)
 
-    def _print(self, task_id: int) -> None:
-        task = self._tasks[task_id]
+    def _print(self, task_id: int, still: bool = False) -> None:
+        task = self._tasks.get(task_id)
+        if task is None:
+            return
         state = (task[0], task[1], task[2])
-        if state == task[3]:  # printed already
+        if state == task[3] and not still:  # printed already
             return
         task[3] = state
         done = f"{task[1]}/{task[2]}" if task[2] else f"{task[1]}"
-        self.console.print(f"{task[0]}: {done} ({self._clock() - self._start:.0f} s)")
+        self.console.print(f"{task[0]}: {done} ({'still working, ' if still else ''}"
+                           f"{self._clock() - self._start:.0f} s)")
 
 
 def _fast_kernel_start() -> None:
@@ -126,6 +146,18 @@ def _with_store(out: str, threads, engine: str, scheduler, no_progress: bool, wh
     check_folder(out, "out")
     with stored_session(Path(out) / "store", engine, threads, scheduler) as (store, runner), \
             _progress(not no_progress) as bar:
-        task_id = bar.add_task(what, total=None)
-        return compute(store=store, threads=threads, engine=runner,
-                       progress=lambda n: bar.update(task_id, completed=n))
+        return compute(store=store, threads=threads, engine=runner, progress=_RunCount(bar, what))
+
+
+class _RunCount:
+    """The runs finished, on a progress display: ``expect(total)`` (the engines call it first,
+    :class:`somrl.runner.engines.LocalEngine`) gives the bar its total."""
+
+    def __init__(self, bar, what: str) -> None:
+        self.bar, self.task_id = bar, bar.add_task(what, total=None)
+
+    def __call__(self, n: int) -> None:
+        self.bar.update(self.task_id, completed=n)
+
+    def expect(self, total: int) -> None:
+        self.bar.update(self.task_id, completed=0, total=total)

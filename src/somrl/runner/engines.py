@@ -113,6 +113,9 @@ class _Assembler:
         self.started = [math.inf] * len(self.jobs)
         self.on_job, self.on_runs = on_job, on_runs
         self.done_runs = 0
+        expect = getattr(on_runs, "expect", None)  # a progress display: told the total first
+        if expect is not None:
+            expect(sum(j.runs for j in self.jobs))
         self.results: list[JobResult | None] = [None] * len(self.jobs)
 
     def start(self, b: int) -> None:
@@ -333,7 +336,8 @@ def run_many(
     that the cores stay busy to the end -- or over a cluster, with ``engine`` a
     :class:`DaskEngine` (entered). Run ``i`` of a batch is exactly run ``i`` of
     :func:`somrl.runner.run_batch` with the same arguments (same generators, same results).
-    ``progress(n)`` is called with the number of runs finished.
+    ``progress(n)`` is called with the number of runs finished; a ``progress`` with an
+    ``expect(total)`` method is told the number of runs first (a progress bar's total).
     """
     for _, _, runs, trials, _ in batches:
         check_run_arguments(runs=runs, trials=trials)
