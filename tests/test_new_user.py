@@ -367,3 +367,15 @@ def test_the_command_line_names_its_flags_and_methods_not_pythons(argv, said, un
     if unsaid is not None:
         assert unsaid not in err
     assert not list(tmp_path.iterdir())
+
+
+def test_train_on_the_task_boxes_says_their_lattice_and_what_success_is_on_a_pole(capsys):
+    assert main(["train", "--task", "cart-pole", "--set", "boxes=task", "--runs", "2", "--trials", "5",
+                 "--no-progress"]) == 0
+    out = " ".join(capsys.readouterr().out.split())
+    assert "the task's boxes, 3 x 3 x 6 x 3 = 162 units, 2 runs of 5 trials" in out and "units/dim" not in out
+    assert ("a trial succeeds when it balances the pole for 100,000 steps (the task's trial_cap); 0 of 2 runs did "
+            "within 5 trials. The thesis's rule learns here from failure alone") in out
+    assert main(["train", "--runs", "1", "--trials", "5", "--no-progress"]) == 0
+    out = " ".join(capsys.readouterr().out.split())
+    assert "6 units/input, 1 runs of 5 trials" in out and "balances the pole" not in out

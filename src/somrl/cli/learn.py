@@ -99,6 +99,18 @@ MEASURES = {"length": "its length (steps)", "nearness": "its nearness to the goa
 user's environment)."""
 
 
+def lattice_text(config, task=None) -> str:
+    """The partition's size as a user reads it: units per input on the grid, and on a task's own
+    boxes (``boxes="task"``) their lattice, which has another number of units along each input."""
+    if config.boxes != "task" or task is None:
+        return f"{config.units} units/input"
+    sizes = [int(n) for n in config.task_params(task).sizes]
+    total = 1
+    for n in sizes:
+        total *= n
+    return f"the task's boxes, {' x '.join(map(str, sizes))} = {total} units"
+
+
 def critic_line(config, measure: str) -> str:
     """One line saying which critic tells the learner how a trial went."""
     if config.critic == "task":
@@ -177,7 +189,7 @@ def train(
         check_writable(save, "save")
     start = time.perf_counter()
     with _progress(not no_progress and not as_json) as bar:
-        label = f"{name}, version {config.version}, {config.units} units/input"
+        label = f"{name}, version {config.version}, {lattice_text(config, None if env is not None else t)}"
         if env is not None:
             from somrl.runner.envs import run_env
 
@@ -215,7 +227,8 @@ def train(
     console = Console()
     what = f"{result.runs} runs of {result.trials} {'episodes' if env is not None else 'trials'}"
     console.print(f"[bold]{name}[/bold], version {config.version} ({config.partition} partitioning, "
-                  f"{config.response} response learning), {config.units} units/dim, {what}, seed {seed}")
+                  f"{config.response} response learning), {lattice_text(config, None if env is not None else t)}, "
+                  f"{what}, seed {seed}")
     if env is not None:
         console.print("a user's environment: " + critic, highlight=False)
     else:
@@ -234,6 +247,12 @@ def train(
     console.print(table)
     console.print(f"ultimate success rate (last 50 trials, mean over runs): [bold]{usr:.2f} %[/bold]"
                   f"   ({wall:.1f} s)")
+    if env is None and t.headline == "first-success":  # a pole: a trial succeeds only at the trial cap
+        balanced = int(result.success.any(axis=1).sum())
+        console.print(f"a trial succeeds when it balances the pole for {t.trial_cap:,} steps (the task's trial_cap); "
+                      f"{balanced} of {result.runs} runs did within {result.trials} trials" +
+                      (". The thesis's rule learns here from failure alone (critic: the task's), so the mean length "
+                       "above is its progress" if config.critic == "task" else ""), highlight=False)
     if save is not None:
         console.print(f"saved the first run's system to {save}")
 
@@ -257,7 +276,7 @@ def evaluate(
         from somrl.runner.envs import evaluate_env
 
         check_run_arguments(trials=trials, seed=seed)
-        agent, name = saved, saved.metadata["env"]
+        agent, name, t = saved, saved.metadata["env"], None
         result = evaluate_env(agent, trials, seed)
     else:
         from somrl.runner import evaluate_system
@@ -273,4 +292,4 @@ def evaluate(
                                "mean_trial_length": float(result.lengths.mean())}))
     else:
         typer.echo(f"{name}: {rate:.1f} % success over {trials} trials (version {config.version}, "
-                   f"{config.units} units/dim, no learning)")
+                   f"{lattice_text(config, t)}, no learning)")
