@@ -379,3 +379,17 @@ def test_train_on_the_task_boxes_says_their_lattice_and_what_success_is_on_a_pol
     assert main(["train", "--runs", "1", "--trials", "5", "--no-progress"]) == 0
     out = " ".join(capsys.readouterr().out.split())
     assert "6 units/input, 1 runs of 5 trials" in out and "balances the pole" not in out
+
+
+def test_tune_runs_on_the_engine_asked_for(capsys, monkeypatch):
+    import somrl.calibrate.tuning as tuning
+    from somrl.runner.engines import LocalEngine
+
+    assert main(["tune", "--method", "boxes", "--budget", "1", "--engine", "nope"]) == 2
+    assert capsys.readouterr().err.strip() == "somrl: error: engine: must be one of local, dask, got 'nope'"
+    seen = []
+    real = tuning.tune
+    monkeypatch.setattr(tuning, "tune", lambda *a, **kw: seen.append(kw["engine"]) or real(*a, **kw))
+    assert main(["tune", "--method", "boxes", "--budget", "1", "--runs", "1", "--trials", "60", "--engine", "local",
+                 "--threads", "1", "--no-progress"]) == 0
+    assert len(seen) == 1 and isinstance(seen[0], LocalEngine)

@@ -9,8 +9,10 @@ import typer
 from somrl.cli.app import app
 from somrl.cli.options import (
     _task,
+    engine_option,
     json_option,
     no_progress_option,
+    scheduler_option,
     seed_option,
     task_option,
     task_set_option,
@@ -38,6 +40,8 @@ def tune(
                                                     "the missing settings)."),
     out: str = typer.Option(None, "--out", help="Write the result (JSON) to this file."),
     threads: int = threads_option(help="Worker threads [default: all cores]."),
+    engine: str = engine_option(help="local or dask (the [cluster] extra)."),
+    scheduler: str = scheduler_option(help="With --engine dask: the scheduler's address."),
     no_progress: bool = no_progress_option(),
     as_json: bool = json_option(help="Print the result as one JSON object."),
 ) -> None:
@@ -55,16 +59,18 @@ def tune(
     if study is not None and Path(study).exists() and not Path(study).is_file():
         raise ValueError(f"study: {study} is not a file")
     from somrl.report.comparison import HEADLINES
+    from somrl.runner.engines import make_engine
 
     label = HEADLINES[t.headline][0]
-    with _progress(not no_progress) as bar:
+    runner = make_engine(engine, threads=threads, scheduler=scheduler)  # the cluster reached before any setting
+    with runner, _progress(not no_progress) as bar:
         job = bar.add_task(f"tune {method} on {t.name}", total=None)
 
         def setting_done(s):
             bar.console.print(f"setting {s.number}: {label} {s.score:g} ({s.reached} runs reached it); "
                               + _fields(s.fields), soft_wrap=True)
 
-        result = run_tune(method, t, budget, runs, trials, seed, study, threads=threads,
+        result = run_tune(method, t, budget, runs, trials, seed, study, engine=runner, threads=threads,
                           progress=lambda n, total: bar.update(job, completed=n, total=total),
                           on_setting=setting_done)
     if out is not None:
