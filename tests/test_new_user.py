@@ -382,7 +382,7 @@ def test_train_on_the_task_boxes_says_their_lattice_and_what_success_is_on_a_pol
 
 
 def test_tune_runs_on_the_engine_asked_for(capsys, monkeypatch):
-    import somrl.calibrate.tuning as tuning
+    from somrl.calibrate import tuning
     from somrl.runner.engines import LocalEngine
 
     assert main(["tune", "--method", "boxes", "--budget", "1", "--engine", "nope"]) == 2

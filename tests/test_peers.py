@@ -302,4 +302,12 @@ def test_the_last_50_column_appears_only_for_budgets_other_than_500():
     longer = compare("small-angles", ["v6", "boxes"], runs=2, budgets={"boxes": 600}, threads=1, settings="published")
     table = comparison_table(longer)
     assert "| last 50 trials (IQM, %) |" in table and "| 2 x 600 |" in table
-    assert all(line.count("|") == table.splitlines()[0].count("|") for line in table.splitlines())
+    rows = [line for line in table.splitlines() if line.startswith("|")]
+    assert all(line.count("|") == rows[0].count("|") for line in rows)
+    from somrl.report.comparison import NOT_WITHIN_BUDGET
+
+    short = compare("small-angles", ["v6", "boxes"], runs=4, budgets={"v6": 60, "boxes": 60}, threads=1,
+                    settings="published")  # v6 reaches 80 % in 1 of 4 runs within 60 trials
+    assert NOT_WITHIN_BUDGET in comparison_table(short)
+    for t in (table, comparison_table(at_500), comparison_table(short)):  # said exactly when it is used
+        assert (NOT_WITHIN_BUDGET in t) == any("not within budget" in r for r in t.splitlines() if r.startswith("|"))

@@ -228,6 +228,12 @@ def summarise_comparison(comparison) -> dict[str, MethodSummary]:
             for n in c.names}
 
 
+NOT_WITHIN_BUDGET = ("*not within budget*: more than a quarter of the runs never got there within their trials, so "
+                     "the interquartile mean, whose middle half of the runs then holds one that never did, is "
+                     "unbounded; the next column says how many runs did.")
+"""The note under a comparison table that has an unbounded IQM, saying the rule."""
+
+
 def comparison_table(comparison, summaries: dict[str, MethodSummary] | None = None) -> str:
     """The comparison table, markdown (IQM over runs, 95 % stratified bootstrap intervals). A column of the
     success over each run's last :data:`~somrl.thesis.ULTIMATE_TRIALS` trials joins it when some method's
@@ -265,6 +271,8 @@ def comparison_table(comparison, summaries: dict[str, MethodSummary] | None = No
         final = f" {interval(m.final, m.final_ci)} |" if longer else ""
         rows.append(f"| {n}: {m.description} | {m.runs} x {m.budget} | {interval(m.ultimate, m.ultimate_ci)} | "
                     f"{measure} |{final} {secs} |")
+    if any("not within budget" in r for r in rows[2:]):
+        rows += ["", NOT_WITHIN_BUDGET]
     return "\n".join(rows)
 
 
