@@ -380,3 +380,35 @@ def test_a_table_without_thesis_values_says_so_instead_of_nan():
     req = CellRequest({"name": "small-angles", "case": 1}, {"units": 12, "version": 1}, 2, 60, 0)  # no thesis cell
     md = markdown_report(summarise([Cell(req, np.ones((2, 60), dtype=bool), np.ones((2, 60), np.int32), {})]))
     assert "nan" not in md and "No cell here has a value in the thesis's table" in md
+
+
+def test_the_stratified_bootstrap_of_the_iqm_is_the_resample_by_resample_loop():
+    """The vectorised IQM of every resample against a plain loop (each resample drawn, then its own
+    trim_mean): the same intervals, bitwise, with ties, infinities and several strata; and within
+    rounding of the IQM by sorting."""
+    import math
+
+    from scipy.stats import trim_mean
+
+    from somrl.stats import percentile_interval, stratified_bootstrap
+
+    def plain(strata, reps, seed, by_sorting=False):
+        rng = np.random.default_rng(seed)
+        strata = [np.asarray(s, dtype=np.float64) for s in strata]
+        stats = []
+        for _ in range(reps):
+            x = np.concatenate([s[rng.integers(0, s.size, s.size)] for s in strata])
+            cut = int(0.25 * x.size)  # int(proportion * n) from each end
+            stats.append(np.mean(np.sort(x)[cut:x.size - cut]) if by_sorting else trim_mean(x, 0.25))
+        return tuple(float(v) for v in percentile_interval(np.array(stats), 0.95))
+
+    g = np.random.default_rng(5)
+    for n in (1, 2, 3, 7, 30, 31):
+        x = g.normal(100, 40, n)
+        y = np.round(x)
+        y[::3] = math.inf
+        for strata in ([x], [y], [g.integers(1, 500, n).astype(float), g.normal(0, 1, n + 2)]):
+            got = stratified_bootstrap(strata, reps=300, seed=n)
+            want = plain(strata, 300, n)
+            assert all(a == b or (math.isnan(a) and math.isnan(b)) for a, b in zip(got, want)), (n, got, want)
+            np.testing.assert_allclose(got, plain(strata, 300, n, by_sorting=True), rtol=1e-12)

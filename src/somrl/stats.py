@@ -81,9 +81,15 @@ def stratified_bootstrap(strata: Sequence[np.ndarray], statistic: Callable[[np.n
     every stratum together, each stratum resampled with replacement within itself (seeded)."""
     rng = np.random.default_rng(seed)
     strata = [np.asarray(s, dtype=np.float64).ravel() for s in strata]
-    stats = np.empty(reps)
-    for k in range(reps):
-        stats[k] = statistic(np.concatenate([s[rng.integers(0, s.size, s.size)] for s in strata]))
+    samples = [np.concatenate([s[rng.integers(0, s.size, s.size)] for s in strata]) for _ in range(reps)]
+    if statistic is iqm and samples and samples[0].size:
+        # every resample's IQM in one call: row by row the same partition and the same sum as iqm's,
+        # so the same values, 13 s faster on a comparison's 10 intervals (scipy's per-call overhead)
+        from scipy.stats import trim_mean
+
+        stats = trim_mean(np.stack(samples), 0.25, axis=1)
+    else:
+        stats = np.array([statistic(x) for x in samples], dtype=np.float64)
     lo, hi = percentile_interval(stats, level)
     return float(lo), float(hi)
 
