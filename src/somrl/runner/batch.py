@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -31,6 +30,7 @@ from somrl.learner.system import (
     reindex,
     system_bounds,
 )
+from somrl.runner.pool import run_threads
 from somrl.seeds import generators, run_seeds
 from somrl.tasks.episode import (
     STEP_CAP,
@@ -260,19 +260,14 @@ def run_batch(
             first.append(s)
         return i
 
-    done = 0
-    if threads == 1 or runs == 1:
-        for i in range(runs):
-            one(i)
-            done += 1
-            if progress:
-                progress(done)
-    else:
-        with ThreadPoolExecutor(max_workers=min(threads, runs)) as pool:
-            for _ in pool.map(one, range(runs)):
-                done += 1
-                if progress:
-                    progress(done)
+    done = [0]
+
+    def finished(k: int, i: int) -> None:
+        done[0] += 1
+        if progress:
+            progress(done[0])
+
+    run_threads(one, [(i,) for i in range(runs)], threads, on_done=finished)
     return BatchResult(task.name, config, int(seed), success, lengths, first[0] if first else None)
 
 

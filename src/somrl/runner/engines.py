@@ -24,7 +24,6 @@ import math
 import os
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,6 +31,7 @@ import numpy as np
 from somrl.learner.config import LearnerConfig
 from somrl.runner import protocol
 from somrl.runner.batch import BatchResult, check_count, check_run_arguments
+from somrl.runner.pool import run_threads
 from somrl.tasks.tasks import Task, get_task
 
 __all__ = ["Job", "JobResult", "ENGINES", "LocalEngine", "DaskEngine", "make_engine", "compute_runs",
@@ -173,25 +173,13 @@ class LocalEngine:
                              acc.lengths[b][i])
             return b, i, time.perf_counter() - t0
 
-        with ThreadPoolExecutor(max_workers=max(1, min(self.threads, len(order)))) as pool:
-            futures = [pool.submit(one, b, i) for b, i in order]
-            try:
-                for future in as_completed(futures):
-                    b, i, seconds = future.result()
-                    acc.add(b, i, 1, seconds)
-            except BaseException:
-                for f in futures:
-                    f.cancel()
-                raise
+        run_threads(one, order, self.threads, on_done=lambda k, bis: acc.add(bis[0], bis[1], 1, bis[2]))
         return acc.results  # type: ignore[return-value]
 
     def map(self, fn: Callable, calls: Sequence[tuple]) -> list:
         """``[fn(*args) for args in calls]``, computed on the pool's threads (``fn`` should be a
         compiled kernel's caller that releases the GIL), in the order of ``calls``."""
-        if len(calls) <= 1 or self.threads == 1:
-            return [fn(*args) for args in calls]
-        with ThreadPoolExecutor(max_workers=min(self.threads, len(calls))) as pool:
-            return list(pool.map(lambda args: fn(*args), calls))
+        return run_threads(fn, calls, self.threads)
 
 
 class DaskEngine:
