@@ -41,7 +41,7 @@ def claim_v6_best(summary, thesis, tol=1.0):
     th, _ = _best_counts({k: thesis[k] for k in summary if k in thesis}, tol)
     if n == 0:
         return None, "no complete experiment set"
-    holds = ours[6] == max(ours.values())
+    holds = bool(ours[6] == max(ours.values()))
     fmt = lambda c: ", ".join(f"v{v} {c[v]}" for v in VERSIONS)
     return holds, (f"best or within {tol:g} pp of the best, over {n} complete experiment sets — ours: {fmt(ours)}; "
                    f"thesis (same criterion): {fmt(th)}")
@@ -60,7 +60,7 @@ def claim_v2_fast(cells_by_key):
         parts.append(f"{u} units: {rate:.1f} % over trials 51-100")
     if not found:
         return None, "cells not computed"
-    return ok, "; ".join(parts) + " (criterion: > 95 %)"
+    return bool(ok), "; ".join(parts) + " (criterion: > 95 %)"
 
 
 def claim_v1v2_nothing_small(summary):
@@ -68,7 +68,7 @@ def claim_v1v2_nothing_small(summary):
     present = {k: x for k, x in vals.items() if x is not None}
     if not present:
         return None, "cells not computed"
-    holds = all(x < 5.0 for x in present.values())
+    holds = bool(all(x < 5.0 for x in present.values()))
     detail = ", ".join(f"v{v}@{u}: {x:.1f}" for (v, u), x in sorted(present.items()))
     return holds, f"case 2, units 2-5 (criterion: every ultimate success rate < 5 %): {detail}"
 
@@ -83,7 +83,7 @@ def claim_direct_falls(summary):
         drop = max(mid) - float(np.mean(high))
         ok &= drop >= 15
         parts.append(f"v{v}: best of 5-7 units {max(mid):.1f}, mean of 8-10 units {np.mean(high):.1f} (drop {drop:.1f})")
-    return ok, "case 2 (criterion: drop >= 15 pp): " + "; ".join(parts)
+    return bool(ok), "case 2 (criterion: drop >= 15 pp): " + "; ".join(parts)
 
 
 def claim_v2_odd_even(summary):
@@ -92,7 +92,7 @@ def claim_v2_odd_even(summary):
         return None, "cells not computed"
     evens_high = all(vals[u] > vals[u - 1] and vals[u] > vals[u + 1] for u in (6, 8))
     detail = ", ".join(f"{u}: {x:.1f}" for u, x in vals.items())
-    return evens_high, f"case 3 v2 by units (criterion: 6 and 8 units above both odd neighbours): {detail}"
+    return bool(evens_high), f"case 3 v2 by units (criterion: 6 and 8 units above both odd neighbours): {detail}"
 
 
 def claim_v4_crash_recover(cells_by_key):
@@ -115,7 +115,7 @@ def claim_v4_crash_recover(cells_by_key):
                      f"last {block} {end:.1f}")
     if not found:
         return None, "cells not computed"
-    return ok, ("case 3 v4 (criterion: a fall of >= 10 pp by trials 201-250 and a rise of >= 10 pp after): "
+    return bool(ok), ("case 3 v4 (criterion: a fall of >= 10 pp by trials 201-250 and a rise of >= 10 pp after): "
                 + "; ".join(parts))
 
 
@@ -137,7 +137,7 @@ def claim_v6_smooth(summary, thesis):
                      + f" (smallest: v{best}; thesis: " + ", ".join(f"v{v} {th[v]:.0f}" for v in VERSIONS) + ")")
     if not parts:
         return None, "no case with three or more complete sizes"
-    return ok, "sum of decreases from one size to the next, pp (criterion: v6 smallest in every case): " + "; ".join(parts)
+    return bool(ok), "sum of decreases from one size to the next, pp (criterion: v6 smallest in every case): " + "; ".join(parts)
 
 
 def check_claims(summary, cells, thesis) -> list[tuple[str, bool, str]]:
