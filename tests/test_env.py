@@ -163,3 +163,34 @@ def test_human_mode_shows_the_rgb_frames_without_extra_dependencies():
     np.testing.assert_array_equal(shown, twin.render())
     env.close()
     twin.close()
+
+
+@pytest.mark.parametrize("task", ["small-angles", "two-trailers"])
+def test_the_frame_shows_each_body_and_the_goal_where_the_geometry_puts_them(task):
+    """Pixels read at points the state gives: each body's centre in its colour (a blend with white, as
+    it is drawn at 0.75 alpha), the goal's centre red, and a corner far from both left white."""
+    from matplotlib.colors import to_rgb
+
+    from somrl.env.scene import BODY_COLORS, body_outlines
+
+    env = gym.make(somrl.ENV_ID, task=task, render_mode="rgb_array", render_size=(400, 300))
+    env.reset(seed=3)
+    frame = env.render()
+    inner = env.unwrapped
+    renderer, state = inner._renderer, inner.state
+    h = frame.shape[0]
+
+    def pixel(x, y):
+        px, py = renderer.ax.transData.transform((x, y))
+        return frame[round(h - py), round(px)].astype(float) / 255
+
+    for i, corners in enumerate(body_outlines(inner.task.rig, state)):
+        want = 0.75 * np.array(to_rgb(BODY_COLORS[i])) + 0.25  # alpha 0.75 over white
+        got = pixel(*corners.mean(axis=0))
+        assert np.abs(got - want).max() < 0.08, (i, got, want)
+    q = 0.4 * inner.task.target_radius  # inside the goal disc, off its cross (the disc at alpha 0.35)
+    assert np.abs(pixel(q, q) - (0.35 * np.array(to_rgb("#c0392b")) + 0.65)).max() < 0.08
+    x0, x1 = renderer.ax.get_xlim()
+    y0, y1 = renderer.ax.get_ylim()
+    assert pixel(x0 + 0.02 * (x1 - x0), y1 - 0.02 * (y1 - y0)).min() > 0.95  # the view's far corner: white
+    env.close()

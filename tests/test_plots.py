@@ -281,3 +281,33 @@ def test_the_block_curve_of_one_run_does_not_drop_to_zero_at_its_ends(tmp_path, 
     (step,) = [p for p in figs[0].axes[0].patches if isinstance(p, StepPatch)]
     assert step.get_data().baseline is None  # no vertical edge down to 0 at the first and last trial
     np.testing.assert_array_equal(step.get_data().values, [100.0, 100.0, 100.0])
+
+
+def test_a_learning_curve_is_drawn_where_its_data_says(tmp_path, monkeypatch):
+    """Pixels of the saved PNG at the data's points: the curve's colour on the curve (50 % over trials
+    1-50, 80 % over 51-100) and none at 30 % over trials 51-100, where neither the curve nor its band is."""
+    import matplotlib.image as mpimg
+
+    from somrl.plots import curves
+
+    figures = []
+    real = curves.save_figure
+    monkeypatch.setattr(curves, "save_figure", lambda fig, path: figures.append(fig) or real(fig, path))
+    success = np.zeros((10, 100), dtype=bool)
+    success[:5, :50] = True
+    success[:8, 50:] = True
+    path = curves.single_curve_figure(success, tmp_path / "c.png")
+    img = mpimg.imread(path)[..., :3]
+    ax = figures[0].axes[0]
+    h = img.shape[0]
+
+    def pixels(x, y, rows=0):  # the pixel at (x, y) and those ``rows`` above and below it
+        px, py = ax.transData.transform((x, y))
+        row, col = round(h - py), round(px)
+        return img[row - rows:row + rows + 1, col]
+
+    for x, y in ((25, 50), (40, 50), (75, 80), (90, 80)):  # the 0.8 px line: within a pixel of the point
+        blue = pixels(x, y, rows=1)
+        assert (blue[:, 2] - blue[:, 0]).max() > 0.3, (x, y, blue)  # the curve's blue (#1f5fa8)
+    assert pixels(75, 30).min() > 0.9  # white: neither the curve nor its band
+    assert pixels(25, 90).min() > 0.9
