@@ -215,11 +215,13 @@ def test_a_forbidden_edge_is_absent(a, b, why):
 
 
 def test_the_batch_runner_and_the_engines_import_one_way():
+    """run_batch is a call of the engines' one path (LocalEngine), so the engines must not need it."""
     batch, engines = "somrl.runner.batch", "somrl.runner.engines"
     down, up = EDGES.get((engines, batch)), EDGES.get((batch, engines))
     assert not (down and up), (f"{batch} and {engines} import each other: {batch} -> {engines} at "
                                f"{up}; {engines} -> {batch} at {down}")
-    assert not up, f"{batch} imports {engines} (the engines run batches, not the other way): {up}"
+    assert not down, f"{engines} imports {batch} (run_batch runs on the engines, not the other way): {down}"
+    assert up, f"{batch} no longer runs on {engines}"
 
 
 def test_the_layers_take_from_the_root_only_what_it_defines():

@@ -502,6 +502,24 @@ class LearnerConfig:
         per_step = 1.0 + (self.units ** task.n_inputs) / 100.0 if self.partition == "direct" else 1.0
         return trials * per_step
 
+    def prepare(self, task) -> tuple:
+        """The method protocol's first half (:mod:`somrl.runner.protocol`, as every peer has it): what
+        every run of a batch on ``task`` shares, the kernel parameters and the task's arguments
+        (:func:`somrl.learner.episodes.task_arguments`)."""
+        from somrl.learner.episodes import task_arguments
+
+        p = self.task_params(task)
+        return p, task_arguments(task, p)
+
+    def run_one(self, prepared: tuple, seed: int, run: int, trials: int, success_row, length_row):
+        """The method protocol's second half: run ``run`` of a batch seeded with ``seed`` from
+        :meth:`prepare`'s ``prepared`` (:func:`somrl.learner.episodes.run_one`); its outcomes go into
+        the rows; returns the trained system."""
+        from somrl.learner.episodes import run_one
+
+        p, targs = prepared
+        return run_one(p, targs, seed, run, trials, success_row, length_row)
+
     def describe(self) -> str:
         critic = ", relative critic" if self.critic == "relative" else ""
         if self.boxes == "task":

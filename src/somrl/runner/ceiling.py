@@ -50,7 +50,7 @@ from somrl.learner.config import LearnerConfig, configure
 from somrl.runner.policy import draw_starts, improve_policy, policy_outcomes, score_policies
 from somrl.tasks.tasks import Task, get_task
 
-__all__ = ["CeilingSearch", "Ceiling", "find_ceiling", "find_ceilings", "ceiling_config", "policy_table",
+__all__ = ["CeilingSearch", "Ceiling", "find_ceiling", "find_ceilings", "ceiling_config", "policy_table", "settled_signs",
            "clopper_pearson", "CeilingTable"]
 
 # start streams of a search (SeedSequence(seed, spawn_key=(stream,))): disjoint start sets
@@ -256,17 +256,24 @@ def _cross_entropy(scorer: _Scorer, task: Task, n: int, search: CeilingSearch, s
     return (q > 0.5).astype(np.uint8)
 
 
+def settled_signs(task: Task, config: LearnerConfig, runs: int, seed: int = 0) -> list[np.ndarray]:
+    """The sign table (uint8 per unit, 1: steer right) that each of ``runs`` runs of ``config`` ends
+    with: run ``i`` of a batch seeded with ``seed``, after the task's trials. The ceiling's starts
+    and the probe's settled policies (:func:`somrl.runner.probe.settled_policies`) are these."""
+    from somrl.runner.batch import run_batch
+
+    return [(run_batch(task, config, runs=1, seed=seed, first_run=i, keep_first=True, threads=1)
+             .first_system.out_w > 0).astype(np.uint8) for i in range(runs)]
+
+
 def _settled_policies(task: Task, units: int, search: CeilingSearch, seed: int, overrides: dict | None
                       ) -> dict[str, np.ndarray]:
     """The sign tables versions 1 and 2 end their runs with (``learner_runs`` runs each)."""
-    from somrl.runner.batch import run_batch
-
     out = {}
     for version in (1, 2):
         cfg = configure(task, version, units, **(overrides or {}))
-        for i in range(search.learner_runs):
-            w = run_batch(task, cfg, runs=1, seed=seed, first_run=i, keep_first=True, threads=1).first_system.out_w
-            out[f"v{version} run {i}"] = (w > 0).astype(np.uint8)
+        for i, signs in enumerate(settled_signs(task, cfg, search.learner_runs, seed)):
+            out[f"v{version} run {i}"] = signs
     return out
 
 

@@ -30,8 +30,8 @@ import numpy as np
 
 from somrl.learner.config import LearnerConfig
 from somrl.runner import protocol
-from somrl.runner.batch import BatchResult, check_count, check_run_arguments
 from somrl.runner.pool import run_threads
+from somrl.runner.results import BatchResult, check_count, check_run_arguments
 from somrl.tasks.tasks import Task, get_task
 
 __all__ = ["Job", "JobResult", "ENGINES", "LocalEngine", "DaskEngine", "make_engine", "compute_runs",
@@ -43,13 +43,18 @@ ENGINES = ("local", "dask")
 @dataclass(frozen=True)
 class Job:
     """One batch of runs: ``runs`` runs of ``trials`` trials of ``task`` with ``config``, a
-    :class:`~somrl.learner.LearnerConfig` or another method's configuration (:mod:`somrl.peers`)."""
+    :class:`~somrl.learner.LearnerConfig` or another method's configuration (:mod:`somrl.peers`).
+    Its runs are runs ``first_run .. first_run + runs - 1`` of a batch seeded with ``seed``;
+    ``keep_first``: keep what its first run's ``run_one`` returns (Hougen's trained system;
+    :class:`LocalEngine` only)."""
 
     task: Task
     config: LearnerConfig
     runs: int
     trials: int
     seed: int
+    first_run: int = 0
+    keep_first: bool = False
 
     @classmethod
     def make(cls, task: Task | str, config: LearnerConfig, runs: int, trials: int | None, seed: int) -> Job:
@@ -72,6 +77,7 @@ class JobResult:
     lengths: np.ndarray
     compute_seconds: float
     wall_seconds: float
+    first_system: object | None = None  # with Job.keep_first: what the first run's run_one returned
 
 
 def load_kernels(config, prepared, seed: int) -> None:
@@ -113,6 +119,7 @@ class _Assembler:
         self.started = [math.inf] * len(self.jobs)
         self.on_job, self.on_runs = on_job, on_runs
         self.done_runs = 0
+        self.first: list = [None] * len(self.jobs)
         expect = getattr(on_runs, "expect", None)  # a progress display: told the total first
         if expect is not None:
             expect(sum(j.runs for j in self.jobs))
@@ -135,7 +142,8 @@ class _Assembler:
             self.on_runs(self.done_runs)
         if self.left[b] == 0:
             started = self.started[b] if math.isfinite(self.started[b]) else time.perf_counter() - seconds
-            result = JobResult(self.success[b], self.lengths[b], self.compute[b], time.perf_counter() - started)
+            result = JobResult(self.success[b], self.lengths[b], self.compute[b], time.perf_counter() - started,
+                               self.first[b])
             self.results[b] = result
             if self.on_job:
                 self.on_job(b, result)
@@ -169,8 +177,10 @@ class LocalEngine:
             acc.start(b)
             job = acc.jobs[b]
             t0 = time.perf_counter()
-            protocol.run_one(job.config, prepared[b], job.seed, i, job.trials, acc.success[b][i],
-                             acc.lengths[b][i])
+            out = protocol.run_one(job.config, prepared[b], job.seed, job.first_run + i, job.trials,
+                                   acc.success[b][i], acc.lengths[b][i])
+            if job.keep_first and i == 0:
+                acc.first[b] = out
             return b, i, time.perf_counter() - t0
 
         run_threads(one, order, self.threads, on_done=lambda k, bis: acc.add(bis[0], bis[1], 1, bis[2]))
@@ -259,6 +269,8 @@ class DaskEngine:
         if self.client is None:
             raise RuntimeError("DaskEngine: use it in a `with` block")
         acc = _Assembler(jobs, on_job, on_runs)
+        if any(j.keep_first for j in acc.jobs):
+            raise ValueError("keep_first: a cluster's runs stay on its workers; the local engine keeps the first")
         total = sum(j.runs for j in acc.jobs)
         # about 16 tasks per worker: few enough to keep the scheduler's overhead negligible,
         # enough (longest first) for the last ones to be short
@@ -273,7 +285,7 @@ class DaskEngine:
             job = acc.jobs[b]
             acc.start(b)
             f = self.client.submit(compute_runs, job.task.to_dict(), job.config.to_dict(), job.trials, job.seed,
-                                   first, count, job.config.method, priority=len(pieces) - rank, retries=2,
+                                   job.first_run + first, count, job.config.method, priority=len(pieces) - rank, retries=2,
                                    pure=False)
             futures[f] = (b, first)
         try:

@@ -17,6 +17,7 @@ import numpy as np
 from somrl.learner.config import LearnerConfig, configure
 from somrl.learner.system import allocate, init_system, system_bounds
 from somrl.runner.batch import evaluate_system, run_batch
+from somrl.runner.ceiling import settled_signs
 from somrl.tasks.tasks import Task, get_task
 
 __all__ = ["probe_task", "sign_policy_rates", "settled_policies", "policy_label", "policy_key"]
@@ -67,11 +68,8 @@ def settled_policies(task: str | Task, config: LearnerConfig, runs: int = 30, se
     task = get_task(task)
     if config.partition != "fixed" or config.units != 2:
         raise ValueError("config: sign policies are the policies of the 2-unit fixed partition (versions 1-2, units 2)")
-    out: Counter = Counter()
-    for i in range(runs):
-        w = run_batch(task, config, runs=1, seed=seed, first_run=i, keep_first=True, threads=1).first_system.out_w
-        out[sum(1 << u for u in range(w.shape[0]) if w[u] > 0)] += 1
-    return out
+    return Counter(sum(1 << u for u, right in enumerate(signs) if right)
+                   for signs in settled_signs(task, config, runs, seed))
 
 
 def probe_task(task: str | Task, trials: int = 1000, runs: int = 30, seed: int = 1, fields: dict | None = None) -> dict:
