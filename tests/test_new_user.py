@@ -393,3 +393,17 @@ def test_tune_runs_on_the_engine_asked_for(capsys, monkeypatch):
     assert main(["tune", "--method", "boxes", "--budget", "1", "--runs", "1", "--trials", "60", "--engine", "local",
                  "--threads", "1", "--no-progress"]) == 0
     assert len(seen) == 1 and isinstance(seen[0], LocalEngine)
+
+
+def test_a_compared_version_shows_the_fields_set_on_it(tmp_path, capsys):
+    import json
+
+    out = tmp_path / "c"
+    assert main(["compare", "--task", "small-angles", "--methods", "v6", "--set", "v6.half_life=50", "--settings",
+                 "published", "--runs", "1", "--budget", "60", "--out", str(out), "--no-progress"]) == 0
+    capsys.readouterr()
+    data = json.loads((out / "compare-small-angles.json").read_text())
+    assert data["methods"]["v6"]["description"].endswith("units/input (half_life=50)")
+    from somrl.learner import LearnerConfig
+
+    assert LearnerConfig(version=6, units=9).describe() == "version 6, 9 units/input"  # the thesis's calibration

@@ -521,10 +521,16 @@ class LearnerConfig:
         return run_one(p, targs, seed, run, trials, success_row, length_row)
 
     def describe(self) -> str:
+        """One line: the version, its size, and the fields set away from the thesis's calibration of
+        that version (a task's own set, a tuned setting, a comparison's ``--set``), as the peers'
+        descriptions show theirs; floats to 4 significant digits."""
+        defaults = LearnerConfig(version=self.version, units=self.units, critic=self.critic).to_dict()
+        shown = {k: v for k, v in self.to_dict().items()
+                 if k not in ("version", "units", "critic", "boxes") and v != defaults.get(k)}
         critic = ", relative critic" if self.critic == "relative" else ""
-        if self.boxes == "task":
-            return f"version {self.version}, the task's boxes{critic}"
-        return f"version {self.version}, {self.units} units/input{critic}"
+        size = "the task's boxes" if self.boxes == "task" else f"{self.units} units/input"
+        fields = ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in shown.items())
+        return f"version {self.version}, {size}{critic}" + (f" ({fields})" if fields else "")
 
     def box_table(self, task) -> tuple[np.ndarray, np.ndarray] | None:
         """The task's thresholds ``(thresholds, counts)`` (:attr:`somrl.tasks.CartPoleTask.box_table`,
