@@ -55,8 +55,10 @@ def test_the_fixed_versions_read_the_tasks_boxes_as_the_paper_does(version):
     config = configure(CART, version, 6, boxes="task")
     agent = Agent(config=config, task=CART, seed=0)
     assert agent.system.out_w.shape == (162,)
-    assert config.describe() == f"version {version}, the task's boxes"
-    assert config.replace(critic="relative").describe() == f"version {version}, the task's boxes, relative critic"
+    # the task's boxes, and the pole's own fields (POLE_SET), set away from the thesis's calibration
+    pole = " (saturation=130000, half_life=2, output_init=2, coop_trials=1)"
+    assert config.describe() == f"version {version}, the task's boxes{pole}"
+    assert config.replace(critic="relative").describe() == f"version {version}, the task's boxes, relative critic{pole}"
     pts = _points()
     np.testing.assert_array_equal(agent.units_of(pts), [_paper_box(x) for x in pts])
     assert set(agent.units_of(pts)) <= set(range(162)) and len(set(agent.units_of(pts))) > 60
