@@ -28,5 +28,5 @@ class Interrupted(KeyboardInterrupt):
 
 class Repaired(UserWarning):
     """A warning: a file was mended before somrl wrote to it, and the message says what was dropped
-    and what kept (a study journal's cut last record, :func:`somrl.calibrate.study._check_records`).
+    and what kept (a study journal's cut last record, :func:`somrl.calibrate.journal.check_records`).
     The command line prints it as one line."""

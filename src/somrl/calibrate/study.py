@@ -14,15 +14,21 @@ re-scored with more runs on a seed disjoint from the screen and from the report 
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import json
 import math
-import os
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+from somrl.calibrate.journal import (
+    fail_interrupted,
+    interrupt,
+    locked,
+    make_folder,
+    open_journal,
+    stored_spec,
+)
 from somrl.calibrate.space import (
     BASELINES,
     SCOPES,
@@ -33,9 +39,7 @@ from somrl.calibrate.space import (
     point_from_params,
     suggest,
 )
-from somrl.errors import Interrupted
 from somrl.fields import check_integer
-from somrl.files import check_writable
 from somrl.thesis import VERSIONS
 
 __all__ = ["StudySpec", "Score", "score_point", "open_study", "run_study", "rescore", "finalists",
@@ -197,129 +201,18 @@ def score_point(point: Point, spec: StudySpec, runs: int | None = None, seed: in
 
 
 # ---------------------------------------------------------------- the study file
-_HELD: set[Path] = set()
-"""The study files this process holds the lock of (:func:`_locked`): the ones it may repair."""
 
 
-@contextlib.contextmanager
-def _locked(path: Path) -> Iterator[None]:
-    import fcntl
-
-    lock = path.with_name(path.name + ".somrl-lock")  # (Optuna's journal uses "<file>.lock" for its writes)
-    try:
-        fd = os.open(lock, os.O_CREAT | os.O_RDWR, 0o644)
-    except OSError as e:  # a folder that cannot be written to: refused before any trial runs
-        raise ValueError(f"study: cannot write the lock {lock} ({e.strerror})") from None
-    try:
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            raise ValueError(f"study: another process is working on {path} (lock {lock.name})") from None
-        _HELD.add(path.resolve())
-        try:
-            yield
-        finally:
-            _HELD.discard(path.resolve())
-            lock.unlink(missing_ok=True)  # still held: no lock file is left behind
-    finally:
-        os.close(fd)
 
 
-def _make_folder(path: Path) -> None:
-    """A new study's folder is made, as ``reproduce --out`` makes its own."""
-    if not path.parent.is_dir():
-        try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-        except OSError as e:
-            raise ValueError(f"study: cannot create the folder {path.parent} ({e.strerror})") from None
-    check_writable(path, "study")
 
 
-def release_study_files(path: str | Path) -> None:
-    """Leave no empty file behind after an error or an interrupt: the journal Optuna creates on open
-    (when nothing was written to it) and the lock of an interrupted write (Optuna's
-    ``<journal>.lock``). Only for a study this process was writing: another writer's lock is live."""
-    path = Path(path)
-    lock = Path(str(path) + ".lock")
-    if lock.is_symlink() or (lock.is_file() and lock.stat().st_size == 0):
-        lock.unlink(missing_ok=True)
-    if path.is_file() and path.stat().st_size == 0:
-        path.unlink(missing_ok=True)
 
 
-def _check_records(path: Path) -> None:
-    """A journal's records are whole before anything reads or appends to it, so that a study never
-    loses its finished trials. Each line is one JSON record, and a write that was cut off (a crash, a
-    full disk, a copy stopped early) leaves a last line without its end: Optuna would fail to read the
-    file, and a write appended after that line would join it into a line no reader can parse, after
-    which the study could not be opened at all. The writer (the process holding the study's lock)
-    drops the cut record, rewriting the file atomically, and warns (:class:`somrl.errors.Repaired`);
-    the trial whose record it was is then unfinished, as when it was cut. A reader takes the lock to do
-    the same, and is refused in one line while another process holds it (its write may be live). A
-    complete line that is not a record (damage no write makes) is refused and left as it is."""
-    data = path.read_bytes()
-    end = data.rfind(b"\n") + 1
-    for number, line in enumerate(data[:end].splitlines(), start=1):
-        try:
-            json.loads(line)
-        except ValueError as e:
-            if number == 1:  # not a journal at all: Optuna's reading refuses it (_journal)
-                return
-            raise ValueError(f"study: {path} line {number} is not a journal record ({e}); the file is left as it "
-                             f"is") from None
-    if end == len(data) or end == 0:  # whole; or no record at all, which is no journal to mend
-        return
-    if path.resolve() not in _HELD:  # a reader: no write is live once it holds the lock (else refused)
-        with _locked(path):
-            return _check_records(path)
-    import warnings
-
-    from somrl.errors import Repaired
-    from somrl.files import write_atomic
-
-    write_atomic(path, data[:end])
-    whole = data[:end].count(b"\n")
-    warnings.warn(Repaired(f"study: {path} ended in a cut record ({len(data) - end} bytes of an interrupted "
-                           f"write); it was dropped, and the study's {whole} whole records kept"),
-                  stacklevel=2)
 
 
-def _journal(path: Path, study_name: str, kind: str) -> tuple:
-    """``(storage, exists)``: the Optuna journal at ``path`` (a file; ``exists`` when it holds
-    anything), refused in one line when it is a folder or not a somrl ``kind`` study (a new
-    journal that fails to open leaves no file behind), its records checked first
-    (:func:`_check_records`). Shared by the calibration and the tuning."""
-    import optuna
-    from optuna.storages import JournalStorage
-    from optuna.storages.journal import JournalFileBackend
-
-    if path.exists() and not path.is_file():
-        raise ValueError(f"study: {path} is not a file")
-    exists = path.exists() and path.stat().st_size > 0
-    if exists:
-        _check_records(path)
-    optuna.logging.set_verbosity(optuna.logging.WARNING)
-    try:
-        storage = JournalStorage(JournalFileBackend(str(path)))
-        names = [s.study_name for s in storage.get_all_studies()] if exists else []
-    except Exception as e:  # a file that is not an Optuna journal
-        if not exists:
-            release_study_files(path)
-        raise ValueError(f"study: {path} is not a somrl {kind} study ({type(e).__name__})") from None
-    if exists and study_name not in names:
-        raise ValueError(f"study: {path} is not a somrl {kind} study")
-    return storage, exists
 
 
-def _stored_spec(study, path: Path, version: str, made_with: str, uses: str):
-    """The spec a study stored, refused in one line when it was made with another version of the
-    search space (``made_with``/``uses``: how the message names it)."""
-    stored = study.user_attrs.get("spec")
-    if not isinstance(stored, dict) or stored.get("space") != version:
-        found = stored.get("space") if isinstance(stored, dict) else None
-        raise ValueError(f"study: {path} was made with {made_with} {found!r}; this somrl {uses} "
-                         f"{version!r}: start a new study file")
-    return stored
 
 
 def open_study(path: str | Path, spec: StudySpec | None = None, start: list[dict] | None = None):
@@ -333,8 +226,8 @@ def open_study(path: str | Path, spec: StudySpec | None = None, start: list[dict
         raise ValueError(f"study: {path} is not a file")
     if not (path.exists() and path.stat().st_size > 0) and spec is None:
         raise ValueError(f"study: {path} does not exist; give the cells to create it")
-    _make_folder(path)
-    storage, exists = _journal(path, STUDY_NAME, "calibration")
+    make_folder(path)
+    storage, exists = open_journal(path, STUDY_NAME, "calibration")
     if not exists:
         study = optuna.create_study(storage=storage, study_name=STUDY_NAME, direction="minimize",
                                     sampler=_sampler(spec, 0))
@@ -347,16 +240,15 @@ def open_study(path: str | Path, spec: StudySpec | None = None, start: list[dict
                 queued.append(params)
         return study, spec
     study = optuna.load_study(study_name=STUDY_NAME, storage=storage)
-    stored = _stored_spec(study, path, SPACE_VERSION, "search space", "searches")
-    stored_spec = StudySpec.from_json(stored)
-    if spec is not None and spec != stored_spec:
-        diffs = [f.name for f in dataclasses.fields(StudySpec) if getattr(spec, f.name) != getattr(stored_spec, f.name)]
+    kept = StudySpec.from_json(stored_spec(study, path, SPACE_VERSION, "search space", "searches"))
+    if spec is not None and spec != kept:
+        diffs = [f.name for f in dataclasses.fields(StudySpec) if getattr(spec, f.name) != getattr(kept, f.name)]
         raise ValueError(f"study: {path} measures other {', '.join(diffs)} than asked; omit those options to "
                          f"continue it, or start a new study file")
-    study.sampler = _sampler(stored_spec, len(study.trials))
+    study.sampler = _sampler(kept, len(study.trials))
     for params in start or []:
-        study.enqueue_trial(params | dict(stored_spec.fixed))
-    return study, stored_spec
+        study.enqueue_trial(params | dict(kept.fixed))
+    return study, kept
 
 
 def resolve_spec(path: str | Path, cases=None, units=None, versions=None, runs: int | None = None,
@@ -380,15 +272,6 @@ def resolve_spec(path: str | Path, cases=None, units=None, versions=None, runs: 
     return spec
 
 
-def _interrupt(path: Path, new: bool = False, finished: int = 0) -> Interrupted:
-    """What Ctrl-C in :func:`run_study` or :func:`rescore` kept, after the files were released: a
-    study this call created and that finished no trial is removed (it held only its spec)."""
-    release_study_files(path)
-    if new and not finished:
-        path.unlink(missing_ok=True)
-        return Interrupted("no trial finished", "starts again")
-    return Interrupted(f"the finished trials are kept in {path}",
-                       "resumes (the trial that was running is scored again)")
 
 
 def _sampler(spec: StudySpec, n_trials: int):
@@ -399,17 +282,6 @@ def _sampler(spec: StudySpec, n_trials: int):
     return optuna.samplers.TPESampler(seed=spec.seed + n_trials, multivariate=True, n_startup_trials=16)
 
 
-def _interrupted(study) -> list:
-    """Trials left RUNNING by a killed process (we hold the lock, so no one else runs them): each
-    is marked failed; the points they had drawn are returned, to be scored again first."""
-    from optuna.trial import TrialState
-
-    redo = []
-    for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
-        study.tell(t.number, state=TrialState.FAIL)
-        if t.params:  # a trial killed before it drew its point lost nothing
-            redo.append((t.params, t.distributions))
-    return redo
 
 
 def start_points(other: str | Path, scope: str) -> list[dict]:
@@ -445,14 +317,14 @@ def run_study(path: str | Path, spec: StudySpec | None, n_trials: int, threads: 
     path = Path(path)
     new = not path.exists()
     if spec is not None and new:
-        _make_folder(path)
+        make_folder(path)
     finished = [0]
     try:
-        with _locked(path):
+        with locked(path):
             return _run_study(path, spec, n_trials, threads, on_trial_start, on_runs, on_trial_end, start, engine,
                               finished)
     except KeyboardInterrupt:
-        raise _interrupt(path, new, finished[0]) from None
+        raise interrupt(path, new, finished[0]) from None
 
 
 def _run_study(path, spec, n_trials, threads, on_trial_start, on_runs, on_trial_end, start, engine, finished):
@@ -460,7 +332,7 @@ def _run_study(path, spec, n_trials, threads, on_trial_start, on_runs, on_trial_
     from optuna.trial import TrialState
 
     study, spec = open_study(path, spec, start)
-    redo = _interrupted(study)
+    redo = fail_interrupted(study)
     for params, _ in redo[n_trials:]:  # not scored in this session: queued for a later one
         study.enqueue_trial(params)
     for k in range(n_trials):
@@ -511,10 +383,10 @@ def rescore(path: str | Path, top: int, runs: int, seed: int, threads: int | Non
     check_run_arguments(runs=runs, threads=threads)
     path = Path(path)
     try:
-        with _locked(path):
+        with locked(path):
             return _rescore(path, top, runs, seed, threads, on_trial_start, on_runs, engine)
     except KeyboardInterrupt:
-        raise _interrupt(path) from None
+        raise interrupt(path) from None
 
 
 def _rescore(path, top, runs, seed, threads, on_trial_start, on_runs, engine):

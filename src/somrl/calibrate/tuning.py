@@ -43,17 +43,17 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from somrl.calibrate.space import WIDTHS
-from somrl.calibrate.study import (
-    REPORT_SEED,
-    _interrupt,
-    _interrupted,
-    _journal,
-    _locked,
-    _make_folder,
-    _stored_spec,
+from somrl.calibrate.journal import (
+    fail_interrupted,
+    interrupt,
+    locked,
+    make_folder,
+    open_journal,
     release_study_files,
+    stored_spec,
 )
+from somrl.calibrate.space import WIDTHS
+from somrl.calibrate.study import REPORT_SEED
 from somrl.fields import check_integer
 
 __all__ = ["TUNING_SPACES", "TUNED_METHODS", "TUNING_VERSION", "STARTUP", "TuneResult", "TunedSetting", "tune",
@@ -461,14 +461,14 @@ def _open(path: Path, spec: dict, published: dict):
     or loaded: one whose spec differs is refused."""
     import optuna
 
-    storage, exists = _journal(path, STUDY_NAME, "tuning")
+    storage, exists = open_journal(path, STUDY_NAME, "tuning")
     if not exists:
         study = optuna.create_study(storage=storage, study_name=STUDY_NAME, direction="minimize")
         study.set_user_attr("spec", spec)
         study.enqueue_trial(published)
         return study
     study = optuna.load_study(study_name=STUDY_NAME, storage=storage)
-    stored = _stored_spec(study, path, TUNING_VERSION, "tuning spaces", "tunes with")
+    stored = stored_spec(study, path, TUNING_VERSION, "tuning spaces", "tunes with")
     diffs = [k for k in spec if stored.get(k) != spec[k]]
     if diffs:
         raise ValueError(f"study: {path} differs in {', '.join(diffs)} from what is asked "
@@ -487,7 +487,7 @@ def _search(study, method, task, budget, runs, trials, seed, threads, engine, pr
     """Add settings to ``study`` until it holds ``budget`` finished ones."""
     from somrl.runner.grid import compute_batches
 
-    for params, _ in _interrupted(study):  # a killed session's setting: scored again first
+    for params, _ in fail_interrupted(study):  # a killed session's setting: scored again first
         study.enqueue_trial(params)
     done = len(_complete(study))
     missing = max(0, budget - done)
@@ -572,11 +572,11 @@ def tune(method: str, task, budget: int, runs: int, trials: int | None = None, s
         raise ValueError(f"study: {path} is not a file")
     new = not path.exists() or path.stat().st_size == 0
     if new:
-        _make_folder(path)
+        make_folder(path)
     finished = [0]
     spec = _spec(method, task, runs, trials, seed)
     try:
-        with _locked(path):
+        with locked(path):
             try:
                 st = _open(path, spec, published)
                 _search(st, *args, finished)
@@ -586,4 +586,4 @@ def tune(method: str, task, budget: int, runs: int, trials: int | None = None, s
                 raise
             return _result(st, method, task, budget, runs, trials, seed, published_fields)
     except KeyboardInterrupt:
-        raise _interrupt(path, new, finished[0]) from None
+        raise interrupt(path, new, finished[0]) from None
