@@ -17,8 +17,8 @@ import dataclasses
 import math
 import numbers
 
-__all__ = ["is_number", "is_integer", "check_number", "check_integer", "check_choice", "check_pair",
-           "check_fields"]
+__all__ = ["is_number", "is_integer", "check_number", "check_integer", "check_choice", "check_pair", "check_range",
+           "describe_fields", "check_fields"]
 
 
 def is_number(value, plain: bool = False) -> bool:
@@ -86,6 +86,23 @@ def check_pair(name: str, value, allowed: str, finite: bool = True) -> tuple[flo
             or not all(number(v) for v in value):
         _refuse(name, value, allowed)
     return float(value[0]), float(value[1])
+
+
+def check_range(name: str, value, allowed: str) -> tuple[float, float]:
+    """``value`` as ``(low, high)`` floats, if it is a pair of numbers (else ``allowed`` is what the
+    error names), both finite and in order; the record that asks checks the bounds it needs."""
+    a, b = check_pair(name, value, allowed, finite=False)
+    if not (math.isfinite(a) and math.isfinite(b)):
+        raise ValueError(f"{name}: bounds must be finite, got {value!r}")
+    if a > b:
+        raise ValueError(f"{name}: lower bound {a} exceeds upper bound {b}")
+    return a, b
+
+
+def describe_fields(fields: dict) -> str:
+    """The fields a record's one-line description names (``describe``): ``k=v, ...``, floats to 4
+    significant digits; an empty string for none."""
+    return ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in fields.items())
 
 
 def check_fields(cls, data, what: str) -> dict:

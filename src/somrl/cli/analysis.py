@@ -138,16 +138,7 @@ def ceiling(
             found_so_far.append((t, u))
 
         found_so_far: list = []
-        try:
-            found = find_ceilings(tasks, unit_list, search, seed, over, out, engine=runner, on_cell=on_cell)
-        except KeyboardInterrupt:
-            if out is None:
-                raise
-            from somrl.errors import Interrupted
-
-            done = max(len(found_so_far) - 1, 0)  # on_cell is called as each ceiling starts
-            raise Interrupted(f"{done} of {len(tasks) * len(unit_list)} ceilings are kept in {out}",
-                              "resumes with the others") from None
+        found = find_ceilings(tasks, unit_list, search, seed, over, out, engine=runner, on_cell=on_cell)
         bar.update(job, completed=len(found))
     from somrl.report.ceilings import ceiling_markdown, ceiling_rows
 

@@ -104,11 +104,8 @@ def lattice_text(config, task=None) -> str:
     boxes (``boxes="task"``) their lattice, which has another number of units along each input."""
     if config.boxes != "task" or task is None:
         return f"{config.units} units/input"
-    sizes = [int(n) for n in config.task_params(task).sizes]
-    total = 1
-    for n in sizes:
-        total *= n
-    return f"the task's boxes, {' x '.join(map(str, sizes))} = {total} units"
+    p = config.task_params(task)
+    return f"the task's boxes, {' x '.join(str(int(n)) for n in p.sizes)} = {p.n_units} units"
 
 
 def critic_line(config, measure: str) -> str:

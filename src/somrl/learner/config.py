@@ -43,7 +43,7 @@ from somrl.codes import (
     SOM_UPDATE_CODES,
     THRESHOLDS,
 )
-from somrl.fields import check_choice, check_fields, check_integer, check_number, is_number
+from somrl.fields import check_choice, check_fields, check_integer, check_number, describe_fields, is_number
 from somrl.thesis import DIRECT, FIXED, INDEXED, PARTITIONS, RESPONSES, VERSIONS  # Table 5.1, written once
 
 if TYPE_CHECKING:  # NumPy is imported where the kernel packing needs it, so that the CLI's help starts without it
@@ -506,7 +506,7 @@ class LearnerConfig:
         """The method protocol's first half (:mod:`somrl.runner.protocol`, as every peer has it): what
         every run of a batch on ``task`` shares, the kernel parameters and the task's arguments
         (:func:`somrl.learner.episodes.task_arguments`)."""
-        from somrl.learner.episodes import task_arguments
+        from somrl.learner.episodes import task_arguments  # (episodes imports this module)
 
         p = self.task_params(task)
         return p, task_arguments(task, p)
@@ -515,7 +515,7 @@ class LearnerConfig:
         """The method protocol's second half: run ``run`` of a batch seeded with ``seed`` from
         :meth:`prepare`'s ``prepared`` (:func:`somrl.learner.episodes.run_one`); its outcomes go into
         the rows; returns the trained system."""
-        from somrl.learner.episodes import run_one
+        from somrl.learner.episodes import run_one  # (episodes imports this module)
 
         p, targs = prepared
         return run_one(p, targs, seed, run, trials, success_row, length_row)
@@ -529,7 +529,7 @@ class LearnerConfig:
                  if k not in ("version", "units", "critic", "boxes") and v != defaults.get(k)}
         critic = ", relative critic" if self.critic == "relative" else ""
         size = "the task's boxes" if self.boxes == "task" else f"{self.units} units/input"
-        fields = ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in shown.items())
+        fields = describe_fields(shown)
         return f"version {self.version}, {size}{critic}" + (f" ({fields})" if fields else "")
 
     def box_table(self, task) -> tuple[np.ndarray, np.ndarray] | None:

@@ -21,7 +21,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from somrl.fields import check_fields, check_integer, check_number
+from somrl.fields import check_fields, check_integer, check_number, describe_fields
 
 __all__ = ["PeerConfig", "CompiledPeer", "BoxPeer", "BoxesPrepared", "BOX_DECODERS", "check_positive",
            "check_fraction"]
@@ -69,11 +69,7 @@ class PeerConfig:
             shown.pop("units", None)
         if not self.learn:
             shown["learn"] = False
-
-        def value(v):
-            return f"{v:.4g}" if isinstance(v, float) else str(v)
-
-        return self.label + (" (" + ", ".join(f"{k}={value(v)}" for k, v in shown.items()) + ")" if shown else "")
+        return self.label + (f" ({describe_fields(shown)})" if shown else "")
 
 
 class CompiledPeer(PeerConfig):

@@ -36,7 +36,6 @@ def kernels_cached() -> bool:
     """Whether numba's on-disk cache holds the batch kernel (so a first call loads it in about a
     second rather than compiling it for tens of seconds). Best effort: it reads numba's cache index
     through a private attribute, and says ``False`` when it cannot tell."""
-
     try:
         return os.path.exists(run_task._cache._cache_file._index_path)
     except AttributeError:  # another numba: cannot tell

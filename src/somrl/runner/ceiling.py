@@ -405,7 +405,8 @@ def find_ceilings(tasks: Sequence[str | Task], units: Sequence[int], search: Cei
 
     Every request is checked before any search starts. With ``out``, the ceilings are kept in a
     :class:`CeilingTable` there, so that an interrupted call resumes with the ones it had not
-    found. ``on_cell(task, units)`` is called before each ceiling is looked up or searched for.
+    found, and Ctrl-C raises :class:`somrl.errors.Interrupted` saying how many are kept.
+    ``on_cell(task, units)`` is called before each ceiling is looked up or searched for.
     """
     from somrl.runner.batch import check_run_arguments
 
@@ -420,12 +421,21 @@ def find_ceilings(tasks: Sequence[str | Task], units: Sequence[int], search: Cei
             ceiling_config(t, u, overrides)
     table = CeilingTable(out) if out is not None else None
     found = []
-    for t in tasks:
-        for u in units:
-            if on_cell is not None:
-                on_cell(t, u)
-            if table is not None:
-                found.append(table.get(t, u, search, seed, overrides, engine=engine, threads=threads)[0])
-            else:
-                found.append(find_ceiling(t, u, search, seed, engine=engine, overrides=overrides, threads=threads))
+    try:
+        for t in tasks:
+            for u in units:
+                if on_cell is not None:
+                    on_cell(t, u)
+                if table is not None:
+                    found.append(table.get(t, u, search, seed, overrides, engine=engine, threads=threads)[0])
+                else:
+                    found.append(find_ceiling(t, u, search, seed, engine=engine, overrides=overrides,
+                                              threads=threads))
+    except KeyboardInterrupt:
+        if table is None:
+            raise
+        from somrl.errors import Interrupted
+
+        raise Interrupted(f"{len(found)} of {len(tasks) * len(units)} ceilings are kept in {out}",
+                          "resumes with the others") from None
     return found

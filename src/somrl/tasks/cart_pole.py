@@ -56,7 +56,7 @@ from typing import ClassVar
 import numpy as np
 
 from somrl.codes import MEASURE_CODES
-from somrl.fields import check_fields, check_integer, check_number, check_pair
+from somrl.fields import check_fields, check_integer, check_number, check_range
 from somrl.tasks.noise import NO_NOISE, Noise
 
 __all__ = ["CartPoleTask", "cart_pole", "PAPER", "PAPER_BOX_THRESHOLDS", "POLE_SET"]
@@ -109,11 +109,7 @@ def _cap(name: str, value, optional: bool) -> None:
 
 
 def _range(name: str, rng, bound: float | None, unit: str) -> None:
-    a, b = check_pair(name, rng, f"a pair (low, high) of numbers ({unit})", finite=False)
-    if not (math.isfinite(a) and math.isfinite(b)):
-        raise ValueError(f"{name}: bounds must be finite, got {rng!r}")
-    if a > b:
-        raise ValueError(f"{name}: lower bound {a} exceeds upper bound {b}")
+    a, b = check_range(name, rng, f"a pair (low, high) of numbers ({unit})")
     if bound is not None and (a < -bound or b > bound):
         raise ValueError(f"{name}: must lie within the failure bounds ±{bound:g} {unit}, got [{a:g}, {b:g}]")
 

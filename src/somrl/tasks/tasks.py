@@ -53,7 +53,7 @@ from typing import ClassVar, Literal
 import numpy as np
 
 from somrl.codes import MEASURE_CODES
-from somrl.fields import check_choice, check_fields, check_integer, check_number, check_pair
+from somrl.fields import check_choice, check_fields, check_integer, check_number, check_range
 from somrl.rig.rigs import ONE_TRAILER, ROBOT_RIG, TWO_TRAILERS, Rig
 from somrl.tasks.cart_pole import CartPoleTask, cart_pole
 from somrl.tasks.cart_pole_v1 import CartPoleV1Task, cart_pole_v1
@@ -72,11 +72,7 @@ _NEW_FIELDS = {"start_from": "rear", "success_along": "step-end", "goal_referenc
 
 
 def _check_range(field_name: str, rng: tuple[float, float], lo: float, hi: float, unit: str) -> None:
-    a, b = check_pair(field_name, rng, f"a pair [low, high] of numbers ({unit})", finite=False)
-    if not (math.isfinite(a) and math.isfinite(b)):
-        raise ValueError(f"{field_name}: bounds must be finite, got {rng!r}")
-    if a > b:
-        raise ValueError(f"{field_name}: lower bound {a} exceeds upper bound {b}")
+    a, b = check_range(field_name, rng, f"a pair [low, high] of numbers ({unit})")
     if a < lo or b > hi:
         raise ValueError(f"{field_name}: must lie within [{lo:g}, {hi:g}] {unit}, got [{a:g}, {b:g}]")
 
@@ -440,7 +436,9 @@ class Task:
         data["noise"] = Noise.from_dict(noise)
         d = check_fields(cls, data, "task")
         try:
-            d["rig"] = Rig.from_dict(d["rig"])
+            rig = dict(d["rig"])
+            rig["lengths"] = tuple(float(x) for x in rig["lengths"])  # a stored rig's lengths, as floats
+            d["rig"] = Rig.from_dict(rig)
             d["distance_range"] = tuple(d["distance_range"])
             d["goal_angle_range"] = tuple(d["goal_angle_range"])
             d["hitch_angle_ranges"] = tuple(tuple(r) for r in d["hitch_angle_ranges"])
