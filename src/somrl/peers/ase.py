@@ -58,7 +58,7 @@ from numba import njit
 
 # fixed_region: the grid's boxes, which box_region calls (tests/test_regions.py follows the kernel to it)
 from somrl.partition.kernels import box_count, box_region, fixed_centres, fixed_region  # noqa: F401
-from somrl.peers.base import BoxPeer, check_fraction, check_positive
+from somrl.peers.base import FRACTION, NON_NEGATIVE, POSITIVE_INTEGER, BoxPeer
 from somrl.tasks.episode import advance, begin_random, episode_arrays, run_over
 from somrl.tasks.kernels import RUNNING, SUCCESS
 
@@ -103,14 +103,9 @@ class AseAceConfig(BoxPeer):
     boxes: str = "grid"
     learn: bool = True
 
-    def __post_init__(self) -> None:
-        self.check_boxes()
-        check_positive("units", self.units, integer=True)
-        check_positive("alpha", self.alpha, allow_zero=True)
-        check_positive("beta", self.beta, allow_zero=True)
-        check_positive("sigma", self.sigma, allow_zero=True)
-        for name in ("gamma", "delta", "lam"):
-            check_fraction(name, getattr(self, name))
+    field_checks: ClassVar[dict] = BoxPeer.field_checks | {
+        "units": POSITIVE_INTEGER, "alpha": NON_NEGATIVE, "beta": NON_NEGATIVE, "sigma": NON_NEGATIVE,
+        "gamma": FRACTION, "delta": FRACTION, "lam": FRACTION}
 
     def kernel_args(self) -> tuple:
         return (self.units, float(self.alpha), float(self.beta), float(self.gamma), float(self.delta),

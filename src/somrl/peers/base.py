@@ -17,14 +17,15 @@ Every method is told only the trial's outcome: +1 on success, -1 on failure, and
 from __future__ import annotations
 
 import dataclasses
+from functools import partial
 from typing import ClassVar
 
 import numpy as np
 
-from somrl.fields import check_fields, check_integer, check_number, describe_fields
+from somrl.fields import check_choice, check_fields, check_integer, check_number, describe_fields
 
 __all__ = ["PeerConfig", "CompiledPeer", "BoxPeer", "BoxesPrepared", "BOX_DECODERS", "check_positive",
-           "check_fraction"]
+           "check_fraction", "POSITIVE", "POSITIVE_INTEGER", "NON_NEGATIVE", "FRACTION", "one_of"]
 
 
 def check_positive(name: str, value, integer: bool = False, allow_zero: bool = False) -> None:
@@ -39,11 +40,31 @@ def check_fraction(name: str, value, closed_top: bool = True) -> None:
     check_number(name, value, f"a number in [0, 1{']' if closed_top else ')'}", lo=0, hi=1, hi_open=not closed_top)
 
 
+# the kinds of a peer's numeric fields, for its ``field_checks`` (each ``check(name, value)``)
+POSITIVE = check_positive
+POSITIVE_INTEGER = partial(check_positive, integer=True)
+NON_NEGATIVE = partial(check_positive, allow_zero=True)
+FRACTION = check_fraction
+
+
+def one_of(choices, allowed: str | None = None):
+    """The check of a field that takes one of ``choices`` (:func:`somrl.fields.check_choice`)."""
+    return partial(check_choice, choices=choices, allowed=allowed)
+
+
 class PeerConfig:
     """The protocol of a comparison method's configuration (a frozen dataclass mixes it in)."""
 
     method: ClassVar[str] = ""
     label: ClassVar[str] = ""
+    field_checks: ClassVar[dict] = {}
+    """The checks of the fields, ``{name: check}``, run in this order when the configuration is built:
+    ``check(name, value)`` raises the field's ``ValueError`` (:mod:`somrl.fields`), e.g.
+    :data:`POSITIVE_INTEGER` or :data:`FRACTION`."""
+
+    def __post_init__(self) -> None:
+        for name, check in self.field_checks.items():
+            check(name, getattr(self, name))
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -131,9 +152,8 @@ class BoxPeer(CompiledPeer):
     they were.
     """
 
-    def check_boxes(self) -> None:
-        if self.boxes not in BOX_DECODERS:
-            raise ValueError(f"boxes: must be one of {', '.join(map(repr, BOX_DECODERS))}, got {self.boxes!r}")
+    field_checks: ClassVar[dict] = {"boxes": one_of(BOX_DECODERS)}
+    """The ``boxes`` field's check, which a box peer's own checks follow."""
 
     def to_dict(self) -> dict:
         d = super().to_dict()

@@ -61,7 +61,7 @@ from numba import njit
 
 # fixed_region: the grid's boxes, which box_region calls (tests/test_regions.py follows the kernel to it)
 from somrl.partition.kernels import box_count, box_region, fixed_centres, fixed_region  # noqa: F401
-from somrl.peers.base import BoxPeer, check_fraction, check_positive
+from somrl.peers.base import FRACTION, POSITIVE, POSITIVE_INTEGER, BoxPeer, one_of
 from somrl.tasks.episode import advance, begin_random, episode_arrays, run_over
 from somrl.tasks.kernels import RUNNING, SUCCESS
 
@@ -104,14 +104,9 @@ class BoxesConfig(BoxPeer):
     boxes: str = "grid"
     learn: bool = True
 
-    def __post_init__(self) -> None:
-        self.check_boxes()
-        if self.merit not in ("life", "outcome"):
-            raise ValueError(f"merit: must be 'life' or 'outcome', got {self.merit!r}")
-        check_positive("success_life", self.success_life)
-        check_positive("units", self.units, integer=True)
-        check_positive("trust", self.trust)
-        check_fraction("decay", self.decay)
+    field_checks: ClassVar[dict] = BoxPeer.field_checks | {
+        "merit": one_of(("life", "outcome"), "'life' or 'outcome'"),
+        "success_life": POSITIVE, "units": POSITIVE_INTEGER, "trust": POSITIVE, "decay": FRACTION}
 
     def kernel_args(self) -> tuple:
         return (self.units, float(self.trust), float(self.decay), self.merit == "life", float(self.success_life))

@@ -31,7 +31,7 @@ from typing import ClassVar
 import numpy as np
 from numba import njit
 
-from somrl.peers.base import CompiledPeer, check_fraction, check_positive
+from somrl.peers.base import FRACTION, NON_NEGATIVE, POSITIVE_INTEGER, CompiledPeer
 from somrl.tasks.episode import advance, begin_random, episode_arrays, run_over
 from somrl.tasks.kernels import RUNNING, SUCCESS
 
@@ -72,12 +72,8 @@ class SarsaConfig(CompiledPeer):
     gamma: float = 1.0
     learn: bool = True
 
-    def __post_init__(self) -> None:
-        check_positive("tilings", self.tilings, integer=True)
-        check_positive("tiles", self.tiles, integer=True)
-        check_positive("alpha", self.alpha, allow_zero=True)
-        for name in ("lam", "epsilon", "gamma"):
-            check_fraction(name, getattr(self, name))
+    field_checks: ClassVar[dict] = {"tilings": POSITIVE_INTEGER, "tiles": POSITIVE_INTEGER, "alpha": NON_NEGATIVE,
+                                    "lam": FRACTION, "epsilon": FRACTION, "gamma": FRACTION}
 
     def kernel_args(self) -> tuple:
         return (self.tilings, self.tiles, float(self.alpha), float(self.lam), float(self.epsilon), float(self.gamma))
