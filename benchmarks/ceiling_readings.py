@@ -2,7 +2,7 @@
 at or below our ceiling, on the cells that decide it.
 
 For each task, every combination of the readings below (blocks of combinations), applied to the
-task as the text states it (:func:`somrl.tasks.tasks.literal_task`), is screened on its deciding sizes with a
+task as the text states it (:func:`somrl.tasks.catalogue.literal_task`), is screened on its deciding sizes with a
 cheap search (``SCREEN``; a heuristic ceiling is a lower bound, so a combination that fails the
 screen may still pass a longer search, and this script says which cell ruled each out). The
 guard keeps readings that make a task trivially easy out: on small-angles the 2- and 3-unit
@@ -25,7 +25,7 @@ from pathlib import Path
 from somrl.files import write_atomic
 from somrl.report.ceilings import thesis_margin
 from somrl.runner.ceiling import CeilingSearch, CeilingTable
-from somrl.tasks.tasks import literal_task
+from somrl.tasks import literal_task
 
 SCREEN = CeilingSearch.quick()
 GUARD = 50.0
@@ -70,7 +70,7 @@ def main() -> None:
     for combo in combos:
         reading = {k: v for k, v in combo.items() if v is not None}
         try:
-            task = literal_task(args.task).with_reading(**reading)
+            task = literal_task(args.task).replace(**reading)
         except ValueError as e:  # a combination the task refuses (e.g. a partition wider than failure)
             rows.append({"reading": reading, "refused": str(e)})
             continue

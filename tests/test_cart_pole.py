@@ -170,9 +170,9 @@ def test_the_env_passes_gymnasiums_checks_and_renders_small():
     for bad in ({"theta": 13.0}, {"x": 2.5}, {"x_dot": math.inf}, {"hitch_angles": 1.0}):
         with pytest.raises(ValueError):
             env.reset(options=bad)
-    with pytest.raises(ValueError, match="not a cart-pole task"):
+    with pytest.raises(ValueError, match="task: 'small-angles' runs in somrl/TruckBacking-v0, not in somrl/CartPole1983-v0"):
         gym.make(somrl.CART_POLE_ENV_ID, task="small-angles")
-    with pytest.raises(ValueError, match="not a truck-backing task"):
+    with pytest.raises(ValueError, match="task: 'cart-pole' runs in somrl/CartPole1983-v0, not in somrl/TruckBacking-v0"):
         gym.make(somrl.ENV_ID, task="cart-pole")
 
 

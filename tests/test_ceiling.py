@@ -63,8 +63,8 @@ def _reference_trial(task, eta, policy, start, resolution=None):
             return bool(info.get("is_success")), visited
 
 
-@pytest.mark.parametrize("task, eta", [(SMALL, 3), (SMALL, 4), (SMALL.with_reading(partition_hitch=40), 4),
-                                       (TWO, 2), (TWO.with_reading(partition_goal=30, success_test="point"), 3)],
+@pytest.mark.parametrize("task, eta", [(SMALL, 3), (SMALL, 4), (SMALL.replace(partition_hitch=40), 4),
+                                       (TWO, 2), (TWO.replace(partition_goal=30, success_test="point"), 3)],
                          ids=["small-3", "small-4", "small-4-hitch40", "two-2", "two-3-goal30-point"])
 def test_policy_outcomes_match_the_environment_driven_by_a_plain_partition(task, eta):
     # random sign policies often circle until the 100,000-step cap; a step limit (a failure of the task,
@@ -187,7 +187,7 @@ def test_ceiling_table_resumes_and_recomputes_a_damaged_file(tmp_path):
     path.write_text("{not json")
     c, new = table.get(SMALL, 2, search, 0)
     assert new and c.successes == a.successes
-    other = table.key(SMALL.with_reading(target_radius=4.0), 2, search, 0, None)
+    other = table.key(SMALL.replace(target_radius=4.0), 2, search, 0, None)
     assert other != table.key(SMALL, 2, search, 0, None)
 
 
@@ -209,7 +209,7 @@ def test_ceiling_cli_tiny_exhaustive_at_2_units(tmp_path, capsys):
     (["--task", "nope"], "task: unknown task 'nope'"),
     (["--units", "1"], "units: values must lie in 2-1000"),
     (["--version", "4"], "version: the ceiling is defined for the fixed partition of versions 1-2"),
-    (["--reading", "bumper=1"], "reading: unknown reading(s) ['bumper']"),
+    (["--reading", "bumper=1"], "--reading: unknown field(s) ['bumper'] of small-angles; allowed: name, "),
     (["--reading", "goal_reference=cab"], "goal_reference: must be one of rear, middle, hitch"),
     (["--reading", "start_angle=5"], "start_angle: only the two-trailers task"),
     (["--task", "robot"], "task: the ceiling is defined on the exact task"),

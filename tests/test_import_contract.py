@@ -196,7 +196,7 @@ def test_the_checker_reads_the_whole_package():
     assert len(EDGES) > 100 and {"runner", "learner", "tasks"} <= set(GRAPH)
     # a function-level import is read, and `from pkg import module` resolves to the module
     assert ("somrl.runner.grid", "somrl.runner.engines") in EDGES  # inside compute_batches
-    assert ("somrl.runner.engines", "somrl.runner.protocol") in EDGES  # from somrl.runner import protocol
+    assert ("somrl.tasks", "somrl.tasks.kernels") in EDGES  # from somrl.tasks import kernels
 
 
 def test_every_import_of_somrl_names_a_module():

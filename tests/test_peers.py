@@ -22,7 +22,7 @@ from somrl.report.comparison import (
     trials_to_threshold,
     ultimate_after,
 )
-from somrl.runner import protocol, run_many
+from somrl.runner import run_many
 from somrl.runner.engines import compute_runs
 from somrl.tasks import TASKS
 
@@ -142,7 +142,7 @@ def test_runs_are_the_same_on_any_engine_and_thread_count():
     for method, c in (("sarsa", cfg), ("hougen", LearnerConfig(version=6, units=5))):
         s0, n0, _ = compute_runs(TASKS["small-angles"].to_dict(), c.to_dict(), 30, 2, 0, 1, method)
         fresh_s, fresh_n = np.zeros(30, dtype=np.bool_), np.zeros(30, dtype=np.int64)
-        protocol.run_one(c, protocol.prepare(c, TASKS["small-angles"]), 2, 0, 30, fresh_s, fresh_n)
+        c.run_one(c.prepare(TASKS["small-angles"]), 2, 0, 30, fresh_s, fresh_n)
         np.testing.assert_array_equal(n0[0], fresh_n)
         np.testing.assert_array_equal(s0[0], fresh_s)
     assert set(METHODS) == {"hougen", "boxes", "ase-ace", "sarsa", "dqn", "ppo"}

@@ -35,6 +35,6 @@ def test_the_task_table_follows_a_changed_task():
 
     two = TASKS["two-trailers"]
     assert "either hitch past 45°" in task_table([two]) and "±5°, ±5°" in task_table([two])
-    changed = two.with_reading(hitch_limit=90, start_angle=6)
+    changed = two.replace(hitch_limit=90, start_angle=6)
     assert "either hitch past 90°" in task_table([changed]) and "±6°, ±6°" in task_table([changed])
-    assert "a 1.5 in disc" in task_table([TASKS["small-angles"].with_reading(target_radius=1.5)])
+    assert "a 1.5 in disc" in task_table([TASKS["small-angles"].replace(target_radius=1.5)])

@@ -48,14 +48,14 @@ def test_parameters_as_the_thesis_states():
     np.testing.assert_allclose(np.degrees(LARGE.input_bounds), [[-90, 90], [-180, 180]])
     np.testing.assert_allclose(np.degrees(TWO.input_bounds), [[-45, 45], [-45, 45], [-90, 90]])
     # somrl's readings on top of the text (TASK_READINGS); the text's own values without them
-    from somrl.tasks.tasks import TASK_READINGS, literal_task
+    from somrl.tasks import TASK_READINGS, literal_task
 
     assert SMALL.target_radius == LARGE.target_radius == 3.0 and TWO.hitch_limit == 45.0
     assert TASKS["robot"].target_radius == 1.5 and TASKS["robot"].hitch_limit == 90.0
     for name, readings in TASK_READINGS.items():
         lit = literal_task(name)
         assert lit.target_radius == 1.5 and lit.hitch_limit == 90.0
-        assert lit.with_reading(**readings) == TASKS[name]
+        assert lit.replace(**readings) == TASKS[name]
     np.testing.assert_allclose(np.degrees(literal_task("two-trailers").input_bounds), [[-90, 90]] * 3)
     assert "45 deg" in TWO.description
 
@@ -211,20 +211,20 @@ def test_two_trailer_failure_test_can_check_only_the_first_hitch():
 
 def test_task_readings():
     two = TASKS["two-trailers"]
-    t = two.with_readings(success_test="point", failure_hitches=1, rig_update="sequential", start_angle=5)
+    t = two.replace(success_test="point", failure_hitches=1, rig_update="sequential", start_angle=5)
     assert t.success_test == "point" and t.hitches_checked == 1 and t.rig.update == "sequential"
     assert t.goal_angle_range == (-5.0, 5.0) and t.hitch_angle_ranges == ((-5.0, 5.0), (-5.0, 5.0))
-    assert two.with_readings() == two and two.with_readings(start_angle=5) == two
+    assert two.replace() == two and two.replace(start_angle=5) == two
     with pytest.raises(ValueError, match="start_angle: only the two-trailers task"):
-        TASKS["small-angles"].with_readings(start_angle=5)
+        TASKS["small-angles"].replace(start_angle=5)
     with pytest.raises(ValueError, match="update: must be one of"):
-        two.with_readings(rig_update="backwards")
+        two.replace(rig_update="backwards")
 
 
 def test_goal_angle_seen_from_the_middle_or_the_hitch():
     rng = np.random.default_rng(4)
     for ref, frac in (("rear", 0.0), ("middle", 0.5), ("hitch", 1.0)):
-        task = SMALL.with_reading(goal_reference=ref)
+        task = SMALL.replace(goal_reference=ref)
         assert task.goal_offset == frac * 11.0
         for _ in range(50):
             s = np.array([rng.uniform(-60, 60), rng.uniform(-60, 60), rng.uniform(-3, 3), rng.uniform(-3, 3)])
@@ -262,8 +262,8 @@ def test_swept_distance_against_a_sampled_sweep():
 
 
 def test_success_along_the_path_catches_a_step_that_passes_the_goal():
-    path = SMALL.with_reading(success_along="path", success_test="point")
-    point = SMALL.with_reading(success_test="point")
+    path = SMALL.replace(success_along="path", success_test="point")
+    point = SMALL.replace(success_test="point")
     # the rear moved from (2, 0.5) to (-2, 0.5) in one (long) step: it passed 0.5 in from the goal
     s = np.array([-2.0, 0.5, 0.0, 0.0])
     inputs = np.zeros(2)
@@ -284,15 +284,15 @@ def test_readings_registry_and_stored_keys():
     for task in TASKS.values():  # defaults add no key: stored results keep their keys
         d = task.to_dict()
         assert not {"success_along", "goal_reference", "partition_hitch", "partition_goal"} & set(d)
-    t = SMALL.with_reading(partition_hitch=65, partition_goal=60, goal_reference="middle", success_along="path",
+    t = SMALL.replace(partition_hitch=65, partition_goal=60, goal_reference="middle", success_along="path",
                            target_radius=3.0, failure_hitches="all")
     np.testing.assert_allclose(np.degrees(t.input_bounds), [[-65, 65], [-60, 60]])
     assert Task.from_dict(t.to_dict()) == t and t.summary()["goal_reference"] == "middle"
-    assert np.degrees(LARGE.with_reading(partition_hitch=45).input_bounds).tolist() == [[-45, 45], [-180, 180]]
+    assert np.degrees(LARGE.replace(partition_hitch=45).input_bounds).tolist() == [[-45, 45], [-180, 180]]
     for bad, msg in (({"partition_hitch": 0}, "partition_hitch: must be a number of degrees in"),
                      ({"goal_reference": "cab"}, "goal_reference: must be one of rear, middle, hitch"),
                      ({"success_along": "air"}, "success_along: must be 'step-end' or 'path'"),
                      ({"target_radius": -1}, "target_radius: must be a number of inches > 0"),
-                     ({"colour": 1}, "reading: unknown reading")):
+                     ({"colour": 1}, r"task: unknown field\(s\) \[.colour.\] of small-angles; allowed: name, ")):
         with pytest.raises(ValueError, match=msg):
-            SMALL.with_reading(**bad)
+            SMALL.replace(**bad)

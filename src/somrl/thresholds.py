@@ -42,7 +42,7 @@ def task_box_table(task) -> tuple[np.ndarray, np.ndarray]:
     """``task``'s own boxes, ``(thresholds, counts)`` in the inputs' units (``task.box_table``), for
     a method whose ``boxes`` field is ``"task"``; a task without them, or with thresholds for another
     number of inputs, is a ``ValueError`` naming the field."""
-    table = getattr(task, "box_table", None)
+    table = task.box_table
     if table is None:
         raise ValueError(f"boxes: 'task' needs a task with box thresholds of its own (box_thresholds); "
                          f"task {task.name!r} has none, use boxes='grid'")

@@ -154,14 +154,14 @@ class Score:
 
 def _task(case: int, point: Point):
     """The task of a case under a point's readings, on the task without somrl's chosen readings
-    (:func:`somrl.tasks.tasks.literal_task`): a point's task readings describe its task whole."""
-    from somrl.tasks.tasks import literal_task
+    (:func:`somrl.tasks.catalogue.literal_task`): a point's task readings describe its task whole."""
+    from somrl.tasks import literal_task
     from somrl.thesis import CASE_TASKS
 
     task = dict(point.task)
     if case == 3 and point.two_trailer_start_angle is not None:
         task["start_angle"] = point.two_trailer_start_angle
-    return literal_task(CASE_TASKS[case]).with_reading(**task)
+    return literal_task(CASE_TASKS[case]).replace(**task)
 
 
 def score_point(point: Point, spec: StudySpec, runs: int | None = None, seed: int | None = None,

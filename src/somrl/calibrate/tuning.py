@@ -81,7 +81,7 @@ def _decoder(trial, task, fields: dict, units: int) -> dict:
     boxes (BOXES, ASE/ACE, Hougen's version 2) is searched too: ``boxes`` ``"task"`` (its
     thresholds; ``units`` is then unused and set to its default ``units``, so that one decoder is
     one configuration) or ``"grid"`` (``units`` intervals per input)."""
-    if getattr(task, "box_table", None) is None:
+    if task.box_table is None:
         return fields
     boxes = trial.suggest_categorical("boxes", ["task", "grid"])
     if boxes == "task":
@@ -256,11 +256,11 @@ def published_params(method: str, task) -> dict:
         if c.partition == "indexed":
             w = c.som_width_start
             params |= {"som_width_start": "whole" if w is None else f"{w:g}", "som_width_trials": c.som_width_trials}
-        if c.partition == "fixed" and getattr(task, "box_table", None) is not None:
+        if c.partition == "fixed" and task.box_table is not None:
             params["boxes"] = c.boxes
         return params
     c = published_config(method, task)
-    decoder = {} if getattr(task, "box_table", None) is None else {"boxes": getattr(c, "boxes", None)}
+    decoder = {} if task.box_table is None else {"boxes": getattr(c, "boxes", None)}
     if method == "boxes":
         return {"units": c.units, "trust": c.trust, "decay": c.decay, "merit": c.merit} | decoder
     if method == "ase-ace":

@@ -11,6 +11,7 @@ from somrl.cli.options import (
     _assignments,
     _checked_overrides,
     _per_method,
+    _changed,
     _readings,
     _task,
     _task_list,
@@ -47,7 +48,9 @@ def probe(
     _fast_kernel_start()
     from somrl.runner.probe import probe_task
 
-    t = _task(task).with_readings(success, failure_hitches, update, start_angle)
+    given = {"success_test": success, "failure_hitches": failure_hitches, "rig_update": update,
+             "start_angle": start_angle}
+    t = _task(task).replace(**{k: v for k, v in given.items() if v is not None})
     data = probe_task(t, trials, runs, seed, _checked_overrides(overrides))
     ref, learners = data["thesis"], data["learners_ultimate"]
     if as_json:
@@ -72,7 +75,7 @@ def ceiling(
     version: int = version_option(1, help="The fixed partition's version: 1 or 2 (the same "
                                                           "regions; versions 3-6 learn theirs)."),
     readings: list[str] = typer.Option(None, "--reading", metavar="NAME=VALUE",
-        help="A reading of the task's text, repeatable; see `somrl ceiling --list-readings`."),
+        help="A reading of the task's text (or any task field), repeatable; see `somrl ceiling --list-readings`."),
     list_readings: bool = typer.Option(False, "--list-readings", help="List the task readings and exit."),
     seed: int = seed_option(0, help="Seed of the search's starts and draws."),
     fresh: int = typer.Option(None, "--fresh", help="Fresh starts the answer is re-scored on [5000]."),
@@ -109,7 +112,7 @@ def ceiling(
                          f" (versions 3-6 learn their partitions)")
     unit_list = parse_int_set(units, "units", 2, 1000)
     reading = _readings(readings)
-    tasks = [t.with_reading(**reading) for t in _task_list(task)]
+    tasks = [_changed(t, reading, "--reading") for t in _task_list(task)]
     fields = _assignments(search_fields, "--search", "FIELD")
     if fresh is not None:
         fields["fresh"] = fresh

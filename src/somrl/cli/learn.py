@@ -157,8 +157,6 @@ def train(
     _fast_kernel_start()
     import time
 
-    from somrl.runner.batch import check_run_arguments
-
     if env is not None:
         if task is not None or task_sets:
             raise ValueError("env: give a task (--task) or a Gymnasium environment (--env), not both")
@@ -178,10 +176,12 @@ def train(
                             ("success-on", success_on)):
             if value is not None:
                 raise ValueError(f"{flag}: is for a Gymnasium environment (--env); a task has its own")
+        from somrl.runner.batch import batch_job
+
         t = _task(task or "small-angles", task_sets)
         config = _config(version, units, overrides, t)
         name, measure, input_bounds = t.name, t.measure, t.input_bounds
-    check_run_arguments(runs, trials, threads, seed)  # before anything is trained
+        job = batch_job(t, config, runs, trials, seed, threads, keep_first=save is not None)  # checked once, here
     if save is not None:
         check_writable(save, "save")
     start = time.perf_counter()
@@ -195,14 +195,12 @@ def train(
                              progress=lambda n: bar.update(job, completed=n), keep_first=save is not None,
                              success_on=success_on or "truncation")
         else:
-            from somrl.runner import run_batch
-            from somrl.runner.batch import kernels_cached
+            from somrl.runner.batch import kernels_cached, run_job
 
             label += ": runs"
-            job = bar.add_task(label if kernels_cached() else "compiling (first run only), then " + label, total=runs)
-            result = run_batch(t, config, runs=runs, trials=trials, seed=seed, threads=threads,
-                               progress=lambda n: bar.update(job, completed=n, description=label),
-                               keep_first=save is not None)
+            bar_job = bar.add_task(label if kernels_cached() else "compiling (first run only), then " + label,
+                                   total=runs)
+            result = run_job(job, threads, progress=lambda n: bar.update(bar_job, completed=n, description=label))
     wall = time.perf_counter() - start
     if save is not None:
         from somrl.learner.agent import save_system

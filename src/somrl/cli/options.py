@@ -9,31 +9,23 @@ import typer
 from somrl.files import check_writable
 
 
-def _task(name: str, sets: list[str] | None = None):
-    """The task ``name``, with ``--task-set FIELD=VALUE`` options (JSON values; lists read as
-    tuples) on top, validated as any task."""
-    import dataclasses
-
+def _task(name: str, sets: list[str] | None = None, option: str = "--task-set"):
+    """The task ``name`` with ``option``'s ``FIELD=VALUE`` changes on top (JSON values), through
+    :meth:`somrl.tasks.PlantTask.replace`, the one way to change a task; an unknown field is named
+    with the flag."""
     from somrl.tasks import get_task
 
-    task = get_task(name)
-    fields = _assignments(sets, "--task-set", "FIELD")
-    if not fields:
-        return task
-    allowed = [f.name for f in dataclasses.fields(task) if f.name not in ("name", "section", "description")]
-    unknown = sorted(set(fields) - set(allowed))
-    if unknown:
-        raise ValueError(f"task-set: unknown field(s) {unknown} of {task.name}; allowed: {', '.join(allowed)}")
+    return _changed(get_task(name), _assignments(sets, option, "FIELD"), option)
 
-    def tuples(v):
-        return tuple(tuples(x) for x in v) if isinstance(v, list) else v
 
-    fields = {k: tuples(v) for k, v in fields.items()}
-    if isinstance(fields.get("rig"), dict):  # a rig as JSON: its fields (somrl tasks --json)
-        from somrl.rig import Rig
+def _changed(task, changes: dict, option: str):
+    """``task.replace(**changes)``, its unknown-field error said with the command line's ``option``."""
+    from somrl.tasks import UnknownChange
 
-        fields["rig"] = Rig.from_dict(fields["rig"])
-    return task.replace(**fields)
+    try:
+        return task.replace(**changes)
+    except UnknownChange as e:
+        raise ValueError(e.message(option)) from None
 
 
 def task_set_option() -> typer.models.OptionInfo:
@@ -82,14 +74,9 @@ def _override_keys(overrides: list[str] | None) -> set[str]:
 
 
 def _readings(items: list[str] | None) -> dict:
-    """``--reading NAME=VALUE`` options (JSON values, else the bare string), checked by name."""
-    from somrl.tasks import READINGS
-
-    out = _assignments(items, "--reading", "NAME")
-    unknown = sorted(set(out) - set(READINGS))
-    if unknown:
-        raise ValueError(f"reading: unknown reading(s) {unknown}; allowed: {', '.join(READINGS)}")
-    return out
+    """``--reading NAME=VALUE`` options (JSON values, else the bare string); the task checks them
+    (:func:`_changed`)."""
+    return _assignments(items, "--reading", "NAME")
 
 
 def _task_list(spec: str) -> list:

@@ -8,11 +8,11 @@ __all__ = ["TruckBackingEnv", "CartPoleEnv", "ENV_ID", "CART_POLE_ENV_ID", "LEFT
 
 
 def env_id(task) -> str:
-    """The registered environment of a task's plant: the cart-pole's for a
-    :class:`somrl.tasks.cart_pole.CartPoleTask`, the truck's otherwise."""
-    from somrl.tasks import CartPoleTask, get_task
+    """The registered environment of a task's plant (its ``env_id``: the truck's ``somrl/TruckBacking-v0``,
+    the cart-poles' ``somrl/CartPole1983-v0``)."""
+    from somrl.tasks import get_task
 
-    return CART_POLE_ENV_ID if isinstance(get_task(task), CartPoleTask) else ENV_ID
+    return get_task(task).env_id
 
 
 def make_env(task, **kwargs):

@@ -2,31 +2,19 @@
 
 from __future__ import annotations
 
-from typing import Any, ClassVar
+from typing import ClassVar
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
 
-from somrl.tasks.cart_pole import CartPoleTask
-from somrl.tasks.episode import (
-    LEFT,
-    RIGHT,
-    advance,
-    begin,
-    episode_memory,
-    push_force,
-    sensing_generator,
-    status_reward,
-    trial_measure,
-)
-from somrl.tasks.kernels import RUNNING, SUCCESS
-from somrl.tasks.tasks import get_task
+from somrl.env.episode_env import EpisodeEnv
+from somrl.package import CART_POLE_ENV_ID
+from somrl.tasks.episode import LEFT, RIGHT, push_force
 
 __all__ = ["CartPoleEnv", "LEFT", "RIGHT"]
 
 
-class CartPoleEnv(gym.Env):
+class CartPoleEnv(EpisodeEnv):
     """Balance a pole on a cart (A. G. Barto, R. S. Sutton and C. W. Anderson, "Neuronlike adaptive
     elements that can solve difficult learning control problems", IEEE Trans. SMC-13(5), 1983).
 
@@ -89,68 +77,14 @@ class CartPoleEnv(gym.Env):
     """
 
     metadata: ClassVar[dict] = {"render_modes": ["rgb_array"], "render_fps": 50}
+    env_id: ClassVar[str] = CART_POLE_ENV_ID
+    action_key: ClassVar[str] = "force"
 
     def __init__(self, task="cart-pole", render_mode: str | None = None) -> None:
-        self.task = get_task(task)
-        if not isinstance(self.task, CartPoleTask):
-            raise ValueError(f"task: {self.task.name!r} is not a cart-pole task (somrl/TruckBacking-v0 runs the truck)")
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(
-                f"render_mode: must be one of {self.metadata['render_modes']} or None, got {render_mode!r}"
-            )
-        self.render_mode = render_mode
-        plant = self.task.kernel_params()
-        self._params = plant.params._replace(run_cap=0)  # no run cap: a run is the caller's loop
-        self._lengths = plant.lengths
-        self._rng_sense: np.random.Generator | None = None
-        # the velocities are unbounded: the largest finite float stands for infinity, as in Gymnasium's
-        # own CartPole (an infinite bound draws its checker's warning)
-        big = np.finfo(np.float64).max
-        bounds = np.clip(self.task.observation_bounds, -big, big)
-        self.observation_space = spaces.Box(bounds[:, 0].copy(), bounds[:, 1].copy(), dtype=np.float64)
-        self.action_space = spaces.Discrete(2)
-        self.state = np.zeros(4)
-        self._inputs = np.zeros(4)
-        self._true_inputs = np.zeros(4)
-        self._mem = episode_memory(self.task)
-        self._t = 0
-        self._status = RUNNING
-        self._force: float | None = None
+        super().__init__(task, render_mode)
 
-    def _obs(self) -> np.ndarray:
-        return np.clip(self._inputs, self.observation_space.low, self.observation_space.high)
-
-    def _info(self) -> dict[str, Any]:
-        return {"is_success": self._status == SUCCESS, "state": self.state.copy(), "inputs": self._inputs.copy(),
-                "true_inputs": self._true_inputs.copy(), "force": self._force, "t": self._t,
-                "measure": float(trial_measure(self._params, self.state, self._t))}
-
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        super().reset(seed=seed)
-        if seed is not None or self._rng_sense is None:
-            self._rng_sense = sensing_generator(self.np_random)  # never drawn from: the plant is exact
-        if options:
-            values = self.task.start_from_options(options, self.np_random)
-        else:
-            values = self.task.sample_start(self.np_random)
-        begin(self._params, self._lengths, values, self.state, self._true_inputs, self._inputs, self._mem,
-              self._rng_sense)
-        self._t = 0
-        self._status = RUNNING
-        self._force = None
-        return self._obs(), self._info()
-
-    def step(self, action):
-        if not self.action_space.contains(action):
-            raise ValueError(f"action: must be 0 (left) or 1 (right), got {action!r}")
-        if self._status != RUNNING:
-            raise RuntimeError("step() called after the trial ended; call reset() first")
-        self._force = push_force(self.task, action)
-        self._t += 1
-        self._status = advance(self._params, self._lengths, self.state, self._true_inputs, self._inputs, self._mem,
-                               int(action), self._t, self._rng_sense)
-        reward = status_reward(self._status)
-        return self._obs(), reward, self._status != RUNNING, False, self._info()
+    def _action_info(self, action: int) -> float:
+        return push_force(self.task, action)
 
     def render(self):
         if self.render_mode is None:

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from somrl.tasks.tasks import Task
+from somrl.tasks import Task
 
 __all__ = ["Renderer"]
 

@@ -2,30 +2,20 @@
 
 from __future__ import annotations
 
-from typing import Any, ClassVar
+from typing import ClassVar
 
 import gymnasium as gym
-import numpy as np
-from gymnasium import spaces
 
-from somrl.tasks.episode import (
-    LEFT,
-    RIGHT,
-    advance,
-    begin,
-    episode_memory,
-    sensing_generator,
-    status_reward,
-    steer_angle,
-    trial_measure,
-)
-from somrl.tasks.kernels import FAILURE, RUNNING, SUCCESS
-from somrl.tasks.tasks import Task, get_task
+from somrl.env.episode_env import EpisodeEnv
+from somrl.package import ENV_ID
+from somrl.tasks import Task
+from somrl.tasks.episode import LEFT, RIGHT, steer_angle
+from somrl.tasks.kernels import FAILURE, SUCCESS
 
 __all__ = ["TruckBackingEnv", "LEFT", "RIGHT"]
 
 
-class TruckBackingEnv(gym.Env):
+class TruckBackingEnv(EpisodeEnv):
     """Back a truck with one or two trailers to a goal (Hougen, thesis §5.1 and Appendix A).
 
     ## Description
@@ -115,6 +105,8 @@ class TruckBackingEnv(gym.Env):
     """
 
     metadata: ClassVar[dict] = {"render_modes": ["rgb_array", "human"], "render_fps": 30}
+    env_id: ClassVar[str] = ENV_ID
+    action_key: ClassVar[str] = "steering"
 
     def __init__(
         self,
@@ -122,83 +114,23 @@ class TruckBackingEnv(gym.Env):
         render_mode: str | None = None,
         render_size: tuple[int, int] = (480, 480),
     ) -> None:
-        self.task = get_task(task)
-        if self.task.plant != "truck":
-            raise ValueError(f"task: {self.task.name!r} is not a truck-backing task (somrl/CartPole1983-v0 runs "
-                             f"the cart-pole)")
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(
-                f"render_mode: must be one of {self.metadata['render_modes']} or None, got {render_mode!r}"
-            )
+        super().__init__(task, render_mode)
         w, h = render_size
         if not (isinstance(w, int) and isinstance(h, int) and w >= 16 and h >= 16):
             raise ValueError(f"render_size: must be two integers >= 16 (width, height), got {render_size!r}")
-        self.render_mode = render_mode
         self.render_size = (w, h)
-        rig = self.task.rig
-        self._plant = self.task.kernel_params()
-        self._rng_sense: np.random.Generator | None = None
-        bounds = self.task.observation_bounds
-        self.observation_space = spaces.Box(bounds[:, 0].copy(), bounds[:, 1].copy(), dtype=np.float64)
-        self.action_space = spaces.Discrete(2)
-        self.state = np.zeros(rig.state_size)
-        self._inputs = np.zeros(self.task.n_inputs)
-        self._true_inputs = np.zeros(self.task.n_inputs)
-        self._mem = episode_memory(self.task)
-        self._t = 0
-        self._status = RUNNING
-        self._u: float | None = None
         self._renderer = None
 
-    def _obs(self) -> np.ndarray:
-        return np.clip(self._inputs, self.observation_space.low, self.observation_space.high)
+    def _action_info(self, action: int) -> float:
+        if self._params.noisy_motor:  # the steering mechanism's angle, which lags the command (slop not included)
+            return float(self._mem[0])
+        return steer_angle(self.task, action)
 
-    def _info(self) -> dict[str, Any]:
-        return {
-            "is_success": self._status == SUCCESS,
-            "state": self.state.copy(),
-            "inputs": self._inputs.copy(),
-            "true_inputs": self._true_inputs.copy(),
-            "steering": self._u,
-            "t": self._t,
-            "measure": float(trial_measure(self._plant.params, self.state, self._t)),
-        }
-
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        super().reset(seed=seed)
-        if seed is not None or self._rng_sense is None:
-            self._rng_sense = sensing_generator(self.np_random)
-        if options:
-            values = self.task.start_from_options(options, self.np_random)
-        else:
-            values = self.task.sample_start(self.np_random)
-        begin(self._plant.params, self._plant.lengths, values, self.state, self._true_inputs, self._inputs,
-              self._mem, self._rng_sense)
-        self._t = 0
-        self._status = RUNNING
-        self._u = None
-        if self._renderer is not None:
+    def _shown(self, reset: bool) -> None:
+        if reset and self._renderer is not None:
             self._renderer.reset(self.state)
         if self.render_mode == "human":
             self.render()
-        return self._obs(), self._info()
-
-    def step(self, action):
-        if not self.action_space.contains(action):
-            raise ValueError(f"action: must be 0 (left) or 1 (right), got {action!r}")
-        if self._status != RUNNING:
-            raise RuntimeError("step() called after the trial ended; call reset() first")
-        self._u = steer_angle(self.task, action)
-        self._t += 1
-        self._status = advance(self._plant.params, self._plant.lengths, self.state, self._true_inputs, self._inputs,
-                               self._mem, int(action), self._t, self._rng_sense)
-        if self._plant.params.noisy_motor:  # the steering mechanism's angle, which lags the command (slop not included)
-            self._u = float(self._mem[0])
-        reward = status_reward(self._status)
-        terminated = self._status != RUNNING
-        if self.render_mode == "human":
-            self.render()
-        return self._obs(), reward, terminated, False, self._info()
 
     def render(self):
         if self.render_mode is None:
@@ -218,7 +150,7 @@ class TruckBackingEnv(gym.Env):
             title += "  success"
         elif self._status == FAILURE:
             title += "  failure"
-        frame = self._renderer.draw(self.state, self._u, title)
+        frame = self._renderer.draw(self.state, self._action_value, title)
         return frame if self.render_mode == "rgb_array" else None
 
     def close(self):

@@ -142,7 +142,7 @@ class Agent:
         if n != 2:
             raise ValueError(f"env: the action space must be Discrete(2), got {env.action_space}")
         task = getattr(getattr(env, "unwrapped", env), "task", None)
-        if task is not None and "box_table" not in kwargs and getattr(task, "box_table", None) is not None:
+        if task is not None and "box_table" not in kwargs and task.box_table is not None:
             kwargs["box_table"] = task.box_table  # used only with boxes="task"
         if "config" not in kwargs:
             from somrl.learner.config import ENV_SET
@@ -188,7 +188,7 @@ class Agent:
 
     def units_of(self, points) -> np.ndarray:
         """The responding unit (flat label) for each input point ``(n, d)``, without learning."""
-        from somrl.partition.kernels import classify_many
+        from somrl.partition.som import classify_many
 
         pts = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, self.d))
         out = np.empty(pts.shape[0], dtype=np.int64)

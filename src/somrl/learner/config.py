@@ -23,8 +23,9 @@ carry the truck's scale: L (``half_life``) and ``log_length`` are in its steps (
 start from :func:`plant_scale`, which rescales those four to the plant's trial and run lengths; the
 cart-poles bring their own set (``task.learner_set``: :data:`somrl.tasks.cart_pole.POLE_SET`, L = 2
 steps, with the thesis's critic), which :func:`configure` applies.
-Rigs with two trailers get a second calibrated set on top (:data:`TWO_TRAILER_SET`, through
-:func:`configure`): the 16-bit integer build, which a study of Table 5.4 preferred.
+Rigs with two trailers get a second calibrated set on top (:data:`TWO_TRAILER_SET`, the two-trailer
+task's ``learner_set``, through :func:`configure`): the 16-bit integer build, which a study of Table 5.4
+preferred.
 """
 
 from __future__ import annotations
@@ -44,6 +45,7 @@ from somrl.codes import (
     THRESHOLDS,
 )
 from somrl.fields import check_choice, check_fields, check_integer, check_number, describe_fields, is_number
+from somrl.tasks.truck import TWO_TRAILER_SET  # a two-trailer task's learner set (Task.learner_set)
 from somrl.thesis import DIRECT, FIXED, INDEXED, PARTITIONS, RESPONSES, VERSIONS  # Table 5.1, written once
 
 if TYPE_CHECKING:  # NumPy is imported where the kernel packing needs it, so that the CLI's help starts without it
@@ -95,23 +97,6 @@ class KernelParams(NamedTuple):
     critic_graded: bool
     critic_scale: float | int  # the graded f's scale, in the measure's units
 
-
-TWO_TRAILER_SET: dict = {
-    "arithmetic": "integer", "input_resolution": 1.5576805298848142, "word_size": 16, "overflow": "wrap",
-    "base_eligibility": 684, "saturation": 3405, "output_init": 4716, "half_life": 39, "sign_zero": "negative",
-    "som_width_start": 4.0, "som_width_trials": 23, "som_update": "joint",
-}
-"""The two-trailer parameter set (**ours**): the fields in which the calibrated configuration for a
-rig with two trailers differs from the defaults. The thesis gives sigma "for backing a truck with a
-single trailer" (§4.1.3) and leaves the two-trailer parameters open; the rules allow one more set.
-
-A joint study of case 3 alone (Table 5.4, 54 cells, on the task's current readings: hitches failing
-past 45 deg; docs/calibration.md) chose this point (trial 105 of somrl-space-4): the integer build
-at 1.56 input units per degree in 16-bit words whose output weights wrap, as the thesis's C ints
-would, base eligibility 684, saturation 3405 (4.98 x base), initial output weights within +-4716
-(6.9 x base), L = 39, sign(0) = -1, W(1) = 4 falling linearly to 0 at trial 23, the joint form of
-eq 4.6. Re-scored with 30 runs per cell on a disjoint seed it misses Table 5.4 by a MAD of 13.26 pp.
-Fields given explicitly (``configure(task, **fields)``, ``--set``) override these."""
 
 ROBOT_SET: dict = {"arithmetic": "integer", "word_size": 16, "log_every": 5, "log_length": 200}
 """The robot build's settings (§6.2, §6.3.3): integers in 16-bit words, and a state log of every
@@ -660,10 +645,9 @@ def configure(task=None, version: int | None = None, units: int | None = None, *
         Any other :class:`LearnerConfig` field, on top of everything else.
 
     The fields are layered, later ones winning: the :class:`LearnerConfig` defaults (calibrated on
-    the one-trailer tasks), then the task's own set (``task.learner_set``: none on the thesis's
-    tasks; the pole's response rule on a cart-pole, :data:`somrl.tasks.cart_pole.POLE_SET`), then for
-    rigs with two trailers :data:`TWO_TRAILER_SET`, then the build's fields (:data:`BUILDS`), then
-    ``fields``.
+    the one-trailer tasks), then the task's own set (``task.learner_set``: none on the one-trailer
+    tasks; :data:`TWO_TRAILER_SET` on a rig with two trailers; the pole's response rule on a cart-pole,
+    :data:`somrl.tasks.cart_pole.POLE_SET`), then the build's fields (:data:`BUILDS`), then ``fields``.
     """
     if build not in BUILDS:
         raise ValueError(f"build: must be one of {', '.join(repr(b) for b in BUILDS)}, got {build!r}")
@@ -675,9 +659,7 @@ def configure(task=None, version: int | None = None, units: int | None = None, *
             task = get_task(task)
         version = task.default_version if version is None else version
         units = task.default_units if units is None else units
-        layers |= task.learner_set  # e.g. a cart-pole's response rule (POLE_SET)
-        if task.plant == "truck" and task.rig.n_trailers == 2:
-            layers |= TWO_TRAILER_SET
+        layers |= task.learner_set  # a two-trailer rig's TWO_TRAILER_SET, a cart-pole's POLE_SET
     layers |= BUILDS[build]
     layers |= fields
     return LearnerConfig.from_dict(layers | {"version": 6 if version is None else version,

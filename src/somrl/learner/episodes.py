@@ -26,7 +26,7 @@ from somrl.learner.system import (
 from somrl.seeds import generators
 from somrl.tasks.episode import Plant, advance, begin_random, episode_arrays, run_over, trial_measure
 from somrl.tasks.kernels import RUNNING, SUCCESS
-from somrl.tasks.tasks import Task
+from somrl.tasks import Task
 from somrl.views import borrowed, borrowed_record
 
 __all__ = ["run_task", "run_one", "task_arguments", "episode_work"]

@@ -25,9 +25,9 @@ from somrl.runner.engines import Job, LocalEngine
 from somrl.runner.results import BatchResult, check_count, check_run_arguments
 from somrl.seeds import generators
 from somrl.tasks.episode import STEP_CAP
-from somrl.tasks.tasks import Task, get_task
+from somrl.tasks import Task, get_task
 
-__all__ = ["BatchResult", "run_batch", "run_snapshots", "evaluate_system", "STEP_CAP", "check_count",
+__all__ = ["BatchResult", "batch_job", "run_job", "run_batch", "run_snapshots", "evaluate_system", "STEP_CAP", "check_count",
            "check_run_arguments", "kernels_cached"]
 # run_task, run_one, task_arguments and episode_work are somrl.learner.episodes' (imported above)
 
@@ -40,6 +40,44 @@ def kernels_cached() -> bool:
         return os.path.exists(run_task._cache._cache_file._index_path)
     except AttributeError:  # another numba: cannot tell
         return False
+
+
+def batch_job(
+    task: str | Task,
+    config: LearnerConfig | None = None,
+    runs: int = 100,
+    trials: int | None = None,
+    seed: int = 0,
+    threads: int | None = None,
+    keep_first: bool = False,
+    first_run: int = 0,
+    *,
+    version: int | None = None,
+    units: int | None = None,
+) -> Job:
+    """A batch request resolved and checked once, before anything runs: the task looked up (a name)
+    or taken as given, the configuration taken as given or, without one, the task's calibrated one at
+    ``version`` and ``units`` (:func:`somrl.learner.config.configure`), and every run argument checked
+    (``threads`` too, though the job does not hold it). :func:`run_job` runs it; :func:`run_batch` is the
+    two in one call."""
+    task = get_task(task)  # a name looked up; a task passes through
+    if config is None:
+        config = configure(task, version, units)
+    elif version is not None or units is not None:
+        raise ValueError("config: give either a config or version/units, not both "
+                         "(config.replace(version=..., units=...) changes a config)")
+    check_run_arguments(runs, trials, threads, seed)
+    check_integer("first_run", first_run, "an integer >= 0", lo=0)
+    return Job(task, config, int(runs), task.trials if trials is None else int(trials), int(seed), int(first_run),
+               bool(keep_first))
+
+
+def run_job(job: Job, threads: int | None = None, progress: Callable[[int], None] | None = None) -> BatchResult:
+    """Run a :func:`batch_job` on this machine's threads (the engines' one path, :class:`LocalEngine`).
+    ``progress(n)`` is called with the number of runs finished."""
+    (r,) = LocalEngine(threads).run([job], on_runs=progress)
+    return BatchResult(job.task.name, job.config, job.seed, r.success, r.lengths, r.first_system,
+                       compute_seconds=r.compute_seconds)
 
 
 def run_batch(
@@ -64,21 +102,11 @@ def run_batch(
 
     Run ``i`` (``first_run <= i < first_run + runs``) uses the generators of
     ``somrl.seeds.run_seeds(seed, i)``. ``progress(n)`` is called with the number of
-    runs finished. ``keep_first`` keeps the first run's trained system.
+    runs finished. ``keep_first`` keeps the first run's trained system. The same as
+    ``run_job(batch_job(...), threads, progress)``.
     """
-    task = get_task(task)
-    if config is None:
-        config = configure(task, version, units)
-    elif version is not None or units is not None:
-        raise ValueError("config: give either a config or version/units, not both "
-                         "(config.replace(version=..., units=...) changes a config)")
-    check_run_arguments(runs, trials, threads, seed)
-    check_integer("first_run", first_run, "an integer >= 0", lo=0)
-    job = Job(task, config, int(runs), task.trials if trials is None else int(trials), int(seed), int(first_run),
-              bool(keep_first))
-    (r,) = LocalEngine(threads).run([job], on_runs=progress)
-    return BatchResult(task.name, config, int(seed), r.success, r.lengths, r.first_system,
-                       compute_seconds=r.compute_seconds)
+    job = batch_job(task, config, runs, trials, seed, threads, keep_first, first_run, version=version, units=units)
+    return run_job(job, threads, progress)
 
 
 def evaluate_system(

@@ -48,7 +48,7 @@ import numpy as np
 from somrl.fields import check_integer
 from somrl.learner.config import LearnerConfig, configure
 from somrl.runner.policy import draw_starts, improve_policy, policy_outcomes, score_policies
-from somrl.tasks.tasks import Task, get_task
+from somrl.tasks import Task, get_task
 
 __all__ = ["CeilingSearch", "Ceiling", "find_ceiling", "find_ceilings", "ceiling_config", "policy_table", "settled_signs",
            "clopper_pearson", "CeilingTable"]

@@ -4,7 +4,7 @@ A *job* is one batch, ``(task, config, runs, trials, seed)`` -- a cell of a grid
 calibration screen. Its runs are independent (run ``i`` depends only on ``(seed, i)``,
 :mod:`somrl.seeds`), so an engine may compute them anywhere, in any order and in any
 grouping, and the results are bitwise those of :func:`somrl.runner.run_batch`. A run of any method is
-run through :mod:`somrl.runner.protocol`.
+run through the method protocol (:class:`somrl.runner.protocol.Method`).
 
 * :class:`LocalEngine`: one pool of threads (the compiled runner releases the GIL) over the runs
   of every job, the most expensive first, so the cores stay busy to the end.
@@ -29,10 +29,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from somrl.learner.config import LearnerConfig
-from somrl.runner import protocol
 from somrl.runner.pool import run_threads
 from somrl.runner.results import BatchResult, check_count, check_run_arguments
-from somrl.tasks.tasks import Task, get_task
+from somrl.tasks import Task, get_task
 
 __all__ = ["Job", "JobResult", "ENGINES", "LocalEngine", "DaskEngine", "make_engine", "compute_runs",
            "load_kernels", "run_many"]
@@ -85,7 +84,7 @@ def load_kernels(config, prepared, seed: int) -> None:
     the runs' own and not the loading (or compiling) of its kernels. A run depends only on
     ``(seed, run)``, so this changes no outcome. A method that is not compiled (SB3) is left alone."""
     if getattr(config, "compiled", False):
-        protocol.run_one(config, prepared, seed, 0, 1, np.zeros(1, dtype=np.bool_), np.zeros(1, dtype=np.int64))
+        config.run_one(prepared, seed, 0, 1, np.zeros(1, dtype=np.bool_), np.zeros(1, dtype=np.int64))
 
 
 def compute_runs(task: dict, config: dict, trials: int, seed: int, first: int, count: int, method: str = "hougen"
@@ -97,13 +96,13 @@ def compute_runs(task: dict, config: dict, trials: int, seed: int, first: int, c
 
     t = Task.from_dict(task)
     cfg = config_from_dict(method, config)
-    prepared = protocol.prepare(cfg, t)
+    prepared = cfg.prepare(t)
     success = np.zeros((count, trials), dtype=np.bool_)
     lengths = np.zeros((count, trials), dtype=np.int64)
     load_kernels(cfg, prepared, seed)
     t0 = time.perf_counter()
     for k in range(count):
-        protocol.run_one(cfg, prepared, seed, first + k, trials, success[k], lengths[k])
+        cfg.run_one(prepared, seed, first + k, trials, success[k], lengths[k])
     return success, lengths, time.perf_counter() - t0
 
 
@@ -167,7 +166,7 @@ class LocalEngine:
     def run(self, jobs: Sequence[Job], on_job: Callable[[int, JobResult], None] | None = None,
             on_runs: Callable[[int], None] | None = None) -> list[JobResult]:
         acc = _Assembler(jobs, on_job, on_runs)
-        prepared = [protocol.prepare(job.config, job.task) for job in acc.jobs]
+        prepared = [job.config.prepare(job.task) for job in acc.jobs]
         for job, p in zip(acc.jobs, prepared):
             load_kernels(job.config, p, job.seed)
         order = sorted(((b, i) for b, job in enumerate(acc.jobs) for i in range(job.runs)),
@@ -177,8 +176,8 @@ class LocalEngine:
             acc.start(b)
             job = acc.jobs[b]
             t0 = time.perf_counter()
-            out = protocol.run_one(job.config, prepared[b], job.seed, job.first_run + i, job.trials,
-                                   acc.success[b][i], acc.lengths[b][i])
+            out = job.config.run_one(prepared[b], job.seed, job.first_run + i, job.trials, acc.success[b][i],
+                                     acc.lengths[b][i])
             if job.keep_first and i == 0:
                 acc.first[b] = out
             return b, i, time.perf_counter() - t0

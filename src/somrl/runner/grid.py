@@ -9,7 +9,7 @@ from somrl.fields import check_integer
 from somrl.learner.config import checked_overrides, configure
 from somrl.runner.batch import BatchResult
 from somrl.store.store import CellRequest, ResultStore
-from somrl.tasks.tasks import Task, get_task
+from somrl.tasks import Task, get_task
 from somrl.thesis import CASE_TASKS
 
 __all__ = ["CASE_TASKS", "grid_requests", "run_grid", "parse_int_set", "format_int_set", "compute_batches"]

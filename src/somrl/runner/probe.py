@@ -18,7 +18,7 @@ from somrl.learner.config import LearnerConfig, configure
 from somrl.learner.system import allocate, init_system, system_bounds
 from somrl.runner.batch import evaluate_system, run_batch
 from somrl.runner.ceiling import settled_signs
-from somrl.tasks.tasks import Task, get_task
+from somrl.tasks import Task, get_task
 
 __all__ = ["probe_task", "sign_policy_rates", "settled_policies", "policy_label", "policy_key"]
 

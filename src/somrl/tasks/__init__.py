@@ -1,29 +1,27 @@
-"""The simulated tasks of thesis §5.1, the robot's task of §5.2 with its noise, the cart-pole of Barto,
-Sutton & Anderson (1983) (:mod:`somrl.tasks.cart_pole`, a second plant), and their compiled kernels.
+"""The tasks: the truck-backing plant of thesis Appendix A with the tasks of §5.1 and the robot's of
+§5.2 (and its noise), the cart-poles (Barto, Sutton & Anderson 1983; Gymnasium's CartPole-v1), and
+their compiled kernels.
 
-The task definitions (:mod:`somrl.tasks.tasks`) are plain Python; the compiled kernels load
-numba and are imported on first use (``somrl.tasks.observe``), not with the package.
+The layout follows the plant contract (:mod:`somrl.tasks.plant`): one module per plant
+(:mod:`somrl.tasks.truck`, :mod:`somrl.tasks.cart_pole`, :mod:`somrl.tasks.cart_pole_v1`), the
+truck's open readings of the text (:mod:`somrl.tasks.readings`), the named tasks
+(:mod:`somrl.tasks.catalogue`), and the compiled episode every plant runs through
+(:mod:`somrl.tasks.episode`, :mod:`somrl.tasks.kernels`). The task definitions are plain Python; the
+compiled kernels load numba and are imported on first use (``somrl.tasks.observe``), not with the
+package.
 """
 
 from somrl.tasks.cart_pole import CartPoleTask, cart_pole
+from somrl.tasks.catalogue import PLANT_TASKS, TASKS, get_task, large_angles, literal_task, robot, small_angles, two_trailers
 from somrl.tasks.noise import NO_NOISE, NOISE_SOURCES, NOISE_UNITS, REFERENCE, ROBOT_NOISE, Noise
-from somrl.tasks.tasks import (
-    PLANT_TASKS,
-    READINGS,
-    TASK_READINGS,
-    TASKS,
-    Reading,
-    Task,
-    get_task,
-    large_angles,
-    robot,
-    small_angles,
-    two_trailers,
-)
+from somrl.tasks.plant import PLANTS, PlantTask, UnknownChange, register_plant
+from somrl.tasks.readings import READINGS, TASK_READINGS, Reading
+from somrl.tasks.truck import Task
 
 __all__ = [
-    "Task", "TASKS", "PLANT_TASKS", "CartPoleTask", "cart_pole", "READINGS", "TASK_READINGS", "Reading", "get_task", "small_angles", "large_angles", "two_trailers", "robot",
-    "Noise", "NO_NOISE", "ROBOT_NOISE", "REFERENCE", "NOISE_SOURCES", "NOISE_UNITS",
+    "Task", "TASKS", "PLANT_TASKS", "PLANTS", "PlantTask", "UnknownChange", "register_plant", "CartPoleTask",
+    "cart_pole", "READINGS", "TASK_READINGS", "Reading", "get_task", "literal_task", "small_angles", "large_angles",
+    "two_trailers", "robot", "Noise", "NO_NOISE", "ROBOT_NOISE", "REFERENCE", "NOISE_SOURCES", "NOISE_UNITS",
     "observe", "outcome", "start_state", "bumper_distance", "RUNNING", "SUCCESS", "FAILURE", "CUT",
 ]
 

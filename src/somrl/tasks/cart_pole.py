@@ -55,9 +55,11 @@ from typing import ClassVar
 
 import numpy as np
 
-from somrl.codes import MEASURE_CODES
+from somrl.codes import MEASURE_CODES, PLANT_CART_POLE
 from somrl.fields import check_fields, check_integer, check_number, check_range
+from somrl.package import CART_POLE_ENV_ID
 from somrl.tasks.noise import NO_NOISE, Noise
+from somrl.tasks.plant import as_field_value, check_changes, register_plant
 
 __all__ = ["CartPoleTask", "cart_pole", "PAPER", "PAPER_BOX_THRESHOLDS", "POLE_SET"]
 
@@ -114,6 +116,7 @@ def _range(name: str, rng, bound: float | None, unit: str) -> None:
         raise ValueError(f"{name}: must lie within the failure bounds ±{bound:g} {unit}, got [{a:g}, {b:g}]")
 
 
+@register_plant
 @dataclass(frozen=True)
 class CartPoleTask:
     """The cart-pole task (see the module docstring for the paper and its readings).
@@ -162,6 +165,8 @@ class CartPoleTask:
 
     plant: ClassVar[str] = "cart-pole"
     """The plant's name in :meth:`to_dict` (``somrl.codes.PLANT_CODES``)."""
+    env_id: ClassVar[str] = CART_POLE_ENV_ID
+    """Its Gymnasium environment, ``somrl/CartPole1983-v0`` (:class:`somrl.env.CartPoleEnv`)."""
     headline: ClassVar[str] = "first-success"
     """The 1983 measure, what the comparison and the tuning rank methods by here
     (:data:`somrl.report.comparison.HEADLINES`): the first trial that balances the pole for
@@ -277,6 +282,11 @@ class CartPoleTask:
         return 4
 
     @property
+    def state_size(self) -> int:
+        """The plant's state ``[x, x_dot, theta, theta_dot]``."""
+        return 4
+
+    @property
     def input_names(self) -> tuple[str, ...]:
         return ("x", "x_dot", "theta", "theta_dot")
 
@@ -308,21 +318,18 @@ class CartPoleTask:
 
     def kernel_params(self):
         """The task as the compiled episode takes it (:class:`somrl.tasks.episode.Plant`): the plant code
-        ``PLANT_CART_POLE`` and the cart-pole's scalars; the truck's fields are neutral (no rig, no noise)."""
-        from somrl.codes import PLANT_CART_POLE
+        ``PLANT_CART_POLE`` and the cart-pole's own fields, by keyword (the others keep their defaults)."""
         from somrl.tasks.episode import Plant, PlantParams
 
         lo, hi = self.start_low_high
-        # every field with the Python type the truck's has, so that both plants share one compiled kernel
         params = PlantParams(
-            0.0, 0.0, 0.0, 1.0, False, False, math.inf, math.inf, 0, int(self.trial_cap), 0.0, 0.0, 0, False,
-            False, False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False,
-            plant=PLANT_CART_POLE, mass_cart=float(self.mass_cart), mass_pole=float(self.mass_pole),
-            half_length=float(self.half_length), friction_cart=float(self.friction_cart),
-            friction_pole=float(self.friction_pole), force=float(self.force), gravity=float(self.gravity),
-            tau=float(self.tau), x_limit=float(self.x_limit), theta_limit=self.theta_limit_rad,
-            trial_cap=int(self.trial_cap), run_cap=0 if self.run_cap is None else int(self.run_cap),
-            measure=MEASURE_CODES[self.measure], gymnasium_form=self.gymnasium_form,
+            plant=PLANT_CART_POLE, step_cap=int(self.trial_cap), mass_cart=float(self.mass_cart),
+            mass_pole=float(self.mass_pole), half_length=float(self.half_length),
+            friction_cart=float(self.friction_cart), friction_pole=float(self.friction_pole),
+            force=float(self.force), gravity=float(self.gravity), tau=float(self.tau), x_limit=float(self.x_limit),
+            theta_limit=self.theta_limit_rad, trial_cap=int(self.trial_cap),
+            run_cap=0 if self.run_cap is None else int(self.run_cap), measure=MEASURE_CODES[self.measure],
+            gymnasium_form=self.gymnasium_form,
         )
         return Plant(params, np.zeros(0, dtype=np.float64), lo, hi)
 
@@ -365,12 +372,10 @@ class CartPoleTask:
         return values
 
     def replace(self, **changes) -> CartPoleTask:
-        """A copy with some fields changed (validated again)."""
-        unknown = set(changes) - {f.name for f in dataclasses.fields(self)}
-        if unknown:
-            raise ValueError(f"task: unknown field(s) {sorted(unknown)} of the cart-pole; allowed: "
-                             f"{', '.join(f.name for f in dataclasses.fields(self))}")
-        return dataclasses.replace(self, **changes)
+        """This task with ``changes`` to its fields (validated again): the one way to change a task
+        (:mod:`somrl.tasks.plant`; ``--task-set``); lists are read as tuples."""
+        check_changes(self, changes)
+        return dataclasses.replace(self, **{k: as_field_value(v) for k, v in changes.items()})
 
     def to_dict(self) -> dict:
         """Every field as plain data (JSON-ready, lossless), with ``"plant": "cart-pole"`` so that

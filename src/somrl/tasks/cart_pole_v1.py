@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 from typing import ClassVar
 
 from somrl.tasks.cart_pole import CartPoleTask
+from somrl.tasks.plant import register_plant
 
 __all__ = ["CartPoleV1Task", "cart_pole_v1", "GYMNASIUM_SOURCE", "REWARD_THRESHOLD", "SOLVE_EPISODES"]
 
@@ -45,6 +46,7 @@ SOLVE_EPISODES = 100
 _START = math.degrees(0.05)  # ±0.05 rad, in the fields' degrees
 
 
+@register_plant
 @dataclass(frozen=True)
 class CartPoleV1Task(CartPoleTask):
     """Gymnasium's ``CartPole-v1`` (see the module docstring): a :class:`CartPoleTask` with its defaults

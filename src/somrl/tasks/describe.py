@@ -61,7 +61,7 @@ def task_table(tasks=None) -> str:
     from somrl.tasks import TASKS
 
     if tasks is None:
-        tasks = [t for t in TASKS.values() if t.plant == "truck"]
+        tasks = list(TASKS.values())
     head = ("| task | thesis | trailers | inputs (observation bounds) | start distance | start goal angle "
             "| start hitch angle(s) | failure | success | trials per run | noise |")
     rule = "|" + "---|" * 11

@@ -107,39 +107,46 @@ goal angle is within 90 deg); the cap only guards compiled loops against endless
 
 
 class PlantParams(NamedTuple):
-    """The scalars of a task as the compiled episode takes them (plain numbers only: the
+    """The scalars of a task as the compiled episode takes it (plain numbers only: the
     per-step functions are inlined, and a tuple holding arrays would be reference-counted on
-    every step)."""
+    every step).
 
-    r: float  # distance the front wheels move per step under the hard lock, inches (Rig.front_travel)
-    steer: float  # the hard steering angle (30 deg), radians
-    sin_steer: float  # its sin and cos
-    cos_steer: float
-    sequential: bool  # the A.2 update order
-    rear_drive: bool  # the rear axle moves a fixed r cos(steer) per step (Rig.drive == "rear")
-    hitch_limit: float  # radians
-    goal_limit: float  # radians; inf when the goal angle wraps
-    max_steps: int  # the task's step limit, 0 = none
-    step_cap: int  # STEP_CAP
-    target_radius: float  # inches
-    half_width: float  # half the bumper, inches; 0 for the point test
-    n_hitches: int  # hitch angles the failure test checks
-    front_start: bool  # the start distance is the cab front's (Task.start_from == "cab-front")
-    noisy_sensing: bool  # any sensing noise (Noise.sensing)
-    noisy_motor: bool  # any steering or travel noise (Noise.motor)
-    jitter: float  # radians (standard deviation)
-    nonlinearity: float  # radians (peak deviation)
-    quantisation: float  # radians (A/D step), 0 = none
-    steering_slop: float  # radians
-    steering_rate: float  # largest change of the steering angle per step, radians; 0 = immediate
-    wheel_slip: float  # fraction
-    positioning: float  # radians
-    hitch_dropout: float  # probability per reading
-    goal_offset: float  # the goal angle's point, inches from the rear towards the hitch (Task.goal_reference)
-    along_path: bool  # success anywhere along a step, not only at its end (Task.success_along)
-    # The plant's kind and the cart-pole's scalars (CartPoleTask.kernel_params; SI units, radians).
-    # They come last and default to the truck, so that a truck's fields are given as before.
+    One record serves every plant, so that every compiled learner runs on every plant with one
+    compiled kernel. A plant's :meth:`~somrl.tasks.plant.PlantTask.kernel_params` builds it by keyword,
+    naming only its own fields; every field has a default that the other plants' code never reads (a
+    truck with no noise, or no cart-pole), with the Python type of the field, which the compiled
+    kernel's type depends on."""
+
+    # The truck's (Task.kernel_params; inches, radians)
+    r: float = 0.0  # distance the front wheels move per step under the hard lock, inches (Rig.front_travel)
+    steer: float = 0.0  # the hard steering angle (30 deg), radians
+    sin_steer: float = 0.0  # its sin and cos
+    cos_steer: float = 1.0
+    sequential: bool = False  # the A.2 update order
+    rear_drive: bool = False  # the rear axle moves a fixed r cos(steer) per step (Rig.drive == "rear")
+    hitch_limit: float = math.inf  # radians
+    goal_limit: float = math.inf  # radians; inf when the goal angle wraps
+    max_steps: int = 0  # the task's step limit, 0 = none
+    step_cap: int = STEP_CAP  # a trial still running after this many steps ends (the truck's STEP_CAP; a cart-pole's trial cap)
+    target_radius: float = 0.0  # inches
+    half_width: float = 0.0  # half the bumper, inches; 0 for the point test
+    n_hitches: int = 0  # hitch angles the failure test checks
+    front_start: bool = False  # the start distance is the cab front's (Task.start_from == "cab-front")
+    noisy_sensing: bool = False  # any sensing noise (Noise.sensing)
+    noisy_motor: bool = False  # any steering or travel noise (Noise.motor)
+    jitter: float = 0.0  # radians (standard deviation)
+    nonlinearity: float = 0.0  # radians (peak deviation)
+    quantisation: float = 0.0  # radians (A/D step), 0 = none
+    steering_slop: float = 0.0  # radians
+    steering_rate: float = 0.0  # largest change of the steering angle per step, radians; 0 = immediate
+    wheel_slip: float = 0.0  # fraction
+    positioning: float = 0.0  # radians
+    hitch_dropout: float = 0.0  # probability per reading
+    goal_offset: float = 0.0  # the goal angle's point, inches from the rear towards the hitch (Task.goal_reference)
+    along_path: bool = False  # success anywhere along a step, not only at its end (Task.success_along)
+    # Every plant's: its kind (the one branch of begin/advance) ...
     plant: int = PLANT_TRUCK  # somrl.codes.PLANT_TRUCK or PLANT_CART_POLE
+    # ... and the cart-pole's (CartPoleTask.kernel_params; SI units, radians)
     mass_cart: float = 0.0  # kg
     mass_pole: float = 0.0  # kg
     half_length: float = 0.0  # the pole's half-length, m

@@ -1,4 +1,5 @@
-"""The three simulated truck-backing tasks of thesis §5.1.
+"""The truck-backing plant of thesis Appendix A and its task, :class:`Task` (the tasks of §5.1-5.2 are
+in :mod:`somrl.tasks.catalogue`).
 
 Each :class:`Task` fixes a rig (Appendix A), a start distribution, the learner's inputs
 and their bounds, and the success and failure tests.
@@ -52,17 +53,15 @@ from typing import ClassVar, Literal
 
 import numpy as np
 
-from somrl.codes import MEASURE_CODES
+from somrl.codes import MEASURE_CODES, PLANT_TRUCK
 from somrl.fields import check_choice, check_fields, check_integer, check_number, check_range
-from somrl.rig.rigs import ONE_TRAILER, ROBOT_RIG, TWO_TRAILERS, Rig
-from somrl.tasks.cart_pole import CartPoleTask, cart_pole
-from somrl.tasks.cart_pole_v1 import CartPoleV1Task, cart_pole_v1
-from somrl.tasks.noise import NO_NOISE, ROBOT_NOISE, Noise
-from somrl.thesis import case_of
+from somrl.package import ENV_ID
+from somrl.rig.rigs import Rig
+from somrl.tasks.noise import NO_NOISE, Noise
+from somrl.tasks.plant import as_field_value, check_changes, plant_class, register_plant
+from somrl.tasks.readings import READINGS
 
-__all__ = ["Task", "TASKS", "PLANT_TASKS", "READINGS", "TASK_READINGS", "Reading", "get_task", "literal_task", "small_angles", "large_angles", "two_trailers", "robot"]
-
-FOOT = 12.0  # inches
+__all__ = ["Task", "TWO_TRAILER_SET", "GOAL_REFERENCES"]
 
 GOAL_REFERENCES = ("rear", "middle", "hitch")
 
@@ -77,6 +76,37 @@ def _check_range(field_name: str, rng: tuple[float, float], lo: float, hi: float
         raise ValueError(f"{field_name}: must lie within [{lo:g}, {hi:g}] {unit}, got [{a:g}, {b:g}]")
 
 
+TWO_TRAILER_SET: dict = {
+    "arithmetic": "integer", "input_resolution": 1.5576805298848142, "word_size": 16, "overflow": "wrap",
+    "base_eligibility": 684, "saturation": 3405, "output_init": 4716, "half_life": 39, "sign_zero": "negative",
+    "som_width_start": 4.0, "som_width_trials": 23, "som_update": "joint",
+}
+"""The two-trailer parameter set (**ours**): the fields in which the calibrated configuration for a
+rig with two trailers differs from the defaults. The thesis gives sigma "for backing a truck with a
+single trailer" (§4.1.3) and leaves the two-trailer parameters open; the rules allow one more set.
+
+A joint study of case 3 alone (Table 5.4, 54 cells, on the task's current readings: hitches failing
+past 45 deg; docs/calibration.md) chose this point (trial 105 of somrl-space-4): the integer build
+at 1.56 input units per degree in 16-bit words whose output weights wrap, as the thesis's C ints
+would, base eligibility 684, saturation 3405 (4.98 x base), initial output weights within +-4716
+(6.9 x base), L = 39, sign(0) = -1, W(1) = 4 falling linearly to 0 at trial 23, the joint form of
+eq 4.6. Re-scored with 30 runs per cell on a disjoint seed it misses Table 5.4 by a MAD of 13.26 pp.
+Fields given explicitly (``configure(task, **fields)``, ``--set``) override these."""
+
+
+def _number(name: str, value, allowed: str) -> float:
+    return check_number(name, value, allowed, lo=0, lo_open=True, plain=True)
+
+def _checked(name: str, value, rng: tuple[float, float], unit: str) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: must be a number in [{rng[0]:g}, {rng[1]:g}] {unit}, got {value!r}") from None
+    if not math.isfinite(v) or v < rng[0] or v > rng[1]:
+        raise ValueError(f"{name}: must be a finite number in [{rng[0]:g}, {rng[1]:g}] {unit}, got {value!r}")
+    return v
+
+@register_plant
 @dataclass(frozen=True)
 class Task:
     """One simulated task: rig, start distribution, inputs, success and failure.
@@ -148,9 +178,10 @@ class Task:
     :func:`somrl.tasks.episode.trial_measure`): minus the distance (inches) from the rear -- the
     success test's bumper or point -- to the goal when the trial ends, nearer being better (**ours**:
     the thesis's critic is the task's success alone)."""
-    learner_set: ClassVar[dict] = {}
-    """The learner fields this task sets on top of the defaults (:func:`somrl.configure`): none, so
-    that the thesis's tasks keep the thesis's critic, f from success and failure."""
+    env_id: ClassVar[str] = ENV_ID
+    """Its Gymnasium environment, ``somrl/TruckBacking-v0`` (:class:`somrl.env.TruckBackingEnv`)."""
+    box_table: ClassVar[None] = None
+    """A truck task has no boxes of its own (the peers' ``boxes="task"`` is the cart-pole's)."""
     default_version: ClassVar[int] = 6
     """The version a request that names none gets (``somrl train``, :func:`somrl.configure`)."""
     default_units: ClassVar[int] = 6
@@ -215,9 +246,21 @@ class Task:
 
     # ------------------------------------------------------------------ derived
     @property
+    def learner_set(self) -> dict:
+        """The learner fields this task sets on top of the defaults (:func:`somrl.configure`): on a
+        rig with two trailers :data:`TWO_TRAILER_SET`; none on one trailer, and never a critic, so that
+        the thesis's tasks keep the thesis's critic, f from success and failure."""
+        return TWO_TRAILER_SET if self.rig.n_trailers == 2 else {}
+
+    @property
     def n_inputs(self) -> int:
         """Input dimension d: one hitch angle per trailer plus the goal angle."""
         return self.rig.n_trailers + 1
+
+    @property
+    def state_size(self) -> int:
+        """The plant's state ``[x, y, theta_c, theta_1, ..., theta_n]`` (:attr:`somrl.rig.Rig.state_size`)."""
+        return self.rig.state_size
 
     @property
     def input_names(self) -> tuple[str, ...]:
@@ -293,13 +336,16 @@ class Task:
         rig, nz = self.rig, self.noise
         rad = math.radians
         params = PlantParams(
-            float(rig.front_travel), float(rig.steer), math.sin(rig.steer), math.cos(rig.steer), rig.sequential,
-            rig.drive == "rear",
-            self.hitch_limit_rad, self.goal_limit_rad, self.max_steps_int, STEP_CAP, float(self.target_radius),
-            float(self.half_width), self.hitches_checked, self.start_from == "cab-front", nz.sensing, nz.motor,
-            rad(nz.jitter), rad(nz.nonlinearity), rad(nz.quantisation), rad(nz.steering_slop),
-            2.0 * rig.steer / nz.steering_delay if nz.steering_delay else 0.0, nz.wheel_slip, rad(nz.positioning),
-            nz.hitch_dropout, float(self.goal_offset), self.success_along == "path",
+            r=float(rig.front_travel), steer=float(rig.steer), sin_steer=math.sin(rig.steer),
+            cos_steer=math.cos(rig.steer), sequential=rig.sequential, rear_drive=rig.drive == "rear",
+            hitch_limit=self.hitch_limit_rad, goal_limit=self.goal_limit_rad, max_steps=self.max_steps_int,
+            step_cap=STEP_CAP, target_radius=float(self.target_radius), half_width=float(self.half_width),
+            n_hitches=self.hitches_checked, front_start=self.start_from == "cab-front", noisy_sensing=nz.sensing,
+            noisy_motor=nz.motor, jitter=rad(nz.jitter), nonlinearity=rad(nz.nonlinearity),
+            quantisation=rad(nz.quantisation), steering_slop=rad(nz.steering_slop),
+            steering_rate=2.0 * rig.steer / nz.steering_delay if nz.steering_delay else 0.0,
+            wheel_slip=nz.wheel_slip, positioning=rad(nz.positioning), hitch_dropout=nz.hitch_dropout,
+            goal_offset=float(self.goal_offset), along_path=self.success_along == "path", plant=PLANT_TRUCK,
             measure=MEASURE_CODES[self.measure],
         )
         return Plant(params, rig.lengths_array, lo, hi)
@@ -346,47 +392,42 @@ class Task:
                 values[2 + k] = math.radians(_checked(f"hitch_angles[{k + 1}]", h[k], rng_k, "degrees"))
         return values
 
+    CHANGES: ClassVar[tuple[str, ...]] = ("start_angle", "rig_update")
+    """The open readings :meth:`replace` takes that are not fields of their own (:data:`READINGS`)."""
+
     def replace(self, **changes) -> Task:
-        """A copy with some fields changed (validated again)."""
-        return dataclasses.replace(self, **changes)
+        """This task with ``changes`` (validated as any task): the one way to change a task
+        (:mod:`somrl.tasks.plant`; ``--task-set``, the ceiling's ``--reading``).
 
-    def with_readings(self, success_test: str | None = None, failure_hitches: int | None = None,
-                      rig_update: str | None = None, start_angle: float | None = None) -> Task:
-        """This task under other readings of the text (``None`` keeps a reading as it is): the
-        success test, the hitches the failure test checks, the rig's A.2 update order, and for
-        ``two-trailers`` the start range ±``start_angle`` of every angle (5 or 6 deg).
-        :meth:`with_reading` takes every reading of :data:`READINGS`."""
-        given = {"success_test": success_test, "failure_hitches": failure_hitches, "rig_update": rig_update,
-                 "start_angle": start_angle}
-        return self.with_reading(**{k: v for k, v in given.items() if v is not None})
-
-    def with_reading(self, **readings) -> Task:
-        """This task under other readings of the text: each keyword one of :data:`READINGS`
-        (``task.with_reading(success_test="point", partition_hitch=65)``), validated as any task.
-        ``start_angle`` sets every start angle of ``two-trailers`` to ±that many degrees;
-        ``rig_update`` the rig's A.2 update order; the others are :class:`Task` fields."""
-        unknown = sorted(set(readings) - set(READINGS))
-        if unknown:
-            raise ValueError(f"reading: unknown reading(s) {unknown}; allowed: {', '.join(READINGS)}")
+        A keyword is any field of the task or any open reading of the text (:data:`READINGS`, e.g.
+        ``task.replace(success_test="point", partition_hitch=65)``): ``start_angle`` sets every start
+        angle of ``two-trailers`` to ±that many degrees, ``rig_update`` the rig's A.2 update order,
+        ``failure_hitches="all"`` checks every hitch. Values may be JSON data: lists for tuples, a
+        mapping of the rig's fields for ``rig`` (:meth:`somrl.rig.Rig.from_dict`), a mapping of noise
+        sources for ``noise`` (the sources it changes, :meth:`somrl.tasks.noise.Noise.replace`).
+        """
+        check_changes(self, changes, self.CHANGES)
+        if not changes:
+            return self
+        changes = {k: as_field_value(v) for k, v in changes.items()}
         task = self
-        readings = dict(readings)
-        if "start_angle" in readings:
-            a = _number("start_angle", readings.pop("start_angle"), "a number of degrees > 0")
+        if "start_angle" in changes:
+            a = _number("start_angle", changes.pop("start_angle"), "a number of degrees > 0")
             if self.name != "two-trailers":
                 raise ValueError("start_angle: only the two-trailers task starts every angle in one range")
-            task = task.replace(goal_angle_range=(-a, a), hitch_angle_ranges=((-a, a),) * self.rig.n_trailers)
-        if "rig_update" in readings:
-            task = task.replace(rig=dataclasses.replace(task.rig, update=readings.pop("rig_update")))
+            task = dataclasses.replace(task, goal_angle_range=(-a, a), hitch_angle_ranges=((-a, a),) * self.rig.n_trailers)
+        if "rig_update" in changes:
+            task = dataclasses.replace(task, rig=dataclasses.replace(task.rig, update=changes.pop("rig_update")))
+        if isinstance(changes.get("rig"), dict):  # a rig as JSON: its fields (somrl tasks --json)
+            changes["rig"] = Rig.from_dict(changes["rig"])
+        if isinstance(changes.get("noise"), dict):
+            changes["noise"] = task.noise.replace(**changes["noise"])
         for name in ("target_radius", "hitch_limit", "partition_hitch", "partition_goal", "goal_limit"):
-            if readings.get(name) is not None:
-                readings[name] = _number(name, readings[name], READINGS[name].allowed)
-        if "failure_hitches" in readings and readings["failure_hitches"] in ("all", None):
-            readings["failure_hitches"] = None
-        return task.replace(**readings) if readings else task
-
-    def with_noise(self, **changes) -> Task:
-        """A copy with some noise magnitudes changed (:meth:`somrl.tasks.noise.Noise.replace`)."""
-        return self.replace(noise=self.noise.replace(**changes))
+            if changes.get(name) is not None:
+                changes[name] = _number(name, changes[name], READINGS[name].allowed)
+        if "failure_hitches" in changes and changes["failure_hitches"] in ("all", None):
+            changes["failure_hitches"] = None
+        return dataclasses.replace(task, **changes) if changes else task
 
     def to_dict(self) -> dict:
         """Every field as plain data (JSON-ready, lossless): :meth:`from_dict` gives the task back.
@@ -411,18 +452,16 @@ class Task:
         return d
 
     @classmethod
-    def from_dict(cls, data: dict) -> Task | CartPoleTask:
-        """The task of :meth:`to_dict` (validated as any task); a dict with ``"plant": "cart-pole"``
-        gives a :class:`somrl.tasks.cart_pole.CartPoleTask` (a truck's dict has no ``plant`` key)."""
+    def from_dict(cls, data: dict):
+        """The task of :meth:`to_dict` (validated as any task); a dict with another registered plant's
+        ``"plant"`` (``"cart-pole"``: :class:`somrl.tasks.cart_pole.CartPoleTask`) gives that plant's
+        task (a truck's dict has no ``plant`` key; :data:`somrl.tasks.plant.PLANTS`)."""
         if not isinstance(data, dict):
             raise ValueError(f"task: must be a mapping of Task fields, got {type(data).__name__}")
         data = dict(data)
-        plant = data.pop("plant", "truck")
-        others = {cls.plant: cls for cls in (CartPoleTask, CartPoleV1Task)}
-        if plant in others:
-            return others[plant].from_dict(data)
-        if plant != "truck":
-            raise ValueError(f"plant: must be one of 'truck', {', '.join(map(repr, others))}, got {plant!r}")
+        plant = data.pop("plant", cls.plant)
+        if plant != cls.plant:
+            return plant_class(plant).from_dict(data)
         jitter = data.pop("sensor_noise", None)
         noise = data.get("noise") or {}
         if not isinstance(noise, (dict, Noise)):
@@ -477,216 +516,3 @@ class Task:
             | ({"goal_reference": self.goal_reference} if self.goal_reference != "rear" else {})
         # (exact tasks at the default readings add no key, so summaries stored before them still match)
 
-
-def _number(name: str, value, allowed: str) -> float:
-    return check_number(name, value, allowed, lo=0, lo_open=True, plain=True)
-
-
-@dataclass(frozen=True)
-class Reading:
-    """One open reading of a task's text: what it reads, where, the values allowed and somrl's
-    default (:data:`READINGS`)."""
-
-    name: str
-    allowed: str
-    default: str
-    reads: str
-    source: str
-
-
-READINGS: dict[str, Reading] = {r.name: r for r in (
-    Reading("success_test", "'bumper' or 'point'", "bumper",
-            "\"the rear of the trailer reaches the goal\": the rear bumper, as wide as the trailer (4.4 in), touching "
-            "the goal disc, or the rear point inside it", "§4.1, App. A, §B.1 (the bumper touches the light bulb)"),
-    Reading("success_along", "'step-end' or 'path'", "step-end",
-            "whether the goal is tested at step ends only or along the path between them", "§4.1, App. A"),
-    Reading("target_radius", "a number of inches > 0", "1.5", "the goal disc's radius", "App. A (target radius 1.5 in)"),
-    Reading("goal_reference", "'rear', 'middle' or 'hitch'", "rear",
-            "the point of the last trailer the goal angle is seen from",
-            "§5 (goal angle); App. B (the light tracker on the back of the trailer)"),
-    Reading("start_from", "'rear' or 'cab-front'", "rear", "where the start distance is measured from",
-            "§5.1 (the rear), §5.2 (the front of the cab)"),
-    Reading("partition_hitch", "a number of degrees in (0, 180] or null (the failure bound)", "the hitch limit",
-            "the half-range the fixed partition spreads over each hitch angle",
-            "§4.1.1 (\"partitioned uniformly\"; range not stated)"),
-    Reading("partition_goal", "a number of degrees in (0, 180] or null (the failure bound)",
-            "the goal limit, 180 when it wraps", "the half-range the fixed partition spreads over the goal angle",
-            "§4.1.1; §4.3.2 (case 2's goal partitions \"twice as far apart\" as case 1's)"),
-    Reading("hitch_limit", "a number of degrees in (0, 180]", "90", "the failure bound of every hitch angle",
-            "§5.1.1-5.1.2 (90 deg); §5.1.3 states none"),
-    Reading("goal_limit", "a number of degrees in (0, 180] or null (no goal failure, the angle wraps)",
-            "90 (none in case 2)", "the failure bound of the goal angle", "§5.1.1-5.1.2; §5.1.3 states none"),
-    Reading("failure_hitches", "1 up to the number of trailers, or 'all'", "all",
-            "which hitch angles the failure test checks", "§4.1 (\"either the hitch angle or the goal angle\")"),
-    Reading("start_angle", "5 or 6 (two-trailers)", "6", "the two-trailer start range of every angle, ±degrees",
-            "§5.1.3 text (6) and figure captions (5)"),
-    Reading("rig_update", "'simultaneous' or 'sequential'", "simultaneous", "the order a program applies A.2 in",
-            "App. A.2"),
-)}
-"""The open readings of the tasks' text (:meth:`Task.with_reading`; ``--reading NAME=VALUE``)."""
-
-
-def _checked(name: str, value, rng: tuple[float, float], unit: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: must be a number in [{rng[0]:g}, {rng[1]:g}] {unit}, got {value!r}") from None
-    if not math.isfinite(v) or v < rng[0] or v > rng[1]:
-        raise ValueError(f"{name}: must be a finite number in [{rng[0]:g}, {rng[1]:g}] {unit}, got {value!r}")
-    return v
-
-
-TASK_READINGS: dict[str, dict] = {
-    "small-angles": {"target_radius": 3.0},
-    "large-angles": {"target_radius": 3.0},
-    "two-trailers": {"hitch_limit": 45.0, "start_angle": 5.0},
-}
-"""somrl's readings of the simulated tasks' open text (:data:`READINGS`), where they differ from
-the values the text states or from the first reading of it; ``small_angles(readings={})`` (and
-alike) gives the task without them. Chosen in two steps (docs/reproduction.md, docs/calibration.md):
-
-1. **The ceiling test.** No fixed-partition learner can beat the best sign policy over its
-   partition (:mod:`somrl.runner.ceiling`). With the goal disc of Appendix A's 1.5 in that policy
-   succeeds 71 % of the time on small-angles at 4 units, below the thesis's version 2 (78.0 %); with
-   the hitch angles of two trailers failing and partitioned at ±90 deg it succeeds 9 % at 5 units
-   and 53 % at 7, below the thesis's 62 % and 65 %. A search over readings (benchmarks/
-   ceiling_readings.py) kept those under which no thesis cell of versions 1-2 lies above the
-   ceiling: on one trailer a goal disc of 2.25 or 3 in (the bumper as wide as the trailer); on two
-   a hitch range of ±45 deg or less, as the failure bound or as the partition's range.
-2. **The calibration** (``somrl calibrate``) searched the learner's open parameters jointly with
-   those readings and chose the 3 in disc for cases 1-2 and, for case 3, hitch angles failing
-   (and so partitioned) past ±45 deg and the figure captions' ±5 deg start angles (the text:
-   ±6 deg). §5.1.3 states no failure bound for two trailers; §4.3.2
-   sees one trailer jack-knife past 65 deg, and two 16 in trailers behind an 8 in cab fold sooner.
-   Appendix A states the 1.5 in radius; the 3 in disc is a reading of "the rear of the trailer
-   reaches the goal" that the thesis's own results require of our plant, not a stated value.
-
-The robot task keeps the 1.5 in disc (the light bulb, §B.1) and its ±90 deg."""
-
-
-def _thesis_task(task: Task, readings: dict | None) -> Task:
-    return task.with_reading(**(TASK_READINGS[task.name] if readings is None else readings))
-
-
-def small_angles(readings: dict | None = None) -> Task:
-    """§5.1.1: one trailer, 6 ft out, goal angle U(-45, 45) deg, hitch U(-15, 15) deg; ``readings``
-    (default :data:`TASK_READINGS`) on top, ``{}`` for none."""
-    return _thesis_task(Task(
-        name="small-angles",
-        section="5.1.1",
-        rig=ONE_TRAILER,
-        distance_range=(6 * FOOT, 6 * FOOT),
-        goal_angle_range=(-45.0, 45.0),
-        hitch_angle_ranges=((-15.0, 15.0),),
-        goal_limit=90.0,
-        max_steps=None,
-        trials=500,
-        case=case_of("small-angles"),
-        description="One trailer from small angles; fails past 90 deg of hitch or goal angle.",
-    ), readings)
-
-
-def large_angles(readings: dict | None = None) -> Task:
-    """§5.1.2: one trailer, 6 ft out, goal angle U(-180, 180) deg (wrapping), hitch U(-65, 65) deg;
-    ``readings`` as for :func:`small_angles`."""
-    return _thesis_task(Task(
-        name="large-angles",
-        section="5.1.2",
-        rig=ONE_TRAILER,
-        distance_range=(6 * FOOT, 6 * FOOT),
-        goal_angle_range=(-180.0, 180.0),
-        hitch_angle_ranges=((-65.0, 65.0),),
-        goal_limit=None,
-        max_steps=1000,
-        trials=500,
-        case=case_of("large-angles"),
-        description="One trailer from any heading; fails past 90 deg of hitch or after 1000 steps.",
-    ), readings)
-
-
-def two_trailers(start_angle: float | None = None, readings: dict | None = None) -> Task:
-    """§5.1.3: two trailers, 2-5 ft out, all three angles U(-start_angle, start_angle) deg;
-    ``readings`` as for :func:`small_angles` (by default the hitch angles fail past ±45 deg and the
-    start angles are ±5 deg).
-
-    The text gives ±6 deg, the figure captions ±5 deg (somrl's reading, :data:`TASK_READINGS`);
-    ``start_angle`` sets it explicitly, over the readings.
-    """
-    readings = dict(TASK_READINGS["two-trailers"] if readings is None else readings)
-    if start_angle is not None:
-        readings.pop("start_angle", None)
-    a = 6.0 if start_angle is None else float(start_angle)
-    task = _thesis_task(Task(
-        name="two-trailers",
-        section="5.1.3",
-        rig=TWO_TRAILERS,
-        distance_range=(2 * FOOT, 5 * FOOT),
-        goal_angle_range=(-a, a),
-        hitch_angle_ranges=((-a, a), (-a, a)),
-        goal_limit=90.0,
-        max_steps=None,
-        trials=1000,
-        case=case_of("two-trailers"),
-        description="Two trailers from small angles; fails past 90 deg of either hitch or the goal angle.",
-    ), readings)
-    if task.hitch_limit != 90.0:
-        task = task.replace(description=f"Two trailers from small angles; fails past {task.hitch_limit:g} deg of "
-                                        f"either hitch or 90 deg of the goal angle.")
-    return task
-
-
-def robot(noise: Noise = ROBOT_NOISE) -> Task:
-    """§5.2: the real robot, emulated. The cab's front starts 8 ft from the goal, goal angle
-    U(-45, 45) deg, hitch U(-15, 15) deg, 150 trials per run; the robot's rig (7 in cab, 11 in
-    trailer, 0.25 in of the rear drive wheels per step) and its noise (``noise``: the
-    :data:`somrl.tasks.noise.ROBOT_NOISE` defaults; :data:`somrl.tasks.noise.NO_NOISE` gives the
-    same task sensed and moved exactly).
-
-    The start distance is 8 ft, as in §5.2 and B.2.1, where the arena is 8 ft in radius. §B.1
-    gives the arena a 6 ft radius, but the cab's front starts at its edge either way, and we
-    follow the two sources that agree. Failure and success are as in §5.1.1; B.1 gives the
-    robot the same ±90 deg limits, and success is the trailer's bumper touching the light bulb.
-    """
-    return Task(
-        name="robot",
-        section="5.2",
-        rig=ROBOT_RIG,
-        distance_range=(8 * FOOT, 8 * FOOT),
-        goal_angle_range=(-45.0, 45.0),
-        hitch_angle_ranges=((-15.0, 15.0),),
-        goal_limit=90.0,
-        max_steps=None,
-        noise=noise,
-        start_from="cab-front",
-        trials=150,
-        description="The real robot of §5.2, emulated: one trailer, the cab's front 8 ft out, the robot's noise.",
-    )
-
-
-TASKS: dict[str, Task] = {t.name: t for t in (small_angles(), large_angles(), two_trailers(), robot())}
-
-PLANT_TASKS: dict[str, CartPoleTask] = {t.name: t for t in (cart_pole(), cart_pole_v1())}
-"""The tasks of other plants than the thesis's truck, by name (:func:`get_task` finds them too): the
-cart-pole of Barto, Sutton & Anderson (1983), :mod:`somrl.tasks.cart_pole`, and Gymnasium's
-CartPole-v1, :mod:`somrl.tasks.cart_pole_v1`. Apart from :data:`TASKS`,
-which lists the thesis's tasks (``somrl tasks``, the grids, the figures)."""
-
-
-def literal_task(name: str) -> Task:
-    """A simulated task without :data:`TASK_READINGS` (the text's stated values and somrl's first
-    readings): the base a calibration study applies its own task readings to."""
-    makers = {"small-angles": small_angles, "large-angles": large_angles, "two-trailers": two_trailers}
-    if name not in makers:
-        raise ValueError(f"task: unknown simulated task {name!r}; allowed: {', '.join(makers)}")
-    return makers[name](readings={})
-
-
-def get_task(task: str | Task | CartPoleTask) -> Task | CartPoleTask:
-    """Look a task up by name, in :data:`TASKS` and :data:`PLANT_TASKS` (or pass a :class:`Task` or a
-    :class:`CartPoleTask` through)."""
-    if isinstance(task, (Task, CartPoleTask)):
-        return task
-    try:
-        return TASKS[task] if task in TASKS else PLANT_TASKS[task]
-    except (KeyError, TypeError):
-        raise ValueError(f"task: unknown task {task!r}; allowed: {', '.join([*TASKS, *PLANT_TASKS])}") from None
