@@ -27,6 +27,15 @@ from somrl.cli.output import _fast_kernel_start, _tidy, _with_store
 from somrl.files import check_folder
 
 
+def _no_memory_check_option(verb: str) -> typer.models.OptionInfo:
+    return typer.Option(False, "--no-memory-check", help=f"{verb} even what would not fit the Handyboard's 32 KB.")
+
+
+def _any_version_option(verb: str) -> typer.models.OptionInfo:
+    return typer.Option(False, "--any-version",
+                        help=f"{verb} versions 3 and 4 too, which the thesis did not run on the robot.")
+
+
 @app.command(short_help="The robot build's bytes and work (Table 6.1).")
 def memory(
     version: int = version_option(6, help="Learning-system version, 1-6."),
@@ -74,10 +83,8 @@ def export_c_command(
     units: int = units_option(8, help="Units per input dimension."),
     task: str = task_option("small-angles", help="Task name (sets the inputs and their bounds)."),
     overrides: list[str] = set_option("Override a field of the robot build (integer, 16-bit words, every 5th state logged)."),
-    no_memory_check: bool = typer.Option(False, "--no-memory-check",
-                                         help="Export even what would not fit the Handyboard's 32 KB."),
-    any_version: bool = typer.Option(False, "--any-version",
-                                     help="Export versions 3 and 4 too, which the thesis did not run on the robot."),
+    no_memory_check: bool = _no_memory_check_option("Export"),
+    any_version: bool = _any_version_option("Export"),
 ) -> None:
     """Write a dependency-free C99 implementation of the 16-bit learner (no malloc; init, act, end_trial)."""
 
@@ -98,14 +105,16 @@ def export_c_command(
 _ROBOT_VERSIONS_HELP = "Version 1, 2, 5 or 6 (repeatable) [default: all four]."
 
 
-def _robot_arguments(version, overrides, fmt: str):
+def _robot_arguments(version, overrides, fmt: str, no_memory_check: bool, any_version: bool):
     """The versions, the robot build's --set fields and the figure format of a robot command
-    (the library checks the rest before anything runs)."""
+    (the library checks the rest before anything runs), and the keywords of the build's checks
+    (``check_memory``, ``thesis_versions``)."""
     from somrl.plots import check_format
     from somrl.runner.robot import ROBOT_VERSIONS
 
     check_format(fmt)
-    return tuple(version) if version else ROBOT_VERSIONS, _checked_overrides(overrides)
+    build = {"check_memory": not no_memory_check, "thesis_versions": not any_version}
+    return tuple(version) if version else ROBOT_VERSIONS, _checked_overrides(overrides), build
 
 
 @app.command("robot-experiment", short_help="§5.2's robot experiment, emulated.")
@@ -129,22 +138,19 @@ def robot_experiment_command(
     scheduler: str = scheduler_option(help="With --engine dask: the scheduler's address."),
     no_progress: bool = no_progress_option(),
     as_json: bool = json_option(help="Print the summary as one JSON object."),
-    no_memory_check: bool = typer.Option(False, "--no-memory-check",
-                                         help="Run even what would not fit the Handyboard's 32 KB."),
-    any_version: bool = typer.Option(False, "--any-version",
-                                     help="Run versions 3 and 4 too, which the thesis did not run on the robot."),
+    no_memory_check: bool = _no_memory_check_option("Run"),
+    any_version: bool = _any_version_option("Run"),
 ) -> None:
     """§5.2 emulated: the 16-bit build learns on the noisy robot; its runs in 10-trial blocks over the simulation average (Figures 5.31-5.42)."""
     _fast_kernel_start()
     from somrl.runner.robot import check_robot_experiment, robot_experiment
 
-    versions, fields = _robot_arguments(version, overrides, fmt)
+    versions, fields, build = _robot_arguments(version, overrides, fmt, no_memory_check, any_version)
     nz = _noise(noise, no_noise)
-    check_robot_experiment(versions, runs, units, seed, trials, sim_runs, sim_trials, fields, not no_memory_check,
-                           not any_version)  # before the store is made
+    # before the store is made
+    check_robot_experiment(versions, runs, units, seed, trials, sim_runs, sim_trials, fields, **build)
     exp = _with_store(out, threads, engine, scheduler, no_progress, "robot experiment", lambda **kw: robot_experiment(
-        versions, runs, units, seed, nz, trials, sim_runs, sim_trials, fields, check_memory=not no_memory_check,
-        thesis_versions=not any_version, **kw))
+        versions, runs, units, seed, nz, trials, sim_runs, sim_trials, fields, **build, **kw))
     from somrl.plots.curves import robot_experiment_result_figure
     from somrl.report.robot import write_robot_experiment
 
@@ -181,17 +187,15 @@ def robot_sensitivity_command(
     engine: str = engine_option(help="local or dask (the [cluster] extra)."),
     scheduler: str = scheduler_option(help="With --engine dask: the scheduler's address."),
     no_progress: bool = no_progress_option(),
-    no_memory_check: bool = typer.Option(False, "--no-memory-check",
-                                         help="Run even what would not fit the Handyboard's 32 KB."),
-    any_version: bool = typer.Option(False, "--any-version",
-                                     help="Run versions 3 and 4 too, which the thesis did not run on the robot."),
+    no_memory_check: bool = _no_memory_check_option("Run"),
+    any_version: bool = _any_version_option("Run"),
 ) -> None:
     """How the robot build's ultimate success rate falls as each noise source grows alone: one plot per source."""
     _fast_kernel_start()
     from somrl.runner.robot import check_sensitivity, noise_sensitivity
     from somrl.tasks import NOISE_SOURCES
 
-    versions, fields = _robot_arguments(version, overrides, fmt)
+    versions, fields, build = _robot_arguments(version, overrides, fmt, no_memory_check, any_version)
     try:
         level_list = [float(x) for x in levels.split(",") if x.strip()]
     except ValueError:
@@ -199,12 +203,9 @@ def robot_sensitivity_command(
     if not level_list or any(not (x >= 0) for x in level_list):
         raise ValueError(f"levels: must be comma-separated numbers >= 0, got {levels!r}")
     sources = tuple(source) if source else NOISE_SOURCES
-    check_sensitivity(versions, sources, level_list, runs, trials, units, seed, fields, not no_memory_check,
-                      not any_version)  # before anything is written
-    result = _with_store(out, threads, engine, scheduler, no_progress, "noise sensitivity",
-                               lambda **kw: noise_sensitivity(versions, sources, level_list, runs, trials, units, seed,
-                                                              fields, check_memory=not no_memory_check,
-        thesis_versions=not any_version, **kw))
+    check_sensitivity(versions, sources, level_list, runs, trials, units, seed, fields, **build)  # before anything is written
+    result = _with_store(out, threads, engine, scheduler, no_progress, "noise sensitivity", lambda **kw: noise_sensitivity(
+        versions, sources, level_list, runs, trials, units, seed, fields, **build, **kw))
     from somrl.plots.curves import sensitivity_result_figures
     from somrl.report.robot import write_sensitivity
 
