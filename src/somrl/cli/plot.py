@@ -46,6 +46,17 @@ def _trained_agent(system: str | None, task: str, version: int, units: int, tria
     return Agent.from_system(config, t.input_bounds, result.first_system), t
 
 
+def _trial(system: str | None, task: str, version: int, units: int, trials: int | None, seed: int,
+           overrides: list[str] | None, trial_seed: int, distance, goal_angle, hitch_angles, **frames):
+    """The trial to draw: the agent of :func:`_trained_agent` from the start of ``trial_seed``, or the
+    explicit start (``--distance``, ``--goal-angle``, ``--hitch-angles``); ``frames``: the rollout's
+    rendering arguments."""
+    from somrl.plots.trajectory import rollout
+
+    agent, t = _trained_agent(system, task, version, units, trials, seed, overrides)
+    return rollout(t, agent, seed=trial_seed, options=_start_options(distance, goal_angle, hitch_angles), **frames)
+
+
 _SYSTEM = typer.Option(None, "--system", help="A system saved by `somrl train --save` [default: train one now].")
 
 
@@ -88,13 +99,12 @@ def plot_trajectory(
     every: int = typer.Option(None, "--every", help="Draw the rig every k steps [default: 10; 15 for two trailers]."),
 ) -> None:
     """One trial of a trained system: the rig every k-th step from start to end (Figures 4.6, 5.21)."""
-    from somrl.plots.trajectory import rollout, trajectory_figure
+    from somrl.plots.trajectory import trajectory_figure
 
     _check_figure_path(out)
     if every is not None and every < 1:
         raise ValueError(f"every: must be an integer >= 1, got {every}")
-    agent, t = _trained_agent(system, task, version, units, trials, seed, overrides)
-    trial = rollout(t, agent, seed=trial_seed, options=_start_options(distance, goal_angle, hitch_angles))
+    trial = _trial(system, task, version, units, trials, seed, overrides, trial_seed, distance, goal_angle, hitch_angles)
     typer.echo(str(trajectory_figure(trial, out, every=every)))
 
 
@@ -108,13 +118,12 @@ def plot_animate(
     every: int = typer.Option(2, "--every", help="Keep every k-th step's frame."),
 ) -> None:
     """One trial of a trained system as a GIF, from the environment's rgb_array frames."""
-    from somrl.plots.trajectory import animate_trial, check_animation, rollout
+    from somrl.plots.trajectory import animate_trial, check_animation
 
     check_animation(out, fps, every)  # before any training
     check_writable(out, "out")
-    agent, t = _trained_agent(system, task, version, units, trials, seed, overrides)
-    trial = rollout(t, agent, seed=trial_seed, options=_start_options(distance, goal_angle, hitch_angles),
-                    frames=True, render_size=(400, 400))
+    trial = _trial(system, task, version, units, trials, seed, overrides, trial_seed, distance, goal_angle, hitch_angles,
+                   frames=True, render_size=(400, 400))
     typer.echo(str(animate_trial(trial, out, fps=fps, every=every)))
 
 
