@@ -16,7 +16,7 @@ from somrl.learner import Agent, LearnerConfig
 from somrl.learner.config import word_range
 from somrl.learner.system import allocate, end_trial, init_system, system_bounds, word_dtype
 from somrl.partition import INDEXED, learn_partition
-from somrl.partition.kernels import SOM_ALPHA_FIRST, SOM_GAMMA_FIRST, SOM_JOINT, som_step
+from somrl.partition.som import SOM_ALPHA_FIRST, SOM_GAMMA_FIRST, SOM_JOINT, som_step
 from somrl.response import cooperate, decay, fired_trace, learn_responses
 from somrl.runner import run_batch
 from somrl.tasks import TASKS

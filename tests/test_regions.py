@@ -191,7 +191,7 @@ def test_the_confirmation_finds_the_nearest_from_any_start():
     # the arithmetic start only saves comparisons: from every start the walk along the row ends
     # at the scan's answer, also across runs of equal distances (repeated integer centres,
     # far inputs whose distances round alike) that a walk stopping at the first tie would end on
-    from somrl.partition.kernels import _nearest_from
+    from somrl.partition.boxes import _nearest_from
 
     rows = [(np.array(_centres_reference(lo, hi, eta, True), dtype=np.int32), range(lo - 3, hi + 4))
             for lo, hi, eta in ((0, 2, 4), (0, 3, 5), (-1, 1, 5), (-126, 126, 4), (0, 7, 5))]
@@ -286,7 +286,7 @@ def _threshold_probes(row):
 
 
 def test_thresholds_count_those_below_a_point_on_one_in_the_lower_box():
-    from somrl.partition.kernels import threshold_region, threshold_table
+    from somrl.partition.boxes import threshold_region, threshold_table
 
     thresholds, counts = threshold_table(PAPER_INPUT_THRESHOLDS)
     assert thresholds.shape == (4, 5) and counts.tolist() == [2, 2, 5, 2]
@@ -309,7 +309,7 @@ def test_thresholds_count_those_below_a_point_on_one_in_the_lower_box():
 
 
 def test_one_compiled_signature_serves_any_thresholds():
-    from somrl.partition.kernels import threshold_region, threshold_table
+    from somrl.partition.boxes import threshold_region, threshold_table
 
     rng = np.random.default_rng(5)
     for _ in range(30):
@@ -330,14 +330,14 @@ def test_one_compiled_signature_serves_any_thresholds():
     ([], r"^widths: must give the thresholds of at least one input"),
 ])
 def test_bad_thresholds_name_the_field(rows, message):
-    from somrl.partition.kernels import threshold_table
+    from somrl.partition.boxes import threshold_table
 
     with pytest.raises(ValueError, match=message):
         threshold_table(rows, "widths")
 
 
 def test_the_peers_decode_through_one_function():
-    from somrl.partition.kernels import (
+    from somrl.partition.boxes import (
         NO_THRESHOLDS,
         box_count,
         box_region,

@@ -13,7 +13,7 @@ from somrl.lattice import neighbourhood, radius_of_width
 from somrl.learner import LearnerConfig
 from somrl.learner.system import act, allocate, end_trial, init_system
 from somrl.partition import DIRECT, FIXED, INDEXED, classify, init_input_weights, learn_partition, som_width
-from somrl.partition.kernels import cert_length, index_units, nearest_unit, nearest_unit_certified
+from somrl.partition.search import cert_length, index_units, nearest_unit, nearest_unit_certified
 from somrl.response import cooperate, decay, fired_trace, learn_responses
 
 

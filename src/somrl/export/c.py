@@ -51,7 +51,7 @@ def _radius_table(p) -> list[int]:
     """floor(W(T)/2) for T = 1 .. the last trial with a nonzero width (eq 4.5), exactly as the Python
     build computes it, so the C file needs no floating point."""
     from somrl.lattice import radius_of_width
-    from somrl.partition.kernels import som_width
+    from somrl.partition.som import som_width
 
     out = []
     T = 1

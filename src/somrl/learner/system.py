@@ -19,15 +19,8 @@ from somrl.arithmetic import quantize_inputs, uniform_value
 from somrl.codes import CRITIC_RELATIVE, CRITIC_TASK
 from somrl.lattice import radius_of_width
 from somrl.learner.config import DIRECT, INDEXED, KernelParams
-from somrl.partition.kernels import (
-    THRESHOLDS,
-    cert_length,
-    classify,
-    index_units,
-    init_input_weights,
-    learn_partition,
-    uncertify,
-)
+from somrl.partition.search import cert_length, index_units, uncertify
+from somrl.partition.som import THRESHOLDS, classify, init_input_weights, learn_partition
 from somrl.response.critic import feedback
 from somrl.response.kernels import cooperate, fired_trace, learn_responses
 from somrl.views import borrowed_record

@@ -1,16 +1,13 @@
-"""Input partitioning: fixed boxes, a direct SOM, or indexed 1-D SOMs (§4.1.1, §4.2)."""
+"""Input partitioning: fixed boxes, a direct SOM, or indexed 1-D SOMs (§4.1.1, §4.2).
 
-from somrl.partition.kernels import (
-    DIRECT,
-    FIXED,
-    INDEXED,
-    classify,
-    fixed_centres,
-    fixed_region,
-    init_input_weights,
-    learn_partition,
-    som_width,
-)
+:mod:`somrl.partition.boxes`: the fixed uniform regions (§4.1.1) and the peers' boxes;
+:mod:`somrl.partition.search`: the certified winner search of a direct map (§4.2.1);
+:mod:`somrl.partition.som`: the SOM's weights, winners (eq 4.1-4.2) and learning (eq 4.5-4.8).
+"""
+
+from somrl.partition.boxes import fixed_centres, fixed_region
+from somrl.partition.som import classify, init_input_weights, learn_partition, som_width
+from somrl.thesis import DIRECT, FIXED, INDEXED
 
 __all__ = ["FIXED", "DIRECT", "INDEXED", "classify", "fixed_centres", "fixed_region", "init_input_weights",
            "learn_partition", "som_width"]

@@ -57,7 +57,7 @@ import numpy as np
 from numba import njit
 
 # fixed_region: the grid's boxes, which box_region calls (tests/test_regions.py follows the kernel to it)
-from somrl.partition.kernels import box_count, box_region, fixed_centres, fixed_region  # noqa: F401
+from somrl.partition.boxes import box_count, box_region, fixed_centres, fixed_region  # noqa: F401
 from somrl.peers.base import FRACTION, NON_NEGATIVE, POSITIVE_INTEGER, BoxPeer
 from somrl.tasks.episode import advance, begin_random, episode_arrays, run_over
 from somrl.tasks.kernels import RUNNING, SUCCESS

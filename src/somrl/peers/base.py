@@ -163,7 +163,7 @@ class BoxPeer(CompiledPeer):
 
     def box_tables(self, task) -> tuple[np.ndarray, np.ndarray]:
         """``(thresholds, counts)`` of this peer's boxes on ``task`` (see the class docstring)."""
-        from somrl.partition.kernels import NO_THRESHOLDS
+        from somrl.partition.boxes import NO_THRESHOLDS
         from somrl.thresholds import task_box_table
 
         return NO_THRESHOLDS if self.boxes == "grid" else task_box_table(task)

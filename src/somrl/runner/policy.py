@@ -28,7 +28,7 @@ from somrl.learner.system import (
     init_system,
     system_bounds,
 )
-from somrl.partition.kernels import classify
+from somrl.partition.som import classify
 from somrl.tasks.episode import Plant, advance, begin, episode_arrays
 from somrl.tasks.kernels import RUNNING, SUCCESS
 from somrl.tasks import Task
