@@ -82,7 +82,7 @@ def _env_run(task, config, seed, run, trials):
 
 def test_sensor_noise_draws_from_its_own_stream_and_env_equals_runner():
     exact = TASKS["small-angles"]
-    noisy = exact.replace(noise=dict(jitter=2.0))
+    noisy = exact.replace(noise={"jitter": 2.0})
     cfg = LearnerConfig(version=6, units=5)
     starts_exact, out_exact = _env_run(exact, cfg, seed=4, run=1, trials=12)
     starts_noisy, out_noisy = _env_run(noisy, cfg, seed=4, run=1, trials=12)
@@ -96,7 +96,7 @@ def test_sensor_noise_draws_from_its_own_stream_and_env_equals_runner():
 
 
 def test_the_learner_sees_jittered_inputs_and_the_outcome_uses_the_true_state():
-    env = gym.make("somrl/TruckBacking-v0", task=TASKS["small-angles"].replace(noise=dict(jitter=5.0)))
+    env = gym.make("somrl/TruckBacking-v0", task=TASKS["small-angles"].replace(noise={"jitter": 5.0}))
     obs, info = env.reset(seed=0)
     diff = np.degrees(info["inputs"] - info["true_inputs"])
     assert np.all(diff != 0) and np.all(np.abs(diff) < 40)
@@ -108,7 +108,7 @@ def test_the_learner_sees_jittered_inputs_and_the_outcome_uses_the_true_state():
 @pytest.mark.parametrize("noise", [-1.0, float("nan"), 31.0, True, "1"])
 def test_bad_jitter_is_refused(noise):
     with pytest.raises(ValueError, match=r"noise.jitter: must be a number in \[0, 30\] degrees"):
-        TASKS["small-angles"].replace(noise=dict(jitter=noise))
+        TASKS["small-angles"].replace(noise={"jitter": noise})
     with pytest.raises(ValueError, match="noise: must be a somrl.tasks.Noise"):
         TASKS["small-angles"].replace(noise=1.0)
     # a mapping changes those sources of the task's noise, keeping the others

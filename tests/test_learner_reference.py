@@ -7,8 +7,7 @@ from reference_learner import ReferenceLearner
 from somrl.env import make_env
 from somrl.learner import LearnerConfig
 from somrl.runner import run_batch, run_seeds
-from somrl.tasks import TASKS, cart_pole
-from somrl.tasks import literal_task
+from somrl.tasks import TASKS, cart_pole, literal_task
 
 LARGE_NEAR = TASKS["large-angles"].replace(distance_range=(24.0, 24.0))
 # the cart-pole from random starts (the relative critic's ties and wins both), trials of at most 400 steps

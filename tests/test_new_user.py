@@ -281,10 +281,10 @@ def _interrupt(*args, **kwargs):
 
 
 def test_ctrl_c_in_train_and_compare_says_so_and_exits_130(tmp_path, capsys, monkeypatch):
-    import somrl.runner
+    import somrl.runner.batch
     import somrl.runner.compare
 
-    monkeypatch.setattr(somrl.runner, "run_batch", _interrupt)
+    monkeypatch.setattr(somrl.runner.batch, "run_job", _interrupt)
     assert main(["train", "--runs", "1", "--trials", "1", "--no-progress"]) == 130
     assert capsys.readouterr().err.strip() == "somrl: interrupted"
     monkeypatch.setattr(somrl.runner.compare, "compare", _interrupt)

@@ -235,13 +235,13 @@ def test_bad_noise_is_refused_naming_the_source(field, value, message):
     with pytest.raises(ValueError, match=message):
         ROBOT.replace(noise={field: value})
     with pytest.raises(ValueError, match="noise: unknown source"):
-        ROBOT.replace(noise=dict(battery=0.5))
+        ROBOT.replace(noise={"battery": 0.5})
     with pytest.raises(ValueError, match=r"noise: unknown field\(s\) \['bumps'\]"):
         Task.from_dict(ROBOT.to_dict() | {"noise": {"bumps": 1.0}})
 
 
 def test_the_robot_task_round_trips_and_old_task_dicts_keep_their_form():
-    for task in (ROBOT, robot(NO_NOISE), ROBOT.replace(noise=dict(jitter=0.0))):
+    for task in (ROBOT, robot(NO_NOISE), ROBOT.replace(noise={"jitter": 0.0})):
         assert Task.from_dict(task.to_dict()) == task
     # the jitter has two names in a dict: sensor_noise (stored keys) or noise.jitter; they must agree
     d = TASKS["small-angles"].to_dict()

@@ -77,8 +77,8 @@ def test_request_round_trip_and_key_stability():
     from somrl.tasks import TASKS, Task
 
     for t in TASKS.values():
-        for task in (t, t.replace(success_test="point", rig_update="sequential").replace(noise=dict(jitter=1.5)),
-                     t.replace(noise=dict(wheel_slip=0.2, hitch_dropout=0.5))):
+        for task in (t, t.replace(success_test="point", rig_update="sequential").replace(noise={"jitter": 1.5}),
+                     t.replace(noise={"wheel_slip": 0.2, "hitch_dropout": 0.5})):
             assert Task.from_dict(json.loads(json.dumps(task.to_dict()))) == task
     (req,) = grid_requests([1], [8], [6], runs=100, seed=0)
     again = CellRequest.from_dict(json.loads(json.dumps(req.as_dict())))

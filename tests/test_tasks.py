@@ -292,7 +292,7 @@ def test_readings_registry_and_stored_keys():
     for bad, msg in (({"partition_hitch": 0}, "partition_hitch: must be a number of degrees in"),
                      ({"goal_reference": "cab"}, "goal_reference: must be one of rear, middle, hitch"),
                      ({"success_along": "air"}, "success_along: must be 'step-end' or 'path'"),
-                     ({"target_radius": -1}, "target_radius: must be a number of inches > 0"),
+                     ({"target_radius": -1}, "target_radius: must be a finite positive number of inches"),
                      ({"colour": 1}, r"task: unknown field\(s\) \[.colour.\] of small-angles; allowed: name, ")):
         with pytest.raises(ValueError, match=msg):
             SMALL.replace(**bad)

@@ -35,7 +35,7 @@ THRESHOLDS = 3
 """The kernels' code of the fixed partition on a task's own thresholds (a ``LearnerConfig`` of
 versions 1-2 with ``boxes="task"``), beside Table 5.1's partitions 0-2 (:data:`somrl.thesis.FIXED`,
 ``DIRECT``, ``INDEXED``): the input weights are the thresholds (d, kmax) in the system's units,
-classified by :func:`somrl.partition.kernels.threshold_region`, and never learned."""
+classified by :func:`somrl.partition.boxes.threshold_region`, and never learned."""
 
 CRITIC_TASK, CRITIC_RELATIVE = 0, 1
 """Where eq 4.3's feedback f comes from (``LearnerConfig.critic``): the task's success or failure

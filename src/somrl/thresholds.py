@@ -1,5 +1,5 @@
 """The threshold tables of a box decoder, as plain numpy (no numba): what
-:func:`somrl.partition.kernels.threshold_region` takes, built and checked where a task defines its boxes
+:func:`somrl.partition.boxes.threshold_region` takes, built and checked where a task defines its boxes
 (:class:`somrl.tasks.cart_pole.CartPoleTask`, the 1983 paper's 162 boxes) without loading compiled code.
 """
 

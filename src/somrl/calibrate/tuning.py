@@ -55,6 +55,7 @@ from somrl.calibrate.journal import (
 from somrl.calibrate.space import WIDTHS
 from somrl.calibrate.study import REPORT_SEED
 from somrl.fields import check_integer
+from somrl.peers import entry_version
 
 __all__ = ["TUNING_SPACES", "TUNED_METHODS", "TUNING_VERSION", "STARTUP", "TuneResult", "TunedSetting", "tune",
            "published_params", "tuned_config", "setting_score", "shipped_tuning", "shipped_config"]
@@ -238,11 +239,11 @@ def published_params(method: str, task) -> dict:
     from somrl.peers import published_config
 
     check_method(method)
-    if method.startswith("v"):
+    v = entry_version(method)
+    if v is not None:
         from somrl.learner.config import configure
         from somrl.runner.compare import best_units
 
-        v = int(method[1:])
         c = configure(task, v, best_units(task, v))
         params = {"units": c.units, "half_life": c.half_life, "saturation_ratio": c.saturation / c.base_eligibility,
                   "output_init_ratio": c.output_init / c.base_eligibility, "fire_on": c.fire_on,
@@ -280,12 +281,13 @@ def tuned_config(method: str, task, fields: dict):
     """The configuration of ``method`` with ``fields`` (a setting's): ``somrl.configure(task,
     version, units, **rest)`` for Hougen's versions, ``method_config(method, **fields)`` for a peer."""
     check_method(method)
-    if method.startswith("v"):
+    v = entry_version(method)
+    if v is not None:
         from somrl.learner.config import configure
 
         rest = dict(fields)
         units = rest.pop("units")
-        return configure(task, int(method[1:]), units, **rest)
+        return configure(task, v, units, **rest)
     from somrl.peers import method_config
 
     return method_config(method, **fields)

@@ -9,9 +9,9 @@ import typer
 from somrl.cli.app import app
 from somrl.cli.options import (
     _assignments,
+    _changed,
     _checked_overrides,
     _per_method,
-    _changed,
     _readings,
     _task,
     _task_list,

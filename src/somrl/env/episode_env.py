@@ -16,7 +16,14 @@ import numpy as np
 from gymnasium import spaces
 
 from somrl.tasks import get_task
-from somrl.tasks.episode import advance, begin, episode_memory, sensing_generator, status_reward, trial_measure
+from somrl.tasks.episode import (
+    advance,
+    begin,
+    episode_memory,
+    sensing_generator,
+    status_reward,
+    trial_measure,
+)
 from somrl.tasks.kernels import RUNNING, SUCCESS
 
 __all__ = ["EpisodeEnv"]

@@ -286,7 +286,7 @@ class LearnerConfig:
         ``"grid"`` (default), ``units`` equal intervals of each input's bounds (§4.1.1);
         ``"task"``, the task's own thresholds (``task.box_table``: the cart-pole's 162 boxes of
         Barto, Sutton & Anderson, 1983), read as the peers' ``boxes="task"`` read them
-        (:func:`somrl.partition.kernels.threshold_region`: a point on a threshold is in the lower
+        (:func:`somrl.partition.boxes.threshold_region`: a point on a threshold is in the lower
         box). The lattice then has ``counts[i] + 1`` units along input i (3 x 3 x 6 x 3), over
         which cooperation's neighbourhoods (eq 4.5) are taken; ``units`` is unused.
 
@@ -338,7 +338,7 @@ class LearnerConfig:
     systems (eq 4.3 and eq 4.10 are linear in the weights); in integer systems the scale matters.
     """
 
-    method: ClassVar[str] = "hougen"  # the result store's method name (somrl.peers)
+    method: ClassVar[str] = "hougen"  # the result store's method name (somrl.peers.HOUGEN)
     label: ClassVar[str] = "Hougen"
     compiled: ClassVar[bool] = True  # a run is one compiled kernel (its first call loads it)
 

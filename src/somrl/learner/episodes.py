@@ -24,9 +24,9 @@ from somrl.learner.system import (
     system_bounds,
 )
 from somrl.seeds import generators
+from somrl.tasks import Task
 from somrl.tasks.episode import Plant, advance, begin_random, episode_arrays, run_over, trial_measure
 from somrl.tasks.kernels import RUNNING, SUCCESS
-from somrl.tasks import Task
 from somrl.views import borrowed, borrowed_record
 
 __all__ = ["run_task", "run_one", "task_arguments", "episode_work"]

@@ -15,7 +15,8 @@ from __future__ import annotations
 
 import importlib
 
-__all__ = ["METHODS", "BOX_PEERS", "PUBLISHED", "method_class", "method_config", "config_from_dict", "published_config"]
+__all__ = ["METHODS", "HOUGEN", "BOX_PEERS", "PUBLISHED", "method_class", "method_config", "config_from_dict",
+           "published_config", "entry_method", "entry_version", "entry_of"]
 
 _CLASSES = {
     "hougen": ("somrl.learner.config", "LearnerConfig"),
@@ -28,6 +29,30 @@ _CLASSES = {
 
 METHODS: tuple[str, ...] = tuple(_CLASSES)
 """Every method's name, as the result store records it."""
+
+HOUGEN = "hougen"
+"""The registry's (and a stored cell's) name of Hougen's learning system, :class:`somrl.learner.LearnerConfig`.
+Its entries in the comparison and the tuning are its versions, ``"v1"``-``"v6"`` (Table 5.1): an entry's
+name is the method's name for a peer, ``v`` and the version for Hougen's (:func:`entry_of`,
+:func:`entry_method`, :func:`entry_version`, the one place the two names meet)."""
+
+
+def entry_version(entry: str) -> int | None:
+    """The Table 5.1 version of an entry name of Hougen's system (``"v6"`` -> 6); None for a peer's."""
+    name = str(entry)
+    if name[:1] == "v" and name[1:].isdigit():
+        return int(name[1:])
+    return None
+
+
+def entry_method(entry: str) -> str:
+    """The registry's method of an entry name: :data:`HOUGEN` for ``"v1"``-``"v6"``, a peer's own name."""
+    return HOUGEN if entry_version(entry) is not None else str(entry)
+
+
+def entry_of(config) -> str:
+    """The entry name of a configuration: ``"v<version>"`` for Hougen's, the method's name for a peer's."""
+    return f"v{config.version}" if config.method == HOUGEN else config.method
 
 
 def method_class(method: str):
@@ -64,6 +89,6 @@ def published_config(method: str, task):
     BOXES and ASE/ACE on a task with boxes of its own (the cart-pole's 162, ``task.box_table``)
     those boxes (``boxes="task"``), as they were published."""
     fields = dict(PUBLISHED.get(method, {}))
-    if method in BOX_PEERS and getattr(task, "box_table", None) is not None:
+    if method in BOX_PEERS and task.box_table is not None:
         fields["boxes"] = "task"
     return method_config(method, **fields)

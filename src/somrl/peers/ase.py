@@ -1,8 +1,8 @@
 """ASE/ACE (A. G. Barto, R. S. Sutton and C. W. Anderson, "Neuronlike adaptive elements that can
 solve difficult learning control problems", IEEE Trans. SMC 13(5), 1983) on boxes: version 1's
-regions by default (:func:`somrl.partition.kernels.fixed_region`, as BOXES's), or with
+regions by default (:func:`somrl.partition.boxes.fixed_region`, as BOXES's), or with
 ``boxes="task"`` the task's own thresholds, on the cart-pole the paper's 162 boxes
-(:func:`somrl.partition.kernels.threshold_region`; :class:`somrl.peers.base.BoxPeer`).
+(:func:`somrl.partition.boxes.threshold_region`; :class:`somrl.peers.base.BoxPeer`).
 
 The associative search element (ASE) chooses the action from its weight in the current box plus
 Gaussian noise; the adaptive critic element (ACE) learns a prediction p of the outcome and turns
@@ -39,7 +39,7 @@ peers on the task they were published on"; tests/test_peer_validation.py).
   translation of the program draws the action from a logistic of w instead (push right with
   probability 1 / (1 + exp(-w))), and adds (1 - delta)(y - 1/2) to e with y in {0, 1}, half of the
   paper's (1 - delta) y with y = ±1. Ours is the paper's.
-* **A point on a threshold** is in the lower box (:func:`somrl.partition.kernels.threshold_region`,
+* **A point on a threshold** is in the lower box (:func:`somrl.partition.boxes.threshold_region`,
   as the grid's boundary points); the program's tests (``x < t``) put it in the upper one. The
   zero start state has theta on the 0 deg threshold, so its box is (-1, 0] deg, not [0, 1) deg: the
   plant is symmetric under mirroring, so the runs' statistics are the same.

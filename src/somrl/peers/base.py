@@ -1,6 +1,6 @@
 """What every method of the comparison shares: its configuration's protocol and the per-run streams.
 (The boxes of BOXES and ASE/ACE, :class:`BoxPeer`: version 1's regions,
-:func:`somrl.partition.kernels.fixed_region`, or the task's own thresholds.)
+:func:`somrl.partition.boxes.fixed_region`, or the task's own thresholds.)
 
 A method is a frozen dataclass of its parameters (``to_dict``/``from_dict``, the result store's
 ``config``) with a class attribute ``method`` (the store's method name) and two functions the
@@ -139,15 +139,15 @@ class BoxPeer(CompiledPeer):
     """A compiled peer on boxes (BOXES, ASE/ACE), its decoder chosen by its ``boxes`` field:
 
     * ``"grid"`` (default): version 1's regions, ``units`` equal intervals of each of the task's
-      input bounds (:func:`somrl.partition.kernels.fixed_region`);
+      input bounds (:func:`somrl.partition.boxes.fixed_region`);
     * ``"task"``: the task's own boxes, its ``box_table`` (the thresholds of
       :attr:`somrl.tasks.CartPoleTask.box_thresholds`, the 1983 paper's 162 boxes by default;
-      :func:`somrl.partition.kernels.threshold_region`); ``units`` is then unused. A task without
+      :func:`somrl.partition.boxes.threshold_region`); ``units`` is then unused. A task without
       thresholds (the truck's) is a ``ValueError``.
 
     Its kernel is ``kernel(plant, lo, hi, thresholds, counts, *self.kernel_args(), learn, rng_agent,
     rng_start, rng_sense, trials, success_row, length_row)`` and classifies with
-    :func:`somrl.partition.kernels.box_region`, whichever the decoder. ``boxes`` was added after
+    :func:`somrl.partition.boxes.box_region`, whichever the decoder. ``boxes`` was added after
     results were stored, so :meth:`to_dict` leaves it out at ``"grid"`` and stored keys stay what
     they were.
     """

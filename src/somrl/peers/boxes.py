@@ -4,10 +4,10 @@ task's own thresholds, on the cart-pole the 162 boxes of Barto, Sutton and Ander
 ran BOXES on them (:class:`somrl.peers.base.BoxPeer`).
 
 On the grid (``boxes="grid"``) its boxes are version 1's regions: the same function classifies
-both (:func:`somrl.partition.kernels.fixed_region`, eq 4.1-4.2 on the grid of ``units`` equal
+both (:func:`somrl.partition.boxes.fixed_region`, eq 4.1-4.2 on the grid of ``units`` equal
 intervals per input), so an input exactly on a boundary between two boxes is in the lower one, as
 it is version 1's, and an input beyond a bound is in the end box. The task's thresholds
-(:func:`somrl.partition.kernels.threshold_region`) put a point on a threshold in the lower box too.
+(:func:`somrl.partition.boxes.threshold_region`) put a point on a threshold in the lower box too.
 
 Each box keeps, for each action, a decayed count of its uses N and a decayed sum V of the values
 of those uses; it takes the action of higher merit, the mean value shrunk towards the global mean
@@ -76,7 +76,7 @@ class BoxesConfig(BoxPeer):
     ----------
     units:
         Intervals per input with ``boxes="grid"``: the boxes are the ``units ** d`` regions of
-        version 1 with as many units (:func:`somrl.partition.kernels.fixed_region`), boundaries
+        version 1 with as many units (:func:`somrl.partition.boxes.fixed_region`), boundaries
         included.
     boxes:
         The boxes: ``"grid"`` (default, ``units`` per input) or ``"task"``, the task's thresholds

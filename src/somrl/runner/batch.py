@@ -24,8 +24,8 @@ from somrl.learner.system import SystemArrays, allocate, init_system, reindex
 from somrl.runner.engines import Job, LocalEngine
 from somrl.runner.results import BatchResult, check_count, check_run_arguments
 from somrl.seeds import generators
-from somrl.tasks.episode import STEP_CAP
 from somrl.tasks import Task, get_task
+from somrl.tasks.episode import STEP_CAP
 
 __all__ = ["BatchResult", "batch_job", "run_job", "run_batch", "run_snapshots", "evaluate_system", "STEP_CAP", "check_count",
            "check_run_arguments", "kernels_cached"]

@@ -30,7 +30,8 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
-from somrl.learner.config import configure
+from somrl.learner.config import LearnerConfig, configure
+from somrl.peers import entry_of, entry_version
 from somrl.runner.batch import BatchResult
 from somrl.runner.grid import compute_batches
 from somrl.stats import moving_success_rate
@@ -42,7 +43,7 @@ __all__ = ["COMPARE_METHODS", "DEFAULT_METHODS", "SETTINGS", "check_methods", "c
            "compare", "curves"]
 
 PEERS = ("boxes", "ase-ace", "sarsa", "dqn", "ppo")
-COMPARE_METHODS = tuple(f"v{v}" for v in VERSIONS) + PEERS
+COMPARE_METHODS = tuple(entry_of(LearnerConfig(version=v)) for v in VERSIONS) + PEERS
 """The names ``somrl compare --methods`` takes: a version of Hougen's system, or a peer."""
 DEFAULT_METHODS = ("v2", "v6", "boxes", "ase-ace", "sarsa", "dqn", "ppo")
 
@@ -155,7 +156,7 @@ def comparison_entries(task: Task, names: Sequence[str], settings="all") -> tupl
                                  f"(somrl tune --method {method} --task {task.name}) or ask for {method} as published")
             wanted = [setting]
         else:
-            hougen = method not in PEERS
+            hougen = entry_version(method) is not None
             wanted = [x for x in settings if x == "published" or (x == "tuned" and has_tuned)
                       or (x == "critic" and hougen)]
             wanted = [other_critic(task) if x == "critic" else x for x in wanted]
@@ -183,12 +184,12 @@ def tuned_entry(method: str, task):
     :mod:`somrl.calibrate.tuning`), exactly as it was scored (its ``best_config``); ``None`` when none
     is shipped."""
     from somrl.data import tuned_result
-    from somrl.peers import config_from_dict
+    from somrl.peers import config_from_dict, entry_method
 
     data = tuned_result(method, task if isinstance(task, str) else task.name)
     if data is None:
         return None
-    return config_from_dict("hougen" if method.startswith("v") else method, data["best_config"])
+    return config_from_dict(entry_method(method), data["best_config"])
 
 
 def method_entry(name: str, task: Task):
@@ -202,8 +203,8 @@ def method_entry(name: str, task: Task):
         if config is None:
             raise ValueError(f"methods: no tuned setting of {method} on {task.name} is shipped")
         return config
-    if method.startswith("v"):
-        v = int(method[1:])
+    v = entry_version(method)
+    if v is not None:
         critic = {"critic": CRITIC_SETTINGS[setting]} if setting in CRITIC_SETTINGS else {}
         return configure(task, v, best_units(task, v), **critic)
     return published_config(method, task)

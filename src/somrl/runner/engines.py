@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from somrl.learner.config import LearnerConfig
+from somrl.peers import HOUGEN
 from somrl.runner.pool import run_threads
 from somrl.runner.results import BatchResult, check_count, check_run_arguments
 from somrl.tasks import Task, get_task
@@ -87,7 +88,7 @@ def load_kernels(config, prepared, seed: int) -> None:
         config.run_one(prepared, seed, 0, 1, np.zeros(1, dtype=np.bool_), np.zeros(1, dtype=np.int64))
 
 
-def compute_runs(task: dict, config: dict, trials: int, seed: int, first: int, count: int, method: str = "hougen"
+def compute_runs(task: dict, config: dict, trials: int, seed: int, first: int, count: int, method: str = HOUGEN
                  ) -> tuple[np.ndarray, np.ndarray, float]:
     """Runs ``first .. first + count - 1`` of a job, one after another on one thread:
     ``(success, lengths, seconds)``, the seconds without the kernels' loading. Plain arguments

@@ -29,9 +29,9 @@ from somrl.learner.system import (
     system_bounds,
 )
 from somrl.partition.som import classify
+from somrl.tasks import Task
 from somrl.tasks.episode import Plant, advance, begin, episode_arrays
 from somrl.tasks.kernels import RUNNING, SUCCESS
-from somrl.tasks import Task
 from somrl.views import borrowed, borrowed_record
 
 __all__ = ["PolicySystem", "score_policies", "policy_outcomes", "improve_policy", "draw_starts"]

@@ -35,7 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from somrl.files import check_folder, write_atomic
-from somrl.peers import METHODS  # the method names only; no method is imported
+from somrl.peers import HOUGEN, METHODS  # the method names only; no method is imported
 from somrl.thesis import ULTIMATE_TRIALS, ultimate_rates
 
 __all__ = ["ResultStore", "Cell", "CellRequest", "ConfigMismatch", "METHODS", "upgrade"]
@@ -65,7 +65,7 @@ class CellRequest:
     runs: int
     trials: int
     seed: int
-    method: str = "hougen"
+    method: str = HOUGEN
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
@@ -94,7 +94,7 @@ class CellRequest:
         """A readable prefix and 12 hex digits of :attr:`digest`: ``small-angles-hougen-v6-u08-3f9a...``
         (another method: ``small-angles-sarsa-3f9a...``)."""
         name = self.task.get('name', 'task')
-        if self.method != "hougen":
+        if self.method != HOUGEN:
             return f"{name}-{self.method}-{self.digest[:12]}"
         return f"{name}-{self.method}-v{self.version}-u{self.units:02d}-{self.digest[:12]}"
 
@@ -110,7 +110,7 @@ class CellRequest:
 
     @classmethod
     def from_dict(cls, d: dict) -> CellRequest:
-        return cls(d["task"], d["config"], int(d["runs"]), int(d["trials"]), int(d["seed"]), d.get("method", "hougen"))
+        return cls(d["task"], d["config"], int(d["runs"]), int(d["trials"]), int(d["seed"]), d.get("method", HOUGEN))
 
 
 @dataclass

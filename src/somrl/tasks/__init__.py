@@ -12,7 +12,16 @@ package.
 """
 
 from somrl.tasks.cart_pole import CartPoleTask, cart_pole
-from somrl.tasks.catalogue import PLANT_TASKS, TASKS, get_task, large_angles, literal_task, robot, small_angles, two_trailers
+from somrl.tasks.catalogue import (
+    PLANT_TASKS,
+    TASKS,
+    get_task,
+    large_angles,
+    literal_task,
+    robot,
+    small_angles,
+    two_trailers,
+)
 from somrl.tasks.noise import NO_NOISE, NOISE_SOURCES, NOISE_UNITS, REFERENCE, ROBOT_NOISE, Noise
 from somrl.tasks.plant import PLANTS, PlantTask, UnknownChange, register_plant
 from somrl.tasks.readings import READINGS, TASK_READINGS, Reading

@@ -32,7 +32,7 @@ Readings of the paper
   and no success (:func:`somrl.tasks.episode.run_over`). Default ``None``: no cap. The Gymnasium
   environment has no run cap: a run is its caller's loop over episodes.
 * **Boxes** (:attr:`CartPoleTask.box_thresholds`): the paper's 3 x 3 x 6 x 3 = 162 boxes, for the
-  peers' ``boxes="task"`` (:func:`somrl.partition.kernels.threshold_region`); a point on a
+  peers' ``boxes="task"`` (:func:`somrl.partition.boxes.threshold_region`); a point on a
   threshold is in the lower box (the authors' program puts it in the upper one).
 * **Input bounds** (:attr:`CartPoleTask.input_bounds`, the fixed grid's range and the SOM's initial
   range): x ±2.4 m and theta ±12 deg, the failure bounds; the paper bounds neither velocity, and
@@ -266,7 +266,7 @@ class CartPoleTask:
 
     @property
     def box_table(self) -> tuple[np.ndarray, np.ndarray]:
-        """:attr:`box_thresholds` as :func:`somrl.partition.kernels.threshold_region` takes them, in
+        """:attr:`box_thresholds` as :func:`somrl.partition.boxes.threshold_region` takes them, in
         the inputs' units (m, m/s, rad, rad/s): ``(thresholds, counts)``, a (4, kmax) float array padded
         with NaN and the count of each row (:func:`somrl.thresholds.threshold_table`)."""
         return self._input_thresholds()

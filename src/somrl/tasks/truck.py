@@ -54,12 +54,11 @@ from typing import ClassVar, Literal
 import numpy as np
 
 from somrl.codes import MEASURE_CODES, PLANT_TRUCK
-from somrl.fields import check_choice, check_fields, check_integer, check_number, check_range
+from somrl.fields import check_choice, check_fields, check_integer, check_number, check_range, is_number
 from somrl.package import ENV_ID
 from somrl.rig.rigs import Rig
 from somrl.tasks.noise import NO_NOISE, Noise
 from somrl.tasks.plant import as_field_value, check_changes, plant_class, register_plant
-from somrl.tasks.readings import READINGS
 
 __all__ = ["Task", "TWO_TRAILER_SET", "GOAL_REFERENCES"]
 
@@ -393,13 +392,13 @@ class Task:
         return values
 
     CHANGES: ClassVar[tuple[str, ...]] = ("start_angle", "rig_update")
-    """The open readings :meth:`replace` takes that are not fields of their own (:data:`READINGS`)."""
+    """The open readings :meth:`replace` takes that are not fields of their own (:data:`somrl.tasks.readings.READINGS`)."""
 
     def replace(self, **changes) -> Task:
         """This task with ``changes`` (validated as any task): the one way to change a task
         (:mod:`somrl.tasks.plant`; ``--task-set``, the ceiling's ``--reading``).
 
-        A keyword is any field of the task or any open reading of the text (:data:`READINGS`, e.g.
+        A keyword is any field of the task or any open reading of the text (:data:`somrl.tasks.readings.READINGS`, e.g.
         ``task.replace(success_test="point", partition_hitch=65)``): ``start_angle`` sets every start
         angle of ``two-trailers`` to ±that many degrees, ``rig_update`` the rig's A.2 update order,
         ``failure_hitches="all"`` checks every hitch. Values may be JSON data: lists for tuples, a
@@ -423,8 +422,8 @@ class Task:
         if isinstance(changes.get("noise"), dict):
             changes["noise"] = task.noise.replace(**changes["noise"])
         for name in ("target_radius", "hitch_limit", "partition_hitch", "partition_goal", "goal_limit"):
-            if changes.get(name) is not None:
-                changes[name] = _number(name, changes[name], READINGS[name].allowed)
+            if is_number(changes.get(name), plain=True):  # a whole number given for these is read as a float
+                changes[name] = float(changes[name])  # (the rest, checked with the task, __post_init__)
         if "failure_hitches" in changes and changes["failure_hitches"] in ("all", None):
             changes["failure_hitches"] = None
         return dataclasses.replace(task, **changes) if changes else task
