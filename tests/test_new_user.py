@@ -407,3 +407,19 @@ def test_a_compared_version_shows_the_fields_set_on_it(tmp_path, capsys):
     from somrl.learner import LearnerConfig
 
     assert LearnerConfig(version=6, units=9).describe() == "version 6, 9 units/input"  # the thesis's calibration
+
+
+def test_tune_makes_the_folders_of_its_out_file_as_of_its_study(tmp_path, capsys):
+    """tune --out and --study both make their missing folders; where one cannot be made, one line, exit 2,
+    before any setting is scored, and nothing is made."""
+    args = ["tune", "--method", "boxes", "--budget", "1", "--runs", "1", "--trials", "60", "--no-progress"]
+    out, study = tmp_path / "a" / "b" / "r.json", tmp_path / "c" / "s.journal"
+    assert main([*args, "--out", str(out), "--study", str(study)]) == 0
+    assert out.is_file() and study.is_file()
+    (tmp_path / "afile").write_text("")
+    before = sorted(tmp_path.rglob("*"))
+    capsys.readouterr()
+    assert main([*args, "--out", str(tmp_path / "afile" / "x" / "r.json")]) == 2
+    err = capsys.readouterr().err
+    assert f"out: cannot create the folder {tmp_path / 'afile' / 'x'} ({tmp_path / 'afile'} is a file)" in err, err
+    assert len(err.strip().splitlines()) == 1 and sorted(tmp_path.rglob("*")) == before

@@ -11,9 +11,10 @@ import pytest
 import somrl
 from somrl.cli import main
 from somrl.learner import Agent, run_agent
-from somrl.learner.config import TWO_TRAILER_SET, LearnerConfig, configure
+from somrl.learner.config import LearnerConfig, configure
 from somrl.runner import run_batch, run_seeds
 from somrl.tasks import TASKS
+from somrl.tasks.truck import TWO_TRAILER_SET
 
 SEED, RUNS, TRIALS, UNITS = 3, 2, 15, 4
 

@@ -83,8 +83,9 @@ def test_unknown_task():
 
 
 def test_the_two_trailer_set_applies_to_two_trailer_rigs_only():
-    from somrl.learner.config import TWO_TRAILER_SET, configure
+    from somrl.learner.config import configure
     from somrl.tasks import TASKS
+    from somrl.tasks.truck import TWO_TRAILER_SET
 
     assert TWO_TRAILER_SET, "the calibrated two-trailer set is not empty"
     for name in ("small-angles", "large-angles"):

@@ -294,10 +294,10 @@ def test_claims_are_judged_by_their_stated_criteria():
 
 
 def test_the_grid_uses_the_two_trailer_set_for_case_3_only(monkeypatch):
-    import somrl.learner.config as config_module
+    import somrl.tasks.truck as truck_module
     from somrl.runner.grid import grid_requests
 
-    monkeypatch.setitem(config_module.TWO_TRAILER_SET, "half_life", 77)
+    monkeypatch.setitem(truck_module.TWO_TRAILER_SET, "half_life", 77)
     reqs = grid_requests([1, 3], [2], [1], runs=1, seed=0, overrides={"coop_trials": 9})
     by_case = {r.case: r.config for r in reqs}
     assert by_case[3]["half_life"] == 77 and by_case[1]["half_life"] != 77

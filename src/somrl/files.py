@@ -6,7 +6,7 @@ import os
 import tempfile
 from pathlib import Path
 
-__all__ = ["write_atomic", "check_writable", "check_folder"]
+__all__ = ["write_atomic", "check_writable", "check_folder", "check_new_file"]
 
 
 def write_atomic(path, data: bytes) -> None:
@@ -49,6 +49,24 @@ def check_writable(path, name: str) -> Path:
         raise ValueError(f"{name}: folder {parent} does not exist")
     if not _writable(parent):
         raise ValueError(f"{name}: folder {parent} is not writable")
+    return p
+
+
+def check_new_file(path, name: str) -> Path:
+    """As :func:`check_writable`, for a file whose missing folders are made when it is written (a study's
+    journal, ``tune --out``): the nearest existing folder above it must be a writable folder. Nothing is
+    made here; :func:`write_atomic` after ``path.parent.mkdir(parents=True)`` writes it."""
+    p = Path(path)
+    parent = p.resolve().parent
+    if parent.is_dir():
+        return check_writable(p, name)
+    above = parent
+    while not above.exists():
+        above = above.parent
+    if not above.is_dir():
+        raise ValueError(f"{name}: cannot create the folder {parent} ({above} is a file)")
+    if not _writable(above):
+        raise ValueError(f"{name}: cannot create the folder {parent} ({above} is not writable)")
     return p
 
 

@@ -177,7 +177,7 @@ _MECHANISMS = [
     _baseline(arithmetic="integer", base_eligibility=4, output_init_ratio=0.25, sign_zero="zero"),
 ]
 # the defaults a study of this space starts from, as parameters of the space: the one-trailer point
-# and the two-trailer set of somrl.learner.config (LearnerConfig's defaults and TWO_TRAILER_SET),
+# and the two-trailer set (LearnerConfig's defaults and somrl.tasks.truck.TWO_TRAILER_SET),
 # and those of the calibration before them (search space somrl-space-3, on the tasks as first read)
 _DEFAULTS = _baseline(saturation_ratio=16.058, output_init_ratio=0.375, half_life=212, som_width_start="6",
                       som_width_trials=163, sign_zero="positive", task_reading="radius-3")

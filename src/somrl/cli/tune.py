@@ -19,7 +19,7 @@ from somrl.cli.options import (
     threads_option,
 )
 from somrl.cli.output import _fast_kernel_start, _progress, _tidy
-from somrl.files import check_writable
+from somrl.files import check_new_file
 
 
 def _fields(fields: dict) -> str:
@@ -38,7 +38,7 @@ def tune(
     seed: int = seed_option(1, help="Tuning seed, of the runs and the sampler (not 0: the comparison's)."),
     study: str = typer.Option(None, "--study", help="Study file (Optuna journal; created, or resumed with only "
                                                     "the missing settings)."),
-    out: str = typer.Option(None, "--out", help="Write the result (JSON) to this file."),
+    out: str = typer.Option(None, "--out", help="Write the result (JSON) to this file (its folder is made, as the study's is)."),
     threads: int = threads_option(help="Worker threads [default: all cores]."),
     engine: str = engine_option(help="local or dask (the [cluster] extra)."),
     scheduler: str = scheduler_option(help="With --engine dask: the scheduler's address."),
@@ -54,8 +54,8 @@ def tune(
 
     check_method(method)
     t = _task(task, task_sets)
-    if out is not None:
-        check_writable(out, "out")
+    if out is not None:  # made with its folders, as the study is (after the work; checked now)
+        check_new_file(out, "out")
     if study is not None and Path(study).exists() and not Path(study).is_file():
         raise ValueError(f"study: {study} is not a file")
     from somrl.report.comparison import HEADLINES
@@ -76,6 +76,7 @@ def tune(
     if out is not None:
         from somrl.files import write_atomic
 
+        Path(out).parent.mkdir(parents=True, exist_ok=True)
         write_atomic(out, result.to_json().encode())
     if as_json:
         typer.echo(json.dumps(_tidy(result.to_dict())))

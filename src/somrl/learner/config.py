@@ -17,13 +17,13 @@ accepts them as they are; float results depend only on the ratios.
 
 Which default is calibrated to what: every default is fitted on the one-trailer tasks
 (``small-angles``, ``large-angles``; Tables 5.2-5.3); the two-trailer task has its own set on top
-(:data:`TWO_TRAILER_SET`), and the robot build its own fields (:data:`ROBOT_SET`). Four defaults
+(:data:`somrl.tasks.truck.TWO_TRAILER_SET`), and the robot build its own fields (:data:`ROBOT_SET`). Four defaults
 carry the truck's scale: L (``half_life``) and ``log_length`` are in its steps (a trial lasts about
 330), and ``som_width_trials`` and ``coop_trials`` in its trials (runs of 500). On another plant
 start from :func:`plant_scale`, which rescales those four to the plant's trial and run lengths; the
 cart-poles bring their own set (``task.learner_set``: :data:`somrl.tasks.cart_pole.POLE_SET`, L = 2
 steps, with the thesis's critic), which :func:`configure` applies.
-Rigs with two trailers get a second calibrated set on top (:data:`TWO_TRAILER_SET`, the two-trailer
+Rigs with two trailers get a second calibrated set on top (:data:`somrl.tasks.truck.TWO_TRAILER_SET`, the two-trailer
 task's ``learner_set``, through :func:`configure`): the 16-bit integer build, which a study of Table 5.4
 preferred.
 """
@@ -45,14 +45,13 @@ from somrl.codes import (
     THRESHOLDS,
 )
 from somrl.fields import check_choice, check_fields, check_integer, check_number, describe_fields, is_number
-from somrl.tasks.truck import TWO_TRAILER_SET  # a two-trailer task's learner set (Task.learner_set)
 from somrl.thesis import DIRECT, FIXED, INDEXED, PARTITIONS, RESPONSES, VERSIONS  # Table 5.1, written once
 
 if TYPE_CHECKING:  # NumPy is imported where the kernel packing needs it, so that the CLI's help starts without it
     import numpy as np
 
 __all__ = ["LearnerConfig", "PARTITIONS", "FIXED", "DIRECT", "INDEXED", "KernelParams", "word_range",
-           "TWO_TRAILER_SET", "ROBOT_SET", "ENV_SET", "BUILDS", "configure", "checked_overrides", "plant_scale",
+           "ROBOT_SET", "ENV_SET", "BUILDS", "configure", "checked_overrides", "plant_scale",
            "TRUCK_TRIAL_STEPS", "TRUCK_TRIALS"]
 
 
@@ -646,7 +645,7 @@ def configure(task=None, version: int | None = None, units: int | None = None, *
 
     The fields are layered, later ones winning: the :class:`LearnerConfig` defaults (calibrated on
     the one-trailer tasks), then the task's own set (``task.learner_set``: none on the one-trailer
-    tasks; :data:`TWO_TRAILER_SET` on a rig with two trailers; the pole's response rule on a cart-pole,
+    tasks; :data:`somrl.tasks.truck.TWO_TRAILER_SET` on a rig with two trailers; the pole's response rule on a cart-pole,
     :data:`somrl.tasks.cart_pole.POLE_SET`), then the build's fields (:data:`BUILDS`), then ``fields``.
     """
     if build not in BUILDS:
