@@ -8,7 +8,8 @@ run ``N`` times on one thread (``--describe``: print every field of each configu
 instead, which the caller pins on both sides; a field this revision does not have is left out); one JSON line per configuration gives the wall seconds of each repeat and
 the work's digest (a hash of every trial's length and outcome, the steps and the successes), so that
 the caller can check that both sides did the same work. This file uses only what every revision since
-fc34ca6 has: ``somrl.runner.batch.run_batch``, and ``somrl.learner.config.configure`` or, before it,
+fc34ca6 has: ``somrl.runner.batch.run_batch``, and ``somrl.learner.presets.configure`` (``somrl.learner.config.configure``
+before the configuration's split) or, before it,
 ``LearnerConfig.for_task``.
 """
 
@@ -78,6 +79,12 @@ def _task(name: str, fields: dict | None):
 
 def _configure():
     """The revision's ``configure(task, version, units, **fields)``."""
+    import importlib.util
+
+    if importlib.util.find_spec("somrl.learner.presets") is not None:  # since the config's split
+        from somrl.learner.presets import configure
+
+        return configure
     from somrl.learner import config
 
     if hasattr(config, "configure"):

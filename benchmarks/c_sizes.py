@@ -15,7 +15,8 @@ import tempfile
 from pathlib import Path
 
 from somrl.export import export_c
-from somrl.learner.config import ROBOT_SET, LearnerConfig
+from somrl.learner.config import LearnerConfig
+from somrl.learner.presets import ROBOT_SET
 from somrl.tasks import get_task
 
 

@@ -31,7 +31,8 @@ import time
 from pathlib import Path
 
 from somrl.calibrate.tuning import TUNED_METHODS, shipped_config
-from somrl.learner.config import LearnerConfig, configure
+from somrl.learner.config import LearnerConfig
+from somrl.learner.presets import configure
 from somrl.peers import published_config
 from somrl.report.comparison import comparison_table, write_comparison
 from somrl.runner.compare import Comparison

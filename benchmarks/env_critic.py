@@ -4,7 +4,7 @@
     python benchmarks/env_critic.py --runs 4 --trials 300
 
 A user's environment gets LearnerConfig's defaults (the truck's calibration, version 6 at 6 units)
-with the relative critic on each episode's return (somrl.learner.config.ENV_SET), as ``somrl train
+with the relative critic on each episode's return (somrl.learner.presets.ENV_SET), as ``somrl train
 --env CartPole-v1`` does; the same with the thesis's critic (``--set critic=task``) beside it. The
 table: runs that solve it (Gymnasium's criterion, somrl.report.comparison.episodes_to_solve), the mean
 return over the first and the last 50 episodes (all runs), and wall seconds per run.

@@ -16,7 +16,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from somrl.learner.config import configure
+from somrl.learner.presets import configure
 from somrl.report.tables import thesis_values
 from somrl.runner import run_many
 from somrl.tasks import TASKS

@@ -16,7 +16,7 @@ import time
 
 import numpy as np
 
-from somrl.learner.config import configure
+from somrl.learner.presets import configure
 from somrl.report.comparison import episodes_to_solve, first_success, steps_to_solve
 from somrl.runner import run_batch
 from somrl.tasks import get_task

@@ -15,7 +15,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from somrl.learner.config import ROBOT_SET, configure
+from somrl.learner.presets import ROBOT_SET, configure
 from somrl.runner import run_many
 from somrl.tasks import get_task
 

@@ -18,7 +18,7 @@ from reference import bsa_cart_pole_step
 from somrl.cli import main
 from somrl.codes import PLANT_CART_POLE, PLANT_TRUCK
 from somrl.learner import Agent, LearnerConfig, run_agent
-from somrl.learner.config import configure
+from somrl.learner.presets import configure
 from somrl.peers import method_config
 from somrl.runner import run_batch, run_many, run_seeds
 from somrl.tasks import TASKS, CartPoleTask, Task, get_task

@@ -10,7 +10,7 @@ import pytest
 from somrl.cli import main
 from somrl.env import make_env
 from somrl.learner import Agent, run_agent
-from somrl.learner.config import configure
+from somrl.learner.presets import configure
 from somrl.report.comparison import episodes_to_solve, headline_trials, steps_to_solve
 from somrl.runner import run_batch, run_seeds
 from somrl.tasks import Task, get_task

@@ -9,7 +9,7 @@ import pytest
 
 from somrl.cli import main
 from somrl.learner import LearnerConfig
-from somrl.learner.config import configure
+from somrl.learner.presets import configure
 from somrl.report.ceilings import ceiling_markdown, ceiling_rows, thesis_margin
 from somrl.runner import run_batch
 from somrl.runner.ceiling import (

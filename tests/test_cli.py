@@ -57,7 +57,7 @@ def test_train_json_and_save_then_evaluate(tmp_path, capsys):
     # the numbers are those of the batch itself, run again here from the printed configuration, and the
     # rates are computed from its successes by their definitions (last 50 trials of each run; per trial)
     from somrl.learner import Agent, LearnerConfig, run_agent
-    from somrl.learner.config import configure
+    from somrl.learner.presets import configure
     from somrl.runner import run_batch, run_seeds
     from somrl.tasks import TASKS
 

@@ -13,7 +13,8 @@ from somrl.codes import CRITIC_CODES
 from somrl.env import make_env
 from somrl.learner import Agent, LearnerConfig, run_agent
 from somrl.learner.agent import load_system
-from somrl.learner.config import configure, word_range
+from somrl.learner.config import word_range
+from somrl.learner.presets import configure
 from somrl.learner.system import N_MEASURED, allocate
 from somrl.response.critic import feedback
 from somrl.runner import run_batch, run_seeds

@@ -11,7 +11,7 @@ import pytest
 
 from somrl.cli import main
 from somrl.learner import LearnerConfig
-from somrl.learner.config import configure
+from somrl.learner.presets import configure
 from somrl.runner import run_batch, run_many
 from somrl.runner.engines import DaskEngine, Job, LocalEngine, make_engine
 from somrl.runner.grid import grid_requests, run_grid

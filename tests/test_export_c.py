@@ -13,7 +13,7 @@ from somrl.cli import main
 from somrl.env import make_env
 from somrl.export import export_c
 from somrl.learner import Agent, LearnerConfig
-from somrl.learner.config import ROBOT_SET
+from somrl.learner.presets import ROBOT_SET
 from somrl.tasks import TASKS, cart_pole
 
 CC = shutil.which("cc") or shutil.which("gcc")

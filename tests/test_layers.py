@@ -39,7 +39,9 @@ def _loaded_after(module: str) -> set[str]:
     ("somrl.env", ("somrl.plots",)),
     ("somrl.plots.curves", ("somrl.report",)),
     ("somrl.cli", ("numba",)),  # `somrl --help` compiles and loads nothing
-    ("somrl.learner.config", ("numba",)),
+    ("somrl.learner.config", ("numba", "numpy")),  # the config is plain data: the CLI's help reads its fields
+    ("somrl.learner.presets", ("numba",)),
+    ("somrl.learner.packing", ("numba",)),
     ("somrl.tasks", ("numba",)),  # `somrl tasks` lists the tasks without loading compiled kernels
 ])
 def test_importing_a_layer_does_not_load_the_layers_it_must_not_use(module, forbidden):
@@ -49,9 +51,9 @@ def test_importing_a_layer_does_not_load_the_layers_it_must_not_use(module, forb
 
 
 def test_the_doctest_modules_are_found():
-    # the examples of somrl.learner.config, somrl.stats, ... must be found; an empty list would
+    # the examples of somrl.learner.presets, somrl.stats, ... must be found; an empty list would
     # leave test_doctests with no case at all
-    assert {"somrl.learner.config", "somrl.stats", "somrl.thesis"} <= set(DOCTEST_MODULES)
+    assert {"somrl.learner.presets", "somrl.stats", "somrl.thesis"} <= set(DOCTEST_MODULES)
 
 
 @pytest.mark.parametrize("name", DOCTEST_MODULES)

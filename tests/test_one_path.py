@@ -1,6 +1,6 @@
 """One request, one learner: the CLI, ``run_batch`` and the env with ``Agent`` give bitwise the same
 runs for the same task, version and size, because all three get their configuration from
-``somrl.learner.config.configure``."""
+``somrl.learner.presets.configure``."""
 
 import json
 
@@ -11,7 +11,8 @@ import pytest
 import somrl
 from somrl.cli import main
 from somrl.learner import Agent, run_agent
-from somrl.learner.config import LearnerConfig, configure
+from somrl.learner.config import LearnerConfig
+from somrl.learner.presets import configure
 from somrl.runner import run_batch, run_seeds
 from somrl.tasks import TASKS
 from somrl.tasks.truck import TWO_TRAILER_SET

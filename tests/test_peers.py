@@ -12,7 +12,7 @@ import pytest
 
 from somrl.cli import main
 from somrl.learner import LearnerConfig
-from somrl.learner.config import configure
+from somrl.learner.presets import configure
 from somrl.peers import METHODS, method_config
 from somrl.report.comparison import (
     comparison_table,

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from somrl.cli import main
-from somrl.learner.config import ROBOT_SET
+from somrl.learner.presets import ROBOT_SET
 from somrl.plots.curves import robot_experiment_result_figure, sensitivity_result_figures
 from somrl.report.robot import write_robot_experiment, write_sensitivity
 from somrl.runner.robot import noise_sensitivity, robot_configs, robot_experiment

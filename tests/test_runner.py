@@ -83,7 +83,7 @@ def test_unknown_task():
 
 
 def test_the_two_trailer_set_applies_to_two_trailer_rigs_only():
-    from somrl.learner.config import configure
+    from somrl.learner.presets import configure
     from somrl.tasks import TASKS
     from somrl.tasks.truck import TWO_TRAILER_SET
 

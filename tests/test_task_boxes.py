@@ -17,7 +17,7 @@ import pytest
 from somrl.cli import main
 from somrl.lattice import neighbourhood_sized
 from somrl.learner import Agent, LearnerConfig, run_agent
-from somrl.learner.config import configure
+from somrl.learner.presets import configure
 from somrl.response.kernels import cooperate
 from somrl.runner import run_batch
 from somrl.tasks import get_task

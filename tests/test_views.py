@@ -98,7 +98,7 @@ def test_the_reference_count_check_sees_an_unborrowed_record():
 def test_the_batch_runners_trial_loop_counts_no_references():
     # every record and array the per-step loop hands on is borrowed (somrl.views: the rule); a
     # binding left unborrowed shows here as NRT_incref/NRT_decref calls in the loop's function
-    from somrl.learner.config import configure
+    from somrl.learner.presets import configure
     from somrl.learner.system import allocate, init_system
     from somrl.runner.batch import episode_work, run_task, task_arguments
     from somrl.seeds import generators

@@ -22,7 +22,7 @@ def __getattr__(name: str):
 
         return getattr(learner, name)
     if name == "configure":
-        from somrl.learner.config import configure
+        from somrl.learner.presets import configure
 
         return configure
     if name in ("run_batch",):

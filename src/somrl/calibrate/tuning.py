@@ -155,7 +155,8 @@ def _hougen(version: int) -> Callable:
         1-10,000 of the task's measure units, log); and, for the fixed partition on a task with boxes
         of its own, the decoder (:func:`_decoder`). The rest (arithmetic, sign(0), the schedule, ...)
         stay as ``somrl.configure`` calibrates them for the task."""
-        from somrl.learner.config import configure, word_range
+        from somrl.learner.config import word_range
+        from somrl.learner.presets import configure
 
         base = configure(task, version, 6)
         units = trial.suggest_int("units", 2, 10)
@@ -241,7 +242,7 @@ def published_params(method: str, task) -> dict:
     check_method(method)
     v = entry_version(method)
     if v is not None:
-        from somrl.learner.config import configure
+        from somrl.learner.presets import configure
         from somrl.runner.compare import best_units
 
         c = configure(task, v, best_units(task, v))
@@ -283,7 +284,7 @@ def tuned_config(method: str, task, fields: dict):
     check_method(method)
     v = entry_version(method)
     if v is not None:
-        from somrl.learner.config import configure
+        from somrl.learner.presets import configure
 
         rest = dict(fields)
         units = rest.pop("units")

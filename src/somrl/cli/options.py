@@ -62,8 +62,9 @@ def _assignments(items: list[str] | None, option: str, what: str) -> dict:
 
 def _config(version: int, units: int, overrides: list[str] | None, task=None, build: str = "simulation"):
     """A LearnerConfig from --version/--units and --set FIELD=VALUE (JSON values), through the
-    library's one path (:func:`somrl.learner.config.configure`)."""
-    from somrl.learner.config import checked_overrides, configure
+    library's one path (:func:`somrl.learner.presets.configure`)."""
+    from somrl.learner.config import checked_overrides
+    from somrl.learner.presets import configure
 
     fields = checked_overrides(_assignments(overrides, "--set", "FIELD"))
     return configure(task, version, units, build=build, **fields)

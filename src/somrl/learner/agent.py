@@ -13,7 +13,8 @@ import numpy as np
 
 from somrl.fields import check_integer, is_integer
 from somrl.files import write_atomic
-from somrl.learner.config import LearnerConfig, configure
+from somrl.learner.config import LearnerConfig
+from somrl.learner.presets import configure
 from somrl.learner.system import (
     N_MEASURED,
     TRIALS_DONE,
@@ -67,7 +68,7 @@ class Agent:
         ``observation_space``'s bounds when they are finite.
     task:
         One of the thesis's tasks (a name or a :class:`somrl.tasks.Task`): the configuration is the
-        task's calibrated one (:func:`somrl.learner.config.configure`, the same as ``run_batch``
+        task's calibrated one (:func:`somrl.learner.presets.configure`, the same as ``run_batch``
         and the CLI give for the same request) and the bounds are the task's fixed partition.
         Without a task, the configuration is :class:`LearnerConfig`'s defaults, calibrated to the
         one-trailer truck (see its docstring for a starting point on other plants).
@@ -136,7 +137,7 @@ class Agent:
 
         Without a ``config``, the learner is :class:`LearnerConfig`'s defaults with, on top, the
         fields of the environment's somrl task (``task.learner_set``: the pole's set on a
-        cart-pole) or, on any other environment, :data:`somrl.learner.config.ENV_SET` (the relative
+        cart-pole) or, on any other environment, :data:`somrl.learner.presets.ENV_SET` (the relative
         critic on the episodes' returns), then ``kwargs``."""
         n = getattr(env.action_space, "n", None)
         if n != 2:
@@ -145,7 +146,7 @@ class Agent:
         if task is not None and "box_table" not in kwargs and task.box_table is not None:
             kwargs["box_table"] = task.box_table  # used only with boxes="task"
         if "config" not in kwargs:
-            from somrl.learner.config import ENV_SET
+            from somrl.learner.presets import ENV_SET
 
             defaults = task.learner_set if hasattr(task, "learner_set") else ENV_SET
             kwargs = dict(defaults) | kwargs

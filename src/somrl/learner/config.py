@@ -17,32 +17,29 @@ accepts them as they are; float results depend only on the ratios.
 
 Which default is calibrated to what: every default is fitted on the one-trailer tasks
 (``small-angles``, ``large-angles``; Tables 5.2-5.3); the two-trailer task has its own set on top
-(:data:`somrl.tasks.truck.TWO_TRAILER_SET`), and the robot build its own fields (:data:`ROBOT_SET`). Four defaults
+(:data:`somrl.tasks.truck.TWO_TRAILER_SET`), and the robot build its own fields (:data:`somrl.learner.presets.ROBOT_SET`). Four defaults
 carry the truck's scale: L (``half_life``) and ``log_length`` are in its steps (a trial lasts about
 330), and ``som_width_trials`` and ``coop_trials`` in its trials (runs of 500). On another plant
-start from :func:`plant_scale`, which rescales those four to the plant's trial and run lengths; the
+start from :func:`somrl.learner.presets.plant_scale`, which rescales those four to the plant's trial and run lengths; the
 cart-poles bring their own set (``task.learner_set``: :data:`somrl.tasks.cart_pole.POLE_SET`, L = 2
-steps, with the thesis's critic), which :func:`configure` applies.
+steps, with the thesis's critic), which :func:`somrl.learner.presets.configure` applies.
 Rigs with two trailers get a second calibrated set on top (:data:`somrl.tasks.truck.TWO_TRAILER_SET`, the two-trailer
-task's ``learner_set``, through :func:`configure`): the 16-bit integer build, which a study of Table 5.4
+task's ``learner_set``, through :func:`somrl.learner.presets.configure`): the 16-bit integer build, which a study of Table 5.4
 preferred.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import itertools
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, ClassVar, Literal, NamedTuple, get_args
 
 from somrl.codes import (
     BASELINE_CODES,
-    BASELINE_EXPONENTIAL,
     CRITIC_CODES,
     SIGN_ZERO_CODES,
     SOM_UPDATE_CODES,
-    THRESHOLDS,
 )
 from somrl.fields import check_choice, check_fields, check_integer, check_number, describe_fields, is_number
 from somrl.thesis import DIRECT, FIXED, INDEXED, PARTITIONS, RESPONSES, VERSIONS  # Table 5.1, written once
@@ -50,9 +47,8 @@ from somrl.thesis import DIRECT, FIXED, INDEXED, PARTITIONS, RESPONSES, VERSIONS
 if TYPE_CHECKING:  # NumPy is imported where the kernel packing needs it, so that the CLI's help starts without it
     import numpy as np
 
-__all__ = ["LearnerConfig", "PARTITIONS", "FIXED", "DIRECT", "INDEXED", "KernelParams", "word_range",
-           "ROBOT_SET", "ENV_SET", "BUILDS", "configure", "checked_overrides", "plant_scale",
-           "TRUCK_TRIAL_STEPS", "TRUCK_TRIALS"]
+
+__all__ = ["LearnerConfig", "KernelParams", "PARTITIONS", "FIXED", "DIRECT", "INDEXED", "word_range", "checked_overrides"]
 
 
 
@@ -96,20 +92,6 @@ class KernelParams(NamedTuple):
     critic_graded: bool
     critic_scale: float | int  # the graded f's scale, in the measure's units
 
-
-ROBOT_SET: dict = {"arithmetic": "integer", "word_size": 16, "log_every": 5, "log_length": 200}
-"""The robot build's settings (§6.2, §6.3.3): integers in 16-bit words, and a state log of every
-fifth state, one-fifth as long as in simulation (200 states)."""
-
-ENV_SET: dict = {"critic": "relative"}
-"""The learner fields a user's own environment gets on top of the defaults (**ours**; ``Agent.for_env``,
-:func:`somrl.runner.envs.run_env`, ``somrl train --env``): the relative critic, comparing each
-episode's return with the recent ones', since an environment without a success state would give the
-thesis's critic failures only."""
-
-BUILDS: dict[str, dict] = {"simulation": {}, "robot": ROBOT_SET}
-"""What a build sets on top of a task's calibrated configuration (:func:`configure`):
-``"simulation"`` nothing; ``"robot"`` :data:`ROBOT_SET`, the Handyboard build of §5.2."""
 
 # The readings' choices, written once: the field annotations, the validation below and the
 # calibration space (somrl.calibrate.space) all take them from here.
@@ -517,183 +499,21 @@ class LearnerConfig:
         return f"version {self.version}, {size}{critic}" + (f" ({fields})" if fields else "")
 
     def box_table(self, task) -> tuple[np.ndarray, np.ndarray] | None:
-        """The task's thresholds ``(thresholds, counts)`` (:attr:`somrl.tasks.CartPoleTask.box_table`,
-        in the inputs' units) when ``boxes="task"``, else ``None`` (the grid). A task without
-        thresholds of its own is a ``ValueError``."""
-        from somrl.thresholds import task_box_table
+        """The task's thresholds when ``boxes="task"``, else ``None`` (:func:`somrl.learner.packing.box_table`)."""
+        from somrl.learner import packing  # NumPy: kept out of the CLI's help
 
-        return None if self.boxes == "grid" else task_box_table(task)
+        return packing.box_table(self, task)
 
     def task_params(self, task) -> KernelParams:
-        """:meth:`kernel_params` for ``task``: its input dimension and, with ``boxes="task"``, its
-        thresholds."""
-        return self.kernel_params(task.n_inputs, self.box_table(task))
+        """The configuration on ``task`` as the compiled kernels take it (:func:`somrl.learner.packing.task_params`)."""
+        from somrl.learner import packing  # NumPy: kept out of the CLI's help
+
+        return packing.task_params(self, task)
 
     def kernel_params(self, d: int, box_table: tuple[np.ndarray, np.ndarray] | None = None) -> KernelParams:
-        """The configuration for input dimension ``d`` as the compiled kernels take it;
-        ``box_table``: the thresholds of ``boxes="task"`` (:meth:`box_table`), in the inputs' units.
+        """The configuration for input dimension ``d`` as the compiled kernels take it
+        (:func:`somrl.learner.packing.kernel_params`)."""
+        from somrl.learner import packing  # NumPy: kept out of the CLI's help
 
-        With thresholds the kernels' partition is ``THRESHOLDS``
-        (:data:`somrl.codes.THRESHOLDS`): the lattice has ``counts[i] + 1`` units along
-        input i (``sizes``), the input weights are the thresholds in the system's units (integer
-        systems floor them to whole input units, as they read inputs, which must keep them strictly increasing), and
-        ``eta`` is the longest row of thresholds (the input weights' columns)."""
-        import numpy as np
+        return packing.kernel_params(self, d, box_table)
 
-        _int("d", d, 1, "an integer >= 1 (input dimension)")
-        if self.boxes == "task" and box_table is None:
-            raise ValueError("boxes: 'task' needs the task's thresholds (LearnerConfig.task_params(task))")
-        eta = self.units
-        w0 = 2.0 * (eta - 1) if self.som_width_start is None else float(self.som_width_start)
-        num = int if self.integer else float
-        word_lo, word_hi = word_range(self.word_size)
-        partition = PARTITIONS.index(self.partition)
-        sizes = np.full(d, eta, dtype=np.int64)
-        table, counts = np.zeros((0, 0)), np.zeros(0, dtype=np.int64)
-        if self.boxes == "task":
-            table, counts = self._system_thresholds(d, *box_table, word_lo, word_hi)
-            partition, eta, sizes = THRESHOLDS, max(1, table.shape[1]), counts + 1
-        return KernelParams(
-            d=d,
-            eta=eta,
-            n_units=int(np.prod(sizes)),
-            partition=partition,
-            cooperative=self.cooperative,
-            integer=self.integer,
-            input_scale=float(self.input_resolution * 180.0 / math.pi) if self.integer else 1.0,
-            base=num(self.base_eligibility),
-            saturation=num(self.saturation),
-            half_life=int(self.half_life),
-            exact_decay=self.decay == "exact",
-            fire_on_entry=self.fire_on == "entry",
-            output_init=num(self.output_init),
-            sign_zero=SIGN_ZERO_CODES[self.sign_zero],
-            som_update=SOM_UPDATE_CODES[self.som_update],
-            word_lo=word_lo,
-            word_hi=word_hi,
-            wrap=self.overflow == "wrap",
-            som_grid_init=self.som_init == "grid",
-            som_width_exponential=self.som_width_shape == "exponential",
-            som_width_start=w0,
-            som_width_trials=int(self.som_width_trials),
-            coop_width=int(self.coop_width),
-            coop_trials=int(self.coop_trials),
-            staircase=self.schedule == "staircase",
-            log_length=int(self.log_length),
-            log_every=int(self.log_every),
-            sizes=sizes,
-            box_table=table,
-            box_counts=counts,
-            critic=CRITIC_CODES[self.critic],
-            critic_exponential=BASELINE_CODES[self.critic_baseline] == BASELINE_EXPONENTIAL,
-            critic_trials=int(self.critic_trials),
-            critic_divisor=self.critic_divisor,
-            critic_graded=self.critic_signal == "graded",
-            critic_scale=num(self.critic_scale),
-        )
-
-    def _system_thresholds(self, d: int, thresholds: np.ndarray, counts: np.ndarray, word_lo: int, word_hi: int):
-        """The thresholds in the system's units (float64; integers floored as inputs are read,
-        ``input_resolution`` units per degree of a radian input), padded beyond each row's count
-        with a value no input exceeds."""
-        import numpy as np
-
-        counts = np.asarray(counts, dtype=np.int64)
-        if counts.shape != (d,):
-            raise ValueError(f"boxes: thresholds for {counts.shape[0]} inputs, the task has {d}")
-        kmax = int(counts.max()) if d else 0
-        out = np.full((d, max(1, kmax)), float(word_hi) if self.integer else float(np.finfo(np.float64).max))
-        scale = self.input_resolution * 180.0 / math.pi if self.integer else 1.0
-        for i in range(d):
-            row = [float(v) * scale for v in thresholds[i, :counts[i]]]
-            if self.integer:
-                row = [float(math.floor(v)) for v in row]  # as inputs are read (quantize_inputs)
-                if any(not word_lo < v < word_hi for v in row):
-                    raise ValueError(f"boxes: input {i}'s thresholds do not fit the {self.word_size}-bit word at "
-                                     f"input_resolution {self.input_resolution:g}")
-            if any(b <= a for a, b in itertools.pairwise(row)):
-                raise ValueError(f"boxes: input {i}'s thresholds are not strictly increasing in the system's units "
-                                 f"(input_resolution {self.input_resolution:g} merges some); raise input_resolution")
-            out[i, :len(row)] = row
-        return out, counts
-
-
-def configure(task=None, version: int | None = None, units: int | None = None, *, build: str = "simulation",
-              **fields) -> LearnerConfig:
-    """The configuration for a request: the one way the library, the CLI, the grid, the comparison,
-    the robot commands and the benchmarks turn a request into a :class:`LearnerConfig`.
-
-    >>> configure("two-trailers", version=6, units=6).arithmetic
-    'integer'
-    >>> configure("small-angles", version=2, units=8, half_life=40).half_life
-    40
-
-    Parameters
-    ----------
-    task:
-        A task name (``somrl tasks``) or a :class:`somrl.tasks.Task`, or ``None`` for a plant that
-        is not one of the thesis's tasks (the defaults, calibrated to the truck: see
-        :class:`LearnerConfig`); a task of another plant (``"cart-pole"``) gets those defaults too.
-    version, units:
-        Table 5.1's version (1-6) and the units per input dimension (eta >= 2); ``None``: the task's
-        (``task.default_version``, ``task.default_units``: 6 and 6 on the truck, 2 and 3 on a
-        cart-pole), 6 and 6 without a task.
-    build:
-        ``"simulation"`` (default) or ``"robot"``: the Handyboard build (:data:`ROBOT_SET`).
-    **fields:
-        Any other :class:`LearnerConfig` field, on top of everything else.
-
-    The fields are layered, later ones winning: the :class:`LearnerConfig` defaults (calibrated on
-    the one-trailer tasks), then the task's own set (``task.learner_set``: none on the one-trailer
-    tasks; :data:`somrl.tasks.truck.TWO_TRAILER_SET` on a rig with two trailers; the pole's response rule on a cart-pole,
-    :data:`somrl.tasks.cart_pole.POLE_SET`), then the build's fields (:data:`BUILDS`), then ``fields``.
-    """
-    if build not in BUILDS:
-        raise ValueError(f"build: must be one of {', '.join(repr(b) for b in BUILDS)}, got {build!r}")
-    layers: dict = {}
-    if task is not None:
-        if isinstance(task, str):
-            from somrl.tasks import get_task
-
-            task = get_task(task)
-        version = task.default_version if version is None else version
-        units = task.default_units if units is None else units
-        layers |= task.learner_set  # a two-trailer rig's TWO_TRAILER_SET, a cart-pole's POLE_SET
-    layers |= BUILDS[build]
-    layers |= fields
-    return LearnerConfig.from_dict(layers | {"version": 6 if version is None else version,
-                                             "units": 6 if units is None else units})
-
-
-TRUCK_TRIAL_STEPS = 330
-"""The trial length the step-valued defaults are calibrated at: the mean trial of version 6 at 6
-units on ``small-angles`` with the defaults (329 steps over 10 runs of 500 trials, seed 0)."""
-TRUCK_TRIALS = 500
-"""The run length the trial-valued defaults are calibrated at (§5.1: 500 trials per run)."""
-
-
-def plant_scale(trial_steps: int, trials: int) -> dict:
-    """A starting point for a plant that is not one of the thesis's tasks: the defaults that are
-    counted in steps or in trials, scaled from the truck's (:data:`TRUCK_TRIAL_STEPS`,
-    :data:`TRUCK_TRIALS`) to a plant whose trials last about ``trial_steps`` steps, in runs of
-    ``trials`` trials. Not tuned: a first point to search from.
-
-    * in steps: the half-life L (212 on the truck, about two thirds of a trial) and the state log
-      ``log_length`` (1000, about three trials);
-    * in trials: the end of the SOM width schedule W(T) (``som_width_trials``, 163 of 500) and of
-      cooperation (``coop_trials``, 250 of 500, §4.3.1);
-    * unchanged: the ratios of saturation and initial weights to the base eligibility, W(1), and
-      sigma's and beta's schedules (eq 4.4, 4.11: the thesis's own, in tens of trials).
-
-    >>> plant_scale(trial_steps=660, trials=1000)["half_life"]
-    424
-    >>> configure(None, 6, 6, **plant_scale(100, 200)).coop_trials
-    100
-    """
-    _int("trial_steps", trial_steps, 1, "an integer >= 1 (steps)")
-    _int("trials", trials, 1, "an integer >= 1")
-    d = LearnerConfig()
-    steps, runs = trial_steps / TRUCK_TRIAL_STEPS, trials / TRUCK_TRIALS
-    return {"half_life": max(1, round(d.half_life * steps)), "log_length": max(1, round(d.log_length * steps)),
-            "som_width_trials": max(1, round(d.som_width_trials * runs)),
-            "coop_trials": max(0, round(d.coop_trials * runs))}

@@ -31,7 +31,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from somrl.learner.config import DIRECT, FIXED, ROBOT_SET, LearnerConfig
+from somrl.learner.config import DIRECT, FIXED, LearnerConfig
+from somrl.learner.presets import ROBOT_SET
 from somrl.thesis import VERSIONS
 
 __all__ = ["HANDYBOARD_RAM", "HANDYBOARD_VERSIONS", "CODE_AND_STACK", "memory_check", "robot_version_check", "ROBOT_SET", "Footprint", "footprint"]

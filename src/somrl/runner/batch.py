@@ -18,8 +18,9 @@ from collections.abc import Callable
 import numpy as np
 
 from somrl.fields import check_integer
-from somrl.learner.config import LearnerConfig, configure
+from somrl.learner.config import LearnerConfig
 from somrl.learner.episodes import episode_work, run_task, task_arguments
+from somrl.learner.presets import configure
 from somrl.learner.system import SystemArrays, allocate, init_system, reindex
 from somrl.runner.engines import Job, LocalEngine
 from somrl.runner.results import BatchResult, check_count, check_run_arguments
@@ -57,7 +58,7 @@ def batch_job(
 ) -> Job:
     """A batch request resolved and checked once, before anything runs: the task looked up (a name)
     or taken as given, the configuration taken as given or, without one, the task's calibrated one at
-    ``version`` and ``units`` (:func:`somrl.learner.config.configure`), and every run argument checked
+    ``version`` and ``units`` (:func:`somrl.learner.presets.configure`), and every run argument checked
     (``threads`` too, though the job does not hold it). :func:`run_job` runs it; :func:`run_batch` is the
     two in one call."""
     task = get_task(task)  # a name looked up; a task passes through
@@ -97,7 +98,7 @@ def run_batch(
     """Run ``runs`` independent runs of ``trials`` trials (default: the task's) of ``task``.
 
     ``config``: the learner, as given; without one, ``version`` and ``units`` (default: the task's,
-    6 and 6 on the truck) choose the task's calibrated configuration (:func:`somrl.learner.config.configure`, as the CLI
+    6 and 6 on the truck) choose the task's calibrated configuration (:func:`somrl.learner.presets.configure`, as the CLI
     does): ``run_batch("two-trailers", version=6, units=6)``.
 
     Run ``i`` (``first_run <= i < first_run + runs``) uses the generators of

@@ -46,7 +46,8 @@ from pathlib import Path
 import numpy as np
 
 from somrl.fields import check_integer
-from somrl.learner.config import LearnerConfig, configure
+from somrl.learner.config import LearnerConfig
+from somrl.learner.presets import configure
 from somrl.runner.policy import draw_starts, improve_policy, policy_outcomes, score_policies
 from somrl.tasks import Task, get_task
 
@@ -165,7 +166,7 @@ class Ceiling:
 
 def ceiling_config(task: Task, units: int, overrides: dict | None = None) -> LearnerConfig:
     """The version-1 configuration whose partition the ceiling is over: the task's defaults
-    (:func:`somrl.learner.config.configure`: its arithmetic decides how inputs are read) at ``units``.
+    (:func:`somrl.learner.presets.configure`: its arithmetic decides how inputs are read) at ``units``.
     Checks the request: a size of at least 2, and an exact task (the ceiling is defined on it)."""
     check_integer("units", units, "an integer >= 2", lo=2)
     if task.noise.active:

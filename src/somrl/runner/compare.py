@@ -30,7 +30,8 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
-from somrl.learner.config import LearnerConfig, configure
+from somrl.learner.config import LearnerConfig
+from somrl.learner.presets import configure
 from somrl.peers import entry_of, entry_version
 from somrl.runner.batch import BatchResult
 from somrl.runner.grid import compute_batches

@@ -31,7 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from somrl.learner.config import ENV_SET, LearnerConfig, checked_overrides, configure
+from somrl.learner.config import LearnerConfig, checked_overrides
+from somrl.learner.presets import ENV_SET, configure
 from somrl.runner.batch import BatchResult, check_run_arguments
 from somrl.seeds import run_seeds
 

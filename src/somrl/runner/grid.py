@@ -6,7 +6,8 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 
 from somrl.fields import check_integer
-from somrl.learner.config import checked_overrides, configure
+from somrl.learner.config import checked_overrides
+from somrl.learner.presets import configure
 from somrl.runner.batch import BatchResult
 from somrl.store.store import CellRequest, ResultStore
 from somrl.tasks import Task, get_task

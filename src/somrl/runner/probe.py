@@ -14,7 +14,8 @@ from collections import Counter
 
 import numpy as np
 
-from somrl.learner.config import LearnerConfig, configure
+from somrl.learner.config import LearnerConfig
+from somrl.learner.presets import configure
 from somrl.learner.system import allocate, init_system, system_bounds
 from somrl.runner.batch import evaluate_system, run_batch
 from somrl.runner.ceiling import settled_signs
@@ -77,7 +78,7 @@ def probe_task(task: str | Task, trials: int = 1000, runs: int = 30, seed: int =
     same ``trials`` starts, the ultimate rates of versions 1 and 2 at 2 and 3 units over ``runs``
     runs beside the thesis's cells, and which sign policies the 2-unit learners settle on.
 
-    ``fields`` are learner config fields on top of :func:`somrl.learner.config.configure`'s
+    ``fields`` are learner config fields on top of :func:`somrl.learner.presets.configure`'s
     defaults for the task. The keys: ``task`` (its summary), ``policy_key``, ``policies``, ``best``
     (the five best), ``policies_above_5_percent``, ``learners_ultimate``, ``thesis``, ``settled``.
     """

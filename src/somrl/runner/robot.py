@@ -1,7 +1,7 @@
 """The real-robot experiment of §5.2, emulated, and the robot's noise sensitivity.
 
 :func:`robot_experiment` is §5.2's protocol. Versions 1, 2, 5 and 6 of the 16-bit robot build
-(:data:`somrl.learner.config.ROBOT_SET`: integers, 16-bit words, every 5th state logged), at 8
+(:data:`somrl.learner.presets.ROBOT_SET`: integers, 16-bit words, every 5th state logged), at 8
 units per input, each learn on the ``robot`` task (the cab's front 8 ft out and the robot's
 noise, :mod:`somrl.tasks.noise`) for 150 trials per run. Each run is drawn as 10-trial block
 means against the per-trial average of 100 simulated runs of 500 trials of the same version on
@@ -31,8 +31,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from somrl.learner.config import LearnerConfig, configure
+from somrl.learner.config import LearnerConfig
 from somrl.learner.memory import HANDYBOARD_VERSIONS, memory_check, robot_version_check
+from somrl.learner.presets import configure
 from somrl.runner.batch import BatchResult, check_run_arguments
 from somrl.runner.grid import compute_batches
 from somrl.tasks import (
@@ -61,7 +62,7 @@ LEVELS = (0.0, 1.0, 2.0, 4.0, 8.0)
 
 def robot_configs(versions: Sequence[int] = ROBOT_VERSIONS, units: int = ROBOT_UNITS, fields: dict | None = None,
                   check_memory: bool = True, thesis_versions: bool = True) -> dict[int, LearnerConfig]:
-    """The robot build of each version on the robot task (:func:`somrl.learner.config.configure`
+    """The robot build of each version on the robot task (:func:`somrl.learner.presets.configure`
     with ``build="robot"``), ``fields`` on top, checked: ``thesis_versions`` refuses the versions the
     thesis did not run on the robot (:func:`~somrl.learner.memory.robot_version_check`),
     ``check_memory`` what would not fit its 32 KB (:func:`~somrl.learner.memory.memory_check`)."""
