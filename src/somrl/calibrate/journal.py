@@ -12,11 +12,12 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import warnings
 from collections.abc import Iterator
 from pathlib import Path
 
-from somrl.errors import Interrupted
-from somrl.files import check_writable
+from somrl.errors import Interrupted, Repaired
+from somrl.files import check_writable, write_atomic
 
 __all__ = ["locked", "make_folder", "release_study_files", "check_records", "open_journal", "stored_spec",
            "interrupt", "fail_interrupted"]
@@ -97,10 +98,6 @@ def check_records(path: Path) -> None:
     if path.resolve() not in _HELD:  # a reader: no write is live once it holds the lock (else refused)
         with locked(path):
             return check_records(path)
-    import warnings
-
-    from somrl.errors import Repaired
-    from somrl.files import write_atomic
 
     write_atomic(path, data[:end])
     whole = data[:end].count(b"\n")

@@ -40,7 +40,8 @@ from somrl.calibrate.space import (
     suggest,
 )
 from somrl.fields import check_integer
-from somrl.thesis import VERSIONS
+from somrl.learner import LearnerConfig
+from somrl.thesis import CASE_TASKS, VERSIONS, thesis_values
 
 __all__ = ["StudySpec", "Score", "score_point", "open_study", "run_study", "rescore", "finalists",
            "importances", "report_markdown"]
@@ -100,7 +101,6 @@ class StudySpec:
     def make(cls, cases, units, versions, runs, seed, target_csv: str | None = None,
              fixed: dict | None = None) -> StudySpec:
         """A spec whose target holds the study's cells, read from ``target_csv`` (thesis layout)."""
-        from somrl.thesis import thesis_values
 
         try:
             values = thesis_values(target_csv)
@@ -156,7 +156,6 @@ def _task(case: int, point: Point):
     """The task of a case under a point's readings, on the task without somrl's chosen readings
     (:func:`somrl.tasks.catalogue.literal_task`): a point's task readings describe its task whole."""
     from somrl.tasks import literal_task
-    from somrl.thesis import CASE_TASKS
 
     task = dict(point.task)
     if case == 3 and point.two_trailer_start_angle is not None:
@@ -169,7 +168,6 @@ def score_point(point: Point, spec: StudySpec, runs: int | None = None, seed: in
                 engine=None) -> Score:
     """Run every cell of ``spec`` for ``point`` and score it against the spec's target (on
     ``engine``, :mod:`somrl.runner.engines`, if given; else on ``threads`` local threads)."""
-    from somrl.learner import LearnerConfig
     from somrl.report.claims import check_claims
     from somrl.report.tables import mad, summarise
     from somrl.runner import run_many

@@ -39,6 +39,8 @@ defaults.
 
 from __future__ import annotations
 
+import json
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -54,8 +56,12 @@ from somrl.calibrate.journal import (
 )
 from somrl.calibrate.space import WIDTHS
 from somrl.calibrate.study import REPORT_SEED
+from somrl.data import tuned_result
 from somrl.fields import check_integer
-from somrl.peers import entry_version
+from somrl.learner.config import word_range
+from somrl.learner.presets import configure
+from somrl.peers import entry_version, method_config, published_config
+from somrl.thesis import ULTIMATE_TRIALS
 
 __all__ = ["TUNING_SPACES", "TUNED_METHODS", "TUNING_VERSION", "STARTUP", "TuneResult", "TunedSetting", "tune",
            "published_params", "tuned_config", "setting_score", "shipped_tuning", "shipped_config"]
@@ -155,8 +161,6 @@ def _hougen(version: int) -> Callable:
         1-10,000 of the task's measure units, log); and, for the fixed partition on a task with boxes
         of its own, the decoder (:func:`_decoder`). The rest (arithmetic, sign(0), the schedule, ...)
         stay as ``somrl.configure`` calibrates them for the task."""
-        from somrl.learner.config import word_range
-        from somrl.learner.presets import configure
 
         base = configure(task, version, 6)
         units = trial.suggest_int("units", 2, 10)
@@ -237,12 +241,10 @@ def published_params(method: str, task) -> dict:
     Hougen's versions, ``somrl.configure(task, version, units)`` at the size where the thesis's
     table gives the version its best rate (:func:`somrl.runner.compare.best_units`), as ``somrl
     compare`` enters it."""
-    from somrl.peers import published_config
 
     check_method(method)
     v = entry_version(method)
     if v is not None:
-        from somrl.learner.presets import configure
         from somrl.runner.compare import best_units
 
         c = configure(task, v, best_units(task, v))
@@ -284,12 +286,9 @@ def tuned_config(method: str, task, fields: dict):
     check_method(method)
     v = entry_version(method)
     if v is not None:
-        from somrl.learner.presets import configure
-
         rest = dict(fields)
         units = rest.pop("units")
         return configure(task, v, units, **rest)
-    from somrl.peers import method_config
 
     return method_config(method, **fields)
 
@@ -303,7 +302,6 @@ def setting_score(success, trials: int, headline: str = "to-80", lengths=None) -
     import numpy as np
 
     from somrl.report.comparison import headline_trials
-    from somrl.thesis import ULTIMATE_TRIALS
 
     s = np.asarray(success, dtype=np.float64)
     to = headline_trials(s, headline, lengths)
@@ -391,8 +389,6 @@ class TuneResult:
                    d.get("headline", "to-80"))
 
     def to_json(self) -> str:
-        import json
-
         return json.dumps(self.to_dict(), indent=2) + "\n"
 
 
@@ -401,7 +397,6 @@ def shipped_tuning(method: str, task) -> TuneResult | None:
     """The shipped result of the shared tuning budget for ``method`` on ``task`` (a name or a
     :class:`~somrl.tasks.Task`; :func:`somrl.data.tuned_result`), or ``None`` when the package
     holds none for them."""
-    from somrl.data import tuned_result
 
     data = tuned_result(method, task if isinstance(task, str) else task.name)
     return None if data is None else TuneResult.from_dict(data)
@@ -429,7 +424,6 @@ def _spec(method: str, task, runs: int, trials: int, seed: int) -> dict:
 
 def _check(method, budget, runs, trials, seed, threads, task):
     from somrl.runner.batch import check_count, check_run_arguments
-    from somrl.thesis import ULTIMATE_TRIALS
 
     check_method(method)
     check_integer("budget", budget, "an integer >= 1 (settings to try)", lo=1, plain=True)
@@ -448,7 +442,6 @@ def _check(method, budget, runs, trials, seed, threads, task):
 def _sampler(seed: int, finished: int):
     """TPE for the next setting, seeded from (``seed``, settings finished): the same draws whether a
     study is made in one session or several."""
-    import warnings
 
     import numpy as np
     import optuna

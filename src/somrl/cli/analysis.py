@@ -28,7 +28,9 @@ from somrl.cli.options import (
     version_option,
 )
 from somrl.cli.output import _fast_kernel_start, _progress, _rows_in_order, _tidy, _with_store
-from somrl.files import check_folder, check_writable
+from somrl.files import check_folder, check_writable, write_atomic
+from somrl.plots import check_format
+from somrl.thesis import thesis_values
 
 
 @app.command(short_help="Score every sign policy at 2 units.")
@@ -120,8 +122,6 @@ def ceiling(
     over = _checked_overrides(overrides)
     ours_values = None
     if ours:
-        from somrl.thesis import thesis_values
-
         ours_values = {}
         for path in ours:
             try:
@@ -147,8 +147,6 @@ def ceiling(
 
     rows = ceiling_rows(found, ours_values)
     if markdown is not None:
-        from somrl.files import write_atomic
-
         write_atomic(markdown, ceiling_markdown(rows).encode())
     if as_json:
         typer.echo(json.dumps(_tidy({"ceilings": [c.to_dict() | {"table": policy_table(c)} for c in found],
@@ -215,7 +213,6 @@ def compare(
 ) -> None:
     """Learning speed from a bare success/failure signal: Hougen's versions against BOXES, ASE/ACE, SARSA(λ), DQN, PPO."""
     _fast_kernel_start()
-    from somrl.plots import check_format
     from somrl.runner.batch import check_run_arguments
     from somrl.runner.compare import (
         check_methods,

@@ -2,21 +2,23 @@
 
 from __future__ import annotations
 
+import functools
 import sys
+import warnings
 
 import typer
+
+from somrl.errors import Interrupted, Repaired
+from somrl.package import version as package_version
 
 
 def _saying_what_was_kept(command):
     """``command``, with Ctrl-C turned into one line and exit code 130: on what was kept, for
     :class:`somrl.errors.Interrupted` (Ctrl-C in a resumable computation); ``somrl: interrupted``
     otherwise (typer would turn it into exit code 130 with nothing said)."""
-    import functools
 
     @functools.wraps(command)  # typer reads the options from the wrapped signature
     def run(*args, **kwargs):
-        from somrl.errors import Interrupted
-
         try:
             return command(*args, **kwargs)
         except Interrupted as e:
@@ -68,9 +70,7 @@ _ClickException = _click_class("ClickException")
 
 def _version(value: bool) -> None:
     if value:
-        from somrl.package import version
-
-        typer.echo(f"somrl {version()}")
+        typer.echo(f"somrl {package_version()}")
         raise typer.Exit()
 
 
@@ -93,9 +93,6 @@ def main(argv: list[str] | None = None) -> int:
     """Console-script entry point: usage errors and bad input become one line and exit code 2;
     Ctrl-C exits with code 130, saying what a resumable computation kept; a file somrl mended
     (:class:`somrl.errors.Repaired`) is one line on stderr."""
-    import warnings
-
-    from somrl.errors import Repaired
 
     show = warnings.showwarning
 

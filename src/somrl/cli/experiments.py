@@ -3,9 +3,20 @@
 from __future__ import annotations
 
 import json
+import time
+from pathlib import Path
 
 import typer
 
+from somrl.calibrate.study import (
+    best_point,
+    open_study,
+    report_markdown,
+    rescore,
+    resolve_spec,
+    run_study,
+    start_points,
+)
 from somrl.cli.app import app
 from somrl.cli.options import (
     _assignments,
@@ -20,6 +31,8 @@ from somrl.cli.options import (
     units_option,
 )
 from somrl.cli.output import _fast_kernel_start, _progress
+from somrl.files import check_folder, write_atomic
+from somrl.thesis import thesis_values
 
 
 @app.command(short_help="Run the Chapter 5 grid into a store.")
@@ -43,7 +56,6 @@ def reproduce(
 ) -> None:
     """Run the Chapter 5 grid (cases x units x versions) into a resumable result store."""
     _fast_kernel_start()
-    import time
 
     from somrl.runner.grid import grid_requests, parse_int_set, run_grid
     from somrl.runner.session import stored_session
@@ -103,20 +115,17 @@ def report(
                                        help="Report the finished cells even if some cells are damaged."),
 ) -> None:
     """Tables 5.2-5.4 (CSV), a markdown report against the thesis, and learning-curve pages."""
-    from pathlib import Path
 
     from somrl.report import write_report
 
     if thesis is not None:
         if not Path(thesis).is_file():
             raise ValueError(f"thesis: {thesis} is not a file")
-        from somrl.thesis import thesis_values
 
         try:
             thesis_values(thesis)  # before anything is written: a report is never overwritten with less
         except ValueError as e:
             raise ValueError(f"thesis: {e}") from None
-    from somrl.files import check_folder
 
     check_folder(store_dir if out is None else out, "out")  # before the report is computed
     pages = None
@@ -155,7 +164,6 @@ def calibrate(
 ) -> None:
     """Search the parameters and readings the thesis leaves open, jointly, against its tables (Optuna TPE)."""
     _fast_kernel_start()
-    from pathlib import Path
 
     from somrl.runner.grid import parse_int_set
 
@@ -165,15 +173,6 @@ def calibrate(
         raise ValueError(f"start-from: {start_from} is not a file")
     if report_out is not None and not Path(report_out).resolve().parent.is_dir():
         raise ValueError(f"report: folder {Path(report_out).resolve().parent} does not exist")
-    from somrl.calibrate.study import (
-        best_point,
-        open_study,
-        report_markdown,
-        rescore,
-        resolve_spec,
-        run_study,
-        start_points,
-    )
     from somrl.runner.batch import check_run_arguments
 
     check_run_arguments(runs=rescore_runs, threads=threads)  # before any work (rescore checks them again)
@@ -215,7 +214,5 @@ def calibrate(
         typer.echo(f"best: trial {number}, MAD {score.mad:.2f}; config " + json.dumps(point.config)
                    + (f"; task {json.dumps(point.task)}" if point.task else ""))
     if report_out is not None:
-        from somrl.files import write_atomic
-
         write_atomic(report_out, report_markdown(st, spec).encode())
         typer.echo(f"report: {report_out}")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import time
 
 import typer
 
@@ -155,7 +156,6 @@ def train(
     """Train the learning system on a task (many independent runs, compiled and in parallel), or on a
     Gymnasium environment (--env: the step-by-step Agent, one run after another)."""
     _fast_kernel_start()
-    import time
 
     if env is not None:
         if task is not None or task_sets:

@@ -2,11 +2,17 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
+from pathlib import Path
 
 import typer
 
 from somrl.files import check_writable
+from somrl.learner.config import LearnerConfig, checked_overrides
+from somrl.learner.presets import configure
+from somrl.plots import FORMATS
+from somrl.thesis import CASE_TASKS
 
 
 def _task(name: str, sets: list[str] | None = None, option: str = "--task-set"):
@@ -35,10 +41,6 @@ def task_set_option() -> typer.models.OptionInfo:
 
 
 def _config_fields() -> str:
-    import dataclasses
-
-    from somrl.learner.config import LearnerConfig
-
     return ", ".join(f.name for f in dataclasses.fields(LearnerConfig) if f.name not in ("version", "units"))
 
 
@@ -63,8 +65,6 @@ def _assignments(items: list[str] | None, option: str, what: str) -> dict:
 def _config(version: int, units: int, overrides: list[str] | None, task=None, build: str = "simulation"):
     """A LearnerConfig from --version/--units and --set FIELD=VALUE (JSON values), through the
     library's one path (:func:`somrl.learner.presets.configure`)."""
-    from somrl.learner.config import checked_overrides
-    from somrl.learner.presets import configure
 
     fields = checked_overrides(_assignments(overrides, "--set", "FIELD"))
     return configure(task, version, units, build=build, **fields)
@@ -81,8 +81,6 @@ def _readings(items: list[str] | None) -> dict:
 
 
 def _task_list(spec: str) -> list:
-    from somrl.thesis import CASE_TASKS
-
     names = list(CASE_TASKS.values()) if spec == "all" else [x.strip() for x in spec.split(",") if x.strip()]
     if not names:
         raise ValueError(f"task: expected a task name, a comma-separated list or 'all', got {spec!r}")
@@ -90,8 +88,6 @@ def _task_list(spec: str) -> list:
 
 
 def _checked_overrides(overrides: list[str] | None) -> dict:
-    from somrl.learner.config import checked_overrides
-
     return checked_overrides(_assignments(overrides, "--set", "FIELD"))
 
 
@@ -128,9 +124,6 @@ def _per_method(items: list[str] | None, names: list[str], option: str, what: st
 
 def _check_figure_path(out: str) -> None:
     """Bad figure file names fail before any training starts."""
-    from pathlib import Path
-
-    from somrl.plots import FORMATS
 
     if Path(out).suffix.lower().lstrip(".") not in FORMATS:
         raise ValueError(f"out: the file name must end in .png, .svg or .pdf, got {out!r}")

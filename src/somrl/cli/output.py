@@ -3,6 +3,11 @@
 from __future__ import annotations
 
 import sys
+import threading
+import time
+from pathlib import Path
+
+from somrl.files import check_folder
 
 
 def _tidy(obj, digits: int = 10):
@@ -21,9 +26,6 @@ class _LineProgress:
     interface of the part of ``rich.progress.Progress`` the commands use)."""
 
     def __init__(self, every: float = 30.0) -> None:
-        import threading
-        import time
-
         from rich.console import Console
 
         self.console = Console(stderr=True, highlight=False)
@@ -96,7 +98,6 @@ def _fast_kernel_start() -> None:
     algebra, and that import is a third of a warm command's start-up (0.13 s of 0.9, measured), so
     the CLI's process hides scipy from that one probe; linear algebra still works (numba imports
     BLAS when a kernel needs it) and scipy imports normally afterwards."""
-    import sys
 
     if "numba.np.arraymath" in sys.modules or "scipy.linalg.cython_blas" in sys.modules:
         return
@@ -138,9 +139,7 @@ def _with_store(out: str, threads, engine: str, scheduler, no_progress: bool, wh
     """Run ``compute(store=, threads=, engine=, progress=)`` in the library's stored session
     (:func:`somrl.runner.session.stored_session`: the engine asked for, the batches kept as cells
     of the result store ``out/store``, Ctrl-C saying what was kept), with a progress bar."""
-    from pathlib import Path
 
-    from somrl.files import check_folder
     from somrl.runner.session import stored_session
 
     check_folder(out, "out")

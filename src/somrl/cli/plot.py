@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import typer
 
@@ -21,6 +22,7 @@ from somrl.cli.options import (
 )
 from somrl.cli.output import _fast_kernel_start
 from somrl.files import check_writable
+from somrl.thesis import thesis_values
 
 
 def _trained_agent(system: str | None, task: str, version: int, units: int, trials: int | None, seed: int,
@@ -160,7 +162,6 @@ def plot_curves(
     out: str = typer.Option(..., "--out", help="Output file (.png, .svg or .pdf)."),
 ) -> None:
     """Learning curves with 95 % bootstrap bands: a store's six-panel page, or one `train` result."""
-    from pathlib import Path
 
     from somrl.plots.curves import learning_curve_pages, single_curve_figure
 
@@ -194,11 +195,9 @@ def plot_sizes(
     out: str = typer.Option(..., "--out", help="Output file (.png, .svg or .pdf)."),
 ) -> None:
     """Ultimate success rate against size for each version, next to the thesis (Tables 5.2-5.4 as curves)."""
-    from pathlib import Path
 
     from somrl.plots.curves import sizes_figure
     from somrl.report.tables import summarise
-    from somrl.thesis import thesis_values
 
     _check_figure_path(out)
     cells = _store_cells(store_dir, case=case)
@@ -219,7 +218,6 @@ def plot_run(
     out: str = typer.Option(..., "--out", help="Output file (.png, .svg or .pdf)."),
 ) -> None:
     """One run over blocks of trials, on the background of its cell's average (as Figures 5.31-5.42)."""
-    from pathlib import Path
 
     from somrl.plots.curves import robot_run_figure
 

@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import typer
 
+from somrl.calibrate import tuning  # tuning.tune, looked up when called
+from somrl.calibrate.tuning import check_method
 from somrl.cli.app import app
 from somrl.cli.options import (
     _task,
@@ -19,7 +22,7 @@ from somrl.cli.options import (
     threads_option,
 )
 from somrl.cli.output import _fast_kernel_start, _progress, _tidy
-from somrl.files import check_new_file
+from somrl.files import check_new_file, write_atomic
 
 
 def _fields(fields: dict) -> str:
@@ -47,10 +50,7 @@ def tune(
 ) -> None:
     """Search a method's open parameters (Optuna TPE) for the fewest trials to the task's headline (80 %; on the cart-pole the first balanced trial), on a budget shared by every method."""
     _fast_kernel_start()
-    from pathlib import Path
 
-    from somrl.calibrate.tuning import check_method
-    from somrl.calibrate.tuning import tune as run_tune
 
     check_method(method)
     t = _task(task, task_sets)
@@ -70,12 +70,10 @@ def tune(
             bar.console.print(f"setting {s.number}: {label} {s.score:g} ({s.reached} runs reached it); "
                               + _fields(s.fields), soft_wrap=True)
 
-        result = run_tune(method, t, budget, runs, trials, seed, study, engine=runner, threads=threads,
+        result = tuning.tune(method, t, budget, runs, trials, seed, study, engine=runner, threads=threads,
                           progress=lambda n, total: bar.update(job, completed=n, total=total),
                           on_setting=setting_done)
     if out is not None:
-        from somrl.files import write_atomic
-
         Path(out).parent.mkdir(parents=True, exist_ok=True)
         write_atomic(out, result.to_json().encode())
     if as_json:

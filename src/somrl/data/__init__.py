@@ -4,6 +4,9 @@ read by :func:`somrl.thesis.thesis_values`) and the shared tuning budget's resul
 
 from __future__ import annotations
 
+import json
+from importlib.resources import files
+
 __all__ = ["TUNED", "tuned_result"]
 
 TUNED = "tuned"
@@ -13,8 +16,6 @@ TUNED = "tuned"
 def tuned_result(method: str, task: str) -> dict | None:
     """The shipped tuning result of ``method`` on the task named ``task`` as plain data (the JSON of
     :class:`somrl.calibrate.tuning.TuneResult`), or ``None`` when none is shipped."""
-    import json
-    from importlib.resources import files
 
     path = files(__name__).joinpath(TUNED, f"{method}-{task}.json")
     if not path.is_file():

@@ -27,6 +27,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from somrl.codes import CRITIC_RELATIVE, SIGN_NEGATIVE, SIGN_POSITIVE, SOM_ALPHA_FIRST, SOM_JOINT
+from somrl.files import write_atomic
 from somrl.learner.config import DIRECT, FIXED, LearnerConfig
 from somrl.learner.memory import memory_check, robot_version_check
 from somrl.thesis import VERSIONS
@@ -68,7 +69,6 @@ def export_c(directory: str | Path, config: LearnerConfig, bounds, check_memory:
     ``thesis_versions``: refuse the versions the thesis did not run on it (:func:`robot_version_check`)."""
     import numpy as np
 
-    from somrl.files import write_atomic
     from somrl.learner.system import baseline_length, system_bounds
 
     _check(config)

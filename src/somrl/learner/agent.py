@@ -14,7 +14,7 @@ import numpy as np
 from somrl.fields import check_integer, is_integer
 from somrl.files import write_atomic
 from somrl.learner.config import LearnerConfig
-from somrl.learner.presets import configure
+from somrl.learner.presets import ENV_SET, configure
 from somrl.learner.system import (
     N_MEASURED,
     TRIALS_DONE,
@@ -26,6 +26,8 @@ from somrl.learner.system import (
     reindex,
     system_bounds,
 )
+from somrl.partition.som import classify_many
+from somrl.tasks import get_task
 
 __all__ = ["Agent", "run_agent", "Outcomes", "FORMAT", "load_for_task"]
 
@@ -91,8 +93,6 @@ class Agent:
                  observation_space=None, seed: int | None = None, config: LearnerConfig | None = None,
                  box_table=None, **overrides) -> None:
         if task is not None:
-            from somrl.tasks import get_task
-
             task = get_task(task)
             if bounds is None:
                 bounds = task.input_bounds
@@ -146,8 +146,6 @@ class Agent:
         if task is not None and "box_table" not in kwargs and task.box_table is not None:
             kwargs["box_table"] = task.box_table  # used only with boxes="task"
         if "config" not in kwargs:
-            from somrl.learner.presets import ENV_SET
-
             defaults = task.learner_set if hasattr(task, "learner_set") else ENV_SET
             kwargs = dict(defaults) | kwargs
         return cls(observation_space=env.observation_space, **kwargs)
@@ -189,7 +187,6 @@ class Agent:
 
     def units_of(self, points) -> np.ndarray:
         """The responding unit (flat label) for each input point ``(n, d)``, without learning."""
-        from somrl.partition.som import classify_many
 
         pts = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, self.d))
         out = np.empty(pts.shape[0], dtype=np.int64)
@@ -401,7 +398,6 @@ def load_for_task(path, task=None):
     """``(agent, task)``: the system saved at ``path`` and the task to run it on -- ``task`` (a name
     or a :class:`somrl.tasks.Task`), or the one it was trained on -- checked to fit it
     (:func:`check_fits`)."""
-    from somrl.tasks import get_task
 
     agent = Agent.load(path)
     name = task if task is not None else agent.metadata.get("task")

@@ -23,6 +23,8 @@ from typing import ClassVar
 import numpy as np
 
 from somrl.fields import check_choice, check_fields, check_integer, check_number, describe_fields
+from somrl.seeds import generators
+from somrl.thresholds import task_box_table
 
 __all__ = ["PeerConfig", "CompiledPeer", "BoxPeer", "BoxesPrepared", "BOX_DECODERS", "check_positive",
            "check_fraction", "POSITIVE", "POSITIVE_INTEGER", "NON_NEGATIVE", "FRACTION", "one_of"]
@@ -108,8 +110,6 @@ class CompiledPeer(PeerConfig):
         return task.kernel_params(), b[:, 0].copy(), b[:, 1].copy()
 
     def run_one(self, prepared, seed: int, run: int, trials: int, success_row, length_row) -> None:
-        from somrl.seeds import generators
-
         plant, lo, hi = prepared
         type(self).kernel(plant, lo, hi, *self.kernel_args(), bool(self.learn), *generators(seed, run), trials,
                           success_row, length_row)
@@ -164,7 +164,6 @@ class BoxPeer(CompiledPeer):
     def box_tables(self, task) -> tuple[np.ndarray, np.ndarray]:
         """``(thresholds, counts)`` of this peer's boxes on ``task`` (see the class docstring)."""
         from somrl.partition.boxes import NO_THRESHOLDS
-        from somrl.thresholds import task_box_table
 
         return NO_THRESHOLDS if self.boxes == "grid" else task_box_table(task)
 
@@ -173,8 +172,6 @@ class BoxPeer(CompiledPeer):
         return BoxesPrepared(plant, lo, hi, *self.box_tables(task))
 
     def run_one(self, prepared, seed: int, run: int, trials: int, success_row, length_row) -> None:
-        from somrl.seeds import generators
-
         plant, lo, hi = prepared
         type(self).kernel(plant, lo, hi, prepared.thresholds, prepared.counts, *self.kernel_args(),
                           bool(self.learn), *generators(seed, run), trials, success_row, length_row)

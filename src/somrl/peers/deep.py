@@ -22,20 +22,25 @@ it is not a peer and never appears in a comparison table.
 
 from __future__ import annotations
 
+import importlib.util
 import math
+import multiprocessing
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from typing import ClassVar
 
 import numpy as np
 
+from somrl.peers import config_from_dict
 from somrl.peers.base import PeerConfig, check_positive
+from somrl.seeds import run_seeds
+from somrl.tasks import Task
 
 __all__ = ["DQNConfig", "PPOConfig", "baselines_available"]
 
 
 def baselines_available() -> bool:
     """Whether stable-baselines3 (the ``[baselines]`` extra) can be imported."""
-    import importlib.util
 
     return importlib.util.find_spec("stable_baselines3") is not None
 
@@ -70,8 +75,6 @@ class _DeepConfig(PeerConfig):
         return task
 
     def run_one(self, prepared, seed: int, run: int, trials: int, success_row, length_row) -> None:
-        from somrl.seeds import run_seeds
-
         agent_seed, env_seed = run_seeds(seed, run)
         if self.policy == "stub":
             _run_stub(prepared, agent_seed, env_seed, trials, self.learn, success_row, length_row)
@@ -80,7 +83,6 @@ class _DeepConfig(PeerConfig):
             raise ValueError(f"method: {self.method} needs stable-baselines3; install the baselines extra: "
                              f"pip install 'somrl[baselines]'")
         args = (self.method, self.to_dict(), prepared.to_dict(), agent_seed, env_seed, trials)
-        import multiprocessing
 
         if multiprocessing.current_process().daemon:  # a Dask worker's process: one task at a time already
             success, lengths = _sb3_run(*args)
@@ -88,7 +90,6 @@ class _DeepConfig(PeerConfig):
             # SB3 seeds torch's, numpy's and Python's global generators, so two models trained side by
             # side in one process (the engines' threads) would draw from each other's streams: each run
             # gets a process of its own, which also lets runs use every core
-            from concurrent.futures import ProcessPoolExecutor
 
             with ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn")) as pool:
                 success, lengths = pool.submit(_sb3_run, *args).result()
@@ -120,8 +121,6 @@ def _make_env(task):
 
 def _sb3_run(method: str, config: dict, task: dict, agent_seed: int, env_seed: int, trials: int):
     """One SB3 run from plain arguments (a fresh process runs it): ``(success, lengths)``."""
-    from somrl.peers import config_from_dict
-    from somrl.tasks import Task
 
     success = np.zeros(trials, dtype=np.bool_)
     lengths = np.zeros(trials, dtype=np.int64)

@@ -5,6 +5,8 @@ from __future__ import annotations
 import io
 from pathlib import Path
 
+from somrl.files import write_atomic
+
 FORMATS = ("png", "svg", "pdf")
 
 
@@ -17,7 +19,6 @@ def check_format(fmt: str, field: str = "format") -> str:
 
 def save_figure(fig, path: str | Path) -> Path:
     """Write a matplotlib figure in the format of ``path``'s extension (png, svg, pdf), atomically."""
-    from somrl.files import write_atomic
 
     path = Path(path)
     fmt = path.suffix.lstrip(".").lower()

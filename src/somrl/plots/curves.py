@@ -12,6 +12,7 @@ import numpy as np
 
 from somrl.plots import save_figure
 from somrl.stats import bootstrap_interval, moving_success_rate
+from somrl.tasks import NOISE_UNITS, ROBOT_NOISE
 from somrl.thesis import (
     CASE_NAMES,
     ROBOT_UNITS,
@@ -344,7 +345,6 @@ def robot_experiment_result_figure(experiment, out_dir: str | Path, fmt: str = "
 def sensitivity_result_figures(sensitivity, out_dir: str | Path, fmt: str = "png") -> list[Path]:
     """One figure per noise source of a :class:`~somrl.runner.robot.Sensitivity`
     (:func:`sensitivity_figure`), ``sensitivity-<source>.<fmt>`` in ``out_dir``."""
-    from somrl.tasks import NOISE_UNITS, ROBOT_NOISE
 
     sens = sensitivity
     out = Path(out_dir)

@@ -15,6 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
+from somrl.plots import save_figure
+
 __all__ = ["panel_points", "partition_figure"]
 
 LEFT_COLOR, RIGHT_COLOR = "#9ecae1", "#fdae6b"
@@ -62,7 +64,6 @@ def partition_figure(task, config, snaps, path: str | Path, resolution: int = 24
     from matplotlib.patches import Patch
 
     from somrl.learner.agent import Agent
-    from somrl.plots import save_figure
 
     path = Path(path)
     bounds = task.input_bounds

@@ -8,8 +8,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from PIL import Image
 
 from somrl.fields import check_integer
+from somrl.files import write_atomic
 from somrl.plots import save_figure
 
 __all__ = ["Trial", "rollout", "trajectory_figure", "animate_trial", "check_animation"]
@@ -101,9 +103,6 @@ def check_animation(path: str | Path, fps: int, every: int) -> Path:
 def animate_trial(trial: Trial, path: str | Path, fps: int = 30, every: int = 2) -> Path:
     """A GIF of the trial from the environment's frames: every ``every``-th step, shown at ``fps``
     frames per second (GIF delays are whole hundredths of a second, so 1-50), the last frame held."""
-    from PIL import Image
-
-    from somrl.files import write_atomic
 
     path = check_animation(path, fps, every)
     if not trial.frames:

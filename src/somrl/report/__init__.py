@@ -1,5 +1,8 @@
 """Reports from a result store: Tables 5.2-5.4 next to the thesis, learning-curve pages."""
 
+from pathlib import Path
+
+from somrl.files import write_atomic
 from somrl.report.tables import (
     TABLES,
     bootstrap_ci,
@@ -9,6 +12,7 @@ from somrl.report.tables import (
     table_csv,
     thesis_values,
 )
+from somrl.store import ResultStore
 
 __all__ = ["thesis_values", "summarise", "bootstrap_ci", "mad", "table_csv", "markdown_report", "TABLES",
            "write_report"]
@@ -20,10 +24,6 @@ def write_report(store_dir, out_dir=None, thesis_csv=None, curves=None, allow_da
     ``curves(cells, folder) -> [paths]`` draws the learning-curve pages into ``folder/curves``
     (``somrl.plots.curves.learning_curve_pages``; the report links them); ``None``: no pages.
     A store with damaged cells is refused (naming them) unless ``allow_damaged``."""
-    from pathlib import Path
-
-    from somrl.files import write_atomic
-    from somrl.store import ResultStore
 
     store = ResultStore(store_dir, create=False)
     damaged = store.damaged()

@@ -1,7 +1,6 @@
 """The comparison's statistics: learning speed from a bare success/failure signal.
 
 For each method, over its runs (each run a fresh learner, trial by trial):
-
 * **ultimate success after N trials**: each run's success over the ultimate rate's window (§5.1:
   the last :data:`somrl.thesis.ULTIMATE_TRIALS` trials) ending at trial N (N = 500, the thesis's
   budget), in percent; n/a (NaN) for a run shorter than N trials;
@@ -39,12 +38,16 @@ A comparison's outcomes (:class:`somrl.runner.compare.Comparison`) are summarise
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
+from somrl.files import write_atomic
 from somrl.stats import iqm, stratified_bootstrap
+from somrl.tasks.cart_pole_v1 import REWARD_THRESHOLD, SOLVE_EPISODES
 from somrl.thesis import ULTIMATE_TRIALS, ultimate_rates
 
 __all__ = ["THRESHOLD", "HEADLINES", "ultimate_after", "trials_to_threshold", "first_success", "episodes_to_solve",
@@ -114,7 +117,6 @@ def episodes_to_solve(lengths: np.ndarray, episodes: int | None = None, mean: fl
     """Each run's first episode N (1-based) at which the mean length of episodes N-``episodes``+1..N is
     at least ``mean`` steps (Gymnasium's CartPole-v1: 100 episodes, 475 steps, its return being its
     length; :mod:`somrl.tasks.cart_pole_v1`); ``inf`` if none within the run's episodes."""
-    from somrl.tasks.cart_pole_v1 import REWARD_THRESHOLD, SOLVE_EPISODES
 
     at = _solved_at(lengths, SOLVE_EPISODES if episodes is None else int(episodes),
                     REWARD_THRESHOLD if mean is None else float(mean))
@@ -289,10 +291,6 @@ def comparison_json(comparison, summaries: dict[str, MethodSummary] | None = Non
 def write_comparison(comparison, out_dir, summaries: dict[str, MethodSummary] | None = None) -> list:
     """The table (``compare-<task>.md``) and the comparison's JSON (``compare-<task>.json``), written
     atomically into ``out_dir`` (created); return their paths."""
-    import json
-    from pathlib import Path
-
-    from somrl.files import write_atomic
 
     c = comparison
     summaries = summarise_comparison(c) if summaries is None else summaries

@@ -9,7 +9,6 @@ no parameter or learner reading can take versions 1-2 above it. That maximum is 
 the thesis's.
 
 How :func:`find_ceiling` searches (every draw seeded; :class:`CeilingSearch` holds the numbers):
-
 * **Exhaustive** when the partition has at most ``exhaustive_regions`` regions (2-4 units on one
   trailer, 2 on two): every one of the 2^regions policies is scored on the same ``screen[0]``
   starts; the best ``keep[0]`` go on to ``screen[1]`` more starts, the best ``keep[1]`` of the
@@ -45,9 +44,13 @@ from pathlib import Path
 
 import numpy as np
 
+from somrl.errors import Interrupted
 from somrl.fields import check_integer
+from somrl.files import write_atomic
 from somrl.learner.config import LearnerConfig
 from somrl.learner.presets import configure
+from somrl.runner.batch import check_run_arguments, run_batch
+from somrl.runner.engines import LocalEngine
 from somrl.runner.policy import draw_starts, improve_policy, policy_outcomes, score_policies
 from somrl.tasks import Task, get_task
 
@@ -261,7 +264,6 @@ def settled_signs(task: Task, config: LearnerConfig, runs: int, seed: int = 0) -
     """The sign table (uint8 per unit, 1: steer right) that each of ``runs`` runs of ``config`` ends
     with: run ``i`` of a batch seeded with ``seed``, after the task's trials. The ceiling's starts
     and the probe's settled policies (:func:`somrl.runner.probe.settled_policies`) are these."""
-    from somrl.runner.batch import run_batch
 
     return [(run_batch(task, config, runs=1, seed=seed, first_run=i, keep_first=True, threads=1)
              .first_system.out_w > 0).astype(np.uint8) for i in range(runs)]
@@ -285,7 +287,6 @@ def find_ceiling(task: str | Task, units: int, search: CeilingSearch | None = No
     engine (entered, for Dask); default, this machine's ``threads``. ``overrides``: learner
     config fields (the arithmetic the partition is read in, and the learners seeding a heuristic
     search)."""
-    from somrl.runner.engines import LocalEngine
 
     task = get_task(task)
     search = search or CeilingSearch()
@@ -385,7 +386,6 @@ class CeilingTable:
     def get(self, task: Task, units: int, search: CeilingSearch, seed: int, overrides: dict | None = None,
             engine=None, threads: int | None = None) -> tuple[Ceiling, bool]:
         """The ceiling, from the folder if it holds it, else found and written: ``(ceiling, found_now)``."""
-        from somrl.files import write_atomic
 
         p = self.path(self.key(task, units, search, seed, overrides))
         if p.exists():
@@ -409,7 +409,6 @@ def find_ceilings(tasks: Sequence[str | Task], units: Sequence[int], search: Cei
     found, and Ctrl-C raises :class:`somrl.errors.Interrupted` saying how many are kept.
     ``on_cell(task, units)`` is called before each ceiling is looked up or searched for.
     """
-    from somrl.runner.batch import check_run_arguments
 
     check_run_arguments(threads=threads, seed=seed)
     tasks = [get_task(t) for t in tasks]
@@ -435,7 +434,6 @@ def find_ceilings(tasks: Sequence[str | Task], units: Sequence[int], search: Cei
     except KeyboardInterrupt:
         if table is None:
             raise
-        from somrl.errors import Interrupted
 
         raise Interrupted(f"{len(found)} of {len(tasks) * len(units)} ceilings are kept in {out}",
                           "resumes with the others") from None

@@ -5,7 +5,6 @@ uses the start stream of :func:`somrl.seeds.generators`), is told only each tria
 and is measured the same way (:mod:`somrl.report.comparison` summarises a :class:`Comparison`).
 
 A method enters with one or both of two settings (:data:`SETTINGS`):
-
 * **as published** (entry name ``<method>``): the thesis's versions at the size where the thesis's
   own table has their best ultimate success rate on the task's case (:func:`best_units`), with
   somrl's calibrated configuration (``somrl.configure``, fitted to the thesis's tables); the peers
@@ -27,17 +26,26 @@ Each method's batch is a cell of a result store when one is given, so a comparis
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
+from somrl.data import tuned_result
 from somrl.learner.config import LearnerConfig
 from somrl.learner.presets import configure
-from somrl.peers import entry_of, entry_version
+from somrl.peers import (
+    config_from_dict,
+    deep,  # deep.baselines_available, looked up when called
+    entry_method,
+    entry_of,
+    entry_version,
+    published_config,
+)
 from somrl.runner.batch import BatchResult
 from somrl.runner.grid import compute_batches
 from somrl.stats import moving_success_rate
 from somrl.tasks import Task, get_task
-from somrl.thesis import VERSIONS
+from somrl.thesis import VERSIONS, thesis_values
 
 __all__ = ["COMPARE_METHODS", "DEFAULT_METHODS", "SETTINGS", "check_methods", "check_settings", "split_entry",
            "entry_name", "comparison_entries", "comparison_configs", "tuned_entry", "runnable_defaults", "best_units", "method_entry", "Comparison",
@@ -53,7 +61,6 @@ def best_units(task: Task, version: int) -> int:
     """The units per input where Tables 5.2-5.4 give ``version`` its best ultimate success rate on
     the task's case (the smallest such size; the task's own size, ``task.default_units``, for a task
     outside the tables)."""
-    from somrl.thesis import thesis_values
 
     table = thesis_values()
     rates = {u: r for (c, u, v), r in table.items() if c == task.case and v == version}
@@ -127,12 +134,9 @@ def check_methods(names: Sequence[str]) -> list[str]:
     if not names:
         raise ValueError(f"methods: give at least one of {', '.join(COMPARE_METHODS)}")
     methods = [split_entry(m)[0] for m in names]
-    if any(m in DEEP for m in methods):
-        from somrl.peers.deep import baselines_available
-
-        if not baselines_available():
-            raise ValueError("methods: dqn and ppo need stable-baselines3; install the baselines extra "
-                             "(pip install 'somrl[baselines]') or leave them out")
+    if any(m in DEEP for m in methods) and not deep.baselines_available():
+        raise ValueError("methods: dqn and ppo need stable-baselines3; install the baselines extra "
+                         "(pip install 'somrl[baselines]') or leave them out")
     return names
 
 
@@ -143,7 +147,6 @@ def comparison_entries(task: Task, names: Sequence[str], settings="all") -> tupl
 
     A name with a setting (``"v2:tuned"``) is that entry alone; asking for a tuned setting that is not
     shipped is a ``ValueError``. A bare name gets every setting of ``settings`` it has, in order."""
-    from somrl.data import tuned_result
 
     settings = check_settings(settings)
     entries: list[str] = []
@@ -172,9 +175,8 @@ def comparison_entries(task: Task, names: Sequence[str], settings="all") -> tupl
 def runnable_defaults() -> tuple[list[str], list[str]]:
     """``DEFAULT_METHODS`` split into those this install can run and those it cannot (the deep
     methods without stable-baselines3)."""
-    from somrl.peers.deep import baselines_available
 
-    deep_ok = baselines_available()
+    deep_ok = deep.baselines_available()
     kept = [m for m in DEFAULT_METHODS if deep_ok or m not in DEEP]
     return kept, [m for m in DEFAULT_METHODS if m not in kept]
 
@@ -184,8 +186,6 @@ def tuned_entry(method: str, task):
     of its shipped tuning result (:func:`somrl.data.tuned_result`, the shared budget of
     :mod:`somrl.calibrate.tuning`), exactly as it was scored (its ``best_config``); ``None`` when none
     is shipped."""
-    from somrl.data import tuned_result
-    from somrl.peers import config_from_dict, entry_method
 
     data = tuned_result(method, task if isinstance(task, str) else task.name)
     if data is None:
@@ -196,7 +196,6 @@ def tuned_entry(method: str, task):
 def method_entry(name: str, task: Task):
     """The configuration the entry ``name`` (``method`` or ``method:setting``, :func:`split_entry`)
     enters the comparison on ``task`` with."""
-    from somrl.peers import published_config
 
     method, setting = split_entry(name)
     if setting == "tuned":
@@ -250,7 +249,6 @@ def _per_entry(values: dict[str, int], entries: list[str], what: str) -> dict[st
 def _changed(config, fields: dict, method: str):
     """``config`` (of ``method``, as the comparison names it) with ``fields`` set, validated; an
     unknown field names the allowed ones."""
-    import dataclasses
 
     allowed = [f.name for f in dataclasses.fields(config) if f.name not in ("version",)]
     unknown = sorted(set(fields) - set(allowed))

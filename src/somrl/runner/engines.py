@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 import os
+import threading
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -29,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from somrl.learner.config import LearnerConfig
-from somrl.peers import HOUGEN
+from somrl.peers import HOUGEN, config_from_dict
 from somrl.runner.pool import run_threads
 from somrl.runner.results import BatchResult, check_count, check_run_arguments
 from somrl.tasks import Task, get_task
@@ -93,7 +94,6 @@ def compute_runs(task: dict, config: dict, trials: int, seed: int, first: int, c
     """Runs ``first .. first + count - 1`` of a job, one after another on one thread:
     ``(success, lengths, seconds)``, the seconds without the kernels' loading. Plain arguments
     (dicts and a method name, :mod:`somrl.peers`), so a cluster's workers can run it."""
-    from somrl.peers import config_from_dict
 
     t = Task.from_dict(task)
     cfg = config_from_dict(method, config)
@@ -232,7 +232,6 @@ class DaskEngine:
         connection and then answers as something else (an HTTP server: the handshake waits forever,
         or reads a message length of exabytes), so the connection runs in a daemon thread that is
         abandoned when it does not answer in time."""
-        import threading
 
         box: dict = {}
 

@@ -7,7 +7,6 @@ episodes by :func:`somrl.learner.agent.run_agent`, and the runs make a
 :class:`~somrl.runner.batch.BatchResult` like any batch (the same table, JSON and saved system).
 
 What the environment must offer, each checked before anything runs (one-line errors):
-
 * a 1-D ``Box`` observation with finite bounds on every input, or ``bounds`` for those it leaves
   unbounded (an infinite bound, or one at float32's largest value, Gymnasium's "unbounded"): the
   range the fixed partition splits and the SOMs start in;
@@ -31,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from somrl.learner.agent import SUCCESS_ON, Agent, run_agent
 from somrl.learner.config import LearnerConfig, checked_overrides
 from somrl.learner.presets import ENV_SET, configure
 from somrl.runner.batch import BatchResult, check_run_arguments
@@ -185,7 +185,6 @@ def run_env(env: str | EnvSpec, config: LearnerConfig | None = None, runs: int =
     check_run_arguments(runs, trials, None, seed)
     if max_steps is not None:
         check_run_arguments(trials=max_steps)
-    from somrl.learner.agent import SUCCESS_ON, Agent, run_agent
 
     if success_on not in SUCCESS_ON:
         raise ValueError(f"success-on: must be one of {', '.join(SUCCESS_ON)}, got {success_on!r}")
@@ -215,7 +214,6 @@ def evaluate_env(agent, trials: int, seed: int = 0) -> BatchResult:
     """Run a system saved by ``somrl train --env`` (``agent``, :meth:`somrl.Agent.load`; its metadata
     names the environment, its actions and how it was made) for ``trials`` episodes without learning,
     the environment's first reset seeded with ``seed``."""
-    from somrl.learner.agent import run_agent
 
     meta = agent.metadata
     spec = EnvSpec(meta["env"], agent.bounds, tuple(meta.get("action_map", (0, 1))), dict(meta.get("env_kwargs", {})))

@@ -8,7 +8,9 @@ from collections.abc import Callable, Sequence
 from somrl.fields import check_integer
 from somrl.learner.config import checked_overrides
 from somrl.learner.presets import configure
+from somrl.peers import config_from_dict
 from somrl.runner.batch import BatchResult
+from somrl.runner.engines import Job, LocalEngine, run_many
 from somrl.store.store import CellRequest, ResultStore
 from somrl.tasks import Task, get_task
 from somrl.thesis import CASE_TASKS
@@ -109,8 +111,6 @@ def run_grid(
     last run is in (the store is the only writer), and ``on_cell`` is called; ``on_runs(n)`` gets
     the number of runs finished. An interrupted grid keeps the cells written so far.
     """
-    from somrl.peers import config_from_dict
-    from somrl.runner.engines import Job, LocalEngine
 
     todo, reused, damaged = [], [], []
     for req in requests:
@@ -143,7 +143,6 @@ def compute_batches(batches: Sequence[tuple], store: ResultStore | None = None, 
     engine (:func:`somrl.runner.engines.run_many`), or, with a ``store``, as cells of it: the cells it
     holds are reused, the others computed and written, so an interrupted caller resumes. Each
     result's ``compute_seconds`` is its runs' compute time, summed, when known."""
-    from somrl.runner.engines import run_many
 
     if store is None:
         return run_many(list(batches), threads=threads, progress=progress, engine=engine)

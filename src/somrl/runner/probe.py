@@ -17,9 +17,10 @@ import numpy as np
 from somrl.learner.config import LearnerConfig
 from somrl.learner.presets import configure
 from somrl.learner.system import allocate, init_system, system_bounds
-from somrl.runner.batch import evaluate_system, run_batch
+from somrl.runner.batch import check_run_arguments, evaluate_system, run_batch
 from somrl.runner.ceiling import settled_signs
 from somrl.tasks import Task, get_task
+from somrl.thesis import thesis_values
 
 __all__ = ["probe_task", "sign_policy_rates", "settled_policies", "policy_label", "policy_key"]
 
@@ -82,8 +83,6 @@ def probe_task(task: str | Task, trials: int = 1000, runs: int = 30, seed: int =
     defaults for the task. The keys: ``task`` (its summary), ``policy_key``, ``policies``, ``best``
     (the five best), ``policies_above_5_percent``, ``learners_ultimate``, ``thesis``, ``settled``.
     """
-    from somrl.runner.batch import check_run_arguments
-    from somrl.thesis import thesis_values
 
     check_run_arguments(runs, trials, seed=seed)
     task = get_task(task)

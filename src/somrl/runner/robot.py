@@ -36,6 +36,7 @@ from somrl.learner.memory import HANDYBOARD_VERSIONS, memory_check, robot_versio
 from somrl.learner.presets import configure
 from somrl.runner.batch import BatchResult, check_run_arguments
 from somrl.runner.grid import compute_batches
+from somrl.stats import bootstrap_ci
 from somrl.tasks import (
     NO_NOISE,
     NOISE_SOURCES,
@@ -232,7 +233,6 @@ def noise_sensitivity(versions: Sequence[int] = ROBOT_VERSIONS, sources: Sequenc
                       thesis_versions: bool = True) -> Sensitivity:
     """Each source alone, at ``levels`` times its reference magnitude, on the robot task: the ultimate
     success rate of each version's robot build. Level 0 (every source off) is computed once."""
-    from somrl.stats import bootstrap_ci
 
     configs, magnitudes = check_sensitivity(versions, sources, levels, runs, trials, units, seed, fields,
                                             check_memory, thesis_versions)

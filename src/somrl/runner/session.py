@@ -21,6 +21,7 @@ from somrl.errors import Interrupted
 from somrl.files import check_folder
 from somrl.runner.batch import check_run_arguments
 from somrl.runner.engines import make_engine
+from somrl.store import ResultStore
 
 __all__ = ["stored_session"]
 
@@ -37,7 +38,6 @@ def stored_session(store_dir: str | Path, engine: str = "local", threads: int | 
     ``requests`` (:class:`somrl.store.CellRequest`) when they are given, else its finished batches.
     The same call then resumes: a finished cell is reused.
     """
-    from somrl.store import ResultStore
 
     check_run_arguments(threads=threads)
     path = Path(store_dir)

@@ -35,8 +35,10 @@ from pathlib import Path
 import numpy as np
 
 from somrl.files import check_folder, write_atomic
+from somrl.package import version
 from somrl.peers import HOUGEN, METHODS  # the method names only; no method is imported
-from somrl.thesis import ULTIMATE_TRIALS, ultimate_rates
+from somrl.tasks import get_task
+from somrl.thesis import CASE_TASKS, ULTIMATE_TRIALS, CellPosition, case_of, cell_position, ultimate_rates
 
 __all__ = ["ResultStore", "Cell", "CellRequest", "ConfigMismatch", "METHODS", "upgrade"]
 
@@ -248,8 +250,6 @@ class ResultStore:
         ``compute_seconds``: its runs' compute times summed (its cost on one core), if known."""
         import numba
 
-        from somrl.package import version
-
         npz, meta_path = self._paths(request.key)
         meta_path.unlink(missing_ok=True)  # an old marker must not vouch for new data
         buf = io.BytesIO()
@@ -291,7 +291,6 @@ class ResultStore:
         """The finished cells at a grid position (any of ``case``, ``units``, ``version``), one per
         position: a damaged cell there, or two cells (other requests) at one position, is refused,
         as the report refuses them (one grid per store)."""
-        from somrl.thesis import CellPosition, case_of, cell_position
 
         unknown = sorted(set(position) - set(CellPosition._fields))
         if unknown:
@@ -322,9 +321,6 @@ def upgrade(root: str | Path, tasks: dict[int, tuple[dict, dict]] | None = None)
     thesis's three cases as this somrl defines them], and a cell whose stored summary differs is
     refused. Returns ``(old, new)`` names; the .npz files are renamed, not rewritten."""
     if tasks is None:
-        from somrl.tasks import get_task
-        from somrl.thesis import CASE_TASKS
-
         tasks = {case: (get_task(name).to_dict(), get_task(name).summary()) for case, name in CASE_TASKS.items()}
     cells_dir = Path(root) / "cells"
     if not cells_dir.is_dir():

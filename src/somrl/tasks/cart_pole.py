@@ -60,6 +60,7 @@ from somrl.fields import check_fields, check_integer, check_number, check_range
 from somrl.package import CART_POLE_ENV_ID
 from somrl.tasks.noise import NO_NOISE, Noise
 from somrl.tasks.plant import as_field_value, check_changes, register_plant
+from somrl.thresholds import threshold_table
 
 __all__ = ["CartPoleTask", "cart_pole", "PAPER", "PAPER_BOX_THRESHOLDS", "POLE_SET"]
 
@@ -75,7 +76,6 @@ POLE_SET: dict = {"half_life": 2, "saturation": 130_000, "output_init": 2, "coop
 """A cart-pole's learner fields (**ours**; the thesis's calibration is the truck's,
 :class:`somrl.learner.LearnerConfig`), on top of the defaults (base eligibility 1000, the thesis's
 critic):
-
 * L = 2 steps: a pole falls within a few dozen steps of 0.02 s, and eq 4.3 should blame the last few
   regions before the fall; the truck's L of 212 steps spreads one failure's blame over the whole trial,
   so that the unit of the start state, which fires in every trial, flips sign in most of them. With
@@ -244,7 +244,6 @@ class CartPoleTask:
                 or any(isinstance(r, (str, bytes)) or not hasattr(r, "__iter__") for r in rows):
             raise ValueError(f"box_thresholds: must be one sequence of thresholds per input (4: "
                              f"{', '.join(self.input_names)}), got {rows!r}")
-        from somrl.thresholds import threshold_table
 
         threshold_table(rows, "box_thresholds", self.input_names)  # finite, strictly increasing (field units)
         rows = tuple(tuple(float(v) for v in r) for r in rows)
@@ -252,8 +251,6 @@ class CartPoleTask:
         return rows
 
     def _input_thresholds(self, rows=None) -> tuple[np.ndarray, np.ndarray]:
-        from somrl.thresholds import threshold_table
-
         rows = self.box_thresholds if rows is None else rows
         inputs = [r if k < 2 else [math.radians(v) for v in r] for k, r in enumerate(rows)]
         return threshold_table(inputs, "box_thresholds", self.input_names)

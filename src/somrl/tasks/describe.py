@@ -7,6 +7,8 @@ test fails when either differs from what the tasks say, so that the text cannot 
 
 from __future__ import annotations
 
+from somrl.tasks import TASKS
+
 __all__ = ["task_table", "TABLE_BEGIN", "TABLE_END"]
 
 TABLE_BEGIN = "<!-- task table: written by docs/task_docs.py from Task.summary(); do not edit -->"
@@ -58,7 +60,6 @@ def _row(s: dict) -> str:
 def task_table(tasks=None) -> str:
     """The markdown table of ``tasks`` (default: the shipped truck-backing tasks, as
     :data:`somrl.tasks.TASKS` holds them, under somrl's readings): one row per task."""
-    from somrl.tasks import TASKS
 
     if tasks is None:
         tasks = list(TASKS.values())
