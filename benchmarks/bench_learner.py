@@ -5,7 +5,7 @@
 One thread (one core); every step includes classification, eligibility, the plant step,
 inputs and the outcome test; end-of-trial learning is included in the time. Both arithmetics
 (float64 and the integer build) run the same configuration otherwise. Also times
-`somrl train --task large-angles --version 6 --units 8 --runs 100` on all cores.
+`somrl train --task large-angles --learner-version 6 --units 8 --runs 100` on all cores.
 """
 
 from __future__ import annotations
@@ -44,7 +44,7 @@ def main() -> None:
                 row.append(r.lengths.sum() / dt / 1e6)
             print(f"{task:14s} {units:5d} {arithmetic:>10s} " + " ".join(f"{x:8.2f}" for x in row))
     if not args.skip_cli:
-        cmd = [sys.executable, "-m", "somrl", "train", "--task", "large-angles", "--version", "6", "--units", "8", "--runs", "100",
+        cmd = [sys.executable, "-m", "somrl", "train", "--task", "large-angles", "--learner-version", "6", "--units", "8", "--runs", "100",
                "--no-progress"]
         t0 = time.perf_counter()
         out = subprocess.run(cmd, capture_output=True, text=True, check=True)

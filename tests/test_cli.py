@@ -45,7 +45,7 @@ def test_console_script_runs():
 
 def test_train_json_and_save_then_evaluate(tmp_path, capsys):
     path = tmp_path / "sys.npz"
-    rc = main(["train", "--task", "small-angles", "--version", "2", "--units", "5", "--trials", "60",
+    rc = main(["train", "--task", "small-angles", "--learner-version", "2", "--units", "5", "--trials", "60",
                "--runs", "3", "--seed", "4", "--json", "--save", str(path)])
     assert rc == 0
     out = json.loads(capsys.readouterr().out)
@@ -85,7 +85,7 @@ def test_train_json_and_save_then_evaluate(tmp_path, capsys):
 
 
 def test_train_table_output(capsys):
-    assert main(["train", "--task", "small-angles", "--version", "1", "--units", "3", "--trials", "100",
+    assert main(["train", "--task", "small-angles", "--learner-version", "1", "--units", "3", "--trials", "100",
                  "--runs", "2", "--no-progress"]) == 0
     out = capsys.readouterr().out
     assert "51-100" in out and "ultimate success rate" in out
@@ -93,7 +93,7 @@ def test_train_table_output(capsys):
 
 
 @pytest.mark.parametrize("args, field", [
-    (["--version", "7"], "version"), (["--version", "0"], "version"), (["--units", "1"], "units"),
+    (["--learner-version", "7"], "version"), (["--learner-version", "0"], "version"), (["--units", "1"], "units"),
     (["--trials", "0"], "trials"), (["--runs", "0"], "runs"), (["--task", "nope"], "task"),
     (["--set", "half_life=0"], "half_life"), (["--set", "nonsense"], "--set"), (["--seed", "-2"], "seed"),
     (["--set", "units=3"], "units cannot be overridden"), (["--set", "version=2"], "version cannot be overridden"),

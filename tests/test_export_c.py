@@ -88,20 +88,20 @@ def test_the_c_learner_acts_and_learns_as_the_python_16_bit_build(tmp_path, vers
 
 def test_export_command_and_refusals(tmp_path, capsys):
     out = tmp_path / "c"
-    assert main(["export-c", str(out), "--version", "6", "--units", "8", "--task", "small-angles"]) == 0
+    assert main(["export-c", str(out), "--learner-version", "6", "--units", "8", "--task", "small-angles"]) == 0
     assert sorted(p.name for p in out.iterdir()) == ["somrl_learner.c", "somrl_learner.h"]
     header = (out / "somrl_learner.h").read_text()
     assert "#define SOMRL_ETA 8" in header and "#define SOMRL_LOG_EVERY 5" in header
     code = (out / "somrl_learner.c").read_text()
     assert not re.search(r"\bmalloc\b|\bfloat\b|\bdouble\b", code)  # static memory, integers only
     subprocess.run([CC, *FLAGS, "-c", "somrl_learner.c", "-o", "l.o"], cwd=out, check=True)
-    assert main(["export-c", str(tmp_path / "x"), "--version", "3"]) == 2
+    assert main(["export-c", str(tmp_path / "x"), "--learner-version", "3"]) == 2
     err = capsys.readouterr().err
     assert "the thesis ran versions 1, 2, 5, 6 on the robot" in err and not (tmp_path / "x").exists()
-    assert main(["export-c", str(tmp_path / "x"), "--version", "4", "--any-version"]) == 0
+    assert main(["export-c", str(tmp_path / "x"), "--learner-version", "4", "--any-version"]) == 0
     assert "#define SOMRL_DIRECT 1" in (tmp_path / "x" / "somrl_learner.h").read_text()
     capsys.readouterr()
-    assert main(["export-c", str(tmp_path / "z"), "--version", "6", "--units", "60"]) == 2
+    assert main(["export-c", str(tmp_path / "z"), "--learner-version", "6", "--units", "60"]) == 2
     err = capsys.readouterr().err
     assert "units: version 6 at 60 units does not fit the Handyboard (37,040 B of data" in err
     assert not (tmp_path / "z").exists()

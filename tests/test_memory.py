@@ -51,14 +51,14 @@ def test_32_bit_words_double_the_word_arrays_and_the_verdict_follows_the_reserva
 
 
 def test_memory_command(capsys):
-    assert main(["memory", "--version", "6", "--units", "8", "--task", "small-angles", "--json"]) == 0
+    assert main(["memory", "--learner-version", "6", "--units", "8", "--task", "small-angles", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["config"]["word_size"] == 16 and out["config"]["log_every"] == 5
     assert out["data_bytes"] == 1472 and out["fits"] is True and out["ram_bytes"] == 32768
-    assert main(["memory", "--version", "3", "--units", "8", "--task", "small-angles"]) == 0
+    assert main(["memory", "--learner-version", "3", "--units", "8", "--task", "small-angles"]) == 0
     text = capsys.readouterr().out
     assert "1,568" in text and "fits" in text
-    assert main(["memory", "--version", "7"]) == 2
+    assert main(["memory", "--learner-version", "7"]) == 2
     assert "version" in capsys.readouterr().err
     assert main(["memory", "--reserved", "99999"]) == 2
     assert "reserved" in capsys.readouterr().err

@@ -249,8 +249,8 @@ def _store_with_one_cell(path):
     ["report", "{store}", "--out", "{ro}", "--no-curves"],
     ["report", "{ro_store}", "--no-curves"],
     ["report", "{store}", "--out", "{ro}/afile", "--no-curves"],
-    ["plot", "trajectory", "--task", "small-angles", "--version", "1", "--units", "4", "--out", "{ro}/t.png"],
-    ["export-c", "{ro}/c", "--version", "6", "--units", "4"],
+    ["plot", "trajectory", "--task", "small-angles", "--learner-version", "1", "--units", "4", "--out", "{ro}/t.png"],
+    ["export-c", "{ro}/c", "--learner-version", "6", "--units", "4"],
     ["compare", "--methods", "boxes", "--runs", "1", "--budget", "60", "--no-progress", "--out", "{ro}"],
     ["robot-experiment", "--runs", "1", "--trials", "60", "--no-progress", "--out", "{ro}"],
 ])
@@ -353,7 +353,7 @@ def test_a_study_with_a_damaged_record_is_refused_and_left_as_it_is(tmp_path, ca
 
 
 @pytest.mark.parametrize("argv, said, unsaid", [
-    (["export-c", "{tmp}/c", "--version", "3"], "--any-version", None),
+    (["export-c", "{tmp}/c", "--learner-version", "3"], "--any-version", None),
     (["export-c", "{tmp}/c", "--units", "40"], "--no-memory-check", None),
     (["compare", "--methods", "v6", "--set", "v6.tunde=1", "--out", "{tmp}/c"], "unknown field(s) ['tunde'] of v6;",
      "hougen"),
@@ -423,3 +423,15 @@ def test_tune_makes_the_folders_of_its_out_file_as_of_its_study(tmp_path, capsys
     err = capsys.readouterr().err
     assert f"out: cannot create the folder {tmp_path / 'afile' / 'x'} ({tmp_path / 'afile'} is a file)" in err, err
     assert len(err.strip().splitlines()) == 1 and sorted(tmp_path.rglob("*")) == before
+
+
+def test_a_commands_version_is_the_learners_and_somrl_version_the_packages(capsys):
+    """`-v`/`--learner-version` is Table 5.1's version; `somrl --version` the package's; a command given
+    `--version` is told which is which, in one line, exit 2."""
+    assert main(["--version"]) == 0 and capsys.readouterr().out.startswith("somrl ")
+    assert main(["train", "--version", "6", "--runs", "1", "--trials", "1", "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert err.strip() == ("somrl: error: --version: a command's learning-system version (Table 5.1) is "
+                           "-v/--learner-version; somrl's own version is `somrl --version`"), err
+    assert main(["memory", "--learner-version", "6", "--units", "4", "--task", "small-angles"]) == 0
+    assert main(["memory", "-v", "6", "--units", "4", "--task", "small-angles"]) == 0

@@ -46,11 +46,11 @@ def test_cli_trajectory_and_animation(tmp_path, capsys):
     from PIL import Image
 
     out = tmp_path / "t.png"
-    assert main(["plot", "trajectory", "--task", "small-angles", "--version", "1", "--units", "4",
+    assert main(["plot", "trajectory", "--task", "small-angles", "--learner-version", "1", "--units", "4",
                  "--trials", "20", "--out", str(out)]) == 0
     assert out.exists() and out.stat().st_size > 1000
     gif = tmp_path / "a.gif"
-    assert main(["plot", "animate", "--task", "small-angles", "--version", "1", "--units", "4", "--trials", "20",
+    assert main(["plot", "animate", "--task", "small-angles", "--learner-version", "1", "--units", "4", "--trials", "20",
                  "--every", "10", "--out", str(gif)]) == 0
     with Image.open(gif) as im:
         assert im.size == (400, 400) and im.n_frames > 2
@@ -100,7 +100,7 @@ def test_snapshots_continue_one_run():
 
 def test_cli_partitions(tmp_path):
     out = tmp_path / "p.svg"
-    assert main(["plot", "partitions", "--task", "two-trailers", "--version", "5", "--units", "3",
+    assert main(["plot", "partitions", "--task", "two-trailers", "--learner-version", "5", "--units", "3",
                  "--after", "0,10", "--slice", "2", "--out", str(out)]) == 0
     assert out.read_bytes()[:5] == b"<?xml"
     assert main(["plot", "partitions", "--after", "x", "--out", str(tmp_path / "x.png")]) == 2
@@ -157,12 +157,12 @@ def test_run_figure(tmp_path, capsys):
     assert main(["reproduce", "--out", str(store), "--case", "1", "--units", "4", "--versions", "2", "--runs", "3",
                  "--trials", "60", "--no-progress"]) == 0
     out = tmp_path / "r.png"
-    assert main(["plot", "run", str(store), "--case", "1", "--units", "4", "--version", "2", "--run", "1",
+    assert main(["plot", "run", str(store), "--case", "1", "--units", "4", "--learner-version", "2", "--run", "1",
                  "--out", str(out)]) == 0
     img = mpimg.imread(out)
     assert img.shape[:2] == (380, 650) and img[..., :3].std() > 0.05
     capsys.readouterr()
-    assert main(["plot", "run", str(store), "--case", "1", "--units", "4", "--version", "2", "--run", "3",
+    assert main(["plot", "run", str(store), "--case", "1", "--units", "4", "--learner-version", "2", "--run", "3",
                  "--out", str(out)]) == 2
     assert "run: must be in 0-2" in capsys.readouterr().err
 
@@ -208,7 +208,7 @@ def test_curves_from_train_json(tmp_path, capsys):
 
     import matplotlib.image as mpimg
 
-    assert main(["train", "--task", "small-angles", "--version", "2", "--units", "4", "--runs", "3",
+    assert main(["train", "--task", "small-angles", "--learner-version", "2", "--units", "4", "--runs", "3",
                  "--trials", "40", "--json"]) == 0
     data = _json.loads(capsys.readouterr().out)
     assert len(data["success_by_run"]) == 3 and len(data["success_by_run"][0]) == 40

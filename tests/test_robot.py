@@ -114,7 +114,7 @@ def test_the_sensitivity_computes_level_0_once_and_scales_each_default(tmp_path)
 
 def test_robot_experiment_command_end_to_end(tmp_path, capsys):
     out = tmp_path / "rx"
-    args = ["robot-experiment", "--version", "6", "--runs", "2", "--trials", "50", "--sim-runs", "2",
+    args = ["robot-experiment", "--learner-version", "6", "--runs", "2", "--trials", "50", "--sim-runs", "2",
             "--sim-trials", "50", "--out", str(out), "--no-progress"]
     assert main(args + ["--json"]) == 0
     data = json.loads(capsys.readouterr().out)
@@ -127,7 +127,7 @@ def test_robot_experiment_command_end_to_end(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("extra,message", [
-    (["--version", "3"], "version: the thesis ran versions 1, 2, 5, 6 on the robot"),
+    (["--learner-version", "3"], "version: the thesis ran versions 1, 2, 5, 6 on the robot"),
     (["--units", "60"], "units: version 1 at 60 units does not fit the Handyboard"),
     (["--trials", "20"], "trials: the robot's runs need at least 50 trials"),
     (["--trials", "300", "--sim-trials", "100"], "sim_trials: the simulated runs must cover the robot's 300 trials"),
@@ -148,7 +148,7 @@ def test_robot_experiment_bad_input_is_one_line_and_exit_2(tmp_path, capsys, ext
 
 def test_robot_sensitivity_command_end_to_end_and_bad_input(tmp_path, capsys):
     out = tmp_path / "rs"
-    assert main(["robot-sensitivity", "--version", "2", "--source", "positioning", "--levels", "0,2",
+    assert main(["robot-sensitivity", "--learner-version", "2", "--source", "positioning", "--levels", "0,2",
                  "--runs", "2", "--trials", "20", "--out", str(out), "--no-progress"]) == 0
     assert (out / "sensitivity-positioning.png").exists() and (out / "sensitivity.csv").exists()
     capsys.readouterr()
@@ -156,14 +156,14 @@ def test_robot_sensitivity_command_end_to_end_and_bad_input(tmp_path, capsys):
                            (["--levels", "-1"], "levels: must be comma-separated numbers >= 0"),
                            (["--source", "bumps"], "source: unknown noise source(s) ['bumps']; allowed: jitter, nonlinearity"),
                            (["--levels", "0,100"], "noise.jitter: must be a number in [0, 30] degrees"),
-                           (["--version", "4"], "version: the thesis ran versions 1, 2, 5, 6 on the robot")):
+                           (["--learner-version", "4"], "version: the thesis ran versions 1, 2, 5, 6 on the robot")):
         assert main(["robot-sensitivity", "--out", str(tmp_path / "bad"), "--no-progress"] + extra) == 2
         err = capsys.readouterr().err.strip()
         assert message in err and "\n" not in err
     assert not (tmp_path / "bad").exists()
     (tmp_path / "afile").write_text("")
     assert main(["robot-sensitivity", "--out", str(tmp_path / "afile" / "sub"), "--no-progress", "--runs", "1",
-                 "--trials", "2", "--version", "1", "--source", "jitter", "--levels", "0"]) == 2
+                 "--trials", "2", "--learner-version", "1", "--source", "jitter", "--levels", "0"]) == 2
     assert "out: cannot create" in capsys.readouterr().err
 
 
@@ -171,7 +171,7 @@ def test_the_robot_task_is_listed_and_exported(tmp_path, capsys):
     assert main(["tasks", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["robot"]["start_from"] == "cab-front" and data["robot"]["trials_per_run"] == 150
-    assert main(["memory", "--version", "6", "--task", "robot", "--json"]) == 0
+    assert main(["memory", "--learner-version", "6", "--task", "robot", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["config"]["word_size"] == ROBOT_SET["word_size"]
     assert NO_NOISE.active == {}
     assert subprocess.run([sys.executable, "-m", "somrl", "export-c", str(tmp_path / "c"), "--task", "robot"],

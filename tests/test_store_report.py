@@ -332,7 +332,7 @@ def test_damaged_cells_are_named_by_report_plot_and_reproduce(tmp_path, capsys):
     assert main(["report", str(out), "--out", str(tmp_path / "r"), "--no-curves", "--allow-damaged"]) == 0
     capsys.readouterr()
     # plot run on a damaged cell names it
-    assert main(["plot", "run", str(out), "--case", "1", "--units", "3", "--version", "1",
+    assert main(["plot", "run", str(out), "--case", "1", "--units", "3", "--learner-version", "1",
                  "--out", str(tmp_path / "run.png")]) == 2
     assert f"cell {k[3, 1]} is damaged" in capsys.readouterr().err
     # reproduce says which cells it recomputes and why, and then the store is whole again

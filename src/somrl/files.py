@@ -6,7 +6,7 @@ import os
 import tempfile
 from pathlib import Path
 
-__all__ = ["write_atomic", "check_writable", "check_folder", "check_new_file"]
+__all__ = ["write_atomic", "check_writable", "check_folder"]
 
 
 def write_atomic(path, data: bytes) -> None:
@@ -37,36 +37,23 @@ def _writable(folder: Path) -> bool:
     return os.access(folder, os.W_OK | os.X_OK)
 
 
-def check_writable(path, name: str) -> Path:
+def check_writable(path, name: str, make_folders: bool = False) -> Path:
     """Fail early, before any work, with a one-line message naming the option ``name``, when
-    ``path`` cannot be written as a file: its folder does not exist or cannot be written to, or it
-    is an existing folder."""
+    ``path`` cannot be written as a file: it is an existing folder, or its folder does not exist or
+    cannot be written to. With ``make_folders`` (a file whose missing folders are made when it is
+    written: a study's journal, ``tune --out``) a missing folder is fine when the nearest existing one
+    above it is a writable folder; nothing is made here."""
     p = Path(path)
     if p.is_dir():
         raise ValueError(f"{name}: {path} is a folder; give a file name")
-    parent = p.resolve().parent
-    if not parent.is_dir():
-        raise ValueError(f"{name}: folder {parent} does not exist")
-    if not _writable(parent):
-        raise ValueError(f"{name}: folder {parent} is not writable")
-    return p
-
-
-def check_new_file(path, name: str) -> Path:
-    """As :func:`check_writable`, for a file whose missing folders are made when it is written (a study's
-    journal, ``tune --out``): the nearest existing folder above it must be a writable folder. Nothing is
-    made here; :func:`write_atomic` after ``path.parent.mkdir(parents=True)`` writes it."""
-    p = Path(path)
-    parent = p.resolve().parent
-    if parent.is_dir():
-        return check_writable(p, name)
-    above = parent
-    while not above.exists():
+    parent = above = p.resolve().parent
+    while make_folders and not above.exists():
         above = above.parent
+    made = "" if above == parent else f"cannot create the folder {parent} ("
     if not above.is_dir():
-        raise ValueError(f"{name}: cannot create the folder {parent} ({above} is a file)")
+        raise ValueError(f"{name}: {made}{above} is a file)" if made else f"{name}: folder {parent} does not exist")
     if not _writable(above):
-        raise ValueError(f"{name}: cannot create the folder {parent} ({above} is not writable)")
+        raise ValueError(f"{name}: {made}{above} is not writable)" if made else f"{name}: folder {parent} is not writable")
     return p
 
 

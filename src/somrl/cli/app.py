@@ -117,6 +117,9 @@ def main(argv: list[str] | None = None) -> int:
             print(e.format_message())
             return 0
         msg = " ".join(e.format_message().split())
+        if getattr(e, "option_name", None) == "--version":  # a command's --version: which version is meant
+            msg = ("--version: a command's learning-system version (Table 5.1) is -v/--learner-version; "
+                   "somrl's own version is `somrl --version`")
         print(f"somrl: error: {msg}", file=sys.stderr)
         return 2
     except _ClickException as e:

@@ -63,7 +63,7 @@ def _assignments(items: list[str] | None, option: str, what: str) -> dict:
 
 
 def _config(version: int, units: int, overrides: list[str] | None, task=None, build: str = "simulation"):
-    """A LearnerConfig from --version/--units and --set FIELD=VALUE (JSON values), through the
+    """A LearnerConfig from --learner-version/--units and --set FIELD=VALUE (JSON values), through the
     library's one path (:func:`somrl.learner.presets.configure`)."""
 
     fields = checked_overrides(_assignments(overrides, "--set", "FIELD"))
@@ -159,7 +159,8 @@ def task_option(default: str | None = "small-angles", help: str = "Task name (se
 
 
 def version_option(default=6, help: str = "Learning-system version 1-6 (Table 5.1).") -> typer.models.OptionInfo:
-    return typer.Option(default, "--version", "-v", help=help)
+    # "--learner-version": the Table 5.1 version of the learning system; ``somrl --version`` is the package's
+    return typer.Option(default, "--learner-version", "-v", help=help)
 
 
 def units_option(default=6, help: str = "Units per input dimension (>= 2).") -> typer.models.OptionInfo:

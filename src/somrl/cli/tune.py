@@ -22,7 +22,7 @@ from somrl.cli.options import (
     threads_option,
 )
 from somrl.cli.output import _fast_kernel_start, _progress, _tidy
-from somrl.files import check_new_file, write_atomic
+from somrl.files import check_writable, write_atomic
 
 
 def _fields(fields: dict) -> str:
@@ -55,7 +55,7 @@ def tune(
     check_method(method)
     t = _task(task, task_sets)
     if out is not None:  # made with its folders, as the study is (after the work; checked now)
-        check_new_file(out, "out")
+        check_writable(out, "out", make_folders=True)
     if study is not None and Path(study).exists() and not Path(study).is_file():
         raise ValueError(f"study: {study} is not a file")
     from somrl.report.comparison import HEADLINES
