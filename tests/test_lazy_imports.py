@@ -9,6 +9,9 @@ The allowed reasons (:func:`reason`), each checked from the package's own import
   importing module does not, so importing it at the top would load that library with the module
   (the numba-free layers -- report, store, stats, thesis, the task definitions, the configuration --
   and the CLI, whose ``--help`` loads nothing heavy);
+* ``command``: in the CLI, the library module one command runs, which the CLI's top does not load, so
+  that ``somrl --help`` and the other commands do not load it (the calibration, the tuning, the C
+  export, the figures: measured, at the top they made ``somrl --help`` 14 % slower);
 * ``cycle``: the imported module imports the importing one at its top, so the import cannot be there;
 * ``platform``: a module not on every platform (``fcntl``).
 
@@ -161,6 +164,8 @@ def reason(module: str, target: str) -> str | None:
     own, theirs = loads(module), loads(target)
     if _heavy(theirs) - _heavy(own):
         return "keeps light"
+    if module.startswith("somrl.cli.") and not target.startswith("somrl.cli") and target not in loads("somrl.cli"):
+        return "command"
     if module in theirs:
         return "cycle"
     return None
@@ -190,6 +195,8 @@ def test_the_reasons_are_read_from_the_graph():
     assert reason("somrl.cli.learn", "time") is None  # the standard library goes at the top
     assert reason("somrl.plots.curves", "matplotlib.pyplot") == "heavy"
     assert reason("somrl.calibrate.journal", "fcntl") == "platform"
+    assert reason("somrl.cli.tune", "somrl.calibrate.tuning") == "command"  # loaded by `somrl tune` alone
+    assert reason("somrl.cli.learn", "somrl.thesis") is None  # the CLI's top loads it anyway
     # a package's lazy name is what its __getattr__ imports (somrl.learner's Agent: the compiled agent)
     assert "somrl.learner.agent" in _lazy_names("somrl.learner")["Agent"] and "numba" in loads("somrl.learner.agent")
 

@@ -8,15 +8,6 @@ from pathlib import Path
 
 import typer
 
-from somrl.calibrate.study import (
-    best_point,
-    open_study,
-    report_markdown,
-    rescore,
-    resolve_spec,
-    run_study,
-    start_points,
-)
 from somrl.cli.app import app
 from somrl.cli.options import (
     _assignments,
@@ -163,6 +154,16 @@ def calibrate(
     no_progress: bool = no_progress_option(),
 ) -> None:
     """Search the parameters and readings the thesis leaves open, jointly, against its tables (Optuna TPE)."""
+    from somrl.calibrate.study import (
+        best_point,
+        open_study,
+        report_markdown,
+        rescore,
+        resolve_spec,
+        run_study,
+        start_points,
+    )
+
     _fast_kernel_start()
 
     from somrl.runner.grid import parse_int_set

@@ -10,8 +10,6 @@ import typer
 
 from somrl.files import check_writable
 from somrl.learner.config import LearnerConfig, checked_overrides
-from somrl.learner.presets import configure
-from somrl.plots import FORMATS
 from somrl.thesis import CASE_TASKS
 
 
@@ -65,6 +63,7 @@ def _assignments(items: list[str] | None, option: str, what: str) -> dict:
 def _config(version: int, units: int, overrides: list[str] | None, task=None, build: str = "simulation"):
     """A LearnerConfig from --learner-version/--units and --set FIELD=VALUE (JSON values), through the
     library's one path (:func:`somrl.learner.presets.configure`)."""
+    from somrl.learner.presets import configure
 
     fields = checked_overrides(_assignments(overrides, "--set", "FIELD"))
     return configure(task, version, units, build=build, **fields)
@@ -124,6 +123,7 @@ def _per_method(items: list[str] | None, names: list[str], option: str, what: st
 
 def _check_figure_path(out: str) -> None:
     """Bad figure file names fail before any training starts."""
+    from somrl.plots import FORMATS
 
     if Path(out).suffix.lower().lstrip(".") not in FORMATS:
         raise ValueError(f"out: the file name must end in .png, .svg or .pdf, got {out!r}")

@@ -24,10 +24,7 @@ from somrl.cli.options import (
     version_option,
 )
 from somrl.cli.output import _fast_kernel_start, _tidy, _with_store
-from somrl.export import export_c
 from somrl.files import check_folder
-from somrl.learner.memory import CODE_AND_STACK, HANDYBOARD_RAM, footprint
-from somrl.plots import check_format
 
 
 def _no_memory_check_option(verb: str) -> typer.models.OptionInfo:
@@ -50,6 +47,7 @@ def memory(
     as_json: bool = json_option(help="Print one JSON object."),
 ) -> None:
     """The robot build's memory (bytes, from its arrays) and work (operations) for one version (Table 6.1)."""
+    from somrl.learner.memory import CODE_AND_STACK, HANDYBOARD_RAM, footprint
 
     t = _task(task)
     config = _config(version, units, overrides, task=t, build="robot")
@@ -89,6 +87,8 @@ def export_c_command(
     any_version: bool = _any_version_option("Export"),
 ) -> None:
     """Write a dependency-free C99 implementation of the 16-bit learner (no malloc; init, act, end_trial)."""
+    from somrl.export import export_c
+    from somrl.learner.memory import footprint
 
     t = _task(task)
     config = _config(version, units, overrides, task=t, build="robot")
@@ -108,6 +108,7 @@ def _robot_arguments(version, overrides, fmt: str, no_memory_check: bool, any_ve
     """The versions, the robot build's --set fields and the figure format of a robot command
     (the library checks the rest before anything runs), and the keywords of the build's checks
     (``check_memory``, ``thesis_versions``)."""
+    from somrl.plots import check_format
     from somrl.runner.robot import ROBOT_VERSIONS
 
     check_format(fmt)

@@ -7,8 +7,6 @@ from pathlib import Path
 
 import typer
 
-from somrl.calibrate import tuning  # tuning.tune, looked up when called
-from somrl.calibrate.tuning import check_method
 from somrl.cli.app import app
 from somrl.cli.options import (
     _task,
@@ -49,6 +47,9 @@ def tune(
     as_json: bool = json_option(help="Print the result as one JSON object."),
 ) -> None:
     """Search a method's open parameters (Optuna TPE) for the fewest trials to the task's headline (80 %; on the cart-pole the first balanced trial), on a budget shared by every method."""
+    from somrl.calibrate import tuning
+    from somrl.calibrate.tuning import check_method
+
     _fast_kernel_start()
 
 
