@@ -81,8 +81,8 @@ class EpisodeEnv(gym.Env):
         """What ``action`` does, for ``info[action_key]`` (read after the step)."""
         raise NotImplementedError
 
-    def _shown(self, reset: bool) -> None:
-        """After a reset (``reset``) or a step: where the plant draws live frames, it draws one."""
+    def _shown(self) -> None:
+        """After a reset: the plant's frames start again (a live window draws the first)."""
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
@@ -97,7 +97,7 @@ class EpisodeEnv(gym.Env):
         self._t = 0
         self._status = RUNNING
         self._action_value = None
-        self._shown(True)
+        self._shown()
         return self._obs(), self._info()
 
     def step(self, action):
@@ -110,5 +110,6 @@ class EpisodeEnv(gym.Env):
                                int(action), self._t, self._rng_sense)
         self._action_value = self._action_info(int(action))
         reward = status_reward(self._status)
-        self._shown(False)
+        if self.render_mode == "human":  # a live window draws every step (not a method call per step)
+            self.render()
         return self._obs(), reward, self._status != RUNNING, False, self._info()

@@ -126,8 +126,8 @@ class TruckBackingEnv(EpisodeEnv):
             return float(self._mem[0])
         return steer_angle(self.task, action)
 
-    def _shown(self, reset: bool) -> None:
-        if reset and self._renderer is not None:
+    def _shown(self) -> None:
+        if self._renderer is not None:
             self._renderer.reset(self.state)
         if self.render_mode == "human":
             self.render()
