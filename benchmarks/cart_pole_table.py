@@ -30,7 +30,8 @@ import argparse
 import time
 from pathlib import Path
 
-from somrl.calibrate.tuning import TUNED_METHODS, shipped_config
+from somrl.calibrate.methods import TUNED_METHODS
+from somrl.calibrate.tuning import shipped_config
 from somrl.learner.config import LearnerConfig
 from somrl.learner.presets import configure
 from somrl.peers import published_config

@@ -15,7 +15,8 @@ import argparse
 import time
 from pathlib import Path
 
-from somrl.calibrate.tuning import TUNED_METHODS, tune
+from somrl.calibrate.methods import TUNED_METHODS
+from somrl.calibrate.tuning import tune
 from somrl.files import write_atomic
 
 TASKS = ("small-angles", "large-angles", "two-trailers", "cart-pole", "cartpole-v1")

@@ -7,16 +7,8 @@ import json
 import numpy as np
 import pytest
 
-from somrl.calibrate.tuning import (
-    PEER_UNITS,
-    TUNED_METHODS,
-    TUNING_SPACES,
-    TuneResult,
-    published_params,
-    setting_score,
-    tune,
-    tuned_config,
-)
+from somrl.calibrate.methods import PEER_UNITS, TUNED_METHODS, TUNING_SPACES, published_params, tuned_config
+from somrl.calibrate.tuning import TuneResult, setting_score, tune
 from somrl.cli import main
 from somrl.peers import method_config
 from somrl.runner.compare import method_entry

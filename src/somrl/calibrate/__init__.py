@@ -1,6 +1,7 @@
 """Calibration: the parameters and readings the thesis leaves open, searched jointly (Optuna); and
 one tuning budget for every method of the comparison (:mod:`somrl.calibrate.tuning`)."""
 
+from somrl.calibrate.methods import TUNED_METHODS, TUNING_SPACES
 from somrl.calibrate.space import SCOPES, SPACE_VERSION, Point, point_from_params, suggest
 from somrl.calibrate.study import (
     Score,
@@ -13,7 +14,7 @@ from somrl.calibrate.study import (
     run_study,
     score_point,
 )
-from somrl.calibrate.tuning import TUNED_METHODS, TUNING_SPACES, TunedSetting, TuneResult, tune
+from somrl.calibrate.tuning import TunedSetting, TuneResult, tune
 
 __all__ = ["SPACE_VERSION", "SCOPES", "Point", "suggest", "point_from_params", "StudySpec", "Score", "score_point",
            "open_study", "run_study", "rescore", "importances", "report_markdown", "best_point",

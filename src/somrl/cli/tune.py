@@ -48,7 +48,7 @@ def tune(
 ) -> None:
     """Search a method's open parameters (Optuna TPE) for the fewest trials to the task's headline (80 %; on the cart-pole the first balanced trial), on a budget shared by every method."""
     from somrl.calibrate import tuning
-    from somrl.calibrate.tuning import check_method
+    from somrl.calibrate.methods import check_method
 
     _fast_kernel_start()
 
