@@ -32,9 +32,9 @@ import numpy as np
 from numba import njit
 
 from somrl.learner import Agent, run_agent
+from somrl.learner.episodes import episode_work, run_one, task_arguments
 from somrl.learner.presets import configure
 from somrl.learner.system import N_FIRED, N_LOG, PREV_UNIT, STEP, act_arrays, allocate, init_system
-from somrl.runner.batch import episode_work, run_one, task_arguments
 from somrl.seeds import generators, run_seeds
 from somrl.tasks import get_task
 from somrl.tasks.episode import advance, begin_random

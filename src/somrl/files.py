@@ -46,14 +46,14 @@ def check_writable(path, name: str, make_folders: bool = False) -> Path:
     p = Path(path)
     if p.is_dir():
         raise ValueError(f"{name}: {path} is a folder; give a file name")
-    parent = above = p.resolve().parent
-    while make_folders and not above.exists():
-        above = above.parent
-    made = "" if above == parent else f"cannot create the folder {parent} ("
-    if not above.is_dir():
-        raise ValueError(f"{name}: {made}{above} is a file)" if made else f"{name}: folder {parent} does not exist")
-    if not _writable(above):
-        raise ValueError(f"{name}: {made}{above} is not writable)" if made else f"{name}: folder {parent} is not writable")
+    parent = p.resolve().parent
+    if parent.is_dir():
+        if not _writable(parent):
+            raise ValueError(f"{name}: folder {parent} is not writable")
+        return p
+    if not make_folders:
+        raise ValueError(f"{name}: folder {parent} does not exist")
+    _check_creatable(parent, parent, name, "is a file")
     return p
 
 
@@ -68,11 +68,17 @@ def check_folder(path, name: str) -> Path:
         if not _writable(p):
             raise ValueError(f"{name}: folder {path} is not writable")
         return p
-    above = p.resolve().parent
+    _check_creatable(p.resolve().parent, path, name, "is not a folder")
+    return p
+
+
+def _check_creatable(start: Path, shown, name: str, not_a_folder: str) -> None:
+    """The folder ``shown`` can be made: the nearest existing folder at or above ``start`` is a
+    writable folder (``not_a_folder``: how the message says it is not)."""
+    above = start
     while not above.exists():
         above = above.parent
     if not above.is_dir():
-        raise ValueError(f"{name}: cannot create the folder {path} ({above} is not a folder)")
+        raise ValueError(f"{name}: cannot create the folder {shown} ({above} {not_a_folder})")
     if not _writable(above):
-        raise ValueError(f"{name}: cannot create the folder {path} ({above} is not writable)")
-    return p
+        raise ValueError(f"{name}: cannot create the folder {shown} ({above} is not writable)")

@@ -67,10 +67,13 @@ def bootstrap_ci(values: np.ndarray, level: float = 0.95, resamples: int = 2000,
     return float(lo[0]), float(hi[0])
 
 
-def iqm(x: np.ndarray) -> float:
-    """The interquartile mean: the mean of the middle 50 % (``inf`` where that includes ``inf``)."""
+def iqm(x: np.ndarray, axis: int | None = None):
+    """The interquartile mean: the mean of the middle 50 % (``inf`` where that includes ``inf``); of all
+    of ``x`` (a float), or along ``axis`` (an array: each row's, in one call)."""
     from scipy.stats import trim_mean
 
+    if axis is not None:
+        return trim_mean(np.asarray(x, dtype=np.float64), 0.25, axis=axis)
     x = np.asarray(x, dtype=np.float64).ravel()
     return math.nan if x.size == 0 else float(trim_mean(x, 0.25))
 
@@ -85,9 +88,7 @@ def stratified_bootstrap(strata: Sequence[np.ndarray], statistic: Callable[[np.n
     if statistic is iqm and samples and samples[0].size:
         # every resample's IQM in one call: row by row the same partition and the same sum as iqm's,
         # so the same values, 13 s faster on a comparison's 10 intervals (scipy's per-call overhead)
-        from scipy.stats import trim_mean
-
-        stats = trim_mean(np.stack(samples), 0.25, axis=1)
+        stats = iqm(np.stack(samples), axis=1)
     else:
         stats = np.array([statistic(x) for x in samples], dtype=np.float64)
     lo, hi = percentile_interval(stats, level)

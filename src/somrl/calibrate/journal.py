@@ -19,7 +19,7 @@ from pathlib import Path
 from somrl.errors import Interrupted, Repaired
 from somrl.files import check_writable, write_atomic
 
-__all__ = ["locked", "make_folder", "release_study_files", "check_records", "open_journal", "stored_spec",
+__all__ = ["locked", "check_study_file", "make_folder", "release_study_files", "check_records", "open_journal", "stored_spec",
            "interrupt", "fail_interrupted"]
 
 
@@ -51,14 +51,22 @@ def locked(path: Path) -> Iterator[None]:
         os.close(fd)
 
 
+def check_study_file(path) -> Path:
+    """A study's path: a file, or nothing yet (checked before its folder is made or anything runs)."""
+    path = Path(path)
+    if path.exists() and not path.is_file():
+        raise ValueError(f"study: {path} is not a file")
+    return path
+
+
 def make_folder(path: Path) -> None:
-    """A new study's folder is made, as ``reproduce --out`` makes its own."""
-    if not path.parent.is_dir():
-        try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-        except OSError as e:
-            raise ValueError(f"study: cannot create the folder {path.parent} ({e.strerror})") from None
-    check_writable(path, "study")
+    """A new study's folder is made, as ``reproduce --out`` makes its own (checked first, as ``tune --out``'s
+    is: :func:`somrl.files.check_writable` with ``make_folders``)."""
+    check_writable(path, "study", make_folders=True)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise ValueError(f"study: cannot create the folder {path.parent} ({e.strerror})") from None
 
 
 def release_study_files(path: str | Path) -> None:
@@ -110,13 +118,12 @@ def open_journal(path: Path, study_name: str, kind: str) -> tuple:
     """``(storage, exists)``: the Optuna journal at ``path`` (a file; ``exists`` when it holds
     anything), refused in one line when it is a folder or not a somrl ``kind`` study (a new
     journal that fails to open leaves no file behind), its records checked first
-    (:func:`check_records`). Shared by the calibration and the tuning."""
+    (:func:`check_records`); the caller has checked the path (:func:`check_study_file`). Shared by the
+    calibration and the tuning."""
     import optuna
     from optuna.storages import JournalStorage
     from optuna.storages.journal import JournalFileBackend
 
-    if path.exists() and not path.is_file():
-        raise ValueError(f"study: {path} is not a file")
     exists = path.exists() and path.stat().st_size > 0
     if exists:
         check_records(path)

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from somrl.calibrate.journal import (
+    check_study_file,
     fail_interrupted,
     interrupt,
     locked,
@@ -219,9 +220,7 @@ def open_study(path: str | Path, spec: StudySpec | None = None, start: list[dict
     ``start`` (parameters) are queued, ahead of the baselines of a new study."""
     import optuna
 
-    path = Path(path)
-    if path.exists() and not path.is_file():
-        raise ValueError(f"study: {path} is not a file")
+    path = check_study_file(path)
     if not (path.exists() and path.stat().st_size > 0) and spec is None:
         raise ValueError(f"study: {path} does not exist; give the cells to create it")
     make_folder(path)

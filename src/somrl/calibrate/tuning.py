@@ -46,6 +46,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from somrl.calibrate.journal import (
+    check_study_file,
     fail_interrupted,
     interrupt,
     locked,
@@ -344,9 +345,7 @@ def tune(method: str, task, budget: int, runs: int, trials: int | None = None, s
         st.enqueue_trial(published)
         _search(st, *args, [0])
         return _result(st, method, task, budget, runs, trials, seed, published_fields)
-    path = Path(study)
-    if path.exists() and not path.is_file():
-        raise ValueError(f"study: {path} is not a file")
+    path = check_study_file(study)
     new = not path.exists() or path.stat().st_size == 0
     if new:
         make_folder(path)

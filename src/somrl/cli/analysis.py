@@ -12,7 +12,6 @@ from somrl.cli.options import (
     _changed,
     _checked_overrides,
     _per_method,
-    _readings,
     _task,
     _task_list,
     engine_option,
@@ -112,7 +111,7 @@ def ceiling(
         raise ValueError(f"version: the ceiling is defined for the fixed partition of versions 1-2, got {version}"
                          f" (versions 3-6 learn their partitions)")
     unit_list = parse_int_set(units, "units", 2, 1000)
-    reading = _readings(readings)
+    reading = _assignments(readings, "--reading", "NAME")
     tasks = [_changed(t, reading, "--reading") for t in _task_list(task)]
     fields = _assignments(search_fields, "--search", "FIELD")
     if fresh is not None:

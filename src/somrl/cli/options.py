@@ -73,12 +73,6 @@ def _override_keys(overrides: list[str] | None) -> set[str]:
     return {item.partition("=")[0] for item in overrides or []}
 
 
-def _readings(items: list[str] | None) -> dict:
-    """``--reading NAME=VALUE`` options (JSON values, else the bare string); the task checks them
-    (:func:`_changed`)."""
-    return _assignments(items, "--reading", "NAME")
-
-
 def _task_list(spec: str) -> list:
     names = list(CASE_TASKS.values()) if spec == "all" else [x.strip() for x in spec.split(",") if x.strip()]
     if not names:

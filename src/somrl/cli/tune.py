@@ -52,13 +52,10 @@ def tune(
 
     _fast_kernel_start()
 
-
     check_method(method)
     t = _task(task, task_sets)
     if out is not None:  # made with its folders, as the study is (after the work; checked now)
         check_writable(out, "out", make_folders=True)
-    if study is not None and Path(study).exists() and not Path(study).is_file():
-        raise ValueError(f"study: {study} is not a file")
     from somrl.report.comparison import HEADLINES
     from somrl.runner.engines import make_engine
 

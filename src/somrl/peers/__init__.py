@@ -16,7 +16,7 @@ from __future__ import annotations
 import importlib
 
 __all__ = ["METHODS", "HOUGEN", "BOX_PEERS", "PUBLISHED", "method_class", "method_config", "config_from_dict",
-           "published_config", "entry_method", "entry_version", "entry_of"]
+           "published_config", "entry_method", "entry_version", "version_entry"]
 
 _CLASSES = {
     "hougen": ("somrl.learner.config", "LearnerConfig"),
@@ -33,7 +33,7 @@ METHODS: tuple[str, ...] = tuple(_CLASSES)
 HOUGEN = "hougen"
 """The registry's (and a stored cell's) name of Hougen's learning system, :class:`somrl.learner.LearnerConfig`.
 Its entries in the comparison and the tuning are its versions, ``"v1"``-``"v6"`` (Table 5.1): an entry's
-name is the method's name for a peer, ``v`` and the version for Hougen's (:func:`entry_of`,
+name is the method's name for a peer, ``v`` and the version for Hougen's (:func:`version_entry`,
 :func:`entry_method`, :func:`entry_version`, the one place the two names meet)."""
 
 
@@ -50,9 +50,9 @@ def entry_method(entry: str) -> str:
     return HOUGEN if entry_version(entry) is not None else str(entry)
 
 
-def entry_of(config) -> str:
-    """The entry name of a configuration: ``"v<version>"`` for Hougen's, the method's name for a peer's."""
-    return f"v{config.version}" if config.method == HOUGEN else config.method
+def version_entry(version: int) -> str:
+    """The entry name of Hougen's system at a Table 5.1 version (6 -> ``"v6"``), the inverse of :func:`entry_version`."""
+    return f"v{version}"
 
 
 def method_class(method: str):

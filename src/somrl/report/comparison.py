@@ -70,20 +70,8 @@ def trials_to_threshold(success: np.ndarray, window: int = ULTIMATE_TRIALS, thre
                         ) -> np.ndarray:
     """Each run's first trial T (1-based) with success over trials T-window+1..T at least
     ``threshold`` (a fraction); ``inf`` if none within the run's trials."""
-    s = np.asarray(success, dtype=np.float64)
-    if s.ndim == 1:
-        s = s[None, :]
-    out = np.full(s.shape[0], np.inf)
-    if s.shape[1] < window:
-        return out
-    c = np.cumsum(s, axis=1)
-    sums = c[:, window - 1:] - np.concatenate([np.zeros((s.shape[0], 1)), c[:, :-window]], axis=1)
-    need = threshold * window - 1e-9
-    for r in range(s.shape[0]):
-        hit = np.flatnonzero(sums[r] >= need)
-        if hit.size:
-            out[r] = hit[0] + window
-    return out
+    at = _solved_at(np.asarray(success, dtype=np.float64), window, threshold)  # the same window search
+    return np.where(at > 0, at.astype(np.float64), np.inf)
 
 
 def first_success(success: np.ndarray) -> np.ndarray:
@@ -247,8 +235,11 @@ def comparison_table(comparison, summaries: dict[str, MethodSummary] | None = No
     def interval(x, ci):
         return "n/a" if math.isnan(x) else f"{x:.1f} [{ci[0]:.1f}, {ci[1]:.1f}]"
 
+    beyond: list[bool] = []  # a method that did not get there within its budget: the rule goes under the table
+
     def trials(x, ci):
         if math.isinf(x):
+            beyond.append(True)
             return "not within budget"
         return f"{x:.0f} [{ci[0]:.0f}, {'∞' if math.isinf(ci[1]) else f'{ci[1]:.0f}'}]"
 
@@ -273,7 +264,7 @@ def comparison_table(comparison, summaries: dict[str, MethodSummary] | None = No
         final = f" {interval(m.final, m.final_ci)} |" if longer else ""
         rows.append(f"| {n}: {m.description} | {m.runs} x {m.budget} | {interval(m.ultimate, m.ultimate_ci)} | "
                     f"{measure} |{final} {secs} |")
-    if any("not within budget" in r for r in rows[2:]):
+    if beyond:
         rows += ["", NOT_WITHIN_BUDGET]
     return "\n".join(rows)
 

@@ -30,7 +30,7 @@ from somrl.tasks.episode import STEP_CAP
 
 __all__ = ["BatchResult", "batch_job", "run_job", "run_batch", "run_snapshots", "evaluate_system", "STEP_CAP", "check_count",
            "check_run_arguments", "kernels_cached"]
-# run_task, run_one, task_arguments and episode_work are somrl.learner.episodes' (imported above)
+# run_task, task_arguments and episode_work are somrl.learner.episodes' (imported above)
 
 
 def kernels_cached() -> bool:
@@ -69,16 +69,14 @@ def batch_job(
                          "(config.replace(version=..., units=...) changes a config)")
     check_run_arguments(runs, trials, threads, seed)
     check_integer("first_run", first_run, "an integer >= 0", lo=0)
-    return Job(task, config, int(runs), task.trials if trials is None else int(trials), int(seed), int(first_run),
-               bool(keep_first))
+    return Job.make(task, config, runs, trials, seed, first_run=first_run, keep_first=keep_first)
 
 
 def run_job(job: Job, threads: int | None = None, progress: Callable[[int], None] | None = None) -> BatchResult:
     """Run a :func:`batch_job` on this machine's threads (the engines' one path, :class:`LocalEngine`).
     ``progress(n)`` is called with the number of runs finished."""
     (r,) = LocalEngine(threads).run([job], on_runs=progress)
-    return BatchResult(job.task.name, job.config, job.seed, r.success, r.lengths, r.first_system,
-                       compute_seconds=r.compute_seconds)
+    return r.batch_result(job)
 
 
 def run_batch(

@@ -31,15 +31,14 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 from somrl.data import tuned_result
-from somrl.learner.config import LearnerConfig
 from somrl.learner.presets import configure
 from somrl.peers import (
     config_from_dict,
     deep,  # deep.baselines_available, looked up when called
     entry_method,
-    entry_of,
     entry_version,
     published_config,
+    version_entry,
 )
 from somrl.runner.batch import BatchResult
 from somrl.runner.grid import compute_batches
@@ -52,7 +51,7 @@ __all__ = ["COMPARE_METHODS", "DEFAULT_METHODS", "SETTINGS", "check_methods", "c
            "compare", "curves"]
 
 PEERS = ("boxes", "ase-ace", "sarsa", "dqn", "ppo")
-COMPARE_METHODS = tuple(entry_of(LearnerConfig(version=v)) for v in VERSIONS) + PEERS
+COMPARE_METHODS = tuple(version_entry(v) for v in VERSIONS) + PEERS
 """The names ``somrl compare --methods`` takes: a version of Hougen's system, or a peer."""
 DEFAULT_METHODS = ("v2", "v6", "boxes", "ase-ace", "sarsa", "dqn", "ppo")
 

@@ -58,9 +58,11 @@ class Job:
     keep_first: bool = False
 
     @classmethod
-    def make(cls, task: Task | str, config: LearnerConfig, runs: int, trials: int | None, seed: int) -> Job:
+    def make(cls, task: Task | str, config: LearnerConfig, runs: int, trials: int | None, seed: int,
+             first_run: int = 0, keep_first: bool = False) -> Job:
         task = get_task(task)
-        return cls(task, config, int(runs), task.trials if trials is None else int(trials), int(seed))
+        return cls(task, config, int(runs), task.trials if trials is None else int(trials), int(seed),
+                   int(first_run), bool(keep_first))
 
     def cost(self) -> float:
         """A relative cost of one run (the method's ``cost``), to start the longest first."""
@@ -79,6 +81,12 @@ class JobResult:
     compute_seconds: float
     wall_seconds: float
     first_system: object | None = None  # with Job.keep_first: what the first run's run_one returned
+
+    def batch_result(self, job: Job) -> BatchResult:
+        """The job's outcomes as a :class:`~somrl.runner.results.BatchResult` (with the first run's
+        system where the job kept it)."""
+        return BatchResult(job.task.name, job.config, job.seed, self.success, self.lengths, self.first_system,
+                           compute_seconds=self.compute_seconds)
 
 
 def load_kernels(config, prepared, seed: int) -> None:
@@ -297,7 +305,6 @@ class DaskEngine:
             raise
         return acc.results  # type: ignore[return-value]
 
-
     def map(self, fn: Callable, calls: Sequence[tuple]) -> list:
         """``[fn(*args) for args in calls]``, each call a task on the cluster (``fn`` importable
         on the workers, its arguments plain data), in the order of ``calls``."""
@@ -342,5 +349,4 @@ def run_many(
         check_run_arguments(runs=runs, trials=trials)
     jobs = [Job.make(task, config, runs, trials, seed) for task, config, runs, trials, seed in batches]
     results = (engine or LocalEngine(threads)).run(jobs, on_runs=progress)
-    return [BatchResult(job.task.name, job.config, job.seed, r.success, r.lengths, compute_seconds=r.compute_seconds)
-            for job, r in zip(jobs, results)]
+    return [r.batch_result(job) for job, r in zip(jobs, results)]

@@ -78,9 +78,7 @@ def run_threads(fn: Callable, calls: Sequence[tuple], threads: int,
             if not stopping:
                 hand_out()
     except BaseException:
-        for f in pending:
-            f.cancel()
-        pool.shutdown(wait=len(interrupts) <= 1, cancel_futures=True)
+        pool.shutdown(wait=len(interrupts) <= 1, cancel_futures=True)  # cancels every queued future
         raise
     finally:
         if previous is not None:
