@@ -167,9 +167,16 @@ def test_the_env_passes_gymnasiums_checks_and_renders_small():
     assert frame.shape == (120, 240, 3) and frame.dtype == np.uint8 and (frame != 255).any()
     obs, _ = env.reset(options={"theta": 5.0, "x_dot": -0.2})
     assert obs[2] == pytest.approx(math.radians(5.0)) and obs[1] == -0.2
-    for bad in ({"theta": 13.0}, {"x": 2.5}, {"x_dot": math.inf}, {"hitch_angles": 1.0}):
-        with pytest.raises(ValueError):
+    for bad, message in (({"theta": 13.0}, r"theta: must be a finite number within ±12 \(degrees\), got 13.0"),
+                         ({"x": 2.5}, r"x: must be a finite number within ±2.4 \(m\)"),
+                         ({"x": -2.5}, r"x: must be a finite number within ±2.4"),
+                         ({"x_dot": math.inf}, r"x_dot: must be a finite number \(m/s\), got inf"),
+                         ({"theta": True}, r"theta: must be a finite number"),
+                         ({"x": "0.1"}, r"x: must be a finite number within ±2.4 \(m\), got '0.1'"),
+                         ({"hitch_angles": 1.0}, r"options: unknown key\(s\) \['hitch_angles'\]")):
+        with pytest.raises(ValueError, match=message):
             env.reset(options=bad)
+    assert env.reset(options={"x": 2.4, "theta": np.float32(-12.0)})[0][0] == 2.4  # the limits themselves start
     with pytest.raises(ValueError, match="task: 'small-angles' runs in somrl/TruckBacking-v0, not in somrl/CartPole1983-v0"):
         gym.make(somrl.CART_POLE_ENV_ID, task="small-angles")
     with pytest.raises(ValueError, match="task: 'cart-pole' runs in somrl/CartPole1983-v0, not in somrl/TruckBacking-v0"):

@@ -205,6 +205,29 @@ def test_ceiling_cli_tiny_exhaustive_at_2_units(tmp_path, capsys):
     assert data["ceilings"][0]["kind"] == "exhaustive" and data["rows"][0]["units"] == 2
 
 
+@pytest.mark.parametrize("field, value, message", [
+    ("elite", 0.0, "elite: must be a number in (0, 1), got 0.0"),
+    ("elite", 1.0, "elite: must be a number in (0, 1), got 1.0"),
+    ("smoothing", 1, "smoothing: must be a number in (0, 1), got 1"),
+    ("smoothing", True, "smoothing: must be a number in (0, 1), got True"),
+    ("smoothing", math.nan, "smoothing: must be a number in (0, 1), got nan"),
+    ("fresh", 0, "fresh: must be a whole number >= 1, got 0"),
+    ("fresh", 2.0, "fresh: must be a whole number >= 1, got 2.0"),
+    ("restarts", True, "restarts: must be a whole number >= 1, got True"),
+    ("keep", (2048, 0), "keep: must be a whole number >= 1, got (2048, 0)"),
+    ("learner_runs", -1, "learner_runs: must be a whole number >= 0, got -1"),
+])
+def test_ceiling_search_fields_are_checked(field, value, message):
+    with pytest.raises(ValueError) as e:
+        CeilingSearch(**{field: value})
+    assert str(e.value) == message
+
+
+def test_ceiling_search_field_bounds_are_allowed():
+    s = CeilingSearch(smoothing=0.0, elite=0.999, learner_runs=0, keep=(1, 1))
+    assert (s.smoothing, s.elite, s.learner_runs, s.keep) == (0.0, 0.999, 0, (1, 1))
+
+
 @pytest.mark.parametrize("args, message", [
     (["--task", "nope"], "task: unknown task 'nope'"),
     (["--units", "1"], "units: values must lie in 2-1000"),

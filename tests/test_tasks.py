@@ -189,7 +189,8 @@ def test_task_validation_names_the_field():
     ({"goal_angle": float("inf")}, r"goal_angle"),
     ({"distance": 10.0}, r"distance: must be a finite number in \[72, 72\] inches"),
     ({"hitch_angles": [1.0, 2.0]}, r"hitch_angles: need 1 value"),
-    ({"goal_angle": "x"}, r"goal_angle: must be a number"),
+    ({"goal_angle": "x"}, r"goal_angle: must be a finite number in \[-45, 45\] degrees, got 'x'"),
+    ({"goal_angle": True}, r"goal_angle: must be a finite number"),
     ({"speed": 3}, r"options: unknown key"),
 ])
 def test_bad_start_options(options, match):

@@ -45,7 +45,7 @@ from pathlib import Path
 import numpy as np
 
 from somrl.errors import Interrupted
-from somrl.fields import check_integer
+from somrl.fields import check_integer, check_number, is_integer
 from somrl.files import write_atomic
 from somrl.learner.config import LearnerConfig
 from somrl.learner.presets import configure
@@ -83,13 +83,13 @@ class CeilingSearch:
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
-            vals = v if isinstance(v, tuple) else (v,)
-            for x in vals:
-                if f.name in ("elite", "smoothing"):
-                    if not (isinstance(x, (int, float)) and 0 <= x < 1) or (f.name == "elite" and x <= 0):
-                        raise ValueError(f"{f.name}: must be a number in (0, 1), got {v!r}")
-                elif isinstance(x, bool) or not isinstance(x, int) or x < (0 if f.name == "learner_runs" else 1):
-                    raise ValueError(f"{f.name}: must be a whole number >= 1, got {v!r}")
+            if f.name in ("elite", "smoothing"):
+                check_number(f.name, v, "a number in (0, 1)", lo=0, hi=1, lo_open=f.name == "elite", hi_open=True,
+                             plain=True)
+                continue
+            lo = 0 if f.name == "learner_runs" else 1
+            if not all(is_integer(x, plain=True) and x >= lo for x in (v if isinstance(v, tuple) else (v,))):
+                raise ValueError(f"{f.name}: must be a whole number >= {lo}, got {v!r}")
 
     def to_dict(self) -> dict:
         return {f.name: list(v) if isinstance(v := getattr(self, f.name), tuple) else v

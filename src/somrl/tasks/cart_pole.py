@@ -356,15 +356,9 @@ class CartPoleTask:
         for k, key in enumerate(self.START_OPTIONS):
             if key not in options:
                 continue
-            raw = options[key]
             lim, unit = bounds[key]
-            try:
-                v = float(raw)
-            except (TypeError, ValueError):
-                raise ValueError(f"{key}: must be a number ({unit}), got {raw!r}") from None
-            if isinstance(raw, bool) or not math.isfinite(v) or abs(v) > lim:
-                within = f" within ±{lim:g}" if math.isfinite(lim) else ""
-                raise ValueError(f"{key}: must be a finite number{within} ({unit}), got {raw!r}")
+            within = f" within ±{lim:g}" if math.isfinite(lim) else ""
+            v = check_number(key, options[key], f"a finite number{within} ({unit})", lo=-lim, hi=lim)
             values[k] = math.radians(v) if key in ("theta", "theta_dot") else v
         return values
 

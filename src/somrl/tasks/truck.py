@@ -96,14 +96,10 @@ Fields given explicitly (``configure(task, **fields)``, ``--set``) override thes
 def _number(name: str, value, allowed: str) -> float:
     return check_number(name, value, allowed, lo=0, lo_open=True, plain=True)
 
+
 def _checked(name: str, value, rng: tuple[float, float], unit: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: must be a number in [{rng[0]:g}, {rng[1]:g}] {unit}, got {value!r}") from None
-    if not math.isfinite(v) or v < rng[0] or v > rng[1]:
-        raise ValueError(f"{name}: must be a finite number in [{rng[0]:g}, {rng[1]:g}] {unit}, got {value!r}")
-    return v
+    return check_number(name, value, f"a finite number in [{rng[0]:g}, {rng[1]:g}] {unit}", lo=rng[0], hi=rng[1])
+
 
 @register_plant
 @dataclass(frozen=True)
