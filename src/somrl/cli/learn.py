@@ -181,7 +181,8 @@ def train(
         t = _task(task or "small-angles", task_sets)
         config = _config(version, units, overrides, t)
         name, measure, input_bounds = t.name, t.measure, t.input_bounds
-        job = batch_job(t, config, runs, trials, seed, threads, keep_first=save is not None)  # checked once, here
+        job = batch_job(t, config, runs=runs, trials=trials, seed=seed, threads=threads,  # checked once, here
+                        keep_first=save is not None)
     if save is not None:
         check_writable(save, "save")
     start = time.perf_counter()

@@ -43,24 +43,14 @@ def kernels_cached() -> bool:
         return False
 
 
-def batch_job(
-    task: str | Task,
-    config: LearnerConfig | None = None,
-    runs: int = 100,
-    trials: int | None = None,
-    seed: int = 0,
-    threads: int | None = None,
-    keep_first: bool = False,
-    first_run: int = 0,
-    *,
-    version: int | None = None,
-    units: int | None = None,
-) -> Job:
+def batch_job(task: str | Task, config: LearnerConfig | None = None, *, runs: int = 100, trials: int | None = None,
+              seed: int = 0, threads: int | None = None, keep_first: bool = False, first_run: int = 0,
+              version: int | None = None, units: int | None = None) -> Job:
     """A batch request resolved and checked once, before anything runs: the task looked up (a name)
     or taken as given, the configuration taken as given or, without one, the task's calibrated one at
     ``version`` and ``units`` (:func:`somrl.learner.presets.configure`), and every run argument checked
-    (``threads`` too, though the job does not hold it). :func:`run_job` runs it; :func:`run_batch` is the
-    two in one call."""
+    (``threads`` too, though the job does not hold it). The arguments are :func:`run_batch`'s, by
+    keyword after the config; :func:`run_job` runs the job, and :func:`run_batch` is the two in one call."""
     task = get_task(task)  # a name looked up; a task passes through
     if config is None:
         config = configure(task, version, units)
@@ -104,7 +94,8 @@ def run_batch(
     runs finished. ``keep_first`` keeps the first run's trained system. The same as
     ``run_job(batch_job(...), threads, progress)``.
     """
-    job = batch_job(task, config, runs, trials, seed, threads, keep_first, first_run, version=version, units=units)
+    job = batch_job(task, config, runs=runs, trials=trials, seed=seed, threads=threads, keep_first=keep_first,
+                    first_run=first_run, version=version, units=units)
     return run_job(job, threads, progress)
 
 
