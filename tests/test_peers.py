@@ -205,6 +205,7 @@ def test_compare_command_end_to_end_on_a_tiny_budget(tmp_path, capsys):
 
 @pytest.mark.parametrize("extra,message", [
     (["--methods", "v2,a2c"], "methods: must be among v1, v2"),
+    (["--methods", "a2c"], "SETTING one of published, tuned, task-critic, relative-critic), got 'a2c'"),
     (["--budget", "0"], "budget: must be an integer >= 1"),
     (["--budget", "boxes=x"], "budget: expected N or METHOD=N"),
     (["--budget", "ppo=10", "--methods", "v2"], "budget: 'ppo' is not among the methods compared"),

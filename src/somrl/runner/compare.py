@@ -93,7 +93,8 @@ def split_entry(name: str) -> tuple[str, str]:
     (``"v2:published"`` is also v2 as published)."""
     method, sep, setting = str(name).partition(":")
     if method not in COMPARE_METHODS:
-        raise ValueError(f"methods: must be among {', '.join(COMPARE_METHODS)} (optionally with :tuned), got {name!r}")
+        raise ValueError(f"methods: must be among {', '.join(COMPARE_METHODS)} (optionally with :SETTING, "
+                         f"SETTING one of {', '.join(SETTINGS)}), got {name!r}")
     if not sep:
         return method, "published"
     if setting not in SETTINGS:
