@@ -98,6 +98,13 @@ def test_load_rejects_corrupt_and_foreign_files(tmp_path):
         load_system(wrong)
     with pytest.raises(ValueError, match="does not exist"):
         load_system(tmp_path / "missing.npz")
+    for change, message in (({"config": {**hdr["config"], "version": 9}},
+                             r"holds a config that is not valid \(version: must be an integer 1-6"),
+                            ({"bounds": [[1, -1], [-1, 1]]},
+                             r"holds input bounds that are not valid \(bounds\[0\]: lo must be < hi")):
+        np.savez(wrong, header=np.array(json.dumps(hdr | change)), out_w=np.zeros(4), in_w=np.zeros((2, 3)))
+        with pytest.raises(ValueError, match=f"^file: {re.escape(str(wrong))} {message}"):
+            load_system(wrong)
 
 
 def test_saved_files_get_the_usual_permissions(tmp_path):

@@ -231,7 +231,7 @@ def test_ceiling_search_field_bounds_are_allowed():
 @pytest.mark.parametrize("args, message", [
     (["--task", "nope"], "task: unknown task 'nope'"),
     (["--units", "1"], "units: values must lie in 2-1000"),
-    (["--learner-version", "4"], "version: the ceiling is defined for the fixed partition of versions 1-2"),
+    (["--learner-version", "4"], "-v/--learner-version: the ceiling is defined for the fixed partition of versions 1-2"),
     (["--reading", "bumper=1"], "--reading: unknown field(s) ['bumper'] of small-angles; allowed: name, "),
     (["--reading", "goal_reference=cab"], "goal_reference: must be one of rear, middle, hitch"),
     (["--reading", "start_angle=5"], "start_angle: only the two-trailers task"),

@@ -353,8 +353,17 @@ def test_a_study_with_a_damaged_record_is_refused_and_left_as_it_is(tmp_path, ca
 
 
 @pytest.mark.parametrize("argv, said, unsaid", [
-    (["export-c", "{tmp}/c", "--learner-version", "3"], "--any-version", None),
-    (["export-c", "{tmp}/c", "--units", "40"], "--no-memory-check", None),
+    (["export-c", "{tmp}/c", "--learner-version", "3"], "-v/--learner-version: the thesis ran versions 1, 2, 5, 6",
+     "error: version:"),
+    (["export-c", "{tmp}/c", "--learner-version", "3"], "not 3; --any-version runs it anyway", "thesis_versions"),
+    (["robot-experiment", "--out", "{tmp}/r", "-v", "4", "--no-progress"], "--any-version runs it anyway",
+     "export-c"),
+    (["export-c", "{tmp}/c", "--units", "40"], "--no-memory-check skips this check", "check_memory"),
+    (["robot-experiment", "--out", "{tmp}/r", "--units", "60", "--no-progress"], "--no-memory-check skips",
+     "export-c"),
+    (["train", "-v", "9"], "somrl: error: -v/--learner-version: must be an integer 1-6 (Table 5.1), got 9", None),
+    (["ceiling", "--learner-version", "4", "--no-progress"],
+     "-v/--learner-version: the ceiling is defined for the fixed partition of versions 1-2", None),
     (["compare", "--methods", "v6", "--set", "v6.tunde=1", "--out", "{tmp}/c"], "unknown field(s) ['tunde'] of v6;",
      "hougen"),
     (["train", "--set", "foo=3"], "set: unknown field(s) ['foo']; allowed: arithmetic,", "units"),

@@ -29,7 +29,7 @@ def test_the_robot_build_is_the_16_bit_learner_and_versions_3_and_4_are_refused(
     for v in (3, 4):
         # a fact about the thesis, separate from the measurement (version 3 at 8 units fits 32 KB)
         with pytest.raises(ValueError, match=r"version: the thesis ran versions 1, 2, 5, 6 on the robot \(§5.2, §6.3.3\), "
-                                             rf"not {v}; thesis_versions=False \(somrl export-c --any-version\) runs it anyway"):
+                                             rf"not {v}; thesis_versions=False runs it anyway$"):
             robot_config(v)
         assert robot_config(v, thesis_versions=False).version == v
     with pytest.raises(ValueError, match=r"units: version 3 at 60 units does not fit the Handyboard"):
@@ -127,7 +127,7 @@ def test_robot_experiment_command_end_to_end(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("extra,message", [
-    (["--learner-version", "3"], "version: the thesis ran versions 1, 2, 5, 6 on the robot"),
+    (["--learner-version", "3"], "-v/--learner-version: the thesis ran versions 1, 2, 5, 6 on the robot"),
     (["--units", "60"], "units: version 1 at 60 units does not fit the Handyboard"),
     (["--trials", "20"], "trials: the robot's runs need at least 50 trials"),
     (["--trials", "300", "--sim-trials", "100"], "sim_trials: the simulated runs must cover the robot's 300 trials"),
@@ -156,7 +156,7 @@ def test_robot_sensitivity_command_end_to_end_and_bad_input(tmp_path, capsys):
                            (["--levels", "-1"], "levels: must be comma-separated numbers >= 0"),
                            (["--source", "bumps"], "source: unknown noise source(s) ['bumps']; allowed: jitter, nonlinearity"),
                            (["--levels", "0,100"], "noise.jitter: must be a number in [0, 30] degrees"),
-                           (["--learner-version", "4"], "version: the thesis ran versions 1, 2, 5, 6 on the robot")):
+                           (["--learner-version", "4"], "-v/--learner-version: the thesis ran versions 1, 2, 5, 6 on the robot")):
         assert main(["robot-sensitivity", "--out", str(tmp_path / "bad"), "--no-progress"] + extra) == 2
         err = capsys.readouterr().err.strip()
         assert message in err and "\n" not in err

@@ -327,7 +327,7 @@ def test_damaged_cells_are_named_by_report_plot_and_reproduce(tmp_path, capsys):
     assert main(["report", str(out), "--out", str(tmp_path / "r"), "--no-curves"]) == 2
     err = capsys.readouterr().err.strip()
     assert "\n" not in err and "3 damaged cell(s)" in err and all(k[c] in err for c in ((2, 1), (2, 4), (3, 1)))
-    assert "--allow-damaged" in err
+    assert err.endswith("or report the finished cells only (--allow-damaged)") and "allow_damaged" not in err
     assert not (tmp_path / "r").exists()
     assert main(["report", str(out), "--out", str(tmp_path / "r"), "--no-curves", "--allow-damaged"]) == 0
     capsys.readouterr()

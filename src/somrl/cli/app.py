@@ -89,6 +89,28 @@ plot_app = _App(help="Figures: trajectories, animations, partitions, learning cu
 app.add_typer(plot_app, name="plot", short_help="Figures for a paper (trajectories, curves...).")
 
 
+FLAGS = {
+    "version": "-v/--learner-version",
+    "check_memory=False": "--no-memory-check",
+    "thesis_versions=False": "--any-version",
+    "allow_damaged=True": "--allow-damaged",
+}
+"""The library's names of an argument, as its messages give them, and the CLI's flag for each: the
+library's words stay neutral and the CLI says what to type. ``"version"`` is a message's field prefix
+(``version: must be an integer 1-6``), the others are words within a message."""
+
+
+def say_flags(message: str) -> str:
+    """A library message with the library's argument names (:data:`FLAGS`) turned into the CLI's flags."""
+    field, sep, rest = message.partition(": ")
+    if sep and field in FLAGS:
+        message = f"{FLAGS[field]}: {rest}"
+    for word, flag in FLAGS.items():
+        if "=" in word:
+            message = message.replace(word, flag)
+    return message
+
+
 def main(argv: list[str] | None = None) -> int:
     """Console-script entry point: usage errors and bad input become one line and exit code 2;
     Ctrl-C exits with code 130, saying what a resumable computation kept; a file somrl mended
@@ -126,7 +148,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"somrl: error: {e.format_message()}", file=sys.stderr)
         return e.exit_code
     except ValueError as e:
-        print(f"somrl: error: {e}", file=sys.stderr)
+        print(f"somrl: error: {say_flags(str(e))}", file=sys.stderr)
         return 2
     finally:
         warnings.showwarning = show

@@ -277,8 +277,14 @@ def load_system(path) -> tuple[LearnerConfig, np.ndarray, SystemArrays, dict]:
     if header.get("format_version") != FORMAT_VERSION:
         raise ValueError(f"file: {path} has format version {header.get('format_version')!r}; "
                          f"this somrl reads {FORMAT_VERSION}")
-    config = LearnerConfig.from_dict(header.get("config"))
-    bounds = _check_bounds(header.get("bounds"))
+    try:  # what the file holds is named as the file's, not as an argument's
+        config = LearnerConfig.from_dict(header.get("config"))
+    except ValueError as e:
+        raise ValueError(f"file: {path} holds a config that is not valid ({e})") from None
+    try:
+        bounds = _check_bounds(header.get("bounds"))
+    except ValueError as e:
+        raise ValueError(f"file: {path} holds input bounds that are not valid ({e})") from None
     try:
         p = config.kernel_params(bounds.shape[0], _stored_table(header))
     except (ValueError, TypeError, KeyError) as e:

@@ -143,8 +143,8 @@ def memory_check(config: LearnerConfig, d: int, reserved: int | None = None) -> 
     if not f.fits:
         raise ValueError(f"units: version {config.version} at {config.units} units does not fit the Handyboard "
                          f"({f.data_bytes:,} B of data + {f.reserved:,} B for code, run-time and stack = "
-                         f"{f.data_bytes + f.reserved:,} of {HANDYBOARD_RAM:,} B); check_memory=False (somrl export-c "
-                         f"--no-memory-check) skips this check")
+                         f"{f.data_bytes + f.reserved:,} of {HANDYBOARD_RAM:,} B); check_memory=False skips "
+                         f"this check")
 
 
 def robot_version_check(version: int) -> None:
@@ -153,5 +153,5 @@ def robot_version_check(version: int) -> None:
     thesis's own code), not a measurement of ours (:func:`memory_check` is that)."""
     if version not in HANDYBOARD_VERSIONS:
         raise ValueError(f"version: the thesis ran versions {', '.join(map(str, HANDYBOARD_VERSIONS))} on the robot "
-                         f"(§5.2, §6.3.3), not {version}; thesis_versions=False (somrl export-c "
-                         f"--any-version) runs it anyway")
+                         f"(§5.2, §6.3.3), not {version}; thesis_versions=False runs it "
+                         f"anyway")

@@ -30,7 +30,7 @@ def write_report(store_dir, out_dir=None, thesis_csv=None, curves=None, allow_da
     if damaged and not allow_damaged:
         names = "; ".join(f"{k} ({why})" for k, why in damaged[:5]) + ("; ..." if len(damaged) > 5 else "")
         raise ValueError(f"store: {len(damaged)} damaged cell(s): {names}; recompute them (somrl reproduce "
-                         f"resumes), or report the finished cells only (--allow-damaged; allow_damaged=True)")
+                         f"resumes), or report the finished cells only (allow_damaged=True)")
     cells = store.cells()
     if not cells:
         raise ValueError(f"dir: {store_dir} holds no finished cells")
