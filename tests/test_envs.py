@@ -103,6 +103,7 @@ def test_the_cli_trains_on_an_environment(tmp_path, capsys):
     (["--env", "CartPole-v1", f"--bounds={BOUNDS}", "--success-on", "goal"], "success-on: must be one of"),
     (["--env", "CartPole-v1", f"--bounds={BOUNDS}", "--set", "critic_trials=0"], "critic_trials: must be"),
     (["--env", "Nope-v0"], "env: cannot make 'Nope-v0'"),
+    (["--env", "CartPole-v1", f"--bounds={BOUNDS}", "--threads", "2"], "threads: is for a task; a Gymnasium"),
 ])
 def test_the_cli_refuses_bad_input_in_one_line(args, match, capsys, tmp_path):
     save = tmp_path / "never.npz"

@@ -147,7 +147,7 @@ def train(
                                                       "500 episodes with --env]."),
     runs: int = typer.Option(20, "--runs", help="Independent runs."),
     seed: int = seed_option(0, help="Seed of the batch (run i uses SeedSequence(seed) child i)."),
-    threads: int = threads_option(help="Worker threads [default: all cores]."),
+    threads: int = threads_option(help="Worker threads, for a task [default: all cores]."),
     overrides: list[str] = set_option("Override a config field: --set half_life=40."),
     as_json: bool = json_option(help="Print one JSON object instead of a table."),
     save: str = typer.Option(None, "--save", help="Write the first run's trained system to this .npz file."),
@@ -160,6 +160,9 @@ def train(
     if env is not None:
         if task is not None or task_sets:
             raise ValueError("env: give a task (--task) or a Gymnasium environment (--env), not both")
+        if threads is not None:
+            raise ValueError("threads: is for a task; a Gymnasium environment's runs go one after another "
+                             "(the step-by-step Agent)")
         from somrl.learner.agent import SUCCESS_ON
 
         if success_on is not None and success_on not in SUCCESS_ON:
