@@ -444,3 +444,45 @@ def test_a_commands_version_is_the_learners_and_somrl_version_the_packages(capsy
                            "-v/--learner-version; somrl's own version is `somrl --version`"), err
     assert main(["memory", "--learner-version", "6", "--units", "4", "--task", "small-angles"]) == 0
     assert main(["memory", "-v", "6", "--units", "4", "--task", "small-angles"]) == 0
+
+
+def _repeatable_options():
+    """(command path, option, the command's required arguments) for every repeatable option of the CLI."""
+    import typer
+
+    from somrl.cli.app import app
+
+    fills = {"method": "v6", "out": "{tmp}/out", "study": "{tmp}/study.jsonl"}
+    suffix = {("plot", "animate"): ".gif", ("plot", "trajectory"): ".png", ("plot", "partitions"): ".png"}
+
+    def walk(group, path):
+        for name, cmd in group.commands.items():
+            if hasattr(cmd, "commands"):
+                yield from walk(cmd, (*path, name))
+            else:
+                yield (*path, name), cmd
+
+    for path, cmd in walk(typer.main.get_command(app), ()):
+        required = []
+        for q in cmd.params:
+            if q.required:
+                value = fills.get(q.name, "{tmp}/" + q.name) + suffix.get(path, "")
+                required += [value] if q.param_type_name == "argument" else [q.opts[0], value]
+        if any(q.name == "no_progress" for q in cmd.params):
+            required.append("--no-progress")
+        for p in cmd.params:
+            if p.param_type_name == "option" and p.multiple:
+                yield pytest.param(path, p.opts[0], required, id=" ".join((*path, p.opts[0])))
+
+
+@pytest.mark.parametrize("path, option, required", list(_repeatable_options()))
+def test_every_repeatable_option_refuses_a_bad_value_naming_it_not_as_a_tuple(path, option, required, tmp_path,
+                                                                                capsys):
+    """A repeatable option arrives as a sequence; its error names the value given, never Python's tuple of
+    them (a new user once read "got ('tunde',)")."""
+    assert main([*path, *(a.format(tmp=tmp_path) for a in required), option, "tunde"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and err.startswith("somrl: error: ")
+    assert "('tunde',)" not in err
+    assert "tunde" in err or "Invalid value for" in err  # the value named, or click's own type error
+    assert not list(tmp_path.iterdir())
