@@ -38,7 +38,7 @@ def test_the_spec_fills_bounds_from_the_space_and_checks_the_actions():
     (lambda: env_spec("FrozenLake-v1"), "env: FrozenLake-v1 observes Discrete"),
     (lambda: env_spec("Pendulum-v1"), "needs Discrete actions"),
     (lambda: env_spec("NoSuchEnv-v7"), "env: cannot make 'NoSuchEnv-v7'"),
-    (lambda: run_env("CartPole-v1", bounds=BOUNDS, runs=1, trials=1, success_on="goal"), "success-on: must be one of"),
+    (lambda: run_env("CartPole-v1", bounds=BOUNDS, runs=1, trials=1, success_on="goal"), "success_on: must be one of"),
 ])
 def test_bad_environments_and_arguments_say_what_is_needed(call, match):
     with pytest.raises(ValueError, match=match):
@@ -100,7 +100,7 @@ def test_the_cli_trains_on_an_environment(tmp_path, capsys):
     (["--env", "CartPole-v1", "--task", "cart-pole"], "env: give a task (--task) or a Gymnasium environment"),
     (["--task", "cart-pole", "--bounds=_,_"], "bounds: is for a Gymnasium environment (--env)"),
     (["--task", "cart-pole", "--success-on", "termination"], "success-on: is for a Gymnasium environment"),
-    (["--env", "CartPole-v1", f"--bounds={BOUNDS}", "--success-on", "goal"], "success-on: must be one of"),
+    (["--env", "CartPole-v1", f"--bounds={BOUNDS}", "--success-on", "goal"], "--success-on: must be one of"),
     (["--env", "CartPole-v1", f"--bounds={BOUNDS}", "--set", "critic_trials=0"], "critic_trials: must be"),
     (["--env", "Nope-v0"], "env: cannot make 'Nope-v0'"),
     (["--env", "CartPole-v1", f"--bounds={BOUNDS}", "--threads", "2"], "threads: is for a task; a Gymnasium"),

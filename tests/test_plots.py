@@ -39,6 +39,23 @@ def test_explicit_start_and_formats(tmp_path):
         assert p.read_bytes()[:5] == magic
     with pytest.raises(ValueError, match="out: the file name must end in"):
         trajectory_figure(trial, tmp_path / "t.jpg")
+    for every in (0, 2.5, True):
+        with pytest.raises(ValueError, match=f"every: must be an integer >= 1, got {every}"):
+            trajectory_figure(trial, tmp_path / "t.png", every=every)
+    assert not (tmp_path / "t.png").exists()
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--every", "0"], "every: must be an integer >= 1, got 0"),
+    (["--out", "{tmp}/t.jpg"], "out: the file name must end in .png, .svg or .pdf, got 't.jpg'"),
+    (["--out", "{tmp}/T.PNG", "--every", "-1"], "every: must be an integer >= 1, got -1"),
+])
+def test_cli_trajectory_refuses_its_options_before_training(argv, message, tmp_path, capsys):
+    args = ["plot", "trajectory", "--out", str(tmp_path / "t.png"), *(a.format(tmp=tmp_path) for a in argv)]
+    assert main(args) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == f"somrl: error: {message}"  # one line, and before the system is trained (no progress)
+    assert not list(tmp_path.iterdir())
 
 
 @pytest.mark.slow

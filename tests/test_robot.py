@@ -130,7 +130,7 @@ def test_robot_experiment_command_end_to_end(tmp_path, capsys):
     (["--learner-version", "3"], "-v/--learner-version: the thesis ran versions 1, 2, 5, 6 on the robot"),
     (["--units", "60"], "units: version 1 at 60 units does not fit the Handyboard"),
     (["--trials", "20"], "trials: the robot's runs need at least 50 trials"),
-    (["--trials", "300", "--sim-trials", "100"], "sim_trials: the simulated runs must cover the robot's 300 trials"),
+    (["--trials", "300", "--sim-trials", "100"], "--sim-trials: the simulated runs must cover the robot's 300 trials"),
     (["--noise", "battery=1"], "noise: unknown source(s) ['battery']"),
     (["--noise", "wheel_slip=2"], "noise.wheel_slip: must be a number in [0, 0.9]"),
     (["--noise", "jitter"], "--noise: expected SOURCE=VALUE"),

@@ -28,6 +28,7 @@ from somrl.cli.options import (
 )
 from somrl.cli.output import _fast_kernel_start, _progress, _rows_in_order, _tidy, _with_store
 from somrl.files import check_folder, check_writable, write_atomic
+from somrl.plots import check_format
 from somrl.thesis import thesis_values
 
 
@@ -210,8 +211,6 @@ def compare(
     as_json: bool = json_option(help="Print the table as one JSON object."),
 ) -> None:
     """Learning speed from a bare success/failure signal: Hougen's versions against BOXES, ASE/ACE, SARSA(λ), DQN, PPO."""
-    from somrl.plots import check_format
-
     _fast_kernel_start()
     from somrl.runner.batch import check_run_arguments
     from somrl.runner.compare import (

@@ -91,6 +91,9 @@ app.add_typer(plot_app, name="plot", short_help="Figures for a paper (trajectori
 
 FLAGS = {
     "version": "-v/--learner-version",
+    "success_on": "--success-on",
+    "sim_runs": "--sim-runs",
+    "sim_trials": "--sim-trials",
     "check_memory=False": "--no-memory-check",
     "thesis_versions=False": "--any-version",
     "allow_damaged=True": "--allow-damaged",

@@ -163,12 +163,10 @@ def train(
         if threads is not None:
             raise ValueError("threads: is for a task; a Gymnasium environment's runs go one after another "
                              "(the step-by-step Agent)")
-        from somrl.learner.agent import SUCCESS_ON
-
-        if success_on is not None and success_on not in SUCCESS_ON:
-            raise ValueError(f"success-on: must be one of {', '.join(SUCCESS_ON)}, got {success_on!r}")
+        from somrl.learner.agent import check_success_on
         from somrl.runner.envs import env_config, env_spec
 
+        check_success_on(success_on or "truncation")  # before the environment is made
         spec = env_spec(env, bounds, action_map)
         config = env_config(6 if version is None else version, 6 if units is None else units,
                             **_checked_overrides(overrides))

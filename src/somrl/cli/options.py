@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import dataclasses
 import json
-from pathlib import Path
 
 import typer
 
 from somrl.files import check_writable
 from somrl.learner.config import LearnerConfig, checked_overrides
+from somrl.plots import check_figure_path
 from somrl.thesis import CASE_TASKS
 
 
@@ -116,11 +116,8 @@ def _per_method(items: list[str] | None, names: list[str], option: str, what: st
 
 
 def _check_figure_path(out: str) -> None:
-    """Bad figure file names fail before any training starts."""
-    from somrl.plots import FORMATS
-
-    if Path(out).suffix.lower().lstrip(".") not in FORMATS:
-        raise ValueError(f"out: the file name must end in .png, .svg or .pdf, got {out!r}")
+    """Bad figure file names and folders that cannot be written fail before any training starts."""
+    check_figure_path(out)
     check_writable(out, "out")
 
 

@@ -101,11 +101,10 @@ def plot_trajectory(
     every: int = typer.Option(None, "--every", help="Draw the rig every k steps [default: 10; 15 for two trailers]."),
 ) -> None:
     """One trial of a trained system: the rig every k-th step from start to end (Figures 4.6, 5.21)."""
-    from somrl.plots.trajectory import trajectory_figure
+    from somrl.plots.trajectory import check_trajectory, trajectory_figure
 
-    _check_figure_path(out)
-    if every is not None and every < 1:
-        raise ValueError(f"every: must be an integer >= 1, got {every}")
+    check_trajectory(out, every)  # before any training
+    check_writable(out, "out")
     trial = _trial(system, task, version, units, trials, seed, overrides, trial_seed, distance, goal_angle, hitch_angles)
     typer.echo(str(trajectory_figure(trial, out, every=every)))
 

@@ -25,6 +25,7 @@ from somrl.cli.options import (
 )
 from somrl.cli.output import _fast_kernel_start, _tidy, _with_store
 from somrl.files import check_folder
+from somrl.plots import check_format
 
 
 def _no_memory_check_option(verb: str) -> typer.models.OptionInfo:
@@ -108,7 +109,6 @@ def _robot_arguments(version, overrides, fmt: str, no_memory_check: bool, any_ve
     """The versions, the robot build's --set fields and the figure format of a robot command
     (the library checks the rest before anything runs), and the keywords of the build's checks
     (``check_memory``, ``thesis_versions``)."""
-    from somrl.plots import check_format
     from somrl.runner.robot import ROBOT_VERSIONS
 
     check_format(fmt)

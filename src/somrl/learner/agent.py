@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from somrl.fields import check_integer, is_integer
+from somrl.fields import check_choice, check_integer, is_integer
 from somrl.files import write_atomic
 from somrl.learner.config import LearnerConfig
 from somrl.learner.presets import ENV_SET, configure
@@ -333,6 +333,11 @@ SUCCESS_ON = ("truncation", "termination")
 """Which end of an episode is a success without ``info["is_success"]`` (:func:`run_agent`)."""
 
 
+def check_success_on(success_on: str) -> str:
+    """``success_on`` if it is one of :data:`SUCCESS_ON`; else the one-line error."""
+    return check_choice("success_on", success_on, SUCCESS_ON, f"one of {', '.join(SUCCESS_ON)}")
+
+
 def run_agent(agent: Agent, env, trials: int, seed: int | None = None, max_steps: int | None = None,
               action_map=None, progress=None, success_on: str = "truncation") -> Outcomes:
     """Run ``agent`` on ``env`` for ``trials`` trials (episodes) and return their outcomes.
@@ -353,8 +358,7 @@ def run_agent(agent: Agent, env, trials: int, seed: int | None = None, max_steps
     after each trial with the number of trials done.
     """
     check_integer("trials", trials, "an integer >= 1", lo=1)
-    if success_on not in SUCCESS_ON:
-        raise ValueError(f"success_on: must be one of {', '.join(SUCCESS_ON)}, got {success_on!r}")
+    check_success_on(success_on)
     actions = (0, 1) if action_map is None else tuple(int(a) for a in action_map)
     success = np.zeros(trials, dtype=bool)
     lengths = np.zeros(trials, dtype=np.int64)

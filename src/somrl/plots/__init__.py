@@ -17,14 +17,20 @@ def check_format(fmt: str, field: str = "format") -> str:
     return fmt
 
 
+def check_figure_path(path: str | Path) -> Path:
+    """``path`` if its extension is one of :data:`FORMATS` (any case); else a one-line error. A caller that
+    trains before it draws checks here first."""
+    path = Path(path)
+    if path.suffix.lstrip(".").lower() not in FORMATS:
+        raise ValueError(f"out: the file name must end in .png, .svg or .pdf, got {path.name!r}")
+    return path
+
+
 def save_figure(fig, path: str | Path) -> Path:
     """Write a matplotlib figure in the format of ``path``'s extension (png, svg, pdf), atomically."""
 
-    path = Path(path)
-    fmt = path.suffix.lstrip(".").lower()
-    if fmt not in FORMATS:
-        raise ValueError(f"out: the file name must end in .png, .svg or .pdf, got {path.name!r}")
+    path = check_figure_path(path)
     buf = io.BytesIO()
-    fig.savefig(buf, format=fmt)
+    fig.savefig(buf, format=path.suffix.lstrip(".").lower())
     write_atomic(path, buf.getvalue())
     return path

@@ -12,7 +12,7 @@ from PIL import Image
 
 from somrl.fields import check_integer
 from somrl.files import write_atomic
-from somrl.plots import save_figure
+from somrl.plots import check_figure_path, save_figure
 
 __all__ = ["Trial", "rollout", "trajectory_figure", "animate_trial", "check_animation"]
 
@@ -54,6 +54,12 @@ def rollout(task, agent, seed: int | None = 0, options: dict | None = None, fram
     return Trial(env.task, np.array(states), np.array(controls), bool(info["is_success"]), images or None)
 
 
+def check_trajectory(path: str | Path, every: int | None) -> Path:
+    """The checks of :func:`trajectory_figure` on its options, for callers that train first."""
+    check_integer("every", every, "an integer >= 1", lo=1, none=True)
+    return check_figure_path(path)
+
+
 def trajectory_figure(trial: Trial, path: str | Path, every: int | None = None, title: str | None = None,
                       size: tuple[float, float] = (7.0, 6.0), dpi: int = 100) -> Path:
     """The rig every ``every`` steps (default 10; 15 for two trailers), start and end emphasised."""
@@ -62,11 +68,9 @@ def trajectory_figure(trial: Trial, path: str | Path, every: int | None = None, 
 
     from somrl.env.scene import draw_goal, draw_rig, scene_limits
 
-    path = Path(path)
+    path = check_trajectory(path, every)
     rig = trial.task.rig
     every = every or (15 if rig.n_trailers > 1 else 10)
-    if every < 1:
-        raise ValueError(f"every: must be an integer >= 1, got {every}")
     fig = Figure(figsize=size, dpi=dpi)
     FigureCanvasAgg(fig)
     ax = fig.add_subplot(1, 1, 1)

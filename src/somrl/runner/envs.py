@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from somrl.learner.agent import SUCCESS_ON, Agent, run_agent
+from somrl.learner.agent import Agent, check_success_on, run_agent
 from somrl.learner.config import LearnerConfig, checked_overrides
 from somrl.learner.presets import ENV_SET, configure
 from somrl.runner.batch import BatchResult, check_run_arguments
@@ -185,9 +185,7 @@ def run_env(env: str | EnvSpec, config: LearnerConfig | None = None, runs: int =
     check_run_arguments(runs, trials, None, seed)
     if max_steps is not None:
         check_run_arguments(trials=max_steps)
-
-    if success_on not in SUCCESS_ON:
-        raise ValueError(f"success-on: must be one of {', '.join(SUCCESS_ON)}, got {success_on!r}")
+    check_success_on(success_on)
 
     success = np.zeros((runs, trials), dtype=np.bool_)
     lengths = np.zeros((runs, trials), dtype=np.int64)
