@@ -11,7 +11,7 @@ from somrl.cli import main
 from somrl.learner import Agent, run_agent
 from somrl.learner.agent import load_system
 from somrl.runner import run_seeds
-from somrl.runner.envs import env_config, env_spec, parse_action_map, parse_bounds, run_env
+from somrl.runner.envs import env_config, env_spec, evaluate_env, parse_action_map, parse_bounds, run_env
 
 BOUNDS = "-2.4:2.4,-1.5:1.5,-0.21:0.21,-2.6:2.6"
 
@@ -88,6 +88,10 @@ def test_the_cli_trains_on_an_environment(tmp_path, capsys):
     assert main(["evaluate", str(out), "--trials", "4", "--json"]) == 0  # on the environment it was trained on
     ev = json.loads(capsys.readouterr().out)
     assert ev["task"] == "CartPole-v1" and ev["trials"] == 4 and ev["mean_trial_length"] >= 8
+    assert main(["evaluate", str(out), "--trials", "0"]) == 2  # the library's check, before the env is made
+    assert capsys.readouterr().err.strip() == "somrl: error: trials: must be an integer >= 1, got 0"
+    with pytest.raises(ValueError, match="seed: must be an integer >= 0, got -1"):
+        evaluate_env(Agent.load(out), trials=2, seed=-1)
     assert main(["train", "--env", "CartPole-v1", f"--bounds={BOUNDS}", "--runs", "1", "--trials", "3",
                  "--no-progress"]) == 0
     text = capsys.readouterr().out

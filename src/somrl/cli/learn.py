@@ -269,10 +269,8 @@ def evaluate(
 
     saved = Agent.load(file) if task is None else None
     if saved is not None and "env" in saved.metadata:  # trained on a Gymnasium environment (train --env)
-        from somrl.runner.batch import check_run_arguments
         from somrl.runner.envs import evaluate_env
 
-        check_run_arguments(trials=trials, seed=seed)
         agent, name, t = saved, saved.metadata["env"], None
         result = evaluate_env(agent, trials, seed)
     else:

@@ -212,7 +212,7 @@ def evaluate_env(agent, trials: int, seed: int = 0) -> BatchResult:
     """Run a system saved by ``somrl train --env`` (``agent``, :meth:`somrl.Agent.load`; its metadata
     names the environment, its actions and how it was made) for ``trials`` episodes without learning,
     the environment's first reset seeded with ``seed``."""
-
+    check_run_arguments(trials=trials, seed=seed)  # before the environment is made
     meta = agent.metadata
     spec = EnvSpec(meta["env"], agent.bounds, tuple(meta.get("action_map", (0, 1))), dict(meta.get("env_kwargs", {})))
     agent.learning = False
