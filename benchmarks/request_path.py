@@ -7,7 +7,8 @@ first call of a numba dispatcher of ``somrl.learner.episodes``). It prints:
 * the files of the package whose functions ran (imports not counted), and the packages they are in;
 * the hops: the chain of calls from the command's function (``train``) to the compiled loop, each a
   function of the package;
-* how many times the task lookup (``get_task``) and the run-argument check (``check_run_arguments``)
+* how many times the task lookup (``get_task``) ran, and of those how many looked a name up (the others
+  passed a task through, a type check), and how many times the run-argument check (``check_run_arguments``)
   ran.
 
     python benchmarks/request_path.py                      # the default: --task two-trailers -v 6 -u 6
@@ -53,6 +54,8 @@ def main(argv: list[str] | None = None) -> None:
                 if frame.f_code.co_name != "<module>":  # a function the request ran, not a module's import
                     files.add(rel)
                 counts[frame.f_code.co_name] += 1
+                if frame.f_code.co_name == "get_task" and isinstance(frame.f_locals.get("task"), str):
+                    counts["get_task of a name"] += 1
                 stack.append(f"{rel}:{frame.f_code.co_name}")
             else:
                 stack.append("")
@@ -80,7 +83,8 @@ def main(argv: list[str] | None = None) -> None:
     print(f"hops from train to the compiled loop: {len(hops) - 1}")
     for h in hops:
         print(f"  {h}")
-    print(f"get_task ran {counts['get_task']} time(s); check_run_arguments {counts['check_run_arguments']} time(s)")
+    print(f"get_task ran {counts['get_task']} time(s), {counts['get_task of a name']} of them on a name (the others "
+          f"passed a task through); check_run_arguments {counts['check_run_arguments']} time(s)")
 
 
 if __name__ == "__main__":
