@@ -79,6 +79,21 @@ def test_an_interrupted_point_is_kept_when_no_trial_is_run(tmp_path):
     assert st.trials[0].state.name == "FAIL" and waiting[-1].system_attrs["fixed_params"] == killed.params
 
 
+@pytest.mark.parametrize("fields, message", [
+    ({"versions": (7,)}, "versions: must be among 1-6 (Table 5.1), got [7]"),
+    ({"versions": ()}, "versions: must be among 1-6 (Table 5.1), got []"),
+    ({"versions": (True,)}, "versions: must be among 1-6 (Table 5.1), got [True]"),
+    ({"units": (1, 4)}, "units: must be integers >= 2, got [1, 4]"),
+    ({"units": (4.0,)}, "units: must be integers >= 2, got [4.0]"),
+])
+def test_a_study_spec_checks_its_cells(fields, message):
+    """A study file's spec is checked as it is read, so a version it holds is named as the study's
+    versions, not as a learner's version (the CLI's -v)."""
+    with pytest.raises(ValueError) as e:
+        StudySpec(**{"cases": (1,), "units": (3,), "versions": (1,), "runs": 1, "seed": 11} | fields)
+    assert str(e.value) == message
+
+
 def test_refusals(tmp_path, capsys):
     study = tmp_path / "s.journal"
     assert main(["calibrate", "--study", str(study), "--trials", "1", *TINY, "--no-progress"]) == 0
@@ -94,6 +109,7 @@ def test_refusals(tmp_path, capsys):
     assert "cases: one study fits one parameter set" in error(["--case", "1,3"])
     assert "seed: a re-score's must differ from the screening seed" in error(["--rescore", "1", "--rescore-seed", "10000"])
     assert "target: nope.csv is not a file" in error(["--target", "nope.csv"])
+    assert error(["--rescore", "1", "--rescore-runs", "0"]).endswith("--rescore-runs: must be an integer >= 1, got 0")
     assert "seed: 0 is the report's seed" in error(["--case", "1", "--seed", "0"])
     # a study from another search space is refused, not mixed
     st, _ = open_study(study)

@@ -208,13 +208,18 @@ def test_ceiling_cli_tiny_exhaustive_at_2_units(tmp_path, capsys):
 @pytest.mark.parametrize("field, value, message", [
     ("elite", 0.0, "elite: must be a number in (0, 1), got 0.0"),
     ("elite", 1.0, "elite: must be a number in (0, 1), got 1.0"),
-    ("smoothing", 1, "smoothing: must be a number in (0, 1), got 1"),
-    ("smoothing", True, "smoothing: must be a number in (0, 1), got True"),
-    ("smoothing", math.nan, "smoothing: must be a number in (0, 1), got nan"),
+    ("smoothing", 1, "smoothing: must be a number in [0, 1), got 1"),
+    ("smoothing", True, "smoothing: must be a number in [0, 1), got True"),
+    ("smoothing", math.nan, "smoothing: must be a number in [0, 1), got nan"),
+    ("smoothing", -0.1, "smoothing: must be a number in [0, 1), got -0.1"),
     ("fresh", 0, "fresh: must be a whole number >= 1, got 0"),
     ("fresh", 2.0, "fresh: must be a whole number >= 1, got 2.0"),
     ("restarts", True, "restarts: must be a whole number >= 1, got True"),
-    ("keep", (2048, 0), "keep: must be a whole number >= 1, got (2048, 0)"),
+    ("keep", (2048, 0), "keep: must be two whole numbers >= 1, got (2048, 0)"),
+    ("screen", 5, "screen: must be two whole numbers >= 1, got 5"),
+    ("screen", (), "screen: must be two whole numbers >= 1, got ()"),
+    ("screen", (30, 200, 5), "screen: must be two whole numbers >= 1, got (30, 200, 5)"),
+    ("confirm", (3, 4), "confirm: must be a whole number >= 1, got (3, 4)"),
     ("learner_runs", -1, "learner_runs: must be a whole number >= 0, got -1"),
 ])
 def test_ceiling_search_fields_are_checked(field, value, message):
@@ -237,6 +242,7 @@ def test_ceiling_search_field_bounds_are_allowed():
     (["--reading", "start_angle=5"], "start_angle: only the two-trailers task"),
     (["--task", "robot"], "task: the ceiling is defined on the exact task"),
     (["--search", "fresh=0"], "fresh: must be a whole number >= 1"),
+    (["--search", "screen=5"], "screen: must be two whole numbers >= 1, got 5"),
     (["--search", "colour=1"], "search: unknown field(s) ['colour']"),
 ])
 def test_ceiling_cli_bad_input_is_one_line_exit_2(args, message, capsys):

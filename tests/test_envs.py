@@ -11,7 +11,15 @@ from somrl.cli import main
 from somrl.learner import Agent, run_agent
 from somrl.learner.agent import load_system
 from somrl.runner import run_seeds
-from somrl.runner.envs import env_config, env_spec, evaluate_env, parse_action_map, parse_bounds, run_env
+from somrl.runner.envs import (
+    EnvSpec,
+    env_config,
+    env_spec,
+    evaluate_env,
+    parse_action_map,
+    parse_bounds,
+    run_env,
+)
 
 BOUNDS = "-2.4:2.4,-1.5:1.5,-0.21:0.21,-2.6:2.6"
 
@@ -73,7 +81,7 @@ def test_which_end_is_a_success():
     np.testing.assert_array_equal(goal.success[0], goal.lengths[0] < 12)
 
 
-def test_the_cli_trains_on_an_environment(tmp_path, capsys):
+def test_the_cli_trains_on_an_environment(tmp_path, capsys, monkeypatch):
     out = tmp_path / "system.npz"
     assert main(["train", "--env", "CartPole-v1", f"--bounds={BOUNDS}", "-v", "2", "-u", "3", "--runs", "2",
                  "--trials", "10", "--seed", "4", "--json", "--save", str(out)]) == 0
@@ -88,8 +96,15 @@ def test_the_cli_trains_on_an_environment(tmp_path, capsys):
     assert main(["evaluate", str(out), "--trials", "4", "--json"]) == 0  # on the environment it was trained on
     ev = json.loads(capsys.readouterr().out)
     assert ev["task"] == "CartPole-v1" and ev["trials"] == 4 and ev["mean_trial_length"] >= 8
-    assert main(["evaluate", str(out), "--trials", "0"]) == 2  # the library's check, before the env is made
+    with monkeypatch.context() as m:  # the library's check, before the environment is made
+        m.setattr(EnvSpec, "make", lambda self: pytest.fail("the environment was made before trials was checked"))
+        assert main(["evaluate", str(out), "--trials", "0"]) == 2
     assert capsys.readouterr().err.strip() == "somrl: error: trials: must be an integer >= 1, got 0"
+    bad = Agent.load(out)
+    bad.metadata["success_on"] = "goal"
+    with pytest.raises(ValueError, match=r"^file: the saved system's metadata holds a success_on that is not valid "
+                                         r"\(success_on: must be one of truncation, termination, got 'goal'\)$"):
+        evaluate_env(bad, trials=2)
     with pytest.raises(ValueError, match="seed: must be an integer >= 0, got -1"):
         evaluate_env(Agent.load(out), trials=2, seed=-1)
     assert main(["train", "--env", "CartPole-v1", f"--bounds={BOUNDS}", "--runs", "1", "--trials", "3",
@@ -105,6 +120,8 @@ def test_the_cli_trains_on_an_environment(tmp_path, capsys):
     (["--task", "cart-pole", "--bounds=_,_"], "bounds: is for a Gymnasium environment (--env)"),
     (["--task", "cart-pole", "--success-on", "termination"], "success-on: is for a Gymnasium environment"),
     (["--env", "CartPole-v1", f"--bounds={BOUNDS}", "--success-on", "goal"], "--success-on: must be one of"),
+    (["--env", "CartPole-v1", f"--bounds={BOUNDS}", "--success-on", ""], "termination, got ''"),
+    (["--env", "CartPole-v1", f"--bounds={BOUNDS}", "--max-steps", "0"], "max_steps: must be an integer >= 1, got 0"),
     (["--env", "CartPole-v1", f"--bounds={BOUNDS}", "--set", "critic_trials=0"], "critic_trials: must be"),
     (["--env", "Nope-v0"], "env: cannot make 'Nope-v0'"),
     (["--env", "CartPole-v1", f"--bounds={BOUNDS}", "--threads", "2"], "threads: is for a task; a Gymnasium"),

@@ -486,3 +486,20 @@ def test_every_repeatable_option_refuses_a_bad_value_naming_it_not_as_a_tuple(pa
     assert "('tunde',)" not in err
     assert "tunde" in err or "Invalid value for" in err  # the value named, or click's own type error
     assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("library, cli", [
+    ("version: must be an integer 1-6 (Table 5.1), got 9", "-v/--learner-version: must be an integer 1-6 (Table 5.1), got 9"),
+    ("hitch_angles[1]: must be a finite number in [-15, 15] degrees, got 20.0",
+     "--hitch-angles[1]: must be a finite number in [-15, 15] degrees, got 20.0"),
+    ("goal_angle: must be a finite number", "--goal-angle: must be a finite number"),
+    ("units: v3 does not fit; check_memory=False skips this check", "units: v3 does not fit; --no-memory-check skips this check"),
+    ("versions: must be among 1-6", "versions: must be among 1-6"),  # calibrate's --versions: said as it is
+    ("max_steps: must be an integer >= 1 or None", "max_steps: must be an integer >= 1 or None"),  # also a task field
+    ("task: unknown task 'version'", "task: unknown task 'version'"),  # a word inside a message is left alone
+    ("no field prefix at all", "no field prefix at all"),
+])
+def test_the_cli_says_a_library_argument_as_its_flag(library, cli):
+    from somrl.cli.app import say_flags
+
+    assert say_flags(library) == cli

@@ -50,7 +50,11 @@ def test_explicit_start_and_formats(tmp_path):
     (["--out", "{tmp}/t.jpg"], "out: the file name must end in .png, .svg or .pdf, got 't.jpg'"),
     (["--out", "{tmp}/T.PNG", "--every", "-1"], "every: must be an integer >= 1, got -1"),
 ])
-def test_cli_trajectory_refuses_its_options_before_training(argv, message, tmp_path, capsys):
+def test_cli_trajectory_refuses_its_options_before_training(argv, message, tmp_path, capsys, monkeypatch):
+    def no_training(*args, **kwargs):
+        raise AssertionError("trained before the options were checked")
+
+    monkeypatch.setattr("somrl.cli.plot._trained_agent", no_training)
     args = ["plot", "trajectory", "--out", str(tmp_path / "t.png"), *(a.format(tmp=tmp_path) for a in argv)]
     assert main(args) == 2
     err = capsys.readouterr().err.strip()

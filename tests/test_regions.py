@@ -327,6 +327,9 @@ def test_one_compiled_signature_serves_any_thresholds():
     ([[0.0, math.nan]], r"^widths: input 0's thresholds must be finite"),
     ([[-math.inf, 0.0]], r"^widths: input 0's thresholds must be finite"),
     ([[0.0, "a"]], r"^widths: must be one sequence of numbers per input"),
+    ([[0.0, "1.5"]], r"^widths: must be one sequence of numbers per input"),  # a number's text is not one
+    ([[False, True]], r"^widths: must be one sequence of numbers per input"),
+    ([0.5], r"^widths: must be one sequence of numbers per input"),
     ([], r"^widths: must give the thresholds of at least one input"),
 ])
 def test_bad_thresholds_name_the_field(rows, message):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 
@@ -13,7 +14,7 @@ from somrl.cli import main
 from somrl.learner.presets import ROBOT_SET
 from somrl.plots.curves import robot_experiment_result_figure, sensitivity_result_figures
 from somrl.report.robot import write_robot_experiment, write_sensitivity
-from somrl.runner.robot import noise_sensitivity, robot_configs, robot_experiment
+from somrl.runner.robot import check_robot_experiment, noise_sensitivity, robot_configs, robot_experiment
 
 
 def robot_config(version, units=8, check_memory=True, thesis_versions=True, **fields):
@@ -32,6 +33,10 @@ def test_the_robot_build_is_the_16_bit_learner_and_versions_3_and_4_are_refused(
                                              rf"not {v}; thesis_versions=False runs it anyway$"):
             robot_config(v)
         assert robot_config(v, thesis_versions=False).version == v
+    for trials, message in ((150.9, "trials: must be an integer >= 1, got 150.9"),
+                            (40, "trials: the robot's runs need at least 50 trials")):
+        with pytest.raises(ValueError, match=re.escape(message)):
+            check_robot_experiment(trials=trials)
     with pytest.raises(ValueError, match=r"units: version 3 at 60 units does not fit the Handyboard"):
         robot_config(3, units=60, thesis_versions=False)
     assert robot_config(3, units=60, check_memory=False, thesis_versions=False).units == 60
@@ -137,6 +142,8 @@ def test_robot_experiment_command_end_to_end(tmp_path, capsys):
     (["--format", "gif"], "format: must be one of png, svg, pdf"),
     (["--runs", "0"], "runs: must be"),
     (["--set", "units=4"], "set: units cannot be overridden"),
+    (["--sim-runs", "0"], "--sim-runs: must be an integer >= 1, got 0"),
+    (["--sim-trials", "0"], "--sim-trials: must be an integer >= 1, got 0"),
 ])
 def test_robot_experiment_bad_input_is_one_line_and_exit_2(tmp_path, capsys, extra, message):
     out = tmp_path / "rx"
@@ -153,7 +160,8 @@ def test_robot_sensitivity_command_end_to_end_and_bad_input(tmp_path, capsys):
     assert (out / "sensitivity-positioning.png").exists() and (out / "sensitivity.csv").exists()
     capsys.readouterr()
     for extra, message in ((["--levels", "0,x"], "levels: must be comma-separated numbers >= 0"),
-                           (["--levels", "-1"], "levels: must be comma-separated numbers >= 0"),
+                           (["--levels", "-1"], "levels: must be numbers >= 0, got [-1.0]"),
+                           (["--levels", ","], "levels: must be numbers >= 0, got []"),
                            (["--source", "bumps"], "source: unknown noise source(s) ['bumps']; allowed: jitter, nonlinearity"),
                            (["--levels", "0,100"], "noise.jitter: must be a number in [0, 30] degrees"),
                            (["--learner-version", "4"], "-v/--learner-version: the thesis ran versions 1, 2, 5, 6 on the robot")):

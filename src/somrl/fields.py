@@ -4,7 +4,8 @@ A record (the learner's config, a task, a peer's config, the noise, a ceiling's 
 field when it is built, and the CLI passes what it parsed straight to the record, so a check is written
 once, here, and a value is checked once, where it is used. Each check raises ``ValueError`` with one
 line, ``"{name}: must be {allowed}, got {value!r}"``, that names the field and what is allowed: the
-CLI prints it and exits 2.
+CLI prints it, with a field whose flag has another name said as the flag (:data:`somrl.cli.app.FLAGS`),
+and exits 2.
 
 Booleans are refused wherever a number is asked for: JSON's ``true`` and Python's ``True`` are ints to
 ``isinstance``, but ``--set eta=true`` is a mistake, not 1. NumPy's scalars count as numbers (they
@@ -21,11 +22,12 @@ __all__ = ["is_number", "is_integer", "check_number", "check_integer", "check_ch
            "describe_fields", "check_fields"]
 
 
-def is_number(value, plain: bool = False) -> bool:
-    """A finite real number that is not a bool; with ``plain``, only Python's ``int`` and ``float``
-    (a record that is stored as JSON as it was given)."""
+def is_number(value, plain: bool = False, finite: bool = True) -> bool:
+    """A finite real number that is not a bool (any real number with ``finite=False``: a caller that words
+    an infinity's error itself); with ``plain``, only Python's ``int`` and ``float`` (a record that is
+    stored as JSON as it was given)."""
     kind = (int, float) if plain else numbers.Real
-    return isinstance(value, kind) and not isinstance(value, bool) and math.isfinite(value)
+    return isinstance(value, kind) and not isinstance(value, bool) and (not finite or math.isfinite(value))
 
 
 def is_integer(value, plain: bool = False) -> bool:
@@ -81,9 +83,8 @@ def check_choice(name: str, value, choices, allowed: str | None = None):
 def check_pair(name: str, value, allowed: str, finite: bool = True) -> tuple[float, float]:
     """``value`` as ``(low, high)`` floats, if it is a pair of numbers, finite unless ``finite`` is
     false (in any order: the record that asks checks the order it needs); else the error."""
-    number = is_number if finite else (lambda v: isinstance(v, numbers.Real) and not isinstance(v, bool))
     if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") or len(value) != 2 \
-            or not all(number(v) for v in value):
+            or not all(is_number(v, finite=finite) for v in value):
         _refuse(name, value, allowed)
     return float(value[0]), float(value[1])
 

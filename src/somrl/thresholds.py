@@ -10,6 +10,8 @@ import math
 
 import numpy as np
 
+from somrl.fields import is_number
+
 __all__ = ["threshold_table", "task_box_table"]
 
 
@@ -20,8 +22,10 @@ def threshold_table(rows, name: str = "thresholds", inputs=None) -> tuple[np.nda
     no threshold (one box). Each input's thresholds must be finite and strictly increasing; else a
     ``ValueError`` whose message starts with ``name`` (``inputs``: the inputs' names, for the message)."""
     try:
+        if not all(is_number(v, finite=False) for row in rows for v in row):
+            raise TypeError
         table = [[float(v) for v in row] for row in rows]
-    except (TypeError, ValueError):
+    except TypeError:  # a row that is not a sequence, or a value that is not a number (a bool, a string)
         raise ValueError(f"{name}: must be one sequence of numbers per input, got {rows!r}") from None
     if not table:
         raise ValueError(f"{name}: must give the thresholds of at least one input, got {rows!r}")

@@ -40,7 +40,7 @@ from somrl.calibrate.space import (
     point_from_params,
     suggest,
 )
-from somrl.fields import check_integer
+from somrl.fields import check_integer, is_integer
 from somrl.learner import LearnerConfig
 from somrl.thesis import CASE_TASKS, VERSIONS, thesis_values
 
@@ -70,6 +70,10 @@ class StudySpec:
         if not self.cases or not scope:
             raise ValueError("cases: one study fits one parameter set: cases 1 and/or 2 (one trailer) or case 3 "
                              f"(two trailers), got {list(self.cases)}")
+        if not self.units or not all(is_integer(u, plain=True) and u >= 2 for u in self.units):
+            raise ValueError(f"units: must be integers >= 2, got {list(self.units)}")
+        if not self.versions or not all(is_integer(v, plain=True) and v in VERSIONS for v in self.versions):
+            raise ValueError(f"versions: must be among {VERSIONS[0]}-{VERSIONS[-1]} (Table 5.1), got {list(self.versions)}")
         check_integer("runs", self.runs, "an integer >= 1", lo=1, plain=True)
         check_integer("seed", self.seed, "an integer >= 0", lo=0, plain=True)
         if self.seed == REPORT_SEED:
@@ -308,8 +312,7 @@ def run_study(path: str | Path, spec: StudySpec | None, n_trials: int, threads: 
     """
     from somrl.runner.batch import check_run_arguments
 
-    if n_trials < 0:
-        raise ValueError(f"trials: must be an integer >= 0, got {n_trials}")
+    check_integer("trials", n_trials, "an integer >= 0", lo=0)
     check_run_arguments(threads=threads)
     path = Path(path)
     new = not path.exists()
@@ -375,8 +378,7 @@ def rescore(path: str | Path, top: int, runs: int, seed: int, threads: int | Non
     finalists are not run again)."""
     from somrl.runner.batch import check_run_arguments
 
-    if top < 0:
-        raise ValueError(f"rescore: must be an integer >= 0, got {top}")
+    check_integer("rescore", top, "an integer >= 0", lo=0)
     check_run_arguments(runs=runs, threads=threads)
     path = Path(path)
     try:

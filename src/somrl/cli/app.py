@@ -94,20 +94,26 @@ FLAGS = {
     "success_on": "--success-on",
     "sim_runs": "--sim-runs",
     "sim_trials": "--sim-trials",
+    "rescore_runs": "--rescore-runs",
+    "goal_angle": "--goal-angle",
+    "hitch_angles": "--hitch-angles",
     "check_memory=False": "--no-memory-check",
     "thesis_versions=False": "--any-version",
     "allow_damaged=True": "--allow-damaged",
 }
 """The library's names of an argument, as its messages give them, and the CLI's flag for each: the
 library's words stay neutral and the CLI says what to type. ``"version"`` is a message's field prefix
-(``version: must be an integer 1-6``), the others are words within a message."""
+(``version: must be an integer 1-6``), the others are words within a message. A name is listed only where
+every message that starts with it comes from that flag (``max_steps`` is not: it is also a task's field, set by
+``--task-set``)."""
 
 
 def say_flags(message: str) -> str:
     """A library message with the library's argument names (:data:`FLAGS`) turned into the CLI's flags."""
     field, sep, rest = message.partition(": ")
-    if sep and field in FLAGS:
-        message = f"{FLAGS[field]}: {rest}"
+    name, bracket, index = field.partition("[")  # hitch_angles[1]: one of the values a flag gives
+    if sep and name in FLAGS:
+        message = f"{FLAGS[name]}{bracket}{index}: {rest}"
     for word, flag in FLAGS.items():
         if "=" in word:
             message = message.replace(word, flag)

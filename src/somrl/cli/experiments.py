@@ -174,9 +174,10 @@ def calibrate(
         raise ValueError(f"start-from: {start_from} is not a file")
     if report_out is not None and not Path(report_out).resolve().parent.is_dir():
         raise ValueError(f"report: folder {Path(report_out).resolve().parent} does not exist")
-    from somrl.runner.batch import check_run_arguments
+    from somrl.runner.batch import check_count, check_run_arguments
 
-    check_run_arguments(runs=rescore_runs, threads=threads)  # before any work (rescore checks them again)
+    check_count("rescore_runs", rescore_runs)  # before any work (rescore checks it, as its runs, after the study)
+    check_run_arguments(threads=threads)
     spec = resolve_spec(study, parse_int_set(case, "case", 1, 3) if case is not None else None,
                         parse_int_set(units, "units", 2, 1000) if units is not None else None,
                         parse_int_set(versions, "versions", 1, 6) if versions is not None else None,

@@ -163,15 +163,15 @@ def train(
         if threads is not None:
             raise ValueError("threads: is for a task; a Gymnasium environment's runs go one after another "
                              "(the step-by-step Agent)")
-        from somrl.learner.agent import check_success_on
-        from somrl.runner.envs import env_config, env_spec
+        from somrl.runner.envs import check_env_arguments, env_config, env_spec
 
-        check_success_on(success_on or "truncation")  # before the environment is made
+        success_on = "truncation" if success_on is None else success_on
+        trials = 500 if trials is None else trials
+        check_env_arguments(runs, trials, seed, max_steps, success_on)  # before the environment is made
         spec = env_spec(env, bounds, action_map)
         config = env_config(6 if version is None else version, 6 if units is None else units,
                             **_checked_overrides(overrides))
         name, measure, input_bounds = spec.env_id, "return", spec.bounds
-        trials = 500 if trials is None else trials
     else:
         for flag, value in (("bounds", bounds), ("action-map", action_map), ("max-steps", max_steps),
                             ("success-on", success_on)):
@@ -195,7 +195,7 @@ def train(
             job = bar.add_task(label + ": episodes", total=runs * trials)
             result = run_env(spec, config, runs=runs, trials=trials, seed=seed, max_steps=max_steps,
                              progress=lambda n: bar.update(job, completed=n), keep_first=save is not None,
-                             success_on=success_on or "truncation")
+                             success_on=success_on)
         else:
             from somrl.runner.batch import kernels_cached, run_job
 
@@ -207,7 +207,7 @@ def train(
     if save is not None:
         from somrl.learner.agent import save_system
 
-        where = ({k: v for k, v in spec.to_dict().items() if k != "bounds"} | {"success_on": success_on or "truncation"}
+        where = ({k: v for k, v in spec.to_dict().items() if k != "bounds"} | {"success_on": success_on}
                  if env is not None else {"task": name})
         save_system(save, config, input_bounds, result.first_system, **where, seed=seed, run=0)
     usr = result.ultimate_success_rate()

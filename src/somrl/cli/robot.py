@@ -195,12 +195,10 @@ def robot_sensitivity_command(
     from somrl.tasks import NOISE_SOURCES
 
     versions, fields, build = _robot_arguments(version, overrides, fmt, no_memory_check, any_version)
-    try:
+    try:  # parsed here; checked by the library (check_sensitivity)
         level_list = [float(x) for x in levels.split(",") if x.strip()]
     except ValueError:
         raise ValueError(f"levels: must be comma-separated numbers >= 0, got {levels!r}") from None
-    if not level_list or any(not (x >= 0) for x in level_list):
-        raise ValueError(f"levels: must be comma-separated numbers >= 0, got {levels!r}")
     sources = tuple(source) if source else NOISE_SOURCES
     check_sensitivity(versions, sources, level_list, runs, trials, units, seed, fields, **build)  # before anything is written
     result = _with_store(out, threads, engine, scheduler, no_progress, "noise sensitivity", lambda **kw: noise_sensitivity(

@@ -7,6 +7,7 @@ from typing import ClassVar
 import gymnasium as gym
 
 from somrl.env.episode_env import EpisodeEnv
+from somrl.fields import is_integer
 from somrl.package import ENV_ID
 from somrl.tasks import Task
 from somrl.tasks.episode import LEFT, RIGHT, steer_angle
@@ -116,7 +117,7 @@ class TruckBackingEnv(EpisodeEnv):
     ) -> None:
         super().__init__(task, render_mode)
         w, h = render_size
-        if not (isinstance(w, int) and isinstance(h, int) and w >= 16 and h >= 16):
+        if not (is_integer(w, plain=True) and is_integer(h, plain=True) and w >= 16 and h >= 16):
             raise ValueError(f"render_size: must be two integers >= 16 (width, height), got {render_size!r}")
         self.render_size = (w, h)
         self._renderer = None

@@ -303,7 +303,7 @@ def load_system(path) -> tuple[LearnerConfig, np.ndarray, SystemArrays, dict]:
     system.counters[TRIALS_DONE] = int(header.get("trials_done", 0))
     if config.critic == "relative":  # a file saved before the critic existed has the task's critic
         measured = header.get("trials_measured")
-        if baseline is None or isinstance(measured, bool) or not isinstance(measured, int) or measured < 0:
+        if baseline is None or not is_integer(measured, plain=True) or measured < 0:
             raise ValueError(f"file: {path} has the relative critic but not its baseline")
         if baseline.shape != system.baseline.shape or baseline.dtype.kind not in "biuf" \
                 or not np.all(np.isfinite(baseline)) or not np.array_equal(baseline.astype(system.baseline.dtype),

@@ -1,10 +1,12 @@
-"""Figures (matplotlib, Agg backend). Imported only when something is drawn."""
+"""Figures (matplotlib, Agg backend). This package's own module holds the figures' formats and checks
+and loads no matplotlib (the CLI imports it at its top); each figure's module loads matplotlib when it draws."""
 
 from __future__ import annotations
 
 import io
 from pathlib import Path
 
+from somrl.fields import check_choice
 from somrl.files import write_atomic
 
 FORMATS = ("png", "svg", "pdf")
@@ -12,9 +14,7 @@ FORMATS = ("png", "svg", "pdf")
 
 def check_format(fmt: str, field: str = "format") -> str:
     """``fmt`` if it is one of :data:`FORMATS`; else a one-line error naming ``field``."""
-    if fmt not in FORMATS:
-        raise ValueError(f"{field}: must be one of {', '.join(FORMATS)}, got {fmt!r}")
-    return fmt
+    return check_choice(field, fmt, FORMATS, f"one of {', '.join(FORMATS)}")
 
 
 def check_figure_path(path: str | Path) -> Path:

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from somrl.fields import check_integer
 from somrl.plots import save_figure
 from somrl.stats import bootstrap_interval, moving_success_rate
 from somrl.tasks import NOISE_UNITS, ROBOT_NOISE
@@ -103,8 +104,7 @@ def learning_curve_pages(cells, out_dir: Path, fmt: str = "png", only: tuple[int
 def _run_panel(ax, run: np.ndarray, bg: np.ndarray, block: int, legend: bool = True) -> None:
     """One run's success rate over blocks of ``block`` trials (stairs) over the per-trial mean of
     the simulated runs ``bg`` (grey), as in each of Figures 5.31-5.42."""
-    if block < 1:
-        raise ValueError(f"block: must be an integer >= 1, got {block}")
+    check_integer("block", block, "an integer >= 1", lo=1)
     n_blocks = run.shape[0] // block
     if n_blocks < 1:
         raise ValueError(f"run: needs at least {block} trials, got {run.shape[0]}")

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from somrl.fields import check_number
 from somrl.plots import save_figure
 
 __all__ = ["panel_points", "partition_figure"]
@@ -40,9 +41,8 @@ def panel_points(task, resolution: int = 240, slice_at: float | None = None):
         if d != 3:
             raise ValueError(f"slice: only a task with three inputs has one to fix; {task.name} has {d}")
         lo, hi = np.degrees(bounds[1])
-        if not (math.isfinite(slice_at) and lo <= slice_at <= hi):
-            raise ValueError(f"slice: must be a {task.input_names[1]} angle in [{lo:g}, {hi:g}] degrees, "
-                             f"got {slice_at:g}")
+        slice_at = check_number("slice", slice_at, f"a {task.input_names[1]} angle in [{lo:g}, {hi:g}] degrees",
+                                lo=lo, hi=hi)
     slice_at = 0.0 if slice_at is None else slice_at
     xs = np.linspace(bounds[0, 0], bounds[0, 1], resolution)
     ys = np.linspace(bounds[-1, 0], bounds[-1, 1], resolution)

@@ -14,7 +14,7 @@ from somrl.fields import check_integer
 from somrl.files import write_atomic
 from somrl.plots import check_figure_path, save_figure
 
-__all__ = ["Trial", "rollout", "trajectory_figure", "animate_trial", "check_animation"]
+__all__ = ["Trial", "rollout", "trajectory_figure", "check_trajectory", "animate_trial", "check_animation"]
 
 
 @dataclass

@@ -83,13 +83,16 @@ class CeilingSearch:
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
-            if f.name in ("elite", "smoothing"):
-                check_number(f.name, v, "a number in (0, 1)", lo=0, hi=1, lo_open=f.name == "elite", hi_open=True,
-                             plain=True)
+            if f.name in ("elite", "smoothing"):  # the elite a share of the population, smoothing may be 0
+                check_number(f.name, v, "a number in (0, 1)" if f.name == "elite" else "a number in [0, 1)",
+                             lo=0, hi=1, lo_open=f.name == "elite", hi_open=True, plain=True)
                 continue
             lo = 0 if f.name == "learner_runs" else 1
-            if not all(is_integer(x, plain=True) and x >= lo for x in (v if isinstance(v, tuple) else (v,))):
-                raise ValueError(f"{f.name}: must be a whole number >= {lo}, got {v!r}")
+            pair = isinstance(f.default, tuple)  # screen, keep: (first, second) stage
+            values = (v if isinstance(v, tuple) and len(v) == 2 else ()) if pair else (v,)
+            if not values or not all(is_integer(x, plain=True) and x >= lo for x in values):
+                raise ValueError(f"{f.name}: must be {'two whole numbers' if pair else 'a whole number'} >= {lo}, "
+                                 f"got {v!r}")
 
     def to_dict(self) -> dict:
         return {f.name: list(v) if isinstance(v := getattr(self, f.name), tuple) else v

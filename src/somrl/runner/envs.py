@@ -33,7 +33,7 @@ import numpy as np
 from somrl.learner.agent import Agent, check_success_on, run_agent
 from somrl.learner.config import LearnerConfig, checked_overrides
 from somrl.learner.presets import ENV_SET, configure
-from somrl.runner.batch import BatchResult, check_run_arguments
+from somrl.runner.batch import BatchResult, check_count, check_run_arguments
 from somrl.seeds import run_seeds
 
 __all__ = ["ENV_SET", "EnvSpec", "env_spec", "parse_bounds", "parse_action_map", "run_env", "evaluate_env"]
@@ -162,6 +162,16 @@ def env_config(version: int = 6, units: int = 6, **fields) -> LearnerConfig:
     return configure(None, version, units, **(ENV_SET | checked_overrides(fields)))
 
 
+def check_env_arguments(runs: int = 10, trials: int = 500, seed: int = 0, max_steps: int | None = None,
+                        success_on: str = "truncation") -> None:
+    """The checks of :func:`run_env` on its run arguments, for callers that want them before any other
+    work (a progress display, a compile)."""
+    check_run_arguments(runs, trials, None, seed)
+    if max_steps is not None:
+        check_count("max_steps", max_steps)
+    check_success_on(success_on)
+
+
 def run_env(env: str | EnvSpec, config: LearnerConfig | None = None, runs: int = 10, trials: int = 500,
             seed: int = 0, bounds=None, action_map=None, max_steps: int | None = None,
             progress: Callable[[int], None] | None = None, keep_first: bool = False, success_on: str = "truncation",
@@ -182,10 +192,7 @@ def run_env(env: str | EnvSpec, config: LearnerConfig | None = None, runs: int =
         config = env_config(6 if version is None else version, 6 if units is None else units)
     elif version is not None or units is not None:
         raise ValueError("config: give either a config or version/units, not both")
-    check_run_arguments(runs, trials, None, seed)
-    if max_steps is not None:
-        check_run_arguments(trials=max_steps)
-    check_success_on(success_on)
+    check_env_arguments(runs, trials, seed, max_steps, success_on)
 
     success = np.zeros((runs, trials), dtype=np.bool_)
     lengths = np.zeros((runs, trials), dtype=np.int64)
@@ -214,12 +221,17 @@ def evaluate_env(agent, trials: int, seed: int = 0) -> BatchResult:
     the environment's first reset seeded with ``seed``."""
     check_run_arguments(trials=trials, seed=seed)  # before the environment is made
     meta = agent.metadata
+    success_on = meta.get("success_on", "truncation")
+    try:
+        check_success_on(success_on)
+    except ValueError as e:  # what the file holds, named as the file's, not as an argument's
+        raise ValueError(f"file: the saved system's metadata holds a success_on that is not valid ({e})") from None
     spec = EnvSpec(meta["env"], agent.bounds, tuple(meta.get("action_map", (0, 1))), dict(meta.get("env_kwargs", {})))
     agent.learning = False
     e = spec.make()
     try:
         out = run_agent(agent, e, trials, seed=seed, action_map=spec.action_map,
-                        success_on=meta.get("success_on", "truncation"))
+                        success_on=success_on)
     finally:
         e.close()
     return BatchResult(spec.env_id, agent.config, int(seed), out.success[None, :], out.lengths[None, :],

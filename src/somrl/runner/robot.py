@@ -31,10 +31,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from somrl.fields import is_number
 from somrl.learner.config import LearnerConfig
 from somrl.learner.memory import HANDYBOARD_VERSIONS, memory_check, robot_version_check
 from somrl.learner.presets import configure
-from somrl.runner.batch import BatchResult, check_run_arguments
+from somrl.runner.batch import BatchResult, check_count, check_run_arguments
 from somrl.runner.grid import compute_batches
 from somrl.stats import bootstrap_ci
 from somrl.tasks import (
@@ -130,9 +131,8 @@ class RobotExperiment:
     def check_trials(trials: int | None, sim_trials: int, block: int = 10) -> None:
         """The robot's runs must have 50 trials (its last 50 are reported) and whole blocks, and
         the background must cover them. ``trials=None``: the robot task's own (150, §5.2)."""
-        if trials is None:
-            trials = robot().trials
-        trials, sim_trials = int(trials), int(sim_trials)
+        trials = robot().trials if trials is None else check_count("trials", trials)
+        sim_trials = check_count("sim_trials", sim_trials)
         if trials < max(ULTIMATE_TRIALS, block):
             raise ValueError(f"trials: the robot's runs need at least {max(ULTIMATE_TRIALS, block)} trials (their "
                              f"last {ULTIMATE_TRIALS} are reported), got {trials}")
@@ -147,7 +147,7 @@ def check_robot_experiment(versions: Sequence[int] = ROBOT_VERSIONS, runs: int =
     """The checks of :func:`robot_experiment` on its arguments, for callers that want them before
     any other work (a store, a figure path); returns the configs (:func:`robot_configs`)."""
     check_run_arguments(runs=runs, seed=seed)
-    check_run_arguments(runs=sim_runs, trials=sim_trials)
+    check_count("sim_runs", sim_runs)
     RobotExperiment.check_trials(trials, sim_trials)
     return robot_configs(versions, units, fields, check_memory, thesis_versions)
 
@@ -204,9 +204,9 @@ def sensitivity_magnitudes(sources: Sequence[str], levels: Sequence[float]) -> d
         raise ValueError(f"source: unknown noise source(s) {unknown}; allowed: {', '.join(NOISE_SOURCES)}")
     if not sources:
         raise ValueError(f"source: give at least one of {', '.join(NOISE_SOURCES)}")
+    if not levels or not all(is_number(x) and x >= 0 for x in levels):
+        raise ValueError(f"levels: must be numbers >= 0, got {list(levels)}")
     levels = sorted({float(x) for x in levels})
-    if not levels or not levels[0] >= 0:
-        raise ValueError(f"levels: must be numbers >= 0, got {levels}")
     out = {s: np.array([lv * getattr(REFERENCE, s) for lv in levels]) for s in sources}
     for s, mags in out.items():
         for m in mags:
