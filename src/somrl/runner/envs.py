@@ -162,10 +162,9 @@ def env_config(version: int = 6, units: int = 6, **fields) -> LearnerConfig:
     return configure(None, version, units, **(ENV_SET | checked_overrides(fields)))
 
 
-def check_env_arguments(runs: int = 10, trials: int = 500, seed: int = 0, max_steps: int | None = None,
-                        success_on: str = "truncation") -> None:
-    """The checks of :func:`run_env` on its run arguments, for callers that want them before any other
-    work (a progress display, a compile)."""
+def check_env_arguments(runs: int, trials: int, seed: int, max_steps: int | None, success_on: str) -> None:
+    """The checks of :func:`run_env` on its run arguments (its defaults are its own), for callers that want
+    them before any other work (a progress display, a compile)."""
     check_run_arguments(runs, trials, None, seed)
     if max_steps is not None:
         check_count("max_steps", max_steps)
