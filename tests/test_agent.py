@@ -21,16 +21,24 @@ def test_agent_defaults_to_the_observation_space_bounds():
     assert Agent.for_env(env, version=3, units=4, seed=0).system.in_w.shape == (16, 2)
 
 
+class _TwoActuators(gym.Env):
+    """An environment of two actuators: a Box action of two dimensions, which the learner cannot drive."""
+
+    observation_space = gym.spaces.Box(-1.0, 1.0, (2,))
+    action_space = gym.spaces.Box(-1.0, 1.0, (2,))
+
+
 def test_agent_errors():
     cart = gym.make("CartPole-v1")
-    with pytest.raises(ValueError, match="bounds: the observation space is unbounded"):
+    with pytest.raises(ValueError, match="bounds: CartPole-v1's observation is unbounded in input"):
         Agent.for_env(cart)
     with pytest.raises(ValueError, match=r"bounds\[1\]: lo must be < hi"):
         Agent(bounds=[(0, 1), (2, 2)])
     with pytest.raises(ValueError, match="bounds: give bounds"):
         Agent()
-    with pytest.raises(ValueError, match="env: the action space must be Discrete"):
-        Agent.for_env(gym.make("MountainCarContinuous-v0"))
+    with pytest.raises(ValueError, match=r"^env: .* acts in Box\(-1.0, 1.0, \(2,\), float32\); the learner takes "
+                                         r"Discrete\(n\) \(two of its actions\) or a one-dimensional Box"):
+        Agent.for_env(_TwoActuators())
     a = Agent(bounds=[(0, 1)], version=1, units=3, seed=0)
     with pytest.raises(ValueError, match="obs: expected 1 inputs"):
         a.act([0.1, 0.2])

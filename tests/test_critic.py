@@ -38,6 +38,8 @@ def plain_critic(cfg, outcomes):
     seen, b, out = [], None, []
     scale = int(cfg.critic_scale) if integer else float(cfg.critic_scale)
     for success, measure in outcomes:
+        if cfg.critic == "measure" and seen:  # only the measure counts, but on the first trial
+            success = False
         m = min(hi, max(lo, math.floor(measure))) if integer else float(measure)
         if not seen:
             better, diff = False, 0
@@ -92,14 +94,27 @@ CRITICS = [
 BUILDS = [{}, {"arithmetic": "integer"}, {"arithmetic": "integer", "word_size": 16}]
 
 
+@pytest.mark.parametrize("kind", ["relative", "measure"])
 @pytest.mark.parametrize("build", BUILDS, ids=["float", "int32", "int16"])
 @pytest.mark.parametrize("critic", CRITICS, ids=lambda c: "-".join(str(v) for v in c.values()))
-def test_the_compiled_critic_is_the_documented_rule(critic, build):
-    cfg = LearnerConfig(version=1, units=2, critic="relative", **critic, **build)
+def test_the_compiled_critic_is_the_documented_rule(critic, build, kind):
+    cfg = LearnerConfig(version=1, units=2, critic=kind, **critic, **build)
     got, want = compiled_critic(cfg, MEASURES), plain_critic(cfg, MEASURES)
     np.testing.assert_allclose(np.array(got, dtype=float), np.array(want, dtype=float), rtol=1e-12, atol=0)
     assert any(f > 0 for (f, _), (ok, _) in zip(want, MEASURES) if not ok)  # a failure beat the baseline
     assert any(f < 0 for f, _ in want)
+
+
+def test_the_measure_critic_rewards_a_success_only_when_its_measure_is_better():
+    # a goal reached in 50 steps, then in 80 (returns -50, -80): the relative critic says +1 to both,
+    # the measure critic -1 to the later, slower arrival; the first trial gets the task's f under both
+    runs = [(True, -50.0), (True, -80.0), (True, -40.0), (False, -30.0)]
+    rel = compiled_critic(LearnerConfig(critic="relative", critic_trials=1), runs)
+    mea = compiled_critic(LearnerConfig(critic="measure", critic_trials=1), runs)
+    assert [f for f, _ in rel] == [1, 1, 1, 1]
+    assert [f for f, _ in mea] == [1, -1, 1, 1]
+    first_failure = compiled_critic(LearnerConfig(critic="measure"), [(False, 5.0), (False, 6.0)])
+    assert [f for f, _ in first_failure] == [-1, 1]
 
 
 def test_the_tasks_critic_is_the_outcome_and_leaves_the_baseline_alone():
@@ -128,7 +143,10 @@ def test_the_config_stores_the_critic_only_when_it_is_used():
         "critic": "relative", "critic_baseline": "mean", "critic_trials": 4, "critic_half_life": 10.0,
         "critic_signal": "binary", "critic_scale": 1.0}
     assert LearnerConfig.from_dict(rel) == LearnerConfig(critic="relative", critic_trials=4)
-    assert set(CRITIC_CODES) == {"task", "relative"}
+    assert set(CRITIC_CODES) == {"task", "relative", "measure"}
+    mea = LearnerConfig(critic="measure").to_dict()
+    assert mea["critic"] == "measure" and all(k in mea for k in ("critic_baseline", "critic_trials"))
+    assert LearnerConfig.from_dict(mea) == LearnerConfig(critic="measure")
 
 
 @pytest.mark.parametrize("fields,match", [
@@ -249,18 +267,18 @@ def test_an_old_saved_file_loads_with_the_tasks_critic(tmp_path):
         load_system(tmp_path / "bad.npz")
 
 
-def test_a_users_environment_gets_the_relative_critic_on_the_return():
+def test_a_users_environment_takes_the_relative_critic_on_the_return_when_asked():
     env = gym.make("CartPole-v1", max_episode_steps=40)
     bounds = [(-2.4, 2.4), (-3.0, 3.0), (-0.21, 0.21), (-3.0, 3.0)]
     env.observation_space = gym.spaces.Box(np.array([b[0] for b in bounds]), np.array([b[1] for b in bounds]),
                                            dtype=np.float64)
-    agent = Agent.for_env(env, version=2, units=3, seed=0)
+    assert Agent.for_env(env, seed=0).config.critic == "task"  # the rule's: the thesis's critic
+    agent = Agent.for_env(env, version=2, units=3, seed=0, critic="relative")
     assert agent.config.critic == "relative"
     out = run_agent(agent, env, 12, seed=0)
     np.testing.assert_array_equal(out.measures, out.returns)  # CartPole-v1 gives no measure: the return
     np.testing.assert_array_equal(out.returns, out.lengths)  # (+1 a step)
     assert Agent.for_env(make_env("small-angles"), version=2, units=3).config.critic == "task"
-    assert Agent.for_env(env, version=2, units=3, critic="task").config.critic == "task"
 
 
 def test_the_cli_says_which_critic(capsys):

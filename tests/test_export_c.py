@@ -30,7 +30,8 @@ def _build(tmp_path, cfg, task):
 
 
 @pytest.mark.parametrize("version", [1, 2, 3, 4, 5, 6])
-@pytest.mark.parametrize("case", ["small-angles", "large-near-wrap", "critic-mean-truck", "critic-exp-graded-pole"])
+@pytest.mark.parametrize("case", ["small-angles", "large-near-wrap", "critic-mean-truck", "critic-measure-truck",
+                                  "critic-exp-graded-pole"])
 def test_the_c_learner_acts_and_learns_as_the_python_16_bit_build(tmp_path, version, case):
     if case == "small-angles":
         task, extra, trials = TASKS["small-angles"], {}, 80
@@ -42,6 +43,9 @@ def test_the_c_learner_acts_and_learns_as_the_python_16_bit_build(tmp_path, vers
                          "log_length": 15}, 40
     elif case == "critic-mean-truck":  # the relative critic on the truck's nearness: a ring of 3 that wraps
         task, extra, trials = TASKS["small-angles"], {"critic": "relative", "critic_trials": 3}, 60
+    elif case == "critic-measure-truck":  # the measure critic: a success is compared too
+        task, extra, trials = TASKS["small-angles"].replace(distance_range=(24.0, 24.0)), {"critic": "measure",
+                                                                                          "critic_trials": 3}, 60
     else:  # the cart-pole's lengths against an exponential baseline, graded
         task = cart_pole(trial_cap=300, theta_range=(-3.0, 3.0))
         extra, trials = {"critic": "relative", "critic_baseline": "exponential", "critic_half_life": 2.0,
@@ -77,12 +81,12 @@ def test_the_c_learner_acts_and_learns_as_the_python_16_bit_build(tmp_path, vers
         lib.somrl_end_trial(int(ok), ctypes.c_int32(measure))
         np.testing.assert_array_equal(np.array(out_w[:]), s.out_w, err_msg=f"trial {trial}: output weights")
         np.testing.assert_array_equal(np.array(in_w[:]).reshape(rows, cols), s.in_w, err_msg=f"trial {trial}")
-        if cfg.critic == "relative":
+        if cfg.has_baseline:
             baseline = (ctypes.c_int16 * s.baseline.size).in_dll(lib, "somrl_baseline")
             np.testing.assert_array_equal(np.array(baseline[:]), s.baseline, err_msg=f"trial {trial}: baseline")
         obs, _ = env.reset()
     assert not all(outcomes)  # failures: eq 4.3 with f = -1, and eq 4.6's replay
-    if case == "small-angles":
+    if case in ("small-angles", "critic-measure-truck"):
         assert any(outcomes)  # successes: eq 4.3 with f = +1
 
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 __all__ = ["SIGN_NEGATIVE", "SIGN_ZERO", "SIGN_POSITIVE", "SIGN_ZERO_CODES",
            "SOM_JOINT", "SOM_ALPHA_FIRST", "SOM_GAMMA_FIRST", "SOM_UPDATE_CODES",
            "PLANT_TRUCK", "PLANT_CART_POLE", "PLANT_CODES", "THRESHOLDS",
-           "CRITIC_TASK", "CRITIC_RELATIVE", "CRITIC_CODES", "BASELINE_MEAN", "BASELINE_EXPONENTIAL", "BASELINE_CODES",
+           "CRITIC_TASK", "CRITIC_RELATIVE", "CRITIC_MEASURE", "CRITIC_CODES", "BASELINE_MEAN", "BASELINE_EXPONENTIAL", "BASELINE_CODES",
            "MEASURE_LENGTH", "MEASURE_NEARNESS", "MEASURE_CODES"]
 
 SIGN_NEGATIVE, SIGN_ZERO, SIGN_POSITIVE = 0, 1, 2
@@ -37,11 +37,12 @@ versions 1-2 with ``boxes="task"``), beside Table 5.1's partitions 0-2 (:data:`s
 ``DIRECT``, ``INDEXED``): the input weights are the thresholds (d, kmax) in the system's units,
 classified by :func:`somrl.partition.boxes.threshold_region`, and never learned."""
 
-CRITIC_TASK, CRITIC_RELATIVE = 0, 1
+CRITIC_TASK, CRITIC_RELATIVE, CRITIC_MEASURE = 0, 1, 2
 """Where eq 4.3's feedback f comes from (``LearnerConfig.critic``): the task's success or failure
-(the thesis's rule), or the trial's measure against a baseline of recent trials (ours)."""
+(the thesis's rule); a success, or the trial's measure against a baseline of recent trials (ours);
+or the measure against the baseline alone, a success included (ours)."""
 
-CRITIC_CODES: dict[str, int] = {"task": CRITIC_TASK, "relative": CRITIC_RELATIVE}
+CRITIC_CODES: dict[str, int] = {"task": CRITIC_TASK, "relative": CRITIC_RELATIVE, "measure": CRITIC_MEASURE}
 
 BASELINE_MEAN, BASELINE_EXPONENTIAL = 0, 1
 """The relative critic's baseline (``LearnerConfig.critic_baseline``): the mean of the last K trials'

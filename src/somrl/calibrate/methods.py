@@ -195,7 +195,7 @@ def published_params(method: str, task) -> dict:
         params = {"units": c.units, "half_life": c.half_life, "saturation_ratio": c.saturation / c.base_eligibility,
                   "output_init_ratio": c.output_init / c.base_eligibility, "fire_on": c.fire_on,
                   "coop_width": c.coop_width, "coop_trials": c.coop_trials, "critic": c.critic}
-        if c.critic == "relative":
+        if c.has_baseline:
             params |= {"critic_baseline": c.critic_baseline, "critic_signal": c.critic_signal}
             params |= ({"critic_trials": c.critic_trials} if c.critic_baseline == "mean"
                        else {"critic_half_life": c.critic_half_life})

@@ -136,13 +136,17 @@ def train(
                                         "needed with more than two actions (--action-map 0,2)."),
     max_steps: int = typer.Option(None, "--max-steps", help="With --env: end an episode after this many steps "
                                                             "(as a time limit would)."),
-    success_on: str = typer.Option(None, "--success-on", metavar="truncation|termination",
-                                   help="With --env: which end of an episode is a success [truncation: a survival "
-                                        "task's time limit; termination: a goal task's goal]."),
+    success_on: str = typer.Option(None, "--success-on", metavar="truncation|termination|threshold",
+                                   help="With --env: which episodes are successes [default: read from the environment; "
+                                        "truncation: a survival task's time limit; termination: a goal task's goal; "
+                                        "threshold: a return that reaches the environment's reward_threshold]."),
+    config_file: str = typer.Option(None, "--config", metavar="FILE",
+                                    help="With --env: a tuned set (somrl tune --env) instead of the defaults the "
+                                         "environment gives."),
     version: int = version_option(None, help="Learning-system version 1-6 (Table 5.1) [default: the task's: 6 "
-                                             "on the truck, 2 on a cart-pole; 6 with --env]."),
+                                             "on the truck, 2 on a cart-pole; with --env, the environment's rule]."),
     units: int = units_option(None, help="Units per input dimension (>= 2) [default: the task's: 6 on the truck, "
-                                         "3 on a cart-pole; 6 with --env]."),
+                                         "3 on a cart-pole; with --env, the environment's rule]."),
     trials: int = typer.Option(None, "--trials", help="Trials per run [default: the task's, 500 or 1000; "
                                                       "500 episodes with --env]."),
     runs: int = typer.Option(20, "--runs", help="Independent runs."),
@@ -157,24 +161,28 @@ def train(
     Gymnasium environment (--env: the step-by-step Agent, one run after another)."""
     _fast_kernel_start()
 
+    setup = None
     if env is not None:
         if task is not None or task_sets:
             raise ValueError("env: give a task (--task) or a Gymnasium environment (--env), not both")
         if threads is not None:
             raise ValueError("threads: is for a task; a Gymnasium environment's runs go one after another "
                              "(the step-by-step Agent)")
-        from somrl.runner.envs import check_env_arguments, env_config, env_spec
+        from somrl.runner.envs import check_env_arguments, env_spec, setup_env
 
-        success_on = "truncation" if success_on is None else success_on
         trials = 500 if trials is None else trials
         check_env_arguments(runs, trials, seed, max_steps, success_on)  # before the environment is made
+        fields = _checked_overrides(overrides) | {k: v for k, v in (("version", version), ("units", units))
+                                                  if v is not None}
         spec = env_spec(env, bounds, action_map)
-        config = env_config(6 if version is None else version, 6 if units is None else units,
-                            **_checked_overrides(overrides))
-        name, measure, input_bounds = spec.env_id, "return", spec.bounds
+        if save is not None:
+            check_writable(save, "save")
+        setup = setup_env(spec, trials, seed, config_file, success_on, fields)
+        config = setup.config
+        name, measure, input_bounds = spec.env_id, "return", setup.bounds
     else:
         for flag, value in (("bounds", bounds), ("action-map", action_map), ("max-steps", max_steps),
-                            ("success-on", success_on)):
+                            ("success-on", success_on), ("config", config_file)):
             if value is not None:
                 raise ValueError(f"{flag}: is for a Gymnasium environment (--env); a task has its own")
         from somrl.runner.batch import batch_job
@@ -186,6 +194,9 @@ def train(
                         keep_first=save is not None)
     if save is not None:
         check_writable(save, "save")
+    if setup is not None and not as_json:  # what the environment gave, before the runs
+        for line in setup.lines():
+            typer.echo(line)
     start = time.perf_counter()
     with _progress(not no_progress and not as_json) as bar:
         label = f"{name}, version {config.version}, {lattice_text(config, None if env is not None else t)}"
@@ -193,9 +204,10 @@ def train(
             from somrl.runner.envs import run_env
 
             job = bar.add_task(label + ": episodes", total=runs * trials)
-            result = run_env(spec, config, runs=runs, trials=trials, seed=seed, max_steps=max_steps,
+            result = run_env(spec, runs=runs, trials=trials, seed=seed, max_steps=max_steps,
                              progress=lambda n: bar.update(job, completed=n), keep_first=save is not None,
-                             success_on=success_on)
+                             setup=setup, on_warning=lambda line: bar.console.print(line, highlight=False,
+                                                                                     soft_wrap=True))
         else:
             from somrl.runner.batch import kernels_cached, run_job
 
@@ -207,13 +219,15 @@ def train(
     if save is not None:
         from somrl.learner.agent import save_system
 
-        where = ({k: v for k, v in spec.to_dict().items() if k != "bounds"} | {"success_on": success_on}
+        where = ({k: v for k, v in spec.to_dict().items() if k != "bounds"}
+                 | {"success_on": setup.success_on, "success_threshold": setup.success.threshold}
                  if env is not None else {"task": name})
         save_system(save, config, input_bounds, result.first_system, **where, seed=seed, run=0)
     usr = result.ultimate_success_rate()
     critic = critic_line(config, measure)
     if as_json:
-        extra = spec.to_dict() if env is not None else {}
+        extra = (spec.to_dict() | {"bounds": setup.bounds.tolist(), "defaults": setup.to_dict()}
+                 if env is not None else {})
         data = result.to_json(wall_seconds=wall, **extra)
         data["critic"] = critic.removeprefix("critic: ")
         typer.echo(json.dumps(_tidy(data) | {"config": data["config"]}))  # the config exactly: it rebuilds the learner
@@ -226,10 +240,7 @@ def train(
     console.print(f"[bold]{name}[/bold], version {config.version} ({config.partition} partitioning, "
                   f"{config.response} response learning), {lattice_text(config, None if env is not None else t)}, "
                   f"{what}, seed {seed}")
-    if env is not None:
-        console.print("a user's environment: " + critic, highlight=False)
-    else:
-        console.print(critic, highlight=False)
+    console.print(critic, highlight=False)
     table = Table()
     table.add_column("trials", justify="right")
     table.add_column("success %", justify="right")
@@ -244,6 +255,8 @@ def train(
     console.print(table)
     console.print(f"ultimate success rate (last 50 trials, mean over runs): [bold]{usr:.2f} %[/bold]"
                   f"   ({wall:.1f} s)")
+    for line in result.warnings:  # said while the runs went on; repeated with the table
+        console.print(line, highlight=False, soft_wrap=True)
     if env is None and t.headline == "first-success":  # a pole: a trial succeeds only at the trial cap
         balanced = int(result.success.any(axis=1).sum())
         console.print(f"a trial succeeds when it balances the pole for {t.trial_cap:,} steps (the task's trial_cap); "

@@ -1,16 +1,31 @@
-"""Gymnasium environments ``somrl/TruckBacking-v0`` and ``somrl/CartPole1983-v0``."""
+"""Gymnasium environments ``somrl/TruckBacking-v0`` and ``somrl/CartPole1983-v0``, and the reading of a
+user's own environment (:mod:`somrl.env.reading`).
 
-from somrl.env.cart_pole import CartPoleEnv
-from somrl.env.truck_backing import LEFT, RIGHT, TruckBackingEnv
+The environment classes load Gymnasium and the compiled episode; they are imported on first use, so that
+:mod:`somrl.env.reading` (which the learner's Agent uses) loads neither.
+"""
+
 from somrl.package import CART_POLE_ENV_ID, ENV_ID
-from somrl.tasks import get_task
 
 __all__ = ["TruckBackingEnv", "CartPoleEnv", "ENV_ID", "CART_POLE_ENV_ID", "LEFT", "RIGHT", "env_id", "make_env"]
+
+
+def __getattr__(name: str):
+    if name in ("TruckBackingEnv", "LEFT", "RIGHT"):
+        from somrl.env import truck_backing
+
+        return getattr(truck_backing, name)
+    if name == "CartPoleEnv":
+        from somrl.env.cart_pole import CartPoleEnv
+
+        return CartPoleEnv
+    raise AttributeError(f"module 'somrl.env' has no attribute {name!r}")
 
 
 def env_id(task) -> str:
     """The registered environment of a task's plant (its ``env_id``: the truck's ``somrl/TruckBacking-v0``,
     the cart-poles' ``somrl/CartPole1983-v0``)."""
+    from somrl.tasks import get_task
 
     return get_task(task).env_id
 

@@ -7,6 +7,7 @@ from typing import ClassVar
 import gymnasium as gym
 
 from somrl.env.episode_env import EpisodeEnv
+from somrl.env.render import Renderer
 from somrl.fields import is_integer
 from somrl.package import ENV_ID
 from somrl.tasks import Task
@@ -140,8 +141,6 @@ class TruckBackingEnv(EpisodeEnv):
             )
             return None
         if self._renderer is None:
-            from somrl.env.render import Renderer
-
             self._renderer = Renderer(
                 self.task, self.render_size, human=self.render_mode == "human", fps=self.metadata["render_fps"]
             )

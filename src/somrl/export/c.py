@@ -26,7 +26,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from somrl.codes import CRITIC_RELATIVE, SIGN_NEGATIVE, SIGN_POSITIVE, SOM_ALPHA_FIRST, SOM_JOINT
+from somrl.codes import CRITIC_RELATIVE, CRITIC_TASK, SIGN_NEGATIVE, SIGN_POSITIVE, SOM_ALPHA_FIRST, SOM_JOINT
 from somrl.files import write_atomic
 from somrl.learner.config import DIRECT, FIXED, LearnerConfig
 from somrl.learner.memory import memory_check, robot_version_check
@@ -43,7 +43,7 @@ def _check(config: LearnerConfig) -> None:
                          "(--set arithmetic=integer --set word_size=16)")
     if config.decay != "half-life":
         raise ValueError("decay: the C export uses the half-life approximation (eq 6.2-6.3), not 'exact'")
-    if config.critic == "relative" and config.critic_trials > 65535:
+    if config.has_baseline and config.critic_trials > 65535:
         raise ValueError(f"critic_trials: the C export's mean baseline sums at most 65,535 16-bit measures in 32 "
                          f"bits, got {config.critic_trials}")
 
@@ -91,7 +91,8 @@ def export_c(directory: str | Path, config: LearnerConfig, bounds, check_memory:
         "SOM_UPDATE": p.som_update, "WORD_LO": p.word_lo, "WORD_HI": p.word_hi, "WRAP": int(p.wrap),
         "COOP_RADIUS": _coop_radius(p), "COOP_TRIALS": p.coop_trials, "LOG_LENGTH": p.log_length,
         "LOG_EVERY": p.log_every, "OUTPUT_INIT": int(p.output_init), "N_RADII": len(radii),
-        "CRITIC": int(p.critic == CRITIC_RELATIVE), "CRITIC_EXPONENTIAL": int(p.critic_exponential),
+        "CRITIC": int(p.critic != CRITIC_TASK), "CRITIC_SUCCESS_WINS": int(p.critic == CRITIC_RELATIVE),
+        "CRITIC_EXPONENTIAL": int(p.critic_exponential),
         "CRITIC_WORDS": baseline_length(p), "CRITIC_DIVISOR": int(p.critic_divisor) if p.critic_exponential else 1,
         "CRITIC_GRADED": int(p.critic_graded), "CRITIC_SCALE": int(p.critic_scale) if p.critic_graded else 1,
     }
@@ -356,7 +357,8 @@ static int32_t som_step(int32_t diff, int32_t T, int32_t t_final)  /* eq 4.6-4.8
 /* The critic's feedback f / *scale (somrl.response.critic): the task's success or failure; or the
  * trial's measure against the mean of the last CRITIC_WORDS measures (exactly: better when
  * count m > their sum) or against the exponential baseline b, which then moves by (m - b) / DIVISOR.
- * The first trial gets the task's f; a tie is not better. */
+ * A success counts of itself (f = +1) unless SOMRL_CRITIC_SUCCESS_WINS is 0 (the measure critic), but on
+ * the first trial, which gets the task's f; a tie is not better. */
 static int32_t critic_feedback(int success, int32_t measure, int32_t *scale)
 {
 #if SOMRL_CRITIC
@@ -385,6 +387,7 @@ static int32_t critic_feedback(int success, int32_t measure, int32_t *scale)
     somrl_baseline[n % SOMRL_CRITIC_WORDS] = (int16_t)m;
 #endif
     somrl_trials_measured = n + 1;
+    success = success && (SOMRL_CRITIC_SUCCESS_WINS || n == 0);
 #if SOMRL_CRITIC_GRADED
     (void)better;
     *scale = SOMRL_CRITIC_SCALE;

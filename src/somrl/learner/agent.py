@@ -11,10 +11,11 @@ from pathlib import Path
 
 import numpy as np
 
-from somrl.fields import check_choice, check_integer, is_integer
+from somrl.env.reading import check_success_on, episode_success
+from somrl.fields import check_integer, is_integer
 from somrl.files import write_atomic
 from somrl.learner.config import LearnerConfig
-from somrl.learner.presets import ENV_SET, configure
+from somrl.learner.presets import configure
 from somrl.learner.system import (
     N_MEASURED,
     TRIALS_DONE,
@@ -127,28 +128,57 @@ class Agent:
         self.system: SystemArrays = allocate(self._p)
         self.learning = True
         self.seed = seed
+        self.setup = None  # Agent.for_env's: what the environment gave (somrl.learner.env_defaults.EnvDefaults)
+        self.env_actions: tuple = (0, 1)  # the environment's actions for the agent's 0 and 1
+        self.success_on = "truncation"  # which end of an episode is a success, where its info does not say
+        self.success_threshold: float | None = None  # the return at which an episode succeeds (success_on="threshold")
         self._rng = np.random.default_rng(seed)
         lo, hi = system_bounds(self._p, self.bounds[:, 0], self.bounds[:, 1])
         init_system(self._rng, self._p, lo, hi, self.system)
 
     @classmethod
-    def for_env(cls, env, **kwargs) -> Agent:
-        """An agent for ``env``: bounds from its observation space; checks two discrete actions.
+    def for_env(cls, env, config=None, *, seed: int | None = None, bounds=None, action_map=None,
+                success_on: str | None = None, trials: int = 500, **overrides) -> Agent:
+        """An agent for the Gymnasium environment ``env``.
 
-        Without a ``config``, the learner is :class:`LearnerConfig`'s defaults with, on top, the
-        fields of the environment's somrl task (``task.learner_set``: the pole's set on a
-        cart-pole) or, on any other environment, :data:`somrl.learner.presets.ENV_SET` (the relative
-        critic on the episodes' returns), then ``kwargs``."""
-        n = getattr(env.action_space, "n", None)
-        if n != 2:
-            raise ValueError(f"env: the action space must be Discrete(2), got {env.action_space}")
+        On one of somrl's own environments (``somrl/TruckBacking-v0``, ``somrl/CartPole1983-v0``) the
+        learner is its task's calibrated one (``task.learner_set`` on top of the defaults), on the
+        observation space's bounds. On any other, the learner is what the environment gives
+        (:func:`somrl.learner.env_defaults.setup_env`): a probe of a few episodes of random actions on a
+        new environment of the same spec (on ``env`` itself when it has none), which end of an episode
+        is a success (``success_on``, or read from the environment), and the rule of
+        :data:`somrl.learner.env_defaults.RULE` for runs of ``trials`` episodes; or ``config``, a
+        :class:`LearnerConfig` or a tuned set's path (``somrl tune --env``). ``bounds`` and
+        ``action_map`` are :func:`somrl.env.reading.env_spec`'s; ``overrides`` are fields on top
+        (``version=2``, ``half_life=5``). ``seed`` seeds the initial weights and the probe.
+
+        The agent keeps what it was set up with: ``agent.setup`` (the reading, the rule's choices and
+        why), ``agent.env_actions`` (the environment's actions for its 0 and 1) and
+        ``agent.success_on``, which :func:`run_agent` uses by default.
+        """
         task = getattr(getattr(env, "unwrapped", env), "task", None)
-        if task is not None and "box_table" not in kwargs and task.box_table is not None:
-            kwargs["box_table"] = task.box_table  # used only with boxes="task"
-        if "config" not in kwargs:
-            defaults = task.learner_set if hasattr(task, "learner_set") else ENV_SET
-            kwargs = dict(defaults) | kwargs
-        return cls(observation_space=env.observation_space, **kwargs)
+        if task is not None and hasattr(task, "learner_set"):  # one of somrl's environments: its task's set
+            n = getattr(env.action_space, "n", None)
+            if n != 2:
+                raise ValueError(f"env: the action space must be Discrete(2), got {env.action_space}")
+            kwargs = dict(overrides)
+            if task.box_table is not None:
+                kwargs.setdefault("box_table", task.box_table)  # used only with boxes="task"
+            if config is None:
+                kwargs = dict(task.learner_set) | kwargs
+            else:
+                kwargs["config"] = config
+            return cls(observation_space=env.observation_space, seed=seed, **kwargs)
+        from somrl.env.reading import spec_of
+        from somrl.learner.env_defaults import setup_env
+
+        spec = spec_of(env, bounds, action_map)
+        probe_on = None if getattr(env, "spec", None) is not None else env
+        setup = setup_env(spec, trials, 0 if seed is None else seed, config, success_on, overrides, env=probe_on)
+        agent = cls(config=setup.config, bounds=setup.bounds, seed=seed)
+        agent.setup, agent.env_actions, agent.success_on = setup, spec.actions, setup.success_on
+        agent.success_threshold = setup.success.threshold
+        return agent
 
     @property
     def trials_done(self) -> int:
@@ -172,8 +202,8 @@ class Agent:
         if isinstance(measure, (str, bytes, bool, np.bool_)):
             raise ValueError(f"measure: must be a finite number, got {measure!r}")
         if measure is None:
-            if self.config.critic == "relative":
-                raise ValueError("measure: the relative critic compares each trial's measure with the recent "
+            if self.config.has_baseline:
+                raise ValueError(f"measure: the {self.config.critic} critic compares each trial's measure with the recent "
                                  "trials'; give end_trial(success, measure), e.g. the trial's return")
             measure = 0.0
         try:
@@ -242,7 +272,7 @@ def save_system(path, config: LearnerConfig, bounds: np.ndarray, system: SystemA
         **metadata,
     }
     arrays = {"out_w": system.out_w, "in_w": system.in_w}
-    if config.critic == "relative":  # the critic's memory: its baseline and how many trials it has seen
+    if config.has_baseline:  # the critic's memory: its baseline and how many trials it has seen
         header["trials_measured"] = int(system.counters[N_MEASURED])
         arrays["baseline"] = system.baseline
     buf = io.BytesIO()
@@ -301,10 +331,10 @@ def load_system(path) -> tuple[LearnerConfig, np.ndarray, SystemArrays, dict]:
                              f"({system.out_w.dtype} words)")
         getattr(system, name)[...] = stored
     system.counters[TRIALS_DONE] = int(header.get("trials_done", 0))
-    if config.critic == "relative":  # a file saved before the critic existed has the task's critic
+    if config.has_baseline:  # a file saved before the critic existed has the task's critic
         measured = header.get("trials_measured")
         if baseline is None or not is_integer(measured, plain=True) or measured < 0:
-            raise ValueError(f"file: {path} has the relative critic but not its baseline")
+            raise ValueError(f"file: {path} has the {config.critic} critic but not its baseline")
         if baseline.shape != system.baseline.shape or baseline.dtype.kind not in "biuf" \
                 or not np.all(np.isfinite(baseline)) or not np.array_equal(baseline.astype(system.baseline.dtype),
                                                                            baseline):
@@ -329,37 +359,42 @@ class Outcomes:
         return float(100.0 * self.success.mean()) if self.success.size else float("nan")
 
 
-SUCCESS_ON = ("truncation", "termination")
-"""Which end of an episode is a success without ``info["is_success"]`` (:func:`run_agent`)."""
-
-
-def check_success_on(success_on: str) -> str:
-    """``success_on`` if it is one of :data:`SUCCESS_ON`; else the one-line error."""
-    return check_choice("success_on", success_on, SUCCESS_ON, f"one of {', '.join(SUCCESS_ON)}")
-
-
 def run_agent(agent: Agent, env, trials: int, seed: int | None = None, max_steps: int | None = None,
-              action_map=None, progress=None, success_on: str = "truncation") -> Outcomes:
+              action_map=None, progress=None, success_on: str | None = None, on_trial=None,
+              threshold: float | None = None) -> Outcomes:
     """Run ``agent`` on ``env`` for ``trials`` trials (episodes) and return their outcomes.
 
     The environment is reset with ``seed`` once, before the first trial. A trial ends when the
-    env terminates or truncates (or after ``max_steps`` steps, counted as truncation). A terminated
-    episode's outcome is its last ``info["is_success"]`` where the environment gives one (somrl's
-    do). Otherwise ``success_on`` decides: ``"truncation"`` (default), a survival task's reading: an
-    episode that reaches its time limit succeeded, one that terminates failed (CartPole);
-    ``"termination"``, a goal task's: terminating is reaching the goal (MountainCar, Acrobot), and the
-    time limit a failure. With ``agent.learning`` the agent learns at the end of each trial, told its
-    success and its *measure* (what the relative critic compares, ``LearnerConfig.critic``): the
-    last step's ``info["measure"]`` where the environment gives one (somrl's environments: the task's
-    measure), else the trial's return, the sum of its rewards.
+    env terminates or truncates (or after ``max_steps`` steps, read as a time limit). Its outcome
+    is its last ``info["is_success"]`` where the environment gives one and ended the trial itself
+    (somrl's environments do), else ``success_on`` decides (:func:`somrl.env.reading.episode_success`): ``"truncation"``
+    (default), a survival task's reading: an episode that reaches its time limit succeeded, one
+    that terminates failed (CartPole); ``"termination"``, a goal task's: terminating is reaching the
+    goal (MountainCar, Acrobot), and the time limit a failure; ``"threshold"``: the episode's return
+    reaches ``threshold`` (the environment's ``reward_threshold``). With ``agent.learning`` the agent
+    learns at the end of each trial, told its success and its *measure* (what a critic with a
+    baseline compares, ``LearnerConfig.critic``): the last step's ``info["measure"]`` where the
+    environment gives one (somrl's environments: the task's measure), else the trial's return, the
+    sum of its rewards.
 
-    ``action_map``: the environment's actions for the agent's 0 and 1, e.g. ``(0, 2)`` for an
-    environment of three actions; default the actions 0 and 1 themselves. ``progress(k)`` is called
-    after each trial with the number of trials done.
+    ``action_map``: the environment's actions for the agent's 0 and 1, as ``env.step`` takes them,
+    e.g. ``(0, 2)`` for an environment of three actions, or two arrays for a ``Box``
+    (:attr:`somrl.env.reading.EnvSpec.actions`); default the agent's ``env_actions`` (an agent of
+    :meth:`Agent.for_env`), else the actions 0 and 1 themselves. ``success_on`` defaults to the agent's
+    reading (:meth:`Agent.for_env`), else ``"truncation"``, and ``threshold`` to its
+    ``success_threshold``.
+    ``progress(k)`` is called after each trial with the number of trials done, ``on_trial(k, success,
+    ret)`` with the trial's index, outcome and return.
     """
     check_integer("trials", trials, "an integer >= 1", lo=1)
+    if success_on is None:
+        success_on = agent.success_on
     check_success_on(success_on)
-    actions = (0, 1) if action_map is None else tuple(int(a) for a in action_map)
+    if threshold is None:
+        threshold = agent.success_threshold
+    actions = agent.env_actions if action_map is None else tuple(action_map)
+    if len(actions) != 2:
+        raise ValueError(f"action_map: must hold two actions, got {action_map!r}")
     success = np.zeros(trials, dtype=bool)
     lengths = np.zeros(trials, dtype=np.int64)
     returns = np.zeros(trials)
@@ -372,20 +407,20 @@ def run_agent(agent: Agent, env, trials: int, seed: int | None = None, max_steps
             obs, reward, terminated, truncated, info = env.step(actions[agent.act(obs)])
             t += 1
             ret += float(reward)
-            if max_steps is not None and t >= max_steps:
-                truncated = True
             if terminated or truncated:
+                ok = episode_success(terminated, info, success_on, ret, threshold)
                 break
-        if terminated:
-            ok = bool(info["is_success"]) if "is_success" in info else success_on == "termination"
-        else:  # truncated: the time limit (or max_steps)
-            ok = success_on == "truncation"
+            if max_steps is not None and t >= max_steps:  # cut here: a time limit, the environment's info aside
+                ok = episode_success(False, {}, success_on, ret, threshold)
+                break
         measure = float(info["measure"]) if "measure" in info else ret
         agent.end_trial(ok, measure)
         success[k] = ok
         lengths[k] = t
         returns[k] = ret
         measures[k] = measure
+        if on_trial is not None:
+            on_trial(k, ok, ret)
         if progress is not None:
             progress(k + 1)
         obs, _ = env.reset()

@@ -105,7 +105,7 @@ SomInit = Literal["random", "grid"]
 SomUpdate = Literal["joint", "alpha-first", "gamma-first"]
 Schedule = Literal["staircase", "smooth"]
 BoxDecoder = Literal["grid", "task"]
-Critic = Literal["task", "relative"]
+Critic = Literal["task", "relative", "measure"]
 Baseline = Literal["mean", "exponential"]
 Signal = Literal["binary", "graded"]
 ARITHMETICS, OVERFLOWS, DECAYS, FIRE_ONS = get_args(Arithmetic), get_args(Overflow), get_args(Decay), get_args(FireOn)
@@ -113,7 +113,8 @@ SIGN_ZERO, WIDTH_SHAPES, SOM_INITS = get_args(SignZero), get_args(WidthShape), g
 SOM_UPDATES, SCHEDULES, BOX_DECODERS = get_args(SomUpdate), get_args(Schedule), get_args(BoxDecoder)
 CRITICS, BASELINES, SIGNALS = get_args(Critic), get_args(Baseline), get_args(Signal)
 CRITIC_FIELDS = ("critic_baseline", "critic_trials", "critic_half_life", "critic_signal", "critic_scale")
-"""The relative critic's parameters: stored (``to_dict``) only with ``critic="relative"``."""
+"""The parameters of the critics that keep a baseline (``"relative"``, ``"measure"``): stored (``to_dict``)
+only with one of them."""
 WORD_SIZES = (16, 32)
 assert set(SIGN_ZERO) == set(SIGN_ZERO_CODES) and set(SOM_UPDATES) == set(SOM_UPDATE_CODES)
 assert set(CRITICS) == set(CRITIC_CODES) and set(BASELINES) == set(BASELINE_CODES)
@@ -286,8 +287,14 @@ class LearnerConfig:
         REINFORCE subtracts a baseline of recent returns from the return (R. J. Williams, 1992).
         The first trial has no baseline: its f is the task's, and the baseline starts at its
         measure. A tie with the baseline is not better (f = -1; 0 with the graded signal).
+        ``"measure"`` (**ours**): the relative critic without its success clause, f = +1 only when
+        the trial's measure beats the baseline, a success included. On a goal task whose measure is
+        the return (a goal reached in fewer steps returns more), once every trial reaches the goal
+        ``"relative"`` says +1 to all of them and the policy freezes wherever it first got there;
+        ``"measure"`` keeps telling a sooner arrival from a later one, as REINFORCE's baseline does
+        (Williams, 1992). The baseline fields below are shared by both.
     critic_baseline:
-        **Ours** (``critic="relative"``). ``"mean"``: the mean of the last ``critic_trials`` measures
+        **Ours** (``critic="relative"`` or ``"measure"``). ``"mean"``: the mean of the last ``critic_trials`` measures
         (of all trials so far while there are fewer); ``"exponential"``: b <- b + (m - b)/D after
         each trial, D = 1/(1 - 2^(-1/H)), H = ``critic_half_life`` trials (a measure's weight halves
         every H trials; integer systems round D to a whole number >= 1). Each trial is compared
@@ -418,6 +425,12 @@ class LearnerConfig:
         return self.arithmetic == "integer"
 
     @property
+    def has_baseline(self) -> bool:
+        """Whether the critic keeps a baseline of recent measures (``"relative"``, ``"measure"``): it then
+        needs each trial's measure, and the system stores the baseline."""
+        return self.critic != "task"
+
+    @property
     def critic_divisor(self) -> float | int:
         """The exponential baseline's divisor D = 1/(1 - 2^(-1/H)) (``critic_baseline``): b moves by
         (m - b)/D after each trial; a whole number >= 1 in integer systems."""
@@ -443,8 +456,8 @@ class LearnerConfig:
         """Every field as plain data; it is part of a result store's key
         (:class:`somrl.store.CellRequest`). ``log_every`` and ``boxes`` were added after results were
         stored, so they appear only when they are not 1 (every state logged) and ``"grid"``, and
-        stored keys stay what they were; so do the critic's fields, which appear only with
-        ``critic="relative"`` (and then all of them)."""
+        stored keys stay what they were; so do the critic's fields, which appear only with a critic
+        that keeps a baseline (``"relative"``, ``"measure"``; and then all of them)."""
         d = dataclasses.asdict(self)
         if d["log_every"] == 1:
             del d["log_every"]
@@ -493,7 +506,7 @@ class LearnerConfig:
         defaults = LearnerConfig(version=self.version, units=self.units, critic=self.critic).to_dict()
         shown = {k: v for k, v in self.to_dict().items()
                  if k not in ("version", "units", "critic", "boxes") and v != defaults.get(k)}
-        critic = ", relative critic" if self.critic == "relative" else ""
+        critic = f", {self.critic} critic" if self.has_baseline else ""
         size = "the task's boxes" if self.boxes == "task" else f"{self.units} units/input"
         fields = describe_fields(shown)
         return f"version {self.version}, {size}{critic}" + (f" ({fields})" if fields else "")

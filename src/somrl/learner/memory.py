@@ -102,7 +102,7 @@ def footprint(config: LearnerConfig, d: int, reserved: int = CODE_AND_STACK, mea
         "fired-unit list": (s.fired.size, s.fired.size * _LABEL_BYTES),
         "state log": (0, 0) if p.partition == FIXED else (s.log.size, s.log.size * word),
         "cooperation copy": (s.tmp.size, s.tmp.size * word) if p.cooperative else (0, 0),
-        "critic baseline": (s.baseline.size, s.baseline.size * word) if config.critic == "relative" else (0, 0),
+        "critic baseline": (s.baseline.size, s.baseline.size * word) if config.has_baseline else (0, 0),
     }
     classify = n * d if p.partition == DIRECT else d * eta
     per_step = {"classification distance terms": classify, "firing (eq 6.2-6.3) operations": 6,
@@ -116,7 +116,7 @@ def footprint(config: LearnerConfig, d: int, reserved: int = CODE_AND_STACK, mea
         "partition learning (eq 4.6) operations, widest neighbourhood": partition_updates,
         "response learning (eq 4.3) updates, at most": n,
         "cooperation (eq 4.10) neighbourhood terms": n * coop_hood if p.cooperative else 0,
-        "critic operations": (s.baseline.size + 2 if config.critic == "relative" else 0),
+        "critic operations": (s.baseline.size + 2 if config.has_baseline else 0),
     }
     return Footprint(config.version, config.units, d, arrays, per_step, per_trial, int(reserved))
 

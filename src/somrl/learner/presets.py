@@ -2,25 +2,20 @@
 the defaults of :class:`somrl.learner.config.LearnerConfig`, then the task's own set
 (``task.learner_set``: :data:`somrl.tasks.truck.TWO_TRAILER_SET`, :data:`somrl.tasks.cart_pole.POLE_SET`),
 then a build's (:data:`BUILDS`: :data:`ROBOT_SET`), then the fields given; and for other plants the
-rescaling of the step- and trial-valued defaults (:func:`plant_scale`)."""
+rescaling of the step- and trial-valued defaults (:func:`plant_scale`). A user's own Gymnasium
+environment gets its defaults from the environment itself (:mod:`somrl.learner.env_defaults`)."""
 
 from __future__ import annotations
 
 from somrl.fields import check_integer
 from somrl.learner.config import LearnerConfig
 
-__all__ = ["ROBOT_SET", "ENV_SET", "BUILDS", "configure", "plant_scale", "TRUCK_TRIAL_STEPS", "TRUCK_TRIALS"]
+__all__ = ["ROBOT_SET", "BUILDS", "configure", "plant_scale", "TRUCK_TRIAL_STEPS", "TRUCK_TRIALS"]
 
 
 ROBOT_SET: dict = {"arithmetic": "integer", "word_size": 16, "log_every": 5, "log_length": 200}
 """The robot build's settings (§6.2, §6.3.3): integers in 16-bit words, and a state log of every
 fifth state, one-fifth as long as in simulation (200 states)."""
-
-ENV_SET: dict = {"critic": "relative"}
-"""The learner fields a user's own environment gets on top of the defaults (**ours**; ``Agent.for_env``,
-:func:`somrl.runner.envs.run_env`, ``somrl train --env``): the relative critic, comparing each
-episode's return with the recent ones', since an environment without a success state would give the
-thesis's critic failures only."""
 
 BUILDS: dict[str, dict] = {"simulation": {}, "robot": ROBOT_SET}
 """What a build sets on top of a task's calibrated configuration (:func:`configure`):

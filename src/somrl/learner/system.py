@@ -16,7 +16,7 @@ import numpy as np
 from numba import njit
 
 from somrl.arithmetic import quantize_inputs, uniform_value
-from somrl.codes import CRITIC_RELATIVE, CRITIC_TASK
+from somrl.codes import CRITIC_TASK
 from somrl.lattice import radius_of_width
 from somrl.learner.config import DIRECT, INDEXED, KernelParams
 from somrl.partition.search import cert_length, index_units, uncertify
@@ -100,7 +100,7 @@ def allocate(p: KernelParams) -> SystemArrays:
 def baseline_length(p: KernelParams) -> int:
     """The words of the relative critic's memory: K measures for the mean baseline, one value for
     the exponential one; one (unused) word with the task's critic."""
-    return p.critic_trials if p.critic == CRITIC_RELATIVE and not p.critic_exponential else 1
+    return p.critic_trials if p.critic != CRITIC_TASK and not p.critic_exponential else 1
 
 
 def system_bounds(p: KernelParams, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

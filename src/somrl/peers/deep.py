@@ -31,6 +31,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from somrl.env import make_env
 from somrl.peers import config_from_dict
 from somrl.peers.base import PeerConfig, check_positive
 from somrl.seeds import run_seeds
@@ -114,8 +115,6 @@ class PPOConfig(_DeepConfig):
 
 
 def _make_env(task):
-    from somrl.env import make_env
-
     return make_env(task)
 
 

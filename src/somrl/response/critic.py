@@ -6,8 +6,10 @@ provides] feedback (signal failure) when the pole falls" (§2.1.3) -- that f is 
 4.3 only ever punishes. The *relative* critic (``LearnerConfig.critic = "relative"``, ours) also
 says +1 when a trial did better than the recent ones: its *measure* (a survival task's length, the
 truck's nearness to the goal; :data:`somrl.codes.MEASURE_CODES`) beats a baseline of the trials
-before it. The parameters, their sources and the rules for the first trial and for ties are
-documented on :class:`somrl.learner.LearnerConfig` (``critic*``).
+before it. The *measure* critic (``critic = "measure"``, ours) says +1 only then: a success of
+itself earns nothing, so that on a goal task whose trials all reach the goal a sooner arrival (a
+higher return) still tells good trials from bad ones. The parameters, their sources and the rules
+for the first trial and for ties are documented on :class:`somrl.learner.LearnerConfig` (``critic*``).
 
 The critic's memory is one array of the system's words, ``baseline``: the last K measures (a
 ring, the mean baseline) or the one baseline value (the exponential one), plus a count of the
@@ -22,7 +24,7 @@ import numpy as np
 from numba import njit
 
 from somrl.arithmetic import narrow_word, read_measure, tdiv, widen
-from somrl.codes import CRITIC_TASK
+from somrl.codes import CRITIC_MEASURE, CRITIC_TASK
 
 __all__ = ["feedback"]
 
@@ -38,11 +40,14 @@ def feedback(critic: int, exponential: bool, divisor, graded: bool, scale, word_
     Otherwise the trial is compared with the baseline of the trials before it and then joins it;
     the caller adds one to its count of measured trials. Binary: ``(+1, 1)`` on success or when
     better, else ``(-1, 1)``. Graded: ``(scale, scale)`` on success, else ``(clip(m - b, -scale,
-    scale), scale)``. The first trial (no baseline) gets the task's f.
+    scale), scale)``. ``critic == CRITIC_MEASURE``: the same with every trial read as not
+    successful, so that only the measure counts. The first trial (no baseline) gets the task's f.
     """
     task_f = 1 if success else -1
     if critic == CRITIC_TASK:
         return task_f, 1
+    if critic == CRITIC_MEASURE and n_measured > 0:  # a success earns nothing of itself: its measure shows it
+        success = False
     m = read_measure(measure, baseline[0], word_lo, word_hi)
     k = baseline.shape[0]
     better = False

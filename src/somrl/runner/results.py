@@ -3,7 +3,7 @@ shared by the batch runner (:mod:`somrl.runner.batch`) and the engines (:mod:`so
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -28,6 +28,7 @@ class BatchResult:
     first_system: SystemArrays | None = None
     compute_seconds: float | None = None  # the runs' compute time, summed (from an engine or a store)
     returns: np.ndarray | None = None  # returns[run, trial]: the sum of an environment's rewards (run_env)
+    warnings: list[str] = field(default_factory=list)  # what the runs said while they went on (run_env)
 
     @property
     def runs(self) -> int:
@@ -67,6 +68,7 @@ class BatchResult:
                 "success_by_run": ["".join("1" if b else "0" for b in row) for row in self.success],
                 "lengths_by_run": self.lengths.tolist(), "mean_trial_length": float(self.lengths.mean()),
                 **({} if self.returns is None else {"returns_by_run": self.returns.tolist()}),
+                **({"warnings": list(self.warnings)} if self.warnings else {}),
                 "config": self.config.to_dict()}
 
     @staticmethod
