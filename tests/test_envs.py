@@ -54,19 +54,19 @@ def test_a_one_dimensional_box_action_is_driven_by_two_values():
 
 
 @pytest.mark.parametrize("call,match", [
-    (lambda: env_spec("CartPole-v1"), r"^bounds: CartPole-v1's observation is unbounded in input\(s\) 1, 3; give "
+    (lambda: env_spec("CartPole-v1"), (r"^bounds: CartPole-v1's observation is unbounded in input\(s\) 1, 3; give "
                                       r"--bounds with LO:HI for them \(_ keeps the space's\), e.g. "
-                                      r"--bounds=_,LO:HI,_,LO:HI$"),
+                                      r"--bounds=_,LO:HI,_,LO:HI$")),
     (lambda: env_spec("CartPole-v1", "1:2"), "bounds: CartPole-v1 has 4 inputs; give 4 entries"),
     (lambda: env_spec("CartPole-v1", "_,2:1,_,_"), "bounds: input 1 must be finite with LO < HI"),
     (lambda: parse_bounds("1-2,_"), "bounds: expected LO:HI or _"),
     (lambda: env_spec("MountainCar-v0"), r"action-map: MountainCar-v0 has 3 actions .* --action-map 0,2"),
     (lambda: env_spec("MountainCar-v0", action_map="0,0"), "action-map: must be two different actions"),
-    (lambda: env_spec("MountainCar-v0", action_map="0,3"), r"action-map: must be two different actions of "
-                                                           r"Discrete\(3\), got \(0, 3\)"),
+    (lambda: env_spec("MountainCar-v0", action_map="0,3"), (r"action-map: must be two different actions of "
+                                                           r"Discrete\(3\), got \(0, 3\)")),
     (lambda: env_spec("MountainCar-v0", action_map="0,1.5"), "action-map: MountainCar-v0's actions are the integers"),
-    (lambda: env_spec("Pendulum-v1", action_map="-3,2"), r"action-map: must be two different values within "
-                                                         r"Pendulum-v1's action range \[-2, 2\], got \(-3, 2\)"),
+    (lambda: env_spec("Pendulum-v1", action_map="-3,2"), (r"action-map: must be two different values within "
+                                                         r"Pendulum-v1's action range \[-2, 2\], got \(-3, 2\)")),
     (lambda: parse_action_map("0"), "action-map: expected two actions"),
     (lambda: parse_action_map("a,b"), "action-map: expected two actions"),
     (lambda: env_spec("FrozenLake-v1"), "env: FrozenLake-v1 observes Discrete"),
@@ -114,7 +114,7 @@ def test_the_probe_is_seeded_and_sees_lengths_returns_ends_and_inputs():
     assert a.episodes == 6 and a.steps == a.lengths.sum() == a.states.shape[0] - 6  # a state per step and reset
     assert a.terminated.all() and (a.returns == a.lengths).all() and a.reward_per_step == 1.0
     np.testing.assert_array_equal(a.low, a.states.min(axis=0))
-    lo, hi = a.central(0.05)
+    lo, _hi = a.central(0.05)
     np.testing.assert_array_equal(lo, np.quantile(a.states, 0.05, axis=0))
     assert not np.array_equal(probe_env(env, (0, 1), 6, seed=4).lengths, a.lengths)
 
@@ -201,7 +201,7 @@ def test_the_walk_is_read_as_a_goal_task():
 
 def test_a_wrong_reading_warns_while_the_run_goes_on_and_in_its_result(capsys):
     said = []
-    args = dict(runs=1, trials=60, success_on="truncation", overrides={"units": 3})
+    args = {"runs": 1, "trials": 60, "success_on": "truncation", "overrides": {"units": 3}}
     r = run_env("SomrlTestWalk-v0", on_warning=said.append, **args)
     assert len(said) == 1 and r.warnings == said and "contradict the reading success_on=truncation" in said[0]
     cli = ["train", "--env", "SomrlTestWalk-v0", "--success-on", "truncation", "-u", "3", "--runs", "1",

@@ -11,10 +11,11 @@ from pathlib import Path
 
 import numpy as np
 
-from somrl.env.reading import check_success_on, episode_success
+from somrl.env.reading import check_success_on, episode_success, spec_of
 from somrl.fields import check_integer, is_integer
 from somrl.files import write_atomic
 from somrl.learner.config import LearnerConfig
+from somrl.learner.env_defaults import setup_env
 from somrl.learner.presets import configure
 from somrl.learner.system import (
     N_MEASURED,
@@ -169,9 +170,6 @@ class Agent:
             else:
                 kwargs["config"] = config
             return cls(observation_space=env.observation_space, seed=seed, **kwargs)
-        from somrl.env.reading import spec_of
-        from somrl.learner.env_defaults import setup_env
-
         spec = spec_of(env, bounds, action_map)
         probe_on = None if getattr(env, "spec", None) is not None else env
         setup = setup_env(spec, trials, 0 if seed is None else seed, config, success_on, overrides, env=probe_on)
@@ -384,7 +382,8 @@ def run_agent(agent: Agent, env, trials: int, seed: int | None = None, max_steps
     reading (:meth:`Agent.for_env`), else ``"truncation"``, and ``threshold`` to its
     ``success_threshold``.
     ``progress(k)`` is called after each trial with the number of trials done, ``on_trial(k, success,
-    ret)`` with the trial's index, outcome and return.
+    ret, steps)`` with the trial's index, outcome, return and length; when it returns ``True`` the run
+    stops after that trial (a budget of steps, say), and the outcomes hold the trials run.
     """
     check_integer("trials", trials, "an integer >= 1", lo=1)
     if success_on is None:
@@ -419,10 +418,12 @@ def run_agent(agent: Agent, env, trials: int, seed: int | None = None, max_steps
         lengths[k] = t
         returns[k] = ret
         measures[k] = measure
-        if on_trial is not None:
-            on_trial(k, ok, ret)
+        stop = bool(on_trial(k, ok, ret, t)) if on_trial is not None else False
         if progress is not None:
             progress(k + 1)
+        if stop:
+            n = k + 1
+            return Outcomes(success[:n], lengths[:n], returns[:n], measures[:n])
         obs, _ = env.reset()
     return Outcomes(success, lengths, returns, measures)
 

@@ -96,7 +96,7 @@ def run_env(env: str | EnvSpec, config: LearnerConfig | str | None = None, runs:
 
     >>> r = run_env("CartPole-v1", runs=2, trials=3, bounds="_,-3:3,_,-3.5:3.5")
     >>> r.lengths.shape, r.setup.success.success_on, bool((r.returns == r.lengths).all())
-    ((2, 3), 'truncation', True)
+    ((2, 3), 'threshold', True)
     """
     spec = env if isinstance(env, EnvSpec) else env_spec(env, bounds, action_map, **env_kwargs)
     check_env_arguments(runs, trials, seed, max_steps, success_on)
@@ -116,7 +116,7 @@ def run_env(env: str | EnvSpec, config: LearnerConfig | str | None = None, runs:
         agent = Agent(config=config, bounds=setup.bounds, seed=agent_seed)
         e = spec.make()
 
-        def on_trial(k, ok, ret, i=i):
+        def on_trial(k, ok, ret, _steps, i=i):
             success[i, k], returns[i, k] = ok, ret
             if not warnings and (k + 1) % 10 == 0:
                 said = contradiction(success[:i + 1].reshape(-1)[:i * trials + k + 1],
