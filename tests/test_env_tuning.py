@@ -57,7 +57,7 @@ def test_a_study_resumes_with_only_the_missing_settings_and_draws_as_one_session
     path = tmp_path / "sub" / "cp.journal"
     scored = []
     args = SMALL | {"study": path, "on_setting": scored.append}
-    two, _ = tune_env(spec, **(args | {"budget": 2}))
+    _two, _ = tune_env(spec, **(args | {"budget": 2}))
     assert len(scored) == 2 and path.is_file()
     three, _ = tune_env(spec, **(args | {"budget": 3}))
     assert len(scored) == 3 and [s.number for s in scored] == [0, 1, 2]
@@ -132,8 +132,8 @@ def test_somrl_tune_env_writes_and_prints_the_tuned_set(tmp_path, capsys):
 
 @pytest.mark.parametrize("argv,match", [
     (["--env", "CartPole-v1", f"--bounds={BOUNDS}", "--method", "v6"], "method: is for tuning a method on a task"),
-    (["--env", "CartPole-v1", f"--bounds={BOUNDS}", "--seed", "0"], "seed: the tuning seed must differ from the "
-                                                                    "scoring seed (0)"),
+    (["--env", "CartPole-v1", f"--bounds={BOUNDS}", "--seed", "0"], ("seed: the tuning seed must differ from the "
+                                                                    "scoring seed (0)")),
     (["--env", "CartPole-v1", f"--bounds={BOUNDS}", "--budget", "0"], "budget: must be an integer >= 1"),
     (["--env", "CartPole-v1", f"--bounds={BOUNDS}", "--score-runs", "0"], "score_runs: must be an integer >= 1"),
     (["--env", "CartPole-v1"], "bounds: CartPole-v1's observation is unbounded"),
