@@ -25,11 +25,12 @@ def __getattr__(name: str):
         from somrl.learner.presets import configure
 
         return configure
-    if name in ("run_batch",):
+    if name in ("run_batch", "run_env"):
         from somrl import runner
 
         return getattr(runner, name)
     raise AttributeError(f"module 'somrl' has no attribute {name!r}")
 
 
-__all__ = ["ENV_ID", "CART_POLE_ENV_ID", "__version__", "Agent", "LearnerConfig", "configure", "run_agent", "run_batch"]
+__all__ = ["ENV_ID", "CART_POLE_ENV_ID", "__version__", "Agent", "LearnerConfig", "configure", "run_agent", "run_batch",
+           "run_env"]
