@@ -371,7 +371,8 @@ def test_a_box_environment_trains_saves_and_evaluates_from_the_cli(tmp_path, cap
 def test_the_cli_refuses_bad_input_in_one_line(args, match, capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     save = tmp_path / "never.npz"
-    monkeypatch.setattr("somrl.learner.agent.run_agent", lambda *a, **k: pytest.fail("an episode ran"))
+    monkeypatch.setattr("somrl.learner.env_defaults.probe_env", lambda *a, **k: pytest.fail("an episode ran"))
+    monkeypatch.setattr("somrl.runner.envs.run_agent", lambda *a, **k: pytest.fail("an episode ran"))
     assert main(["train", *args, "--runs", "1", "--trials", "2", "--save", str(save)]) == 2
     err = capsys.readouterr().err
     assert match in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err

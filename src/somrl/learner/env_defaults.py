@@ -260,6 +260,7 @@ def setup_env(spec: EnvSpec, trials: int = 500, seed: int = 0, config=None, succ
     overrides = dict(overrides or {})
     chosen_size = {k: overrides.pop(k) for k in ("version", "units") if k in overrides}
     overrides = checked_overrides(overrides) | chosen_size
+    LearnerConfig.from_dict(overrides)  # each value checked before any episode (the whole again once chosen)
     given = None if success_on is None else given_success(success_on, spec.reward_threshold)
     probe = None
     if config is None or given is None and not isinstance(config, (str, Path)):
