@@ -31,7 +31,6 @@ holds one environment, reading, runs, trials and seed; it is refused with others
 from __future__ import annotations
 
 import os
-import warnings
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
@@ -41,22 +40,22 @@ import numpy as np
 
 from somrl.calibrate.journal import (
     check_study_file,
+    complete_trials,
     fail_interrupted,
     interrupt,
     locked,
     make_folder,
-    open_journal,
+    open_search,
     release_study_files,
-    stored_spec,
+    tpe_sampler,
 )
 from somrl.env.reading import EnvSpec
 from somrl.fields import check_integer
-from somrl.learner.agent import Agent, run_agent
 from somrl.learner.config import LearnerConfig
 from somrl.learner.env_defaults import EnvDefaults, env_config_data, setup_env
 from somrl.learner.presets import configure
+from somrl.runner.envs import env_run
 from somrl.runner.results import check_count
-from somrl.seeds import run_seeds
 from somrl.stats import bootstrap_ci
 
 __all__ = ["ENV_TUNING_VERSION", "EnvSetting", "EnvTuneResult", "env_space", "setting_config", "tune_env",
@@ -127,22 +126,14 @@ def setting_config(fields: dict, setup: EnvDefaults) -> tuple[LearnerConfig, np.
 # ---------------------------------------------------------------- runs
 def _one_run(job) -> tuple[list, list]:
     """One seeded run in a worker (the environment made there by its id): its episodes' returns and lengths."""
-    spec, config, bounds, success_on, threshold, trials, seed, run = job
-    agent_seed, env_seed = run_seeds(seed, run)
-    agent = Agent(config=config, bounds=bounds, seed=agent_seed)
-    env = spec.make()
-    try:
-        out = run_agent(agent, env, trials, seed=env_seed, action_map=spec.actions, success_on=success_on,
-                        threshold=threshold)
-    finally:
-        env.close()
+    out, _ = env_run(*job)
     return out.returns.tolist(), out.lengths.tolist()
 
 
 def score_runs(spec: EnvSpec, config: LearnerConfig, bounds: np.ndarray, success, trials: int, seed: int, runs: int,
                pool=None, progress: Callable[[int], None] | None = None) -> np.ndarray:
     """``returns[run, episode]`` of ``runs`` seeded runs (a process pool's workers, or here)."""
-    jobs = [(spec, config, bounds, success.success_on, success.threshold, trials, seed, i) for i in range(runs)]
+    jobs = [(spec, config, bounds, success, trials, seed, i) for i in range(runs)]
     out = []
     mapped = pool.map(_one_run, jobs) if pool is not None else map(_one_run, jobs)
     for k, (returns, _lengths) in enumerate(mapped):
@@ -205,47 +196,19 @@ def _held_out(returns: np.ndarray) -> dict:
 
 
 # ---------------------------------------------------------------- the search
-def _sampler(seed: int, finished: int):
-    import optuna
-
-    state = int(np.random.SeedSequence([seed, finished, 0xE7]).generate_state(1)[0])
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
-        return optuna.samplers.TPESampler(seed=state, multivariate=True, n_startup_trials=STARTUP)
-
-
-def _complete(study) -> list:
-    from optuna.trial import TrialState
-
-    return sorted(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)), key=lambda t: t.number)
-
-
 def _open(path: Path, spec: dict, params: dict):
-    import optuna
-
-    storage, exists = open_journal(path, STUDY_NAME, "environment tuning")
-    if not exists:
-        study = optuna.create_study(storage=storage, study_name=STUDY_NAME, direction="maximize")
-        study.set_user_attr("spec", spec)
-        study.enqueue_trial(params)
-        return study
-    study = optuna.load_study(study_name=STUDY_NAME, storage=storage)
-    stored = stored_spec(study, path, ENV_TUNING_VERSION, "search space", "tunes with")
-    diffs = [k for k in spec if stored.get(k) != spec[k]]
-    if diffs:
-        raise ValueError(f"study: {path} differs in {', '.join(diffs)} from what is asked (it holds "
-                         f"{stored.get('env')}, {stored.get('runs')} runs of {stored.get('trials')} episodes, seed "
-                         f"{stored.get('seed')}); ask for those, or start a new study file")
-    return study
+    return open_search(path, STUDY_NAME, "environment tuning", spec, ENV_TUNING_VERSION, "search space", params,
+                       "maximize", lambda d: f"{d.get('env')}, {d.get('runs')} runs of {d.get('trials')} episodes, "
+                                             f"seed {d.get('seed')}")
 
 
 def _search(study, spec, setup, budget, runs, trials, seed, pool, progress, on_setting, finished) -> None:
     for params, _ in fail_interrupted(study):  # a killed session's setting: scored again first
         study.enqueue_trial(params)
-    done = len(_complete(study))
+    done = len(complete_trials(study))
     missing = max(0, budget - done)
     for k in range(missing):
-        study.sampler = _sampler(seed, done + k)
+        study.sampler = tpe_sampler(STARTUP, seed, done + k, 0xE7)
         trial = study.ask()
         fields = env_space(trial, spec, trials)
         config, bounds = setting_config(fields, setup)
@@ -345,5 +308,5 @@ def tune_env(spec: EnvSpec, budget: int = 20, runs: int = 4, trials: int = 500, 
 
 def _settings(study, budget: int) -> list[EnvSetting]:
     return [EnvSetting(t.number, dict(t.user_attrs["fields"]), float(t.value), float(t.user_attrs["final"]))
-            for t in _complete(study)[:budget]]
+            for t in complete_trials(study)[:budget]]
 

@@ -4,7 +4,9 @@ A study (:mod:`somrl.calibrate.study`, :mod:`somrl.calibrate.tuning`) is an Optu
 One process writes it at a time (:func:`locked`); its records are whole before anything reads or
 appends to it (:func:`check_records`); a new study's folder is made (:func:`make_folder`); what an
 error or Ctrl-C leaves behind is released (:func:`release_study_files`, :func:`interrupt`); trials a
-killed process left running are failed and drawn again (:func:`fail_interrupted`).
+killed process left running are failed and drawn again (:func:`fail_interrupted`). The searches
+(:mod:`somrl.calibrate.tuning`, :mod:`somrl.calibrate.env_tuning`) open their studies with
+:func:`open_search` and draw each setting from :func:`tpe_sampler`.
 """
 
 from __future__ import annotations
@@ -13,14 +15,14 @@ import contextlib
 import json
 import os
 import warnings
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 from somrl.errors import Interrupted, Repaired
 from somrl.files import check_writable, write_atomic
 
 __all__ = ["locked", "check_study_file", "make_folder", "release_study_files", "check_records", "open_journal", "stored_spec",
-           "interrupt", "fail_interrupted"]
+           "interrupt", "fail_interrupted", "open_search", "complete_trials", "tpe_sampler"]
 
 
 _HELD: set[Path] = set()
@@ -174,3 +176,44 @@ def fail_interrupted(study) -> list:
         if t.params:  # a trial killed before it drew its point lost nothing
             redo.append((t.params, t.distributions))
     return redo
+
+
+def open_search(path: Path, study_name: str, kind: str, spec: dict, version: str, made_with: str, first: dict,
+                direction: str, holds: Callable[[dict], str]):
+    """A search's study at ``path`` (the task tuning's and the environment tuning's): created with
+    ``spec`` and ``first`` queued as its first setting, or loaded, one whose spec differs from ``spec`` being
+    refused in one line that says what it holds (``holds(stored spec)``)."""
+    import optuna
+
+    storage, exists = open_journal(path, study_name, kind)
+    if not exists:
+        study = optuna.create_study(storage=storage, study_name=study_name, direction=direction)
+        study.set_user_attr("spec", spec)
+        study.enqueue_trial(first)
+        return study
+    study = optuna.load_study(study_name=study_name, storage=storage)
+    stored = stored_spec(study, path, version, made_with, "tunes with")
+    diffs = [k for k in spec if stored.get(k) != spec[k]]
+    if diffs:
+        raise ValueError(f"study: {path} differs in {', '.join(diffs)} from what is asked (it holds {holds(stored)}); "
+                         f"ask for those, or start a new study file")
+    return study
+
+
+def complete_trials(study) -> list:
+    """The study's finished trials, in the order they were asked."""
+    from optuna.trial import TrialState
+
+    return sorted(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)), key=lambda t: t.number)
+
+
+def tpe_sampler(startup: int, *key: int):
+    """TPE for the next setting of a search, seeded from ``key`` (its seed and the settings finished, and a
+    search's own salt): the same draws whether a study is made in one session or several."""
+    import numpy as np
+    import optuna
+
+    state = int(np.random.SeedSequence(list(key)).generate_state(1)[0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+        return optuna.samplers.TPESampler(seed=state, multivariate=True, n_startup_trials=startup)

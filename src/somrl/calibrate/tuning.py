@@ -40,20 +40,20 @@ defaults.
 from __future__ import annotations
 
 import json
-import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from somrl.calibrate.journal import (
     check_study_file,
+    complete_trials,
     fail_interrupted,
     interrupt,
     locked,
     make_folder,
-    open_journal,
+    open_search,
     release_study_files,
-    stored_spec,
+    tpe_sampler,
 )
 from somrl.calibrate.methods import (
     TUNING_SPACES,
@@ -221,44 +221,12 @@ def _check(method, budget, runs, trials, seed, threads, task):
     return int(trials)
 
 
-def _sampler(seed: int, finished: int):
-    """TPE for the next setting, seeded from (``seed``, settings finished): the same draws whether a
-    study is made in one session or several."""
-
-    import numpy as np
-    import optuna
-
-    state = int(np.random.SeedSequence([seed, finished]).generate_state(1)[0])
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
-        return optuna.samplers.TPESampler(seed=state, multivariate=True, n_startup_trials=STARTUP)
-
-
 def _open(path: Path, spec: dict, published: dict):
     """The tuning study at ``path``, created with ``spec`` (and the as-published setting queued),
     or loaded: one whose spec differs is refused."""
-    import optuna
-
-    storage, exists = open_journal(path, STUDY_NAME, "tuning")
-    if not exists:
-        study = optuna.create_study(storage=storage, study_name=STUDY_NAME, direction="minimize")
-        study.set_user_attr("spec", spec)
-        study.enqueue_trial(published)
-        return study
-    study = optuna.load_study(study_name=STUDY_NAME, storage=storage)
-    stored = stored_spec(study, path, TUNING_VERSION, "tuning spaces", "tunes with")
-    diffs = [k for k in spec if stored.get(k) != spec[k]]
-    if diffs:
-        raise ValueError(f"study: {path} differs in {', '.join(diffs)} from what is asked "
-                         f"(it holds {stored['method']} on {stored['task'].get('name')}, {stored['runs']} runs of "
-                         f"{stored['trials']} trials, seed {stored['seed']}); ask for those, or start a new study file")
-    return study
-
-
-def _complete(study) -> list:
-    from optuna.trial import TrialState
-
-    return sorted(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)), key=lambda t: t.number)
+    return open_search(path, STUDY_NAME, "tuning", spec, TUNING_VERSION, "tuning spaces", published, "minimize",
+                       lambda d: f"{d['method']} on {d['task'].get('name')}, {d['runs']} runs of {d['trials']} "
+                                 f"trials, seed {d['seed']}")
 
 
 def _search(study, method, task, budget, runs, trials, seed, threads, engine, progress, on_setting, finished):
@@ -267,11 +235,11 @@ def _search(study, method, task, budget, runs, trials, seed, threads, engine, pr
 
     for params, _ in fail_interrupted(study):  # a killed session's setting: scored again first
         study.enqueue_trial(params)
-    done = len(_complete(study))
+    done = len(complete_trials(study))
     missing = max(0, budget - done)
     space = TUNING_SPACES[method]
     for k in range(missing):
-        study.sampler = _sampler(seed, done + k)
+        study.sampler = tpe_sampler(STARTUP, seed, done + k)
         trial = study.ask()
         fields = space(trial, task)
         config = tuned_config(method, task, fields)
@@ -290,7 +258,7 @@ def _search(study, method, task, budget, runs, trials, seed, threads, engine, pr
 
 def _result(study, method, task, budget, runs, trials, seed, published: dict) -> TuneResult:
     settings = [TunedSetting(t.number, dict(t.user_attrs["fields"]), float(t.value), int(t.user_attrs["reached"]),
-                             float(t.user_attrs["final"])) for t in _complete(study)[:budget]]
+                             float(t.user_attrs["final"])) for t in complete_trials(study)[:budget]]
     first = next((s for s in settings if s.fields == published), settings[0])
     best = min(settings, key=lambda s: s.key)
     return TuneResult(method, task.name, budget, runs, trials, seed, best.fields, best.score, first.fields,

@@ -30,6 +30,7 @@ import numpy as np
 from somrl.env.reading import (
     UNBOUNDED,
     EnvSpec,
+    SuccessReading,
     check_success_on,
     contradiction,
     env_spec,
@@ -44,7 +45,7 @@ from somrl.runner.batch import BatchResult, check_count, check_run_arguments
 from somrl.seeds import run_seeds
 
 __all__ = ["EnvSpec", "env_spec", "parse_bounds", "parse_action_map", "UNBOUNDED", "setup_env", "run_env",
-           "evaluate_env", "check_env_arguments", "EnvRun"]
+           "evaluate_env", "check_env_arguments", "EnvRun", "env_run"]
 
 
 def check_env_arguments(runs: int, trials: int, seed: int, max_steps: int | None, success_on: str | None) -> None:
@@ -104,7 +105,7 @@ def run_env(env: str | EnvSpec, config: LearnerConfig | str | None = None, runs:
         fields = dict(overrides or {})
         fields |= {k: v for k, v in (("version", version), ("units", units)) if v is not None}
         setup = setup_env(spec, trials, seed, config, success_on, fields)
-    config, success_on, threshold = setup.config, setup.success_on, setup.success.threshold
+    config, success_on = setup.config, setup.success_on
 
     success = np.zeros((runs, trials), dtype=np.bool_)
     lengths = np.zeros((runs, trials), dtype=np.int64)
@@ -112,9 +113,6 @@ def run_env(env: str | EnvSpec, config: LearnerConfig | str | None = None, runs:
     warnings: list[str] = []
     first = None
     for i in range(runs):
-        agent_seed, env_seed = run_seeds(seed, i)
-        agent = Agent(config=config, bounds=setup.bounds, seed=agent_seed)
-        e = spec.make()
 
         def on_trial(k, ok, ret, _steps, i=i):
             success[i, k], returns[i, k] = ok, ret
@@ -126,18 +124,32 @@ def run_env(env: str | EnvSpec, config: LearnerConfig | str | None = None, runs:
                     if on_warning is not None:
                         on_warning(said)
 
-        try:
-            done = i * trials
-            out = run_agent(agent, e, trials, seed=env_seed, max_steps=max_steps, action_map=spec.actions,
-                            progress=None if progress is None else (lambda k, done=done: progress(done + k)),
-                            success_on=success_on, on_trial=on_trial, threshold=threshold)
-        finally:
-            e.close()
+        done = i * trials
+        out, agent = env_run(spec, config, setup.bounds, setup.success, trials, seed, i, max_steps,
+                             None if progress is None else (lambda k, done=done: progress(done + k)), on_trial)
         success[i], lengths[i], returns[i] = out.success, out.lengths, out.returns
         if keep_first and i == 0:
             first = agent.system
     return EnvRun(spec.env_id, config, int(seed), success, lengths, first, returns=returns, warnings=warnings,
                   spec=spec, setup=setup)
+
+
+def env_run(spec: EnvSpec, config: LearnerConfig, bounds: np.ndarray, success: SuccessReading, trials: int,
+            seed: int, run: int, max_steps: int | None = None, progress=None, on_trial=None):
+    """``(outcomes, agent)``: run ``run`` of a batch seeded with ``seed`` (:func:`somrl.seeds.run_seeds`), a
+    fresh agent of ``config`` on ``bounds`` trained for ``trials`` episodes on a fresh environment of ``spec``,
+    successes by ``success`` (:func:`somrl.learner.agent.run_agent`); the one run of :func:`run_env` and of the
+    environment tuning's workers."""
+    agent_seed, env_seed = run_seeds(seed, run)
+    agent = Agent(config=config, bounds=bounds, seed=agent_seed)
+    env = spec.make()
+    try:
+        out = run_agent(agent, env, trials, seed=env_seed, max_steps=max_steps, action_map=spec.actions,
+                        progress=progress, success_on=success.success_on, on_trial=on_trial,
+                        threshold=success.threshold)
+    finally:
+        env.close()
+    return out, agent
 
 
 def evaluate_env(agent, trials: int, seed: int = 0) -> BatchResult:
