@@ -31,8 +31,9 @@ def small(spec):
 def test_the_search_starts_at_the_defaults_never_ends_worse_and_repeats(spec, small):
     result, data = small
     defaults = setup_env(spec, SMALL["trials"], SMALL["seed"])
-    config, bounds = setting_config(result.defaults.fields, defaults)
+    config, bounds, success = setting_config(result.defaults.fields, defaults)
     assert config == defaults.config and np.array_equal(bounds, defaults.bounds)  # setting 0 is the defaults
+    assert success == defaults.success and result.defaults.fields["success_on"] == "threshold"
     assert result.defaults.number == 0 and len(result.settings) == 3
     assert result.best.score == max(s.score for s in result.settings) >= result.defaults.score
     assert tune_env(spec, **SMALL)[0].to_dict() == result.to_dict()  # deterministic
@@ -42,13 +43,24 @@ def test_the_search_starts_at_the_defaults_never_ends_worse_and_repeats(spec, sm
     assert data["format"] == "somrl-env-config" and data["tuning"]["best"] == result.best.to_dict()
 
 
+def test_the_readings_searched_are_those_of_the_environments_kind():
+    from somrl.calibrate.env_tuning import readings
+
+    assert readings(setup_env(env_spec("CartPole-v1", BOUNDS), 50, 0)) == ["threshold", "truncation"]
+    assert readings(setup_env(env_spec("MountainCar-v0", None, "0,2"), 50, 0)) == ["termination", "threshold"]
+    assert readings(setup_env(env_spec("Pendulum-v1"), 50, 0)) == ["termination"]  # no threshold
+    assert readings(setup_env(env_spec("CartPole-v1", BOUNDS), 50, 0, success_on="truncation")) == ["truncation"]
+
+
 def test_the_tuned_set_loads_everywhere(spec, small, tmp_path):
     result, data = small
     path = tmp_path / "cartpole.json"
     path.write_text(json.dumps(data))
     config, bounds, success = load_env_config(path, spec)
-    want_config, want_bounds = setting_config(result.best.fields, setup_env(spec, SMALL["trials"], SMALL["seed"]))
-    assert config == want_config and np.array_equal(bounds, want_bounds) and success.success_on == "threshold"
+    want_config, want_bounds, want_success = setting_config(result.best.fields,
+                                                            setup_env(spec, SMALL["trials"], SMALL["seed"]))
+    assert config == want_config and np.array_equal(bounds, want_bounds)
+    assert success.success_on == want_success.success_on == result.best.fields["success_on"]
     assert run_env(spec, config=str(path), runs=1, trials=2).config == config
     assert Agent.for_env(gym.make("CartPole-v1"), config=str(path), bounds=BOUNDS).config == config
 

@@ -11,9 +11,10 @@ learning curve: higher is better, and a setting that learns sooner scores more).
 
 The search space holds the version, the size, the half-life, the critic (the thesis's, the relative
 or the measure critic, with its baseline), the initial weights and the saturation, cooperation's length,
-the SOM's schedule (versions 5 and 6), and the width of the partition's input range (a factor on the
-rule's ranges about their middle). The success reading is the environment's (or the one given) and is
-not searched: it is what the episodes are scored against in the output, not what the score counts.
+the SOM's schedule (versions 5 and 6), the width of the partition's input range (a factor on the rule's
+ranges about their middle), and, where the environment has a ``reward_threshold``, which episodes the
+learner is told are successes (:func:`readings`: the goal reached or the threshold reached on a goal task,
+the time limit or the threshold on a survival task). The score counts returns, whatever the reading.
 
 Then the defaults and the best setting are scored again on ``score_runs`` runs on the scoring seed,
 which no setting was scored on (each run's last-100-episode mean return and its mean return, with a
@@ -49,7 +50,7 @@ from somrl.calibrate.journal import (
     release_study_files,
     tpe_sampler,
 )
-from somrl.env.reading import EnvSpec
+from somrl.env.reading import EnvSpec, SuccessReading, given_success
 from somrl.fields import check_integer
 from somrl.learner.config import LearnerConfig
 from somrl.learner.env_defaults import EnvDefaults, env_config_data, setup_env
@@ -61,7 +62,7 @@ from somrl.stats import bootstrap_ci
 __all__ = ["ENV_TUNING_VERSION", "EnvSetting", "EnvTuneResult", "env_space", "setting_config", "tune_env",
            "score_runs", "DEFAULT_SCORE_SEED"]
 
-ENV_TUNING_VERSION = "somrl-env-space-1"
+ENV_TUNING_VERSION = "somrl-env-space-2"
 STUDY_NAME = "somrl-env-tuning"
 STARTUP = 10
 """Settings TPE draws at random before it models the scores (Optuna's default); the defaults are the
@@ -72,9 +73,22 @@ LAST = 100
 """Episodes of a run's last-episodes mean (Gymnasium's "solved" window)."""
 
 
-def env_space(trial, spec: EnvSpec, trials: int) -> dict:
+def readings(setup: EnvDefaults) -> list[str]:
+    """The success readings a search may take on ``setup``'s environment: the one read from it, and the
+    other of its kind where the environment has a ``reward_threshold`` (reaching the goal at all, or the
+    threshold; lasting to the time limit, or the threshold). A reading of the other kind of task is not
+    searched: its successes would be the environment's failures."""
+    own = setup.success.success_on
+    if setup.spec.reward_threshold is None or setup.success.source in ("given", "is_success"):
+        return [own]
+    end = "truncation" if setup.success.kind == "survival" else "termination"
+    return [own] + [r for r in (end, "threshold") if r != own]
+
+
+def env_space(trial, spec: EnvSpec, trials: int, setup: EnvDefaults | None = None) -> dict:
     """The fields of one setting drawn by an Optuna ``trial`` (see the module docstring); ``range_scale``
-    widens (> 1) or narrows the rule's input ranges about their middles."""
+    widens (> 1) or narrows the rule's input ranges about their middles; ``success_on`` is one of
+    :func:`readings` (of ``setup``)."""
     d = spec.d
     top = 2
     while top < 10 and (top + 1) ** d <= 4096:
@@ -94,6 +108,9 @@ def env_space(trial, spec: EnvSpec, trials: int) -> dict:
         fields["som_width_trials"] = trial.suggest_int("som_width_trials", 1, trials, log=True)
         fields["som_width_start"] = round(trial.suggest_float("som_width_start", 0.0, 2.0 * (fields["units"] - 1)), 3)
     fields["range_scale"] = round(trial.suggest_float("range_scale", 0.5, 3.0, log=True), 4)
+    choices = readings(setup) if setup is not None else []
+    if len(choices) > 1:
+        fields["success_on"] = trial.suggest_categorical("success_on", choices)
     return fields
 
 
@@ -107,20 +124,26 @@ def _published(setup: EnvDefaults) -> dict:
         params["critic_trials"] = c.critic_trials
     if c.version >= 5:
         params |= {"som_width_trials": c.som_width_trials, "som_width_start": c.som_width_start}
+    if len(readings(setup)) > 1:
+        params["success_on"] = setup.success_on
     return params
 
 
-def setting_config(fields: dict, setup: EnvDefaults) -> tuple[LearnerConfig, np.ndarray]:
-    """The configuration and the input bounds a setting's ``fields`` make on the rule's ``setup``."""
+def setting_config(fields: dict, setup: EnvDefaults) -> tuple[LearnerConfig, np.ndarray, SuccessReading]:
+    """The configuration, the input bounds and the success reading a setting's ``fields`` make on the rule's
+    ``setup``."""
     rest = dict(fields)
     scale = float(rest.pop("range_scale", 1.0))
+    on = rest.pop("success_on", setup.success_on)
     version, units = rest.pop("version"), rest.pop("units")
     config = configure(None, version, units, **rest)
     b = setup.bounds
     mid, half = b.mean(axis=1), (b[:, 1] - b[:, 0]) / 2.0 * scale
     outer = setup.spec.bounds
     bounds = np.stack([np.maximum(mid - half, outer[:, 0]), np.minimum(mid + half, outer[:, 1])], axis=1)
-    return config, bounds
+    success = setup.success if on == setup.success_on else given_success(
+        on, setup.spec.reward_threshold, setup.success.kind)
+    return config, bounds, success
 
 
 # ---------------------------------------------------------------- runs
@@ -210,10 +233,10 @@ def _search(study, spec, setup, budget, runs, trials, seed, pool, progress, on_s
     for k in range(missing):
         study.sampler = tpe_sampler(STARTUP, seed, done + k, 0xE7)
         trial = study.ask()
-        fields = env_space(trial, spec, trials)
-        config, bounds = setting_config(fields, setup)
+        fields = env_space(trial, spec, trials, setup)
+        config, bounds, success = setting_config(fields, setup)
         on_runs = (lambda n, k=k: progress(k * runs + n, missing * runs)) if progress else None
-        returns = score_runs(spec, config, bounds, setup.success, trials, seed, runs, pool, on_runs)
+        returns = score_runs(spec, config, bounds, success, trials, seed, runs, pool, on_runs)
         score, final = _score(returns)
         trial.set_user_attr("fields", fields)
         trial.set_user_attr("final", final)
@@ -290,19 +313,19 @@ def tune_env(spec: EnvSpec, budget: int = 20, runs: int = 4, trials: int = 500, 
         for name, setting in (("defaults", first), ("best", best)):
             if name == "defaults":
                 held_setup = setup_env(spec, trials, score_seed, None, success_on)  # what a user with that seed gets
-                config, bounds = held_setup.config, held_setup.bounds
+                config, bounds, success = held_setup.config, held_setup.bounds, held_setup.success
             else:
-                config, bounds = setting_config(setting.fields, setup)
+                config, bounds, success = setting_config(setting.fields, setup)
             on_runs = (lambda n, base=done: progress(base + n, budget * runs + 2 * score_runs_)) if progress else None
-            returns = score_runs(spec, config, bounds, setup.success, trials, score_seed, score_runs_, pool, on_runs)
+            returns = score_runs(spec, config, bounds, success, trials, score_seed, score_runs_, pool, on_runs)
             done += score_runs_
             held[name] = _held_out(returns)
     finally:
         if pool is not None:
             pool.shutdown(cancel_futures=True)
     result = EnvTuneResult(spec.env_id, budget, runs, trials, seed, score_seed, best, first, settings, held)
-    config, bounds = setting_config(best.fields, setup)
-    data = env_config_data(spec, config, bounds, setup.success, tuning=result.to_dict())
+    config, bounds, success = setting_config(best.fields, setup)
+    data = env_config_data(spec, config, bounds, success, tuning=result.to_dict())
     return result, data
 
 
