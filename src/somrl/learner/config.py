@@ -19,8 +19,10 @@ Which default is calibrated to what: every default is fitted on the one-trailer 
 (``small-angles``, ``large-angles``; Tables 5.2-5.3); the two-trailer task has its own set on top
 (:data:`somrl.tasks.truck.TWO_TRAILER_SET`), and the robot build its own fields (:data:`somrl.learner.presets.ROBOT_SET`). Four defaults
 carry the truck's scale: L (``half_life``) and ``log_length`` are in its steps (a trial lasts about
-330), and ``som_width_trials`` and ``coop_trials`` in its trials (runs of 500). On another plant
-start from :func:`somrl.learner.presets.plant_scale`, which rescales those four to the plant's trial and run lengths; the
+330), and ``som_width_trials`` and ``coop_trials`` in its trials (runs of 500). A user's Gymnasium
+environment gets its own from what it gives (:mod:`somrl.learner.env_defaults`: a probe of its episodes and
+one rule). On another plant start from :func:`somrl.learner.presets.plant_scale`, which rescales those four to
+the plant's trial and run lengths; the
 cart-poles bring their own set (``task.learner_set``: :data:`somrl.tasks.cart_pole.POLE_SET`, L = 2
 steps, with the thesis's critic), which :func:`somrl.learner.presets.configure` applies.
 Rigs with two trailers get a second calibrated set on top (:data:`somrl.tasks.truck.TWO_TRAILER_SET`, the two-trailer
