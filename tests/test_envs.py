@@ -431,3 +431,12 @@ def test_a_given_config_is_used_whole():
     config = LearnerConfig(version=1, units=2)
     r = run_env("CartPole-v1", config=config, runs=1, trials=2, bounds=BOUNDS)
     assert r.config == config and r.setup.source == "config" and np.array_equal(r.setup.bounds, r.setup.spec.bounds)
+
+
+def test_an_environment_made_by_hand_is_probed_itself():
+    env = _Walk()  # no spec: nothing to make another from
+    agent = Agent.for_env(env, seed=2)
+    assert agent.setup.spec.env_id == "_Walk" and agent.setup.probe.episodes >= 10
+    assert agent.success_on == "termination" and agent.env_actions == (0, 1)
+    out = run_agent(agent, gym.wrappers.TimeLimit(env, 12), 5, seed=0)
+    assert out.lengths.shape == (5,)
