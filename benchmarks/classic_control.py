@@ -239,8 +239,9 @@ def table(env_id: str, by_method: dict, seeds: set | None = None) -> str:
 
     threshold = gym.spec(env_id).reward_threshold
     budget = ENVS[env_id]["budget"]
-    rows = [(f"| method | runs | reached {threshold:g} | env steps to it, median [runs' range] | final frozen mean "
-            f"[95 % CI] | last 100 training episodes | s per run |"), "|---|---|---|---|---|---|---|"]
+    rows = [(f"| method | runs | frozen policy reached {threshold:g} | env steps to it, median [runs' range] | final "
+             f"frozen mean [95 % CI] | last 100 training episodes: mean; runs at {threshold:g} | s per run |"),
+            "|---|---|---|---|---|---|---|"]
     for method in METHODS:
         runs = [r for r in by_method.get(method, []) if seeds is None or r["seed"] in seeds]
         if not runs:
@@ -257,7 +258,8 @@ def table(env_id: str, by_method: dict, seeds: set | None = None) -> str:
         else:
             med_text, span = "not within budget", ""
         rows.append(f"| {method} | {len(runs)} | {int(reached.sum())} of {len(runs)} | {med_text}{span} | "
-                    f"{final.mean():.1f} [{lo:.1f}, {hi:.1f}] | {last.mean():.1f} | "
+                    f"{final.mean():.1f} [{lo:.1f}, {hi:.1f}] | {last.mean():.1f}; {int((last >= threshold).sum())} of "
+                    f"{len(runs)} | "
                     f"{np.mean([r['seconds'] for r in runs]):.0f} |")
     return (f"**{env_id}** (budget {budget:,} steps; threshold {threshold:g}; a run that never reaches it counts as "
             f"not within budget in the median)\n\n" + "\n".join(rows))
@@ -284,13 +286,16 @@ def figure(runs: dict, path: Path) -> None:
                 idx = np.searchsorted(e[:, 0], grid, side="right") - 1
                 curves.append(np.where(idx >= 0, e[np.clip(idx, 0, None), 1], np.nan))
             c = np.array(curves)
+            seen = ~np.all(np.isnan(c), axis=0)  # checkpoints before a run's first evaluation are not drawn
+            c, x = c[:, seen], grid[seen]
             med = np.nanmedian(c, axis=0)
-            ax.plot(grid, med, label=method)
-            ax.fill_between(grid, np.nanpercentile(c, 25, axis=0), np.nanpercentile(c, 75, axis=0), alpha=0.15)
+            ax.plot(x, med, label=method)
+            ax.fill_between(x, np.nanpercentile(c, 25, axis=0), np.nanpercentile(c, 75, axis=0), alpha=0.15)
         ax.axhline(gym.spec(env_id).reward_threshold, color="k", lw=0.8, ls="--")
         ax.set_title(env_id)
         ax.set_xlabel("environment steps")
         ax.set_ylabel("frozen policy: mean return of 100 episodes")
+        ax.set_ylim(bottom=max(ax.get_ylim()[0], -510))
     axes[0][0].legend(fontsize=8)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
