@@ -37,8 +37,7 @@ from somrl.learner.presets import configure
 from somrl.learner.system import N_FIRED, N_LOG, PREV_UNIT, STEP, act_arrays, allocate, init_system
 from somrl.seeds import generators, run_seeds
 from somrl.tasks import get_task
-from somrl.tasks.episode import advance, begin_random
-from somrl.tasks.kernels import RUNNING, SUCCESS
+from somrl.tasks.episode import RUNNING, SUCCESS, advance, begin_random
 from somrl.views import borrowed, borrowed_record
 
 

@@ -54,7 +54,7 @@ def _task_loop(plant, rng_start, rng_sense, n):
     (steering + plant + sensing + outcome, :func:`somrl.tasks.episode.advance`), as the runner calls it."""
     tp, lengths, start_lo, start_hi = plant
     d = start_lo.shape[0] - 1
-    state, true_inputs, inputs, values, mem = episode_arrays(lengths, d)
+    state, true_inputs, inputs, values, mem = episode_arrays(tp, lengths, d)
     done = 0
     t = 0
     for _ in range(n):

@@ -8,7 +8,8 @@ Each environment is what a user brings (``gymnasium.make``), on the same seeds a
 environment steps for every method, in the same run:
 
 * ``CartPole-v1`` (``--bounds=_,-3:3,_,-3.5:3.5``: its velocities are unbounded), 100,000 steps;
-* ``Acrobot-v1`` and ``MountainCar-v0`` (actions 0 and 2: full torque or push either way), 300,000 steps.
+* ``Acrobot-v1`` (actions 0 and 2: full torque either way), 500,000 steps;
+* ``MountainCar-v0`` (actions 0 and 2: a push either way), 300,000 steps.
 
 Methods:
 
@@ -52,7 +53,7 @@ import numpy as np
 
 ENVS = {
     "CartPole-v1": {"bounds": "_,-3:3,_,-3.5:3.5", "action_map": None, "budget": 100_000, "eval_every": 5_000},
-    "Acrobot-v1": {"bounds": None, "action_map": "0,2", "budget": 300_000, "eval_every": 10_000},
+    "Acrobot-v1": {"bounds": None, "action_map": "0,2", "budget": 500_000, "eval_every": 10_000},
     "MountainCar-v0": {"bounds": None, "action_map": "0,2", "budget": 300_000, "eval_every": 10_000},
 }
 METHODS = ("somrl", "somrl:tuned", "ppo", "ppo:zoo", "dqn", "dqn:zoo")

@@ -16,15 +16,15 @@ from gymnasium.utils.env_checker import check_env
 import somrl
 from reference import bsa_cart_pole_step
 from somrl.cli import main
-from somrl.codes import PLANT_CART_POLE, PLANT_TRUCK
 from somrl.learner import Agent, LearnerConfig, run_agent
 from somrl.learner.presets import configure
 from somrl.peers import method_config
 from somrl.runner import run_batch, run_many, run_seeds
 from somrl.tasks import TASKS, CartPoleTask, Task, get_task
 from somrl.tasks.cart_pole import POLE_SET
-from somrl.tasks.episode import advance, begin, episode_arrays
-from somrl.tasks.kernels import CUT, FAILURE, RUNNING, SUCCESS, cart_pole_outcome, cart_pole_step
+from somrl.tasks.cart_pole_episode import CartPoleParams, cart_pole_outcome, cart_pole_step
+from somrl.tasks.episode import CUT, FAILURE, RUNNING, SUCCESS, new_episode_arrays, start_trial, step_trial
+from somrl.tasks.truck_episode import TruckParams
 
 CART = get_task("cart-pole")
 LIMIT = math.radians(12.0)
@@ -50,8 +50,8 @@ def test_the_task_is_the_papers():
     assert CART.input_names == ("x", "x_dot", "theta", "theta_dot") and not CART.noise.active
     np.testing.assert_allclose(CART.input_bounds, [[-2.4, 2.4], [-1.5, 1.5], [-LIMIT, LIMIT],
                                                    [-math.radians(150), math.radians(150)]])
-    assert CART.kernel_params().params.plant == PLANT_CART_POLE
-    assert TASKS["small-angles"].kernel_params().params.plant == PLANT_TRUCK
+    assert isinstance(CART.kernel_params().params, CartPoleParams)
+    assert isinstance(TASKS["small-angles"].kernel_params().params, TruckParams)
     assert "cart-pole" not in TASKS  # TASKS is the thesis's tasks; get_task finds the others too
 
 
@@ -109,11 +109,11 @@ def test_failure_is_exceeding_the_bounds():
     assert status(2.5, 0.0, t=100_000) == FAILURE  # failure is tested first, at the cap too
     # through the episode: from 12 deg exactly, still rising, the next step fails
     plant = CART.kernel_params()
-    state, true_inputs, inputs, values, mem = episode_arrays(plant.lengths, 4, PLANT_CART_POLE)
+    state, true_inputs, inputs, values, mem = new_episode_arrays(plant.params, plant.lengths, 4)
     values[:] = (0.0, 0.0, LIMIT, 0.5)
-    begin(plant.params, plant.lengths, values, state, true_inputs, inputs, mem, np.random.default_rng(0))
+    start_trial(plant.params, plant.lengths, values, state, true_inputs, inputs, mem, np.random.default_rng(0))
     np.testing.assert_array_equal(inputs, values)
-    assert advance(plant.params, plant.lengths, state, true_inputs, inputs, mem, 1, 1,
+    assert step_trial(plant.params, plant.lengths, state, true_inputs, inputs, mem, 1, 1,
                    np.random.default_rng(0)) == FAILURE
     np.testing.assert_allclose(inputs, bsa_cart_pole_step(0.0, 0.0, LIMIT, 0.5, 1), rtol=1e-13)
 
@@ -285,10 +285,10 @@ def test_a_run_cap_changes_nothing_before_it(method):
 def test_the_cut_status_is_distinct():
     assert CUT not in (RUNNING, SUCCESS, FAILURE)
     plant = CART.replace(run_cap=3).kernel_params()
-    state, true_inputs, inputs, values, mem = episode_arrays(plant.lengths, 4, PLANT_CART_POLE)
-    begin(plant.params, plant.lengths, values, state, true_inputs, inputs, mem, np.random.default_rng(0))
+    state, true_inputs, inputs, values, mem = new_episode_arrays(plant.params, plant.lengths, 4)
+    start_trial(plant.params, plant.lengths, values, state, true_inputs, inputs, mem, np.random.default_rng(0))
     rng = np.random.default_rng(0)
-    out = [advance(plant.params, plant.lengths, state, true_inputs, inputs, mem, 1, t, rng) for t in (1, 2, 3)]
+    out = [step_trial(plant.params, plant.lengths, state, true_inputs, inputs, mem, 1, t, rng) for t in (1, 2, 3)]
     assert out == [RUNNING, RUNNING, CUT]
 
 

@@ -37,7 +37,7 @@ def test_the_environments_are_registered_in_either_import_order(first):
     code = (f"import {first}\nimport {other}\nimport gymnasium as gym\n"
             "print(sorted(k for k in gym.registry if k.startswith('somrl/')))\n"
             "env = gym.make('somrl/TruckBacking-v0')\nprint(env.reset(seed=0)[0].shape)")
-    assert _run(code).splitlines() == ["['somrl/CartPole1983-v0', 'somrl/TruckBacking-v0']", "(2,)"]
+    assert _run(code).splitlines() == ["['somrl/CartPole1983-v0', 'somrl/Task-v0', 'somrl/TruckBacking-v0']", "(2,)"]
 
 
 def test_gymnasium_imported_through_the_finder_is_gymnasium_as_usual():

@@ -98,7 +98,7 @@ def test_the_peers_choose_their_boxes_with_one_field():
         # the task's boxes on the cart-pole: 162 of them, whatever units says
         prepared = task.prepare(CART)
         plant, lo, hi = prepared  # (plant, lo, hi) as every compiled peer's, and the thresholds
-        assert plant.params.plant == CART.kernel_params().params.plant and lo.shape == hi.shape == (4,)
+        assert plant.params == CART.kernel_params().params and lo.shape == hi.shape == (4,)
         assert prepared.counts.tolist() == [2, 2, 5, 2]
         from somrl.runner import run_many
 

@@ -15,7 +15,7 @@ import somrl
 from somrl.learner.presets import configure
 from somrl.runner import run_batch
 from somrl.tasks import PLANT_TASKS, PLANTS, TASKS, CartPoleTask, PlantTask, Task, get_task, register_plant
-from somrl.tasks.episode import PlantParams
+from somrl.tasks.episode import PlantKernels
 
 SRC = Path(somrl.__file__).parent
 
@@ -32,13 +32,15 @@ def test_every_shipped_task_gives_the_contract(name):
     assert gym.spec(task.env_id) is not None
 
 
-def test_plant_params_are_built_by_keyword_with_the_other_plants_defaults():
-    # a plant names only its own fields; every other field keeps the default every plant's code ignores
+def test_each_plant_has_a_record_of_its_own_that_carries_its_compiled_episode():
+    # no shared record: a plant's record holds its own numbers only, and its class its compiled functions
     pole = PLANT_TASKS["cart-pole"].kernel_params().params
-    assert pole.r == PlantParams().r and pole.noisy_sensing is False and pole.mass_pole == 0.1
     truck = TASKS["small-angles"].kernel_params().params
-    assert truck.mass_cart == PlantParams().mass_cart and truck.r == 0.25
-    assert [type(v) for v in pole] == [type(v) for v in truck] == [type(v) for v in PlantParams()]  # one compiled kernel
+    assert type(pole) is not type(truck) and not set(pole._fields) & set(truck._fields)
+    assert pole.mass_pole == 0.1 and truck.r == 0.25
+    for record in (pole, truck):
+        assert isinstance(type(record).kernels, PlantKernels)
+    assert type(PLANT_TASKS["cartpole-v1"].kernel_params().params) is type(pole)  # Gymnasium's form: one flag
 
 
 @register_plant

@@ -9,9 +9,8 @@ from __future__ import annotations
 
 __all__ = ["SIGN_NEGATIVE", "SIGN_ZERO", "SIGN_POSITIVE", "SIGN_ZERO_CODES",
            "SOM_JOINT", "SOM_ALPHA_FIRST", "SOM_GAMMA_FIRST", "SOM_UPDATE_CODES",
-           "PLANT_TRUCK", "PLANT_CART_POLE", "PLANT_CODES", "THRESHOLDS",
-           "CRITIC_TASK", "CRITIC_RELATIVE", "CRITIC_MEASURE", "CRITIC_CODES", "BASELINE_MEAN", "BASELINE_EXPONENTIAL", "BASELINE_CODES",
-           "MEASURE_LENGTH", "MEASURE_NEARNESS", "MEASURE_CODES"]
+           "THRESHOLDS",
+           "CRITIC_TASK", "CRITIC_RELATIVE", "CRITIC_MEASURE", "CRITIC_CODES", "BASELINE_MEAN", "BASELINE_EXPONENTIAL", "BASELINE_CODES"]
 
 SIGN_NEGATIVE, SIGN_ZERO, SIGN_POSITIVE = 0, 1, 2
 """sign(0) in eq 4.3 (``LearnerConfig.sign_zero``): -1, the literal 0, or +1."""
@@ -24,12 +23,6 @@ SOM_JOINT, SOM_ALPHA_FIRST, SOM_GAMMA_FIRST = 0, 1, 2
 
 SOM_UPDATE_CODES: dict[str, int] = {"joint": SOM_JOINT, "alpha-first": SOM_ALPHA_FIRST,
                                     "gamma-first": SOM_GAMMA_FIRST}
-
-PLANT_TRUCK, PLANT_CART_POLE = 0, 1
-"""The plant a compiled episode steps (``PlantParams.plant``, :mod:`somrl.tasks.episode`): the thesis's
-truck backer (Appendix A) or the cart-pole of Barto, Sutton and Anderson (1983)."""
-
-PLANT_CODES: dict[str, int] = {"truck": PLANT_TRUCK, "cart-pole": PLANT_CART_POLE}
 
 THRESHOLDS = 3
 """The kernels' code of the fixed partition on a task's own thresholds (a ``LearnerConfig`` of
@@ -49,10 +42,3 @@ BASELINE_MEAN, BASELINE_EXPONENTIAL = 0, 1
 measures, or their exponential average with a half-life in trials."""
 
 BASELINE_CODES: dict[str, int] = {"mean": BASELINE_MEAN, "exponential": BASELINE_EXPONENTIAL}
-
-MEASURE_LENGTH, MEASURE_NEARNESS = 0, 1
-"""A compiled task's measure of a trial, what the relative critic compares (``PlantParams.measure``):
-its length in steps (a survival task: longer is better), or minus the distance from the success
-test's rear (bumper or point) to the goal at the trial's end, inches (a goal task: nearer is better)."""
-
-MEASURE_CODES: dict[str, int] = {"length": MEASURE_LENGTH, "nearness": MEASURE_NEARNESS}

@@ -13,14 +13,17 @@ from __future__ import annotations
 
 import sys
 
-__all__ = ["ENV_ID", "CART_POLE_ENV_ID", "version", "register_envs", "register_on_import"]
+__all__ = ["ENV_ID", "CART_POLE_ENV_ID", "TASK_ENV_ID", "version", "register_envs", "register_on_import"]
 
 ENV_ID = "somrl/TruckBacking-v0"
 CART_POLE_ENV_ID = "somrl/CartPole1983-v0"
+TASK_ENV_ID = "somrl/Task-v0"
+"""The environment of a plant without one of its own (:class:`somrl.env.episode_env.TaskEnv`)."""
 
 _ENTRY_POINTS = {
     ENV_ID: "somrl.env.truck_backing:TruckBackingEnv",
     CART_POLE_ENV_ID: "somrl.env.cart_pole:CartPoleEnv",
+    TASK_ENV_ID: "somrl.env.episode_env:TaskEnv",
 }
 
 

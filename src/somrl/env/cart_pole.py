@@ -9,7 +9,7 @@ import numpy as np
 
 from somrl.env.episode_env import EpisodeEnv
 from somrl.package import CART_POLE_ENV_ID
-from somrl.tasks.episode import LEFT, RIGHT, push_force
+from somrl.tasks.episode import LEFT, RIGHT
 
 __all__ = ["CartPoleEnv", "LEFT", "RIGHT"]
 
@@ -32,7 +32,7 @@ class CartPoleEnv(EpisodeEnv):
                    - mu_p theta' / (m l)] / [l (4/3 - m cos^2 theta / M)]
         x''     = [F + m l (theta'^2 sin theta - theta'' cos theta) - mu_c sgn(x')] / M
 
-    integrated by Euler steps of tau = 0.02 s from the old state (:func:`somrl.tasks.kernels.cart_pole_step`).
+    integrated by Euler steps of tau = 0.02 s from the old state (:func:`somrl.tasks.cart_pole_episode.cart_pole_step`).
 
     ## Action space
     ``Discrete(2)``: ``0`` = push left (F = -10 N), ``1`` = push right (F = +10 N).
@@ -78,13 +78,9 @@ class CartPoleEnv(EpisodeEnv):
 
     metadata: ClassVar[dict] = {"render_modes": ["rgb_array"], "render_fps": 50}
     env_id: ClassVar[str] = CART_POLE_ENV_ID
-    action_key: ClassVar[str] = "force"
 
     def __init__(self, task="cart-pole", render_mode: str | None = None) -> None:
         super().__init__(task, render_mode)
-
-    def _action_info(self, action: int) -> float:
-        return push_force(self.task, action)
 
     def render(self):
         if self.render_mode is None:

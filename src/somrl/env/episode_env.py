@@ -2,9 +2,10 @@
 
 :class:`EpisodeEnv` holds the task (:class:`somrl.tasks.plant.PlantTask`), its spaces, and the reset and
 step of the compiled episode (:mod:`somrl.tasks.episode`) that the batch runner runs, so that a seeded
-environment and agent reproduce a batch run exactly. A plant's environment names its registered id
-(``env_id``, which must be its tasks' ``task.env_id``), draws its frames, and adds what it tells of an
-action (:meth:`EpisodeEnv._action_info`) -- nothing of the episode itself.
+environment and agent reproduce a batch run exactly. What an action does comes from the task
+(``task.action_key`` and ``task.action_value``). A plant's own environment names its registered id
+(``env_id``, which must be its tasks' ``task.env_id``) and draws its frames; a plant without one runs in
+:class:`TaskEnv`, ``somrl/Task-v0``, which draws none.
 """
 
 from __future__ import annotations
@@ -15,18 +16,19 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from somrl.package import TASK_ENV_ID
 from somrl.tasks import get_task
 from somrl.tasks.episode import (
-    advance,
-    begin,
-    episode_memory,
+    RUNNING,
+    SUCCESS,
+    measure_trial,
     sensing_generator,
+    start_trial,
     status_reward,
-    trial_measure,
+    step_trial,
 )
-from somrl.tasks.kernels import RUNNING, SUCCESS
 
-__all__ = ["EpisodeEnv"]
+__all__ = ["EpisodeEnv", "TaskEnv"]
 
 
 class EpisodeEnv(gym.Env):
@@ -39,8 +41,6 @@ class EpisodeEnv(gym.Env):
 
     env_id: ClassVar[str]
     """The registered id this class is (:mod:`somrl.package`); a task it runs has this ``env_id``."""
-    action_key: ClassVar[str]
-    """The ``info`` key of what the last action did (the truck's ``"steering"``, the cart-pole's ``"force"``)."""
 
     def __init__(self, task, render_mode: str | None = None) -> None:
         self.task = get_task(task)
@@ -51,8 +51,8 @@ class EpisodeEnv(gym.Env):
                 f"render_mode: must be one of {self.metadata['render_modes']} or None, got {render_mode!r}"
             )
         self.render_mode = render_mode
-        plant = self.task.kernel_params()
-        self._params = plant.params._replace(run_cap=0)  # no run cap: a run is the caller's loop
+        plant = self.task.kernel_params(run_cap=False)  # no run cap: a run is the caller's loop
+        self._params = plant.params
         self._lengths = plant.lengths
         self._rng_sense: np.random.Generator | None = None
         # an unbounded input (a cart-pole's velocities): the largest finite float stands for infinity, as in
@@ -64,7 +64,7 @@ class EpisodeEnv(gym.Env):
         self.state = np.zeros(self.task.state_size)
         self._inputs = np.zeros(self.task.n_inputs)
         self._true_inputs = np.zeros(self.task.n_inputs)
-        self._mem = episode_memory(self.task)
+        self._mem = self.task.episode_memory()
         self._t = 0
         self._status = RUNNING
         self._action_value: float | None = None
@@ -74,12 +74,8 @@ class EpisodeEnv(gym.Env):
 
     def _info(self) -> dict[str, Any]:
         return {"is_success": self._status == SUCCESS, "state": self.state.copy(), "inputs": self._inputs.copy(),
-                "true_inputs": self._true_inputs.copy(), self.action_key: self._action_value, "t": self._t,
-                "measure": float(trial_measure(self._params, self.state, self._t))}
-
-    def _action_info(self, action: int) -> float:
-        """What ``action`` does, for ``info[action_key]`` (read after the step)."""
-        raise NotImplementedError
+                "true_inputs": self._true_inputs.copy(), self.task.action_key: self._action_value, "t": self._t,
+                "measure": float(measure_trial(self._params, self.state, self._t))}
 
     def _shown(self) -> None:
         """After a reset: the plant's frames start again (a live window draws the first)."""
@@ -92,7 +88,7 @@ class EpisodeEnv(gym.Env):
             values = self.task.start_from_options(options, self.np_random)
         else:
             values = self.task.sample_start(self.np_random)
-        begin(self._params, self._lengths, values, self.state, self._true_inputs, self._inputs, self._mem,
+        start_trial(self._params, self._lengths, values, self.state, self._true_inputs, self._inputs, self._mem,
               self._rng_sense)
         self._t = 0
         self._status = RUNNING
@@ -106,10 +102,28 @@ class EpisodeEnv(gym.Env):
         if self._status != RUNNING:
             raise RuntimeError("step() called after the trial ended; call reset() first")
         self._t += 1
-        self._status = advance(self._params, self._lengths, self.state, self._true_inputs, self._inputs, self._mem,
+        self._status = step_trial(self._params, self._lengths, self.state, self._true_inputs, self._inputs, self._mem,
                                int(action), self._t, self._rng_sense)
-        self._action_value = self._action_info(int(action))
+        self._action_value = self.task.action_value(int(action), self._mem)
         reward = status_reward(self._status)
         if self.render_mode == "human":  # a live window draws every step (not a method call per step)
             self.render()
         return self._obs(), reward, self._status != RUNNING, False, self._info()
+
+
+class TaskEnv(EpisodeEnv):
+    """The environment of a plant without one of its own (``somrl/Task-v0``): its task's episode, stepped.
+
+    ``gymnasium.make("somrl/Task-v0", task="acrobot-v1")``: observations are the task's inputs (its
+    ``observation_bounds``), actions ``Discrete(2)``, the rewards and ends those of every somrl environment
+    (+1 on success, -1 on failure, 0 on every other step; ``terminated`` when the trial ends, never
+    truncated), ``info`` the outcome, the state, what the action did and the trial's measure."""
+
+    metadata: ClassVar[dict] = {"render_modes": [], "render_fps": 30}
+    env_id: ClassVar[str] = TASK_ENV_ID
+
+    def __init__(self, task, render_mode: str | None = None) -> None:
+        super().__init__(task, render_mode)
+
+    def render(self):
+        return None

@@ -11,8 +11,7 @@ from somrl.env.render import Renderer
 from somrl.fields import is_integer
 from somrl.package import ENV_ID
 from somrl.tasks import Task
-from somrl.tasks.episode import LEFT, RIGHT, steer_angle
-from somrl.tasks.kernels import FAILURE, SUCCESS
+from somrl.tasks.episode import FAILURE, LEFT, RIGHT, SUCCESS
 
 __all__ = ["TruckBackingEnv", "LEFT", "RIGHT"]
 
@@ -108,7 +107,6 @@ class TruckBackingEnv(EpisodeEnv):
 
     metadata: ClassVar[dict] = {"render_modes": ["rgb_array", "human"], "render_fps": 30}
     env_id: ClassVar[str] = ENV_ID
-    action_key: ClassVar[str] = "steering"
 
     def __init__(
         self,
@@ -122,11 +120,6 @@ class TruckBackingEnv(EpisodeEnv):
             raise ValueError(f"render_size: must be two integers >= 16 (width, height), got {render_size!r}")
         self.render_size = (w, h)
         self._renderer = None
-
-    def _action_info(self, action: int) -> float:
-        if self._params.noisy_motor:  # the steering mechanism's angle, which lags the command (slop not included)
-            return float(self._mem[0])
-        return steer_angle(self.task, action)
 
     def _shown(self) -> None:
         if self._renderer is not None:

@@ -11,7 +11,6 @@ is :class:`somrl.peers.base.PeerConfig`'s), and both run a run this way; so does
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from somrl.codes import CRITIC_TASK
 from somrl.learner.config import KernelParams
@@ -25,14 +24,23 @@ from somrl.learner.system import (
 )
 from somrl.seeds import generators
 from somrl.tasks import Task
-from somrl.tasks.episode import Plant, advance, begin_random, episode_arrays, run_over, trial_measure
-from somrl.tasks.kernels import RUNNING, SUCCESS
+from somrl.tasks.episode import (
+    RUNNING,
+    SUCCESS,
+    Plant,
+    advance,
+    begin_random,
+    new_episode_arrays,
+    plant_loop,
+    run_over,
+    trial_measure,
+)
 from somrl.views import borrowed, borrowed_record
 
 __all__ = ["run_task", "run_one", "task_arguments", "episode_work"]
 
 
-@njit(cache=True, nogil=True)
+@plant_loop(nogil=True)
 def run_task(
     p: KernelParams,
     s: SystemArrays,
@@ -83,7 +91,7 @@ def episode_work(targs: tuple) -> tuple:
     ``run_task``, whose trial loop borrows them: one set per run, never shared between threads.
     ``targs``: :func:`task_arguments`."""
     bounds_lo, _, plant = targs
-    return episode_arrays(plant.lengths, bounds_lo.shape[0], plant.params.plant)
+    return new_episode_arrays(plant.params, plant.lengths, bounds_lo.shape[0])
 
 
 def task_arguments(task: Task, p: KernelParams) -> tuple:

@@ -54,13 +54,11 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
-from numba import njit
 
 # fixed_region: the grid's boxes, which box_region calls (tests/test_regions.py follows the kernel to it)
 from somrl.partition.boxes import box_count, box_region, fixed_centres, fixed_region  # noqa: F401
 from somrl.peers.base import FRACTION, NON_NEGATIVE, POSITIVE_INTEGER, BoxPeer
-from somrl.tasks.episode import advance, begin_random, episode_arrays, run_over
-from somrl.tasks.kernels import RUNNING, SUCCESS
+from somrl.tasks.episode import RUNNING, SUCCESS, advance, begin_random, episode_arrays, plant_loop, run_over
 
 __all__ = ["AseAceConfig", "run_ase_ace"]
 
@@ -112,7 +110,7 @@ class AseAceConfig(BoxPeer):
                 float(self.lam), float(self.sigma))
 
 
-@njit(cache=True, nogil=True)
+@plant_loop(nogil=True)
 def run_ase_ace(plant, lo, hi, thresholds, counts, eta, alpha, beta, gamma, delta, lam, sigma, learn, rng_agent,
                 rng_start, rng_sense, trials, success_out, length_out):
     """``trials`` trials of ASE/ACE on ``plant`` (see the module docstring)."""
@@ -125,7 +123,7 @@ def run_ase_ace(plant, lo, hi, thresholds, counts, eta, alpha, beta, gamma, delt
     v = np.zeros(nb)
     e = np.zeros(nb)
     xbar = np.zeros(nb)
-    state, true_inputs, inputs, values, mem = episode_arrays(lengths, d, tp.plant)
+    state, true_inputs, inputs, values, mem = episode_arrays(tp, lengths, d)
     for trial in range(trials):
         if run_over(tp, mem, trial, success_out, length_out):
             break

@@ -57,13 +57,11 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
-from numba import njit
 
 # fixed_region: the grid's boxes, which box_region calls (tests/test_regions.py follows the kernel to it)
 from somrl.partition.boxes import box_count, box_region, fixed_centres, fixed_region  # noqa: F401
 from somrl.peers.base import FRACTION, POSITIVE, POSITIVE_INTEGER, BoxPeer, one_of
-from somrl.tasks.episode import advance, begin_random, episode_arrays, run_over
-from somrl.tasks.kernels import RUNNING, SUCCESS
+from somrl.tasks.episode import RUNNING, SUCCESS, advance, begin_random, episode_arrays, plant_loop, run_over
 
 __all__ = ["BoxesConfig", "run_boxes"]
 
@@ -112,7 +110,7 @@ class BoxesConfig(BoxPeer):
         return (self.units, float(self.trust), float(self.decay), self.merit == "life", float(self.success_life))
 
 
-@njit(cache=True, nogil=True)
+@plant_loop(nogil=True)
 def run_boxes(plant, lo, hi, thresholds, counts, eta, trust, dk, life, success_life, learn, rng_agent, rng_start,
               rng_sense, trials, success_out, length_out):
     """``trials`` trials of BOXES on ``plant`` (see the module docstring)."""
@@ -127,7 +125,7 @@ def run_boxes(plant, lo, hi, thresholds, counts, eta, trust, dk, life, success_l
     used_t = np.zeros((nb, 2))  # the sum of the steps at which each box-action was used this trial
     g_n = 0.0
     g_s = 0.0
-    state, true_inputs, inputs, values, mem = episode_arrays(lengths, d, tp.plant)
+    state, true_inputs, inputs, values, mem = episode_arrays(tp, lengths, d)
     for trial in range(trials):
         if run_over(tp, mem, trial, success_out, length_out):
             break

@@ -32,8 +32,7 @@ import numpy as np
 from numba import njit
 
 from somrl.peers.base import FRACTION, NON_NEGATIVE, POSITIVE_INTEGER, CompiledPeer
-from somrl.tasks.episode import advance, begin_random, episode_arrays, run_over
-from somrl.tasks.kernels import RUNNING, SUCCESS
+from somrl.tasks.episode import RUNNING, SUCCESS, advance, begin_random, episode_arrays, plant_loop, run_over
 
 __all__ = ["SarsaConfig", "run_sarsa", "tile_features", "n_features"]
 
@@ -125,7 +124,7 @@ def _choose(theta: np.ndarray, feats: np.ndarray, epsilon: float, rng) -> int:
     return 1 if rng.random() < 0.5 else 0
 
 
-@njit(cache=True, nogil=True)
+@plant_loop(nogil=True)
 def run_sarsa(plant, lo, hi, tilings, tiles, alpha, lam, epsilon, gamma, learn, rng_agent, rng_start, rng_sense,
               trials, success_out, length_out):
     """``trials`` trials of SARSA(lambda) on ``plant`` (see the module docstring)."""
@@ -139,7 +138,7 @@ def run_sarsa(plant, lo, hi, tilings, tiles, alpha, lam, epsilon, gamma, learn, 
     feats = np.zeros(tilings, dtype=np.int64)
     feats_next = np.zeros(tilings, dtype=np.int64)
     step = alpha / tilings
-    state, true_inputs, inputs, values, mem = episode_arrays(lengths, d, tp.plant)
+    state, true_inputs, inputs, values, mem = episode_arrays(tp, lengths, d)
     for trial in range(trials):
         if run_over(tp, mem, trial, success_out, length_out):
             break

@@ -5,7 +5,7 @@ The thesis's critic is the task itself: f = +1 when the task signals success, -1
 provides] feedback (signal failure) when the pole falls" (§2.1.3) -- that f is always -1 and eq
 4.3 only ever punishes. The *relative* critic (``LearnerConfig.critic = "relative"``, ours) also
 says +1 when a trial did better than the recent ones: its *measure* (a survival task's length, the
-truck's nearness to the goal; :data:`somrl.codes.MEASURE_CODES`) beats a baseline of the trials
+truck's nearness to the goal; :func:`somrl.tasks.episode.trial_measure`) beats a baseline of the trials
 before it. The *measure* critic (``critic = "measure"``, ours) says +1 only then: a success of
 itself earns nothing, so that on a goal task whose trials all reach the goal a sooner arrival (a
 higher return) still tells good trials from bad ones. The parameters, their sources and the rules

@@ -30,14 +30,13 @@ from somrl.learner.system import (
 )
 from somrl.partition.som import classify
 from somrl.tasks import Task
-from somrl.tasks.episode import Plant, advance, begin, episode_arrays
-from somrl.tasks.kernels import RUNNING, SUCCESS
+from somrl.tasks.episode import RUNNING, SUCCESS, Plant, advance, begin, episode_arrays, plant_loop
 from somrl.views import borrowed, borrowed_record
 
 __all__ = ["PolicySystem", "score_policies", "policy_outcomes", "improve_policy", "draw_starts"]
 
 
-@njit(cache=True, nogil=True)
+@plant_loop(nogil=True)
 def _trial(p: KernelParams, s: SystemArrays, plant: Plant, start: np.ndarray, values: np.ndarray, state, true_inputs,
            inputs, mem, rng_sense, visited: np.ndarray) -> bool:
     # one trial of the system's current signs from ``start``; marks the regions it acts in
@@ -72,12 +71,12 @@ def _set_signs(s: SystemArrays, policy: np.ndarray) -> None:
         s.out_w[u] = 1 if policy[u] else -1
 
 
-@njit(cache=True, nogil=True)
+@plant_loop(nogil=True)
 def _score_policies(p: KernelParams, s: SystemArrays, plant: Plant, policies: np.ndarray, starts: np.ndarray,
                     rng_sense, out: np.ndarray) -> None:
     p, s, plant = borrowed_record(p), borrowed_record(s), borrowed_record(plant)
     policies, starts, out = borrowed(policies), borrowed(starts), borrowed(out)
-    state, true_inputs, inputs, values, mem = episode_arrays(plant.lengths, p.d, plant.params.plant)
+    state, true_inputs, inputs, values, mem = episode_arrays(plant.params, plant.lengths, p.d)
     no_visits = np.zeros(0, dtype=np.bool_)
     for k in range(policies.shape[0]):
         _set_signs(s, policies[k])
@@ -87,11 +86,11 @@ def _score_policies(p: KernelParams, s: SystemArrays, plant: Plant, policies: np
         out[k] = n
 
 
-@njit(cache=True, nogil=True)
+@plant_loop(nogil=True)
 def _policy_outcomes(p: KernelParams, s: SystemArrays, plant: Plant, policy: np.ndarray, starts: np.ndarray,
                      rng_sense, success: np.ndarray, visited: np.ndarray) -> None:
     p, s, plant = borrowed_record(p), borrowed_record(s), borrowed_record(plant)
-    state, true_inputs, inputs, values, mem = episode_arrays(plant.lengths, p.d, plant.params.plant)
+    state, true_inputs, inputs, values, mem = episode_arrays(plant.params, plant.lengths, p.d)
     _set_signs(s, policy)
     for i in range(starts.shape[0]):
         success[i] = _trial(p, s, plant, starts[i], values, state, true_inputs, inputs, mem, rng_sense, visited[i])

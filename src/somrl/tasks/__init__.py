@@ -5,8 +5,9 @@ their compiled kernels.
 The layout follows the plant contract (:mod:`somrl.tasks.plant`): one module per plant
 (:mod:`somrl.tasks.truck`, :mod:`somrl.tasks.cart_pole`, :mod:`somrl.tasks.cart_pole_v1`), the
 truck's open readings of the text (:mod:`somrl.tasks.readings`), the named tasks
-(:mod:`somrl.tasks.catalogue`), and the compiled episode every plant runs through
-(:mod:`somrl.tasks.episode`, :mod:`somrl.tasks.kernels`). The task definitions are plain Python; the
+(:mod:`somrl.tasks.catalogue`), the compiled episode every plant runs through
+(:mod:`somrl.tasks.episode`), and each plant's compiled part (:mod:`somrl.tasks.truck_episode` with the
+truck's geometry, :mod:`somrl.tasks.kernels`; :mod:`somrl.tasks.cart_pole_episode`). The task definitions are plain Python; the
 compiled kernels load numba and are imported on first use (``somrl.tasks.observe``), not with the
 package.
 """
@@ -34,7 +35,8 @@ __all__ = [
     "observe", "outcome", "start_state", "bumper_distance", "RUNNING", "SUCCESS", "FAILURE", "CUT",
 ]
 
-_KERNELS = ("observe", "outcome", "start_state", "bumper_distance", "RUNNING", "SUCCESS", "FAILURE", "CUT")
+_KERNELS = ("observe", "outcome", "start_state", "bumper_distance")
+_STATUSES = ("RUNNING", "SUCCESS", "FAILURE", "CUT")
 
 
 def __getattr__(name: str):
@@ -42,4 +44,8 @@ def __getattr__(name: str):
         from somrl.tasks import kernels
 
         return getattr(kernels, name)
+    if name in _STATUSES:
+        from somrl.tasks import episode
+
+        return getattr(episode, name)
     raise AttributeError(f"module 'somrl.tasks' has no attribute {name!r}")

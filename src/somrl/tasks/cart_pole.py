@@ -9,7 +9,7 @@ code, which its ``begin``/``advance`` dispatch on.
 
 Readings of the paper
 ---------------------
-* **Dynamics** (:func:`somrl.tasks.kernels.cart_pole_step`): m_c = 1.0 kg, m = 0.1 kg, l = 0.5 m
+* **Dynamics** (:func:`somrl.tasks.cart_pole_episode.cart_pole_step`): m_c = 1.0 kg, m = 0.1 kg, l = 0.5 m
   (half the pole), mu_c = 0.0005, mu_p = 0.000002, F = ±10 N, Euler steps of tau = 0.02 s, with
   g = +9.8 m/s^2. The paper prints g = -9.8 m/s^2, a sign slip that every program of it corrects
   (with it the upright pole would be stable). sgn(x') in the friction terms is 0 at x' = 0. The Euler
@@ -55,7 +55,6 @@ from typing import ClassVar
 
 import numpy as np
 
-from somrl.codes import MEASURE_CODES, PLANT_CART_POLE
 from somrl.fields import check_fields, check_integer, check_number, check_range
 from somrl.package import CART_POLE_ENV_ID
 from somrl.tasks.noise import NO_NOISE, Noise
@@ -164,7 +163,7 @@ class CartPoleTask:
     """
 
     plant: ClassVar[str] = "cart-pole"
-    """The plant's name in :meth:`to_dict` (``somrl.codes.PLANT_CODES``)."""
+    """The plant's name in :meth:`to_dict` and the registry (:data:`somrl.tasks.plant.PLANTS`)."""
     env_id: ClassVar[str] = CART_POLE_ENV_ID
     """Its Gymnasium environment, ``somrl/CartPole1983-v0`` (:class:`somrl.env.CartPoleEnv`)."""
     headline: ClassVar[str] = "first-success"
@@ -313,27 +312,45 @@ class CartPoleTask:
         arr = np.array(rows, dtype=np.float64)
         return arr[:, 0].copy(), arr[:, 1].copy()
 
-    def kernel_params(self):
-        """The task as the compiled episode takes it (:class:`somrl.tasks.episode.Plant`): the plant code
-        ``PLANT_CART_POLE`` and the cart-pole's own fields, by keyword (the others keep their defaults)."""
-        from somrl.tasks.episode import Plant, PlantParams
+    @classmethod
+    def named_tasks(cls) -> tuple:
+        """The catalogue's tasks of this plant (:func:`somrl.tasks.plant.register_plant`): the 1983 task."""
+        return (cls(),)
+
+    def kernel_params(self, run_cap: bool = True):
+        """The task as the compiled episode takes it (:class:`somrl.tasks.episode.Plant`: the cart-pole's record,
+        :class:`somrl.tasks.cart_pole_episode.CartPoleParams`, no rig lengths, and the start ranges); without
+        ``run_cap``, the record of episodes outside a run (an environment's), whose steps no cap counts."""
+        from somrl.tasks.cart_pole_episode import CartPoleParams
+        from somrl.tasks.episode import Plant
 
         lo, hi = self.start_low_high
-        params = PlantParams(
-            plant=PLANT_CART_POLE, step_cap=int(self.trial_cap), mass_cart=float(self.mass_cart),
-            mass_pole=float(self.mass_pole), half_length=float(self.half_length),
-            friction_cart=float(self.friction_cart), friction_pole=float(self.friction_pole),
-            force=float(self.force), gravity=float(self.gravity), tau=float(self.tau), x_limit=float(self.x_limit),
+        params = CartPoleParams(
+            mass_cart=float(self.mass_cart), mass_pole=float(self.mass_pole), half_length=float(self.half_length),
+            friction_cart=float(self.friction_cart), friction_pole=float(self.friction_pole), force=float(self.force),
+            gravity=float(self.gravity), tau=float(self.tau), x_limit=float(self.x_limit),
             theta_limit=self.theta_limit_rad, trial_cap=int(self.trial_cap),
-            run_cap=0 if self.run_cap is None else int(self.run_cap), measure=MEASURE_CODES[self.measure],
-            gymnasium_form=self.gymnasium_form,
+            run_cap=0 if self.run_cap is None or not run_cap else int(self.run_cap),
+            gymnasium_form=bool(self.gymnasium_form),
         )
         return Plant(params, np.zeros(0, dtype=np.float64), lo, hi)
+
+    action_key: ClassVar[str] = "force"
+    """The environment's ``info`` key of what an action did (:meth:`action_value`)."""
+
+    def action_value(self, action: int, mem=None) -> float:
+        """What ``action`` does (the environment's ``info["force"]``): the push on the cart, N (+ right for
+        action 1, - left for action 0)."""
+        return self.force if int(action) == 1 else -self.force
+
+    def episode_memory(self) -> np.ndarray:
+        """The work array ``mem`` of an episode (:mod:`somrl.tasks.cart_pole_episode`): the run's step counts."""
+        return np.zeros(self.n_inputs)
 
     def sample_start(self, rng: np.random.Generator) -> np.ndarray:
         """Draw ``[x, x_dot, theta, theta_dot]`` (m, m/s, rad, rad/s) uniformly from the start ranges:
         one uniform draw per entry, in that order, even where a range is a single value."""
-        from somrl.tasks.kernels import sample_start
+        from somrl.tasks.episode import sample_start
 
         lo, hi = self.start_low_high
         out = np.empty(lo.shape[0])

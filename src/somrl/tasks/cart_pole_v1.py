@@ -5,7 +5,7 @@ cart-pole of Barto, Sutton and Anderson (1983, :mod:`somrl.tasks.cart_pole`) wit
 kept here:
 
 * **no friction** (mu_c = mu_p = 0), and the equations grouped as Gymnasium groups them
-  (:func:`somrl.tasks.kernels.cart_pole_step_gymnasium`), so that a state and a push give Gymnasium's
+  (:func:`somrl.tasks.cart_pole_episode.cart_pole_step_gymnasium`), so that a state and a push give Gymnasium's
   next state to the last bit; the same masses, pole, force, g = 9.8 and Euler steps of 0.02 s;
 * **starts** uniform in ±0.05 for each of x (m), x' (m/s), theta (rad) and theta' (rad/s) (the
   start ranges are fields in degrees for the angles: ±degrees(0.05), which read back within a
@@ -76,6 +76,11 @@ class CartPoleV1Task(CartPoleTask):
         if self.friction_cart != 0 or self.friction_pole != 0:
             raise ValueError(f"friction_cart, friction_pole: Gymnasium's CartPole-v1 has no friction (0), got "
                              f"{self.friction_cart!r} and {self.friction_pole!r}; the 1983 task (cart-pole) has it")
+
+    @classmethod
+    def named_tasks(cls) -> tuple:
+        """The catalogue's tasks of this plant: Gymnasium's CartPole-v1."""
+        return (cls(),)
 
     @property
     def theta_limit_rad(self) -> float:

@@ -3,11 +3,13 @@ other plants' tasks (:data:`PLANT_TASKS`), and :func:`get_task`, which finds a t
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 from somrl.rig.rigs import ONE_TRAILER, ROBOT_RIG, TWO_TRAILERS
-from somrl.tasks.cart_pole import cart_pole
-from somrl.tasks.cart_pole_v1 import cart_pole_v1
+from somrl.tasks.cart_pole import CartPoleTask
+from somrl.tasks.cart_pole_v1 import CartPoleV1Task
 from somrl.tasks.noise import ROBOT_NOISE, Noise
-from somrl.tasks.plant import PLANTS, PlantTask
+from somrl.tasks.plant import NAMED_TASKS, PLANTS, PlantTask, discover_plants
 from somrl.tasks.readings import TASK_READINGS
 from somrl.tasks.truck import Task
 from somrl.thesis import case_of
@@ -119,10 +121,39 @@ def robot(noise: Noise = ROBOT_NOISE) -> Task:
 
 TASKS: dict[str, Task] = {t.name: t for t in (small_angles(), large_angles(), two_trailers(), robot())}
 
-PLANT_TASKS: dict[str, PlantTask] = {t.name: t for t in (cart_pole(), cart_pole_v1())}
-"""The tasks of other plants than the thesis's truck, by name (:func:`get_task` finds them too): the
-cart-pole of Barto, Sutton & Anderson (1983), :mod:`somrl.tasks.cart_pole`, and Gymnasium's
-CartPole-v1, :mod:`somrl.tasks.cart_pole_v1`. Apart from :data:`TASKS`,
+class _PlantTasks(Mapping):
+    """The registered plants' named tasks (:data:`somrl.tasks.plant.NAMED_TASKS`), the plug-ins found first
+    (:func:`somrl.tasks.plant.discover_plants`) when it is read."""
+
+    def _all(self) -> dict:
+        discover_plants()
+        return NAMED_TASKS
+
+    def __getitem__(self, name):
+        return NAMED_TASKS[name] if name in NAMED_TASKS else self._all()[name]
+
+    def __iter__(self):
+        return iter(dict(self._all()))
+
+    def __len__(self) -> int:
+        return len(self._all())
+
+    def __or__(self, other):
+        return dict(self) | dict(other)
+
+    def __ror__(self, other):
+        return dict(other) | dict(self)
+
+
+BUILT_IN_PLANTS = (Task, CartPoleTask, CartPoleV1Task)
+"""The plants whose task definitions are plain Python and load with the catalogue (they register on import);
+the plug-ins of :mod:`somrl.tasks.plants` load when first looked up."""
+
+PLANT_TASKS: Mapping[str, PlantTask] = _PlantTasks()
+"""The tasks of other plants than the thesis's truck, by name (:func:`get_task` finds them too), as each
+plant's registration gives them: the cart-pole of Barto, Sutton & Anderson (1983),
+:mod:`somrl.tasks.cart_pole`, Gymnasium's CartPole-v1, :mod:`somrl.tasks.cart_pole_v1`, and the plug-ins
+of :mod:`somrl.tasks.plants` (Gymnasium's Acrobot-v1 and MountainCar-v0). Apart from :data:`TASKS`,
 which lists the thesis's tasks (``somrl tasks``, the grids, the figures)."""
 
 

@@ -1,8 +1,8 @@
-"""Compiled pieces of a task: the learner's inputs, the success/failure test and the start state.
+"""The truck's compiled geometry: the learner's inputs, the success/failure test and the start state.
 
-These are the only implementations of these rules; :class:`somrl.env.TruckBackingEnv`
-calls them step by step and the learning system's batch runner calls them from its
-compiled loop. Conventions (documented for users in :mod:`somrl.tasks`):
+These are the only implementations of these rules; the truck's episode
+(:mod:`somrl.tasks.truck_episode`) calls them, for the environment step by step and for every
+compiled trial loop. Conventions (documented for users in :mod:`somrl.tasks`):
 
 * the goal is the origin ``(0, 0)``;
 * hitch angle ``k`` (k = 1..n) is ``wrap(theta_{k-1} - theta_k)`` with ``theta_0 = theta_c``:
@@ -14,9 +14,6 @@ compiled loop. Conventions (documented for users in :mod:`somrl.tasks`):
   the goal. ``p`` is the rear ``(x, y)`` unless the task reads the goal angle from another
   point of the spine (``goal_offset`` inches towards the hitch, ``Task.goal_reference``);
 * all angles are in radians in (-pi, pi].
-
-The cart-pole's pieces (:func:`cart_pole_step`, :func:`cart_pole_outcome`) are at the end: the
-plant of Barto, Sutton and Anderson (1983), stepped by the same episode (:mod:`somrl.tasks.episode`).
 """
 
 from __future__ import annotations
@@ -27,29 +24,14 @@ import numpy as np
 from numba import njit
 
 from somrl.rig.kinematics import wrap_angle
-
-RUNNING = 0
-SUCCESS = 1
-FAILURE = -1
-CUT = 2
-"""The run's step cap (``PlantParams.run_cap``) ended the trial: neither success nor failure. A trial
-loop ends on any status but ``RUNNING`` and records success only for ``SUCCESS``, so a cut trial is
-recorded as not successful, with the steps it took (:func:`somrl.tasks.episode.run_over`)."""
+from somrl.tasks.episode import FAILURE, RUNNING, SUCCESS
 
 __all__ = [
-    "RUNNING",
-    "SUCCESS",
-    "FAILURE",
-    "CUT",
     "observe",
     "bumper_distance",
     "swept_distance",
     "outcome",
     "start_state",
-    "sample_start",
-    "cart_pole_step",
-    "cart_pole_step_gymnasium",
-    "cart_pole_outcome",
 ]
 
 
@@ -208,107 +190,3 @@ def start_state(distance: float, goal_angle: float, hitch_angles: np.ndarray, ou
     for k in range(n, 0, -1):
         theta = wrap_angle(theta + hitch_angles[k - 1])
         out[1 + k] = theta
-
-
-@njit(cache=True)
-def sample_start(rng, lo: np.ndarray, hi: np.ndarray, out: np.ndarray) -> None:
-    """Uniform start draws ``[distance, goal, hitch_1..n]`` (§5.1: "uniform within the given
-    range"): one ``rng.random()`` per entry, in that order, even where a range is one value.
-    ``rng`` is a ``numpy.random.Generator`` (numba draws the same stream as numpy)."""
-    for j in range(lo.shape[0]):
-        out[j] = lo[j] + (hi[j] - lo[j]) * rng.random()
-
-
-# ---------------------------------------------------------------- the cart-pole
-
-@njit(cache=True, inline="always")
-def _sgn(v: float) -> float:
-    # sgn of the paper's friction terms, with sgn(0) = 0: a cart at rest feels no friction force
-    if v > 0.0:
-        return 1.0
-    if v < 0.0:
-        return -1.0
-    return 0.0
-
-
-@njit(cache=True)
-def cart_pole_step(state: np.ndarray, force: float, mass_cart: float, mass_pole: float, half_length: float,
-                   friction_cart: float, friction_pole: float, gravity: float, tau: float) -> None:
-    """One Euler step of the cart-pole of A. G. Barto, R. S. Sutton and C. W. Anderson, "Neuronlike
-    adaptive elements that can solve difficult learning control problems", IEEE Trans. SMC-13(5),
-    1983, appendix, in place on ``state = [x, x_dot, theta, theta_dot]`` (m, m/s, rad, rad/s) under
-    the horizontal ``force`` on the cart (N, + to the right). With M = m_c + m::
-
-        theta'' = [g sin theta + cos theta (-F - m l theta'^2 sin theta + mu_c sgn(x')) / M
-                   - mu_p theta' / (m l)] / [l (4/3 - m cos^2 theta / M)]
-        x''     = [F + m l (theta'^2 sin theta - theta'' cos theta) - mu_c sgn(x')] / M
-
-    ``gravity`` is +9.8 m/s^2: the paper prints g = -9.8, a sign slip every program of it corrects
-    (with -9.8 the upright pole would be stable). sgn(0) = 0. The Euler step takes every new value
-    from the old state, as the authors' program does (x += tau x', then x' += tau x'', theta +=
-    tau theta', then theta' += tau theta'': each position moves by the *old* velocity).
-    """
-    x = state[0]
-    x_dot = state[1]
-    theta = state[2]
-    theta_dot = state[3]
-    total = mass_cart + mass_pole
-    sin_t = math.sin(theta)
-    cos_t = math.cos(theta)
-    sgn_v = _sgn(x_dot)
-    theta_acc = ((gravity * sin_t
-                  + cos_t * (-force - mass_pole * half_length * theta_dot * theta_dot * sin_t
-                             + friction_cart * sgn_v) / total
-                  - friction_pole * theta_dot / (mass_pole * half_length))
-                 / (half_length * (4.0 / 3.0 - mass_pole * cos_t * cos_t / total)))
-    x_acc = (force + mass_pole * half_length * (theta_dot * theta_dot * sin_t - theta_acc * cos_t)
-             - friction_cart * sgn_v) / total
-    state[0] = x + tau * x_dot
-    state[1] = x_dot + tau * x_acc
-    state[2] = theta + tau * theta_dot
-    state[3] = theta_dot + tau * theta_acc
-
-
-@njit(cache=True)
-def cart_pole_step_gymnasium(state: np.ndarray, force: float, mass_cart: float, mass_pole: float, half_length: float,
-                             gravity: float, tau: float) -> None:
-    """One Euler step of the frictionless cart-pole as Gymnasium's ``CartPole-v1`` computes it
-    (``gymnasium.envs.classic_control.cartpole``, its default ``"euler"`` integrator), operation for
-    operation, so that the same state and push give the same new state to the last bit. With M = m_c + m::
-
-        temp    = (F + m l theta'^2 sin theta) / M
-        theta'' = (g sin theta - cos theta temp) / (l (4/3 - m cos^2 theta / M))
-        x''     = temp - m l theta'' cos theta / M
-
-    These are the 1983 equations (:func:`cart_pole_step`) with mu_c = mu_p = 0, grouped otherwise,
-    so their last bits differ; then the same Euler step from the old state.
-    """
-    x = state[0]
-    x_dot = state[1]
-    theta = state[2]
-    theta_dot = state[3]
-    total_mass = mass_pole + mass_cart
-    polemass_length = mass_pole * half_length
-    costheta = math.cos(theta)
-    sintheta = math.sin(theta)
-    temp = (force + polemass_length * (theta_dot * theta_dot) * sintheta) / total_mass
-    thetaacc = (gravity * sintheta - costheta * temp) / (
-        half_length * (4.0 / 3.0 - mass_pole * (costheta * costheta) / total_mass))
-    xacc = temp - polemass_length * thetaacc * costheta / total_mass
-    state[0] = x + tau * x_dot
-    state[1] = x_dot + tau * xacc
-    state[2] = theta + tau * theta_dot
-    state[3] = theta_dot + tau * thetaacc
-
-
-@njit(cache=True, inline="always")
-def cart_pole_outcome(state: np.ndarray, x_limit: float, theta_limit: float, t: int, trial_cap: int) -> int:
-    """Classify the cart-pole's state after ``t`` steps: ``FAILURE`` when ``|x| > x_limit`` (m) or
-    ``|theta| > theta_limit`` (rad) -- exceeding, so a state exactly at a bound has not yet failed --
-    else ``SUCCESS`` once ``t`` reaches ``trial_cap`` (the pole balanced for the whole trial; the
-    paper has no success signal, see :class:`somrl.tasks.cart_pole.CartPoleTask`), else ``RUNNING``."""
-    if abs(state[0]) > x_limit or abs(state[2]) > theta_limit:
-        return FAILURE
-    if t >= trial_cap:
-        return SUCCESS
-    return RUNNING

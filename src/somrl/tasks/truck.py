@@ -53,7 +53,6 @@ from typing import ClassVar, Literal
 
 import numpy as np
 
-from somrl.codes import MEASURE_CODES, PLANT_TRUCK
 from somrl.fields import check_choice, check_fields, check_integer, check_number, check_range, is_number
 from somrl.package import ENV_ID
 from somrl.rig.rigs import Rig
@@ -323,34 +322,43 @@ class Task:
         arr = np.array(rows, dtype=np.float64)
         return arr[:, 0].copy(), arr[:, 1].copy()
 
-    def kernel_params(self):
-        """The task as the compiled episode takes it (:class:`somrl.tasks.episode.Plant`)."""
-        from somrl.tasks.episode import STEP_CAP, Plant, PlantParams
+    @classmethod
+    def named_tasks(cls) -> tuple:
+        """None here: the truck's named tasks are the thesis's, :data:`somrl.tasks.catalogue.TASKS`."""
+        return ()
+
+    def kernel_params(self, run_cap: bool = True):
+        """The task as the compiled episode takes it (:class:`somrl.tasks.episode.Plant`: the truck's record,
+        :class:`somrl.tasks.truck_episode.TruckParams`, the rig's lengths and the start ranges). The truck has
+        no run cap (``run_cap`` is the plant contract's)."""
+        from somrl.tasks.episode import Plant
+        from somrl.tasks.truck_episode import truck_params
 
         lo, hi = self.start_low_high
-        rig, nz = self.rig, self.noise
-        rad = math.radians
-        params = PlantParams(
-            r=float(rig.front_travel), steer=float(rig.steer), sin_steer=math.sin(rig.steer),
-            cos_steer=math.cos(rig.steer), sequential=rig.sequential, rear_drive=rig.drive == "rear",
-            hitch_limit=self.hitch_limit_rad, goal_limit=self.goal_limit_rad, max_steps=self.max_steps_int,
-            step_cap=STEP_CAP, target_radius=float(self.target_radius), half_width=float(self.half_width),
-            n_hitches=self.hitches_checked, front_start=self.start_from == "cab-front", noisy_sensing=nz.sensing,
-            noisy_motor=nz.motor, jitter=rad(nz.jitter), nonlinearity=rad(nz.nonlinearity),
-            quantisation=rad(nz.quantisation), steering_slop=rad(nz.steering_slop),
-            steering_rate=2.0 * rig.steer / nz.steering_delay if nz.steering_delay else 0.0,
-            wheel_slip=nz.wheel_slip, positioning=rad(nz.positioning), hitch_dropout=nz.hitch_dropout,
-            goal_offset=float(self.goal_offset), along_path=self.success_along == "path", plant=PLANT_TRUCK,
-            measure=MEASURE_CODES[self.measure],
-        )
-        return Plant(params, rig.lengths_array, lo, hi)
+        return Plant(truck_params(self), self.rig.lengths_array, lo, hi)
+
+    action_key: ClassVar[str] = "steering"
+    """The environment's ``info`` key of what an action did (:meth:`action_value`)."""
+
+    def action_value(self, action: int, mem=None) -> float:
+        """What ``action`` did (the environment's ``info["steering"]``): the steering angle u, radians (action 1
+        hard right, -30 deg; action 0 hard left, +30 deg; §4.1.3); with motor noise, the steering mechanism's
+        angle after the step, which lags the command (slop not included), from the episode's memory ``mem``."""
+        if self.noise.motor and mem is not None:
+            return float(mem[0])
+        return (-1.0 if int(action) == 1 else 1.0) * self.rig.steer
+
+    def episode_memory(self) -> np.ndarray:
+        """The work array ``mem`` of an episode (:mod:`somrl.tasks.truck_episode`): the noise models' memory,
+        NaN while nothing is read."""
+        return np.full(self.rig.n_trailers + 1, np.nan)
 
     def sample_start(self, rng: np.random.Generator) -> np.ndarray:
         """Draw ``[distance, goal, hitch_1..n]`` (inches, radians) uniformly from the start ranges.
 
         One uniform draw per entry, in that order, even where a range is a single value.
         """
-        from somrl.tasks.kernels import sample_start
+        from somrl.tasks.episode import sample_start
 
         lo, hi = self.start_low_high
         out = np.empty(lo.shape[0])
