@@ -15,7 +15,7 @@ from somrl.arithmetic import halve, narrow_word, quantize_inputs, schedule_divis
 from somrl.learner import Agent, LearnerConfig
 from somrl.learner.config import word_range
 from somrl.learner.system import allocate, end_trial, init_system, system_bounds, word_dtype
-from somrl.partition import INDEXED, learn_partition
+from somrl.partition import INDEXED, kind_of, learn_partition_now
 from somrl.partition.som import SOM_ALPHA_FIRST, SOM_GAMMA_FIRST, SOM_JOINT, som_step
 from somrl.response import cooperate, decay, fired_trace, learn_responses
 from somrl.runner import run_batch
@@ -178,9 +178,9 @@ def test_integer_maps_freeze_once_the_divisor_exceeds_twice_the_distance():
     log = np.array([[40]], dtype=np.int32)
     bufs = (np.zeros(4, dtype=np.int64), np.zeros(3, dtype=np.int64), np.zeros(0, dtype=np.int64),
             np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64))
-    learn_partition(INDEXED, 3, w, log, 1, 1, 80, True, 0.0, 2, False, SOM_JOINT, *bufs)  # 80 div 80 = 1
+    learn_partition_now(kind_of(INDEXED), 3, w, log, 1, 1, 80, True, 0.0, 2, False, SOM_JOINT, *bufs)  # 80 div 80 = 1
     assert list(w[0]) == [1, 100, 200]
-    learn_partition(INDEXED, 3, w, log, 1, 2, 80, True, 0.0, 2, False, SOM_JOINT, *bufs)  # 78 div 160 = 0
+    learn_partition_now(kind_of(INDEXED), 3, w, log, 1, 2, 80, True, 0.0, 2, False, SOM_JOINT, *bufs)  # 78 div 160 = 0
     assert list(w[0]) == [1, 100, 200]
 
 

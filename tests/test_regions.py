@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from somrl.learner import Agent, LearnerConfig
-from somrl.partition import FIXED, classify, fixed_centres, fixed_region, init_input_weights
+from somrl.partition import FIXED, classify_point, fixed_centres, fixed_region, init_input_weights, kind_of
 from somrl.peers import method_config
 from somrl.tasks import TASKS
 
@@ -179,11 +179,11 @@ def test_far_inputs_and_version_1s_weights():
         lo, hi = np.array([-15, -30, 0], dtype=dtype), np.array([15, 30, 45], dtype=dtype)
         for eta in (2, 3, 5):
             in_w, centres = np.zeros((3, eta), dtype=dtype), np.zeros((3, eta), dtype=dtype)
-            init_input_weights(np.random.default_rng(0), FIXED, eta, lo, hi, in_w)
+            init_input_weights(np.random.default_rng(0), kind_of(FIXED), eta, lo, hi, in_w)
             fixed_centres(lo, hi, eta, centres)
             np.testing.assert_array_equal(in_w, centres)
             for x in rng.uniform(-60, 60, size=(100, 3)).astype(dtype):
-                got = classify(FIXED, in_w, x, -1, np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0), np.zeros(0, dtype=np.int64))
+                got = classify_point(kind_of(FIXED), in_w, x, -1, np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0), np.zeros(0, dtype=np.int64))
                 assert got == fixed_region(in_w, x)
 
 

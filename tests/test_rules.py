@@ -12,7 +12,16 @@ from somrl.arithmetic import schedule_divisor
 from somrl.lattice import neighbourhood, radius_of_width
 from somrl.learner import LearnerConfig
 from somrl.learner.system import act, allocate, end_trial, init_system
-from somrl.partition import DIRECT, FIXED, INDEXED, classify, init_input_weights, learn_partition, som_width
+from somrl.partition import (
+    DIRECT,
+    FIXED,
+    INDEXED,
+    classify_point,
+    init_input_weights,
+    kind_of,
+    learn_partition_now,
+    som_width,
+)
 from somrl.partition.search import cert_length, index_units, nearest_unit, nearest_unit_certified
 from somrl.response import cooperate, decay, fired_trace, learn_responses
 
@@ -32,7 +41,7 @@ _NO_INDEX = (np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0, dtype=np.int6
 
 def _classify(partition, in_w, x, guess=-1):
     order, keys, _, _ = _index(in_w) if partition == DIRECT else _NO_INDEX
-    return classify(partition, in_w, x, guess, order, keys, np.zeros(0), np.zeros(0, dtype=np.int64))
+    return classify_point(kind_of(partition), in_w, x, guess, order, keys, np.zeros(0), np.zeros(0, dtype=np.int64))
 
 
 def _full_scan(in_w, x):
@@ -177,7 +186,7 @@ def test_fixed_classification_is_the_manhattan_winner_over_the_product_grid(dtyp
     lo, hi = np.array([-15, -30, 0], dtype=dtype), np.array([15, 30, 45], dtype=dtype)
     for eta in (2, 3, 5):
         in_w = np.zeros((3, eta), dtype=dtype)
-        init_input_weights(np.random.default_rng(0), FIXED, eta, lo, hi, in_w)
+        init_input_weights(np.random.default_rng(0), kind_of(FIXED), eta, lo, hi, in_w)
         labels = list(itertools.product(range(eta), repeat=3))
         grid = lo[:, None] + (np.arange(eta + 1)[None, :] / eta) * (hi - lo)[:, None]
         pts = [rng.uniform(lo, hi).astype(dtype) for _ in range(300)]
@@ -198,7 +207,7 @@ def test_ties_go_to_the_lowest_label():
     assert _classify(INDEXED, in_w, np.array([0.0, 2.0])) == 0 * 3 + 1
     # fixed: a point on the boundary between regions 1 and 2 of [-3, 3] in thirds -> region 0|1
     in_w = np.zeros((1, 3))
-    init_input_weights(np.random.default_rng(0), FIXED, 3, np.array([-3.0]), np.array([3.0]), in_w)
+    init_input_weights(np.random.default_rng(0), kind_of(FIXED), 3, np.array([-3.0]), np.array([3.0]), in_w)
     assert _classify(FIXED, in_w, np.array([-1.0])) == 0
     assert _classify(FIXED, in_w, np.array([1.0])) == 1
 
@@ -212,7 +221,7 @@ def test_eq_4_6_moves_only_units_inside_the_neighbourhood():
     x = np.array([0.2, 0.9])  # nearest unit (0, 1), flat 1
     log = x[None, :].copy()
     # T = 1, t_final = 4: alpha gamma = 1 * 2/4 = 0.5; W = 2 for every trial -> radius 1
-    learn_partition(DIRECT, eta, in_w, log, 1, 1, 4, True, 2.0, 10**6, False, 0,
+    learn_partition_now(kind_of(DIRECT), eta, in_w, log, 1, 1, 4, True, 2.0, 10**6, False, 0,
                     np.zeros(5 * d, dtype=np.int64), np.zeros(eta**d, dtype=np.int64), *_index(in_w))
     for u, lab in enumerate(labels):
         if max(abs(lab[0] - 0), abs(lab[1] - 1)) <= 1:
@@ -226,17 +235,17 @@ def test_eq_4_6_alpha_and_gamma_and_success_leaves_partition_unchanged():
     log = np.array([[0.0], [3.0], [1.0], [2.0], [1.5]])
     buf_i, buf_u = np.zeros(4, dtype=np.int64), np.zeros(4, dtype=np.int64)
     same = in_w.copy()
-    learn_partition(INDEXED, 4, same, log, 5, 3, 10, False, 0.0, 5, False, 0, buf_i, buf_u, *_NO_INDEX)  # success: f' = 0
+    learn_partition_now(kind_of(INDEXED), 4, same, log, 5, 3, 10, False, 0.0, 5, False, 0, buf_i, buf_u, *_NO_INDEX)  # success: f' = 0
     np.testing.assert_array_equal(same, in_w)
-    learn_partition(FIXED, 4, same, log, 5, 3, 10, True, 0.0, 5, False, 0, buf_i, buf_u, *_NO_INDEX)  # fixed: never learns
+    learn_partition_now(kind_of(FIXED), 4, same, log, 5, 3, 10, True, 0.0, 5, False, 0, buf_i, buf_u, *_NO_INDEX)  # fixed: never learns
     np.testing.assert_array_equal(same, in_w)
     # indexed, W = 0: only each input's winner moves, by alpha(3) gamma(10) = (1/3)(2/10)
     w = np.array([[0.0, 1.0, 2.0, 3.0]])
-    learn_partition(INDEXED, 4, w, np.array([[1.3]]), 1, 3, 10, True, 0.0, 5, False, 0, buf_i, buf_u, *_NO_INDEX)
+    learn_partition_now(kind_of(INDEXED), 4, w, np.array([[1.3]]), 1, 3, 10, True, 0.0, 5, False, 0, buf_i, buf_u, *_NO_INDEX)
     np.testing.assert_allclose(w, [[0.0, 1.0 + 0.3 / 15, 2.0, 3.0]])
     # gamma is capped at 1: t_final = 1 on trial 1 moves the winner onto the input
     w = np.array([[0.0, 1.0, 2.0, 3.0]])
-    learn_partition(INDEXED, 4, w, np.array([[1.3]]), 1, 1, 1, True, 0.0, 5, False, 0, buf_i, buf_u, *_NO_INDEX)
+    learn_partition_now(kind_of(INDEXED), 4, w, np.array([[1.3]]), 1, 1, 1, True, 0.0, 5, False, 0, buf_i, buf_u, *_NO_INDEX)
     np.testing.assert_allclose(w, [[0.0, 1.3, 2.0, 3.0]])
 
 
@@ -310,7 +319,7 @@ def test_direct_winner_does_not_depend_on_the_guess():
         expected = int(np.flatnonzero(dists == dists.min())[0])
         order, keys, _, _ = _index(in_w)
         for guess in [-1, *range(n)]:
-            assert classify(DIRECT, in_w, x, guess, order, keys, np.zeros(0), np.zeros(0, dtype=np.int64)) == expected
+            assert classify_point(kind_of(DIRECT), in_w, x, guess, order, keys, np.zeros(0), np.zeros(0, dtype=np.int64)) == expected
 
 
 @pytest.mark.parametrize("dtype", [np.float64, np.int16])
@@ -390,7 +399,7 @@ def test_eq_4_6_replay_keeps_the_search_index_exact(arithmetic):
         ref.T, ref.t, ref.trace = T_eff - 1, t_final, {}
         ref.log = [[int(v) if integer else float(v) for v in row] for row in log]
         ref.end_trial(False)
-        learn_partition(DIRECT, eta, in_w, log, n_log, T_eff, t_final, True, 5.0, 30, False, 0, ibuf, units,
+        learn_partition_now(kind_of(DIRECT), eta, in_w, log, n_log, T_eff, t_final, True, 5.0, 30, False, 0, ibuf, units,
                         order, keys, rank, cert)
         np.testing.assert_array_equal(in_w, np.array(ref.v, dtype=dtype))
         fresh = _index(in_w)

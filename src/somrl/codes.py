@@ -7,9 +7,13 @@ imports this module.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
+from somrl.thesis import DIRECT, FIXED, INDEXED
+
 __all__ = ["SIGN_NEGATIVE", "SIGN_ZERO", "SIGN_POSITIVE", "SIGN_ZERO_CODES",
            "SOM_JOINT", "SOM_ALPHA_FIRST", "SOM_GAMMA_FIRST", "SOM_UPDATE_CODES",
-           "THRESHOLDS",
+           "THRESHOLDS", "Fixed", "Direct", "Indexed", "Thresholds", "KINDS", "kind_of",
            "CRITIC_TASK", "CRITIC_RELATIVE", "CRITIC_MEASURE", "CRITIC_CODES", "BASELINE_MEAN", "BASELINE_EXPONENTIAL", "BASELINE_CODES"]
 
 SIGN_NEGATIVE, SIGN_ZERO, SIGN_POSITIVE = 0, 1, 2
@@ -28,7 +32,43 @@ THRESHOLDS = 3
 """The kernels' code of the fixed partition on a task's own thresholds (a ``LearnerConfig`` of
 versions 1-2 with ``boxes="task"``), beside Table 5.1's partitions 0-2 (:data:`somrl.thesis.FIXED`,
 ``DIRECT``, ``INDEXED``): the input weights are the thresholds (d, kmax) in the system's units,
-classified by :func:`somrl.partition.boxes.threshold_region`, and never learned."""
+classified by :func:`somrl.partition.boxes.threshold_region`, and never learned.
+
+A partition's code is also a *kind*, a class of its own (:data:`KINDS`), which ``KernelParams.partition``
+holds: the compiled kernels resolve their partition by its class (:mod:`somrl.partition.som`)."""
+
+
+class Fixed(NamedTuple):
+    """The fixed uniform regions (§4.1.1, versions 1 and 2)."""
+
+    code: int
+
+
+class Direct(NamedTuple):
+    """One d-dimensional SOM (§4.2.1, versions 3 and 4)."""
+
+    code: int
+
+
+class Indexed(NamedTuple):
+    """d one-dimensional SOMs (§4.2.3, versions 5 and 6)."""
+
+    code: int
+
+
+class Thresholds(NamedTuple):
+    """A task's own thresholds, fixed (versions 1 and 2 with ``boxes="task"``)."""
+
+    code: int
+
+
+KINDS = {FIXED: Fixed(FIXED), DIRECT: Direct(DIRECT), INDEXED: Indexed(INDEXED), THRESHOLDS: Thresholds(THRESHOLDS)}
+"""The partition kinds by their code (:data:`somrl.thesis.PARTITIONS`' index, :data:`THRESHOLDS`)."""
+
+
+def kind_of(code: int):
+    """The partition kind of a code."""
+    return KINDS[int(code)]
 
 CRITIC_TASK, CRITIC_RELATIVE, CRITIC_MEASURE = 0, 1, 2
 """Where eq 4.3's feedback f comes from (``LearnerConfig.critic``): the task's success or failure

@@ -82,8 +82,8 @@ def export_c(directory: str | Path, config: LearnerConfig, bounds, check_memory:
     lo, hi = system_bounds(p, bounds[:, 0], bounds[:, 1])
     radii = _radius_table(p)
     consts = {
-        "D": d, "ETA": p.eta, "N_UNITS": p.n_units, "LEARNED": int(p.partition != FIXED), "DIRECT": int(p.partition == DIRECT),
-        "IN_ROWS": int(p.n_units if p.partition == DIRECT else d), "IN_COLS": int(d if p.partition == DIRECT else p.eta),
+        "D": d, "ETA": p.eta, "N_UNITS": p.n_units, "LEARNED": int(p.partition.code != FIXED), "DIRECT": int(p.partition.code == DIRECT),
+        "IN_ROWS": int(p.n_units if p.partition.code == DIRECT else d), "IN_COLS": int(d if p.partition.code == DIRECT else p.eta),
         "COOPERATIVE": int(p.cooperative), "BASE": int(p.base), "SATURATION": int(p.saturation),
         "HALF_LIFE": p.half_life, "FIRE_ON_ENTRY": int(p.fire_on_entry), "SIGN_ZERO": p.sign_zero,
         "SIGN_NEGATIVE": SIGN_NEGATIVE, "SIGN_POSITIVE": SIGN_POSITIVE, "SOM_JOINT": SOM_JOINT,

@@ -60,7 +60,8 @@ class KernelParams(NamedTuple):
     d: int
     eta: int
     n_units: int
-    partition: int
+    partition: tuple  # its kind (somrl.partition.som.KINDS: Fixed, Direct, Indexed, Thresholds), whose .code is
+    # the partition's index in PARTITIONS (THRESHOLDS for a task's own boxes): the compiled kernels resolve by its class
     cooperative: bool
     integer: bool
     input_scale: float  # integer systems: input units per radian (input_resolution * 180 / pi)

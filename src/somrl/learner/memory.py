@@ -100,16 +100,16 @@ def footprint(config: LearnerConfig, d: int, reserved: int = CODE_AND_STACK, mea
         "eligibilities": (s.elig.size, s.elig.size * word),
         "last-firing times": (s.last_t.size, s.last_t.size * _LABEL_BYTES),
         "fired-unit list": (s.fired.size, s.fired.size * _LABEL_BYTES),
-        "state log": (0, 0) if p.partition == FIXED else (s.log.size, s.log.size * word),
+        "state log": (0, 0) if p.partition.code == FIXED else (s.log.size, s.log.size * word),
         "cooperation copy": (s.tmp.size, s.tmp.size * word) if p.cooperative else (0, 0),
         "critic baseline": (s.baseline.size, s.baseline.size * word) if config.has_baseline else (0, 0),
     }
-    classify = n * d if p.partition == DIRECT else d * eta
+    classify = n * d if p.partition.code == DIRECT else d * eta
     per_step = {"classification distance terms": classify, "firing (eq 6.2-6.3) operations": 6,
-                "state-log writes": 0 if p.partition == FIXED else d}
-    logged = 0 if p.partition == FIXED else min(p.log_length, -(-mean_steps // p.log_every))
+                "state-log writes": 0 if p.partition.code == FIXED else d}
+    logged = 0 if p.partition.code == FIXED else min(p.log_length, -(-mean_steps // p.log_every))
     r0 = radius_of_width(p.som_width_start)
-    hood = min(2 * r0 + 1, eta) ** (d if p.partition == DIRECT else 1)
+    hood = min(2 * r0 + 1, eta) ** (d if p.partition.code == DIRECT else 1)
     partition_updates = logged * (classify + hood * d)  # direct: hood units of d weights; indexed: d maps of hood
     coop_hood = min(2 * radius_of_width(float(p.coop_width)) + 1, eta) ** d
     per_trial = {

@@ -16,6 +16,7 @@ from somrl.codes import (
     SIGN_ZERO_CODES,
     SOM_UPDATE_CODES,
     THRESHOLDS,
+    kind_of,
 )
 from somrl.fields import check_integer
 from somrl.learner.config import PARTITIONS, KernelParams, word_range
@@ -51,7 +52,7 @@ def kernel_params(config, d: int, box_table: tuple[np.ndarray, np.ndarray] | Non
     w0 = 2.0 * (eta - 1) if config.som_width_start is None else float(config.som_width_start)
     num = int if config.integer else float
     word_lo, word_hi = word_range(config.word_size)
-    partition = PARTITIONS.index(config.partition)
+    partition = PARTITIONS.index(config.partition)  # the code; the record holds its kind (somrl.partition.som)
     sizes = np.full(d, eta, dtype=np.int64)
     table, counts = np.zeros((0, 0)), np.zeros(0, dtype=np.int64)
     if config.boxes == "task":
@@ -61,7 +62,7 @@ def kernel_params(config, d: int, box_table: tuple[np.ndarray, np.ndarray] | Non
         d=d,
         eta=eta,
         n_units=int(np.prod(sizes)),
-        partition=partition,
+        partition=kind_of(partition),
         cooperative=config.cooperative,
         integer=config.integer,
         input_scale=float(config.input_resolution * 180.0 / math.pi) if config.integer else 1.0,

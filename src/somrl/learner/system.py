@@ -19,8 +19,14 @@ from somrl.arithmetic import quantize_inputs, uniform_value
 from somrl.codes import CRITIC_TASK
 from somrl.lattice import radius_of_width
 from somrl.learner.config import DIRECT, INDEXED, KernelParams
-from somrl.partition.search import cert_length, index_units, uncertify
-from somrl.partition.som import THRESHOLDS, classify, init_input_weights, learn_partition
+from somrl.partition.search import cert_length
+from somrl.partition.som import (
+    classify,
+    init_input_weights,
+    learn_partition,
+    learns_partition,
+    reindex_partition,
+)
 from somrl.response.critic import feedback
 from somrl.response.kernels import cooperate, fired_trace, learn_responses
 from somrl.views import borrowed_record
@@ -30,12 +36,6 @@ __all__ = ["SystemArrays", "allocate", "word_dtype", "system_bounds", "init_syst
 
 # counters[...]
 N_FIRED, STEP, N_LOG, PREV_UNIT, TRIALS_DONE, N_MEASURED = 0, 1, 2, 3, 4, 5
-
-
-@njit(cache=True, inline="always")
-def learns_partition(partition: int) -> bool:
-    """A partition the SOM learns (direct, indexed), whose inputs are logged for it."""
-    return partition == DIRECT or partition == INDEXED
 
 
 class SystemArrays(NamedTuple):
@@ -73,9 +73,10 @@ def allocate(p: KernelParams) -> SystemArrays:
     """Zeroed arrays for a system with kernel parameters ``p``."""
     n, d = p.n_units, p.d
     dt = word_dtype(p)
-    in_shape = (n, d) if p.partition == DIRECT else (d, p.eta)
-    log_rows = p.log_length if learns_partition(p.partition) else 1
-    n_index = n if p.partition == DIRECT else 0
+    direct = p.partition.code == DIRECT
+    in_shape = (n, d) if direct else (d, p.eta)
+    log_rows = p.log_length if p.partition.code in (DIRECT, INDEXED) else 1
+    n_index = n if direct else 0
     wide = np.int64 if p.integer else np.float64  # intermediate sums (somrl.arithmetic.widen)
     return SystemArrays(
         out_w=np.zeros(n, dtype=dt),
@@ -92,7 +93,7 @@ def allocate(p: KernelParams) -> SystemArrays:
         order=np.zeros(n_index, dtype=np.int64),
         keys=np.zeros(n_index, dtype=wide),
         rank=np.zeros(n_index, dtype=np.int64),
-        cert=np.full(cert_length(d) if p.partition == DIRECT else 0, -1, dtype=wide),
+        cert=np.full(cert_length(d) if direct else 0, -1, dtype=wide),
         baseline=np.zeros(baseline_length(p), dtype=dt),
     )
 
@@ -123,9 +124,7 @@ def system_bounds(p: KernelParams, lo: np.ndarray, hi: np.ndarray) -> tuple[np.n
 def reindex(p: KernelParams, s: SystemArrays) -> None:
     """Rebuild a direct map's search index from its input weights (after ``in_w`` was set by
     hand; the compiled rules keep it up to date themselves). Nothing to do for other maps."""
-    if p.partition == DIRECT:
-        index_units(s.in_w, s.order, s.keys, s.rank)
-        uncertify(s.cert)
+    reindex_partition(p.partition, s.in_w, s.order, s.keys, s.rank, s.cert)
 
 
 @njit(cache=True, nogil=True)
@@ -141,10 +140,9 @@ def init_system(rng, p: KernelParams, lo: np.ndarray, hi: np.ndarray, s: SystemA
     for u in range(p.n_units):
         s.out_w[u] = uniform_value(rng.random(), -w0, w0)
     init_input_weights(rng, p.partition, p.eta, lo, hi, s.in_w, p.som_grid_init)
-    if p.partition == THRESHOLDS:  # the task's thresholds (KernelParams.box_table), fixed
-        for i in range(p.box_table.shape[0]):
-            for j in range(p.box_table.shape[1]):
-                s.in_w[i, j] = p.box_table[i, j]
+    for i in range(p.box_table.shape[0]):  # the task's thresholds (Thresholds; (0, 0) for the other kinds), fixed
+        for j in range(p.box_table.shape[1]):
+            s.in_w[i, j] = p.box_table[i, j]
     reindex(p, s)
     s.elig[:] = 0
     s.last_t[:] = -1

@@ -6,8 +6,17 @@
 """
 
 from somrl.partition.boxes import fixed_centres, fixed_region
-from somrl.partition.som import classify, init_input_weights, learn_partition, som_width
+from somrl.partition.som import (
+    KINDS,
+    classify,
+    classify_point,
+    init_input_weights,
+    kind_of,
+    learn_partition,
+    learn_partition_now,
+    som_width,
+)
 from somrl.thesis import DIRECT, FIXED, INDEXED
 
-__all__ = ["FIXED", "DIRECT", "INDEXED", "classify", "fixed_centres", "fixed_region", "init_input_weights",
-           "learn_partition", "som_width"]
+__all__ = ["FIXED", "DIRECT", "INDEXED", "KINDS", "kind_of", "classify", "classify_point", "fixed_centres",
+           "fixed_region", "init_input_weights", "learn_partition", "learn_partition_now", "som_width"]

@@ -11,22 +11,96 @@ system's input units for ``arithmetic="integer"``, see :mod:`somrl.arithmetic`):
   certified search of :mod:`somrl.partition.search`.
 * indexed (§4.2.3): ``in_w`` is (d, eta): d one-dimensional SOMs; their winners' coordinates
   index the eta**d output network.
+
+The partition is a compile-time parameter, as a plant is: a system's ``KernelParams.partition`` is a
+:class:`Fixed`, :class:`Direct`, :class:`Indexed` or :class:`Thresholds` (the kinds of :data:`KINDS`, one
+class each), and :func:`init_input_weights`, :func:`classify` and :func:`learn_partition` resolve by its
+class when a caller is compiled. A system compiles its own partition's code only (a version 6 learner
+never compiles the direct map's certified search); a grid that runs every version compiles each once.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
+from numba.extending import overload
 
 from somrl.arithmetic import quantize_inputs, tdiv, uniform_value, widen
-from somrl.codes import SOM_ALPHA_FIRST, SOM_GAMMA_FIRST, SOM_JOINT, THRESHOLDS
+from somrl.codes import (
+    KINDS,
+    SOM_ALPHA_FIRST,
+    SOM_GAMMA_FIRST,
+    SOM_JOINT,
+    THRESHOLDS,
+    Direct,
+    Fixed,
+    Indexed,
+    Thresholds,
+    kind_of,
+)
 from somrl.lattice import neighbourhood, radius_of_width
 from somrl.partition.boxes import _centre, fixed_centres, fixed_region, threshold_region
-from somrl.partition.search import _add_motion, _reposition, nearest_unit, nearest_unit_certified, uncertify
-from somrl.thesis import DIRECT, FIXED, INDEXED
+from somrl.partition.search import (
+    _add_motion,
+    _reposition,
+    index_units,
+    nearest_unit,
+    nearest_unit_certified,
+    uncertify,
+)
 
 __all__ = ["init_input_weights", "THRESHOLDS", "classify", "classify_many", "som_width", "som_step",
-           "learn_partition", "SOM_JOINT", "SOM_ALPHA_FIRST", "SOM_GAMMA_FIRST"]
+           "learn_partition", "SOM_JOINT", "SOM_ALPHA_FIRST", "SOM_GAMMA_FIRST", "Fixed", "Direct", "Indexed",
+           "Thresholds", "KINDS", "kind_of", "learns_partition", "is_direct", "learn_partition_now", "reindex_partition",
+           "classify_point"]
+
+
+def _kind(kind) -> type:
+    # the Python class of a kind's numba type, at compile time
+    cls = getattr(kind, "instance_class", None)
+    if cls not in (Fixed, Direct, Indexed, Thresholds):
+        raise TypeError(f"{kind} is not a partition kind (somrl.partition.som.KINDS)")
+    return cls
+
+
+def learns_partition(kind) -> bool:
+    """Whether the SOM learns the partition (direct, indexed), whose inputs are logged for it; a constant
+    for each kind (compiled only)."""
+    raise NotImplementedError("compiled only (numba)")
+
+
+@overload(learns_partition, inline="always")
+def _learns_partition(kind):
+    value = _kind(kind) in (Direct, Indexed)
+    return lambda kind: value
+
+
+def is_direct(kind) -> bool:
+    """Whether the partition is a direct map (compiled only): a constant for each kind."""
+    raise NotImplementedError("compiled only (numba)")
+
+
+@overload(is_direct, inline="always")
+def _is_direct(kind):
+    value = _kind(kind) is Direct
+    return lambda kind: value
+
+
+def reindex_partition(partition, in_w, order, keys, rank, cert) -> None:
+    """Rebuild a direct map's search index from its input weights; nothing for the other kinds (compiled
+    only)."""
+    raise NotImplementedError("compiled only (numba)")
+
+
+@overload(reindex_partition, inline="always")
+def _reindex_partition(partition, in_w, order, keys, rank, cert):
+    if _kind(partition) is Direct:
+        def direct(partition, in_w, order, keys, rank, cert):
+            index_units(in_w, order, keys, rank)
+            uncertify(cert)
+
+        return direct
+    return lambda partition, in_w, order, keys, rank, cert: None
 
 
 # SOM_JOINT, SOM_ALPHA_FIRST, SOM_GAMMA_FIRST (defined in somrl.codes) are eq 4.6's integer forms:
@@ -36,32 +110,63 @@ __all__ = ["init_input_weights", "THRESHOLDS", "classify", "classify_many", "som
 
 
 @njit(cache=True)
-def init_input_weights(rng, partition: int, eta: int, lo: np.ndarray, hi: np.ndarray, in_w: np.ndarray,
+def init_input_weights(rng, partition, eta: int, lo: np.ndarray, hi: np.ndarray, in_w: np.ndarray,
                        grid: bool = False) -> None:
     """Fixed (or ``grid``): the centres of eta equal regions per input,
     ``lo + (2j + 1)(hi - lo) / (2 eta)`` (integer division for integer systems). Direct/indexed:
     uniformly random within the bounds (Figure 4.9), one ``rng.random()`` per component, unit by
-    unit, component by component, in label order. ``lo``, ``hi`` are in the system's units."""
+    unit, component by component, in label order. ``lo``, ``hi`` are in the system's units.
+    ``partition`` is a kind of :data:`KINDS` (the thresholds' weights are set with the system's arrays,
+    ``init_system``)."""
+    _init_weights(partition, rng, eta, lo, hi, in_w, grid)
+
+
+def _init_weights(partition, rng, eta, lo, hi, in_w, grid):
+    raise NotImplementedError("compiled only (numba)")
+
+
+@njit(cache=True)
+def _init_fixed(eta, lo, hi, in_w):
+    fixed_centres(lo, hi, eta, in_w)
+
+
+@njit(cache=True)
+def _init_direct(rng, eta, lo, hi, in_w, grid):
     d = lo.shape[0]
-    if partition == THRESHOLDS:  # the task's thresholds: set with the system's arrays (init_system)
-        return
-    if partition == FIXED or (grid and partition == INDEXED):
-        fixed_centres(lo, hi, eta, in_w)
-    elif grid:  # direct map on the grid of region centres
+    if grid:  # direct map on the grid of region centres
         for u in range(in_w.shape[0]):
             rest = u
             for i in range(d - 1, -1, -1):
                 c = rest % eta
                 rest //= eta
                 in_w[u, i] = _centre(lo[i], hi[i], c, eta)
-    elif partition == DIRECT:
-        for u in range(in_w.shape[0]):
-            for i in range(d):
-                in_w[u, i] = uniform_value(rng.random(), lo[i], hi[i])
-    else:
+        return
+    for u in range(in_w.shape[0]):
         for i in range(d):
-            for j in range(eta):
-                in_w[i, j] = uniform_value(rng.random(), lo[i], hi[i])
+            in_w[u, i] = uniform_value(rng.random(), lo[i], hi[i])
+
+
+@njit(cache=True)
+def _init_indexed(rng, eta, lo, hi, in_w, grid):
+    d = lo.shape[0]
+    if grid:
+        fixed_centres(lo, hi, eta, in_w)
+        return
+    for i in range(d):
+        for j in range(eta):
+            in_w[i, j] = uniform_value(rng.random(), lo[i], hi[i])
+
+
+@overload(_init_weights, inline="always")
+def _init_weights_kind(partition, rng, eta, lo, hi, in_w, grid):
+    cls = _kind(partition)
+    if cls is Thresholds:
+        return lambda partition, rng, eta, lo, hi, in_w, grid: None
+    if cls is Fixed:
+        return lambda partition, rng, eta, lo, hi, in_w, grid: _init_fixed(eta, lo, hi, in_w)
+    if cls is Direct:
+        return lambda partition, rng, eta, lo, hi, in_w, grid: _init_direct(rng, eta, lo, hi, in_w, grid)
+    return lambda partition, rng, eta, lo, hi, in_w, grid: _init_indexed(rng, eta, lo, hi, in_w, grid)
 
 
 @njit(cache=True, inline="always")
@@ -77,25 +182,7 @@ def _nearest_1d(w_row: np.ndarray, x) -> int:
 
 
 @njit(cache=True, inline="always")
-def classify(partition: int, in_w: np.ndarray, x: np.ndarray, guess: int, order: np.ndarray,
-             keys: np.ndarray, cert: np.ndarray, counts: np.ndarray) -> int:
-    """The winning unit's flat label for input ``x`` (eq 4.1-4.2; indexed: §4.2.3).
-
-    ``x`` is in the system's units (see ``quantize_inputs``). Direct maps: ``guess`` is a likely
-    winner (e.g. the previous step's), ``order``, ``keys`` the map's index
-    (:func:`~somrl.partition.search.index_units`) and ``cert`` the certificate of
-    :func:`nearest_unit_certified` (or an empty array: search every time); none of them changes
-    the result. The other partitions ignore them. ``counts``: the thresholds per input of
-    :data:`THRESHOLDS` (whose ``in_w`` are the thresholds); ignored by the others.
-    """
-    if partition == DIRECT:
-        if cert.shape[0] == 0:
-            return nearest_unit(in_w, x, guess, order, keys)
-        return nearest_unit_certified(in_w, x, guess, order, keys, cert)
-    if partition == FIXED:
-        return fixed_region(in_w, x)
-    if partition == THRESHOLDS:
-        return threshold_region(in_w, counts, x)
+def _classify_indexed(in_w: np.ndarray, x: np.ndarray) -> int:
     d = x.shape[0]  # indexed: the 1-D SOMs' weights are in no order, so each is scanned
     s = 0
     eta = in_w.shape[1]
@@ -104,8 +191,51 @@ def classify(partition: int, in_w: np.ndarray, x: np.ndarray, guess: int, order:
     return s
 
 
+@njit(cache=True, inline="always")
+def _classify_direct(in_w: np.ndarray, x: np.ndarray, guess: int, order: np.ndarray, keys: np.ndarray,
+                     cert: np.ndarray) -> int:
+    if cert.shape[0] == 0:
+        return nearest_unit(in_w, x, guess, order, keys)
+    return nearest_unit_certified(in_w, x, guess, order, keys, cert)
+
+
+def classify(partition, in_w: np.ndarray, x: np.ndarray, guess: int, order: np.ndarray,
+             keys: np.ndarray, cert: np.ndarray, counts: np.ndarray) -> int:
+    """The winning unit's flat label for input ``x`` (eq 4.1-4.2; indexed: §4.2.3); compiled only
+    (:func:`classify_many` from Python).
+
+    ``partition`` is a kind of :data:`KINDS`; ``x`` is in the system's units (see ``quantize_inputs``).
+    Direct maps: ``guess`` is a likely winner (e.g. the previous step's), ``order``, ``keys`` the map's
+    index (:func:`~somrl.partition.search.index_units`) and ``cert`` the certificate of
+    :func:`nearest_unit_certified` (or an empty array: search every time); none of them changes the
+    result. The other partitions ignore them. ``counts``: the thresholds per input of
+    :class:`Thresholds` (whose ``in_w`` are the thresholds); ignored by the others.
+    """
+    raise NotImplementedError("compiled only (numba)")
+
+
+@overload(classify, inline="always")
+def _classify_kind(partition, in_w, x, guess, order, keys, cert, counts):
+    cls = _kind(partition)
+    if cls is Direct:
+        return lambda partition, in_w, x, guess, order, keys, cert, counts: _classify_direct(in_w, x, guess, order,
+                                                                                             keys, cert)
+    if cls is Fixed:
+        return lambda partition, in_w, x, guess, order, keys, cert, counts: fixed_region(in_w, x)
+    if cls is Thresholds:
+        return lambda partition, in_w, x, guess, order, keys, cert, counts: threshold_region(in_w, counts, x)
+    return lambda partition, in_w, x, guess, order, keys, cert, counts: _classify_indexed(in_w, x)
+
+
 @njit(cache=True)
-def classify_many(partition: int, in_w: np.ndarray, points: np.ndarray, scale: float, xq: np.ndarray,
+def classify_point(partition, in_w: np.ndarray, x: np.ndarray, guess: int, order: np.ndarray, keys: np.ndarray,
+                   cert: np.ndarray, counts: np.ndarray) -> int:
+    """:func:`classify`, from Python."""
+    return classify(partition, in_w, x, guess, order, keys, cert, counts)
+
+
+@njit(cache=True)
+def classify_many(partition, in_w: np.ndarray, points: np.ndarray, scale: float, xq: np.ndarray,
                   order: np.ndarray, keys: np.ndarray, cert: np.ndarray, counts: np.ndarray, out: np.ndarray) -> None:
     """``classify`` for each row of ``points`` (n, d; radians, quantized into the system's
     units through the scratch row ``xq``), into ``out`` (n,) (for figures and analysis).
@@ -146,27 +276,47 @@ def som_step(diff, T: int, t_final: int, form: int):
 
 
 @njit(cache=True)
-def learn_partition(
-    partition: int,
-    eta: int,
-    in_w: np.ndarray,
-    log: np.ndarray,
-    n_log: int,
-    T: int,
-    t_final: int,
-    failure: bool,
-    w_start: float,
-    w_trials: int,
-    w_exponential: bool,
-    form: int,
-    ibuf: np.ndarray,
-    units_buf: np.ndarray,
-    order: np.ndarray,
-    keys: np.ndarray,
-    rank: np.ndarray,
-    cert: np.ndarray,
-) -> None:
-    """Replay the trial's logged inputs through eq 4.6 (direct and indexed SOMs).
+def _learn_direct(eta, in_w, log, n_log, T, t_final, radius, form, ibuf, units_buf, order, keys, rank, cert) -> None:
+    d = log.shape[1]
+    s = -1
+    uncertify(cert)
+    for k in range(n_log):
+        x = log[k]
+        s = nearest_unit_certified(in_w, x, s, order, keys, cert)
+        m = neighbourhood(s, radius, eta, d, ibuf, units_buf)
+        for j in range(m):
+            u = units_buf[j]
+            old = in_w[u, 0]
+            in_w[u, 0] += som_step(x[0] - in_w[u, 0], T, t_final, form)
+            moved = abs(widen(in_w[u, 0]) - widen(old))
+            for i in range(1, d):
+                old = in_w[u, i]
+                in_w[u, i] += som_step(x[i] - in_w[u, i], T, t_final, form)
+                moved += abs(widen(in_w[u, i]) - widen(old))
+            _reposition(in_w, u, order, keys, rank)
+            _add_motion(cert, u, moved)
+    uncertify(cert)
+
+
+@njit(cache=True)
+def _learn_indexed(eta, in_w, log, n_log, T, t_final, radius, form, cert) -> None:
+    d = log.shape[1]
+    uncertify(cert)
+    for k in range(n_log):
+        x = log[k]
+        for i in range(d):
+            c = _nearest_1d(in_w[i], x[i])
+            for j in range(max(c - radius, 0), min(c + radius, eta - 1) + 1):
+                in_w[i, j] += som_step(x[i] - in_w[i, j], T, t_final, form)
+    uncertify(cert)
+
+
+def learn_partition(partition, eta: int, in_w: np.ndarray, log: np.ndarray, n_log: int, T: int, t_final: int,
+                    failure: bool, w_start: float, w_trials: int, w_exponential: bool, form: int, ibuf: np.ndarray,
+                    units_buf: np.ndarray, order: np.ndarray, keys: np.ndarray, rank: np.ndarray,
+                    cert: np.ndarray) -> None:
+    """Replay the trial's logged inputs through eq 4.6 (direct and indexed SOMs; nothing for the fixed
+    partitions); compiled only (:func:`learn_partition_now` from Python).
 
     v_new = v_old + alpha(T) gamma(t_final) (x - v_old) f'   for every unit in N_s(T) (eq 4.5)
 
@@ -177,31 +327,44 @@ def learn_partition(
     certificate (``cert``, :func:`nearest_unit_certified`) is charged with every move, so each
     replayed input finds the winner of the weights as they stand; the certificate is left invalid.
     """
-    if partition == FIXED or partition == THRESHOLDS or not failure or t_final <= 0:
-        return
-    radius = radius_of_width(som_width(T, w_start, w_trials, w_exponential))
-    d = log.shape[1]
-    s = -1
-    uncertify(cert)
-    for k in range(n_log):
-        x = log[k]
-        if partition == DIRECT:
-            s = nearest_unit_certified(in_w, x, s, order, keys, cert)
-            m = neighbourhood(s, radius, eta, d, ibuf, units_buf)
-            for j in range(m):
-                u = units_buf[j]
-                old = in_w[u, 0]
-                in_w[u, 0] += som_step(x[0] - in_w[u, 0], T, t_final, form)
-                moved = abs(widen(in_w[u, 0]) - widen(old))
-                for i in range(1, d):
-                    old = in_w[u, i]
-                    in_w[u, i] += som_step(x[i] - in_w[u, i], T, t_final, form)
-                    moved += abs(widen(in_w[u, i]) - widen(old))
-                _reposition(in_w, u, order, keys, rank)
-                _add_motion(cert, u, moved)
-        else:
-            for i in range(d):
-                c = _nearest_1d(in_w[i], x[i])
-                for j in range(max(c - radius, 0), min(c + radius, eta - 1) + 1):
-                    in_w[i, j] += som_step(x[i] - in_w[i, j], T, t_final, form)
-    uncertify(cert)
+    raise NotImplementedError("compiled only (numba)")
+
+
+@overload(learn_partition, inline="always")
+def _learn_partition_kind(partition, eta, in_w, log, n_log, T, t_final, failure, w_start, w_trials, w_exponential,
+                          form, ibuf, units_buf, order, keys, rank, cert):
+    cls = _kind(partition)
+    if cls in (Fixed, Thresholds):
+        def nothing(partition, eta, in_w, log, n_log, T, t_final, failure, w_start, w_trials, w_exponential, form,
+                    ibuf, units_buf, order, keys, rank, cert):
+            return None
+
+        return nothing
+    if cls is Direct:
+        def direct(partition, eta, in_w, log, n_log, T, t_final, failure, w_start, w_trials, w_exponential, form,
+                   ibuf, units_buf, order, keys, rank, cert):
+            if not failure or t_final <= 0:
+                return
+            radius = radius_of_width(som_width(T, w_start, w_trials, w_exponential))
+            _learn_direct(eta, in_w, log, n_log, T, t_final, radius, form, ibuf, units_buf, order, keys, rank, cert)
+
+        return direct
+
+    def indexed(partition, eta, in_w, log, n_log, T, t_final, failure, w_start, w_trials, w_exponential, form, ibuf,
+                units_buf, order, keys, rank, cert):
+        if not failure or t_final <= 0:
+            return
+        radius = radius_of_width(som_width(T, w_start, w_trials, w_exponential))
+        _learn_indexed(eta, in_w, log, n_log, T, t_final, radius, form, cert)
+
+    return indexed
+
+
+@njit(cache=True)
+def learn_partition_now(partition, eta: int, in_w: np.ndarray, log: np.ndarray, n_log: int, T: int, t_final: int,
+                        failure: bool, w_start: float, w_trials: int, w_exponential: bool, form: int, ibuf: np.ndarray,
+                        units_buf: np.ndarray, order: np.ndarray, keys: np.ndarray, rank: np.ndarray,
+                        cert: np.ndarray) -> None:
+    """:func:`learn_partition`, from Python."""
+    learn_partition(partition, eta, in_w, log, n_log, T, t_final, failure, w_start, w_trials, w_exponential, form,
+                    ibuf, units_buf, order, keys, rank, cert)
