@@ -9,11 +9,10 @@ import numpy as np
 import pytest
 
 from somrl.cli import main
-from somrl.codes import CRITIC_CODES
+from somrl.codes import CRITIC_CODES, word_range
 from somrl.env import make_env
 from somrl.learner import Agent, LearnerConfig, run_agent
 from somrl.learner.agent import load_system
-from somrl.learner.config import word_range
 from somrl.learner.presets import configure
 from somrl.learner.system import N_MEASURED, allocate
 from somrl.response.critic import feedback

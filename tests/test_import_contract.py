@@ -290,3 +290,19 @@ def test_the_checker_finds_a_cycle_in_a_synthetic_package(tmp_path):
     # without the edge back, no cycle
     (pkg / "mid.py").write_text("import os\n")
     assert find_cycle(layer_graph(import_edges(pkg, "toy")[0])) is None
+
+
+def test_no_module_imports_itself_through_others():
+    # module by module, imports inside functions counted; a package's __init__ that only hands names on is
+    # not a module of its own here (an import of a package's name goes to the module it comes from)
+    graph: dict[str, set[str]] = defaultdict(set)
+    for (a, b) in EDGES:
+        if b.count(".") and not _is_face(b):
+            graph[a].add(b)
+    cycle = find_cycle(graph)
+    assert cycle is None, " -> ".join(cycle or [])
+
+
+def _is_face(module: str) -> bool:
+    _, is_package = module_files(PACKAGE_DIR, "somrl")[module]
+    return is_package

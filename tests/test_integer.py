@@ -12,8 +12,8 @@ from numba import njit
 
 from reference_learner import cdiv
 from somrl.arithmetic import halve, narrow_word, quantize_inputs, schedule_divisor, tdiv, uniform_value
+from somrl.codes import word_range
 from somrl.learner import Agent, LearnerConfig
-from somrl.learner.config import word_range
 from somrl.learner.system import allocate, end_trial, init_system, system_bounds, word_dtype
 from somrl.partition import INDEXED, kind_of, learn_partition_now
 from somrl.partition.som import SOM_ALPHA_FIRST, SOM_GAMMA_FIRST, SOM_JOINT, som_step

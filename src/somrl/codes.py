@@ -13,7 +13,7 @@ from somrl.thesis import DIRECT, FIXED, INDEXED
 
 __all__ = ["SIGN_NEGATIVE", "SIGN_ZERO", "SIGN_POSITIVE", "SIGN_ZERO_CODES",
            "SOM_JOINT", "SOM_ALPHA_FIRST", "SOM_GAMMA_FIRST", "SOM_UPDATE_CODES",
-           "THRESHOLDS", "Fixed", "Direct", "Indexed", "Thresholds", "KINDS", "kind_of",
+           "THRESHOLDS", "Fixed", "Direct", "Indexed", "Thresholds", "KINDS", "kind_of", "word_range",
            "CRITIC_TASK", "CRITIC_RELATIVE", "CRITIC_MEASURE", "CRITIC_CODES", "BASELINE_MEAN", "BASELINE_EXPONENTIAL", "BASELINE_CODES"]
 
 SIGN_NEGATIVE, SIGN_ZERO, SIGN_POSITIVE = 0, 1, 2
@@ -82,3 +82,8 @@ BASELINE_MEAN, BASELINE_EXPONENTIAL = 0, 1
 measures, or their exponential average with a half-life in trials."""
 
 BASELINE_CODES: dict[str, int] = {"mean": BASELINE_MEAN, "exponential": BASELINE_EXPONENTIAL}
+
+
+def word_range(bits: int) -> tuple[int, int]:
+    """The range of a signed two's-complement word of ``bits`` bits."""
+    return -(1 << (bits - 1)), (1 << (bits - 1)) - 1

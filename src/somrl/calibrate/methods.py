@@ -8,7 +8,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from somrl.calibrate.space import WIDTHS
-from somrl.learner.config import word_range
+from somrl.codes import word_range
 from somrl.learner.presets import configure
 from somrl.peers import entry_version, method_config, published_config
 

@@ -35,13 +35,14 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, ClassVar, Literal, NamedTuple, get_args
+from typing import TYPE_CHECKING, ClassVar, Literal, get_args
 
 from somrl.codes import (
     BASELINE_CODES,
     CRITIC_CODES,
     SIGN_ZERO_CODES,
     SOM_UPDATE_CODES,
+    word_range,
 )
 from somrl.fields import check_choice, check_fields, check_integer, check_number, describe_fields, is_number
 from somrl.thesis import DIRECT, FIXED, INDEXED, PARTITIONS, RESPONSES, VERSIONS  # Table 5.1, written once
@@ -49,51 +50,11 @@ from somrl.thesis import DIRECT, FIXED, INDEXED, PARTITIONS, RESPONSES, VERSIONS
 if TYPE_CHECKING:  # NumPy is imported where the kernel packing needs it, so that the CLI's help starts without it
     import numpy as np
 
-
-__all__ = ["LearnerConfig", "KernelParams", "PARTITIONS", "FIXED", "DIRECT", "INDEXED", "word_range", "checked_overrides"]
-
+    from somrl.learner.packing import KernelParams
 
 
-class KernelParams(NamedTuple):
-    """The configuration as the compiled kernels take it (plain numbers only)."""
+__all__ = ["LearnerConfig", "PARTITIONS", "FIXED", "DIRECT", "INDEXED", "word_range", "checked_overrides"]
 
-    d: int
-    eta: int
-    n_units: int
-    partition: tuple  # its kind (somrl.partition.som.KINDS: Fixed, Direct, Indexed, Thresholds), whose .code is
-    # the partition's index in PARTITIONS (THRESHOLDS for a task's own boxes): the compiled kernels resolve by its class
-    cooperative: bool
-    integer: bool
-    input_scale: float  # integer systems: input units per radian (input_resolution * 180 / pi)
-    base: float | int
-    saturation: float | int
-    half_life: int
-    exact_decay: bool
-    fire_on_entry: bool
-    output_init: float | int
-    sign_zero: int  # somrl.codes.SIGN_ZERO_CODES
-    som_update: int
-    word_lo: int
-    word_hi: int
-    wrap: bool
-    som_grid_init: bool
-    som_width_exponential: bool
-    som_width_start: float
-    som_width_trials: int
-    coop_width: int
-    coop_trials: int
-    staircase: bool
-    log_length: int
-    log_every: int
-    sizes: np.ndarray  # (d,) int64: units along each input of the lattice (eta each on the grid)
-    box_table: np.ndarray  # (d, kmax) the task's thresholds in the system's units (partition THRESHOLDS); (0, 0)
-    box_counts: np.ndarray  # (d,) int64 thresholds per input (THRESHOLDS); (0,) on the grid
-    critic: int  # somrl.codes.CRITIC_CODES
-    critic_exponential: bool  # the exponential baseline (else the mean of the last critic_trials)
-    critic_trials: int  # K, measures the mean baseline keeps (the length of SystemArrays.baseline)
-    critic_divisor: float | int  # the exponential baseline's D: b += (m - b) / D
-    critic_graded: bool
-    critic_scale: float | int  # the graded f's scale, in the measure's units
 
 
 # The readings' choices, written once: the field annotations, the validation below and the
@@ -138,11 +99,6 @@ def checked_overrides(fields: dict | None) -> dict:
         raise ValueError(f"set: {' and '.join(clash)} cannot be overridden; they are chosen as "
                          f"the version and the size")
     return fields
-
-
-def word_range(bits: int) -> tuple[int, int]:
-    """The range of a signed two's-complement word of ``bits`` bits."""
-    return -(1 << (bits - 1)), (1 << (bits - 1)) - 1
 
 
 def _int(name: str, value, lo: int, allowed: str) -> None:
@@ -533,3 +489,12 @@ class LearnerConfig:
 
         return packing.kernel_params(self, d, box_table)
 
+
+
+def __getattr__(name: str):
+    # KernelParams lived here before somrl.learner.packing: numba's caches written then name it by this module
+    if name == "KernelParams":
+        from somrl.learner.packing import KernelParams
+
+        return KernelParams
+    raise AttributeError(f"module 'somrl.learner.config' has no attribute {name!r}")

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from somrl.codes import CRITIC_TASK
-from somrl.learner.config import KernelParams
+from somrl.learner.packing import KernelParams
 from somrl.learner.system import (
     SystemArrays,
     act_arrays,

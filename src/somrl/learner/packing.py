@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -17,12 +18,56 @@ from somrl.codes import (
     SOM_UPDATE_CODES,
     THRESHOLDS,
     kind_of,
+    word_range,
 )
 from somrl.fields import check_integer
-from somrl.learner.config import PARTITIONS, KernelParams, word_range
+from somrl.thesis import PARTITIONS
 from somrl.thresholds import task_box_table
 
-__all__ = ["kernel_params", "task_params", "box_table"]
+__all__ = ["KernelParams", "kernel_params", "task_params", "box_table"]
+
+
+class KernelParams(NamedTuple):
+    """The configuration as the compiled kernels take it (plain numbers only)."""
+
+    d: int
+    eta: int
+    n_units: int
+    partition: tuple  # its kind (somrl.partition.som.KINDS: Fixed, Direct, Indexed, Thresholds), whose .code is
+    # the partition's index in PARTITIONS (THRESHOLDS for a task's own boxes): the compiled kernels resolve by its class
+    cooperative: bool
+    integer: bool
+    input_scale: float  # integer systems: input units per radian (input_resolution * 180 / pi)
+    base: float | int
+    saturation: float | int
+    half_life: int
+    exact_decay: bool
+    fire_on_entry: bool
+    output_init: float | int
+    sign_zero: int  # somrl.codes.SIGN_ZERO_CODES
+    som_update: int
+    word_lo: int
+    word_hi: int
+    wrap: bool
+    som_grid_init: bool
+    som_width_exponential: bool
+    som_width_start: float
+    som_width_trials: int
+    coop_width: int
+    coop_trials: int
+    staircase: bool
+    log_length: int
+    log_every: int
+    sizes: np.ndarray  # (d,) int64: units along each input of the lattice (eta each on the grid)
+    box_table: np.ndarray  # (d, kmax) the task's thresholds in the system's units (partition THRESHOLDS); (0, 0)
+    box_counts: np.ndarray  # (d,) int64 thresholds per input (THRESHOLDS); (0,) on the grid
+    critic: int  # somrl.codes.CRITIC_CODES
+    critic_exponential: bool  # the exponential baseline (else the mean of the last critic_trials)
+    critic_trials: int  # K, measures the mean baseline keeps (the length of SystemArrays.baseline)
+    critic_divisor: float | int  # the exponential baseline's D: b += (m - b) / D
+    critic_graded: bool
+    critic_scale: float | int  # the graded f's scale, in the measure's units
+
 
 
 def box_table(config, task) -> tuple[np.ndarray, np.ndarray] | None:

@@ -18,7 +18,7 @@ from numba import njit
 from somrl.arithmetic import quantize_inputs, uniform_value
 from somrl.codes import CRITIC_TASK
 from somrl.lattice import radius_of_width
-from somrl.learner.config import DIRECT, INDEXED, KernelParams
+from somrl.learner.packing import KernelParams
 from somrl.partition.search import cert_length
 from somrl.partition.som import (
     classify,
@@ -29,6 +29,7 @@ from somrl.partition.som import (
 )
 from somrl.response.critic import feedback
 from somrl.response.kernels import cooperate, fired_trace, learn_responses
+from somrl.thesis import DIRECT, INDEXED
 from somrl.views import borrowed_record
 
 __all__ = ["SystemArrays", "allocate", "word_dtype", "system_bounds", "init_system", "act", "act_arrays",

@@ -20,7 +20,8 @@ import numpy as np
 from numba import njit
 
 from somrl.arithmetic import quantize_inputs
-from somrl.learner.config import KernelParams, LearnerConfig
+from somrl.learner.config import LearnerConfig
+from somrl.learner.packing import KernelParams
 from somrl.learner.system import (
     SystemArrays,
     act_arrays,

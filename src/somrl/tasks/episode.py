@@ -269,3 +269,16 @@ def status_reward(status: int) -> float:
     """The environments' reward for a step that ended in ``status``: +1 on success, -1 on failure, 0
     otherwise (the learner is told nothing until the trial ends)."""
     return 1.0 if status == SUCCESS else (-1.0 if status == FAILURE else 0.0)
+
+
+class _Retired(NamedTuple):
+    """A class whose name numba's caches may hold from before the plants became plug-ins."""
+
+
+def __getattr__(name: str):
+    # ``PlantParams``, the one record every plant shared before: an index of numba's cache written then names
+    # it, and numba reads the whole index before it finds the index stale. The name must still resolve (to a
+    # class no kernel takes) for such a cache to be found stale and compiled afresh, not to fail.
+    if name == "PlantParams":
+        return _Retired
+    raise AttributeError(f"module 'somrl.tasks.episode' has no attribute {name!r}")
