@@ -157,6 +157,19 @@ def test_heuristic_search_is_a_lower_bound_and_reports_the_learners_policies():
     assert policy_table(c).count("hitch_1 [") == 3
 
 
+def test_the_policy_table_speaks_the_plants_units():
+    import dataclasses
+
+    from somrl.tasks import get_task
+
+    car = get_task("mountaincar-v0")
+    c = dataclasses.replace(find_ceiling(TWO, 2, CeilingSearch.tiny(), seed=0, threads=1), task=car, units=2,
+                            policy=np.array([0, 1, 1, 0], dtype=np.uint8), visits=np.ones(4, dtype=np.int64))
+    table = policy_table(c)
+    assert table.splitlines()[0].startswith("position / velocity") and "[-1.20, -0.30]" in table
+    assert "deg" not in table and "goal" not in table
+
+
 def test_clopper_pearson():
     assert clopper_pearson(0, 10)[0] == 0.0 and clopper_pearson(10, 10)[1] == 100.0
     lo, hi = clopper_pearson(50, 100)

@@ -144,7 +144,7 @@ def test_grid_size_fields_are_not_overrides(tmp_path, capsys):
     (["plot", "partitions", "--task", "small-angles", "--slice", "10", "--out", "{dir}/p.png"],
      "slice: only a task with three inputs has one to fix; small-angles has 2"),
     (["plot", "partitions", "--task", "two-trailers", "--slice", "200", "--out", "{dir}/p.png"],
-     "slice: must be a hitch_2 angle in [-45, 45] degrees, got 200"),
+     "slice: must be a hitch_2 in [-45, 45] deg, got 200"),
 ])
 def test_bad_figure_options_are_one_line_exit_2(tmp_path, capsys, argv, message):
     assert main([a.replace("{dir}", str(tmp_path)) for a in argv]) == 2

@@ -383,11 +383,16 @@ def test_train_on_the_task_boxes_says_their_lattice_and_what_success_is_on_a_pol
                  "--no-progress"]) == 0
     out = " ".join(capsys.readouterr().out.split())
     assert "the task's boxes, 3 x 3 x 6 x 3 = 162 units, 2 runs of 5 trials" in out and "units/dim" not in out
-    assert ("a trial succeeds when it balances the pole for 100,000 steps (the task's trial_cap); 0 of 2 runs did "
-            "within 5 trials. The thesis's rule learns here from failure alone") in out
+    assert ("a trial succeeds when it balances the pole for 100,000 steps (the task's trial_cap); 0 of 2 runs had "
+            "a success within 5 trials. The thesis's rule learns here from failure alone") in out
     assert main(["train", "--runs", "1", "--trials", "5", "--no-progress"]) == 0
     out = " ".join(capsys.readouterr().out.split())
     assert "6 units/input, 1 runs of 5 trials" in out and "balances the pole" not in out
+    assert "a trial succeeds when the rear bumper comes within 3 in of the goal" in out  # the plant's own words
+    assert main(["train", "--task", "acrobot-v1", "--runs", "1", "--trials", "3", "--no-progress"]) == 0
+    out = " ".join(capsys.readouterr().out.split())
+    assert "a trial succeeds when the tip swings above the bar within the time limit" in out
+    assert "pole" not in out and "goal" not in out
 
 
 def test_tune_runs_on_the_engine_asked_for(capsys, monkeypatch):

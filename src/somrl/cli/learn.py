@@ -94,10 +94,8 @@ def tasks(
         console.print(table)
 
 
-MEASURES = {"length": "its length (steps)", "nearness": "its nearness to the goal (minus the rear's distance, in)",
-            "return": "its return (the sum of the rewards)"}
-"""How the output names a measure the relative critic compares (``Task.measure``; ``return`` for a
-user's environment)."""
+ENV_MEASURE = "its return (the sum of the rewards)"
+"""How the output names the measure a critic with a baseline compares on a user's environment."""
 
 
 def lattice_text(config, task=None) -> str:
@@ -110,7 +108,8 @@ def lattice_text(config, task=None) -> str:
 
 
 def critic_line(config, measure: str) -> str:
-    """One line saying which critic tells the learner how a trial went."""
+    """One line saying which critic tells the learner how a trial went; ``measure`` is the task's own words
+    for its measure (``task.measure_text``)."""
     if config.critic == "task":
         return "critic: the task's (f = +1 on success, -1 on failure: the thesis's rule)"
     if config.critic_baseline == "mean":
@@ -118,7 +117,7 @@ def critic_line(config, measure: str) -> str:
     else:
         base = f"their exponential average (half-life {config.critic_half_life:g} trials)"
     graded = f", graded by {config.critic_scale:g}" if config.critic_signal == "graded" else ""
-    return (f"critic: relative, a trial's {MEASURES[measure].removeprefix('its ')} against {base}{graded} "
+    return (f"critic: relative, a trial's {measure.removeprefix('its ')} against {base}{graded} "
             f"(--set critic=task: the thesis's rule)")
 
 
@@ -179,7 +178,7 @@ def train(
             check_writable(save, "save")
         setup = setup_env(spec, trials, seed, config_file, success_on, fields)
         config = setup.config
-        name, measure, input_bounds = spec.env_id, "return", setup.bounds
+        name, measure, input_bounds = spec.env_id, ENV_MEASURE, setup.bounds
     else:
         for flag, value in (("bounds", bounds), ("action-map", action_map), ("max-steps", max_steps),
                             ("success-on", success_on), ("config", config_file)):
@@ -189,7 +188,7 @@ def train(
 
         t = _task(task or "small-angles", task_sets)
         config = _config(version, units, overrides, t)
-        name, measure, input_bounds = t.name, t.measure, t.input_bounds
+        name, measure, input_bounds = t.name, t.measure_text, t.input_bounds
         job = batch_job(t, config, runs=runs, trials=trials, seed=seed, threads=threads,  # checked once, here
                         keep_first=save is not None)
     if save is not None:
@@ -257,12 +256,13 @@ def train(
                   f"   ({wall:.1f} s)")
     for line in result.warnings:  # said while the runs went on; repeated with the table
         console.print(line, highlight=False, soft_wrap=True)
-    if env is None and t.headline == "first-success":  # a pole: a trial succeeds only at the trial cap
-        balanced = int(result.success.any(axis=1).sum())
-        console.print(f"a trial succeeds when it balances the pole for {t.trial_cap:,} steps (the task's trial_cap); "
-                      f"{balanced} of {result.runs} runs did within {result.trials} trials" +
+    if env is None:  # what a success is, in the plant's words
+        reached = int(result.success.any(axis=1).sum())
+        rare = t.headline == "first-success"  # a pole: a trial succeeds only at the trial cap
+        console.print(f"a trial succeeds when {t.success_text}; "
+                      f"{reached} of {result.runs} runs had a success within {result.trials} trials" +
                       (". The thesis's rule learns here from failure alone (critic: the task's), so the mean length "
-                       "above is its progress" if config.critic == "task" else ""), highlight=False)
+                       "above is its progress" if rare and config.critic == "task" else ""), highlight=False)
     if save is not None:
         console.print(f"saved the first run's system to {save}")
 

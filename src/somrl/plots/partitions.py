@@ -10,7 +10,6 @@ positions along each axis.
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
@@ -32,16 +31,17 @@ def _edges(labels: np.ndarray) -> np.ndarray:
 
 def panel_points(task, resolution: int = 240, slice_at: float | None = None):
     """The grid a partition panel is computed on: it spans the task's input bounds edge to edge
-    (first input across, the goal angle up; for three inputs the middle one fixed at ``slice_at``
-    degrees, default 0, inside its bounds). Returns ``(xs, ys, points)`` with points of shape
-    (resolution**2, d)."""
+    (first input across, the last up; for three inputs the middle one fixed at ``slice_at``, in the
+    units the task shows it in (``task.display_units``: degrees on the truck), default 0, inside its bounds).
+    Returns ``(xs, ys, points)`` with points of shape (resolution**2, d)."""
     bounds = task.input_bounds
     d = bounds.shape[0]
     if slice_at is not None:
         if d != 3:
             raise ValueError(f"slice: only a task with three inputs has one to fix; {task.name} has {d}")
-        lo, hi = np.degrees(bounds[1])
-        slice_at = check_number("slice", slice_at, f"a {task.input_names[1]} angle in [{lo:g}, {hi:g}] degrees",
+        scale, unit = task.display_units[1]
+        lo, hi = bounds[1] * scale
+        slice_at = check_number("slice", slice_at, f"a {task.input_names[1]} in [{lo:g}, {hi:g}] {unit}".rstrip(),
                                 lo=lo, hi=hi)
     slice_at = 0.0 if slice_at is None else slice_at
     xs = np.linspace(bounds[0, 0], bounds[0, 1], resolution)
@@ -51,7 +51,7 @@ def panel_points(task, resolution: int = 240, slice_at: float | None = None):
     pts[:, 0] = gx.ravel()
     pts[:, -1] = gy.ravel()
     if d == 3:
-        pts[:, 1] = math.radians(slice_at)
+        pts[:, 1] = slice_at / task.display_units[1][0]
     return xs, ys, pts
 
 
@@ -75,8 +75,8 @@ def partition_figure(task, config, snaps, path: str | Path, resolution: int = 24
     fig = Figure(figsize=(size_per_panel * n, size_per_panel + 0.6), dpi=dpi)
     FigureCanvasAgg(fig)
     axes = fig.subplots(1, n, squeeze=False)[0]
-    deg = np.degrees
-    extent = (deg(xs[0]), deg(xs[-1]), deg(ys[0]), deg(ys[-1]))
+    (sx, ux), (sy, uy) = task.display_units[0], task.display_units[-1]
+    extent = (sx * xs[0], sx * xs[-1], sy * ys[0], sy * ys[-1])
     for ax, (trials, system) in zip(axes, snaps):
         agent = Agent.from_system(config, bounds, system)
         units = agent.units_of(pts).reshape(shape)
@@ -89,28 +89,29 @@ def partition_figure(task, config, snaps, path: str | Path, resolution: int = 24
         w = agent.input_weights()
         if config.partition == "direct":
             eta = config.units
-            lattice = deg(w).reshape((eta,) * d + (d,))
+            lattice = w.reshape((eta,) * d + (d,))
             if d == 2:
                 for i in range(eta):
-                    ax.plot(lattice[i, :, 0], lattice[i, :, 1], color="black", lw=0.7)
-                    ax.plot(lattice[:, i, 0], lattice[:, i, 1], color="black", lw=0.7)
-            ax.plot(deg(w[:, 0]), deg(w[:, -1]), "o", color="black", ms=2.5)
+                    ax.plot(sx * lattice[i, :, 0], sy * lattice[i, :, 1], color="black", lw=0.7)
+                    ax.plot(sx * lattice[:, i, 0], sy * lattice[:, i, 1], color="black", lw=0.7)
+            ax.plot(sx * w[:, 0], sy * w[:, -1], "o", color="black", ms=2.5)
         else:
-            for v in deg(w[0]):
+            for v in sx * w[0]:
                 ax.axvline(v, color="black", lw=0.5, ls=":")
-            for v in deg(w[-1]):
+            for v in sy * w[-1]:
                 ax.axhline(v, color="black", lw=0.5, ls=":")
-            ax.plot(deg(w[0]), np.full(w.shape[1], extent[2]), "^", color="black", ms=5, clip_on=False)
-            ax.plot(np.full(w.shape[1], extent[0]), deg(w[-1]), ">", color="black", ms=5, clip_on=False)
+            ax.plot(sx * w[0], np.full(w.shape[1], extent[2]), "^", color="black", ms=5, clip_on=False)
+            ax.plot(np.full(w.shape[1], extent[0]), sy * w[-1], ">", color="black", ms=5, clip_on=False)
         ax.set_xlim(extent[0], extent[1])
         ax.set_ylim(extent[2], extent[3])
-        ax.set_xlabel(f"{names[0]} angle (deg)")
-        ax.set_ylabel(f"{names[-1]} angle (deg)")
+        ax.set_xlabel(f"{names[0]} ({ux})" if ux else names[0])
+        ax.set_ylabel(f"{names[-1]} ({uy})" if uy else names[-1])
         ax.set_title(f"after {trials} trials", fontsize=10)
-    sl = f", slice {names[1]} = {slice_at or 0.0:g} deg" if d == 3 else ""
+    sl = f", slice {names[1]} = {slice_at or 0.0:g} {task.display_units[1][1]}".rstrip() if d == 3 else ""
     fig.suptitle(f"{task.name}, version {config.version} ({config.partition}, {config.response}), "
                  f"{config.units} units/input{sl}", fontsize=10)
-    fig.legend(handles=[Patch(color=LEFT_COLOR, label="left (w <= 0)"), Patch(color=RIGHT_COLOR, label="right (w > 0)")],
+    left, right = task.action_words
+    fig.legend(handles=[Patch(color=LEFT_COLOR, label=f"{left} (w <= 0)"), Patch(color=RIGHT_COLOR, label=f"{right} (w > 0)")],
                loc="lower center", ncol=2, fontsize=8, frameon=False)
     fig.tight_layout(rect=(0, 0.06, 1, 0.94))
     return save_figure(fig, path)

@@ -324,41 +324,53 @@ def find_ceiling(task: str | Task, units: int, search: CeilingSearch | None = No
                    seconds=time.perf_counter() - t0, seed=int(seed), search=search, seeds=seed_scores)
 
 
-def _edges(lo: float, hi: float, eta: int) -> list[str]:
+def _edges(lo: float, hi: float, eta: int, unit: str = "") -> list[str]:
     w = (hi - lo) / eta
-    return [f"[{lo + j * w:+.0f}, {lo + (j + 1) * w:+.0f}]" for j in range(eta)]
+    digits = 0 if max(abs(lo), abs(hi)) >= 10 else 2
+    return [f"[{lo + j * w:+.{digits}f}, {lo + (j + 1) * w:+.{digits}f}]{unit}" for j in range(eta)]
 
 
 def policy_table(ceiling: Ceiling) -> str:
-    """The policy as a readable table: one row per hitch region (per hitch-1 region, a block for
-    two trailers), one column per goal region; R = right, L = left, ``.`` = a region no fresh
-    trial acted in (its sign does not matter)."""
+    """The policy as a readable table: one row per region of the second-to-last input, one column per
+    region of the last (a block for each region of the inputs before them), in the units the task shows
+    its inputs in (``task.display_units``); R = action 1 (the truck's right), L = action 0, ``.`` = a region no
+    fresh trial acted in (its sign does not matter)."""
     task, eta = ceiling.task, ceiling.units
-    bounds = np.degrees(task.input_bounds)
+    shown = task.display_units
+    bounds = np.array([b * scale for b, (scale, _) in zip(task.input_bounds, shown)])
+    units = [f" {u}" if u else "" for _, u in shown]
     names = task.input_names
     d = task.n_inputs
     cols = _edges(*bounds[-1], eta)
     lines = []
 
-    def block(prefix: int, row_name: str, row_bounds) -> None:
-        rows = _edges(*row_bounds, eta)
+    def block(prefix: int) -> None:
+        rows = _edges(*bounds[-2], eta)
         width = max(len(c) for c in cols)
-        corner = row_name + " / goal"
-        head = f"{corner:<18}" + " ".join(f"{c:>{width}}" for c in cols)
-        lines.append(head)
+        corner = f"{names[-2]} / {names[-1]}{units[-1]}"
+        lines.append(f"{corner:<22}" + " ".join(f"{c:>{width}}" for c in cols))
         for j, r in enumerate(rows):
             cells = []
             for g in range(eta):
                 u = (prefix * eta + j) * eta + g
                 cells.append("." if ceiling.visits[u] == 0 else ("R" if ceiling.policy[u] else "L"))
-            lines.append(f"{r:<18}" + " ".join(f"{c:>{width}}" for c in cells))
+            lines.append(f"{r + units[-2]:<22}" + " ".join(f"{c:>{width}}" for c in cells))
 
-    if d == 2:
-        block(0, names[0], bounds[0])
+    if d == 1:
+        lines.append(" ".join("." if ceiling.visits[u] == 0 else ("R" if ceiling.policy[u] else "L")
+                              for u in range(eta)))
+    elif d == 2:
+        block(0)
     else:
-        for i, label in enumerate(_edges(*bounds[0], eta)):
-            lines.append(f"{names[0]} {label}:")
-            block(i, names[1], bounds[1])
+        for prefix in range(eta ** (d - 2)):
+            digits, rest = [], prefix
+            for _ in range(d - 2):
+                digits.append(rest % eta)
+                rest //= eta
+            digits.reverse()
+            lines.append(", ".join(f"{names[i]} {_edges(*bounds[i], eta)[k]}{units[i]}" for i, k in enumerate(digits))
+                         + ":")
+            block(prefix)
             lines.append("")
     return "\n".join(lines).rstrip()
 

@@ -337,6 +337,21 @@ class CartPoleTask:
 
     action_key: ClassVar[str] = "force"
     """The environment's ``info`` key of what an action did (:meth:`action_value`)."""
+    action_words: ClassVar[tuple[str, str]] = ("push left", "push right")
+    """What the learner's actions 0 and 1 are, in a word each (the figures' legends)."""
+    measure_text: ClassVar[str] = "its length (steps)"
+    """The trial's measure (:func:`somrl.tasks.cart_pole_episode.trial_measure`) as the output names it."""
+
+    @property
+    def display_units(self) -> tuple[tuple[float, str], ...]:
+        """How the output shows each input: metres and m/s for the cart, degrees and deg/s for the pole."""
+        deg = 180.0 / math.pi
+        return ((1.0, "m"), (1.0, "m/s"), (deg, "deg"), (deg, "deg/s"))
+
+    @property
+    def success_text(self) -> str:
+        """What a success is, as a clause ("a trial succeeds when ...")."""
+        return f"it balances the pole for {self.trial_cap:,} steps (the task's trial_cap)"
 
     def action_value(self, action: int, mem=None) -> float:
         """What ``action`` does (the environment's ``info["force"]``): the push on the cart, N (+ right for

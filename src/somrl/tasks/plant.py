@@ -70,6 +70,10 @@ class PlantTask(Protocol):
     """The units per input a request that names none gets."""
     action_key: ClassVar[str]
     """The environment's ``info`` key of what an action did (:meth:`action_value`)."""
+    action_words: ClassVar[tuple[str, str]]
+    """What the learner's actions 0 and 1 are, a word or two each (the figures' legends)."""
+    measure_text: ClassVar[str]
+    """Its measure of a trial as the output names it ("its length (steps)")."""
 
     name: str
     """The task's name in the catalogue (``somrl tasks``, ``--task``)."""
@@ -101,6 +105,13 @@ class PlantTask(Protocol):
     @property
     def observation_bounds(self) -> np.ndarray:
         """``(d, 2)``: the sensors' range, what an environment's observation is clipped to."""
+    @property
+    def display_units(self) -> tuple[tuple[float, str], ...]:
+        """How the output (tables, figures) shows each input: the factor from its units and the unit's name
+        (the truck's radians in degrees)."""
+    @property
+    def success_text(self) -> str:
+        """What a success is, as a clause the output completes: "a trial succeeds when ..."."""
     @property
     def start_low_high(self) -> tuple[np.ndarray, np.ndarray]:
         """The lower and upper ends of the start draws, one per start value."""
@@ -249,8 +260,22 @@ class PlantTaskBase:
     learner_set: ClassVar[dict] = {}
     box_table: ClassVar[None] = None
     action_key: ClassVar[str] = "action"
+    action_words: ClassVar[tuple[str, str]] = ("action 0", "action 1")
     input_units: ClassVar[tuple[str, ...]] = ()
+    success_words: ClassVar[tuple[str, str]] = ("it succeeds", "")
+    measure_text: ClassVar[str] = "its return (the sum of the rewards)"
     episode_memory_size: ClassVar[int] = 20
+
+    @property
+    def display_units(self) -> tuple[tuple[float, str], ...]:
+        """How the output shows each input: as it is, in ``input_units``."""
+        units = tuple(self.input_units) or ("",) * self.n_inputs
+        return tuple((1.0, u) for u in units)
+
+    @property
+    def success_text(self) -> str:
+        """What a success is, as a clause ("a trial succeeds when ...")."""
+        return self.success_words[0]
 
     @property
     def noise(self):

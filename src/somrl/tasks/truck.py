@@ -339,6 +339,21 @@ class Task:
 
     action_key: ClassVar[str] = "steering"
     """The environment's ``info`` key of what an action did (:meth:`action_value`)."""
+    action_words: ClassVar[tuple[str, str]] = ("left", "right")
+    """What the learner's actions 0 and 1 are, in a word each (the figures' legends)."""
+    measure_text: ClassVar[str] = "its nearness to the goal (minus the rear's distance, in)"
+    """The trial's measure (:func:`somrl.tasks.truck_episode.trial_measure`) as the output names it."""
+
+    @property
+    def display_units(self) -> tuple[tuple[float, str], ...]:
+        """How the output shows each input: its factor from the inputs' radians and the unit, degrees."""
+        return ((180.0 / math.pi, "deg"),) * self.n_inputs
+
+    @property
+    def success_text(self) -> str:
+        """What a success is, as a clause ("a trial succeeds when ...")."""
+        rear = "the rear bumper" if self.success_test == "bumper" else "the rear of the last trailer"
+        return f"{rear} comes within {self.target_radius:g} in of the goal"
 
     def action_value(self, action: int, mem=None) -> float:
         """What ``action`` did (the environment's ``info["steering"]``): the steering angle u, radians (action 1

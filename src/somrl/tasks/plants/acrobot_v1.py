@@ -198,7 +198,9 @@ class AcrobotTask(PlantTaskBase):
     start_names: ClassVar[tuple[str, ...]] = ("theta_1", "theta_2", "theta_1_dot", "theta_2_dot")
     state_size: ClassVar[int] = 4
     action_key: ClassVar[str] = "torque"
-    success_words: ClassVar[tuple[str, str]] = ("swings the tip above the bar", "500 steps without it")
+    action_words: ClassVar[tuple[str, str]] = ("torque -1", "torque +1")
+    success_words: ClassVar[tuple[str, str]] = ("the tip swings above the bar within the time limit",
+                                                 "the time limit without it")
     learner_set: ClassVar[dict] = {"half_life": 49, "output_init": 2, "saturation": 130_000, "coop_trials": 25}
     """The fields the environment rule chooses for Gymnasium's Acrobot-v1 (docs/environments.md)."""
     default_version: ClassVar[int] = 2

@@ -132,7 +132,9 @@ class MountainCarTask(PlantTaskBase):
     start_names: ClassVar[tuple[str, ...]] = ("position", "velocity")
     state_size: ClassVar[int] = 2
     action_key: ClassVar[str] = "push"
-    success_words: ClassVar[tuple[str, str]] = ("reaches the flag", "200 steps without it")
+    action_words: ClassVar[tuple[str, str]] = ("push left", "push right")
+    success_words: ClassVar[tuple[str, str]] = ("the car reaches the flag within the time limit",
+                                                 "the time limit without it")
     episode_memory_size: ClassVar[int] = 1
     learner_set: ClassVar[dict] = {"half_life": 20, "output_init": 2, "saturation": 130_000, "coop_trials": 25}
     """The fields the environment rule chooses for Gymnasium's MountainCar-v0 (docs/environments.md)."""
