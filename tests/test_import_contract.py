@@ -39,7 +39,7 @@ LAYERS = ("thesis", "fields", "files", "arithmetic", "lattice", "views", "stats"
 """The layers the contract names (others may join them: every module or subpackage under somrl is one)."""
 
 FORBIDDEN = [
-    ("learner", "runner", "the configuration is plain data; the runner runs it (somrl.runner.protocol)"),
+    ("learner", "runner", "the configuration is plain data; the runner runs it (somrl.method.Method)"),
     ("runner", "report", "results are data; the report writes them"),
     ("runner", "plots", "results are data; the plots draw them"),
     ("peers", "runner", "the peers and the runner share the seeding of somrl.seeds, not each other's modules"),

@@ -10,7 +10,7 @@ from collections.abc import Callable
 from somrl.calibrate.space import WIDTHS
 from somrl.codes import word_range
 from somrl.learner.presets import configure
-from somrl.peers import entry_version, method_config, published_config
+from somrl.peers import entry_class, published_config
 
 __all__ = ["TUNING_SPACES", "TUNED_METHODS", "TUNING_VERSION", "DEEP", "PEER_UNITS", "check_method",
            "published_params", "fields_of", "tuned_config"]
@@ -178,43 +178,57 @@ def check_method(method: str) -> str:
     return method
 
 
+def _hougen_params(c, task) -> dict:
+    """The space's parameters of a configuration of Hougen's system (the inverse of :func:`_hougen`)."""
+    params = {"units": c.units, "half_life": c.half_life, "saturation_ratio": c.saturation / c.base_eligibility,
+              "output_init_ratio": c.output_init / c.base_eligibility, "fire_on": c.fire_on,
+              "coop_width": c.coop_width, "coop_trials": c.coop_trials, "critic": c.critic}
+    if c.has_baseline:
+        params |= {"critic_baseline": c.critic_baseline, "critic_signal": c.critic_signal}
+        params |= ({"critic_trials": c.critic_trials} if c.critic_baseline == "mean"
+                   else {"critic_half_life": c.critic_half_life})
+        if c.critic_signal == "graded":
+            params["critic_scale"] = c.critic_scale
+    if c.partition == "indexed":
+        w = c.som_width_start
+        params |= {"som_width_start": "whole" if w is None else f"{w:g}", "som_width_trials": c.som_width_trials}
+    if c.partition == "fixed" and task.box_table is not None:
+        params["boxes"] = c.boxes
+    return params
+
+
+def _decoder_params(c, task) -> dict:
+    return {} if task.box_table is None else {"boxes": getattr(c, "boxes", None)}
+
+
+def _boxes_params(c, task) -> dict:
+    return {"units": c.units, "trust": c.trust, "decay": c.decay, "merit": c.merit} | _decoder_params(c, task)
+
+
+def _ase_ace_params(c, task) -> dict:
+    return {"units": c.units, "gamma": c.gamma, "delta_horizon": 1.0 / (1.0 - c.delta),
+            "lam_horizon": 1.0 / (1.0 - c.lam), "sigma": c.sigma * ASE_ALPHA / c.alpha} | _decoder_params(c, task)
+
+
+def _sarsa_params(c, task) -> dict:
+    return {"alpha": c.alpha, "lam": c.lam, "tiles": c.tiles, "tilings": c.tilings, "epsilon": c.epsilon}
+
+
+SPACE_PARAMS: dict[str, Callable] = {"v2": _hougen_params, "v6": _hougen_params, "boxes": _boxes_params,
+                                     "ase-ace": _ase_ace_params, "sarsa": _sarsa_params}
+"""Per method of :data:`TUNING_SPACES`, ``params(config, task)``: the space's parameters that give ``config``,
+the inverse of the space's mapping."""
+
+
 def published_params(method: str, task) -> dict:
-    """The parameters of ``method``'s space that give its *as published* configuration on ``task``:
-    the peer's published values (:func:`somrl.peers.published_config`: ASE/ACE's and BOXES's the
-    1983 paper's, SARSA's ours; on the cart-pole the paper's 162 boxes), or, for
-    Hougen's versions, ``somrl.configure(task, version, units)`` at the size where the thesis's
-    table gives the version its best rate (:func:`somrl.runner.compare.best_units`), as ``somrl
-    compare`` enters it."""
+    """The parameters of ``method``'s space that give its *as published* configuration on ``task``
+    (:func:`somrl.peers.published_config`, as ``somrl compare`` enters it): the peer's published values
+    (ASE/ACE's and BOXES's the 1983 paper's, SARSA's ours; on the cart-pole the paper's 162 boxes), or,
+    for Hougen's versions, ``somrl.configure(task, version, units)`` at the size where the thesis's table
+    gives the version its best rate (:func:`somrl.learner.config.best_units`)."""
 
     check_method(method)
-    v = entry_version(method)
-    if v is not None:
-        from somrl.runner.compare import best_units
-
-        c = configure(task, v, best_units(task, v))
-        params = {"units": c.units, "half_life": c.half_life, "saturation_ratio": c.saturation / c.base_eligibility,
-                  "output_init_ratio": c.output_init / c.base_eligibility, "fire_on": c.fire_on,
-                  "coop_width": c.coop_width, "coop_trials": c.coop_trials, "critic": c.critic}
-        if c.has_baseline:
-            params |= {"critic_baseline": c.critic_baseline, "critic_signal": c.critic_signal}
-            params |= ({"critic_trials": c.critic_trials} if c.critic_baseline == "mean"
-                       else {"critic_half_life": c.critic_half_life})
-            if c.critic_signal == "graded":
-                params["critic_scale"] = c.critic_scale
-        if c.partition == "indexed":
-            w = c.som_width_start
-            params |= {"som_width_start": "whole" if w is None else f"{w:g}", "som_width_trials": c.som_width_trials}
-        if c.partition == "fixed" and task.box_table is not None:
-            params["boxes"] = c.boxes
-        return params
-    c = published_config(method, task)
-    decoder = {} if task.box_table is None else {"boxes": getattr(c, "boxes", None)}
-    if method == "boxes":
-        return {"units": c.units, "trust": c.trust, "decay": c.decay, "merit": c.merit} | decoder
-    if method == "ase-ace":
-        return {"units": c.units, "gamma": c.gamma, "delta_horizon": 1.0 / (1.0 - c.delta),
-                "lam_horizon": 1.0 / (1.0 - c.lam), "sigma": c.sigma * ASE_ALPHA / c.alpha} | decoder
-    return {"alpha": c.alpha, "lam": c.lam, "tiles": c.tiles, "tilings": c.tilings, "epsilon": c.epsilon}
+    return SPACE_PARAMS[method](published_config(method, task), task)
 
 
 def fields_of(method: str, task, params: dict) -> dict:
@@ -225,13 +239,8 @@ def fields_of(method: str, task, params: dict) -> dict:
 
 
 def tuned_config(method: str, task, fields: dict):
-    """The configuration of ``method`` with ``fields`` (a setting's): ``somrl.configure(task,
-    version, units, **rest)`` for Hougen's versions, ``method_config(method, **fields)`` for a peer."""
+    """The configuration of ``method`` with ``fields`` (a setting's): its class's
+    :meth:`~somrl.method.Method.tuned` (Hougen's versions: ``somrl.configure(task, version, units, **rest)``;
+    a peer: its defaults with ``fields``)."""
     check_method(method)
-    v = entry_version(method)
-    if v is not None:
-        rest = dict(fields)
-        units = rest.pop("units")
-        return configure(task, v, units, **rest)
-
-    return method_config(method, **fields)
+    return entry_class(method).tuned(method, task, fields)

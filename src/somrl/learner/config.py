@@ -44,8 +44,9 @@ from somrl.codes import (
     SOM_UPDATE_CODES,
     word_range,
 )
-from somrl.fields import check_choice, check_fields, check_integer, check_number, describe_fields, is_number
-from somrl.thesis import DIRECT, FIXED, INDEXED, PARTITIONS, RESPONSES, VERSIONS  # Table 5.1, written once
+from somrl.fields import check_choice, check_integer, check_number, describe_fields, is_number
+from somrl.method import Method
+from somrl.thesis import DIRECT, FIXED, INDEXED, PARTITIONS, RESPONSES, VERSIONS, thesis_values  # Table 5.1, written once
 
 if TYPE_CHECKING:  # NumPy is imported where the kernel packing needs it, so that the CLI's help starts without it
     import numpy as np
@@ -53,7 +54,8 @@ if TYPE_CHECKING:  # NumPy is imported where the kernel packing needs it, so tha
     from somrl.learner.packing import KernelParams
 
 
-__all__ = ["LearnerConfig", "PARTITIONS", "FIXED", "DIRECT", "INDEXED", "word_range", "checked_overrides"]
+__all__ = ["LearnerConfig", "PARTITIONS", "FIXED", "DIRECT", "INDEXED", "word_range", "checked_overrides", "best_units",
+           "CRITIC_SETTINGS"]
 
 
 
@@ -122,9 +124,22 @@ def _whole(name: str, value, hi: int, why: str) -> int:
     return int(value)
 
 
+def best_units(task, version: int) -> int:
+    """The units per input where Tables 5.2-5.4 give ``version`` its best ultimate success rate on
+    the task's case (the smallest such size; the task's own size, ``task.default_units``, for a task
+    outside the tables): the size a version enters a comparison with, as published."""
+
+    rates = {u: r for (c, u, v), r in thesis_values().items() if c == task.case and v == version}
+    return task.default_units if not rates else max(sorted(rates), key=lambda u: rates[u])
+
+
+CRITIC_SETTINGS = {"task-critic": "task", "relative-critic": "relative"}
+"""The comparison's critic settings of Hougen's versions and the ``LearnerConfig.critic`` each sets."""
+
+
 @dataclass(frozen=True)
-class LearnerConfig:
-    """Every parameter of the learning system.
+class LearnerConfig(Method):
+    """Every parameter of the learning system: Hougen's method (:class:`somrl.method.Method`).
 
     Attributes
     ----------
@@ -288,6 +303,8 @@ class LearnerConfig:
     method: ClassVar[str] = "hougen"  # the result store's method name (somrl.peers.HOUGEN)
     label: ClassVar[str] = "Hougen"
     compiled: ClassVar[bool] = True  # a run is one compiled kernel (its first call loads it)
+    settings: ClassVar[tuple[str, ...]] = ("published", "tuned", *CRITIC_SETTINGS)
+    can_act: ClassVar[bool] = True  # somrl.learner.agent.Agent (somrl.peers.method_agent)
 
     version: int = 6
     units: int = 6
@@ -408,9 +425,6 @@ class LearnerConfig:
     def cooperative(self) -> bool:
         return self.version % 2 == 0
 
-    def replace(self, **changes) -> LearnerConfig:
-        return dataclasses.replace(self, **changes)
-
     def to_dict(self) -> dict:
         """Every field as plain data; it is part of a result store's key
         (:class:`somrl.store.CellRequest`). ``log_every`` and ``boxes`` were added after results were
@@ -427,12 +441,54 @@ class LearnerConfig:
                 del d[name]
         return d
 
+    # ---- a configuration for a task, and the entries of a comparison and a tuning (somrl.method.Method)
     @classmethod
-    def from_dict(cls, data: dict) -> LearnerConfig:
-        return cls(**check_fields(cls, data, "config"))
+    def for_task(cls, task, version: int | None = None, units: int | None = None, **fields) -> LearnerConfig:
+        """The configuration on ``task`` (a :class:`somrl.tasks.Task` or ``None``): these defaults, then the
+        task's own set (``task.learner_set``), then ``fields``; ``version`` and ``units`` ``None`` take the
+        task's (``task.default_version``, ``task.default_units``), 6 and 6 without a task. The one layering
+        of a request (:func:`somrl.learner.presets.configure` puts a build's fields under ``fields``)."""
+        layers: dict = {}
+        if task is not None:
+            version = task.default_version if version is None else version
+            units = task.default_units if units is None else units
+            layers |= task.learner_set  # a two-trailer rig's TWO_TRAILER_SET, a cart-pole's POLE_SET
+        layers |= fields
+        return cls.from_dict(layers | {"version": 6 if version is None else version,
+                                       "units": 6 if units is None else units})
 
-    # ---- what the engines ask of a method besides its data (somrl.peers.base.PeerConfig); they run
-    # its batches through somrl.runner.protocol, which runs this configuration with the batch runner
+    @classmethod
+    def entries(cls) -> tuple[str, ...]:
+        """Its entries are its versions, ``"v1"``-``"v6"`` (Table 5.1)."""
+        return tuple(f"v{v}" for v in VERSIONS)
+
+    @classmethod
+    def entry_version(cls, entry: str) -> int:
+        """The version of one of :meth:`entries` (``"v6"`` -> 6)."""
+        if entry not in cls.entries():
+            raise ValueError(f"methods: Hougen's entries are {', '.join(cls.entries())}, got {entry!r}")
+        return int(entry[1:])
+
+    def entry(self) -> str:
+        """The entry this configuration enters under: its version (``"v6"``)."""
+        return f"v{self.version}"
+
+    @classmethod
+    def published(cls, entry: str, task, setting: str = "published") -> LearnerConfig:
+        """The version at the size where the thesis's table gives it its best rate on the task's case
+        (:func:`best_units`), with the task's calibrated set; a critic setting (:data:`CRITIC_SETTINGS`)
+        sets the critic."""
+        v = cls.entry_version(entry)
+        critic = {"critic": CRITIC_SETTINGS[setting]} if setting in CRITIC_SETTINGS else {}
+        return cls.for_task(task, v, best_units(task, v), **critic)
+
+    @classmethod
+    def tuned(cls, entry: str, task, fields: dict) -> LearnerConfig:
+        """The version with a tuned setting's ``fields`` (its ``units`` among them) on the task's calibrated set."""
+        rest = dict(fields)
+        return cls.for_task(task, cls.entry_version(entry), rest.pop("units"), **rest)
+
+    # ---- what the engines ask of a method besides its data (somrl.method.Method)
     def cost(self, task, trials: int) -> float:
         """A relative cost of one run, to start the longest first (measured: a direct map's step
         costs about 1 + (its units)/100 times a fixed or indexed one's; 8 units on two trailers:
@@ -441,8 +497,7 @@ class LearnerConfig:
         return trials * per_step
 
     def prepare(self, task) -> tuple:
-        """The method protocol's first half (:mod:`somrl.runner.protocol`, as every peer has it): what
-        every run of a batch on ``task`` shares, the kernel parameters and the task's arguments
+        """What every run of a batch on ``task`` shares (:meth:`somrl.method.Method.prepare`): the kernel parameters and the task's arguments
         (:func:`somrl.learner.episodes.task_arguments`)."""
         from somrl.learner.episodes import task_arguments  # (episodes imports this module)
 
@@ -450,7 +505,7 @@ class LearnerConfig:
         return p, task_arguments(task, p)
 
     def run_one(self, prepared: tuple, seed: int, run: int, trials: int, success_row, length_row):
-        """The method protocol's second half: run ``run`` of a batch seeded with ``seed`` from
+        """Run ``run`` of a batch seeded with ``seed`` from
         :meth:`prepare`'s ``prepared`` (:func:`somrl.learner.episodes.run_one`); its outcomes go into
         the rows; returns the trained system."""
         from somrl.learner.episodes import run_one  # (episodes imports this module)

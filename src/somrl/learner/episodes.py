@@ -3,8 +3,8 @@
 The trial loop is the thesis's whole system on one task: each trial an episode of
 :mod:`somrl.tasks.episode`, each step the learner's compiled ``act`` (§4.1-4.2), each trial's end
 its ``end_trial`` (eq 4.3, 4.6, 4.10). :meth:`somrl.learner.LearnerConfig.prepare` and
-:meth:`~somrl.learner.LearnerConfig.run_one` are the method protocol every runner uses (the peers'
-is :class:`somrl.peers.base.PeerConfig`'s), and both run a run this way; so does the step-by-step
+:meth:`~somrl.learner.LearnerConfig.run_one` are its part of the methods' base class
+(:class:`somrl.method.Method`), which every runner calls, and both run a run this way; so does the step-by-step
 :class:`somrl.Agent` on the environment, with the same compiled functions and the same results.
 """
 

@@ -54,19 +54,11 @@ def configure(task=None, version: int | None = None, units: int | None = None, *
     """
     if build not in BUILDS:
         raise ValueError(f"build: must be one of {', '.join(repr(b) for b in BUILDS)}, got {build!r}")
-    layers: dict = {}
-    if task is not None:
-        if isinstance(task, str):
-            from somrl.tasks import get_task
+    if isinstance(task, str):
+        from somrl.tasks import get_task
 
-            task = get_task(task)
-        version = task.default_version if version is None else version
-        units = task.default_units if units is None else units
-        layers |= task.learner_set  # a two-trailer rig's TWO_TRAILER_SET, a cart-pole's POLE_SET
-    layers |= BUILDS[build]
-    layers |= fields
-    return LearnerConfig.from_dict(layers | {"version": 6 if version is None else version,
-                                             "units": 6 if units is None else units})
+        task = get_task(task)
+    return LearnerConfig.for_task(task, version, units, **(BUILDS[build] | fields))
 
 
 TRUCK_TRIAL_STEPS = 330

@@ -15,8 +15,8 @@ from __future__ import annotations
 
 import importlib
 
-__all__ = ["METHODS", "HOUGEN", "BOX_PEERS", "PUBLISHED", "method_class", "method_config", "config_from_dict",
-           "published_config", "entry_method", "entry_version", "version_entry"]
+__all__ = ["METHODS", "HOUGEN", "method_class", "method_config", "config_from_dict", "entries", "entry_class",
+           "entry_method", "published_config", "method_agent"]
 
 _CLASSES = {
     "hougen": ("somrl.learner.config", "LearnerConfig"),
@@ -27,36 +27,19 @@ _CLASSES = {
     "ppo": ("somrl.peers.deep", "PPOConfig"),
 }
 
+_AGENTS = {"hougen": ("somrl.learner.agent", "Agent")}
+"""The step-by-step agent of each method that has one (:attr:`somrl.method.Method.can_act`)."""
+
 METHODS: tuple[str, ...] = tuple(_CLASSES)
 """Every method's name, as the result store records it."""
 
 HOUGEN = "hougen"
 """The registry's (and a stored cell's) name of Hougen's learning system, :class:`somrl.learner.LearnerConfig`.
-Its entries in the comparison and the tuning are its versions, ``"v1"``-``"v6"`` (Table 5.1): an entry's
-name is the method's name for a peer, ``v`` and the version for Hougen's (:func:`version_entry`,
-:func:`entry_method`, :func:`entry_version`, the one place the two names meet)."""
-
-
-def entry_version(entry: str) -> int | None:
-    """The Table 5.1 version of an entry name of Hougen's system (``"v6"`` -> 6); None for a peer's."""
-    name = str(entry)
-    if name[:1] == "v" and name[1:].isdigit():
-        return int(name[1:])
-    return None
-
-
-def entry_method(entry: str) -> str:
-    """The registry's method of an entry name: :data:`HOUGEN` for ``"v1"``-``"v6"``, a peer's own name."""
-    return HOUGEN if entry_version(entry) is not None else str(entry)
-
-
-def version_entry(version: int) -> str:
-    """The entry name of Hougen's system at a Table 5.1 version (6 -> ``"v6"``), the inverse of :func:`entry_version`."""
-    return f"v{version}"
+A cell stored before cells named their method has none: it is Hougen's (:class:`somrl.store.CellRequest`)."""
 
 
 def method_class(method: str):
-    """The configuration class of ``method``."""
+    """The configuration class of ``method`` (a :class:`somrl.method.Method`)."""
     if method not in _CLASSES:
         raise ValueError(f"method: must be one of {', '.join(METHODS)}, got {method!r}")
     module, name = _CLASSES[method]
@@ -73,22 +56,36 @@ def method_config(method: str, **fields):
     return config_from_dict(method, fields)
 
 
-BOX_PEERS = ("boxes", "ase-ace")
-"""The peers on boxes (:class:`somrl.peers.base.BoxPeer`): the grid, or a task's own thresholds."""
+def entries() -> dict[str, str]:
+    """``{entry: method}``: the names every method enters a comparison and a tuning under, its class's
+    :meth:`~somrl.method.Method.entries` (a peer's own name; Hougen's versions ``"v1"``-``"v6"``)."""
+    return {e: m for m in METHODS for e in method_class(m).entries()}
 
 
-PUBLISHED: dict[str, dict] = {"boxes": {"trust": 20.0, "decay": 0.99}}
-"""The published values of a peer where they are not its defaults: BOXES's K 20 and DK 0.99, the
-values Barto, Sutton and Anderson (1983) ran it with on the cart-pole (its defaults, K 5, are
-ours). ASE/ACE's defaults are the 1983 paper's; SARSA(lambda)'s are ours, as the method has no
-published setting for these tasks."""
+def entry_method(entry: str) -> str:
+    """The method of an entry name (``"v6"`` -> ``"hougen"``, ``"boxes"`` -> ``"boxes"``)."""
+    table = entries()
+    if entry not in table:
+        raise ValueError(f"methods: must be among {', '.join(table)}, got {entry!r}")
+    return table[entry]
 
 
-def published_config(method: str, task):
-    """``method`` as published, on ``task``: its defaults with :data:`PUBLISHED` on top, and for
-    BOXES and ASE/ACE on a task with boxes of its own (the cart-pole's 162, ``task.box_table``)
-    those boxes (``boxes="task"``), as they were published."""
-    fields = dict(PUBLISHED.get(method, {}))
-    if method in BOX_PEERS and task.box_table is not None:
-        fields["boxes"] = "task"
-    return method_config(method, **fields)
+def entry_class(entry: str):
+    """The configuration class of an entry name (:func:`entry_method`)."""
+    return method_class(entry_method(entry))
+
+
+def published_config(entry: str, task, setting: str = "published"):
+    """The configuration the entry ``entry`` enters a comparison on ``task`` with, as published
+    (:meth:`somrl.method.Method.published`)."""
+    return entry_class(entry).published(entry, task, setting)
+
+
+def method_agent(config, **kwargs):
+    """A step-by-step agent of ``config`` (``kwargs``: the agent's own, ``task``, ``bounds``, ``seed``), for a
+    method that has one (``type(config).can_act``); another is a ``ValueError`` naming those that do."""
+    if config.method not in _AGENTS:
+        names = ", ".join(method_class(m).label for m in _AGENTS)
+        raise ValueError(f"method: {type(config).label} runs whole runs only; step by step: {names}")
+    module, name = _AGENTS[config.method]
+    return getattr(importlib.import_module(module), name)(config=config, **kwargs)

@@ -1,11 +1,11 @@
-"""What every method of the comparison shares: its configuration's protocol and the per-run streams.
+"""What every peer shares: its configuration's checks, its published values and the per-run streams.
 (The boxes of BOXES and ASE/ACE, :class:`BoxPeer`: version 1's regions,
 :func:`somrl.partition.boxes.fixed_region`, or the task's own thresholds.)
 
-A method is a frozen dataclass of its parameters (``to_dict``/``from_dict``, the result store's
-``config``) with a class attribute ``method`` (the store's method name) and two functions the
-engines call (:mod:`somrl.runner.engines`): ``prepare(task)`` once per batch, and
-``run_one(prepared, seed, run, trials, success_row, length_row)`` for run ``run``. Every method sees
+A peer, as Hougen's learner, is a :class:`somrl.method.Method`: a frozen dataclass of its parameters
+(``to_dict``/``from_dict``, the result store's ``config``) whose ``prepare(task)`` the engines
+(:mod:`somrl.runner.engines`) call once per batch and ``run_one(prepared, seed, run, trials,
+success_row, length_row)`` for run ``run``. Every method sees
 the same episodes as Hougen's learner: the task's compiled episode (:mod:`somrl.tasks.episode`),
 and the start and noise streams of :func:`somrl.seeds.generators`, so run ``i`` of every
 method starts its trials from the same states. The method's own draws (exploration, initial
@@ -16,13 +16,13 @@ Every method is told only the trial's outcome: +1 on success, -1 on failure, and
 
 from __future__ import annotations
 
-import dataclasses
 from functools import partial
 from typing import ClassVar
 
 import numpy as np
 
-from somrl.fields import check_choice, check_fields, check_integer, check_number, describe_fields
+from somrl.fields import check_choice, check_integer, check_number, describe_fields
+from somrl.method import Method
 from somrl.seeds import generators
 from somrl.thresholds import task_box_table
 
@@ -54,33 +54,25 @@ def one_of(choices, allowed: str | None = None):
     return partial(check_choice, choices=choices, allowed=allowed)
 
 
-class PeerConfig:
-    """The protocol of a comparison method's configuration (a frozen dataclass mixes it in)."""
+class PeerConfig(Method):
+    """A peer's configuration (a frozen dataclass subclasses it): :class:`somrl.method.Method` with its
+    fields' checks, its published values and a description of what it sets."""
 
-    method: ClassVar[str] = ""
-    label: ClassVar[str] = ""
     field_checks: ClassVar[dict] = {}
     """The checks of the fields, ``{name: check}``, run in this order when the configuration is built:
     ``check(name, value)`` raises the field's ``ValueError`` (:mod:`somrl.fields`), e.g.
     :data:`POSITIVE_INTEGER` or :data:`FRACTION`."""
+    published_fields: ClassVar[dict] = {}
+    """Its published values where they are not its defaults (BOXES: the 1983 paper's K 20 and DK 0.99)."""
 
     def __post_init__(self) -> None:
         for name, check in self.field_checks.items():
             check(name, getattr(self, name))
 
-    def to_dict(self) -> dict:
-        return dataclasses.asdict(self)
-
     @classmethod
-    def from_dict(cls, data: dict):
-        return cls(**check_fields(cls, data, "config"))
-
-    def replace(self, **changes):
-        return dataclasses.replace(self, **changes)
-
-    def cost(self, task, trials: int) -> float:
-        """A relative cost of one run (the engines start the dearest first)."""
-        return float(trials)
+    def published(cls, entry: str, task, setting: str = "published"):
+        """Its defaults with :attr:`published_fields` on top."""
+        return cls.from_dict(dict(cls.published_fields))
 
     def describe(self) -> str:
         """One line: the method and the parameters it sets away from its defaults (``units`` always,
@@ -160,6 +152,15 @@ class BoxPeer(CompiledPeer):
         if d.get("boxes") == "grid":
             del d["boxes"]
         return d
+
+    @classmethod
+    def published(cls, entry: str, task, setting: str = "published"):
+        """As published: on a task with boxes of its own (the cart-pole's 162, ``task.box_table``) those
+        boxes (``boxes="task"``), as BOXES and ASE/ACE were published."""
+        fields = dict(cls.published_fields)
+        if task.box_table is not None:
+            fields["boxes"] = "task"
+        return cls.from_dict(fields)
 
     def box_tables(self, task) -> tuple[np.ndarray, np.ndarray]:
         """``(thresholds, counts)`` of this peer's boxes on ``task`` (see the class docstring)."""

@@ -82,7 +82,7 @@ class BoxesConfig(BoxPeer):
         :class:`somrl.peers.base.BoxPeer`.
     trust:
         K, the weight of the global success rate in each box's merit (ours: 5 uses; the comparison's
-        "as published" setting is the 1983 paper's 20, :data:`somrl.peers.PUBLISHED`).
+        "as published" setting is the 1983 paper's 20, :attr:`published_fields`).
     decay:
         dk, the ageing of every count after each trial (0.99, the 1983 paper's DK).
     merit, success_life:
@@ -93,6 +93,10 @@ class BoxesConfig(BoxPeer):
 
     method: ClassVar[str] = "boxes"
     label: ClassVar[str] = "BOXES"
+    published_fields: ClassVar[dict] = {"trust": 20.0, "decay": 0.99}
+    """K 20 and DK 0.99, the values Barto, Sutton and Anderson (1983) ran BOXES with on the cart-pole (its
+    defaults, K 5, are ours). ASE/ACE's defaults are the 1983 paper's; SARSA(lambda)'s are ours, as the
+    method has no published setting for these tasks."""
 
     units: int = 6
     trust: float = 5.0

@@ -48,6 +48,8 @@ def baselines_available() -> bool:
 
 @dataclass(frozen=True)
 class _DeepConfig(PeerConfig):
+    settings: ClassVar[tuple[str, ...]] = ("published",)  # stable-baselines3's defaults; not tuned here
+
     policy: str = "MlpPolicy"
     hyperparameters: dict = field(default_factory=dict)
     steps_per_trial: int = 300

@@ -9,7 +9,7 @@ A method enters with one or both of two settings (:data:`SETTINGS`):
   own table has their best ultimate success rate on the task's case (:func:`best_units`), with
   somrl's calibrated configuration (``somrl.configure``, fitted to the thesis's tables); the peers
   with their defaults (ASE/ACE the 1983 paper's parameters, BOXES the original's K 20 and DK 0.99),
-  on a task's own boxes where it has them (:func:`somrl.peers.published_config`: the cart-pole's 162);
+  on a task's own boxes where it has them (:meth:`somrl.peers.base.BoxPeer.published`: the cart-pole's 162);
   the deep peers with stable-baselines3's defaults;
 * **tuned** (entry name ``<method>:tuned``): the best setting of the shared tuning budget, the same
   search for every method (:mod:`somrl.calibrate.tuning`), as shipped with the package
@@ -31,39 +31,26 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 from somrl.data import tuned_result
-from somrl.learner.presets import configure
+from somrl.learner.config import best_units  # noqa: F401  (the size a version enters with; named here too)
 from somrl.peers import (
-    config_from_dict,
     deep,  # deep.baselines_available, looked up when called
-    entry_method,
-    entry_version,
+    entries,
+    entry_class,
     published_config,
-    version_entry,
 )
 from somrl.runner.batch import BatchResult
 from somrl.runner.grid import compute_batches
 from somrl.stats import moving_success_rate
 from somrl.tasks import Task, get_task
-from somrl.thesis import VERSIONS, thesis_values
 
 __all__ = ["COMPARE_METHODS", "DEFAULT_METHODS", "SETTINGS", "check_methods", "check_settings", "split_entry",
            "entry_name", "comparison_entries", "comparison_configs", "tuned_entry", "runnable_defaults", "best_units", "method_entry", "Comparison",
            "compare", "curves"]
 
-PEERS = ("boxes", "ase-ace", "sarsa", "dqn", "ppo")
-COMPARE_METHODS = tuple(version_entry(v) for v in VERSIONS) + PEERS
-"""The names ``somrl compare --methods`` takes: a version of Hougen's system, or a peer."""
+COMPARE_METHODS = tuple(entries())
+"""The names ``somrl compare --methods`` takes: every method's entries (:meth:`somrl.method.Method.entries`:
+a version of Hougen's system, or a peer)."""
 DEFAULT_METHODS = ("v2", "v6", "boxes", "ase-ace", "sarsa", "dqn", "ppo")
-
-
-def best_units(task: Task, version: int) -> int:
-    """The units per input where Tables 5.2-5.4 give ``version`` its best ultimate success rate on
-    the task's case (the smallest such size; the task's own size, ``task.default_units``, for a task
-    outside the tables)."""
-
-    table = thesis_values()
-    rates = {u: r for (c, u, v), r in table.items() if c == task.case and v == version}
-    return task.default_units if not rates else max(sorted(rates), key=lambda u: rates[u])
 
 
 DEEP = ("dqn", "ppo")
@@ -72,9 +59,8 @@ DEEP = ("dqn", "ppo")
 
 SETTINGS = ("published", "tuned", "task-critic", "relative-critic")
 """A method's settings in a comparison: as published, tuned by the shared budget, or (Hougen's versions)
-as published with the thesis's critic or with the relative one (module docstring)."""
-CRITIC_SETTINGS = {"task-critic": "task", "relative-critic": "relative"}
-"""The critic settings and the ``LearnerConfig.critic`` each sets."""
+as published with the thesis's critic or with the relative one (module docstring). Each method has those of
+its class's ``settings`` (:attr:`somrl.method.Method.settings`)."""
 CHOICES = {"published": ("published",), "tuned": ("tuned",), "both": ("published", "tuned"),
            "critic": ("critic",), "all": ("published", "tuned", "critic")}
 """``--settings``: the settings each choice enters (``critic``: Hougen's versions with the other critic
@@ -90,7 +76,8 @@ def other_critic(task: Task) -> str:
 
 def split_entry(name: str) -> tuple[str, str]:
     """``(method, setting)`` of an entry name: ``"v2"`` is v2 as published, ``"v2:tuned"`` v2 tuned
-    (``"v2:published"`` is also v2 as published)."""
+    (``"v2:published"`` is also v2 as published); a setting must be one of the entry's class's
+    (:attr:`somrl.method.Method.settings`)."""
     method, sep, setting = str(name).partition(":")
     if method not in COMPARE_METHODS:
         raise ValueError(f"methods: must be among {', '.join(COMPARE_METHODS)} (optionally with :SETTING, "
@@ -99,12 +86,11 @@ def split_entry(name: str) -> tuple[str, str]:
         return method, "published"
     if setting not in SETTINGS:
         raise ValueError(f"methods: the setting after ':' must be one of {', '.join(SETTINGS)}, got {name!r}")
-    if setting in CRITIC_SETTINGS and method in PEERS:
-        raise ValueError(f"methods: {setting} is a setting of Hougen's versions (LearnerConfig.critic), not of "
-                         f"{method}")
-    if setting == "tuned" and method in DEEP:
-        raise ValueError(f"methods: {method} has no tuned setting (the deep peers enter with stable-baselines3's "
-                         f"defaults); give {method} alone")
+    cls = entry_class(method)
+    if setting not in cls.settings:
+        why = (f"the {cls.label} entries have {', '.join(cls.settings)} only" if setting != "tuned" else
+               f"{cls.label} enters with its published defaults only")
+        raise ValueError(f"methods: {method} has no {setting} setting ({why}); give {method} alone")
     return method, setting
 
 
@@ -153,16 +139,17 @@ def comparison_entries(task: Task, names: Sequence[str], settings="all") -> tupl
     untuned: list[str] = []
     for name in check_methods(names):
         method, setting = split_entry(name)
-        has_tuned = method not in DEEP and tuned_result(method, task.name) is not None
+        cls = entry_class(method)
+        has_tuned = "tuned" in cls.settings and tuned_result(method, task.name) is not None
         if ":" in name:
             if setting == "tuned" and not has_tuned:
                 raise ValueError(f"methods: no tuned setting of {method} on {task.name} is shipped; tune it "
                                  f"(somrl tune --method {method} --task {task.name}) or ask for {method} as published")
             wanted = [setting]
         else:
-            hougen = entry_version(method) is not None
+            critics = other_critic(task) in cls.settings
             wanted = [x for x in settings if x == "published" or (x == "tuned" and has_tuned)
-                      or (x == "critic" and hougen)]
+                      or (x == "critic" and critics)]
             wanted = [other_critic(task) if x == "critic" else x for x in wanted]
             if "tuned" in settings and not has_tuned:
                 untuned.append(method)
@@ -182,20 +169,21 @@ def runnable_defaults() -> tuple[list[str], list[str]]:
 
 
 def tuned_entry(method: str, task):
-    """The configuration ``method`` enters as *tuned* on ``task`` (a name or a task): the best setting
-    of its shipped tuning result (:func:`somrl.data.tuned_result`, the shared budget of
+    """The configuration ``method`` (an entry name) enters as *tuned* on ``task`` (a name or a task): the best
+    setting of its shipped tuning result (:func:`somrl.data.tuned_result`, the shared budget of
     :mod:`somrl.calibrate.tuning`), exactly as it was scored (its ``best_config``); ``None`` when none
     is shipped."""
 
     data = tuned_result(method, task if isinstance(task, str) else task.name)
     if data is None:
         return None
-    return config_from_dict(entry_method(method), data["best_config"])
+    return entry_class(method).from_dict(data["best_config"])
 
 
 def method_entry(name: str, task: Task):
     """The configuration the entry ``name`` (``method`` or ``method:setting``, :func:`split_entry`)
-    enters the comparison on ``task`` with."""
+    enters the comparison on ``task`` with: its class's :meth:`~somrl.method.Method.published`, or the
+    shipped tuned setting."""
 
     method, setting = split_entry(name)
     if setting == "tuned":
@@ -203,11 +191,7 @@ def method_entry(name: str, task: Task):
         if config is None:
             raise ValueError(f"methods: no tuned setting of {method} on {task.name} is shipped")
         return config
-    v = entry_version(method)
-    if v is not None:
-        critic = {"critic": CRITIC_SETTINGS[setting]} if setting in CRITIC_SETTINGS else {}
-        return configure(task, v, best_units(task, v), **critic)
-    return published_config(method, task)
+    return published_config(method, task, setting)
 
 
 @dataclass

@@ -4,7 +4,7 @@ A *job* is one batch, ``(task, config, runs, trials, seed)`` -- a cell of a grid
 calibration screen. Its runs are independent (run ``i`` depends only on ``(seed, i)``,
 :mod:`somrl.seeds`), so an engine may compute them anywhere, in any order and in any
 grouping, and the results are bitwise those of :func:`somrl.runner.run_batch`. A run of any method is
-run through the method protocol (:class:`somrl.runner.protocol.Method`).
+run through the method's base class (:class:`somrl.method.Method`: ``prepare`` and ``run_one``).
 
 * :class:`LocalEngine`: one pool of threads (the compiled runner releases the GIL) over the runs
   of every job, the most expensive first, so the cores stay busy to the end.
@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from somrl.learner.config import LearnerConfig
-from somrl.peers import HOUGEN, config_from_dict
+from somrl.peers import config_from_dict
 from somrl.runner.pool import run_threads
 from somrl.runner.results import BatchResult, check_count, check_run_arguments
 from somrl.tasks import Task, get_task
@@ -97,7 +97,7 @@ def load_kernels(config, prepared, seed: int) -> None:
         config.run_one(prepared, seed, 0, 1, np.zeros(1, dtype=np.bool_), np.zeros(1, dtype=np.int64))
 
 
-def compute_runs(task: dict, config: dict, trials: int, seed: int, first: int, count: int, method: str = HOUGEN
+def compute_runs(task: dict, config: dict, trials: int, seed: int, first: int, count: int, method: str
                  ) -> tuple[np.ndarray, np.ndarray, float]:
     """Runs ``first .. first + count - 1`` of a job, one after another on one thread:
     ``(success, lengths, seconds)``, the seconds without the kernels' loading. Plain arguments
