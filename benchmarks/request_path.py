@@ -46,6 +46,13 @@ def main(argv: list[str] | None = None) -> None:
             return None
         return os.path.relpath(path, os.path.dirname(root)).replace(os.sep, "/")
 
+    def attr(obj, name):
+        # a numba object met while the cold cache compiles can answer a missing attribute with KeyError
+        try:
+            return getattr(obj, name, None)
+        except Exception:
+            return None
+
     def profile(frame, event, arg):
         nonlocal chain
         if event == "call":
@@ -63,7 +70,7 @@ def main(argv: list[str] | None = None) -> None:
             if stack:
                 stack.pop()
         elif event == "c_call" and chain is None:
-            fn = getattr(arg, "py_func", None) or getattr(getattr(arg, "__self__", None), "py_func", None)
+            fn = attr(arg, "py_func") or attr(attr(arg, "__self__"), "py_func")
             if fn is not None and fn.__module__ == "somrl.learner.episodes":
                 chain = [s for s in stack if s]
 
