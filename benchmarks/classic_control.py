@@ -273,7 +273,11 @@ def figure(runs: dict, path: Path) -> None:
     import gymnasium as gym
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, len(runs), figsize=(5.2 * len(runs), 4), squeeze=False)
+    runs = {e: runs[e] for e in ENVS if e in runs}  # the environments in the benchmark's order
+    if not runs:
+        raise SystemExit("no runs to draw")
+    colours = dict(zip(METHODS, plt.get_cmap("tab10").colors))  # one colour per method in every panel
+    fig, axes = plt.subplots(1, len(runs), figsize=(5.2 * len(runs), 4.4), squeeze=False)
     for ax, (env_id, by_method) in zip(axes[0], runs.items()):
         every, budget = ENVS[env_id]["eval_every"], ENVS[env_id]["budget"]
         grid = np.arange(every, budget + 1, every)
@@ -290,15 +294,20 @@ def figure(runs: dict, path: Path) -> None:
             seen = ~np.all(np.isnan(c), axis=0)  # checkpoints before a run's first evaluation are not drawn
             c, x = c[:, seen], grid[seen]
             med = np.nanmedian(c, axis=0)
-            ax.plot(x, med, label=method)
-            ax.fill_between(x, np.nanpercentile(c, 25, axis=0), np.nanpercentile(c, 75, axis=0), alpha=0.15)
+            ax.plot(x, med, label=method, color=colours[method])
+            ax.fill_between(x, np.nanpercentile(c, 25, axis=0), np.nanpercentile(c, 75, axis=0), alpha=0.12,
+                            color=colours[method])
         ax.axhline(gym.spec(env_id).reward_threshold, color="k", lw=0.8, ls="--")
         ax.set_title(env_id)
         ax.set_xlabel("environment steps")
         ax.set_ylabel("frozen policy: mean return of 100 episodes")
         ax.set_ylim(bottom=max(ax.get_ylim()[0], -510))
-    axes[0][0].legend(fontsize=8)
-    fig.tight_layout()
+    handles = {m: plt.Line2D([], [], color=colours[m]) for m in METHODS
+               if any(m in by_method for by_method in runs.values())}
+    fig.legend(list(handles.values()), list(handles), loc="lower center", ncol=len(handles), fontsize=9,
+               frameon=False)
+    fig.suptitle("median over runs (band: quartiles); dashed: the environment's reward_threshold", fontsize=9)
+    fig.tight_layout(rect=(0, 0.07, 1, 0.96))
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)
 
