@@ -9,7 +9,15 @@ import pytest
 from somrl.learner.config import CRITIC_SETTINGS, LearnerConfig, best_units
 from somrl.learner.presets import configure
 from somrl.method import Method
-from somrl.peers import METHODS, entries, entry_class, entry_method, method_agent, method_class, published_config
+from somrl.peers import (
+    METHODS,
+    entries,
+    entry_class,
+    entry_method,
+    method_agent,
+    method_class,
+    published_config,
+)
 from somrl.runner.compare import COMPARE_METHODS, method_entry, split_entry
 from somrl.tasks import get_task
 

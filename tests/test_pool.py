@@ -43,11 +43,12 @@ CHILD = textwrap.dedent("""
     from somrl.runner.pool import run_threads
 
     presses = int(sys.argv[1])
+    CALL = 1.2  # each call's seconds: long beside the presses (0.15 s apart), so a busy machine cannot finish one first
     done, started = [], []
 
     def fn(k):
         started.append(k)
-        time.sleep(0.4)
+        time.sleep(CALL)
         return k
 
     def press():
@@ -79,13 +80,13 @@ def test_ctrl_c_finishes_the_running_calls_keeps_them_and_starts_no_more():
     r = _child(1)
     assert r["outcome"] == "interrupted" and r["restored"]
     assert r["started"] == [0, 1] and r["done"] == [0, 1]  # the two running calls finished and were handed over
-    assert r["seconds"] >= 0.4
+    assert r["seconds"] >= 1.2
 
 
 def test_a_second_ctrl_c_does_not_wait_for_the_running_calls():
     r = _child(2)
     assert r["outcome"] == "interrupted" and r["restored"]
-    assert r["started"] == [0, 1] and r["done"] == [] and r["seconds"] < 0.4
+    assert r["started"] == [0, 1] and r["done"] == [] and r["seconds"] < 1.0
 
 
 @pytest.mark.slow  # six interrupted reproduce runs and the resume

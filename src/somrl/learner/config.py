@@ -46,7 +46,15 @@ from somrl.codes import (
 )
 from somrl.fields import check_choice, check_integer, check_number, describe_fields, is_number
 from somrl.method import Method
-from somrl.thesis import DIRECT, FIXED, INDEXED, PARTITIONS, RESPONSES, VERSIONS, thesis_values  # Table 5.1, written once
+from somrl.thesis import (  # Table 5.1, written once
+    DIRECT,
+    FIXED,
+    INDEXED,
+    PARTITIONS,
+    RESPONSES,
+    VERSIONS,
+    thesis_values,
+)
 
 if TYPE_CHECKING:  # NumPy is imported where the kernel packing needs it, so that the CLI's help starts without it
     import numpy as np

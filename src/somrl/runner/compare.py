@@ -31,7 +31,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 from somrl.data import tuned_result
-from somrl.learner.config import best_units  # noqa: F401  (the size a version enters with; named here too)
+from somrl.learner.config import best_units
 from somrl.peers import (
     deep,  # deep.baselines_available, looked up when called
     entries,
