@@ -38,7 +38,8 @@ Two criteria:
   budget, and the mean return of the last 100 training episodes.
 
 The results of each (environment, method, run) go to ``--out`` as JSON, so an interrupted benchmark resumes
-with what it has not finished; ``report`` writes ``docs/classic-control.md``'s tables and the learning curves.
+with what it has not finished; ``report`` prints the tables (docs/environments.md holds them, as measured) and draws
+the learning curves (``--figure``, docs/classic-control/learning-curves.png).
 """
 
 from __future__ import annotations
