@@ -55,7 +55,8 @@ def test_every_shipped_tuning_is_what_its_fields_make_today_and_starts_as_publis
         method, task = next((m, name[len(m) + 1:-5]) for m in TUNED_METHODS if name.startswith(m + "-"))
         t = get_task(task)
         result = shipped_tuning(method, t)
-        assert (result.method, result.task, result.seed) == (method, task, 1), name
+        assert (result.entry, result.task, result.seed) == (method, task, 1), name
+        assert result.method == ("hougen" if method.startswith("v") else method)
         assert tuned_config(method, t, result.best_fields).to_dict() == result.best_config, name
         assert shipped_config(method, t).to_dict() == result.best_config, name
         assert tuned_config(method, t, result.published_fields).to_dict() == method_entry(method, t).to_dict(), name
@@ -86,6 +87,10 @@ def test_a_cart_pole_search_scores_the_first_balance_and_searches_the_decoder(me
         if s.fields["boxes"] == "task":  # units unused: one configuration per decoder
             assert config.units == 6
     assert TuneResult.from_dict(json.loads(result.to_json())).headline == "first-success"
+    data = json.loads(result.to_json())  # the entry and the method's one name; a file of before, "method" alone
+    assert (data["entry"], data["method"]) == (method, result.method) and TuneResult.from_dict(data) == result
+    old = {k: v for k, v in data.items() if k != "entry"} | {"method": method}
+    assert TuneResult.from_dict(old) == result
 
 
 @pytest.mark.parametrize("method", ["sarsa", "v6"])

@@ -125,9 +125,14 @@ class TuneResult:
     ``best_fields`` are the fields to give :func:`tuned_config` (``best_config`` is the whole
     configuration they make); scores are the median trials by the task's ``headline`` (the trials to
     80 %, or the first success) over ``runs`` runs of ``trials``
-    trials on ``seed``, a run that never gets there counted ``trials + 1`` (lower is better)."""
+    trials on ``seed``, a run that never gets there counted ``trials + 1`` (lower is better).
 
-    method: str
+    ``entry`` is what was tuned: a peer's name or a version of Hougen's (``"v2"``), the names
+    ``somrl tune --method`` and ``somrl compare --methods`` take; :attr:`method` is the method's one name
+    (the result store's: ``"hougen"`` for ``"v2"``). Files written before this carry the entry under
+    ``"method"`` alone, and load unchanged (:meth:`from_dict`)."""
+
+    entry: str
     task: str
     budget: int
     runs: int
@@ -150,11 +155,18 @@ class TuneResult:
         return HEADLINES[self.headline][0]
 
     @property
+    def method(self) -> str:
+        """The method's one name (:func:`somrl.peers.entry_method`: ``"hougen"`` for ``"v2"``)."""
+        from somrl.peers import entry_method
+
+        return entry_method(self.entry)
+
+    @property
     def best(self) -> TunedSetting:
         return min(self.settings, key=lambda s: s.key)
 
     def to_dict(self) -> dict:
-        return {"method": self.method, "task": self.task, "space": self.space, "budget": self.budget,
+        return {"entry": self.entry, "method": self.method, "task": self.task, "space": self.space, "budget": self.budget,
                 "runs": self.runs, "trials": self.trials, "seed": self.seed,
                 "headline": self.headline,
                 "scoring": f"median over runs of the {self.headline_label} (a run that never gets there: trials + 1)",
@@ -164,7 +176,8 @@ class TuneResult:
 
     @classmethod
     def from_dict(cls, d: dict) -> TuneResult:
-        return cls(d["method"], d["task"], int(d["budget"]), int(d["runs"]), int(d["trials"]), int(d["seed"]),
+        # the key migration: a file without "entry" holds the entry under "method" (every shipped file)
+        return cls(d.get("entry", d["method"]), d["task"], int(d["budget"]), int(d["runs"]), int(d["trials"]), int(d["seed"]),
                    dict(d["best_fields"]), float(d["best_score"]), dict(d["published_fields"]),
                    float(d["published_score"]), dict(d["best_config"]),
                    [TunedSetting.from_dict(s) for s in d["settings"]], d.get("space", TUNING_VERSION),

@@ -99,7 +99,7 @@ def tune(
     if as_json:
         typer.echo(json.dumps(_tidy(result.to_dict())))
         return
-    typer.echo(f"{result.method} on {result.task}: {len(result.settings)} settings, {result.runs} runs of "
+    typer.echo(f"{result.entry} on {result.task}: {len(result.settings)} settings, {result.runs} runs of "
                f"{result.trials} trials each on seed {result.seed}; score: the median {result.headline_label} "
                f"(a run that never gets there: {result.trials + 1})")
     typer.echo(f"as published: {result.published_score:g}; " + _fields(result.published_fields))
