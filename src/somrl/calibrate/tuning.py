@@ -66,6 +66,7 @@ from somrl.calibrate.methods import (
 from somrl.calibrate.study import REPORT_SEED
 from somrl.data import tuned_result
 from somrl.fields import check_integer
+from somrl.peers import entry_method
 from somrl.thesis import ULTIMATE_TRIALS
 
 __all__ = ["STARTUP", "TuneResult", "TunedSetting", "tune", "setting_score", "shipped_tuning", "shipped_config"]
@@ -157,8 +158,6 @@ class TuneResult:
     @property
     def method(self) -> str:
         """The method's one name (:func:`somrl.peers.entry_method`: ``"hougen"`` for ``"v2"``)."""
-        from somrl.peers import entry_method
-
         return entry_method(self.entry)
 
     @property
