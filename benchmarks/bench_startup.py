@@ -13,8 +13,9 @@ Best and median of ``--repeat`` runs, after one warm-up run that fills the cache
 With ``--cold``, also the README's first command as a new user meets it: ``somrl train`` (its
 default) with numba's cache (``NUMBA_CACHE_DIR``) an empty temporary directory, then the same
 command again on the cache it filled. The project's targets: ``somrl --help`` under 0.3 s, the cold
-``somrl train`` within 15 s on two cores; ``benchmarks/compile_breakdown.py`` splits the cold
-compile kernel by kernel.
+``somrl train`` within 10 s on two cores (not met yet: 17.7 s in a fresh install, 21 s here with the
+other core busy; ``train --task cart-pole`` compiles in about 9-10 s); ``benchmarks/compile_breakdown.py``
+splits the cold compile kernel by kernel.
 """
 
 from __future__ import annotations
