@@ -16,7 +16,7 @@ of its parameters:
   with, as published (:meth:`Method.published`) or with a tuned setting's fields (:meth:`Method.tuned`);
 * where it can (:attr:`Method.can_act`), an agent that acts step by step, learns at each trial's end, and
   saves and loads its trained state: :func:`somrl.peers.method_agent` makes it (Hougen's:
-  :class:`somrl.Agent`; the peers run whole compiled runs only).
+  :class:`somrl.Agent`; the peers run whole runs only).
 
 The registry (:mod:`somrl.peers`) names every method by the module and class of its configuration, so the
 result store checks a method's name without importing one. One name per method everywhere: the store's
