@@ -72,8 +72,9 @@ class Plant(NamedTuple):
 
 class PlantKernels(NamedTuple):
     """A plant's compiled episode: numba functions with the signatures of this module's functions of the
-    same names (``tp`` its own record). ``begin_random`` draws the next start (:func:`sample_start` for a
-    uniform draw per value) and begins; ``run_over`` is ``False`` for a plant without a run cap."""
+    same names (``tp`` its own record). ``begin_random`` draws the next start and begins; ``None`` there is the
+    common case, written once here: a uniform draw per value (:func:`sample_start`), then ``begin``. ``run_over``
+    is ``False`` for a plant without a run cap."""
 
     episode_arrays: object
     begin: object
@@ -193,10 +194,15 @@ def _begin(tp, lengths, values, state, true_inputs, inputs, mem, rng_sense):
 
 @overload(begin_random, inline="always")
 def _begin_random(tp, lengths, start_lo, start_hi, rng_start, values, state, true_inputs, inputs, mem, rng_sense):
-    fn = kernels_of(tp).begin_random
-
-    def impl(tp, lengths, start_lo, start_hi, rng_start, values, state, true_inputs, inputs, mem, rng_sense):
-        fn(tp, lengths, start_lo, start_hi, rng_start, values, state, true_inputs, inputs, mem, rng_sense)
+    kernels = kernels_of(tp)
+    fn, begin_fn = kernels.begin_random, kernels.begin
+    if fn is None:  # the uniform draw (PlantKernels)
+        def impl(tp, lengths, start_lo, start_hi, rng_start, values, state, true_inputs, inputs, mem, rng_sense):
+            sample_start(rng_start, start_lo, start_hi, values)
+            begin_fn(tp, lengths, values, state, true_inputs, inputs, mem, rng_sense)
+    else:
+        def impl(tp, lengths, start_lo, start_hi, rng_start, values, state, true_inputs, inputs, mem, rng_sense):
+            fn(tp, lengths, start_lo, start_hi, rng_start, values, state, true_inputs, inputs, mem, rng_sense)
 
     return impl
 

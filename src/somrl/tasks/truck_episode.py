@@ -38,10 +38,10 @@ import numpy as np
 from numba import njit
 
 from somrl.rig.kinematics import step_inplace_sc
-from somrl.tasks.episode import FAILURE, RIGHT, RUNNING, STEP_CAP, PlantKernels, plant_kernels, sample_start
+from somrl.tasks.episode import FAILURE, RIGHT, RUNNING, STEP_CAP, PlantKernels, plant_kernels
 from somrl.tasks.kernels import bumper_distance, observe, outcome, start_state
 
-__all__ = ["TruckParams", "steering_sign", "sense", "begin", "begin_random", "advance", "trial_measure",
+__all__ = ["TruckParams", "steering_sign", "sense", "begin", "advance", "trial_measure",
            "episode_arrays"]
 
 
@@ -175,16 +175,6 @@ def begin(tp: TruckParams, lengths: np.ndarray, values: np.ndarray, state: np.nd
 
 
 @njit(cache=True)
-def begin_random(tp: TruckParams, lengths: np.ndarray, start_lo: np.ndarray, start_hi: np.ndarray, rng_start,
-                 values: np.ndarray, state: np.ndarray, true_inputs: np.ndarray, inputs: np.ndarray, mem: np.ndarray,
-                 rng_sense) -> None:
-    """Start the next trial of a run at a uniform draw from the task's start ranges (one draw per
-    entry, §5.1)."""
-    sample_start(rng_start, start_lo, start_hi, values)
-    begin(tp, lengths, values, state, true_inputs, inputs, mem, rng_sense)
-
-
-@njit(cache=True)
 def _step_noisy(tp: TruckParams, lengths: np.ndarray, state: np.ndarray, action: int, mem: np.ndarray,
                 rng_sense) -> None:
     # Stages 1-2 with the robot's motor noise (Noise: steering delay, steering slop, wheel slip).
@@ -245,7 +235,7 @@ def episode_arrays(tp: TruckParams, lengths: np.ndarray, d: int):
     return np.zeros(lengths.shape[0] + 2), np.zeros(d), np.zeros(d), np.zeros(d + 1), np.zeros(d)
 
 
-plant_kernels(TruckParams, PlantKernels(episode_arrays, begin, begin_random, advance, run_over, trial_measure))
+plant_kernels(TruckParams, PlantKernels(episode_arrays, begin, None, advance, run_over, trial_measure))
 
 
 def truck_params(task) -> TruckParams:

@@ -35,7 +35,6 @@ from somrl.tasks.episode import (
     Plant,
     PlantKernels,
     plant_kernels,
-    sample_start,
 )
 from somrl.tasks.plant import PlantTaskBase, register_plant
 
@@ -117,15 +116,6 @@ def begin(tp: AcrobotParams, lengths: np.ndarray, values: np.ndarray, state: np.
 
 
 @njit(cache=True)
-def begin_random(tp: AcrobotParams, lengths: np.ndarray, start_lo: np.ndarray, start_hi: np.ndarray, rng_start,
-                 values: np.ndarray, state: np.ndarray, true_inputs: np.ndarray, inputs: np.ndarray, mem: np.ndarray,
-                 rng_sense) -> None:
-    """The next trial of a run: one uniform draw per state variable."""
-    sample_start(rng_start, start_lo, start_hi, values)
-    begin(tp, lengths, values, state, true_inputs, inputs, mem, rng_sense)
-
-
-@njit(cache=True)
 def _step(tp: AcrobotParams, state: np.ndarray, torque: float, t: int, mem: np.ndarray) -> int:
     # Gymnasium's rk4 over [0, dt] on the state and the torque (whose derivative is 0), then the wrap, the
     # bounds and the test of the tip's height; mem holds the stages
@@ -183,7 +173,7 @@ def episode_arrays(tp: AcrobotParams, lengths: np.ndarray, d: int):
     return np.zeros(4), np.zeros(d), np.zeros(d), np.zeros(4), np.zeros(20)  # mem: the Runge-Kutta stages
 
 
-plant_kernels(AcrobotParams, PlantKernels(episode_arrays, begin, begin_random, advance, run_over, trial_measure))
+plant_kernels(AcrobotParams, PlantKernels(episode_arrays, begin, None, advance, run_over, trial_measure))
 
 
 @register_plant

@@ -34,7 +34,6 @@ from somrl.tasks.episode import (
     Plant,
     PlantKernels,
     plant_kernels,
-    sample_start,
 )
 from somrl.tasks.plant import PlantTaskBase, register_plant
 
@@ -66,15 +65,6 @@ def begin(tp: MountainCarParams, lengths: np.ndarray, values: np.ndarray, state:
     for k in range(2):
         true_inputs[k] = np.float32(state[k])
         inputs[k] = true_inputs[k]
-
-
-@njit(cache=True)
-def begin_random(tp: MountainCarParams, lengths: np.ndarray, start_lo: np.ndarray, start_hi: np.ndarray, rng_start,
-                 values: np.ndarray, state: np.ndarray, true_inputs: np.ndarray, inputs: np.ndarray, mem: np.ndarray,
-                 rng_sense) -> None:
-    """The next trial of a run: a uniform draw of the position and of the velocity (a range of one value: at rest)."""
-    sample_start(rng_start, start_lo, start_hi, values)
-    begin(tp, lengths, values, state, true_inputs, inputs, mem, rng_sense)
 
 
 @njit(cache=True, inline="always")
@@ -118,7 +108,7 @@ def episode_arrays(tp: MountainCarParams, lengths: np.ndarray, d: int):
     return np.zeros(2), np.zeros(d), np.zeros(d), np.zeros(2), np.zeros(1)
 
 
-plant_kernels(MountainCarParams, PlantKernels(episode_arrays, begin, begin_random, advance, run_over, trial_measure))
+plant_kernels(MountainCarParams, PlantKernels(episode_arrays, begin, None, advance, run_over, trial_measure))
 
 
 @register_plant
