@@ -34,15 +34,24 @@ def write_atomic(path, data: bytes) -> None:
 
 
 def _writable(folder: Path) -> bool:
-    return os.access(folder, os.W_OK | os.X_OK)
+    """Whether a file can be made in ``folder``: tried, with a temporary file removed at once. A
+    permission check alone is not enough: for root, ``os.access`` says yes to a read-only system
+    folder (``/proc``, ``/sys``) or a read-only mount, where every write then fails."""
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".somrl-probe.", dir=folder)
+    except OSError:
+        return False
+    os.close(fd)
+    os.unlink(tmp)
+    return True
 
 
 def check_writable(path, name: str, make_folders: bool = False) -> Path:
     """Fail early, before any work, with a one-line message naming the option ``name``, when
     ``path`` cannot be written as a file: it is an existing folder, or its folder does not exist or
     cannot be written to. With ``make_folders`` (a file whose missing folders are made when it is
-    written: a study's journal, ``tune --out``) a missing folder is fine when the nearest existing one
-    above it is a writable folder; nothing is made here."""
+    written: a study's journal, ``tune --out``) a missing folder is fine when it can be made (tried,
+    and removed again: nothing is left behind)."""
     p = Path(path)
     if p.is_dir():
         raise ValueError(f"{name}: {path} is a folder; give a file name")
@@ -60,7 +69,7 @@ def check_writable(path, name: str, make_folders: bool = False) -> Path:
 def check_folder(path, name: str) -> Path:
     """Fail early, before any work, with a one-line message naming the option ``name``, when
     ``path`` cannot be an output folder: it is a file, or it cannot be written to, or (when it does
-    not exist yet) the folder it would be made in cannot."""
+    not exist yet) it cannot be made (tried, and removed again)."""
     p = Path(path)
     if p.exists() and not p.is_dir():
         raise ValueError(f"{name}: {path} exists and is not a folder")
@@ -68,17 +77,39 @@ def check_folder(path, name: str) -> Path:
         if not _writable(p):
             raise ValueError(f"{name}: folder {path} is not writable")
         return p
-    _check_creatable(p.resolve().parent, path, name, "is not a folder")
+    _check_creatable(p.resolve(), path, name, "is not a folder")
     return p
 
 
-def _check_creatable(start: Path, shown, name: str, not_a_folder: str) -> None:
-    """The folder ``shown`` can be made: the nearest existing folder at or above ``start`` is a
-    writable folder (``not_a_folder``: how the message says it is not)."""
-    above = start
-    while not above.exists():
+def _check_creatable(folder: Path, shown, name: str, not_a_folder: str) -> None:
+    """The folder ``folder`` (``shown`` in the message) can be made and written in: its missing
+    folders are made, a file is tried in the deepest, and the folders made are removed again
+    (``not_a_folder``: how the message says that the nearest existing path above is not a folder)."""
+    above = folder
+    while not above.exists() and above != above.parent:
         above = above.parent
     if not above.is_dir():
         raise ValueError(f"{name}: cannot create the folder {shown} ({above} {not_a_folder})")
     if not _writable(above):
         raise ValueError(f"{name}: cannot create the folder {shown} ({above} is not writable)")
+    missing = []
+    f = folder
+    while f != above:
+        missing.append(f)
+        f = f.parent
+    made = []
+    try:
+        for m in reversed(missing):
+            m.mkdir()
+            made.append(m)
+        if not _writable(folder):
+            raise OSError("not writable")
+    except OSError as e:
+        reason = e.strerror or str(e)
+        raise ValueError(f"{name}: cannot create the folder {shown} ({reason} under {above})") from None
+    finally:
+        for m in reversed(made):
+            try:
+                m.rmdir()
+            except OSError:
+                pass

@@ -66,6 +66,7 @@ from somrl.calibrate.methods import (
 from somrl.calibrate.study import REPORT_SEED
 from somrl.data import tuned_result
 from somrl.fields import check_integer
+from somrl.files import check_writable
 from somrl.peers import entry_method
 from somrl.thesis import ULTIMATE_TRIALS
 
@@ -214,6 +215,18 @@ def _spec(method: str, task, runs: int, trials: int, seed: int) -> dict:
     if task.headline != "to-80":  # the truck's studies keep the spec they were made with
         spec["headline"] = task.headline
     return spec
+
+
+def check_tune(method, task, budget: int, runs: int, trials: int | None, seed: int, threads: int | None = None,
+               study=None) -> int:
+    """Every argument of :func:`tune` checked, before any work: one :class:`ValueError` naming the field, and
+    the study file's folder tried (``somrl.files.check_writable``). Returns the trials per run."""
+    from somrl.tasks import get_task
+
+    trials = _check(method, budget, runs, trials, seed, threads, get_task(task))
+    if study is not None:
+        check_writable(check_study_file(study), "study", make_folders=True)
+    return trials
 
 
 def _check(method, budget, runs, trials, seed, threads, task):

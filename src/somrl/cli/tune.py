@@ -76,6 +76,7 @@ def tune(
         raise ValueError("method: give --method (v2, v6, boxes, ase-ace or sarsa), or --env ID to tune on an environment")
     check_method(method)
     runs = 10 if runs is None else runs
+    tuning.check_tune(method, t, budget, runs, trials, seed, threads, study)  # before the progress line
     if out is not None:  # made with its folders, as the study is (after the work; checked now)
         check_writable(out, "out", make_folders=True)
     from somrl.report.comparison import HEADLINES
