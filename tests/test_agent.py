@@ -146,3 +146,29 @@ def test_save_into_a_missing_folder_names_the_file_not_its_temporary(tmp_path):
     with pytest.raises(FileNotFoundError, match=rf"cannot write {re.escape(str(target))} \(No such file"):
         agent.save(target)
     assert not (tmp_path / "missing").exists()
+
+
+def test_a_system_saved_from_python_names_its_task_for_evaluate(tmp_path, capsys):
+    """Agent.save records the task the agent was made for, so `somrl evaluate FILE` needs no --task; a changed
+    task is recorded with its fields, a task-less agent names none (and evaluate asks for one)."""
+    import json
+
+    from somrl.cli import main
+    from somrl.learner.agent import load_for_task
+    from somrl.tasks import TASKS
+
+    agent = somrl.Agent(version=6, units=4, task="small-angles", seed=0)
+    agent.save(tmp_path / "named.npz")
+    assert somrl.Agent.load(tmp_path / "named.npz").metadata["task"] == "small-angles"
+    assert "task_fields" not in somrl.Agent.load(tmp_path / "named.npz").metadata
+    assert main(["evaluate", str(tmp_path / "named.npz"), "--trials", "5", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["task"] == "small-angles"
+
+    wide = TASKS["small-angles"].replace(target_radius=1.5)
+    somrl.Agent(version=2, units=4, task=wide, seed=0).save(tmp_path / "wide.npz")
+    _, t = load_for_task(tmp_path / "wide.npz")
+    assert t == wide and t != TASKS["small-angles"]
+
+    somrl.Agent(version=2, units=4, bounds=[(-1, 1), (-1, 1)], seed=0).save(tmp_path / "bare.npz")
+    assert main(["evaluate", str(tmp_path / "bare.npz"), "--trials", "5"]) == 2
+    assert "names no task; give one" in capsys.readouterr().err

@@ -216,11 +216,11 @@ def train(
             result = run_job(job, threads, progress=lambda n: bar.update(bar_job, completed=n, description=label))
     wall = time.perf_counter() - start
     if save is not None:
-        from somrl.learner.agent import save_system
+        from somrl.learner.agent import save_system, task_record
 
         where = ({k: v for k, v in spec.to_dict().items() if k != "bounds"}
                  | {"success_on": setup.success_on, "success_threshold": setup.success.threshold}
-                 if env is not None else {"task": name})
+                 if env is not None else task_record(t))
         save_system(save, config, input_bounds, result.first_system, **where, seed=seed, run=0)
     usr = result.ultimate_success_rate()
     critic = critic_line(config, measure)

@@ -30,6 +30,7 @@ from somrl.learner.system import (
 )
 from somrl.partition.som import classify_many
 from somrl.tasks import get_task
+from somrl.tasks.truck import Task as _TruckTask
 
 __all__ = ["Agent", "run_agent", "Outcomes", "FORMAT", "load_for_task"]
 
@@ -75,7 +76,9 @@ class Agent:
         task's calibrated one (:func:`somrl.learner.presets.configure`, the same as ``run_batch``
         and the CLI give for the same request) and the bounds are the task's fixed partition.
         Without a task, the configuration is :class:`LearnerConfig`'s defaults, calibrated to the
-        one-trailer truck (see its docstring for a starting point on other plants).
+        one-trailer truck (see its docstring for a starting point on other plants). The agent keeps
+        it (``agent.task``), and :meth:`save` records it, so that ``somrl evaluate FILE`` runs the
+        saved system on it.
     observation_space:
         A 1-D ``gymnasium.spaces.Box``, used for the bounds when neither ``bounds`` nor ``task``
         is given.
@@ -96,6 +99,8 @@ class Agent:
                  box_table=None, **overrides) -> None:
         if task is not None:
             task = get_task(task)
+        self.task = task  # the task it was made for (None: bounds or an observation space only)
+        if task is not None:
             if bounds is None:
                 bounds = task.input_bounds
         if config is None and task is not None:
@@ -233,7 +238,12 @@ class Agent:
 
     # ------------------------------------------------------------------ persistence
     def save(self, path: str | os.PathLike, **metadata) -> None:
-        """Write the trained system to ``path`` (npz: arrays plus a JSON header), atomically."""
+        """Write the trained system to ``path`` (npz: arrays plus a JSON header), atomically. The header
+        records the agent's task where it has one (its name, and its fields when it is not the named task
+        unchanged), so that :func:`load_for_task` and ``somrl evaluate FILE`` find it; ``metadata`` adds
+        to the header (plain data) or replaces what it records."""
+        if self.task is not None:
+            metadata = task_record(self.task) | metadata
         if self.box_table is not None:
             metadata = {"box_table": {"thresholds": np.asarray(self.box_table[0]).tolist(),
                                       "counts": np.asarray(self.box_table[1]).tolist()}} | metadata
@@ -440,15 +450,32 @@ def check_fits(bounds: np.ndarray, task, source: str) -> None:
                          f"was trained on (its partition covers other angles)")
 
 
+def task_from_dict(data: dict):
+    """A task from its recorded fields (any plant's: ``Task.from_dict`` reads its ``"plant"``)."""
+    return _TruckTask.from_dict(data)
+
+
+def task_record(task) -> dict:
+    """What a saved system's header records of the task it was trained on: its name, and its fields
+    (``task_fields``, :meth:`somrl.tasks.Task.to_dict`) when it is not the catalogue's task of that name."""
+    task = get_task(task)
+    try:
+        named = get_task(task.name)
+    except ValueError:
+        named = None
+    return {"task": task.name} | ({} if task == named else {"task_fields": task.to_dict()})
+
+
 def load_for_task(path, task=None):
     """``(agent, task)``: the system saved at ``path`` and the task to run it on -- ``task`` (a name
     or a :class:`somrl.tasks.Task`), or the one it was trained on -- checked to fit it
     (:func:`check_fits`)."""
 
     agent = Agent.load(path)
+    fields = agent.metadata.get("task_fields") if task is None else None
     name = task if task is not None else agent.metadata.get("task")
     if name is None:
         raise ValueError(f"task: {path} names no task; give one")
-    t = get_task(name)
+    t = get_task(name) if fields is None else task_from_dict(fields)
     check_fits(agent.bounds, t, str(path))
     return agent, t
