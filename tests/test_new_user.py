@@ -121,7 +121,7 @@ def test_a_budget_below_500_has_no_ultimate_after_500(tmp_path, capsys):
     data = json.loads(capsys.readouterr().out)
     for m in ("v2", "boxes"):
         assert data["methods"][m]["ultimate_iqm"] is None  # n/a, not the last 50 of 60 trials
-    table = (tmp_path / "c" / "compare-small-angles.md").read_text()
+    table = _one(tmp_path / "c", "compare-small-angles", "md").read_text()
     assert "| n/a |" in table and "last 50 trials (IQM, %)" in table
 
 
@@ -416,7 +416,7 @@ def test_a_compared_version_shows_the_fields_set_on_it(tmp_path, capsys):
     assert main(["compare", "--task", "small-angles", "--methods", "v6", "--set", "v6.half_life=50", "--settings",
                  "published", "--runs", "1", "--budget", "60", "--out", str(out), "--no-progress"]) == 0
     capsys.readouterr()
-    data = json.loads((out / "compare-small-angles.json").read_text())
+    data = json.loads(_one(out, "compare-small-angles", "json").read_text())
     assert data["methods"]["v6"]["description"].endswith("units/input (half_life=50)")
     from somrl.learner import LearnerConfig
 
@@ -508,3 +508,10 @@ def test_the_cli_says_a_library_argument_as_its_flag(library, cli):
     from somrl.cli.app import say_flags
 
     assert say_flags(library) == cli
+
+
+def _one(folder, stem, ext):
+    """The one comparison file ``<stem>-<request digest>.<ext>`` in ``folder``."""
+    found = sorted(folder.glob(f"{stem}-*.{ext}"))
+    assert len(found) == 1, found
+    return found[0]

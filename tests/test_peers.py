@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -191,8 +192,8 @@ def test_compare_command_end_to_end_on_a_tiny_budget(tmp_path, capsys):
     assert data["methods"]["dqn"]["budget"] == 3 and data["methods"]["v6"]["budget"] == 60
     assert data["methods"]["ppo"]["runs"] == 1 and data["methods"]["dqn"]["runs"] == 2
     assert "version 6, 9 units/input" in data["methods"]["v6"]["description"]  # the thesis's best size, case 1
-    for name in ("compare-small-angles.png", "compare-small-angles.md", "compare-small-angles.json"):
-        assert (out / name).stat().st_size > 100
+    for ext in ("png", "md", "json"):
+        assert _one(out, "compare-small-angles", ext).stat().st_size > 100
     cells = sorted(p.name for p in (out / "store" / "cells").glob("*.json"))
     assert len(cells) == 6 and any(c.startswith("small-angles-sarsa-") for c in cells)
     assert main(args) == 0  # resumes: every cell reused
@@ -259,7 +260,7 @@ def test_compare_enters_each_method_as_published_and_tuned(tmp_path, capsys):
     # Hougen's versions enter a third time, with the other critic than the task's (the truck's: the relative one)
     assert list(data) == ["v2", "v2:tuned", "v2:relative-critic", "boxes", "boxes:tuned"]
     assert [data[n]["runs"] for n in data] == [2, 1, 2, 3, 3]  # METHOD=N sets all its entries, ENTRY=N one
-    stored = json.loads((out / "compare-small-angles.json").read_text())["methods"]
+    stored = json.loads(_one(out, "compare-small-angles", "json").read_text())["methods"]
     task = TASKS["small-angles"]
     for name in data:
         method, _, setting = name.partition(":")
@@ -280,7 +281,7 @@ def test_compare_enters_each_method_as_published_and_tuned(tmp_path, capsys):
     assert main(["compare", "--task", "cart-pole", "--task-set", "trial_cap=100", "--methods", "boxes", "--runs", "1",
                  "--budget", "2", "--settings", "published", "--out", str(tmp_path / "cp"), "--no-progress"]) == 0
     capsys.readouterr()
-    assert "| first success (IQM) | runs with a success |" in (tmp_path / "cp" / "compare-cart-pole.md").read_text()
+    assert "| first success (IQM) | runs with a success |" in _one(tmp_path / "cp", "compare-cart-pole", "md").read_text()
 
 
 def test_compare_sets_a_methods_fields_and_a_tasks(tmp_path, capsys):
@@ -289,7 +290,7 @@ def test_compare_sets_a_methods_fields_and_a_tasks(tmp_path, capsys):
                  "--set", "ase-ace.gamma=1", "--set", "ase-ace.delta=0.99", "--settings", "published", "--runs", "2",
                  "--budget", "5", "--out", str(out), "--no-progress", "--json"]) == 0
     capsys.readouterr()
-    stored = json.loads((out / "compare-cart-pole.json").read_text())
+    stored = json.loads(_one(out, "compare-cart-pole", "json").read_text())
     assert stored["task"]["trial_cap"] == 200
     config = stored["methods"]["ase-ace"]["config"]
     assert (config["gamma"], config["delta"], config["boxes"]) == (1, 0.99, "task")  # the rest as published
@@ -312,3 +313,25 @@ def test_the_last_50_column_appears_only_for_budgets_other_than_500():
     assert NOT_WITHIN_BUDGET in comparison_table(short)
     for t in (table, comparison_table(at_500), comparison_table(short)):  # said exactly when it is used
         assert (NOT_WITHIN_BUDGET in t) == any("not within budget" in r for r in t.splitlines() if r.startswith("|"))
+
+
+def _one(folder, stem, ext):
+    """The one comparison file ``<stem>-<request digest>.<ext>`` in ``folder``."""
+    found = sorted(folder.glob(f"{stem}-*.{ext}"))
+    assert len(found) == 1, found
+    return found[0]
+
+
+def test_a_second_comparison_on_the_task_keeps_the_first_ones_files(tmp_path, capsys):
+    """compare names its files by the request: another request on the same task writes beside the first's, the
+    same request re-run writes the same files."""
+    out = tmp_path / "c"
+    base = ["compare", "--task", "small-angles", "--budget", "60", "--settings", "published", "--out", str(out),
+            "--no-progress", "--json"]
+    assert main(base + ["--methods", "v6", "--runs", "2"]) == 0
+    first = json.loads(capsys.readouterr().out)["files"]
+    assert main(base + ["--methods", "v6,boxes", "--runs", "2"]) == 0
+    second = json.loads(capsys.readouterr().out)["files"]
+    assert not set(first) & set(second) and all(Path(f).exists() for f in first + second)
+    assert main(base + ["--methods", "v6", "--runs", "2"]) == 0
+    assert json.loads(capsys.readouterr().out)["files"] == first

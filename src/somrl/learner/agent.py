@@ -100,9 +100,8 @@ class Agent:
         if task is not None:
             task = get_task(task)
         self.task = task  # the task it was made for (None: bounds or an observation space only)
-        if task is not None:
-            if bounds is None:
-                bounds = task.input_bounds
+        if task is not None and bounds is None:
+            bounds = task.input_bounds
         if config is None and task is not None:
             self.config = configure(task, version, units, **overrides)
         else:

@@ -270,8 +270,8 @@ def comparison_table(comparison, summaries: dict[str, MethodSummary] | None = No
 
 
 def comparison_json(comparison, summaries: dict[str, MethodSummary] | None = None) -> dict:
-    """The comparison as plain data (``compare-<task>.json``): the task, the seed, and each method's
-    configuration and summary."""
+    """The comparison as plain data (``<Comparison.name>.json``, named by the request): the task, the seed,
+    and each method's configuration and summary."""
     c = comparison
     summaries = summarise_comparison(c) if summaries is None else summaries
     return {"format": "somrl-comparison", "task": c.task.to_dict(), "seed": c.seed, "after": c.after,
@@ -280,8 +280,9 @@ def comparison_json(comparison, summaries: dict[str, MethodSummary] | None = Non
 
 
 def write_comparison(comparison, out_dir, summaries: dict[str, MethodSummary] | None = None) -> list:
-    """The table (``compare-<task>.md``) and the comparison's JSON (``compare-<task>.json``), written
-    atomically into ``out_dir`` (created); return their paths."""
+    """The table (``<Comparison.name>.md``) and the comparison's JSON (``<Comparison.name>.json``), named by
+    the request (:attr:`somrl.runner.compare.Comparison.name`), written atomically into ``out_dir``
+    (created); return their paths."""
 
     c = comparison
     summaries = summarise_comparison(c) if summaries is None else summaries

@@ -27,6 +27,8 @@ Each method's batch is a cell of a result store when one is given, so a comparis
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import json
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
@@ -210,9 +212,20 @@ class Comparison:
     """Methods asked for tuned that entered as published only (no tuned setting on the task)."""
 
     @property
+    def request(self) -> dict:
+        """What determines the comparison's numbers, as plain data: the task's fields, the seed, and each
+        entry's configuration, runs and trials (in the comparison's order)."""
+        return {"task": self.task.to_dict(), "seed": self.seed, "after": self.after,
+                "entries": [[n, self.configs[n].to_dict(), self.results[n].runs, self.results[n].trials]
+                            for n in self.names]}
+
+    @property
     def name(self) -> str:
-        """The stem of the comparison's files: ``compare-<task>``."""
-        return f"compare-{self.task.name}"
+        """The stem of the comparison's files, named by the request so that another comparison on the same task
+        never replaces them: ``compare-<task>-<10 hex digits of the request's SHA-256>`` (the same request,
+        re-run, writes the same files)."""
+        text = json.dumps(self.request, sort_keys=True, separators=(",", ":"), default=str)
+        return f"compare-{self.task.name}-{hashlib.sha256(text.encode()).hexdigest()[:10]}"
 
 
 RUNS = 30
