@@ -515,3 +515,32 @@ def _one(folder, stem, ext):
     found = sorted(folder.glob(f"{stem}-*.{ext}"))
     assert len(found) == 1, found
     return found[0]
+
+
+def test_the_first_train_output_explains_itself(capsys):
+    """somrl train says the task in one line, the settings that differ from the task's set, the thesis's value
+    beside ours, what a trial and the columns are, and a next command."""
+    assert main(["train", "--runs", "2", "--trials", "50"]) == 0
+    out = capsys.readouterr().out
+    assert "the task: One trailer from small angles" in out
+    assert "settings: the task's calibrated set" in out
+    assert "; the thesis (Table 5.2, version 6, 6 units): 93.00 %" in out
+    assert "a trial is one attempt from a random start until it succeeds or fails" in out
+    assert "next: somrl train --task large-angles" in out
+    assert main(["train", "--runs", "2", "--trials", "50", "-u", "4", "--set", "half_life=40"]) == 0
+    out = capsys.readouterr().out
+    assert "settings changed from the task's calibrated set: units=4, half_life=40" in out
+    assert "the thesis (Table 5.2, version 6, 4 units): 47.26 %" in out
+    assert main(["train", "--runs", "2", "--trials", "50", "--task-set", "target_radius=1.5"]) == 0
+    assert "the thesis (Table" not in capsys.readouterr().out  # another task than the thesis's, as somrl reads it
+
+
+def test_report_prints_its_headline(tmp_path, capsys):
+    store = tmp_path / "g"
+    assert main(["reproduce", "--out", str(store), *TINY, "--no-progress"]) == 0
+    capsys.readouterr()
+    assert main(["report", str(store), "--no-curves"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[0].startswith("Table 5.2: 2 cells, ours ") and "a MAD of " in out[0]
+    assert out[1].startswith("claims of Chapter 6: ")
+    assert out[2].startswith("written (2 files")  # table-5.2.csv and report.md

@@ -122,9 +122,13 @@ def report(
     pages = None
     if not no_curves:
         from somrl.plots.curves import learning_curve_pages as pages
-    paths = write_report(store_dir, out, thesis, curves=pages, allow_damaged=allow_damaged)
+    headline: list[str] = []
+    paths = write_report(store_dir, out, thesis, curves=pages, allow_damaged=allow_damaged, on_headline=headline.extend)
+    for line in headline:
+        typer.echo(line)
+    typer.echo(f"written ({len(paths)} files; every cell with its interval in {Path(paths[-1])}):")
     for p in paths:
-        typer.echo(str(p))
+        typer.echo(f"  {p}")
 
 
 @app.command(short_help="Fit what the thesis leaves open (Optuna).")

@@ -238,7 +238,10 @@ def train(
     what = f"{result.runs} runs of {result.trials} {'episodes' if env is not None else 'trials'}"
     console.print(f"[bold]{name}[/bold], version {config.version} ({config.partition} partitioning, "
                   f"{config.response} response learning), {lattice_text(config, None if env is not None else t)}, "
-                  f"{what}, seed {seed}")
+                  f"{what}, seed {seed}", soft_wrap=True)
+    if env is None:
+        console.print(f"the task: {t.description}", highlight=False, soft_wrap=True)
+        console.print(_settings_line(t, config), highlight=False, soft_wrap=True)
     console.print(critic, highlight=False)
     table = Table()
     table.add_column("trials", justify="right")
@@ -253,7 +256,7 @@ def train(
         table.add_row(*row)
     console.print(table)
     console.print(f"ultimate success rate (last 50 trials, mean over runs): [bold]{usr:.2f} %[/bold]"
-                  f"   ({wall:.1f} s)")
+                  f"   ({wall:.1f} s)" + ("" if env is not None else _thesis_beside(t, config)), soft_wrap=True)
     for line in result.warnings:  # said while the runs went on; repeated with the table
         console.print(line, highlight=False, soft_wrap=True)
     if env is None:  # what a success is, in the plant's words
@@ -262,9 +265,17 @@ def train(
         console.print(f"a trial succeeds when {t.success_text}; "
                       f"{reached} of {result.runs} runs had a success within {result.trials} trials" +
                       (". The thesis's rule learns here from failure alone (critic: the task's), so the mean length "
-                       "above is its progress" if rare and config.critic == "task" else ""), highlight=False)
+                       "above is its progress" if rare and config.critic == "task" else ""), highlight=False,
+                      soft_wrap=True)
+    if env is None:
+        cap = f" (at most {t.trial_cap:,} steps)" if getattr(t, "trial_cap", None) else ""
+        console.print(f"a trial is one attempt from a random start until it succeeds or fails{cap}; success % is "
+                      "the share of a block's trials that succeeded, mean length their steps", highlight=False,
+                      soft_wrap=True)
     if save is not None:
         console.print(f"saved the first run's system to {save}")
+    if env is None:
+        console.print(_next_step(t, save), highlight=False, soft_wrap=True)
 
 
 @app.command(short_help="Run a saved system without learning.")
@@ -301,3 +312,46 @@ def evaluate(
     else:
         typer.echo(f"{name}: {rate:.1f} % success over {trials} trials (version {config.version}, "
                    f"{lattice_text(config, t)}, no learning)")
+
+
+
+def _settings_line(task, config) -> str:
+    """The settings that differ from the task's calibrated set (its version and size included), or that
+    there are none."""
+    from somrl.learner.presets import configure
+
+    base = configure(task)
+    ours, theirs = config.to_dict(), base.to_dict()
+    changed = [f"{k}={ours[k]:g}" if isinstance(ours[k], float) else f"{k}={ours[k]}"
+               for k in ours if ours[k] != theirs.get(k)]
+    if not changed:
+        return "settings: the task's calibrated set (docs/learner.md; --set FIELD=VALUE changes a field)"
+    return "settings changed from the task's calibrated set: " + ", ".join(changed)
+
+
+def _thesis_beside(task, config) -> str:
+    """The thesis's ultimate success rate for this case, version and size, where Tables 5.2-5.4 give one and the
+    task is the thesis's as somrl reads it (unchanged)."""
+    from somrl.tasks import get_task
+    from somrl.thesis import TABLES, CellPosition, case_of, thesis_values
+
+    case = case_of(task.name)
+    if not case or task != get_task(task.name):
+        return ""
+    value = thesis_values().get(CellPosition(case, config.units, config.version))
+    if value is None:
+        return ""
+    return f"; the thesis (Table {TABLES[case]}, version {config.version}, {config.units} units): {value:.2f} %"
+
+
+def _next_step(task, save) -> str:
+    """One command to try next."""
+    if save is not None:
+        return f"next: somrl evaluate {save} --trials 200 (the saved system, without learning)"
+    if task.name == "small-angles":
+        return ("next: somrl train --task large-angles (Table 5.3's task), somrl tasks (every task), or "
+                "somrl reproduce --out results/grid (all of Chapter 5)")
+    if task.plant == "truck":
+        return (f"next: somrl plot trajectory --task {task.name} --out trajectory.png (a trained system's trial), "
+                "or somrl tasks (every task)")
+    return f"next: somrl compare --task {task.name} --methods v2,boxes,ase-ace (against the peers on this task)"

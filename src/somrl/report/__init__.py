@@ -6,6 +6,7 @@ from somrl.files import write_atomic
 from somrl.report.tables import (
     TABLES,
     bootstrap_ci,
+    case_mad,
     mad,
     markdown_report,
     summarise,
@@ -15,11 +16,40 @@ from somrl.report.tables import (
 from somrl.store import ResultStore
 
 __all__ = ["thesis_values", "summarise", "bootstrap_ci", "mad", "table_csv", "markdown_report", "TABLES",
-           "write_report"]
+           "write_report", "headline_lines"]
 
 
-def write_report(store_dir, out_dir=None, thesis_csv=None, curves=None, allow_damaged: bool = False) -> list:
-    """Write ``table-5.x.csv`` and ``report.md``; return the paths.
+def headline_lines(summary: dict, claims: list) -> list[str]:
+    """The report's headline in a few lines: per table, its cells, our mean ultimate success rate against the
+    thesis's and the MAD between them; then how many of Chapter 6's claims hold
+    (:func:`somrl.report.claims.check_claims`'s verdicts)."""
+    lines = []
+    for case, table in TABLES.items():
+        cells = [c for k, c in summary.items() if k[0] == case]
+        if not cells:
+            continue
+        paired = [c for c in cells if c.thesis is not None]
+        m, n = case_mad(summary, case)
+        text = f"Table {table}: {len(cells)} cell{'s' if len(cells) > 1 else ''}, ours {sum(c.ours for c in cells) / len(cells):.1f} % on average"
+        if paired:
+            text += (f"; on the {n} with a thesis value, ours {sum(c.ours for c in paired) / n:.1f} % and the thesis's "
+                     f"{sum(c.thesis for c in paired) / n:.1f} %, a MAD of {m:.2f} pp")
+        lines.append(text)
+    verdicts = [holds for _, holds, _ in claims]
+    computed = [v for v in verdicts if v is not None]
+    if not computed:
+        lines.append(f"claims of Chapter 6: none of the {len(verdicts)} can be checked on this store's cells")
+    else:
+        missing = len(verdicts) - len(computed)
+        lines.append(f"claims of Chapter 6: {sum(computed)} of {len(verdicts)} hold"
+                     + (f" ({missing} need cells this store does not have)" if missing else ""))
+    return lines
+
+
+def write_report(store_dir, out_dir=None, thesis_csv=None, curves=None, allow_damaged: bool = False,
+                 on_headline=None) -> list:
+    """Write ``table-5.x.csv`` and ``report.md``; return the paths. ``on_headline(lines)`` is given
+    :func:`headline_lines`' lines.
 
     ``curves(cells, folder) -> [paths]`` draws the learning-curve pages into ``folder/curves``
     (``somrl.plots.curves.learning_curve_pages``; the report links them); ``None``: no pages.
@@ -45,9 +75,11 @@ def write_report(store_dir, out_dir=None, thesis_csv=None, curves=None, allow_da
             write_atomic(p, table_csv(summary, case).encode())
             written.append(p)
     p = out / "report.md"
-    from somrl.report.claims import claims_markdown
+    from somrl.report.claims import check_claims, claims_markdown
 
     text = markdown_report(summary) + "\n" + claims_markdown(summary, cells, thesis)
+    if on_headline is not None:
+        on_headline(headline_lines(summary, check_claims(summary, cells, thesis)))
     if curves is not None:
         pages = curves(cells, out / "curves")
         written += pages
