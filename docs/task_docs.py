@@ -1,4 +1,4 @@
-"""Write the table of the shipped tasks into the README and the environment's docstring.
+"""Write the table of the shipped tasks into docs/tasks.md and the environment's docstring.
 
     python docs/task_docs.py            # rewrite both where they differ
     python docs/task_docs.py --check    # exit 1, naming the files, where they differ (the tests run this)
@@ -18,7 +18,7 @@ from somrl.files import write_atomic
 from somrl.tasks.describe import TABLE_BEGIN, TABLE_END, task_table
 
 ROOT = Path(__file__).resolve().parents[1]
-FILES = (ROOT / "README.md", ROOT / "src" / "somrl" / "env" / "truck_backing.py")
+FILES = (ROOT / "docs" / "tasks.md", ROOT / "src" / "somrl" / "env" / "truck_backing.py")
 
 
 def with_table(text: str, table: str, name: str) -> str:
