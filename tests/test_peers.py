@@ -335,3 +335,23 @@ def test_a_second_comparison_on_the_task_keeps_the_first_ones_files(tmp_path, ca
     assert not set(first) & set(second) and all(Path(f).exists() for f in first + second)
     assert main(base + ["--methods", "v6", "--runs", "2"]) == 0
     assert json.loads(capsys.readouterr().out)["files"] == first
+
+
+def test_torch_build_says_which_build_is_installed(monkeypatch):
+    from importlib import metadata
+
+    from somrl.peers import deep
+
+    monkeypatch.setattr(metadata, "version", lambda name: "2.13.0+cpu")
+    monkeypatch.setattr(metadata, "requires", lambda name: ["filelock", "sympy"])
+    assert deep.torch_build() == "torch 2.13.0+cpu: a CPU build"
+    monkeypatch.setattr(metadata, "version", lambda name: "2.14.1")
+    monkeypatch.setattr(metadata, "requires", lambda name: ["nvidia-cublas-cu12==12.8; platform_system == 'Linux'",
+                                                            "nvidia-cudnn-cu12==9.1", "sympy"])
+    assert deep.torch_build().startswith("torch 2.14.1: a CUDA build (2 NVIDIA libraries")
+
+    def missing(name):
+        raise metadata.PackageNotFoundError(name)
+
+    monkeypatch.setattr(metadata, "version", missing)
+    assert deep.torch_build().startswith("torch is not installed")

@@ -214,6 +214,7 @@ def compare(
     _fast_kernel_start()
     from somrl.runner.batch import check_run_arguments
     from somrl.runner.compare import (
+        DEEP,
         check_methods,
         check_settings,
         comparison_configs,
@@ -242,6 +243,10 @@ def compare(
     check_run_arguments(seed=seed)
     if untuned:
         typer.echo(f"as published only: {', '.join(untuned)} (no tuned setting on {t.name})", err=True)
+    if any(split_entry(e)[0] in DEEP for e in entries):
+        from somrl.peers.deep import torch_build
+
+        typer.echo(f"stable-baselines3's DQN and PPO on {torch_build()}", err=True)
     result = _with_store(out, threads, engine, scheduler, no_progress, f"compare on {t.name}",
                          lambda **kw: run_compare(t, names, run_counts, budgets, seed, settings=chosen,
                                                    changes=changes, **kw))

@@ -37,13 +37,30 @@ from somrl.peers.base import PeerConfig, check_positive
 from somrl.seeds import run_seeds
 from somrl.tasks import Task
 
-__all__ = ["DQNConfig", "PPOConfig", "baselines_available"]
+__all__ = ["DQNConfig", "PPOConfig", "baselines_available", "torch_build"]
 
 
 def baselines_available() -> bool:
     """Whether stable-baselines3 (the ``[baselines]`` extra) can be imported."""
 
     return importlib.util.find_spec("stable_baselines3") is not None
+
+
+def torch_build() -> str:
+    """Which build of PyTorch is installed, in one line, read from its package metadata (torch is not
+    imported): a CPU build (a ``+cpu`` version, or no NVIDIA libraries among its requirements), or a CUDA
+    build, whose NVIDIA wheels take several GB, while DQN and PPO here run on the CPU either way."""
+    from importlib import metadata
+
+    try:
+        version = metadata.version("torch")
+    except metadata.PackageNotFoundError:
+        return "torch is not installed (pip install 'somrl[baselines]'; docs/comparison.md has the CPU-only install)"
+    nvidia = [r for r in metadata.requires("torch") or [] if r.lower().startswith("nvidia-")]
+    if version.endswith("+cpu") or not nvidia:
+        return f"torch {version}: a CPU build"
+    return (f"torch {version}: a CUDA build ({len(nvidia)} NVIDIA libraries, several GB); DQN and PPO run on the CPU "
+            "here, and docs/comparison.md has the CPU-only install")
 
 
 @dataclass(frozen=True)
