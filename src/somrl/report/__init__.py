@@ -30,10 +30,12 @@ def headline_lines(summary: dict, claims: list) -> list[str]:
             continue
         paired = [c for c in cells if c.thesis is not None]
         m, n = case_mad(summary, case)
-        text = f"Table {table}: {len(cells)} cell{'s' if len(cells) > 1 else ''}, ours {sum(c.ours for c in cells) / len(cells):.1f} % on average"
+        text = (f"Table {table}: {len(cells)} cell{'s' if len(cells) > 1 else ''}, ours "
+                f"{sum(c.ours for c in cells) / len(cells):.1f} % on average")
         if paired:
-            text += (f"; on the {n} with a thesis value, ours {sum(c.ours for c in paired) / n:.1f} % and the thesis's "
-                     f"{sum(c.thesis for c in paired) / n:.1f} %, a MAD of {m:.2f} pp")
+            theirs = f"the thesis's {sum(c.thesis for c in paired) / n:.1f} %, a MAD of {m:.2f} pp"
+            text += (f" against {theirs}" if n == len(cells) else
+                     f"; on the {n} with a thesis value, ours {sum(c.ours for c in paired) / n:.1f} % against {theirs}")
         lines.append(text)
     verdicts = [holds for _, holds, _ in claims]
     computed = [v for v in verdicts if v is not None]
