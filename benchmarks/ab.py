@@ -9,8 +9,9 @@ tree (``git archive``) is unpacked into a cache directory of its own, ``.ab-cach
 top of the repository (so that its numba cache survives from one guard to the next), and imported
 from there with this environment's dependencies: both sides run the same numpy and numba, and the
 ratio is the code's. Each side is a fresh process per round (``benchmarks/ab_worker.py``) that
-compiles and warms up each configuration, then times its batch ``--repeats`` times on one thread;
-the rounds alternate (REV, tree, REV, tree, ...).
+compiles and warms up each configuration, then times its batch ``--repeats`` times on one thread.
+Each round runs three processes: REV, the tree, and the tree again, in an order that turns by one place
+every round, so that no side always runs first.
 
 The configurations (``CONFIGS``) are the per-step paths a user meets most: one trailer with versions
 1, 2 and 6 (v6 at 6 units on small-angles and at 8 on large-angles), two trailers with versions 4
@@ -24,14 +25,19 @@ outcome) is compared, and a difference is an error (exit 1). A configuration the
 run (a task it does not have) is left out with a note; a revision that does not exist or can run
 none of them is one line and exit 2.
 
-The table: each side's median seconds per batch over all rounds and repeats, and the ratio
-REV / tree (above 1: the tree is faster) with its range over the rounds' ratios.
+The table: each side's median seconds per batch over all rounds and repeats, the ratio REV / tree
+(above 1: the tree is faster) with its range over the rounds, the tree against itself (the noise of
+this machine at this moment), and a verdict (:func:`verdict`): "faster" or "slower" only where every
+round's ratio lies beyond the noise band, "no difference" where every round's ratio lies within it, and
+"not decided" otherwise (more rounds narrow it). When the machine is busy (its load average, less this
+guard's own process, is above a quarter of a core), or the noise passes 5 %, the guard says so.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -53,6 +59,36 @@ CONFIGS = {
     "cart-pole-v2-3": {"task": "cart-pole", "version": 2, "units": 3, "trials": 40, "fields": POLE | {"critic": "task"}},
 }
 """The guard's configurations: name -> task, version, units and fields (on top of ``configure``'s)."""
+
+
+NOISE_FLOOR = 0.01
+"""The narrowest noise band the verdict uses, as a share of the time: 1 %, below what a 2-core machine repeats."""
+
+BUSY_LOAD = 0.25
+"""Load average beyond the guard's own process (one core) at which the machine counts as busy."""
+
+
+def verdict(ratios: list[float], noise: list[float]) -> str:
+    """The verdict on one configuration from each round's REV / tree ratio and each round's tree / tree ratio
+    (the same code twice: the machine's noise). The noise band is the self-ratios' spread around 1, at least
+    :data:`NOISE_FLOOR`; "faster" (the tree) when every ratio is above the band, "slower" when every ratio is
+    below it, "no difference" when every ratio is inside it, else "not decided"."""
+    band = max(NOISE_FLOOR, *(abs(r - 1.0) for r in noise))
+    if min(ratios) > 1.0 + band:
+        return "faster"
+    if max(ratios) < 1.0 - band:
+        return "slower"
+    if all(abs(r - 1.0) <= band for r in ratios):
+        return "no difference"
+    return "not decided"
+
+
+def busy() -> float:
+    """The load average of the last minute beyond this guard's own process (0 where the system has none)."""
+    try:
+        return max(0.0, os.getloadavg()[0] - 1.0)
+    except OSError:
+        return 0.0
 
 
 class GuardError(Exception):
@@ -138,32 +174,42 @@ def main(argv: list[str] | None = None) -> int:
         pinned = run_side(ROOT / "src", configs, 1, describe=True)
         configs = {n: c | {"fields": pinned[n]["fields"], "task_fields": pinned[n]["task_fields"]}
                    if "fields" in pinned.get(n, {}) else c for n, c in configs.items()}
-        a_rounds, b_rounds = [], []
+        a_rounds, b_rounds, c_rounds = [], [], []
+        loads = []
         for k in range(args.rounds):
-            a_rounds.append(run_side(src_a, configs, args.repeats))
-            b_rounds.append(run_side(ROOT / "src", configs, args.repeats))
+            sides = [(a_rounds, src_a), (b_rounds, ROOT / "src"), (c_rounds, ROOT / "src")]
+            for rounds, src in sides[k % 3:] + sides[:k % 3]:  # the order turns every round
+                rounds.append(run_side(src, configs, args.repeats))
+                loads.append(busy())
             print(f"round {k + 1} of {args.rounds} done", file=sys.stderr, flush=True)
     except GuardError as err:
         print(f"ab: error: {err}", file=sys.stderr)
         return 2
-    rows = ["| configuration | work (steps, successes) | REV s | tree s | REV / tree [range over rounds] |",
-            "|---|---|---|---|---|"]
+    header = ("| configuration | work (steps, successes) | REV s | tree s | REV / tree [range over rounds] | "
+              "tree / tree [range] | verdict |")
+    rows = [header, "|---|---|---|---|---|---|---|"]
+    worst_noise = 0.0
     notes, differ, ran = [], [], 0
     for n in names:
         a = [r.get(n, {}) for r in a_rounds]
         b = [r.get(n, {}) for r in b_rounds]
-        if any("secs" not in x for x in a) or any("secs" not in x for x in b):
-            why = next((x.get("error") for x in a + b if "error" in x), "not run")
+        c = [r.get(n, {}) for r in c_rounds]
+        if any("secs" not in x for x in a + b + c):
+            why = next((x.get("error") for x in a + b + c if "error" in x), "not run")
             notes.append(f"{n}: left out ({why})")
             continue
         ran += 1
-        if len({x["digest"] for x in a + b}) != 1:
+        if len({x["digest"] for x in a + b + c}) != 1:
             differ.append(n)
         ta = statistics.median(s for x in a for s in x["secs"])
-        tb = statistics.median(s for x in b for s in x["secs"])
+        tb = statistics.median(s for x in b + c for s in x["secs"])
         per = [statistics.median(x["secs"]) / statistics.median(y["secs"]) for x, y in zip(a, b)]
+        self_ratio = [statistics.median(x["secs"]) / statistics.median(y["secs"]) for x, y in zip(c, b)]
+        worst_noise = max(worst_noise, *(abs(r - 1.0) for r in self_ratio))
         rows.append(f"| {n} | {b[0]['steps']:,}, {b[0]['successes']:,} | {ta:.3f} | {tb:.3f} | "
-                    f"{ta / tb:.2f} [{min(per):.2f}, {max(per):.2f}] |")
+                    f"{ta / tb:.2f} [{min(per):.2f}, {max(per):.2f}] | "
+                    f"{statistics.median(self_ratio):.2f} [{min(self_ratio):.2f}, {max(self_ratio):.2f}] | "
+                    f"{verdict(per, self_ratio)} |")
     if not ran:
         print(f"ab: error: revision {rev}: can run none of the configurations ({'; '.join(notes)})", file=sys.stderr)
         return 2
@@ -171,6 +217,11 @@ def main(argv: list[str] | None = None) -> int:
     print("\n".join(rows))
     for line in notes:
         print(f"\n{line}")
+    load = max(loads) if loads else 0.0
+    if load > BUSY_LOAD or worst_noise > 0.05:
+        print(f"\nthe machine was busy: a load average of up to {load:.2f} beyond the guard's own process, and the tree "
+              f"against itself differed by up to {100 * worst_noise:.0f} %; a verdict needs every round beyond that "
+              "noise, so run again on a quiet machine, or with more --rounds", file=sys.stderr)
     if differ:
         print(f"\nab: error: the work differs between the sides on {', '.join(differ)}", file=sys.stderr)
         return 1
