@@ -1,7 +1,10 @@
 import os
 import sys
+import tempfile
 
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+# the commands' measured rates (somrl.runner.estimate) go to a folder of the test process, not the user's cache
+os.environ["SOMRL_CACHE_DIR"] = tempfile.mkdtemp(prefix="somrl-rates-")
 os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
 os.environ.setdefault("MPLBACKEND", "Agg")
 sys.path.insert(0, os.path.dirname(__file__))

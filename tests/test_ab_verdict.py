@@ -5,7 +5,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 
-import ab  # noqa: E402
+import ab
 
 
 def test_a_verdict_needs_every_round_beyond_the_noise():

@@ -21,7 +21,7 @@ from somrl.cli.options import (
     threads_option,
     units_option,
 )
-from somrl.cli.output import _fast_kernel_start, _progress
+from somrl.cli.output import _announcing, _fast_kernel_start, _progress
 from somrl.files import check_folder, write_atomic
 from somrl.thesis import thesis_values
 
@@ -59,7 +59,7 @@ def reproduce(
     requests = grid_requests(cases, unit_list, version_list, runs, seed, trials, extra)
     start = time.perf_counter()
     with stored_session(out, engine, threads, scheduler, requests) as (store, runner), \
-            _progress(not no_progress) as bar:
+            _progress(not no_progress) as bar, _announcing(not no_progress):
         state = {"cells": 0}
 
         def on_start(todo):
@@ -189,7 +189,8 @@ def calibrate(
     from somrl.runner.engines import make_engine
 
     runner = make_engine(engine, threads=threads, scheduler=scheduler)
-    with runner, _progress(not no_progress) as bar:  # reach the cluster before the study is touched
+    with runner, _progress(not no_progress) as bar, \
+            _announcing(not no_progress, repeats=trials):  # the cluster reached first
         job = {}
 
         def start(number, what="trial"):

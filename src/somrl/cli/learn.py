@@ -22,8 +22,9 @@ from somrl.cli.options import (
     units_option,
     version_option,
 )
-from somrl.cli.output import _fast_kernel_start, _progress, _tidy
+from somrl.cli.output import _announcing, _fast_kernel_start, _progress, _tidy
 from somrl.files import check_writable
+from somrl.thesis import TABLES, CellPosition, case_of, thesis_values
 
 
 @app.command(short_help="List the tasks and their parameters.")
@@ -197,7 +198,7 @@ def train(
         for line in setup.lines():
             typer.echo(line)
     start = time.perf_counter()
-    with _progress(not no_progress and not as_json) as bar:
+    with _progress(not no_progress and not as_json) as bar, _announcing(not no_progress and not as_json):
         label = f"{name}, version {config.version}, {lattice_text(config, None if env is not None else t)}"
         if env is not None:
             from somrl.runner.envs import run_env
@@ -333,7 +334,6 @@ def _thesis_beside(task, config) -> str:
     """The thesis's ultimate success rate for this case, version and size, where Tables 5.2-5.4 give one and the
     task is the thesis's as somrl reads it (unchanged)."""
     from somrl.tasks import get_task
-    from somrl.thesis import TABLES, CellPosition, case_of, thesis_values
 
     case = case_of(task.name)
     if not case or task != get_task(task.name):
@@ -351,7 +351,5 @@ def _next_step(task, save) -> str:
     if task.name == "small-angles":
         return ("next: somrl train --task large-angles (Table 5.3's task), somrl tasks (every task), or "
                 "somrl reproduce --out results/grid (all of Chapter 5)")
-    if task.plant == "truck":
-        return (f"next: somrl plot trajectory --task {task.name} --out trajectory.png (a trained system's trial), "
-                "or somrl tasks (every task)")
-    return f"next: somrl compare --task {task.name} --methods v2,boxes,ase-ace (against the peers on this task)"
+    return (f"next: somrl compare --task {task.name} --methods v2,v6,boxes (against BOXES on this task), or "
+            "somrl tasks (every task)")

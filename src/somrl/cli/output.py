@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import sys
 import threading
 import time
@@ -87,8 +88,14 @@ class _LineProgress:
             return
         task[3] = state
         done = f"{task[1]}/{task[2]}" if task[2] else f"{task[1]}"
-        self.console.print(f"{task[0]}: {done} ({'still working, ' if still else ''}"
-                           f"{self._clock() - self._start:.0f} s)")
+        elapsed = self._clock() - self._start
+        left = ""
+        if task[2] and 0 < task[1] < task[2]:  # at the rate so far
+            from somrl.runner.estimate import describe_seconds
+
+            left = f", about {describe_seconds(elapsed * (task[2] - task[1]) / task[1])} left"
+        self.console.print(f"{task[0]}: {done} ({'still working, ' if still else ''}{elapsed:.0f} s{left})",
+                           soft_wrap=True)
 
 
 def _fast_kernel_start() -> None:
@@ -129,6 +136,16 @@ def _progress(enabled: bool):
     )
 
 
+def _announcing(enabled: bool, repeats: int = 1, what: str = ""):
+    """The command's estimate line on stderr before its runs start, and this machine's rates kept
+    (:func:`somrl.runner.estimate.announcing`); nothing with ``enabled`` False (--no-progress)."""
+    from somrl.runner import estimate
+
+    if not enabled:
+        return contextlib.nullcontext()
+    return estimate.announcing(lambda line: print(line, file=sys.stderr, flush=True), repeats, what)
+
+
 def _rows_in_order(found, rows):
     """``rows`` (sorted by case and size) in the order of ``found``."""
     by = {(r["task"], r["units"]): r for r in rows}
@@ -144,7 +161,7 @@ def _with_store(out: str, threads, engine: str, scheduler, no_progress: bool, wh
 
     check_folder(out, "out")
     with stored_session(Path(out) / "store", engine, threads, scheduler) as (store, runner), \
-            _progress(not no_progress) as bar:
+            _progress(not no_progress) as bar, _announcing(not no_progress):
         return compute(store=store, threads=threads, engine=runner, progress=_RunCount(bar, what))
 
 

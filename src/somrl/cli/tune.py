@@ -19,7 +19,7 @@ from somrl.cli.options import (
     task_set_option,
     threads_option,
 )
-from somrl.cli.output import _fast_kernel_start, _progress, _tidy
+from somrl.cli.output import _announcing, _fast_kernel_start, _progress, _tidy
 from somrl.files import check_writable, write_atomic
 
 
@@ -84,7 +84,7 @@ def tune(
 
     label = HEADLINES[t.headline][0]
     runner = make_engine(engine, threads=threads, scheduler=scheduler)  # the cluster reached before any setting
-    with runner, _progress(not no_progress) as bar:
+    with runner, _progress(not no_progress) as bar, _announcing(not no_progress, repeats=budget):
         job = bar.add_task(f"tune {method} on {t.name}", total=None)
 
         def setting_done(s):

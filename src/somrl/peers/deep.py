@@ -27,6 +27,7 @@ import math
 import multiprocessing
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
+from importlib import metadata
 from typing import ClassVar
 
 import numpy as np
@@ -50,8 +51,6 @@ def torch_build() -> str:
     """Which build of PyTorch is installed, in one line, read from its package metadata (torch is not
     imported): a CPU build (a ``+cpu`` version, or no NVIDIA libraries among its requirements), or a CUDA
     build, whose NVIDIA wheels take several GB, while DQN and PPO here run on the CPU either way."""
-    from importlib import metadata
-
     try:
         version = metadata.version("torch")
     except metadata.PackageNotFoundError:

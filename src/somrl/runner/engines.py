@@ -31,6 +31,7 @@ import numpy as np
 
 from somrl.learner.config import LearnerConfig
 from somrl.peers import config_from_dict
+from somrl.runner import estimate
 from somrl.runner.pool import run_threads
 from somrl.runner.results import BatchResult, check_count, check_run_arguments
 from somrl.tasks import Task, get_task
@@ -146,6 +147,7 @@ class _Assembler:
         self.compute[b] += seconds
         self.left[b] -= n
         self.done_runs += n
+        estimate.run_done(self.jobs[b], n, seconds)
         if self.on_runs:
             self.on_runs(self.done_runs)
         if self.left[b] == 0:
@@ -178,6 +180,7 @@ class LocalEngine:
         prepared = [job.config.prepare(job.task) for job in acc.jobs]
         for job, p in zip(acc.jobs, prepared):
             load_kernels(job.config, p, job.seed)
+        estimate.plan(acc.jobs, self.threads)
         order = sorted(((b, i) for b, job in enumerate(acc.jobs) for i in range(job.runs)),
                        key=lambda bi: -acc.jobs[bi[0]].cost())
 
@@ -282,6 +285,7 @@ class DaskEngine:
         # about 16 tasks per worker: few enough to keep the scheduler's overhead negligible,
         # enough (longest first) for the last ones to be short
         chunk = self.chunk or max(1, math.ceil(total / (16 * self.n_workers())))
+        estimate.plan(acc.jobs, self.n_workers())
         pieces = []
         for b, job in enumerate(acc.jobs):
             for first in range(0, job.runs, chunk):

@@ -22,6 +22,7 @@ with :func:`somrl.seeds.run_seeds`, as every batch does; the probe has a seed of
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -41,6 +42,7 @@ from somrl.env.reading import (
 from somrl.learner.agent import Agent, run_agent
 from somrl.learner.config import LearnerConfig
 from somrl.learner.env_defaults import EnvDefaults, setup_env
+from somrl.runner import estimate
 from somrl.runner.batch import BatchResult, check_count, check_run_arguments
 from somrl.seeds import run_seeds
 
@@ -112,6 +114,11 @@ def run_env(env: str | EnvSpec, config: LearnerConfig | str | None = None, runs:
     returns = np.zeros((runs, trials))
     warnings: list[str] = []
     first = None
+    limit = max_steps or spec.max_episode_steps
+    if setup.probe is not None:  # the work said before it starts, where a command asks (somrl.runner.estimate)
+        low = runs * trials * setup.probe.mean_length
+        estimate.plan_steps(spec.env_id, runs, low, runs * trials * limit if limit else low)
+    started = time.perf_counter()
     for i in range(runs):
 
         def on_trial(k, ok, ret, _steps, i=i):
@@ -130,6 +137,7 @@ def run_env(env: str | EnvSpec, config: LearnerConfig | str | None = None, runs:
         success[i], lengths[i], returns[i] = out.success, out.lengths, out.returns
         if keep_first and i == 0:
             first = agent.system
+    estimate.steps_done(spec.env_id, int(lengths.sum()), time.perf_counter() - started)
     return EnvRun(spec.env_id, config, int(seed), success, lengths, first, returns=returns, warnings=warnings,
                   spec=spec, setup=setup)
 
