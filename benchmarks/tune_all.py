@@ -17,6 +17,7 @@ from pathlib import Path
 
 from somrl.calibrate.methods import TUNED_METHODS
 from somrl.calibrate.tuning import tune
+from somrl.fields import show_number
 from somrl.files import write_atomic
 
 TASKS = ("small-angles", "large-angles", "two-trailers", "cart-pole", "cartpole-v1")
@@ -33,7 +34,7 @@ def table(tasks, methods) -> str:
             r = shipped_tuning(method, task)
             if r is None:
                 continue
-            fields = ", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}" for k, v in r.best_fields.items())
+            fields = ", ".join(f"{k} {show_number(v)}" for k, v in r.best_fields.items())
             rows.append(f"| {task} | {method} | {r.published_score:g} | {r.best_score:g} | {r.best.reached} of {r.runs} "
                         f"| {fields} |")
     return "\n".join(rows)

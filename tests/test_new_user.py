@@ -544,3 +544,60 @@ def test_report_prints_its_headline(tmp_path, capsys):
     assert out[0].startswith("Table 5.2: 2 cells, ours ") and "a MAD of " in out[0]
     assert out[1].startswith("claims of Chapter 6: ")
     assert out[2].startswith("written (2 files")  # table-5.2.csv and report.md
+
+
+def test_tune_refuses_before_its_progress_line(capsys):
+    assert main(["tune", "--method", "boxes", "--seed", "0"]) == 2
+    err = capsys.readouterr().err
+    one = "somrl: error: seed: 0 is the seed of the comparison's table; tune on another (default 1)"
+    assert err.strip().splitlines() == [one]
+
+
+def test_list_readings_names_the_shipped_tasks_values(capsys):
+    assert main(["ceiling", "--list-readings"]) == 0
+    out = capsys.readouterr().out
+    assert "[the text's first reading: 1.5; the shipped tasks: small-angles 3, large-angles 3]" in out
+    assert "[the text's first reading: 6; the shipped tasks: two-trailers 5]" in out
+
+
+def test_the_memory_tables_title_is_one_line(capsys):
+    assert main(["memory", "--learner-version", "6", "--units", "8", "--task", "small-angles"]) == 0
+    first = capsys.readouterr().out.splitlines()[0]
+    assert first == "version 6, 8 units/dim, small-angles (2 inputs), 16-bit words"
+
+
+def test_a_progress_line_in_a_log_does_not_wrap_and_says_the_time_left(capsys):
+    from somrl.cli.output import _LineProgress
+
+    with _LineProgress(every=0) as bar:
+        bar._clock, bar._start = (lambda: 0.0), 0.0
+        job = bar.add_task("small-angles, version 6 (indexed partitioning, cooperative response learning), "
+                           "6 units/input: runs", total=40)
+        bar._clock = lambda: 10.0  # 10 s later, a quarter done
+        bar.update(job, completed=10)
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert any(ln.endswith("runs: 10/40 (10 s, about 30 s left)") and ln.startswith("small-angles, version 6")
+               for ln in lines), lines
+
+
+def test_a_number_prints_one_way(capsys):
+    from somrl.fields import describe_fields, show_number
+
+    assert [show_number(v) for v in (130000.0, 130000, 2.5, 1 / 3, 1e20, -3.0)] == [
+        "130000", "130000", "2.5", "0.3333", "1e+20", "-3"]
+    assert describe_fields({"saturation": 130000.0, "half_life": 2.0, "decay": 0.9867}) == \
+        "saturation=130000, half_life=2, decay=0.9867"
+
+
+def test_the_cart_pole_comparison_figure_draws_no_80_percent_line(tmp_path, monkeypatch):
+    from somrl.plots import curves
+    from somrl.runner.compare import compare
+    from somrl.tasks import get_task
+
+    drawn = {}
+    monkeypatch.setattr(curves, "comparison_figure", lambda *a, **kw: drawn.setdefault(a[1].stem, kw["threshold"]))
+    for task in ("cart-pole", "small-angles"):
+        c = compare(get_task(task), ["v2"], {"v2": 1}, {"v2": 60 if task == "small-angles" else 3}, 0,
+                    settings=("published",))
+        curves.comparison_result_figure(c, tmp_path)
+    assert sorted(drawn.values(), key=str) == [80.0, None]

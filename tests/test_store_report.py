@@ -121,7 +121,7 @@ def test_a_somrl_0_1_store_is_refused_with_the_command_that_upgrades_it(tmp_path
     store = ResultStore(out)
     run_grid(store, _small(), threads=1)
     before = {(c.request.units, c.request.version): c.success.copy() for c in store.cells()}
-    # rewrite the store as somrl 0.1 wrote it: cells named by grid position, the task as its summary
+    # rewrite the store in the first format: cells named by grid position, the task as its summary
     for meta_path in list((out / "cells").glob("*.json")):
         meta = json.loads(meta_path.read_text())
         r = meta["request"]
@@ -134,15 +134,21 @@ def test_a_somrl_0_1_store_is_refused_with_the_command_that_upgrades_it(tmp_path
         meta_path.unlink()
     assert main(["report", str(out), "--no-curves"]) == 2
     err = capsys.readouterr().err
-    assert "written by somrl 0.1" in err and f"somrl upgrade-store {out}" in err
+    assert "is in the first format" in err and f"somrl upgrade-store {out}" in err
     assert main(["upgrade-store", str(out)]) == 0
     assert "4 cells" in capsys.readouterr().out
+    assert main(["upgrade-store", str(out)]) == 0  # nothing left to do: said so, not "0 cells ... keyed"
+    assert capsys.readouterr().out.startswith(f"nothing to convert: {out} is in today's format already")
     store = ResultStore(out, create=False)
     assert {(c.request.units, c.request.version): c.success for c in store.cells()}.keys() == before.keys()
     for c in store.cells():
         np.testing.assert_array_equal(c.success, before[(c.request.units, c.request.version)])
     computed, reused = run_grid(store, _small(), threads=1)  # the upgraded cells are the requests' cells
     assert computed == [] and len(reused) == 4
+    assert main(["reproduce", "--out", str(out), "--case", "1", "--units", "2,3", "--versions", "1,4", "--runs", "2",
+                 "--trials", "20"]) == 0  # nothing to run: no "0 cells to run: 0/1" line
+    out_err = capsys.readouterr()
+    assert "cells to run" not in out_err.err
 
 
 @pytest.mark.parametrize("args, field", [

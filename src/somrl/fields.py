@@ -18,7 +18,7 @@ import dataclasses
 import math
 import numbers
 
-__all__ = ["is_number", "is_integer", "check_number", "check_integer", "check_choice", "check_pair", "check_range",
+__all__ = ["show_number", "is_number", "is_integer", "check_number", "check_integer", "check_choice", "check_pair", "check_range",
            "describe_fields", "check_fields"]
 
 
@@ -100,10 +100,20 @@ def check_range(name: str, value, allowed: str) -> tuple[float, float]:
     return a, b
 
 
+def show_number(value, digits: int = 4) -> str:
+    """A number as every output of somrl prints it: a whole number in full (``130000``, never
+    ``1.3e+05``), any other to ``digits`` significant digits; anything else as ``str``."""
+    if isinstance(value, float):
+        if value.is_integer() and abs(value) < 1e15:
+            return str(int(value))
+        return f"{value:.{digits}g}"
+    return str(value)
+
+
 def describe_fields(fields: dict) -> str:
-    """The fields a record's one-line description names (``describe``): ``k=v, ...``, floats to 4
-    significant digits; an empty string for none."""
-    return ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in fields.items())
+    """The fields a record's one-line description names (``describe``): ``k=v, ...``, numbers as
+    :func:`show_number` prints them; an empty string for none."""
+    return ", ".join(f"{k}={show_number(v)}" for k, v in fields.items())
 
 
 def check_fields(cls, data, what: str) -> dict:

@@ -97,10 +97,14 @@ def ceiling(
 ) -> None:
     """The best sign policy over the fixed partition: what no version 1 or 2 can exceed on a task."""
     if list_readings:
-        from somrl.tasks import READINGS
+        from somrl.tasks import READINGS, TASK_READINGS
 
         for r in READINGS.values():
-            typer.echo(f"{r.name}: {r.allowed} [default {r.default}] -- {r.reads} ({r.source})")
+            shipped = [f"{task} {value:g}" for task, readings in TASK_READINGS.items()
+                       for name, value in readings.items() if name == r.name]
+            ours = f"; the shipped tasks: {', '.join(shipped)}" if shipped else ""
+            typer.echo(f"{r.name}: {r.allowed} [the text's first reading: {r.default}{ours}] -- {r.reads} "
+                       f"({r.source})")
         return
     _fast_kernel_start()
     from somrl.report.ceilings import thesis_margin

@@ -64,14 +64,18 @@ def reproduce(
 
         def on_start(todo):
             state["todo"] = len(todo)
-            state["total"] = bar.add_task(f"{len(todo)} cells to run", total=sum(r.runs for r in todo) or 1)
+            if todo:  # nothing to run: no bar (the line after says what was reused)
+                state["total"] = bar.add_task(f"{len(todo)} cell{'s' if len(todo) > 1 else ''} to run",
+                                              total=sum(r.runs for r in todo))
 
         def on_runs(n):
-            bar.update(state["total"], completed=n)
+            if "total" in state:
+                bar.update(state["total"], completed=n)
 
         def on_cell(req):
             state["cells"] += 1
-            bar.update(state["total"], description=f"{state['cells']} of {state['todo']} cells")
+            if "total" in state:
+                bar.update(state["total"], description=f"{state['cells']} of {state['todo']} cells")
 
         def on_damaged(cells):
             for key, reason in cells:
@@ -84,16 +88,21 @@ def reproduce(
                f"`somrl report {out}` writes the tables and figures")
 
 
-@app.command("upgrade-store", short_help="Convert a somrl 0.1 store in place.")
+@app.command("upgrade-store", short_help="Convert a store of the first format in place.")
 def upgrade_store(
-    store_dir: str = typer.Argument(..., help="A result store written by somrl 0.1 (cells named caseN-uUU-vV)."),
+    store_dir: str = typer.Argument(..., help="A result store of the first format (format 1: cells named "
+                                              "caseN-uUU-vV)."),
 ) -> None:
-    """Convert a somrl 0.1 result store in place to cells keyed by their whole request."""
+    """Convert a result store of the first format (cells named by their grid position) in place to cells keyed by
+    their whole request; a store in today's format needs nothing, and says so."""
     from somrl.store.store import upgrade
 
     done = upgrade(store_dir)
-    typer.echo(f"{len(done)} cells of {store_dir} keyed by their request" + (f" (e.g. {done[0][0]} -> {done[0][1]})"
-                                                                             if done else ""))
+    if not done:
+        typer.echo(f"nothing to convert: {store_dir} is in today's format already (cells keyed by their request)")
+        return
+    typer.echo(f"{len(done)} cell{'s' if len(done) > 1 else ''} of {store_dir} keyed by their request "
+               f"(e.g. {done[0][0]} -> {done[0][1]})")
 
 
 @app.command(short_help="Tables 5.2-5.4 and a report from a store.")

@@ -59,8 +59,8 @@ def memory(
     from rich.console import Console
     from rich.table import Table
 
-    table = Table(title=f"version {version}, {units} units/dim, {t.name} ({t.n_inputs} inputs), "
-                        f"{config.word_size}-bit words")
+    title = f"version {version}, {units} units/dim, {t.name} ({t.n_inputs} inputs), {config.word_size}-bit words"
+    table = Table()  # the title on a line of its own: a table's title wraps at the table's width
     table.add_column("array")
     table.add_column("elements", justify="right")
     table.add_column("bytes", justify="right")
@@ -68,6 +68,7 @@ def memory(
         table.add_row(name, f"{n:,}", f"{b:,}")
     table.add_row("[bold]data[/bold]", "", f"[bold]{f.data_bytes:,}[/bold]")
     console = Console()
+    console.print(title, soft_wrap=True, highlight=False)
     console.print(table)
     verdict = "fits" if f.fits else "does NOT fit"
     console.print(f"{f.data_bytes:,} B of data + {f.reserved:,} B reserved for code, run-time and stack "

@@ -20,11 +20,12 @@ from somrl.cli.options import (
     threads_option,
 )
 from somrl.cli.output import _announcing, _fast_kernel_start, _progress, _tidy
+from somrl.fields import show_number
 from somrl.files import check_writable, write_atomic
 
 
 def _fields(fields: dict) -> str:
-    return ", ".join(f"{k} {v:.6g}" if isinstance(v, float) else f"{k} {v}" for k, v in fields.items())
+    return ", ".join(f"{k} {show_number(v, 6)}" for k, v in fields.items())
 
 
 @app.command(short_help="Tune a method for the comparison, or the learner on a Gymnasium environment (--env).")

@@ -39,7 +39,7 @@ from somrl.env.reading import (
     probe_env,
     read_success,
 )
-from somrl.fields import check_integer
+from somrl.fields import check_integer, show_number
 from somrl.learner.config import LearnerConfig, checked_overrides
 from somrl.learner.presets import configure
 
@@ -147,10 +147,8 @@ def _plain(value):
 
 def _show(value) -> str:
     if isinstance(value, np.ndarray):
-        return "[" + ", ".join(f"{lo:.4g}:{hi:.4g}" for lo, hi in value) + "]"
-    if isinstance(value, float):
-        return f"{value:.4g}"
-    return str(value)
+        return "[" + ", ".join(f"{show_number(float(lo))}:{show_number(float(hi))}" for lo, hi in value) + "]"
+    return show_number(value)
 
 
 def partition_bounds(spec: EnvSpec, probe: Probe, quantile: float = RULE["quantile"]) -> np.ndarray:

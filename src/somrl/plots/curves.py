@@ -12,6 +12,7 @@ import numpy as np
 
 from somrl.fields import check_integer
 from somrl.plots import save_figure
+from somrl.report.comparison import THRESHOLD
 from somrl.stats import bootstrap_interval, moving_success_rate
 from somrl.tasks import NOISE_UNITS, ROBOT_NOISE
 from somrl.thesis import (
@@ -273,11 +274,11 @@ def sizes_figure(summary: dict, case: int, path: Path, thesis: dict | None = Non
     return save_figure(fig, path)
 
 
-def comparison_figure(curves: dict[str, np.ndarray], path: Path, title: str = "", threshold: float = 80.0,
+def comparison_figure(curves: dict[str, np.ndarray], path: Path, title: str = "", threshold: float | None = 80.0,
                       log_x: bool = False, styles: dict[str, tuple[str, str]] | None = None) -> Path:
     """Success rate over the last trials (:func:`somrl.stats.moving_success_rate`: the last
     :data:`~somrl.thesis.ULTIMATE_TRIALS`) against trial, mean over runs, one line per method
-    (``curves[label]``), with the 80 % threshold dashed. ``styles[label]``: a line's ``(colour,
+    (``curves[label]``), with the ``threshold`` dashed (``None``: no line). ``styles[label]``: a line's ``(colour,
     linestyle)`` (default: the colour cycle, solid). More than 8 lines put the legend beside the axes."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -291,7 +292,8 @@ def comparison_figure(curves: dict[str, np.ndarray], path: Path, title: str = ""
         y = np.asarray(y, dtype=np.float64)
         colour, ls = styles.get(label, (None, "-"))
         ax.plot(np.arange(1, y.size + 1), y, lw=1.2, label=label, color=colour, ls=ls)
-    ax.axhline(threshold, color="#c0392b", lw=0.8, ls="--")
+    if threshold is not None:
+        ax.axhline(threshold, color="#c0392b", lw=0.8, ls="--")
     if log_x:
         ax.set_xscale("log")
     ax.set_ylim(-2, 102)
@@ -324,8 +326,11 @@ def comparison_result_figure(comparison, out_dir: str | Path, fmt: str = "png") 
     dashes = {"": "-", "tuned": "--", "task-critic": ":", "relative-critic": ":"}
     styles = {labels[n]: (palette[methods.index(n.partition(":")[0]) % len(palette)],
                           dashes.get(n.partition(":")[2], "-.")) for n in c.names}
+    # the 80 % line is the headline's threshold only where the headline is the trials to 80 % (the truck); on a
+    # pole the headline is the first success or Gymnasium's "solved", which a success rate does not show
+    threshold = 100.0 * THRESHOLD if c.task.headline == "to-80" else None
     return comparison_figure({labels[n]: moving_success_rate(c.results[n].success) for n in c.names},
-                             out / f"{c.name}.{fmt}", title, log_x=longest > 2000, styles=styles)
+                             out / f"{c.name}.{fmt}", title, threshold=threshold, log_x=longest > 2000, styles=styles)
 
 
 def robot_experiment_result_figure(experiment, out_dir: str | Path, fmt: str = "png") -> Path:

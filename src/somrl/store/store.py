@@ -16,7 +16,7 @@ or a stray temporary file, and the cell is computed again; a cell whose files ar
 grid with a word saying why. Two requests that differ in anything are two cells; the Chapter 5
 grid is one list of requests (:func:`somrl.runner.grid.grid_requests`), and a report selects
 its cells by case, size and version, refusing a store that holds two cells for one position.
-A store written by somrl 0.1 (cells named ``caseN-uUU-vV``) is refused with the command that
+A store of the first format (format 1: cells named ``caseN-uUU-vV``) is refused with the command that
 converts it (:func:`upgrade`).
 """
 
@@ -45,7 +45,7 @@ __all__ = ["ResultStore", "Cell", "CellRequest", "ConfigMismatch", "METHODS", "u
 FORMAT = "somrl-cell"
 FORMAT_VERSION = 2
 """2: cells keyed by a hash of the whole request (task, method, config, runs, trials, seed).
-1 (somrl 0.1): cells named ``caseN-uUU-vV`` after the grid position; read by :func:`upgrade`."""
+1 (the first format): cells named ``caseN-uUU-vV`` after the grid position; read by :func:`upgrade`."""
 
 
 
@@ -169,7 +169,7 @@ class ResultStore:
         elif not self.cells_dir.is_dir():
             raise ValueError(f"dir: {self.root} is not a somrl result store (no cells/ folder)")
         if next(self.cells_dir.glob("case*-u*-v*.json"), None) is not None:
-            raise ValueError(f"store: {self.root} was written by somrl 0.1 (cells named by grid position, "
+            raise ValueError(f"store: {self.root} is in the first format (cells named by grid position, "
                              f"format 1); `somrl upgrade-store {self.root}` converts it in place")
 
     def _paths(self, key: str) -> tuple[Path, Path]:
@@ -315,7 +315,7 @@ class ResultStore:
 
 
 def upgrade(root: str | Path, tasks: dict[int, tuple[dict, dict]] | None = None) -> list[tuple[str, str]]:
-    """Convert a somrl 0.1 store (format 1) in place: each ``caseN-uUU-vV`` cell gets the key of
+    """Convert a store of the first format (format 1) in place: each ``caseN-uUU-vV`` cell gets the key of
     its whole request. A format-1 request named its task by case and a summary; ``tasks`` maps a
     case to ``(Task.to_dict(), Task.summary())`` of the task it must have been [default: the
     thesis's three cases as this somrl defines them], and a cell whose stored summary differs is
