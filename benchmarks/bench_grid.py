@@ -8,7 +8,8 @@ a LocalCluster of one single-threaded worker per core) and checks that every eng
 bitwise equal to the first engine's.
 
 ``extrapolate`` reads the measured cost of every cell of a store (``compute_seconds``: its runs'
-compute times summed, i.e. its cost on one core), splits it evenly over the cell's runs, and
+compute times summed, i.e. its cost on one core; for the compiled methods the runs' own CPU time, so that a
+busy machine does not inflate it; older stores hold the runs' wall time), splits it evenly over the cell's runs, and
 schedules the runs longest first on N cores (as both engines do), printing the makespan, the
 ideal (total / N) and the largest single run (a floor no number of cores can beat).
 """

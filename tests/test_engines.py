@@ -184,3 +184,17 @@ def test_calibrate_on_dask_scores_trials_as_local(tmp_path, capsys):
     assert [t.params for t in a.trials] == [t.params for t in b.trials]  # the baselines come first
     assert [t.value for t in a.trials] == [t.value for t in b.trials]
     assert [t.user_attrs.get("screen") for t in a.trials] == [t.user_attrs.get("screen") for t in b.trials]
+
+
+def test_a_compiled_runs_cost_is_its_threads_cpu_time():
+    """compute_seconds is a run's own CPU time for a compiled method (a busy machine does not inflate the cost that
+    bench_grid.py extrapolate and the estimates read), the wall clock for SB3's runs, which work in another process."""
+    import time
+
+    from somrl.learner import LearnerConfig
+    from somrl.peers import method_config
+    from somrl.runner.engines import run_clock
+
+    assert run_clock(LearnerConfig()) is time.thread_time
+    assert run_clock(method_config("boxes")) is time.thread_time
+    assert run_clock(method_config("ppo")) is time.perf_counter

@@ -73,7 +73,8 @@ class Job:
 @dataclass
 class JobResult:
     """A job's outcomes, ``success[run, trial]`` and ``lengths[run, trial]``, and the seconds its
-    runs took to compute, summed (``compute_seconds``: the job's cost on one core), and from its
+    runs took to compute, summed (``compute_seconds``: the job's cost on one core, the runs' own CPU time for
+    a compiled method, :func:`run_clock`), and from its
     first run's start (or submission, on a cluster) to its last run's end on the caller's clock
     (``wall_seconds``)."""
 
@@ -90,6 +91,13 @@ class JobResult:
                            compute_seconds=self.compute_seconds)
 
 
+def run_clock(config) -> Callable[[], float]:
+    """The clock a run's compute seconds are read on: the thread's CPU time for a compiled method (its runs
+    hold their thread, so a busy machine does not inflate their cost), else the wall clock (SB3's runs work in
+    a process of their own, whose time the calling thread does not spend)."""
+    return time.thread_time if getattr(config, "compiled", False) else time.perf_counter
+
+
 def load_kernels(config, prepared, seed: int) -> None:
     """One untimed trial of run 0 of a compiled method, so that the seconds measured after it are
     the runs' own and not the loading (or compiling) of its kernels. A run depends only on
@@ -101,7 +109,7 @@ def load_kernels(config, prepared, seed: int) -> None:
 def compute_runs(task: dict, config: dict, trials: int, seed: int, first: int, count: int, method: str
                  ) -> tuple[np.ndarray, np.ndarray, float]:
     """Runs ``first .. first + count - 1`` of a job, one after another on one thread:
-    ``(success, lengths, seconds)``, the seconds without the kernels' loading. Plain arguments
+    ``(success, lengths, seconds)``, the seconds without the kernels' loading (:func:`run_clock`'s). Plain arguments
     (dicts and a method name, :mod:`somrl.peers`), so a cluster's workers can run it."""
 
     t = Task.from_dict(task)
@@ -110,10 +118,11 @@ def compute_runs(task: dict, config: dict, trials: int, seed: int, first: int, c
     success = np.zeros((count, trials), dtype=np.bool_)
     lengths = np.zeros((count, trials), dtype=np.int64)
     load_kernels(cfg, prepared, seed)
-    t0 = time.perf_counter()
+    clock = run_clock(cfg)
+    t0 = clock()
     for k in range(count):
         cfg.run_one(prepared, seed, first + k, trials, success[k], lengths[k])
-    return success, lengths, time.perf_counter() - t0
+    return success, lengths, clock() - t0
 
 
 class _Assembler:
@@ -181,18 +190,20 @@ class LocalEngine:
         for job, p in zip(acc.jobs, prepared):
             load_kernels(job.config, p, job.seed)
         estimate.plan(acc.jobs, self.threads)
+        clocks = [run_clock(job.config) for job in acc.jobs]
         order = sorted(((b, i) for b, job in enumerate(acc.jobs) for i in range(job.runs)),
                        key=lambda bi: -acc.jobs[bi[0]].cost())
 
         def one(b: int, i: int) -> tuple[int, int, float]:
             acc.start(b)
             job = acc.jobs[b]
-            t0 = time.perf_counter()
+            clock = clocks[b]
+            t0 = clock()
             out = job.config.run_one(prepared[b], job.seed, job.first_run + i, job.trials, acc.success[b][i],
                                      acc.lengths[b][i])
             if job.keep_first and i == 0:
                 acc.first[b] = out
-            return b, i, time.perf_counter() - t0
+            return b, i, clock() - t0
 
         run_threads(one, order, self.threads, on_done=lambda k, bis: acc.add(bis[0], bis[1], 1, bis[2]))
         return acc.results  # type: ignore[return-value]
