@@ -2,9 +2,12 @@
 
     python benchmarks/bench_kinematics.py [--steps 20000000]
 
-Reports steps per second on one core for each rig: the compiled step in an njit loop (as
-the batch runner calls it, and the whole episode step of the task contract), and
-``TruckBackingEnv.step`` from Python (as an RL library calls it).
+Reports steps per second on one core for each rig: the compiled Appendix A step in an njit loop, and
+``TruckBackingEnv.step`` from Python (as an RL library calls it). The whole episode step (steering, plant,
+sensing, outcome) on the learner's own trajectories, against the learner's step, is
+``benchmarks/bare_episode.py``'s: a loop here of its own, under a controller of its own, measured another
+episode (3.6-4.8 M steps/s against bare_episode.py's 10.6 on the same machine) and was removed, so that one
+benchmark gives that number.
 """
 
 from __future__ import annotations
@@ -20,9 +23,7 @@ from numba import njit
 import somrl
 from somrl.rig import ONE_TRAILER, TWO_TRAILERS
 from somrl.rig.kinematics import step_inplace, step_inplace_sc
-from somrl.runner import generators
-from somrl.tasks import RUNNING, TASKS
-from somrl.tasks.episode import advance, begin_random, episode_arrays
+from somrl.tasks import TASKS
 
 
 @njit(cache=True)
@@ -48,25 +49,6 @@ def _kinematics_loop_u(state, lengths, r, steer, n):
     return acc
 
 
-@njit(cache=True)
-def _task_loop(plant, rng_start, rng_sense, n):
-    """Trials of a task under a bang-bang hitch controller: episodes of the compiled contract
-    (steering + plant + sensing + outcome, :func:`somrl.tasks.episode.advance`), as the runner calls it."""
-    tp, lengths, start_lo, start_hi = plant
-    d = start_lo.shape[0] - 1
-    state, true_inputs, inputs, values, mem = episode_arrays(tp, lengths, d)
-    done = 0
-    t = 0
-    for _ in range(n):
-        if t == 0:
-            begin_random(tp, lengths, start_lo, start_hi, rng_start, values, state, true_inputs, inputs, mem, rng_sense)
-        t += 1
-        if advance(tp, lengths, state, true_inputs, inputs, mem, 0 if inputs[0] > -inputs[d - 1] else 1, t, rng_sense) != RUNNING:
-            done += 1
-            t = 0
-    return done
-
-
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--steps", type=int, default=20_000_000)
@@ -85,15 +67,6 @@ def main() -> None:
         _kinematics_loop_u(s, rig.lengths_array, rig.r, rig.steer, n)
         dt = time.perf_counter() - t0
         print(f"  kinematics {rig.name:13s}: {n / dt / 1e6:6.2f} M steps/s (compiled loop, step_inplace)")
-    for task in TASKS.values():
-        tp = task.kernel_params()
-        _, rng_start, rng_sense = generators(0, 0)
-        _task_loop(tp, rng_start, rng_sense, 10)
-        t0 = time.perf_counter()
-        trials = _task_loop(tp, rng_start, rng_sense, n)
-        dt = time.perf_counter() - t0
-        print(f"  task {task.name:13s}: {n / dt / 1e6:6.2f} M steps/s (one episode step: steering, plant, "
-              f"sensing, outcome; {trials:,} trials)")
     for name in TASKS:
         env = gym.make(somrl.ENV_ID, task=name, disable_env_checker=True)
         env.reset(seed=0)
