@@ -45,16 +45,19 @@ def test_a_long_command_says_its_estimate_before_its_runs(tmp_path, monkeypatch,
     assert json.loads((tmp_path / "rates.json").read_text())["hougen:small-angles"] < 0.6  # averaged with today's
 
 
-def test_the_agents_runs_on_an_environment_are_estimated_as_a_range(tmp_path, monkeypatch):
+def test_the_agents_runs_on_an_environment_are_estimated_by_the_kind_of_task(tmp_path, monkeypatch):
     monkeypatch.setenv("SOMRL_CACHE_DIR", str(tmp_path))
     said = []
     with estimate.announcing(said.append):
-        estimate.plan_steps("Acrobot-v1", 10, 10 * 2000 * 490, 10 * 2000 * 500)
+        estimate.plan_steps("CartPole-v1", 10, 10 * 500 * 22, 10 * 500 * 500, survival=True)  # grows: a range
+        estimate.plan_steps("Acrobot-v1", 10, 10 * 2000 * 490, 10 * 2000 * 500, survival=False)  # shrinks: at most
         estimate.steps_done("Acrobot-v1", 1000, 0.05)
-    line = ("estimate: 10 runs one after another, 9,800,000 to 10,000,000 environment steps (episodes as long "
-            "as the probe's, or all at the time limit), about 7 min (the rate of this project's 2-core "
-            "machine: 25,000 steps per second)")
-    assert said == [line]
+    assert said[0].startswith("estimate: 10 runs one after another, 110,000 to 2,500,000 environment steps (episodes "
+                              "as long as the probe's, up to all at the time limit as it learns to last), about 4 s "
+                              "to 2 min")
+    assert said[1].startswith("estimate: 10 runs one after another, at most 9,800,000 environment steps (episodes as "
+                              "long as the probe's random ones; shorter as it learns to reach the goal), at most about "
+                              "7 min (the rate of this project's 2-core machine: 25,000 steps per second)")
     assert json.loads((tmp_path / "rates.json").read_text()) == {"agent:Acrobot-v1": 5e-05}
 
 

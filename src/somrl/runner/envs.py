@@ -116,8 +116,9 @@ def run_env(env: str | EnvSpec, config: LearnerConfig | str | None = None, runs:
     first = None
     limit = max_steps or spec.max_episode_steps
     if setup.probe is not None:  # the work said before it starts, where a command asks (somrl.runner.estimate)
-        low = runs * trials * setup.probe.mean_length
-        estimate.plan_steps(spec.env_id, runs, low, runs * trials * limit if limit else low)
+        probe = runs * trials * setup.probe.mean_length
+        estimate.plan_steps(spec.env_id, runs, probe, runs * trials * limit if limit else probe,
+                            survival=success_on == "truncation")
     started = time.perf_counter()
     for i in range(runs):
 

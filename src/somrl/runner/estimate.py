@@ -144,19 +144,25 @@ class _Announcer:
                     self.say(f"estimate at this machine's rate (its first run of {job.config.method} on "
                              f"{job.task.name}): about {describe_seconds(left * rate / self.workers)} for those runs")
 
-    def plan_steps(self, env_id: str, runs: int, low: float, high: float) -> None:
-        """Say what ``runs`` runs of the step-by-step Agent on ``env_id`` will take, between ``low`` and
-        ``high`` environment steps in all (episodes as long as the probe's, and every one at its limit)."""
+    def plan_steps(self, env_id: str, runs: int, probe: float, limit: float, survival: bool) -> None:
+        """Say what ``runs`` runs of the step-by-step Agent on ``env_id`` will take: ``probe`` environment steps
+        in all at the probe's episode length, ``limit`` with every episode at its time limit. On a survival task
+        (``survival``: a time-out is a success) episodes grow as the learner learns, so it takes between the
+        two; on a goal task they shrink, so the probe's is the most it takes."""
         key = f"agent:{env_id}"
         rate, mine = (float(self.rates[key]), True) if key in self.rates else (PROJECT_RATES["agent"], False)
+        high = limit if survival else probe
         if high * rate < ANNOUNCE_SECONDS:
             return
         source = "this machine's measured rate" if mine else "the rate of this project's 2-core machine"
-        span = (describe_seconds(low * rate) if describe_seconds(low * rate) == describe_seconds(high * rate)
-                else f"{describe_seconds(low * rate)} to {describe_seconds(high * rate)}")
-        self.say(f"estimate: {runs:,} runs one after another, {low:,.0f} to {high:,.0f} environment steps "
-                 f"(episodes as long as the probe's, or all at the time limit), about {span} ({source}: "
-                 f"{1 / rate:,.0f} steps per second)")
+        if survival:
+            span = (f"{probe:,.0f} to {limit:,.0f} environment steps (episodes as long as the probe's, up to all at "
+                    f"the time limit as it learns to last), about {describe_seconds(probe * rate)} to "
+                    f"{describe_seconds(limit * rate)}")
+        else:
+            span = (f"at most {probe:,.0f} environment steps (episodes as long as the probe's random ones; shorter "
+                    f"as it learns to reach the goal), at most about {describe_seconds(probe * rate)}")
+        self.say(f"estimate: {runs:,} runs one after another, {span} ({source}: {1 / rate:,.0f} steps per second)")
 
     def steps_done(self, env_id: str, steps: int, seconds: float) -> None:
         if steps > 0 and seconds > 0:
@@ -212,10 +218,10 @@ def run_done(job, runs: int, seconds: float) -> None:
         _CURRENT.run_done(job, runs, seconds)
 
 
-def plan_steps(env_id: str, runs: int, low: float, high: float) -> None:
+def plan_steps(env_id: str, runs: int, probe: float, limit: float, survival: bool) -> None:
     """The Agent's hook before its runs on a Gymnasium environment (nothing outside :func:`announcing`)."""
     if _CURRENT is not None:
-        _CURRENT.plan_steps(env_id, runs, low, high)
+        _CURRENT.plan_steps(env_id, runs, probe, limit, survival)
 
 
 def steps_done(env_id: str, steps: int, seconds: float) -> None:
