@@ -26,7 +26,7 @@ run (a task it does not have) is left out with a note; a revision that does not 
 none of them is one line and exit 2.
 
 The table: each side's median seconds per batch over all rounds and repeats, the ratio REV / tree
-(above 1: the tree is faster) with its range over the rounds, the tree against itself (the noise of
+(above 1: the tree is faster; the median of the rounds' ratios) with its range over the rounds, the tree against itself (the noise of
 this machine at this moment), and a verdict (:func:`verdict`): "faster" or "slower" only where every
 round's ratio lies beyond the noise band, "no difference" where every round's ratio lies within it, and
 "not decided" otherwise (more rounds narrow it). When the machine is busy (its load average, less this
@@ -79,7 +79,7 @@ def verdict(ratios: list[float], noise: list[float]) -> str:
     if max(ratios) < 1.0 - band:
         return "slower"
     if all(abs(r - 1.0) <= band for r in ratios):
-        return "no difference"
+        return f"no difference (within ±{100 * band:.0f} %)"
     return "not decided"
 
 
@@ -207,7 +207,7 @@ def main(argv: list[str] | None = None) -> int:
         self_ratio = [statistics.median(x["secs"]) / statistics.median(y["secs"]) for x, y in zip(c, b)]
         worst_noise = max(worst_noise, *(abs(r - 1.0) for r in self_ratio))
         rows.append(f"| {n} | {b[0]['steps']:,}, {b[0]['successes']:,} | {ta:.3f} | {tb:.3f} | "
-                    f"{ta / tb:.2f} [{min(per):.2f}, {max(per):.2f}] | "
+                    f"{statistics.median(per):.2f} [{min(per):.2f}, {max(per):.2f}] | "
                     f"{statistics.median(self_ratio):.2f} [{min(self_ratio):.2f}, {max(self_ratio):.2f}] | "
                     f"{verdict(per, self_ratio)} |")
     if not ran:
