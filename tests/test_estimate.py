@@ -64,3 +64,14 @@ def test_the_agents_runs_on_an_environment_are_estimated_by_the_kind_of_task(tmp
 def test_durations_read_as_a_reader_would_say_them():
     assert [estimate.describe_seconds(s) for s in (0.2, 45, 89, 90, 600, 5399, 5400, 36000)] == [
         "1 s", "45 s", "89 s", "2 min", "10 min", "90 min", "1.5 h", "10.0 h"]
+
+
+def test_runs_on_several_processes_share_the_time(tmp_path, monkeypatch):
+    monkeypatch.setenv("SOMRL_CACHE_DIR", str(tmp_path))
+    said = []
+    with estimate.announcing(said.append):
+        estimate.plan_steps("MountainCar-v0", 100, 100 * 1500 * 200, 100 * 1500 * 200, False, workers=2)
+    line = ("estimate: 100 runs on 2 processes, at most 30,000,000 environment steps (episodes as long as the "
+            "probe's random ones; shorter as it learns to reach the goal), at most about 10 min (the rate of "
+            "this project's 2-core machine: 25,000 steps per second per process)")
+    assert said == [line]

@@ -55,6 +55,7 @@ from somrl.fields import check_integer
 from somrl.learner.config import LearnerConfig
 from somrl.learner.env_defaults import EnvDefaults, env_config_data, setup_env
 from somrl.learner.presets import configure
+from somrl.runner import estimate
 from somrl.runner.envs import env_run
 from somrl.runner.results import check_count
 from somrl.stats import bootstrap_ci
@@ -278,6 +279,10 @@ def tune_env(spec: EnvSpec, budget: int = 20, runs: int = 4, trials: int = 500, 
     params = _published(setup)
     jobs = (os.cpu_count() or 1) if jobs is None else check_integer("jobs", jobs, "an integer >= 1", lo=1, plain=True)
     pool = ProcessPoolExecutor(max_workers=jobs) if jobs > 1 else None
+    total = budget * runs + 2 * score_runs_  # the search's runs, then the defaults' and the best's held out
+    limit = spec.max_episode_steps or setup.probe.mean_length
+    estimate.plan_steps(spec.env_id, total, total * trials * setup.probe.mean_length, total * trials * limit,
+                        setup.success_on == "truncation", workers=jobs)
     finished = [0]
     try:
         if study is None:

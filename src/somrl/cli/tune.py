@@ -134,7 +134,7 @@ def _tune_env(env, task, task_sets, method, engine, bounds, action_map, success_
         check_study_file(study)
         check_writable(study, "study", make_folders=True)
     spec = env_spec(env, bounds, action_map)
-    with _progress(not no_progress and not as_json) as bar:
+    with _progress(not no_progress and not as_json) as bar, _announcing(not no_progress and not as_json):
         job = bar.add_task(f"tune the learner on {spec.env_id}", total=None)
 
         def setting_done(s):

@@ -144,13 +144,16 @@ class _Announcer:
                     self.say(f"estimate at this machine's rate (its first run of {job.config.method} on "
                              f"{job.task.name}): about {describe_seconds(left * rate / self.workers)} for those runs")
 
-    def plan_steps(self, env_id: str, runs: int, probe: float, limit: float, survival: bool) -> None:
+    def plan_steps(self, env_id: str, runs: int, probe: float, limit: float, survival: bool,
+                   workers: int = 1) -> None:
         """Say what ``runs`` runs of the step-by-step Agent on ``env_id`` will take: ``probe`` environment steps
         in all at the probe's episode length, ``limit`` with every episode at its time limit. On a survival task
         (``survival``: a time-out is a success) episodes grow as the learner learns, so it takes between the
-        two; on a goal task they shrink, so the probe's is the most it takes."""
+        two; on a goal task they shrink, so the probe's is the most it takes. ``workers``: processes the runs
+        share."""
         key = f"agent:{env_id}"
         rate, mine = (float(self.rates[key]), True) if key in self.rates else (PROJECT_RATES["agent"], False)
+        rate /= max(1, int(workers))
         high = limit if survival else probe
         if high * rate < ANNOUNCE_SECONDS:
             return
@@ -162,7 +165,9 @@ class _Announcer:
         else:
             span = (f"at most {probe:,.0f} environment steps (episodes as long as the probe's random ones; shorter "
                     f"as it learns to reach the goal), at most about {describe_seconds(probe * rate)}")
-        self.say(f"estimate: {runs:,} runs one after another, {span} ({source}: {1 / rate:,.0f} steps per second)")
+        how = "one after another" if workers <= 1 else f"on {workers} processes"
+        self.say(f"estimate: {runs:,} runs {how}, {span} ({source}: {1 / (rate * workers):,.0f} steps per second"
+                 f"{' per process' if workers > 1 else ''})")
 
     def steps_done(self, env_id: str, steps: int, seconds: float) -> None:
         if steps > 0 and seconds > 0:
@@ -218,10 +223,10 @@ def run_done(job, runs: int, seconds: float) -> None:
         _CURRENT.run_done(job, runs, seconds)
 
 
-def plan_steps(env_id: str, runs: int, probe: float, limit: float, survival: bool) -> None:
+def plan_steps(env_id: str, runs: int, probe: float, limit: float, survival: bool, workers: int = 1) -> None:
     """The Agent's hook before its runs on a Gymnasium environment (nothing outside :func:`announcing`)."""
     if _CURRENT is not None:
-        _CURRENT.plan_steps(env_id, runs, probe, limit, survival)
+        _CURRENT.plan_steps(env_id, runs, probe, limit, survival, workers)
 
 
 def steps_done(env_id: str, steps: int, seconds: float) -> None:
