@@ -1,0 +1,212 @@
+"""The exported C learner (:func:`somrl.export.export_c`) built for an 8-bit AVR microcontroller and run on an
+emulated one: avr-gcc's build, avr-size's flash and RAM, and simavr's cycle-exact chip.
+
+An AVR's ``int`` has 16 bits, as the Handyboard's Interactive C has it (§5.2, App. B): an ``int16_t`` sum or
+product there is computed in 16 bits where a host computes it in 32, so a learner that agrees with Python on the
+host can still differ on the robot. :func:`run_on_chip` plays a trace of a Python run's inputs and trial ends
+into the emulated chip and reads back every action, every trial's end weights, the cycles each call took and
+the deepest the stack went (``simavr_driver.c``, a host program against libsimavr; ``avr_harness.c``, the
+chip's program: the learner behind a mailbox in RAM, as a robot's program would call it from its sensors).
+
+The toolchain is Debian's ``gcc-avr``, ``avr-libc``, ``binutils-avr``, ``simavr`` and ``libsimavr-dev``
+(:data:`PACKAGES`); :func:`toolchain_missing` names what is missing.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from somrl.export.c import export_c
+from somrl.files import write_atomic
+
+__all__ = ["MCUS", "PACKAGES", "CLOCK_HZ", "Chip", "toolchain_missing", "build", "ChipRun", "run_on_chip"]
+
+HERE = Path(__file__).resolve().parent
+
+PACKAGES = ("gcc-avr", "avr-libc", "binutils-avr", "simavr", "libsimavr-dev")
+"""Debian's packages of the toolchain (``apt-get install gcc-avr avr-libc binutils-avr simavr libsimavr-dev``)."""
+
+CLOCK_HZ = 16_000_000
+"""The clock of an Arduino's AVR (Uno: ATmega328P, Mega: ATmega2560) and of an ATmega1284P board: 16 MHz."""
+
+
+@dataclass(frozen=True)
+class Chip:
+    """An AVR's name (avr-gcc's ``-mmcu``), its flash and its RAM in bytes (the datasheets')."""
+
+    name: str
+    flash: int
+    ram: int
+    board: str
+
+
+MCUS = {
+    "atmega328p": Chip("atmega328p", 32 * 1024, 2 * 1024, "Arduino Uno (its bootloader keeps 0.5 KB of the flash)"),
+    "atmega2560": Chip("atmega2560", 256 * 1024, 8 * 1024, "Arduino Mega 2560"),
+    "atmega1284p": Chip("atmega1284p", 128 * 1024, 16 * 1024, "boards such as the Mighty 1284P"),
+}
+"""The chips somrl sizes and runs the learner on."""
+
+
+def chip(name: str) -> Chip:
+    """The chip of that name; an unknown one is a one-line refusal naming the known ones."""
+    try:
+        return MCUS[name.lower()]
+    except (KeyError, AttributeError):
+        raise ValueError(f"mcu: unknown chip {name!r}; known: {', '.join(MCUS)}") from None
+
+
+def toolchain_missing(emulator: bool = True) -> str | None:
+    """None when the AVR toolchain (and with ``emulator`` simavr's library) is installed, else a line naming
+    what is missing and the packages to install."""
+    missing = [tool for tool in ("avr-gcc", "avr-size", "avr-nm") if shutil.which(tool) is None]
+    if emulator:
+        if shutil.which("cc") is None and shutil.which("gcc") is None:
+            missing.append("a C compiler (cc)")
+        if not Path("/usr/include/simavr/sim_avr.h").exists() and not Path("/usr/local/include/simavr/sim_avr.h").exists():
+            missing.append("simavr's headers and library")
+    if not missing:
+        return None
+    return (f"the AVR toolchain is not installed ({', '.join(missing)} missing); on Debian: apt-get install "
+            f"{' '.join(PACKAGES)}")
+
+
+@dataclass(frozen=True)
+class Build:
+    """An AVR build of the learner: its ELF file and its sizes (avr-size): ``flash`` (.text and .data),
+    ``data`` (.data and .bss: the RAM the program's variables take, before the stack)."""
+
+    elf: Path
+    chip: Chip
+    flash: int
+    data: int
+
+
+def build(directory, config, bounds, mcu: str = "atmega1284p", thesis_versions: bool = False) -> Build:
+    """Export ``config`` on ``bounds`` as C (:func:`somrl.export.export_c`, the memory check left to the chip),
+    add the harness, and build it for ``mcu`` with avr-gcc (``-Os``, C99, ``-Wall -Wextra -Wconversion
+    -Werror``)."""
+    target = chip(mcu)
+    missing = toolchain_missing(emulator=False)
+    if missing:
+        raise ValueError(f"toolchain: {missing}")
+    directory = Path(directory)
+    export_c(directory, config, bounds, check_memory=False, thesis_versions=thesis_versions)
+    shutil.copyfile(HERE / "avr_harness.c", directory / "avr_harness.c")
+    elf = directory / f"somrl-{target.name}.elf"
+    out = subprocess.run(["avr-gcc", f"-mmcu={target.name}", f"-DF_CPU={CLOCK_HZ}UL", "-Os", "-std=c99", "-Wall",
+                          "-Wextra", "-Wconversion", "-Werror", "-o", str(elf), "avr_harness.c", "somrl_learner.c"],
+                         cwd=directory, capture_output=True, text=True)
+    if out.returncode != 0:
+        raise RuntimeError(f"avr-gcc for {target.name} failed: {out.stderr.strip()[-2000:]}")
+    sections = _sections(elf)
+    return Build(elf, target, sections.get(".text", 0) + sections.get(".data", 0),
+                 sections.get(".data", 0) + sections.get(".bss", 0))
+
+
+def _sections(elf: Path) -> dict[str, int]:
+    out = subprocess.run(["avr-size", "-A", str(elf)], capture_output=True, text=True, check=True).stdout
+    sizes = {}
+    for line in out.splitlines():
+        parts = line.split()
+        if len(parts) >= 2 and parts[0].startswith(".") and parts[1].isdigit():
+            sizes[parts[0]] = int(parts[1])
+    return sizes
+
+
+def _symbols(elf: Path) -> dict[str, int]:
+    """Data-space addresses of the ELF's symbols (avr-nm's, less the 0x800000 the AVR tools add to RAM)."""
+    out = subprocess.run(["avr-nm", str(elf)], capture_output=True, text=True, check=True).stdout
+    symbols = {}
+    for line in out.splitlines():
+        parts = line.split()
+        if len(parts) == 3:
+            symbols[parts[2]] = int(parts[0], 16) & 0xFFFF
+    return symbols
+
+
+def _driver() -> Path:
+    """The host driver, compiled once per user into the cache (against this machine's libsimavr)."""
+    cache = Path(os.environ.get("SOMRL_CACHE_DIR") or Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+                 / "somrl")
+    source = HERE / "simavr_driver.c"
+    exe = cache / f"somrl_simavr-{int(source.stat().st_mtime)}"
+    if exe.exists():
+        return exe
+    cache.mkdir(parents=True, exist_ok=True)
+    cc = shutil.which("cc") or shutil.which("gcc")
+    with tempfile.TemporaryDirectory(dir=cache) as tmp:
+        built = Path(tmp) / "somrl_simavr"
+        out = subprocess.run([cc, "-O2", "-o", str(built), str(source), "-lsimavr"], capture_output=True, text=True)
+        if out.returncode != 0:
+            raise RuntimeError(f"the simavr driver did not build: {out.stderr.strip()[-2000:]}")
+        os.replace(built, exe)
+    return exe
+
+
+@dataclass
+class ChipRun:
+    """What the emulated chip answered: each step's action and cycles, each trial end's cycles and weights,
+    and the deepest the stack went (bytes)."""
+
+    actions: np.ndarray
+    act_cycles: np.ndarray
+    end_cycles: np.ndarray
+    out_w: list[np.ndarray]
+    in_w: list[np.ndarray]
+    baseline: list[np.ndarray]
+    stack: int
+
+
+def run_on_chip(b: Build, trace: str, timeout: float = 600.0) -> ChipRun:
+    """Play ``trace`` (``simavr_driver.c``'s lines: the initial weights, each step's inputs, each trial's end)
+    into the emulated chip of ``b``, clocked at :data:`CLOCK_HZ`."""
+    sym = _symbols(b.elf)
+    need = ("mail_ready", "mail_cmd", "mail_x", "mail_action", "mail_success", "mail_measure", "somrl_out_w", "somrl_in_w",
+            "somrl_baseline", "_end")
+    missing = [n for n in need if n not in sym]
+    if missing:
+        raise RuntimeError(f"{b.elf}: no symbol {', '.join(missing)}")
+    header = (b.elf.parent / "somrl_learner.h").read_text()
+    defines = {ln.split()[1]: ln.split()[2] for ln in header.splitlines() if ln.startswith("#define SOMRL_")
+               and len(ln.split()) >= 3}
+    n_out = int(defines["SOMRL_N_UNITS"])
+    n_in = int(defines["SOMRL_IN_ROWS"]) * int(defines["SOMRL_IN_COLS"])
+    n_base = int(defines["SOMRL_CRITIC_WORDS"])
+    addresses = ",".join(str(v) for v in (*(sym[n] for n in need), n_out, n_in, n_base))
+    done = subprocess.run([str(_driver()), str(b.elf), b.chip.name, str(CLOCK_HZ), addresses], input=trace,
+                          capture_output=True, text=True, timeout=timeout)
+    if done.returncode != 0:
+        raise RuntimeError(f"simavr: {done.stderr.strip()[-500:]}")
+    actions, act_cycles, end_cycles, outs, ins, bases, stack = [], [], [], [], [], [], 0
+    for line in done.stdout.splitlines():
+        kind, _, rest = line.partition(" ")
+        if kind not in ("a", "e", "w", "i", "b", "s"):  # simavr's own messages (its loader's)
+            continue
+        values = [int(v) for v in rest.split()]
+        if kind == "a":
+            actions.append(values[0])
+            act_cycles.append(values[1])
+        elif kind == "e":
+            end_cycles.append(values[0])
+        elif kind == "w":
+            outs.append(np.array(values, dtype=np.int64))
+        elif kind == "i":
+            ins.append(np.array(values, dtype=np.int64))
+        elif kind == "b":
+            bases.append(np.array(values, dtype=np.int64))
+        elif kind == "s":
+            stack = values[0]
+    return ChipRun(np.array(actions), np.array(act_cycles), np.array(end_cycles), outs, ins, bases, stack)
+
+
+def write_trace(path, lines: list[str]) -> None:
+    """A trace for :func:`run_on_chip`, written atomically (to look at, or to replay by hand)."""
+    write_atomic(path, ("\n".join(lines) + "\n").encode())
