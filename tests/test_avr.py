@@ -13,7 +13,7 @@ from somrl.learner.presets import ROBOT_SET
 from somrl.tasks import TASKS
 
 MISSING = avr.toolchain_missing()
-pytestmark = pytest.mark.skipif(MISSING is not None, reason=MISSING or "")
+needs_toolchain = pytest.mark.skipif(MISSING is not None, reason=MISSING or "")
 
 
 def python_run(cfg, task, trials: int, seed: int = 3, env_seed: int = 5):
@@ -51,6 +51,7 @@ CASES = [(v, {}) for v in range(1, 7)] + [(2, {"overflow": "wrap"}), (6, {"overf
                                           (6, {"critic": "relative", "critic_trials": 3})]
 
 
+@needs_toolchain
 @pytest.mark.parametrize("version, extra", CASES, ids=[f"v{v}-{'-'.join(f'{k}={x}' for k, x in e.items()) or 'robot'}"
                                                      for v, e in CASES])
 def test_the_chip_acts_and_learns_as_the_python_16_bit_build(tmp_path, version, extra):
@@ -66,3 +67,50 @@ def test_the_chip_acts_and_learns_as_the_python_16_bit_build(tmp_path, version, 
         np.testing.assert_array_equal(run.in_w[k], in_w[k], err_msg=f"trial {k}: input weights")
         np.testing.assert_array_equal(run.baseline[k][:baseline[k].size], baseline[k], err_msg=f"trial {k}: baseline")
     assert run.act_cycles.min() > 0 and run.end_cycles.min() > 0 and run.stack > 0
+
+
+@needs_toolchain
+@pytest.mark.parametrize("mcu", ["atmega328p", "atmega2560", "atmega1284p"])
+def test_memory_mcu_gives_the_chips_flash_ram_and_cycles(mcu, capsys):
+    from somrl.cli import main
+
+    assert main(["memory", "--learner-version", "6", "--units", "8", "--task", "robot", "--mcu", mcu, "--json"]) == 0
+    import json
+
+    c = json.loads(capsys.readouterr().out)["chip"]
+    assert c["mcu"] == mcu and c["fits"] and 0 < c["flash"] < c["flash_limit"] and c["ram"] == c["data"] + c["stack"]
+    assert 1000 < c["data"] < 2048 and 0 < c["stack"] < 200  # the learner's arrays, the harness's mailbox
+    assert c["act_cycles_max"] >= c["act_cycles_mean"] > 0 and c["end_trial_cycles_max"] > c["act_cycles_max"]
+    assert main(["memory", "--learner-version", "6", "--units", "8", "--task", "robot", "--mcu", mcu]) == 0
+    assert f"on the {mcu} (" in capsys.readouterr().out
+
+
+@needs_toolchain
+def test_a_build_that_does_not_fit_says_by_how_much(capsys):
+    from somrl.cli import main
+
+    assert main(["memory", "--learner-version", "6", "--units", "10", "--task", "robot", "--mcu", "atmega328p"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("somrl: error: mcu: version 6 at 10 units does not fit the atmega328p: RAM by ")
+    assert "\n" not in err
+
+
+def test_memory_mcu_bad_input_is_one_line_exit_2(capsys, monkeypatch):
+    from somrl.cli import main
+
+    assert main(["memory", "--mcu", "atmega8"]) == 2
+    assert capsys.readouterr().err.strip() == ("somrl: error: mcu: unknown chip 'atmega8'; known: atmega328p, "
+                                               "atmega2560, atmega1284p")
+    monkeypatch.setattr(avr, "toolchain_missing", lambda emulator=True: "the AVR toolchain is not installed (avr-gcc "
+                        "missing); on Debian: apt-get install gcc-avr avr-libc binutils-avr simavr libsimavr-dev")
+    assert main(["memory", "--mcu", "atmega328p"]) == 2
+    assert "apt-get install gcc-avr" in capsys.readouterr().err
+
+
+def test_a_missing_toolchain_is_named_with_its_packages(monkeypatch):
+    import shutil
+
+    monkeypatch.setattr(shutil, "which", lambda name: None)
+    said = avr.toolchain_missing()
+    assert said.startswith("the AVR toolchain is not installed (avr-gcc, avr-size, avr-nm")
+    assert said.endswith("apt-get install gcc-avr avr-libc binutils-avr simavr libsimavr-dev")

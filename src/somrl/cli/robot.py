@@ -45,16 +45,32 @@ def memory(
     reserved: int = typer.Option(None, "--reserved", help="Bytes of the 32 KB set aside for code, run-time "
                                                           "and stack [16384]."),
     overrides: list[str] = set_option("Override a field of the robot build (integer, 16-bit words, every 5th state logged)."),
+    mcu: str = typer.Option(None, "--mcu", help="Also build it for this AVR (atmega328p, atmega2560, atmega1284p) "
+                                                "and run it in simavr: flash, RAM with the stack, cycles per step."),
     as_json: bool = json_option(help="Print one JSON object."),
 ) -> None:
-    """The robot build's memory (bytes, from its arrays) and work (operations) for one version (Table 6.1)."""
+    """The robot build's memory (bytes, from its arrays) and work (operations) for one version (Table 6.1); with
+    --mcu, the real build's flash and RAM on that chip (avr-size, and the stack's depth in simavr) and its cycles."""
     from somrl.learner.memory import CODE_AND_STACK, HANDYBOARD_RAM, footprint
 
     t = _task(task)
     config = _config(version, units, overrides, task=t, build="robot")
     f = footprint(config, t.n_inputs, CODE_AND_STACK if reserved is None else reserved)
+    fit = None
+    if mcu is not None:
+        from somrl.export import avr
+
+        avr.chip(mcu)  # an unknown chip: one line, before any build
+        missing = avr.toolchain_missing(emulator=False)
+        if missing:
+            raise ValueError(f"mcu: {missing}")
+        fit = avr.measure_chip(config, t, mcu)
+        if not fit.fits:
+            raise ValueError(f"mcu: version {version} at {units} units does not fit the {fit.chip.name}: "
+                             f"{fit.shortfall()}")
     if as_json:
-        typer.echo(json.dumps({"task": t.name, "config": config.to_dict(), **f.to_dict()}))
+        typer.echo(json.dumps({"task": t.name, "config": config.to_dict(), **f.to_dict()}
+                              | ({"chip": fit.to_dict()} if fit is not None else {})))
         return
     from rich.console import Console
     from rich.table import Table
@@ -75,6 +91,25 @@ def memory(
                   f"= {f.data_bytes + f.reserved:,} of {HANDYBOARD_RAM:,} B: {verdict}")
     for name, n in (f.per_step | f.per_trial).items():
         console.print(f"  {name}: {n:,}" + (" per step" if name in f.per_step else " per trial"))
+    if fit is not None:
+        console.print(_chip_lines(fit, f.data_bytes), highlight=False, soft_wrap=True)
+
+
+def _chip_lines(fit, table_bytes: int) -> str:
+    """What the chip's build measured, against Table 6.1's count."""
+    from somrl.export.avr import CLOCK_HZ
+
+    c = fit.chip
+    lines = [f"on the {c.name} ({c.board}): flash {fit.flash:,} of {c.flash:,} B; RAM {fit.ram:,} of {c.ram:,} B "
+             f"({fit.data:,} B of the program's data, against {table_bytes:,} B of the learner's arrays counted above"
+             + (f", and {fit.stack:,} B of stack, the deepest in a 10-trial run in simavr" if fit.stack is not None
+                else "; the stack not measured: simavr is not installed") + "): fits"]
+    if fit.act_cycles is not None:
+        mhz = CLOCK_HZ / 1e6
+        lines.append(f"  a step: {fit.act_cycles[0]:,.0f} cycles on average, {fit.act_cycles[1]:,} at most "
+                     f"({fit.rate_hz():,.0f} steps a second at {mhz:g} MHz); a trial's end: {fit.end_cycles[0]:,.0f} "
+                     f"on average, {fit.end_cycles[1]:,} at most ({1e3 * fit.end_cycles[1] / CLOCK_HZ:,.1f} ms)")
+    return "\n".join(lines)
 
 
 @app.command("export-c", short_help="Write the 16-bit learner as C99.")

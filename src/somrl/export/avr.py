@@ -26,7 +26,8 @@ import numpy as np
 from somrl.export.c import export_c
 from somrl.files import write_atomic
 
-__all__ = ["MCUS", "PACKAGES", "CLOCK_HZ", "Chip", "toolchain_missing", "build", "ChipRun", "run_on_chip"]
+__all__ = ["MCUS", "PACKAGES", "CLOCK_HZ", "Chip", "chip", "toolchain_missing", "build", "ChipRun", "run_on_chip",
+           "ChipFit", "measure_chip"]
 
 HERE = Path(__file__).resolve().parent
 
@@ -78,6 +79,10 @@ def toolchain_missing(emulator: bool = True) -> str | None:
             f"{' '.join(PACKAGES)}")
 
 
+class TooLarge(ValueError):
+    """The build does not fit the chip: the linker refused it."""
+
+
 @dataclass(frozen=True)
 class Build:
     """An AVR build of the learner: its ELF file and its sizes (avr-size): ``flash`` (.text and .data),
@@ -105,6 +110,8 @@ def build(directory, config, bounds, mcu: str = "atmega1284p", thesis_versions: 
                           "-Wextra", "-Wconversion", "-Werror", "-o", str(elf), "avr_harness.c", "somrl_learner.c"],
                          cwd=directory, capture_output=True, text=True)
     if out.returncode != 0:
+        if "is not within region" in out.stderr:
+            raise TooLarge(f"the learner does not fit the {target.name}'s memory (the linker's refusal)")
         raise RuntimeError(f"avr-gcc for {target.name} failed: {out.stderr.strip()[-2000:]}")
     sections = _sections(elf)
     return Build(elf, target, sections.get(".text", 0) + sections.get(".data", 0),
@@ -210,3 +217,85 @@ def run_on_chip(b: Build, trace: str, timeout: float = 600.0) -> ChipRun:
 def write_trace(path, lines: list[str]) -> None:
     """A trace for :func:`run_on_chip`, written atomically (to look at, or to replay by hand)."""
     write_atomic(path, ("\n".join(lines) + "\n").encode())
+
+
+@dataclass(frozen=True)
+class ChipFit:
+    """The learner built for a chip and run on it: flash and RAM (the program's data, and with the stack the
+    deepest it went in the run), against the chip's; the cycles of a step and of a trial's end (mean and most)."""
+
+    chip: Chip
+    flash: int
+    data: int
+    stack: int | None
+    act_cycles: tuple[float, int] | None
+    end_cycles: tuple[float, int] | None
+
+    @property
+    def ram(self) -> int:
+        return self.data + (self.stack or 0)
+
+    @property
+    def fits(self) -> bool:
+        return self.flash <= self.chip.flash and self.ram <= self.chip.ram
+
+    def shortfall(self) -> str:
+        """By how much it does not fit (empty when it fits)."""
+        over = []
+        if self.ram > self.chip.ram:
+            over.append(f"RAM by {self.ram - self.chip.ram:,} B ({self.ram:,} of {self.chip.ram:,} B)")
+        if self.flash > self.chip.flash:
+            over.append(f"flash by {self.flash - self.chip.flash:,} B ({self.flash:,} of {self.chip.flash:,} B)")
+        return " and ".join(over)
+
+    def rate_hz(self) -> float | None:
+        """Steps per second the chip sustains at :data:`CLOCK_HZ`, at the longest step."""
+        return None if self.act_cycles is None else CLOCK_HZ / self.act_cycles[1]
+
+    def to_dict(self) -> dict:
+        return {"mcu": self.chip.name, "flash": self.flash, "flash_limit": self.chip.flash, "data": self.data,
+                "stack": self.stack, "ram": self.ram, "ram_limit": self.chip.ram, "fits": self.fits,
+                "act_cycles_mean": None if self.act_cycles is None else self.act_cycles[0],
+                "act_cycles_max": None if self.act_cycles is None else self.act_cycles[1],
+                "end_trial_cycles_mean": None if self.end_cycles is None else self.end_cycles[0],
+                "end_trial_cycles_max": None if self.end_cycles is None else self.end_cycles[1],
+                "clock_hz": CLOCK_HZ, "steps_per_second_at_the_longest_step": self.rate_hz()}
+
+
+def measure_chip(config, task, mcu: str, trials: int = 10, seed: int = 0) -> ChipFit:
+    """Build ``config`` for ``mcu`` and, where simavr is installed, run ``trials`` trials of the Python 16-bit
+    build's trace on ``task`` in it (a sample for the stack's depth and the cycles; the whole run's are the
+    tests' and docs/robot.md's). Needs the AVR toolchain (:func:`toolchain_missing`)."""
+    from somrl.env import make_env
+    from somrl.learner import Agent
+
+    target = chip(mcu)
+    with tempfile.TemporaryDirectory(prefix="somrl-avr-") as tmp:
+        try:
+            b = build(tmp, config, task.input_bounds, target.name, thesis_versions=False)
+        except TooLarge:  # the linker refuses data beyond the chip's RAM: sized on the largest chip instead
+            larger = max(MCUS.values(), key=lambda c: c.ram)
+            b = build(tmp, config, task.input_bounds, larger.name, thesis_versions=False)
+            return ChipFit(target, b.flash, b.data, None, None, None)
+        if toolchain_missing(emulator=True) is not None or b.data > target.ram:
+            return ChipFit(target, b.flash, b.data, None, None, None)
+        agent = Agent(config=config, bounds=task.input_bounds, seed=seed)
+        s = agent.system
+        scale = config.kernel_params(task.n_inputs).input_scale
+        lines = ["w " + " ".join(map(str, s.out_w.tolist())), "i " + " ".join(map(str, s.in_w.ravel().tolist()))]
+        env = make_env(task)
+        obs, _ = env.reset(seed=seed + 1)
+        for _ in range(trials):
+            while True:
+                x = np.asarray(obs, dtype=np.float64)
+                lines.append("a " + " ".join(str(int(v)) for v in np.floor(x * scale)))
+                obs, _, terminated, truncated, info = env.step(agent.act(x))
+                if terminated or truncated:
+                    break
+            ok, measure = bool(info["is_success"]), int(np.floor(info["measure"]))
+            agent.end_trial(ok, measure)
+            lines.append(f"e {int(ok)} {measure}")
+            obs, _ = env.reset()
+        run = run_on_chip(b, "\n".join(lines) + "\n")
+    return ChipFit(target, b.flash, b.data, run.stack, (float(run.act_cycles.mean()), int(run.act_cycles.max())),
+                   (float(run.end_cycles.mean()), int(run.end_cycles.max())))
