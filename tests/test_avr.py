@@ -114,3 +114,14 @@ def test_a_missing_toolchain_is_named_with_its_packages(monkeypatch):
     said = avr.toolchain_missing()
     assert said.startswith("the AVR toolchain is not installed (avr-gcc, avr-size, avr-nm")
     assert said.endswith("apt-get install gcc-avr avr-libc binutils-avr simavr libsimavr-dev")
+
+
+@needs_toolchain
+@pytest.mark.parametrize("mcu", ["atmega328p", "atmega2560", "atmega1284p"])
+def test_the_boards_program_builds_without_a_warning(tmp_path, mcu):
+    """docs/robot.md's program for a board (the A/D inputs, the steering pin, the bumper, the serial port) builds
+    for each chip with -Wall -Wextra -Wconversion -Werror, and fits the Uno."""
+    task = TASKS["robot"]
+    cfg = LearnerConfig(version=6, units=8, **ROBOT_SET)
+    b = avr.build(tmp_path, cfg, task.input_bounds, mcu, board=True)
+    assert b.flash < avr.MCUS["atmega328p"].flash and b.data < avr.MCUS["atmega328p"].ram

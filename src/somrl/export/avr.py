@@ -94,10 +94,12 @@ class Build:
     data: int
 
 
-def build(directory, config, bounds, mcu: str = "atmega1284p", thesis_versions: bool = False) -> Build:
+def build(directory, config, bounds, mcu: str = "atmega1284p", thesis_versions: bool = False,
+          board: bool = False) -> Build:
     """Export ``config`` on ``bounds`` as C (:func:`somrl.export.export_c`, the memory check left to the chip),
-    add the harness, and build it for ``mcu`` with avr-gcc (``-Os``, C99, ``-Wall -Wextra -Wconversion
-    -Werror``)."""
+    add the harness (``avr_harness.c``: the emulator's mailbox, or with ``board`` a board's A/D inputs, steering
+    pin, goal bumper and serial port), and build it for ``mcu`` with avr-gcc (``-Os``, C99, ``-Wall -Wextra
+    -Wconversion -Werror``)."""
     target = chip(mcu)
     missing = toolchain_missing(emulator=False)
     if missing:
@@ -106,7 +108,8 @@ def build(directory, config, bounds, mcu: str = "atmega1284p", thesis_versions: 
     export_c(directory, config, bounds, check_memory=False, thesis_versions=thesis_versions)
     shutil.copyfile(HERE / "avr_harness.c", directory / "avr_harness.c")
     elf = directory / f"somrl-{target.name}.elf"
-    out = subprocess.run(["avr-gcc", f"-mmcu={target.name}", f"-DF_CPU={CLOCK_HZ}UL", "-Os", "-std=c99", "-Wall",
+    out = subprocess.run(["avr-gcc", f"-mmcu={target.name}", f"-DF_CPU={CLOCK_HZ}UL", *(["-DSOMRL_BOARD"] if board else []),
+                          "-Os", "-std=c99", "-Wall",
                           "-Wextra", "-Wconversion", "-Werror", "-o", str(elf), "avr_harness.c", "somrl_learner.c"],
                          cwd=directory, capture_output=True, text=True)
     if out.returncode != 0:
