@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import typer
 
@@ -24,7 +25,7 @@ from somrl.cli.options import (
     version_option,
 )
 from somrl.cli.output import _fast_kernel_start, _tidy, _with_store
-from somrl.files import check_folder
+from somrl.files import check_folder, write_atomic
 from somrl.plots import check_format
 
 
@@ -122,6 +123,8 @@ def export_c_command(
     overrides: list[str] = set_option("Override a field of the robot build (integer, 16-bit words, every 5th state logged)."),
     no_memory_check: bool = _no_memory_check_option("Export"),
     any_version: bool = _any_version_option("Export"),
+    avr: bool = typer.Option(False, "--avr", help="Also write avr_harness.c, the program for an AVR board "
+                                                  "(docs/robot.md: build with -DSOMRL_BOARD)."),
 ) -> None:
     """Write a dependency-free C99 implementation of the 16-bit learner (no malloc; init, act, end_trial)."""
     from somrl.export import export_c
@@ -132,6 +135,12 @@ def export_c_command(
     f = footprint(config, t.n_inputs)
     check_folder(out, "out")
     paths = export_c(out, config, t.input_bounds, check_memory=not no_memory_check, thesis_versions=not any_version)
+    if avr:
+        from somrl.export.avr import HERE
+
+        harness = Path(out) / "avr_harness.c"
+        write_atomic(harness, (HERE / "avr_harness.c").read_bytes())
+        paths.append(harness)
     for p in paths:
         typer.echo(str(p))
     typer.echo(f"version {version}, {units} units/dim, {t.name}: {f.data_bytes:,} bytes of state "

@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from somrl.env import make_env
 from somrl.export.c import export_c
 from somrl.files import write_atomic
 
@@ -269,7 +270,6 @@ def measure_chip(config, task, mcu: str, trials: int = 10, seed: int = 0) -> Chi
     """Build ``config`` for ``mcu`` and, where simavr is installed, run ``trials`` trials of the Python 16-bit
     build's trace on ``task`` in it (a sample for the stack's depth and the cycles; the whole run's are the
     tests' and docs/robot.md's). Needs the AVR toolchain (:func:`toolchain_missing`)."""
-    from somrl.env import make_env
     from somrl.learner import Agent
 
     target = chip(mcu)
