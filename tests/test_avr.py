@@ -47,8 +47,8 @@ def python_run(cfg, task, trials: int, seed: int = 3, env_seed: int = 5):
     return "\n".join(lines) + "\n", np.array(actions), out_w, in_w, baseline
 
 
-CASES = [(v, {}) for v in range(1, 7)] + [(2, {"overflow": "wrap"}), (6, {"overflow": "wrap"}),
-                                          (6, {"critic": "relative", "critic_trials": 3})]
+CASES = ([(v, {}) for v in range(1, 7)] + [(v, {"overflow": "wrap"}) for v in range(1, 7)]
+         + [(6, {"critic": "relative", "critic_trials": 3})])
 
 
 @needs_toolchain
