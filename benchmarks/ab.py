@@ -4,7 +4,7 @@
     python benchmarks/ab.py fc34ca6          # any revision (a commit, a tag, a branch)
     python benchmarks/ab.py v0.1 --rounds 5 --configs one-trailer-v6-6,two-trailers-v4-8
 
-Run it before every change to a compiled path lands (README, "Contributing"). The revision's source
+Run it before every change to a compiled path lands (docs/contributing.md, "The speed guard"). The revision's source
 tree (``git archive``) is unpacked into a cache directory of its own, ``.ab-cache/<commit>/`` at the
 top of the repository (so that its numba cache survives from one guard to the next), and imported
 from there with this environment's dependencies: both sides run the same numpy and numba, and the

@@ -1,6 +1,6 @@
 """The truck-backing tasks described from their own fields (:meth:`somrl.tasks.Task.summary`).
 
-:func:`task_table` is the table of the shipped tasks that the README and the environment's docstring
+:func:`task_table` is the table of the shipped tasks that docs/tasks.md and the environment's docstring
 (:class:`somrl.env.TruckBackingEnv`) show; ``python docs/task_docs.py`` writes it into both, and a
 test fails when either differs from what the tasks say, so that the text cannot drift from the code.
 """
