@@ -23,12 +23,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 def one(job):
     version, units, mcu = job
-    from test_avr import python_run  # the tests' trace of the Python 16-bit build
-
     from somrl.export import avr
     from somrl.learner import LearnerConfig
     from somrl.learner.presets import ROBOT_SET
     from somrl.tasks import TASKS
+    from test_avr import python_run  # the tests' trace of the Python 16-bit build
 
     task = TASKS["robot"]
     cfg = LearnerConfig(version=version, units=units, **ROBOT_SET)

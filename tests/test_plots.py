@@ -332,3 +332,21 @@ def test_a_learning_curve_is_drawn_where_its_data_says(tmp_path, monkeypatch):
         assert (blue[:, 2] - blue[:, 0]).max() > 0.3, (x, y, blue)  # the curve's blue (#1f5fa8)
     assert pixels(75, 30).min() > 0.9  # white: neither the curve nor its band
     assert pixels(25, 90).min() > 0.9
+
+
+def test_an_animation_renders_only_the_frames_it_keeps():
+    """rollout(frame_every=k) renders every k-th step's frame and the last: the frames animate_trial keeps from a
+    rollout of every frame, the same images."""
+    import numpy as np
+
+    from somrl.learner import Agent
+    from somrl.plots.trajectory import rollout
+    from somrl.tasks import TASKS
+
+    task = TASKS["small-angles"]
+    agent = Agent(version=2, units=4, task="small-angles", seed=0)
+    full = rollout(task, agent, seed=3, frames=True, render_size=(80, 80))
+    thin = rollout(task, agent, seed=3, frames=True, render_size=(80, 80), frame_every=5)
+    kept = full.frames[::5] + ([] if (len(full.frames) - 1) % 5 == 0 else [full.frames[-1]])
+    assert thin.frame_every == 5 and len(thin.frames) == len(kept)
+    assert all(np.array_equal(a, b) for a, b in zip(thin.frames, kept))

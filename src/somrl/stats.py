@@ -19,7 +19,11 @@ import numpy as np
 
 from somrl.thesis import ULTIMATE_TRIALS
 
-__all__ = ["percentile_interval", "bootstrap_interval", "bootstrap_ci", "iqm", "stratified_bootstrap",
+THRESHOLD = 0.8
+"""The moving success rate (over the last :data:`~somrl.thesis.ULTIMATE_TRIALS` trials) that counts as learned:
+the comparison's headline on the truck, the trials to 80 % (ours; :mod:`somrl.report.comparison`)."""
+
+__all__ = ["THRESHOLD", "percentile_interval", "bootstrap_interval", "bootstrap_ci", "iqm", "stratified_bootstrap",
            "moving_success_rate"]
 
 

@@ -124,7 +124,7 @@ def plot_animate(
     check_animation(out, fps, every)  # before any training
     check_writable(out, "out")
     trial = _trial(system, task, version, units, trials, seed, overrides, trial_seed, distance, goal_angle, hitch_angles,
-                   frames=True, render_size=(400, 400))
+                   frames=True, render_size=(400, 400), frame_every=every)
     typer.echo(str(animate_trial(trial, out, fps=fps, every=every)))
 
 

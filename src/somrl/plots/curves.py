@@ -12,8 +12,7 @@ import numpy as np
 
 from somrl.fields import check_integer
 from somrl.plots import save_figure
-from somrl.report.comparison import THRESHOLD
-from somrl.stats import bootstrap_interval, moving_success_rate
+from somrl.stats import THRESHOLD, bootstrap_interval, moving_success_rate
 from somrl.tasks import NOISE_UNITS, ROBOT_NOISE
 from somrl.thesis import (
     CASE_NAMES,

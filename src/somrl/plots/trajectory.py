@@ -24,11 +24,14 @@ class Trial:
     controls: np.ndarray  # (t_final,) steering angles, radians
     success: bool
     frames: list | None = None
+    frame_every: int = 1  # the steps between two of ``frames`` (the last step's is always kept)
 
 
 def rollout(task, agent, seed: int | None = 0, options: dict | None = None, frames: bool = False,
-            render_size: tuple[int, int] = (480, 480)) -> Trial:
-    """Run one trial of ``task`` with ``agent`` (not learning) from a seeded or explicit start."""
+            render_size: tuple[int, int] = (480, 480), frame_every: int = 1) -> Trial:
+    """Run one trial of ``task`` with ``agent`` (not learning) from a seeded or explicit start; with ``frames``,
+    the environment's frame of every ``frame_every``-th step and of the last (rendering a frame costs more
+    than a step, so an animation that keeps every k-th renders only those)."""
     from somrl.env.truck_backing import TruckBackingEnv
 
     env = TruckBackingEnv(task, render_mode="rgb_array" if frames else None, render_size=render_size)
@@ -44,14 +47,16 @@ def rollout(task, agent, seed: int | None = 0, options: dict | None = None, fram
             obs, _, terminated, truncated, info = env.step(a)
             states.append(info["state"])
             controls.append(info["steering"])
-            if frames:
+            done = terminated or truncated
+            if frames and (done or len(controls) % frame_every == 0):
                 images.append(env.render())
-            if terminated or truncated:
+            if done:
                 break
     finally:
         agent.learning = learning
         env.close()
-    return Trial(env.task, np.array(states), np.array(controls), bool(info["is_success"]), images or None)
+    return Trial(env.task, np.array(states), np.array(controls), bool(info["is_success"]), images or None,
+                 frame_every)
 
 
 def check_trajectory(path: str | Path, every: int | None) -> Path:
@@ -111,7 +116,9 @@ def animate_trial(trial: Trial, path: str | Path, fps: int = 30, every: int = 2)
     path = check_animation(path, fps, every)
     if not trial.frames:
         raise ValueError("trial: has no frames; roll it out with frames=True")
-    picked = trial.frames[::every]
+    if every % trial.frame_every:
+        raise ValueError(f"every: {every} is not a multiple of the {trial.frame_every} steps between the trial's frames")
+    picked = trial.frames[::every // trial.frame_every]
     if picked[-1] is not trial.frames[-1]:
         picked.append(trial.frames[-1])
     images = [Image.fromarray(f) for f in picked]

@@ -46,7 +46,7 @@ from pathlib import Path
 import numpy as np
 
 from somrl.files import write_atomic
-from somrl.stats import iqm, stratified_bootstrap
+from somrl.stats import THRESHOLD, iqm, stratified_bootstrap
 from somrl.tasks.cart_pole_v1 import REWARD_THRESHOLD, SOLVE_EPISODES
 from somrl.thesis import ULTIMATE_TRIALS, ultimate_rates
 
@@ -54,11 +54,6 @@ __all__ = ["THRESHOLD", "HEADLINES", "ultimate_after", "trials_to_threshold", "f
            "steps_to_solve", "headline_trials", "iqm", "stratified_bootstrap",
            "MethodSummary", "summarise_method", "summarise_comparison", "comparison_table", "comparison_json",
            "write_comparison"]
-
-THRESHOLD = 0.8
-"""The moving success rate (over the last :data:`~somrl.thesis.ULTIMATE_TRIALS` trials) that counts
-as learned."""
-
 
 def ultimate_after(success: np.ndarray, trials: int = 500, window: int = ULTIMATE_TRIALS) -> np.ndarray:
     """Each run's success over trials ``trials - window + 1 .. trials`` (1-based), percent; the last
