@@ -18,8 +18,6 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-
 
 def one(job):
     version, units, mcu = job
@@ -27,11 +25,10 @@ def one(job):
     from somrl.learner import LearnerConfig
     from somrl.learner.presets import ROBOT_SET
     from somrl.tasks import TASKS
-    from test_avr import python_run  # the tests' trace of the Python 16-bit build
-
     task = TASKS["robot"]
     cfg = LearnerConfig(version=version, units=units, **ROBOT_SET)
-    trace, actions, out_w, _, _ = python_run(cfg, task, task.trials)
+    py = avr.python_run(cfg, task, task.trials, seed=3, env_seed=5)  # the tests' run
+    trace, actions, out_w = py.trace, py.actions, py.out_w
     with tempfile.TemporaryDirectory() as tmp:
         b = avr.build(tmp, cfg, task.input_bounds, mcu)
         run = avr.run_on_chip(b, trace)

@@ -1,50 +1,16 @@
 """The exported learner on an emulated 16-bit-int AVR (simavr): every action and every trial's end weights equal
 to the Python 16-bit build's, on the robot task's 150 trials; the chip's sizes and cycles."""
 
-import math
-
 import numpy as np
 import pytest
 
-from somrl.env import make_env
 from somrl.export import avr
-from somrl.learner import Agent, LearnerConfig
+from somrl.learner import LearnerConfig
 from somrl.learner.presets import ROBOT_SET
 from somrl.tasks import TASKS
 
 MISSING = avr.toolchain_missing()
 needs_toolchain = pytest.mark.skipif(MISSING is not None, reason=MISSING or "")
-
-
-def python_run(cfg, task, trials: int, seed: int = 3, env_seed: int = 5):
-    """The Python 16-bit build on ``task``: the trace its inputs and trial ends make, each step's action and
-    each trial's end weights."""
-    agent = Agent(config=cfg, bounds=task.input_bounds, seed=seed)
-    s = agent.system
-    scale = cfg.kernel_params(task.n_inputs).input_scale
-    lines = ["w " + " ".join(map(str, s.out_w.tolist())), "i " + " ".join(map(str, s.in_w.ravel().tolist()))]
-    env = make_env(task)
-    obs, _ = env.reset(seed=env_seed)
-    actions, out_w, in_w, baseline = [], [], [], []
-    for _ in range(trials):
-        while True:
-            x = np.asarray(obs, dtype=np.float64)
-            xq = np.floor(x * scale).astype(np.int64)  # what the A/D converters read
-            lines.append("a " + " ".join(map(str, xq.tolist())))
-            a = agent.act(x)
-            actions.append(a)
-            obs, _, terminated, truncated, info = env.step(a)
-            if terminated or truncated:
-                break
-        ok = bool(info["is_success"])
-        measure = math.floor(info["measure"])
-        agent.end_trial(ok, measure)
-        lines.append(f"e {int(ok)} {measure}")
-        out_w.append(s.out_w.copy())
-        in_w.append(s.in_w.ravel().copy())
-        baseline.append(s.baseline.copy())
-        obs, _ = env.reset()
-    return "\n".join(lines) + "\n", np.array(actions), out_w, in_w, baseline
 
 
 CASES = ([(v, {}) for v in range(1, 7)] + [(v, {"overflow": "wrap"}) for v in range(1, 7)]
@@ -57,7 +23,8 @@ CASES = ([(v, {}) for v in range(1, 7)] + [(v, {"overflow": "wrap"}) for v in ra
 def test_the_chip_acts_and_learns_as_the_python_16_bit_build(tmp_path, version, extra):
     task = TASKS["robot"]
     cfg = LearnerConfig(version=version, units=8, **(ROBOT_SET | extra))
-    trace, actions, out_w, in_w, baseline = python_run(cfg, task, task.trials)
+    py = avr.python_run(cfg, task, task.trials, seed=3, env_seed=5)
+    trace, actions, out_w, in_w, baseline = py.trace, py.actions, py.out_w, py.in_w, py.baseline
     b = avr.build(tmp_path, cfg, task.input_bounds, "atmega1284p")
     run = avr.run_on_chip(b, trace)
     np.testing.assert_array_equal(run.actions, actions)

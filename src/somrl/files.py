@@ -6,7 +6,7 @@ import os
 import tempfile
 from pathlib import Path
 
-__all__ = ["write_atomic", "check_writable", "check_folder"]
+__all__ = ["write_atomic", "check_writable", "check_folder", "cache_dir"]
 
 
 def write_atomic(path, data: bytes) -> None:
@@ -31,6 +31,16 @@ def write_atomic(path, data: bytes) -> None:
         except FileNotFoundError:
             pass
         raise
+
+
+def cache_dir() -> Path:
+    """somrl's folder in the user's cache (the measured rates, the emulator's driver): ``$SOMRL_CACHE_DIR``, else
+    ``$XDG_CACHE_HOME/somrl``, else ``~/.cache/somrl``. Not made here."""
+    base = os.environ.get("SOMRL_CACHE_DIR")
+    if base:
+        return Path(base)
+    xdg = os.environ.get("XDG_CACHE_HOME")
+    return (Path(xdg) if xdg else Path.home() / ".cache") / "somrl"
 
 
 def _writable(folder: Path) -> bool:

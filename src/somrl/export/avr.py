@@ -25,10 +25,10 @@ import numpy as np
 
 from somrl.env import make_env
 from somrl.export.c import export_c
-from somrl.files import write_atomic
+from somrl.files import cache_dir, write_atomic
 
 __all__ = ["MCUS", "PACKAGES", "CLOCK_HZ", "Chip", "chip", "toolchain_missing", "build", "ChipRun", "run_on_chip",
-           "ChipFit", "measure_chip"]
+           "PythonRun", "python_run", "ChipFit", "measure_chip"]
 
 HERE = Path(__file__).resolve().parent
 
@@ -145,8 +145,7 @@ def _symbols(elf: Path) -> dict[str, int]:
 
 def _driver() -> Path:
     """The host driver, compiled once per user into the cache (against this machine's libsimavr)."""
-    cache = Path(os.environ.get("SOMRL_CACHE_DIR") or Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
-                 / "somrl")
+    cache = cache_dir()
     source = HERE / "simavr_driver.c"
     exe = cache / f"somrl_simavr-{int(source.stat().st_mtime)}"
     if exe.exists():
@@ -266,12 +265,54 @@ class ChipFit:
                 "clock_hz": CLOCK_HZ, "steps_per_second_at_the_longest_step": self.rate_hz()}
 
 
+@dataclass
+class PythonRun:
+    """The Python 16-bit build's run on a task, as the chip is to replay it: the trace (:func:`run_on_chip`'s
+    lines: the initial weights, each step's inputs in A/D counts, each trial's end), each step's action, and
+    each trial's end output weights, input weights and critic words."""
+
+    trace: str
+    actions: np.ndarray
+    out_w: list[np.ndarray]
+    in_w: list[np.ndarray]
+    baseline: list[np.ndarray]
+
+
+def python_run(config, task, trials: int, seed: int = 0, env_seed: int = 1) -> PythonRun:
+    """``trials`` trials of the Python 16-bit build of ``config`` on ``task`` (the learner seeded with ``seed``,
+    the starts with ``env_seed``), recorded for the chip (:class:`PythonRun`)."""
+    from somrl.learner import Agent
+
+    agent = Agent(config=config, bounds=task.input_bounds, seed=seed)
+    s = agent.system
+    scale = config.kernel_params(task.n_inputs).input_scale
+    lines = ["w " + " ".join(map(str, s.out_w.tolist())), "i " + " ".join(map(str, s.in_w.ravel().tolist()))]
+    actions, out_w, in_w, baseline = [], [], [], []
+    env = make_env(task)
+    obs, _ = env.reset(seed=env_seed)
+    for _ in range(trials):
+        while True:
+            x = np.asarray(obs, dtype=np.float64)
+            lines.append("a " + " ".join(map(str, np.floor(x * scale).astype(np.int64).tolist())))  # the A/D's reading
+            a = agent.act(x)
+            actions.append(a)
+            obs, _, terminated, truncated, info = env.step(a)
+            if terminated or truncated:
+                break
+        ok, measure = bool(info["is_success"]), int(np.floor(info["measure"]))  # a whole number, as on the robot
+        agent.end_trial(ok, measure)
+        lines.append(f"e {int(ok)} {measure}")
+        out_w.append(s.out_w.copy())
+        in_w.append(s.in_w.ravel().copy())
+        baseline.append(s.baseline.copy())
+        obs, _ = env.reset()
+    return PythonRun("\n".join(lines) + "\n", np.array(actions), out_w, in_w, baseline)
+
+
 def measure_chip(config, task, mcu: str, trials: int = 10, seed: int = 0) -> ChipFit:
     """Build ``config`` for ``mcu`` and, where simavr is installed, run ``trials`` trials of the Python 16-bit
     build's trace on ``task`` in it (a sample for the stack's depth and the cycles; the whole run's are the
     tests' and docs/robot.md's). Needs the AVR toolchain (:func:`toolchain_missing`)."""
-    from somrl.learner import Agent
-
     target = chip(mcu)
     with tempfile.TemporaryDirectory(prefix="somrl-avr-") as tmp:
         try:
@@ -282,23 +323,6 @@ def measure_chip(config, task, mcu: str, trials: int = 10, seed: int = 0) -> Chi
             return ChipFit(target, b.flash, b.data, None, None, None)
         if toolchain_missing(emulator=True) is not None or b.data > target.ram:
             return ChipFit(target, b.flash, b.data, None, None, None)
-        agent = Agent(config=config, bounds=task.input_bounds, seed=seed)
-        s = agent.system
-        scale = config.kernel_params(task.n_inputs).input_scale
-        lines = ["w " + " ".join(map(str, s.out_w.tolist())), "i " + " ".join(map(str, s.in_w.ravel().tolist()))]
-        env = make_env(task)
-        obs, _ = env.reset(seed=seed + 1)
-        for _ in range(trials):
-            while True:
-                x = np.asarray(obs, dtype=np.float64)
-                lines.append("a " + " ".join(str(int(v)) for v in np.floor(x * scale)))
-                obs, _, terminated, truncated, info = env.step(agent.act(x))
-                if terminated or truncated:
-                    break
-            ok, measure = bool(info["is_success"]), int(np.floor(info["measure"]))
-            agent.end_trial(ok, measure)
-            lines.append(f"e {int(ok)} {measure}")
-            obs, _ = env.reset()
-        run = run_on_chip(b, "\n".join(lines) + "\n")
+        run = run_on_chip(b, python_run(config, task, trials, seed, seed + 1).trace)
     return ChipFit(target, b.flash, b.data, run.stack, (float(run.act_cycles.mean()), int(run.act_cycles.max())),
                    (float(run.end_cycles.mean()), int(run.end_cycles.max())))

@@ -62,28 +62,23 @@ int main(int argc, char **argv) {
             return 3;
         }
     }
-    char line[4096];
-    int d = 0;
-    static char big[65536];
-    while (fgets(big, sizeof big, stdin)) {
-        char *line_p = big;
-        if (big[0] == 'w' || big[0] == 'i') {  /* initial weights, into the learner's own arrays */
-            unsigned at = big[0] == 'w' ? a_out : a_in, k = 0;
-            char *p = big + 1, *end;
+    static char line[65536];
+    while (fgets(line, sizeof line, stdin)) {
+        if (line[0] == 'w' || line[0] == 'i') {  /* initial weights, into the learner's own arrays */
+            unsigned at = line[0] == 'w' ? a_out : a_in, k = 0;
+            char *p = line + 1, *end;
             for (;;) {
                 long v = strtol(p, &end, 10);
                 if (end == p) break;
                 put16(at + 2u * k++, (int16_t)v);
                 p = end;
             }
-            if (big[0] == 'i') {
+            if (line[0] == 'i') {
                 avr->data[a_cmd] = 4;
                 run_until_idle();
             }
             continue;
         }
-        strncpy(line, line_p, sizeof line - 1);
-        line[sizeof line - 1] = 0;
         if (line[0] == 'a') {
             char *p = line + 1;
             int k = 0;
@@ -95,7 +90,6 @@ int main(int argc, char **argv) {
                 k++;
                 p = end;
             }
-            d = k;
             avr->data[a_cmd] = 1;
             unsigned long long c = run_until_idle();
             printf("a %d %llu\n", (int)get16(a_action), c);
@@ -123,6 +117,5 @@ int main(int argc, char **argv) {
     for (unsigned at = a_end; at <= ramend; at++)
         if (avr->data[at] != 0xa5) { lowest = at; break; }
     printf("s %u\n", ramend + 1 - lowest);
-    (void)d;
     return 0;
 }

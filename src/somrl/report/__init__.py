@@ -79,9 +79,10 @@ def write_report(store_dir, out_dir=None, thesis_csv=None, curves=None, allow_da
     p = out / "report.md"
     from somrl.report.claims import check_claims, claims_markdown
 
-    text = markdown_report(summary) + "\n" + claims_markdown(summary, cells, thesis)
+    claims = check_claims(summary, cells, thesis)
+    text = markdown_report(summary) + "\n" + claims_markdown(summary, cells, thesis, claims)
     if on_headline is not None:
-        on_headline(headline_lines(summary, check_claims(summary, cells, thesis)))
+        on_headline(headline_lines(summary, claims))
     if curves is not None:
         pages = curves(cells, out / "curves")
         written += pages

@@ -154,9 +154,10 @@ def check_claims(summary, cells, thesis) -> list[tuple[str, bool, str]]:
     ]
 
 
-def claims_markdown(summary, cells, thesis) -> str:
+def claims_markdown(summary, cells, thesis, claims=None) -> str:
+    """The claims' table; ``claims``: :func:`check_claims`' verdicts where the caller has them already."""
     lines = ["## Claims of Chapter 6", "", "| claim | holds? | numbers |", "|---|---|---|"]
-    for name, holds, detail in check_claims(summary, cells, thesis):
+    for name, holds, detail in claims if claims is not None else check_claims(summary, cells, thesis):
         verdict = "not computed" if holds is None else ("holds" if holds else "does not hold")
         lines.append(f"| {name} | {verdict} | {detail} |")
     return "\n".join(lines) + "\n"

@@ -16,12 +16,11 @@ from __future__ import annotations
 import contextlib
 import json
 import math
-import os
 import threading
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
-from somrl.files import write_atomic
+from somrl.files import cache_dir, write_atomic
 
 __all__ = ["announcing", "rates_path", "plan", "run_done", "plan_steps", "steps_done", "describe_seconds",
            "PROJECT_RATES", "ANNOUNCE_SECONDS"]
@@ -48,12 +47,8 @@ one takes Hougen's (they run the same compiled episode)."""
 
 
 def rates_path() -> Path:
-    """The file of this machine's measured rates."""
-    base = os.environ.get("SOMRL_CACHE_DIR")
-    if base is None:
-        xdg = os.environ.get("XDG_CACHE_HOME")
-        base = str(Path(xdg) / "somrl") if xdg else str(Path.home() / ".cache" / "somrl")
-    return Path(base) / "rates.json"
+    """The file of this machine's measured rates, in somrl's cache folder (:func:`somrl.files.cache_dir`)."""
+    return cache_dir() / "rates.json"
 
 
 def _key(job) -> str:
