@@ -20,7 +20,7 @@ from numba import njit
 __all__ = ["neighbourhood", "neighbourhood_sized", "radius_of_width"]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def radius_of_width(width: float) -> int:
     """Largest integer lattice distance D with D <= W/2."""
     if width <= 0.0:
@@ -28,7 +28,7 @@ def radius_of_width(width: float) -> int:
     return int(np.floor(width / 2.0 + 1e-12))
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def neighbourhood(u: int, radius: int, eta: int, d: int, ibuf: np.ndarray, out: np.ndarray) -> int:
     """Flat indices of N_u (eq 4.5) with half-side ``radius``, edge-clipped, in label order, on
     the lattice of ``eta`` units along each of ``d`` inputs.
@@ -42,7 +42,7 @@ def neighbourhood(u: int, radius: int, eta: int, d: int, ibuf: np.ndarray, out: 
     return neighbourhood_sized(u, radius, sizes, d, ibuf, out)
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def neighbourhood_sized(u: int, radius: int, sizes: np.ndarray, d: int, ibuf: np.ndarray, out: np.ndarray) -> int:
     """:func:`neighbourhood` on a lattice of ``sizes[i]`` units along input i (a task's own boxes,
     :data:`somrl.codes.THRESHOLDS`): flat labels row-major, input 0 most

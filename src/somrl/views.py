@@ -1,7 +1,7 @@
 """Borrowed array views for the compiled per-step loops.
 
 numba reference-counts every array a compiled function handles: each time an array is bound
-to a name -- and every argument of an inlined helper is such a binding -- it emits an atomic
+to a name -- and every argument of a per-step helper is such a binding -- it emits an atomic
 increment and, at the end of the name's life, a decrement. Its pruning pass removes most of
 these pairs, but not in a loop body as branchy as one step of a trial (classify, fire,
 steer, move, sense, test), where they cost more than the step's arithmetic: about 14 calls

@@ -121,14 +121,14 @@ def system_bounds(p: KernelParams, lo: np.ndarray, hi: np.ndarray) -> tuple[np.n
     return qlo, qhi
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, forceinline=False)
 def reindex(p: KernelParams, s: SystemArrays) -> None:
     """Rebuild a direct map's search index from its input weights (after ``in_w`` was set by
     hand; the compiled rules keep it up to date themselves). Nothing to do for other maps."""
     reindex_partition(p.partition, s.in_w, s.order, s.keys, s.rank, s.cert)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, forceinline=False)
 def init_system(rng, p: KernelParams, lo: np.ndarray, hi: np.ndarray, s: SystemArrays) -> None:
     """Random initial weights for a new run (§5: "all of the weights ... random values").
 
@@ -156,7 +156,7 @@ def init_system(rng, p: KernelParams, lo: np.ndarray, hi: np.ndarray, s: SystemA
     s.baseline[:] = 0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def act_arrays(p: KernelParams, in_w: np.ndarray, out_w: np.ndarray, elig: np.ndarray, last_t: np.ndarray,
                log: np.ndarray, fired: np.ndarray, c: np.ndarray, xq: np.ndarray, order: np.ndarray,
                keys: np.ndarray, cert: np.ndarray, x: np.ndarray, learn: bool) -> int:
@@ -190,14 +190,14 @@ def act_arrays(p: KernelParams, in_w: np.ndarray, out_w: np.ndarray, elig: np.nd
     return 1 if out_w[unit] > 0 else 0
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def act(p: KernelParams, s: SystemArrays, x: np.ndarray, learn: bool) -> int:
     """:func:`act_arrays` on a system's arrays (the step-by-step agent's entry point)."""
     return act_arrays(p, s.in_w, s.out_w, s.elig, s.last_t, s.log, s.fired, s.counters, s.xq, s.order, s.keys,
                       s.cert, x, learn)
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def end_trial(p: KernelParams, s: SystemArrays, success: bool, measure: float) -> None:
     """Learning at the end of trial T: the critic's feedback f (the task's success or failure, or
     with ``critic="relative"`` the trial's ``measure`` against the recent trials';

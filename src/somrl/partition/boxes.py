@@ -28,14 +28,14 @@ __all__ = ["fixed_centres", "fixed_region", "threshold_table", "NO_THRESHOLDS", 
            "box_region", "box_count"]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _centre(lo, hi, j: int, eta: int):
     """The centre of the j-th of ``eta`` equal intervals of [lo, hi]: ``lo + (2j + 1)(hi - lo) / (2 eta)``,
     the division truncated toward zero for integers (``tdiv``)."""
     return lo + tdiv((2 * j + 1) * (hi - lo), 2 * eta)
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def fixed_centres(lo: np.ndarray, hi: np.ndarray, eta: int, out: np.ndarray) -> None:
     """The fixed partition's weights (§4.1.1) into ``out`` (d, eta): ``out[i, j]`` is the centre of
     the j-th of ``eta`` equal intervals of input i's bounds ``[lo[i], hi[i]]`` (in the system's
@@ -46,7 +46,7 @@ def fixed_centres(lo: np.ndarray, hi: np.ndarray, eta: int, out: np.ndarray) -> 
             out[i, j] = _centre(lo[i], hi[i], j, eta)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _nearest_from(c: np.ndarray, i: int, x, g: int) -> int:
     """The lowest j of least ``|c[i, j] - x|`` along row i of ``c`` (non-decreasing), found by a
     walk from ``g``; the result is the same from any ``g``.
@@ -78,7 +78,7 @@ def _nearest_from(c: np.ndarray, i: int, x, g: int) -> int:
     return best
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _fixed_interval(c: np.ndarray, i: int, x) -> int:
     """Input i's interval for :func:`fixed_region`: the nearest of the centres ``c[i]``, ties to
     the lower, by arithmetic, confirmed.
@@ -106,7 +106,7 @@ def _fixed_interval(c: np.ndarray, i: int, x) -> int:
     return _nearest_from(c, i, x, g)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def fixed_region(centres: np.ndarray, x: np.ndarray) -> int:
     """The region of input ``x`` in the fixed uniform partition (§4.1.1): version 1's and 2's
     winning unit, and BOXES's and ASE/ACE's box.
@@ -156,7 +156,7 @@ NO_THRESHOLDS = (np.zeros((0, 0)), np.zeros(0, dtype=np.int64))
 """The ``(thresholds, counts)`` of :func:`box_region` that mean the grid: no thresholds."""
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def threshold_region(thresholds: np.ndarray, counts: np.ndarray, x: np.ndarray) -> int:
     """The box of input ``x`` among boxes given by thresholds per input, as the boxes of Barto,
     Sutton and Anderson (1983; "Neuronlike adaptive elements that can solve difficult learning
@@ -195,7 +195,7 @@ def threshold_region(thresholds: np.ndarray, counts: np.ndarray, x: np.ndarray) 
     return s
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def box_region(centres: np.ndarray, thresholds: np.ndarray, counts: np.ndarray, x: np.ndarray) -> int:
     """The box of ``x`` for a peer on boxes (BOXES, ASE/ACE; :mod:`somrl.peers`), whichever its
     decoder: the fixed grid's (:func:`fixed_region` of ``centres``) when ``counts`` is empty
@@ -206,7 +206,7 @@ def box_region(centres: np.ndarray, thresholds: np.ndarray, counts: np.ndarray, 
     return threshold_region(thresholds, counts, x)
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def box_count(centres: np.ndarray, counts: np.ndarray) -> int:
     """The number of boxes :func:`box_region` labels: ``eta ** d`` on the grid of ``centres``
     (d, eta), else ``prod_i (counts[i] + 1)``."""

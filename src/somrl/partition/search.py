@@ -25,7 +25,7 @@ from somrl.arithmetic import key_slack, widen
 __all__ = ["index_units", "nearest_unit", "nearest_unit_certified", "cert_length", "uncertify", "CERT_K"]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _manhattan(in_w: np.ndarray, u: int, x: np.ndarray):
     dist = abs(in_w[u, 0] - x[0])
     for i in range(1, x.shape[0]):
@@ -33,7 +33,7 @@ def _manhattan(in_w: np.ndarray, u: int, x: np.ndarray):
     return dist
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _key(w_row: np.ndarray):
     """The search key of a weight vector (or an input): the sum of its components, in the wide
     type of the arithmetic (``widen``), always summed in the same order."""
@@ -43,7 +43,7 @@ def _key(w_row: np.ndarray):
     return k
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def index_units(in_w: np.ndarray, order: np.ndarray, keys: np.ndarray, rank: np.ndarray) -> None:
     """Sort a direct map's units by key: ``order[r]`` is the unit of rank r, ``keys[r]`` its key,
     ``rank[u]`` the rank of unit u (the index :func:`nearest_unit` searches). Derived from
@@ -63,7 +63,7 @@ def index_units(in_w: np.ndarray, order: np.ndarray, keys: np.ndarray, rank: np.
         rank[order[r]] = r
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _reposition(in_w: np.ndarray, u: int, order: np.ndarray, keys: np.ndarray, rank: np.ndarray) -> None:
     """Unit ``u`` has moved: give it its new key and move it to its place in the sorted index
     (insertion: units move a little per step, so a few swaps)."""
@@ -92,13 +92,13 @@ certificate for the nearest 3 answers most steps (measured: 87 % of the steps of
 two trailers; 18 % for the winner alone)."""
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def cert_length(d: int) -> int:
     """The length of a direct map's certificate array for ``d`` inputs."""
     return d + 4 + 2 * CERT_K
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _first_at_least(keys: np.ndarray, k) -> int:
     """The first rank whose key is >= ``k`` (binary search; ``keys.shape[0]`` if none)."""
     lo, hi = 0, keys.shape[0]
@@ -111,7 +111,7 @@ def _first_at_least(keys: np.ndarray, k) -> int:
     return lo
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _walk_start(order: np.ndarray, keys: np.ndarray, x: np.ndarray, guess: int):
     """Where the search's walk starts: ``(key(x), its rounding slack, lo, hi, first unit)``, the
     ranks ``lo``/``hi`` on either side of the input's key, the first unit the guess (or the unit
@@ -122,7 +122,7 @@ def _walk_start(order: np.ndarray, keys: np.ndarray, x: np.ndarray, guess: int):
     return kx, key_slack(kx), hi - 1, hi, first
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _step_outward(order: np.ndarray, keys: np.ndarray, kx, lo: int, hi: int):
     """One step of the search's walk outward from the input's key ``kx``: ranks ``lo`` down and
     ``hi`` up are the next unvisited on each side; the nearer in key is taken. Returns
@@ -132,14 +132,14 @@ def _step_outward(order: np.ndarray, keys: np.ndarray, kx, lo: int, hi: int):
     return order[hi], keys[hi] - kx, lo, hi + 1
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def uncertify(cert: np.ndarray) -> None:
     """Invalidate a direct map's certificate (its weights have changed)."""
     if cert.shape[0] > 0:
         cert[cert.shape[0] - 2 * CERT_K - 3] = -1  # s_1, at index d + 1
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _add_motion(cert: np.ndarray, u: int, moved) -> None:
     """Unit ``u`` has moved by ``moved`` (L1) since the certificate was made. The certificate
     measures its own units afresh; any other unit may now be up to ``moved`` nearer than it
@@ -152,7 +152,7 @@ def _add_motion(cert: np.ndarray, u: int, moved) -> None:
     cert[n - 1] += moved
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def nearest_unit(in_w: np.ndarray, x: np.ndarray, guess: int, order: np.ndarray, keys: np.ndarray) -> int:
     """Direct SOM: the Manhattan winner over all units, ties to the lowest label (eq 4.1-4.2).
 
@@ -167,7 +167,7 @@ def nearest_unit(in_w: np.ndarray, x: np.ndarray, guess: int, order: np.ndarray,
     return nearest_unit_certified(in_w, x, guess, order, keys, cert)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _insert_top(labels: np.ndarray, dists: np.ndarray, count: int, u: int, dist) -> int:
     """Insert unit ``u`` at distance ``dist`` into the list of the nearest units so far,
     ``labels[:count]``, ``dists[:count]``, kept in (distance, label) order and at most
@@ -185,7 +185,7 @@ def _insert_top(labels: np.ndarray, dists: np.ndarray, count: int, u: int, dist)
     return count + 1 if count < m else m
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def nearest_unit_certified(in_w: np.ndarray, x: np.ndarray, guess: int, order: np.ndarray, keys: np.ndarray,
                            cert: np.ndarray) -> int:
     """:func:`nearest_unit` for a stream of inputs while the weights stay fixed (one trial).

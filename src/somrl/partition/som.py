@@ -69,7 +69,7 @@ def learns_partition(kind) -> bool:
     raise NotImplementedError("compiled only (numba)")
 
 
-@overload(learns_partition, inline="always")
+@overload(learns_partition, jit_options={"forceinline": True})
 def _learns_partition(kind):
     value = _kind(kind) in (Direct, Indexed)
     return lambda kind: value
@@ -80,7 +80,7 @@ def is_direct(kind) -> bool:
     raise NotImplementedError("compiled only (numba)")
 
 
-@overload(is_direct, inline="always")
+@overload(is_direct, jit_options={"forceinline": True})
 def _is_direct(kind):
     value = _kind(kind) is Direct
     return lambda kind: value
@@ -92,7 +92,7 @@ def reindex_partition(partition, in_w, order, keys, rank, cert) -> None:
     raise NotImplementedError("compiled only (numba)")
 
 
-@overload(reindex_partition, inline="always")
+@overload(reindex_partition, jit_options={"forceinline": True})
 def _reindex_partition(partition, in_w, order, keys, rank, cert):
     if _kind(partition) is Direct:
         def direct(partition, in_w, order, keys, rank, cert):
@@ -109,7 +109,7 @@ def _reindex_partition(partition, in_w, order, keys, rank, cert):
 # joint form; the forms differ only where the factor 2 comes after a truncation, and agree for floats.
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def init_input_weights(rng, partition, eta: int, lo: np.ndarray, hi: np.ndarray, in_w: np.ndarray,
                        grid: bool = False) -> None:
     """Fixed (or ``grid``): the centres of eta equal regions per input,
@@ -125,12 +125,12 @@ def _init_weights(partition, rng, eta, lo, hi, in_w, grid):
     raise NotImplementedError("compiled only (numba)")
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def _init_fixed(eta, lo, hi, in_w):
     fixed_centres(lo, hi, eta, in_w)
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def _init_direct(rng, eta, lo, hi, in_w, grid):
     d = lo.shape[0]
     if grid:  # direct map on the grid of region centres
@@ -146,7 +146,7 @@ def _init_direct(rng, eta, lo, hi, in_w, grid):
             in_w[u, i] = uniform_value(rng.random(), lo[i], hi[i])
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def _init_indexed(rng, eta, lo, hi, in_w, grid):
     d = lo.shape[0]
     if grid:
@@ -157,7 +157,7 @@ def _init_indexed(rng, eta, lo, hi, in_w, grid):
             in_w[i, j] = uniform_value(rng.random(), lo[i], hi[i])
 
 
-@overload(_init_weights, inline="always")
+@overload(_init_weights, jit_options={"forceinline": True})
 def _init_weights_kind(partition, rng, eta, lo, hi, in_w, grid):
     cls = _kind(partition)
     if cls is Thresholds:
@@ -169,7 +169,7 @@ def _init_weights_kind(partition, rng, eta, lo, hi, in_w, grid):
     return lambda partition, rng, eta, lo, hi, in_w, grid: _init_indexed(rng, eta, lo, hi, in_w, grid)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _nearest_1d(w_row: np.ndarray, x) -> int:
     best = abs(w_row[0] - x)
     c = 0
@@ -181,7 +181,7 @@ def _nearest_1d(w_row: np.ndarray, x) -> int:
     return c
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _classify_indexed(in_w: np.ndarray, x: np.ndarray) -> int:
     d = x.shape[0]  # indexed: the 1-D SOMs' weights are in no order, so each is scanned
     s = 0
@@ -191,7 +191,7 @@ def _classify_indexed(in_w: np.ndarray, x: np.ndarray) -> int:
     return s
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _classify_direct(in_w: np.ndarray, x: np.ndarray, guess: int, order: np.ndarray, keys: np.ndarray,
                      cert: np.ndarray) -> int:
     if cert.shape[0] == 0:
@@ -214,7 +214,7 @@ def classify(partition, in_w: np.ndarray, x: np.ndarray, guess: int, order: np.n
     raise NotImplementedError("compiled only (numba)")
 
 
-@overload(classify, inline="always")
+@overload(classify, jit_options={"forceinline": True})
 def _classify_kind(partition, in_w, x, guess, order, keys, cert, counts):
     cls = _kind(partition)
     if cls is Direct:
@@ -227,14 +227,14 @@ def _classify_kind(partition, in_w, x, guess, order, keys, cert, counts):
     return lambda partition, in_w, x, guess, order, keys, cert, counts: _classify_indexed(in_w, x)
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def classify_point(partition, in_w: np.ndarray, x: np.ndarray, guess: int, order: np.ndarray, keys: np.ndarray,
                    cert: np.ndarray, counts: np.ndarray) -> int:
     """:func:`classify`, from Python."""
     return classify(partition, in_w, x, guess, order, keys, cert, counts)
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def classify_many(partition, in_w: np.ndarray, points: np.ndarray, scale: float, xq: np.ndarray,
                   order: np.ndarray, keys: np.ndarray, cert: np.ndarray, counts: np.ndarray, out: np.ndarray) -> None:
     """``classify`` for each row of ``points`` (n, d; radians, quantized into the system's
@@ -248,7 +248,7 @@ def classify_many(partition, in_w: np.ndarray, points: np.ndarray, scale: float,
         out[k] = guess
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def som_width(T: int, w_start: float, w_trials: int, exponential: bool = False) -> float:
     """W(T) from ``w_start`` at T = 1 to 0 at T = ``w_trials`` (ours; see LearnerConfig):
     linear, or exponential (halving every (w_trials - 1)/5 trials) and 0 from ``w_trials`` on.
@@ -261,7 +261,7 @@ def som_width(T: int, w_start: float, w_trials: int, exponential: bool = False) 
     return w_start * (1.0 - frac)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def som_step(diff, T: int, t_final: int, form: int):
     """Eq 4.6's step alpha(T) gamma(t_final) (x - v) for f' = 1, with alpha = 1/T (eq 4.7) and
     gamma = min(1, 2/t_final) (eq 4.8; the text bounds gamma by 1, so trials of 1-2 steps give
@@ -275,7 +275,7 @@ def som_step(diff, T: int, t_final: int, form: int):
     return tdiv(2 * tdiv(diff, t_final), T)
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def _learn_direct(eta, in_w, log, n_log, T, t_final, radius, form, ibuf, units_buf, order, keys, rank, cert) -> None:
     d = log.shape[1]
     s = -1
@@ -298,7 +298,7 @@ def _learn_direct(eta, in_w, log, n_log, T, t_final, radius, form, ibuf, units_b
     uncertify(cert)
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def _learn_indexed(eta, in_w, log, n_log, T, t_final, radius, form, cert) -> None:
     d = log.shape[1]
     uncertify(cert)
@@ -330,7 +330,7 @@ def learn_partition(partition, eta: int, in_w: np.ndarray, log: np.ndarray, n_lo
     raise NotImplementedError("compiled only (numba)")
 
 
-@overload(learn_partition, inline="always")
+@overload(learn_partition, jit_options={"forceinline": True})
 def _learn_partition_kind(partition, eta, in_w, log, n_log, T, t_final, failure, w_start, w_trials, w_exponential,
                           form, ibuf, units_buf, order, keys, rank, cert):
     cls = _kind(partition)
@@ -360,7 +360,7 @@ def _learn_partition_kind(partition, eta, in_w, log, n_log, T, t_final, failure,
     return indexed
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def learn_partition_now(partition, eta: int, in_w: np.ndarray, log: np.ndarray, n_log: int, T: int, t_final: int,
                         failure: bool, w_start: float, w_trials: int, w_exponential: bool, form: int, ibuf: np.ndarray,
                         units_buf: np.ndarray, order: np.ndarray, keys: np.ndarray, rank: np.ndarray,

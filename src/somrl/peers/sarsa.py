@@ -78,13 +78,13 @@ class SarsaConfig(CompiledPeer):
         return (self.tilings, self.tiles, float(self.alpha), float(self.lam), float(self.epsilon), float(self.gamma))
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def n_features(d: int, tilings: int, tiles: int) -> int:
     """Features of the tile coder: ``tilings * (tiles + 1) ** d``."""
     return tilings * (tiles + 1) ** d
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def tile_features(x: np.ndarray, lo: np.ndarray, hi: np.ndarray, tilings: int, tiles: int, out: np.ndarray) -> None:
     """The active tile of each tiling for input ``x`` into ``out`` (flat feature indices)."""
     d = x.shape[0]
@@ -103,7 +103,7 @@ def tile_features(x: np.ndarray, lo: np.ndarray, hi: np.ndarray, tilings: int, t
         out[k] = k * per + idx
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _q(theta: np.ndarray, feats: np.ndarray, a: int) -> float:
     q = 0.0
     for k in range(feats.shape[0]):
@@ -111,7 +111,7 @@ def _q(theta: np.ndarray, feats: np.ndarray, a: int) -> float:
     return q
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _choose(theta: np.ndarray, feats: np.ndarray, epsilon: float, rng) -> int:
     if epsilon > 0.0 and rng.random() < epsilon:
         return 1 if rng.random() < 0.5 else 0

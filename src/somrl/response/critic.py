@@ -29,7 +29,7 @@ from somrl.codes import CRITIC_MEASURE, CRITIC_TASK
 __all__ = ["feedback"]
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def feedback(critic: int, exponential: bool, divisor, graded: bool, scale, word_lo: int, word_hi: int,
              baseline: np.ndarray, n_measured: int, success: bool, measure: float):
     """``(f, f_scale)``: eq 4.3's feedback is ``f / f_scale``, in [-1, 1], for a trial that ended in

@@ -17,7 +17,7 @@ from somrl.lattice import neighbourhood_sized
 __all__ = ["decay", "fired_trace", "learn_responses", "cooperate"]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def decay(e, n: int, half_life: int, exact: bool):
     """Eligibility ``e`` after ``n`` steps of decay with half-life L (§6.3.3).
 
@@ -40,7 +40,7 @@ def decay(e, n: int, half_life: int, exact: bool):
     return e1 - tdiv(e1 * (n - k * half_life), 2 * half_life)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def fired_trace(e, n: int, first: bool, base, saturation, half_life: int, exact: bool):
     """A unit's eligibility just after it fires: its trace decayed over the ``n`` steps since
     its last firing (0 if ``first``), plus the base eligibility, capped at the saturation
@@ -55,7 +55,7 @@ def fired_trace(e, n: int, first: bool, base, saturation, half_life: int, exact:
     return e
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def learn_responses(out_w: np.ndarray, elig: np.ndarray, last_t: np.ndarray, fired: np.ndarray,
                     n_fired: int, t_final: int, T: int, f, f_scale, graded: bool, half_life: int, exact: bool,
                     staircase: bool, sign_zero: int, word_lo: int, word_hi: int, wrap: bool) -> None:
@@ -89,7 +89,7 @@ def learn_responses(out_w: np.ndarray, elig: np.ndarray, last_t: np.ndarray, fir
         last_t[u] = -1
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def cooperate(out_w: np.ndarray, radius: int, T: int, staircase: bool, sizes: np.ndarray, d: int, tmp: np.ndarray,
               ibuf: np.ndarray, units_buf: np.ndarray) -> None:
     """Eq 4.10 for every unit at once: w_i = (1 - beta) w_i + beta sum_{n in N_i} w_n / m.

@@ -54,7 +54,7 @@ from numba import njit
 __all__ = ["wrap_angle", "step", "step_inplace", "step_inplace_sc"]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def wrap_angle(a: float) -> float:
     """Map an angle in radians to (-pi, pi]."""
     if a > math.pi or a <= -math.pi:
@@ -67,7 +67,7 @@ def wrap_angle(a: float) -> float:
     return a
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _atan2_half_open(y: float, x: float) -> float:
     """atan2 mapped to (-pi, pi] (atan2 itself can return -pi)."""
     a = math.atan2(y, x)
@@ -76,7 +76,7 @@ def _atan2_half_open(y: float, x: float) -> float:
     return a
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def step_inplace(state: np.ndarray, lengths: np.ndarray, r: float, u: float, sequential: bool = False) -> None:
     """Advance ``state`` by one time step in place (Appendix A, A.1/A.2).
 
@@ -88,7 +88,7 @@ def step_inplace(state: np.ndarray, lengths: np.ndarray, r: float, u: float, seq
     step_inplace_sc(state, lengths, r, math.sin(u), math.cos(u), sequential)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def step_inplace_sc(state: np.ndarray, lengths: np.ndarray, r: float, sin_u: float, cos_u: float,
                     sequential: bool) -> None:
     """:func:`step_inplace` with ``sin u`` and ``cos u`` given (compiled loops whose controls

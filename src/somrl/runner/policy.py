@@ -60,13 +60,13 @@ def _trial(p: KernelParams, s: SystemArrays, plant: Plant, start: np.ndarray, va
     return status == SUCCESS
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _region(p: KernelParams, s: SystemArrays, inputs: np.ndarray) -> int:
     quantize_inputs(inputs, p.input_scale, s.xq)
     return classify(p.partition, s.in_w, s.xq, -1, s.order, s.keys, s.cert, p.box_counts)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, forceinline=False)
 def _set_signs(s: SystemArrays, policy: np.ndarray) -> None:
     for u in range(policy.shape[0]):
         s.out_w[u] = 1 if policy[u] else -1

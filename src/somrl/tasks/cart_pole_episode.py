@@ -68,7 +68,7 @@ class CartPoleParams(NamedTuple):
     gymnasium_form: bool  # stepped as Gymnasium's CartPole-v1 computes it (cart_pole_step_gymnasium)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _sgn(v: float) -> float:
     # sgn of the paper's friction terms, with sgn(0) = 0: a cart at rest feels no friction force
     if v > 0.0:
@@ -78,7 +78,7 @@ def _sgn(v: float) -> float:
     return 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def cart_pole_step(state: np.ndarray, force: float, mass_cart: float, mass_pole: float, half_length: float,
                    friction_cart: float, friction_pole: float, gravity: float, tau: float) -> None:
     """One Euler step of the cart-pole of A. G. Barto, R. S. Sutton and C. W. Anderson, "Neuronlike
@@ -116,7 +116,7 @@ def cart_pole_step(state: np.ndarray, force: float, mass_cart: float, mass_pole:
     state[3] = theta_dot + tau * theta_acc
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def cart_pole_step_gymnasium(state: np.ndarray, force: float, mass_cart: float, mass_pole: float, half_length: float,
                              gravity: float, tau: float) -> None:
     """One Euler step of the frictionless cart-pole as Gymnasium's ``CartPole-v1`` computes it
@@ -148,7 +148,7 @@ def cart_pole_step_gymnasium(state: np.ndarray, force: float, mass_cart: float, 
     state[3] = theta_dot + tau * thetaacc
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def cart_pole_outcome(state: np.ndarray, x_limit: float, theta_limit: float, t: int, trial_cap: int) -> int:
     """Classify the cart-pole's state after ``t`` steps: ``FAILURE`` when ``|x| > x_limit`` (m) or
     ``|theta| > theta_limit`` (rad) -- exceeding, so a state exactly at a bound has not yet failed --
@@ -161,7 +161,7 @@ def cart_pole_outcome(state: np.ndarray, x_limit: float, theta_limit: float, t: 
     return RUNNING
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def begin(tp: CartPoleParams, lengths: np.ndarray, values: np.ndarray, state: np.ndarray, true_inputs: np.ndarray,
           inputs: np.ndarray, mem: np.ndarray, rng_sense) -> None:
     """Start a trial at ``values = [x, x_dot, theta, theta_dot]`` (m, m/s, rad, rad/s), sensed exactly; the
@@ -173,7 +173,7 @@ def begin(tp: CartPoleParams, lengths: np.ndarray, values: np.ndarray, state: np
     mem[1] = 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def begin_random(tp: CartPoleParams, lengths: np.ndarray, start_lo: np.ndarray, start_hi: np.ndarray, rng_start,
                  values: np.ndarray, state: np.ndarray, true_inputs: np.ndarray, inputs: np.ndarray, mem: np.ndarray,
                  rng_sense) -> None:
@@ -184,7 +184,7 @@ def begin_random(tp: CartPoleParams, lengths: np.ndarray, start_lo: np.ndarray, 
     begin(tp, lengths, values, state, true_inputs, inputs, mem, rng_sense)
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def _advance(tp: CartPoleParams, state: np.ndarray, true_inputs: np.ndarray, inputs: np.ndarray, mem: np.ndarray,
              action: int, t: int) -> int:
     # Stages 1-4: push, the Euler step, exact sensing, the outcome; then the run cap. Not inlined (as
@@ -205,14 +205,14 @@ def _advance(tp: CartPoleParams, state: np.ndarray, true_inputs: np.ndarray, inp
     return status
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def advance(tp: CartPoleParams, lengths: np.ndarray, state: np.ndarray, true_inputs: np.ndarray, inputs: np.ndarray,
             mem: np.ndarray, action: int, t: int, rng_sense) -> int:
     """One step (see :func:`_advance`): ``SUCCESS``, ``FAILURE``, ``RUNNING`` or ``CUT``."""
     return _advance(tp, state, true_inputs, inputs, mem, action, t)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def run_over(tp: CartPoleParams, mem: np.ndarray, trial: int, success_out: np.ndarray, length_out: np.ndarray) -> bool:
     """Whether the run has reached its step cap before trial ``trial`` (:func:`somrl.tasks.episode.run_over`)."""
     if tp.run_cap == 0 or mem[0] + mem[1] < tp.run_cap:
@@ -223,13 +223,13 @@ def run_over(tp: CartPoleParams, mem: np.ndarray, trial: int, success_out: np.nd
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def trial_measure(tp: CartPoleParams, state: np.ndarray, t: int) -> float:
     """A cart-pole's measure of a trial: its length in steps (a survival task: longer is better)."""
     return float(t)
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def episode_arrays(tp: CartPoleParams, lengths: np.ndarray, d: int):
     """The work arrays: the state and the start values are the four state variables (``d`` = 4); ``mem``
     holds the run's step counts."""

@@ -98,7 +98,7 @@ def plant_loop(fn=None, **options):
     (:func:`plant_kernels`), these loops are compiled in that process alone and cached for none; somrl's own
     plants are cached as every other compiled function."""
     def wrap(f):
-        d = njit(cache=_caching[0], **options)(f)
+        d = njit(cache=_caching[0], **{"forceinline": False, **options})(f)
         PLANT_LOOPS.append(d)
         return d
 
@@ -174,15 +174,17 @@ def trial_measure(tp, state, t):
     return _compiled_only()
 
 
-# The overloads: numba resolves each by the plant record's type when it compiles a caller, and inlines the
-# plant's own function (its implementation keeps the names of the arguments, as numba requires).
-@overload(episode_arrays, inline="always")
+# The overloads: numba resolves each by the plant record's type when it compiles a caller (its implementation
+# keeps the names of the arguments, as numba requires). They and the plant's per-step functions are compiled with
+# forceinline: numba compiles each once and LLVM inlines it into the loop (docs/architecture.md, "Compiling"); a
+# plant's function that states no forceinline inherits it from these.
+@overload(episode_arrays, jit_options={"forceinline": True})
 def _episode_arrays(tp, lengths, d):
     fn = kernels_of(tp).episode_arrays
     return lambda tp, lengths, d: fn(tp, lengths, d)
 
 
-@overload(begin, inline="always")
+@overload(begin, jit_options={"forceinline": True})
 def _begin(tp, lengths, values, state, true_inputs, inputs, mem, rng_sense):
     fn = kernels_of(tp).begin
 
@@ -192,7 +194,7 @@ def _begin(tp, lengths, values, state, true_inputs, inputs, mem, rng_sense):
     return impl
 
 
-@overload(begin_random, inline="always")
+@overload(begin_random, jit_options={"forceinline": True})
 def _begin_random(tp, lengths, start_lo, start_hi, rng_start, values, state, true_inputs, inputs, mem, rng_sense):
     kernels = kernels_of(tp)
     fn, begin_fn = kernels.begin_random, kernels.begin
@@ -207,7 +209,7 @@ def _begin_random(tp, lengths, start_lo, start_hi, rng_start, values, state, tru
     return impl
 
 
-@overload(advance, inline="always")
+@overload(advance, jit_options={"forceinline": True})
 def _advance(tp, lengths, state, true_inputs, inputs, mem, action, t, rng_sense):
     fn = kernels_of(tp).advance
 
@@ -217,13 +219,13 @@ def _advance(tp, lengths, state, true_inputs, inputs, mem, action, t, rng_sense)
     return impl
 
 
-@overload(run_over, inline="always")
+@overload(run_over, jit_options={"forceinline": True})
 def _run_over(tp, mem, trial, success_out, length_out):
     fn = kernels_of(tp).run_over
     return lambda tp, mem, trial, success_out, length_out: fn(tp, mem, trial, success_out, length_out)
 
 
-@overload(trial_measure, inline="always")
+@overload(trial_measure, jit_options={"forceinline": True})
 def _trial_measure(tp, state, t):
     fn = kernels_of(tp).trial_measure
     return lambda tp, state, t: fn(tp, state, t)
@@ -254,7 +256,7 @@ def measure_trial(tp, state, t: int) -> float:
     return trial_measure(tp, state, t)
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def sample_start(rng, lo: np.ndarray, hi: np.ndarray, out: np.ndarray) -> None:
     """Uniform start draws (§5.1: "uniform within the given range"): one ``rng.random()`` per entry, in
     order, even where a range is one value. ``rng`` is a ``numpy.random.Generator`` (numba draws the same

@@ -35,7 +35,7 @@ __all__ = [
 ]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def observe(state: np.ndarray, out: np.ndarray, goal_offset: float = 0.0) -> None:
     """Write the learner's inputs ``[hitch_1, ..., hitch_n, goal]`` (radians) into ``out``.
 
@@ -55,7 +55,7 @@ def observe(state: np.ndarray, out: np.ndarray, goal_offset: float = 0.0) -> Non
     out[n] = wrap_angle(math.atan2(-py, -px) - (theta_n + math.pi))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def bumper_distance(state: np.ndarray, half_width: float) -> float:
     """Distance from the goal (origin) to the rear bumper of the last trailer.
 
@@ -80,7 +80,7 @@ def bumper_distance(state: np.ndarray, half_width: float) -> float:
     return math.sqrt(dx * dx + dy * dy)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _segment_distance(ax: float, ay: float, bx: float, by: float) -> float:
     """Distance from the origin (the goal) to the segment from ``(ax, ay)`` to ``(bx, by)``."""
     dx = bx - ax
@@ -98,7 +98,7 @@ def _segment_distance(ax: float, ay: float, bx: float, by: float) -> float:
     return math.sqrt(px * px + py * py)
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def swept_distance(state: np.ndarray, prev_x: float, prev_y: float, half_width: float) -> float:
     """Distance from the goal to the region the rear bumper swept during the last step.
 
@@ -127,7 +127,7 @@ def swept_distance(state: np.ndarray, prev_x: float, prev_y: float, half_width: 
     return best
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def outcome(
     state: np.ndarray,
     inputs: np.ndarray,
@@ -174,7 +174,7 @@ def outcome(
     return RUNNING
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def start_state(distance: float, goal_angle: float, hitch_angles: np.ndarray, out: np.ndarray) -> None:
     """Write the start state for a distance and start angles (radians) into ``out``.
 

@@ -78,19 +78,19 @@ class TruckParams(NamedTuple):
     along_path: bool  # success anywhere along a step, not only at its end (Task.success_along)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def steering_sign(action: int) -> float:
     """Stage 1: the sign of the steering angle u of an action (+ left, - right; §4.1.3)."""
     return -1.0 if action == RIGHT else 1.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def steering(tp: TruckParams, action: int) -> float:
     """sin u of an action (stage 1)."""
     return steering_sign(action) * tp.sin_steer
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def _read_noisy(tp: TruckParams, true_inputs: np.ndarray, inputs: np.ndarray, mem: np.ndarray, rng_sense) -> None:
     # The robot's readings (Noise: jitter, non-linearity, quantisation, failed hitch readings).
     # Not inlined: the generator's code inside the per-step loop slows every step, noise or not.
@@ -128,7 +128,7 @@ def _read_noisy(tp: TruckParams, true_inputs: np.ndarray, inputs: np.ndarray, me
         inputs[k] = v
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def sense(tp: TruckParams, state: np.ndarray, true_inputs: np.ndarray, inputs: np.ndarray, mem: np.ndarray,
           rng_sense) -> None:
     """Stage 3: the true inputs of ``state`` into ``true_inputs``, what the learner sees into
@@ -141,7 +141,7 @@ def sense(tp: TruckParams, state: np.ndarray, true_inputs: np.ndarray, inputs: n
             inputs[k] = true_inputs[k]
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def _front_start(distance: float, lengths: np.ndarray, state: np.ndarray) -> None:
     # Move the rig along x so that the cab's front (its front axle) is ``distance`` from the goal:
     # with the rear at (D, 0) the front is (D + vx, vy), v the sum of the bodies' spines, and
@@ -155,7 +155,7 @@ def _front_start(distance: float, lengths: np.ndarray, state: np.ndarray) -> Non
     state[0] = -vx + math.sqrt(distance * distance - vy * vy)
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def begin(tp: TruckParams, lengths: np.ndarray, values: np.ndarray, state: np.ndarray, true_inputs: np.ndarray,
           inputs: np.ndarray, mem: np.ndarray, rng_sense) -> None:
     """Start a trial at ``values = [distance, goal, hitch_1..n]`` (inches, radians) and sense it.
@@ -174,7 +174,7 @@ def begin(tp: TruckParams, lengths: np.ndarray, values: np.ndarray, state: np.nd
     sense(tp, state, true_inputs, inputs, mem, rng_sense)
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def _step_noisy(tp: TruckParams, lengths: np.ndarray, state: np.ndarray, action: int, mem: np.ndarray,
                 rng_sense) -> None:
     # Stages 1-2 with the robot's motor noise (Noise: steering delay, steering slop, wheel slip).
@@ -196,7 +196,7 @@ def _step_noisy(tp: TruckParams, lengths: np.ndarray, state: np.ndarray, action:
     step_inplace_sc(state, lengths, r, math.sin(u), math.cos(u), tp.sequential)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def advance(tp: TruckParams, lengths: np.ndarray, state: np.ndarray, true_inputs: np.ndarray, inputs: np.ndarray,
             mem: np.ndarray, action: int, t: int, rng_sense) -> int:
     """One step of the episode (stages 1-4); ``t`` counts the steps taken, this one included.
@@ -215,20 +215,20 @@ def advance(tp: TruckParams, lengths: np.ndarray, state: np.ndarray, true_inputs
     return status
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def run_over(tp: TruckParams, mem: np.ndarray, trial: int, success_out: np.ndarray, length_out: np.ndarray) -> bool:
     """The truck has no run cap."""
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def trial_measure(tp: TruckParams, state: np.ndarray, t: int) -> float:
     """The truck's measure of a trial, what a critic with a baseline compares (larger is better): minus the
     distance (inches) from the success test's rear -- the bumper, or the rear point -- to the goal."""
     return -bumper_distance(state, tp.half_width)
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def episode_arrays(tp: TruckParams, lengths: np.ndarray, d: int):
     """The work arrays of an episode of a rig with ``lengths`` and ``d`` inputs: the state ``[x, y,
     theta_c, theta_1..n]``, the true inputs, the inputs, the ``d + 1`` start values and ``mem``."""

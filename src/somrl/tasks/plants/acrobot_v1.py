@@ -62,7 +62,7 @@ class AcrobotParams(NamedTuple):
     square: float  # 2.0, the exponent of Gymnasium's squares (see _derivatives)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _derivatives(tp: AcrobotParams, y: np.ndarray, a: float, out: np.ndarray) -> None:
     # Gymnasium's AcrobotEnv._dsdt, "book" form, in its order of operations. Its squares of variables are
     # Python's x ** 2, C's pow(x, 2.0), which rounds otherwise than x * x about once in a thousand: pow with
@@ -83,7 +83,7 @@ def _derivatives(tp: AcrobotParams, y: np.ndarray, a: float, out: np.ndarray) ->
     out[3] = ddtheta2
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _wrap(x: float, lo: float, hi: float) -> float:
     diff = hi - lo
     while x > hi:
@@ -93,7 +93,7 @@ def _wrap(x: float, lo: float, hi: float) -> float:
     return x
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _observe(state: np.ndarray, inputs: np.ndarray) -> None:
     inputs[0] = np.float32(math.cos(state[0]))
     inputs[1] = np.float32(math.sin(state[0]))
@@ -103,7 +103,7 @@ def _observe(state: np.ndarray, inputs: np.ndarray) -> None:
     inputs[5] = np.float32(state[3])
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def begin(tp: AcrobotParams, lengths: np.ndarray, values: np.ndarray, state: np.ndarray, true_inputs: np.ndarray,
           inputs: np.ndarray, mem: np.ndarray, rng_sense) -> None:
     """Start at ``values = [theta_1, theta_2, theta_1', theta_2']`` (rad, rad/s), rounded to float32 as
@@ -115,7 +115,7 @@ def begin(tp: AcrobotParams, lengths: np.ndarray, values: np.ndarray, state: np.
         inputs[k] = true_inputs[k]
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def _step(tp: AcrobotParams, state: np.ndarray, torque: float, t: int, mem: np.ndarray) -> int:
     # Gymnasium's rk4 over [0, dt] on the state and the torque (whose derivative is 0), then the wrap, the
     # bounds and the test of the tip's height; mem holds the stages
@@ -145,7 +145,7 @@ def _step(tp: AcrobotParams, state: np.ndarray, torque: float, t: int, mem: np.n
     return RUNNING
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def advance(tp: AcrobotParams, lengths: np.ndarray, state: np.ndarray, true_inputs: np.ndarray, inputs: np.ndarray,
             mem: np.ndarray, action: int, t: int, rng_sense) -> int:
     """One step: the torque of ``action`` (+1 for 1, -1 for 0), Gymnasium's step, its observation."""
@@ -156,19 +156,19 @@ def advance(tp: AcrobotParams, lengths: np.ndarray, state: np.ndarray, true_inpu
     return status
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def run_over(tp: AcrobotParams, mem: np.ndarray, trial: int, success_out: np.ndarray, length_out: np.ndarray) -> bool:
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def trial_measure(tp: AcrobotParams, state: np.ndarray, t: int) -> float:
     """Gymnasium's return: -1 for each of the ``t`` steps but one that swung the tip up."""
     up = -math.cos(state[0]) - math.cos(state[1] + state[0]) > 1.0
     return float(-(t - 1) if up else -t)
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def episode_arrays(tp: AcrobotParams, lengths: np.ndarray, d: int):
     return np.zeros(4), np.zeros(d), np.zeros(d), np.zeros(4), np.zeros(20)  # mem: the Runge-Kutta stages
 

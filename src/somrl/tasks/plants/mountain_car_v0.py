@@ -56,7 +56,7 @@ class MountainCarParams(NamedTuple):
     max_steps: int  # the time limit: a trial that has not succeeded by then fails
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def begin(tp: MountainCarParams, lengths: np.ndarray, values: np.ndarray, state: np.ndarray, true_inputs: np.ndarray,
           inputs: np.ndarray, mem: np.ndarray, rng_sense) -> None:
     """Start at ``values = [position, velocity]``."""
@@ -67,7 +67,7 @@ def begin(tp: MountainCarParams, lengths: np.ndarray, values: np.ndarray, state:
         inputs[k] = true_inputs[k]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def advance(tp: MountainCarParams, lengths: np.ndarray, state: np.ndarray, true_inputs: np.ndarray,
             inputs: np.ndarray, mem: np.ndarray, action: int, t: int, rng_sense) -> int:
     """One step of Gymnasium's MountainCar-v0 under a push right (action 1) or left (0)."""
@@ -91,19 +91,19 @@ def advance(tp: MountainCarParams, lengths: np.ndarray, state: np.ndarray, true_
     return RUNNING
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def run_over(tp: MountainCarParams, mem: np.ndarray, trial: int, success_out: np.ndarray,
              length_out: np.ndarray) -> bool:
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def trial_measure(tp: MountainCarParams, state: np.ndarray, t: int) -> float:
     """Gymnasium's return: -1 a step."""
     return float(-t)
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=False)
 def episode_arrays(tp: MountainCarParams, lengths: np.ndarray, d: int):
     return np.zeros(2), np.zeros(d), np.zeros(d), np.zeros(2), np.zeros(1)
 
