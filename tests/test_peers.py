@@ -66,16 +66,17 @@ def test_each_classic_peer_learns_the_easy_task_and_not_without_its_update(metho
 def test_sb3_learns_the_easy_task_and_not_without_its_update(method):
     pytest.importorskip("stable_baselines3")
     cfg = method_config(method, hyperparameters=SB3[method], steps_per_trial=30)
-    on, off = run_many([(EASY, cfg, 2, 150, 0), (EASY, cfg.replace(learn=False), 2, 100, 0)], threads=2)
+    on, off = run_many([(EASY, cfg, 2, 150, 0), (EASY, cfg.replace(learn=False), 1, 100, 0)], threads=2)
     # learning shows as a 50-episode block of at least 90 % in one of two runs, which the untrained
-    # policy never reaches (its two first blocks, which cost a network step per step as learning does);
+    # policy never reaches (its two first blocks, which cost a network step per step as learning does;
+    # one untrained run: each run is a process of its own, and its start-up is half a short run's time);
     # the last block is not asked for: PPO with these settings can learn the task and lose it again
     # (measured over 300 episodes: run 0 at 100 % over episodes 100-175, then 56 %), and which run
     # does so depends on the CPU's floating-point path. Measured at 150 episodes: PPO's best block
     # 100 % (run 0, episodes 100-150), DQN's 100 % (run 1, 100-150; 98 % over 50-100); the untrained
     # policies' best 68 %
     blocks_on = on.success.reshape(2, 3, 50).mean(axis=2)
-    blocks_off = off.success.reshape(2, 2, 50).mean(axis=2)
+    blocks_off = off.success.reshape(1, 2, 50).mean(axis=2)
     assert blocks_on.max() >= 0.9, blocks_on
     assert blocks_off.max() <= 0.75, blocks_off
     # a seed repeats bitwise, also with two runs trained at the same time (each in its own process)

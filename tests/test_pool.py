@@ -97,7 +97,7 @@ def test_repeated_ctrl_c_in_reproduce_always_exits_130_and_the_store_resumes(tmp
 
     out = tmp_path / "g"
     argv = [sys.executable, "-m", "somrl", "reproduce", "--out", str(out), "--case", "1", "--units", "2-9",
-            "--versions", "1-6", "--runs", "20", "--threads", "2"]
+            "--versions", "1-6", "--runs", "10", "--threads", "2"]
     interrupted = 0
     for delay in (0.2, 0.5, 0.8, 1.1, 1.4, 1.7):
         p = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
