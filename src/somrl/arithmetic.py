@@ -41,7 +41,7 @@ def _sdiv64(typingctx, a, b):
     return sig, codegen
 
 
-@overload(tdiv, jit_options={"forceinline": True})
+@overload(tdiv, jit_options={"forceinline": True, "no_cpython_wrapper": True, "no_cfunc_wrapper": True})
 def _tdiv(a, b):
     if isinstance(a, types.Integer) and isinstance(b, types.Integer):
         def impl(a, b):
@@ -58,7 +58,7 @@ def halve(e, k):  # pragma: no cover
     raise NotImplementedError("halve is compiled only (numba)")
 
 
-@overload(halve, jit_options={"forceinline": True})
+@overload(halve, jit_options={"forceinline": True, "no_cpython_wrapper": True, "no_cfunc_wrapper": True})
 def _halve(e, k):
     if isinstance(e, types.Integer):
         def impl(e, k):
@@ -78,7 +78,7 @@ def scale_frac(e, factor):  # pragma: no cover
     raise NotImplementedError("scale_frac is compiled only (numba)")
 
 
-@overload(scale_frac, jit_options={"forceinline": True})
+@overload(scale_frac, jit_options={"forceinline": True, "no_cpython_wrapper": True, "no_cfunc_wrapper": True})
 def _scale_frac(e, factor):
     if isinstance(e, types.Integer):
         def impl(e, factor):
@@ -97,7 +97,7 @@ def uniform_value(u, lo, hi):  # pragma: no cover
     raise NotImplementedError("uniform_value is compiled only (numba)")
 
 
-@overload(uniform_value, jit_options={"forceinline": True})
+@overload(uniform_value, jit_options={"forceinline": True, "no_cpython_wrapper": True, "no_cfunc_wrapper": True})
 def _uniform_value(u, lo, hi):
     if isinstance(lo, types.Integer) and isinstance(hi, types.Integer):
         def impl(u, lo, hi):
@@ -124,7 +124,7 @@ def schedule_divisor(T, first, staircase, like):  # pragma: no cover
     raise NotImplementedError("schedule_divisor is compiled only (numba)")
 
 
-@overload(schedule_divisor, jit_options={"forceinline": True})
+@overload(schedule_divisor, jit_options={"forceinline": True, "no_cpython_wrapper": True, "no_cfunc_wrapper": True})
 def _schedule_divisor(T, first, staircase, like):
     if isinstance(like, types.Integer):
         def impl(T, first, staircase, like):
@@ -145,7 +145,7 @@ def narrow_word(value, lo, hi, wrap):  # pragma: no cover
     raise NotImplementedError("narrow_word is compiled only (numba)")
 
 
-@overload(narrow_word, jit_options={"forceinline": True})
+@overload(narrow_word, jit_options={"forceinline": True, "no_cpython_wrapper": True, "no_cfunc_wrapper": True})
 def _narrow_word(value, lo, hi, wrap):
     if isinstance(value, types.Integer):
         def impl(value, lo, hi, wrap):
@@ -165,7 +165,7 @@ def widen(value):  # pragma: no cover
     raise NotImplementedError("widen is compiled only (numba)")
 
 
-@overload(widen, jit_options={"forceinline": True})
+@overload(widen, jit_options={"forceinline": True, "no_cpython_wrapper": True, "no_cfunc_wrapper": True})
 def _widen(value):
     if isinstance(value, types.Integer):
         def impl(value):
@@ -183,7 +183,7 @@ def key_slack(key):  # pragma: no cover
     raise NotImplementedError("key_slack is compiled only (numba)")
 
 
-@overload(key_slack, jit_options={"forceinline": True})
+@overload(key_slack, jit_options={"forceinline": True, "no_cpython_wrapper": True, "no_cfunc_wrapper": True})
 def _key_slack(key):
     if isinstance(key, types.Integer):
         def impl(key):
@@ -205,7 +205,7 @@ def quantize_inputs(x, scale, out):  # pragma: no cover
     raise NotImplementedError("quantize_inputs is compiled only (numba)")
 
 
-@overload(quantize_inputs, jit_options={"forceinline": True})
+@overload(quantize_inputs, jit_options={"forceinline": True, "no_cpython_wrapper": True, "no_cfunc_wrapper": True})
 def _quantize_inputs(x, scale, out):
     if isinstance(out.dtype, types.Integer):
         def impl(x, scale, out):
@@ -227,7 +227,7 @@ def read_measure(measure, like, lo, hi):  # pragma: no cover
     raise NotImplementedError("read_measure is compiled only (numba)")
 
 
-@overload(read_measure, jit_options={"forceinline": True})
+@overload(read_measure, jit_options={"forceinline": True, "no_cpython_wrapper": True, "no_cfunc_wrapper": True})
 def _read_measure(measure, like, lo, hi):
     if isinstance(like, types.Integer):
         def impl(measure, like, lo, hi):

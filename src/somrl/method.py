@@ -71,6 +71,11 @@ class Method:
         """What every run of a batch on ``task`` shares, computed once per batch."""
         raise NotImplementedError
 
+    def compile_ahead(self, task, prepared, threads: int) -> None:
+        """Before a local batch's first run, with ``threads`` threads for it: compile what the runs need, where a
+        method can do it faster than its first run would (Hougen's learner: on two cores,
+        :mod:`somrl.learner.compiling`). Changes no outcome; nothing by default."""
+
     def run_one(self, prepared, seed: int, run: int, trials: int, success_row, length_row):
         """Run ``run`` of a batch seeded with ``seed``: ``trials`` trials from :meth:`prepare`'s ``prepared``,
         their outcomes into the rows ``success_row``/``length_row``; what it returns besides (Hougen's trained

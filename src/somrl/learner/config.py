@@ -512,6 +512,15 @@ class LearnerConfig(Method):
         p = self.task_params(task)
         return p, task_arguments(task, p)
 
+    def compile_ahead(self, task, prepared: tuple, threads: int) -> None:
+        """On an empty numba cache, the trial loop compiled here while a helper process compiles the trial's end
+        and the run's start (:func:`somrl.learner.compiling.compile_on_two_cores`; changes no outcome)."""
+        from somrl.learner.compiling import (
+            compile_on_two_cores,  # NumPy and numba: kept out of the CLI's help
+        )
+
+        compile_on_two_cores(task, self, prepared, threads)
+
     def run_one(self, prepared: tuple, seed: int, run: int, trials: int, success_row, length_row):
         """Run ``run`` of a batch seeded with ``seed`` from
         :meth:`prepare`'s ``prepared`` (:func:`somrl.learner.episodes.run_one`); its outcomes go into

@@ -69,7 +69,7 @@ def learns_partition(kind) -> bool:
     raise NotImplementedError("compiled only (numba)")
 
 
-@overload(learns_partition, jit_options={"forceinline": True})
+@overload(learns_partition, jit_options={"forceinline": True, "no_cpython_wrapper": True, "no_cfunc_wrapper": True})
 def _learns_partition(kind):
     value = _kind(kind) in (Direct, Indexed)
     return lambda kind: value
@@ -80,7 +80,7 @@ def is_direct(kind) -> bool:
     raise NotImplementedError("compiled only (numba)")
 
 
-@overload(is_direct, jit_options={"forceinline": True})
+@overload(is_direct, jit_options={"forceinline": True, "no_cpython_wrapper": True, "no_cfunc_wrapper": True})
 def _is_direct(kind):
     value = _kind(kind) is Direct
     return lambda kind: value
@@ -92,7 +92,7 @@ def reindex_partition(partition, in_w, order, keys, rank, cert) -> None:
     raise NotImplementedError("compiled only (numba)")
 
 
-@overload(reindex_partition, jit_options={"forceinline": True})
+@overload(reindex_partition, jit_options={"forceinline": True, "no_cpython_wrapper": True, "no_cfunc_wrapper": True})
 def _reindex_partition(partition, in_w, order, keys, rank, cert):
     if _kind(partition) is Direct:
         def direct(partition, in_w, order, keys, rank, cert):
@@ -157,7 +157,7 @@ def _init_indexed(rng, eta, lo, hi, in_w, grid):
             in_w[i, j] = uniform_value(rng.random(), lo[i], hi[i])
 
 
-@overload(_init_weights, jit_options={"forceinline": True})
+@overload(_init_weights, jit_options={"forceinline": True, "no_cpython_wrapper": True, "no_cfunc_wrapper": True})
 def _init_weights_kind(partition, rng, eta, lo, hi, in_w, grid):
     cls = _kind(partition)
     if cls is Thresholds:
@@ -214,7 +214,7 @@ def classify(partition, in_w: np.ndarray, x: np.ndarray, guess: int, order: np.n
     raise NotImplementedError("compiled only (numba)")
 
 
-@overload(classify, jit_options={"forceinline": True})
+@overload(classify, jit_options={"forceinline": True, "no_cpython_wrapper": True, "no_cfunc_wrapper": True})
 def _classify_kind(partition, in_w, x, guess, order, keys, cert, counts):
     cls = _kind(partition)
     if cls is Direct:
@@ -330,7 +330,7 @@ def learn_partition(partition, eta: int, in_w: np.ndarray, log: np.ndarray, n_lo
     raise NotImplementedError("compiled only (numba)")
 
 
-@overload(learn_partition, jit_options={"forceinline": True})
+@overload(learn_partition, jit_options={"forceinline": True, "no_cpython_wrapper": True, "no_cfunc_wrapper": True})
 def _learn_partition_kind(partition, eta, in_w, log, n_log, T, t_final, failure, w_start, w_trials, w_exponential,
                           form, ibuf, units_buf, order, keys, rank, cert):
     cls = _kind(partition)

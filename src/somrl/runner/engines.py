@@ -188,6 +188,7 @@ class LocalEngine:
         acc = _Assembler(jobs, on_job, on_runs)
         prepared = [job.config.prepare(job.task) for job in acc.jobs]
         for job, p in zip(acc.jobs, prepared):
+            job.config.compile_ahead(job.task, p, self.threads)
             load_kernels(job.config, p, job.seed)
         estimate.plan(acc.jobs, self.threads)
         clocks = [run_clock(job.config) for job in acc.jobs]

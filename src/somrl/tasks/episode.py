@@ -39,7 +39,7 @@ from numba.extending import overload
 __all__ = ["RUNNING", "SUCCESS", "FAILURE", "CUT", "LEFT", "RIGHT", "STEP_CAP", "Plant", "PlantKernels",
            "plant_kernels", "kernels_of", "begin", "begin_random", "advance", "run_over", "trial_measure",
            "episode_arrays", "new_episode_arrays", "start_trial", "step_trial", "measure_trial",
-           "sensing_generator", "status_reward", "sample_start", "plant_loop", "PLANT_LOOPS"]
+           "sensing_generator", "status_reward", "sample_start", "plant_loop", "PLANT_LOOPS", "caching"]
 
 RUNNING = 0
 SUCCESS = 1
@@ -103,6 +103,12 @@ def plant_loop(fn=None, **options):
         return d
 
     return wrap(fn) if fn is not None else wrap
+
+
+def caching() -> bool:
+    """Whether the trial loops are cached on disk in this process (off once a plant from outside somrl's package
+    is registered: :func:`plant_loop`)."""
+    return _caching[0]
 
 
 def _stop_caching() -> None:
@@ -178,13 +184,13 @@ def trial_measure(tp, state, t):
 # keeps the names of the arguments, as numba requires). They and the plant's per-step functions are compiled with
 # forceinline: numba compiles each once and LLVM inlines it into the loop (docs/architecture.md, "Compiling"); a
 # plant's function that states no forceinline inherits it from these.
-@overload(episode_arrays, jit_options={"forceinline": True})
+@overload(episode_arrays, jit_options={"forceinline": True, "no_cpython_wrapper": True, "no_cfunc_wrapper": True})
 def _episode_arrays(tp, lengths, d):
     fn = kernels_of(tp).episode_arrays
     return lambda tp, lengths, d: fn(tp, lengths, d)
 
 
-@overload(begin, jit_options={"forceinline": True})
+@overload(begin, jit_options={"forceinline": True, "no_cpython_wrapper": True, "no_cfunc_wrapper": True})
 def _begin(tp, lengths, values, state, true_inputs, inputs, mem, rng_sense):
     fn = kernels_of(tp).begin
 
@@ -194,7 +200,7 @@ def _begin(tp, lengths, values, state, true_inputs, inputs, mem, rng_sense):
     return impl
 
 
-@overload(begin_random, jit_options={"forceinline": True})
+@overload(begin_random, jit_options={"forceinline": True, "no_cpython_wrapper": True, "no_cfunc_wrapper": True})
 def _begin_random(tp, lengths, start_lo, start_hi, rng_start, values, state, true_inputs, inputs, mem, rng_sense):
     kernels = kernels_of(tp)
     fn, begin_fn = kernels.begin_random, kernels.begin
@@ -209,7 +215,7 @@ def _begin_random(tp, lengths, start_lo, start_hi, rng_start, values, state, tru
     return impl
 
 
-@overload(advance, jit_options={"forceinline": True})
+@overload(advance, jit_options={"forceinline": True, "no_cpython_wrapper": True, "no_cfunc_wrapper": True})
 def _advance(tp, lengths, state, true_inputs, inputs, mem, action, t, rng_sense):
     fn = kernels_of(tp).advance
 
@@ -219,13 +225,13 @@ def _advance(tp, lengths, state, true_inputs, inputs, mem, action, t, rng_sense)
     return impl
 
 
-@overload(run_over, jit_options={"forceinline": True})
+@overload(run_over, jit_options={"forceinline": True, "no_cpython_wrapper": True, "no_cfunc_wrapper": True})
 def _run_over(tp, mem, trial, success_out, length_out):
     fn = kernels_of(tp).run_over
     return lambda tp, mem, trial, success_out, length_out: fn(tp, mem, trial, success_out, length_out)
 
 
-@overload(trial_measure, jit_options={"forceinline": True})
+@overload(trial_measure, jit_options={"forceinline": True, "no_cpython_wrapper": True, "no_cfunc_wrapper": True})
 def _trial_measure(tp, state, t):
     fn = kernels_of(tp).trial_measure
     return lambda tp, state, t: fn(tp, state, t)
