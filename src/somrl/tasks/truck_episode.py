@@ -18,7 +18,9 @@ quantisation, failed hitch readings); :mod:`somrl.tasks.noise` says how. All of 
 run's noise stream, the third of a run (after the learner's and the start stream):
 :func:`somrl.tasks.episode.sensing_generator` derives it from the start stream's seed, so noise never
 shifts the start draws, and without noise nothing is drawn at all. The noisy paths are separate, not
-inlined, functions behind one branch each, so an exact task's step costs what it did before.
+inlined, functions behind one branch each, so an exact task's step costs what it did before; and a task
+without any noise does not compile them: the record's ``noisy`` marks it by its type (:func:`read_inputs`,
+:func:`move`, :func:`position`).
 
 An episode keeps a small work array ``mem`` for the noise models' memory: ``mem[0]`` is the steering
 mechanism's angle (radians; NaN before a trial's first step) and ``mem[1 + k]`` the last reading of
@@ -36,6 +38,7 @@ from typing import NamedTuple
 
 import numpy as np
 from numba import njit
+from numba.extending import overload
 
 from somrl.rig.kinematics import step_inplace_sc
 from somrl.tasks.episode import FAILURE, RIGHT, RUNNING, STEP_CAP, PlantKernels, plant_kernels
@@ -76,6 +79,7 @@ class TruckParams(NamedTuple):
     hitch_dropout: float  # probability per reading
     goal_offset: float  # the goal angle's point, inches from the rear towards the hitch (Task.goal_reference)
     along_path: bool  # success anywhere along a step, not only at its end (Task.success_along)
+    noisy: tuple  # () for a task without any noise, whose noisy paths are then not compiled; (True,) otherwise
 
 
 @njit(cache=True, forceinline=True)
@@ -134,11 +138,54 @@ def sense(tp: TruckParams, state: np.ndarray, true_inputs: np.ndarray, inputs: n
     """Stage 3: the true inputs of ``state`` into ``true_inputs``, what the learner sees into
     ``inputs``. Draws from ``rng_sense`` only when the task has sensing noise."""
     observe(state, true_inputs, tp.goal_offset)
-    if tp.noisy_sensing:
-        _read_noisy(tp, true_inputs, inputs, mem, rng_sense)
-    else:
-        for k in range(inputs.shape[0]):
-            inputs[k] = true_inputs[k]
+    read_inputs(tp.noisy, tp, true_inputs, inputs, mem, rng_sense)
+
+
+def _compiled_only(*_args):
+    raise NotImplementedError("compiled only (numba): call it from a compiled function")
+
+
+def read_inputs(noisy, tp, true_inputs, inputs, mem, rng_sense):
+    """What the learner is shown of ``true_inputs``: the same values, or with sensing noise its readings;
+    compiled only."""
+    return _compiled_only()
+
+
+def move(noisy, tp, lengths, state, action, mem, rng_sense):
+    """Stages 1-2: the steering of ``action`` and the Appendix A step, with the motor noise if any; compiled
+    only."""
+    return _compiled_only()
+
+
+def position(noisy, tp, values, rng_sense):
+    """The start angles reached with self-positioning noise (``values`` overwritten); compiled only."""
+    return _compiled_only()
+
+
+# The three overloads: for a task without noise (``noisy == ()``) only the exact path is compiled; with noise,
+# the exact path and the noisy one, behind the task's runtime flags.
+_INLINE = {"forceinline": True, "no_cpython_wrapper": True, "no_cfunc_wrapper": True}
+
+
+def _without_noise(noisy) -> bool:
+    return len(getattr(noisy, "types", ())) == 0
+
+
+@overload(read_inputs, jit_options=_INLINE)
+def _read_inputs(noisy, tp, true_inputs, inputs, mem, rng_sense):
+    if _without_noise(noisy):
+        def exact(noisy, tp, true_inputs, inputs, mem, rng_sense):
+            for k in range(inputs.shape[0]):
+                inputs[k] = true_inputs[k]
+        return exact
+
+    def impl(noisy, tp, true_inputs, inputs, mem, rng_sense):
+        if tp.noisy_sensing:
+            _read_noisy(tp, true_inputs, inputs, mem, rng_sense)
+        else:
+            for k in range(inputs.shape[0]):
+                inputs[k] = true_inputs[k]
+    return impl
 
 
 @njit(cache=True, forceinline=False)
@@ -163,9 +210,7 @@ def begin(tp: TruckParams, lengths: np.ndarray, values: np.ndarray, state: np.nd
     With self-positioning noise the angles reached differ from the requested ones: one uniform
     draw per angle (goal first), and ``values`` is overwritten with the start reached.
     """
-    if tp.positioning > 0.0:
-        for j in range(1, values.shape[0]):
-            values[j] += tp.positioning * (2.0 * rng_sense.random() - 1.0)
+    position(tp.noisy, tp, values, rng_sense)
     start_state(values[0], values[1], values[2:], state)
     if tp.front_start:
         _front_start(values[0], lengths, state)
@@ -196,6 +241,33 @@ def _step_noisy(tp: TruckParams, lengths: np.ndarray, state: np.ndarray, action:
     step_inplace_sc(state, lengths, r, math.sin(u), math.cos(u), tp.sequential)
 
 
+@overload(move, jit_options=_INLINE)
+def _move(noisy, tp, lengths, state, action, mem, rng_sense):
+    if _without_noise(noisy):
+        def exact(noisy, tp, lengths, state, action, mem, rng_sense):
+            step_inplace_sc(state, lengths, tp.r, steering(tp, action), tp.cos_steer, tp.sequential)
+        return exact
+
+    def impl(noisy, tp, lengths, state, action, mem, rng_sense):
+        if tp.noisy_motor:
+            _step_noisy(tp, lengths, state, action, mem, rng_sense)
+        else:
+            step_inplace_sc(state, lengths, tp.r, steering(tp, action), tp.cos_steer, tp.sequential)
+    return impl
+
+
+@overload(position, jit_options=_INLINE)
+def _position(noisy, tp, values, rng_sense):
+    if _without_noise(noisy):
+        return lambda noisy, tp, values, rng_sense: None
+
+    def impl(noisy, tp, values, rng_sense):
+        if tp.positioning > 0.0:
+            for j in range(1, values.shape[0]):
+                values[j] += tp.positioning * (2.0 * rng_sense.random() - 1.0)
+    return impl
+
+
 @njit(cache=True, forceinline=True)
 def advance(tp: TruckParams, lengths: np.ndarray, state: np.ndarray, true_inputs: np.ndarray, inputs: np.ndarray,
             mem: np.ndarray, action: int, t: int, rng_sense) -> int:
@@ -203,10 +275,7 @@ def advance(tp: TruckParams, lengths: np.ndarray, state: np.ndarray, true_inputs
     Returns ``SUCCESS``, ``FAILURE`` or ``RUNNING``; ``lengths`` is the rig's."""
     prev_x = state[0]
     prev_y = state[1]
-    if tp.noisy_motor:
-        _step_noisy(tp, lengths, state, action, mem, rng_sense)
-    else:
-        step_inplace_sc(state, lengths, tp.r, steering(tp, action), tp.cos_steer, tp.sequential)
+    move(tp.noisy, tp, lengths, state, action, mem, rng_sense)
     sense(tp, state, true_inputs, inputs, mem, rng_sense)
     status = outcome(state, true_inputs, t, tp.hitch_limit, tp.goal_limit, tp.max_steps, tp.target_radius,
                      tp.half_width, tp.n_hitches, tp.along_path, prev_x, prev_y)
@@ -253,4 +322,5 @@ def truck_params(task) -> TruckParams:
         steering_rate=2.0 * rig.steer / nz.steering_delay if nz.steering_delay else 0.0,
         wheel_slip=float(nz.wheel_slip), positioning=rad(nz.positioning), hitch_dropout=float(nz.hitch_dropout),
         goal_offset=float(task.goal_offset), along_path=task.success_along == "path",
+        noisy=(True,) if nz.sensing or nz.motor or nz.positioning else (),
     )
