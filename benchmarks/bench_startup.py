@@ -13,8 +13,8 @@ Best and median of ``--repeat`` runs, after one warm-up run that fills the cache
 With ``--cold``, also the README's first command as a new user meets it: ``somrl train`` (its
 default) with numba's cache (``NUMBA_CACHE_DIR``) an empty temporary directory, then the same
 command again on the cache it filled. The project's targets: ``somrl --help`` under 0.3 s, the cold
-``somrl train`` within 10 s on two cores (not met yet: 17.7 s in a fresh install, 21 s here with the
-other core busy; ``train --task cart-pole`` compiles in about 9-10 s); ``benchmarks/compile_breakdown.py``
+``somrl train`` within 10 s on two cores (measured: 7.2 and 7.8 s here, 8.9 s in a fresh install; the
+commit before the two-core compile and LLVM inlining, 1462ea2, 20.9-21.5 s); ``benchmarks/compile_breakdown.py``
 splits the cold compile kernel by kernel.
 """
 
