@@ -100,15 +100,15 @@ def _helper(request: dict) -> None:
     """The helper's work: the trial's end, then the run's start, compiled into numba's cache (not run)."""
     import numpy as np
 
-    from somrl.learner.system import allocate, end_trial, init_system, system_bounds
+    from somrl.learner.episodes import task_arguments
+    from somrl.learner.system import allocate, end_trial, init_system
     from somrl.tasks import Task
 
     task = Task.from_dict(request["task"])
     config = config_from_dict(HOUGEN, request["config"])
     p = config.task_params(task)
     s = allocate(p)
-    bounds = task.input_bounds
-    lo, hi = system_bounds(p, bounds[:, 0], bounds[:, 1])
+    lo, hi, _ = task_arguments(task, p)
     for fn, args in ((end_trial, (p, s, True, 0.0)), (init_system, (np.random.default_rng(0), p, lo, hi, s))):
         fn.compile(tuple(fn.typeof_pyval(a) for a in args))
 

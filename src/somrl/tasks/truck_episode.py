@@ -41,7 +41,7 @@ from numba import njit
 from numba.extending import overload
 
 from somrl.rig.kinematics import step_inplace_sc
-from somrl.tasks.episode import FAILURE, RIGHT, RUNNING, STEP_CAP, PlantKernels, plant_kernels
+from somrl.tasks.episode import FAILURE, RIGHT, RUNNING, STEP_CAP, PlantKernels, _compiled_only, plant_kernels
 from somrl.tasks.kernels import bumper_distance, observe, outcome, start_state
 
 __all__ = ["TruckParams", "steering_sign", "sense", "begin", "advance", "trial_measure",
@@ -141,10 +141,6 @@ def sense(tp: TruckParams, state: np.ndarray, true_inputs: np.ndarray, inputs: n
     read_inputs(tp.noisy, tp, true_inputs, inputs, mem, rng_sense)
 
 
-def _compiled_only(*_args):
-    raise NotImplementedError("compiled only (numba): call it from a compiled function")
-
-
 def read_inputs(noisy, tp, true_inputs, inputs, mem, rng_sense):
     """What the learner is shown of ``true_inputs``: the same values, or with sensing noise its readings;
     compiled only."""
@@ -163,7 +159,7 @@ def position(noisy, tp, values, rng_sense):
 
 
 # The three overloads: for a task without noise (``noisy == ()``) only the exact path is compiled; with noise,
-# the exact path and the noisy one, behind the task's runtime flags.
+# the noisy one, behind the task's runtime flags, which falls back on the exact path (the overload at ``()``).
 _INLINE = {"forceinline": True, "no_cpython_wrapper": True, "no_cfunc_wrapper": True}
 
 
@@ -183,8 +179,7 @@ def _read_inputs(noisy, tp, true_inputs, inputs, mem, rng_sense):
         if tp.noisy_sensing:
             _read_noisy(tp, true_inputs, inputs, mem, rng_sense)
         else:
-            for k in range(inputs.shape[0]):
-                inputs[k] = true_inputs[k]
+            read_inputs((), tp, true_inputs, inputs, mem, rng_sense)
     return impl
 
 
@@ -252,7 +247,7 @@ def _move(noisy, tp, lengths, state, action, mem, rng_sense):
         if tp.noisy_motor:
             _step_noisy(tp, lengths, state, action, mem, rng_sense)
         else:
-            step_inplace_sc(state, lengths, tp.r, steering(tp, action), tp.cos_steer, tp.sequential)
+            move((), tp, lengths, state, action, mem, rng_sense)
     return impl
 
 
