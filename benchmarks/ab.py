@@ -3,6 +3,7 @@
     python benchmarks/ab.py                  # the last commit on main against the working tree
     python benchmarks/ab.py fc34ca6          # any revision (a commit, a tag, a branch)
     python benchmarks/ab.py v0.1 --rounds 5 --configs one-trailer-v6-6,two-trailers-v4-8
+    python benchmarks/ab.py fc34ca6 --count  # instructions executed (callgrind), not seconds
 
 Run it before every change to a compiled path lands (docs/contributing.md, "The speed guard"). The revision's source
 tree (``git archive``) is unpacked into a cache directory of its own, ``.ab-cache/<commit>/`` at the
@@ -31,6 +32,19 @@ this machine at this moment), and a verdict (:func:`verdict`): "faster" or "slow
 round's ratio lies beyond the noise band, "no difference" where every round's ratio lies within it, and
 "not decided" otherwise (more rounds narrow it). When the machine is busy (its load average, less this
 guard's own process, is above a quarter of a core), or the noise passes 5 %, the guard says so.
+
+**Count mode** (``--count``). On a shared machine a fresh process's speed can vary by tens of per cent from
+one run to the next, which no number of rounds sees past when the change is a few. The count mode measures
+what does not vary: the instructions each batch executes, counted by valgrind's callgrind (the measure
+rustc's and SQLite's performance tracking use for the same reason). Each side is one process under callgrind
+with instrumentation off until the batch starts (``benchmarks/callgrind_marks.c`` frames it), so that Python's
+start and numba's loading of its cache cost little and count nothing. The counts repeat to within 0.01 % from
+one process to the next, whatever else the machine runs, so the sides run two at a time and one round
+suffices. The verdict's floor is then :data:`COUNT_FLOOR`. Instructions are not seconds: a change that trades
+instructions for memory stalls or branch misses shows in seconds only, so a verdict on a change of that kind
+needs the timing mode on a quiet machine. Both sides compile for :data:`COUNT_CPU` (valgrind 3.19 runs no
+AVX-512), outside valgrind first, and numba keeps those compilations in its cache beside the native ones. It
+needs valgrind and its headers (Debian's ``valgrind``) and a C compiler; a side takes a few minutes.
 """
 
 from __future__ import annotations
@@ -38,6 +52,9 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import platform
+import re
+import shutil
 import statistics
 import subprocess
 import sys
@@ -47,6 +64,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 WORKER = Path(__file__).resolve().with_name("ab_worker.py")
+MARKS = Path(__file__).resolve().with_name("callgrind_marks.c")
 
 POLE = {"half_life": 2, "saturation": 130_000, "output_init": 2, "coop_trials": 1}
 CONFIGS = {
@@ -64,22 +82,32 @@ CONFIGS = {
 NOISE_FLOOR = 0.01
 """The narrowest noise band the verdict uses, as a share of the time: 1 %, below what a 2-core machine repeats."""
 
+COUNT_FLOOR = 0.001
+"""The count mode's narrowest noise band: 0.1 %, ten times what its counts have differed by between two processes."""
+
+COUNT_CPU = {"NUMBA_CPU_NAME": "haswell",
+             "NUMBA_CPU_FEATURES": "+64bit,+aes,+avx,+avx2,+bmi,+bmi2,+cmov,+cx16,+cx8,+f16c,+fma,+fxsr,+lzcnt,+mmx,"
+                                   "+movbe,+pclmul,+popcnt,+sahf,+sse,+sse2,+sse3,+sse4.1,+sse4.2,+ssse3,-avx512f"}
+"""The CPU numba compiles for in the count mode, on x86-64: what valgrind (3.19) shows a program, AVX2 and not
+AVX-512. Stated outright, so that a side compiles at full speed first, outside valgrind, into numba's cache, and
+the counted process finds it there (numba's cache keys a compilation by this CPU and its features)."""
+
 BUSY_LOAD = 0.25
 """Load average beyond the guard's own process (one core) at which the machine counts as busy."""
 
 
-def verdict(ratios: list[float], noise: list[float]) -> str:
+def verdict(ratios: list[float], noise: list[float], floor: float = NOISE_FLOOR) -> str:
     """The verdict on one configuration from each round's REV / tree ratio and each round's tree / tree ratio
     (the same code twice: the machine's noise). The noise band is the self-ratios' spread around 1, at least
-    :data:`NOISE_FLOOR`; "faster" (the tree) when every ratio is above the band, "slower" when every ratio is
+    ``floor``; "faster" (the tree) when every ratio is above the band, "slower" when every ratio is
     below it, "no difference" when every ratio is inside it, else "not decided"."""
-    band = max(NOISE_FLOOR, *(abs(r - 1.0) for r in noise))
+    band = max(floor, *(abs(r - 1.0) for r in noise))
     if min(ratios) > 1.0 + band:
         return "faster"
     if max(ratios) < 1.0 - band:
         return "slower"
     if all(abs(r - 1.0) <= band for r in ratios):
-        return f"no difference (within ±{100 * band:.0f} %)"
+        return f"no difference (within ±{100 * band:.{0 if band >= 0.01 else 1}f} %)"
     return "not decided"
 
 
@@ -134,18 +162,30 @@ def unpack(rev: str) -> Path:
     return dest / "src"
 
 
-def run_side(src: Path, configs: dict, repeats: int, describe: bool = False) -> dict:
-    """One worker process on ``src``: name -> its JSON line."""
+def run_side(src: Path, configs: dict, repeats: int, describe: bool = False, count: Path | None = None) -> dict:
+    """One worker process on ``src``: name -> its JSON line. ``count``: the marks library (count mode), with
+    each line's ``counts``, the instructions of each repeat."""
     payload = json.dumps([{"name": n, "seed": 0, "runs": 10, "trials": None} | c for n, c in configs.items()])
-    out = subprocess.run([sys.executable, str(WORKER), "--src", str(src), "--configs", payload,
-                          "--repeats", str(repeats), *(["--describe"] if describe else [])],
-                         capture_output=True, text=True, cwd=tempfile.gettempdir())
+    cmd = [sys.executable, str(WORKER), "--src", str(src), "--configs", payload, "--repeats", str(repeats),
+           *(["--describe"] if describe else [])]
+    with tempfile.TemporaryDirectory() as dumps:
+        env = None
+        if count is not None:
+            env = os.environ | {"PYTHONHASHSEED": "0"} | (COUNT_CPU if platform.machine() in ("x86_64", "AMD64") else {})
+            # compile outside valgrind first (the worker's warm-up and one batch), into numba's cache
+            subprocess.run([*cmd[:cmd.index("--repeats")], "--repeats", "1"], capture_output=True, text=True,
+                           cwd=tempfile.gettempdir(), env=env)
+            cmd = [*counting_prefix(Path(dumps)), *cmd, "--count", str(count)]
+        out = subprocess.run(cmd, capture_output=True, text=True, cwd=tempfile.gettempdir(), env=env)
+        counted = read_dumps(Path(dumps)) if count is not None else {}
     rows = {}
     for line in out.stdout.splitlines():
         if line.startswith("{"):
             row = json.loads(line)
             if "name" not in row:
                 raise GuardError(f"worker on {src}: {row.get('error', line)}")
+            if count is not None and "secs" in row:
+                row["counts"] = [counted[f"{row['name']}#{i}"] for i in range(len(row["secs"]))]
             rows[row["name"]] = row
     if out.returncode != 0 and not rows:
         tail = out.stderr.strip().splitlines()
@@ -153,18 +193,68 @@ def run_side(src: Path, configs: dict, repeats: int, describe: bool = False) -> 
     return rows
 
 
+def counting_prefix(dumps: Path) -> list[str]:
+    """The command that runs a worker under callgrind, instrumenting nothing until the marks say so."""
+    valgrind = shutil.which("valgrind")
+    if valgrind is None:
+        raise GuardError("count: needs valgrind (Debian's valgrind package)")
+    return [valgrind, "--tool=callgrind", "--instr-atstart=no", "--collect-atstart=no",
+            f"--callgrind-out-file={dumps}/cg.%p"]
+
+
+def marks_library() -> Path:
+    """``benchmarks/callgrind_marks.c`` built into the guard's cache (again when the source changes)."""
+    lib = ROOT / ".ab-cache" / "callgrind_marks.so"
+    if lib.exists() and lib.stat().st_mtime >= MARKS.stat().st_mtime:
+        return lib
+    cc = shutil.which(os.environ.get("CC", "cc")) or shutil.which("gcc")
+    if cc is None:
+        raise GuardError("count: needs a C compiler (cc or gcc) to build benchmarks/callgrind_marks.c")
+    lib.parent.mkdir(parents=True, exist_ok=True)
+    tmp = lib.with_suffix(f".{os.getpid()}.tmp")
+    out = subprocess.run([cc, "-O2", "-shared", "-fPIC", "-o", str(tmp), str(MARKS)], capture_output=True, text=True)
+    if out.returncode != 0:
+        first = out.stderr.strip().splitlines()[0] if out.stderr.strip() else f"exit {out.returncode}"
+        raise GuardError(f"count: cannot build benchmarks/callgrind_marks.c (valgrind's headers?): {first}")
+    tmp.replace(lib)
+    return lib
+
+
+_TRIGGER = re.compile(r"^desc: Trigger: Client Request: (.+)$")
+
+
+def read_dumps(dumps: Path) -> dict[str, int]:
+    """The instructions of each marked batch: name -> the ``totals`` (or ``summary``) of its callgrind dump."""
+    counted = {}
+    for f in dumps.glob("cg.*"):
+        name, total = None, None
+        for line in f.read_text(errors="replace").splitlines():
+            m = _TRIGGER.match(line)
+            if m:
+                name = m.group(1).strip()
+            elif line.startswith(("totals:", "summary:")) and total is None:
+                total = int(line.split()[1])
+        if name is not None and total is not None:
+            counted[name] = total
+    return counted
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("rev", nargs="?", default=None, help="the revision to time against (default: main)")
     ap.add_argument("--rounds", type=int, default=3)
-    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--repeats", type=int, default=None, help="batches a side times (default 5; 1 with --count)")
     ap.add_argument("--configs", default=",".join(CONFIGS), help="comma-separated names of CONFIGS")
+    ap.add_argument("--count", action="store_true",
+                    help="count each batch's instructions under callgrind instead of timing it (one round)")
     args = ap.parse_args(argv)
     try:
         names = [n for n in args.configs.split(",") if n]
         unknown = [n for n in names if n not in CONFIGS]
         if unknown or not names:
             raise GuardError(f"configs: must be among {', '.join(CONFIGS)}, got {args.configs!r}")
+        if args.repeats is None:
+            args.repeats = 1 if args.count else 5
         if args.rounds < 1 or args.repeats < 1:
             raise GuardError("rounds, repeats: must be integers >= 1")
         rev = args.rev or default_revision()
@@ -176,7 +266,18 @@ def main(argv: list[str] | None = None) -> int:
                    if "fields" in pinned.get(n, {}) else c for n, c in configs.items()}
         a_rounds, b_rounds, c_rounds = [], [], []
         loads = []
-        for k in range(args.rounds):
+        if args.count:
+            lib = marks_library()
+            args.rounds = 1
+            from concurrent.futures import ThreadPoolExecutor
+
+            with ThreadPoolExecutor(2) as pool:  # a count does not depend on what else runs
+                sides = [(a_rounds, src_a), (b_rounds, ROOT / "src"), (c_rounds, ROOT / "src")]
+                futures = [(rounds, pool.submit(run_side, src, configs, args.repeats, False, lib))
+                           for rounds, src in sides]
+                for rounds, future in futures:
+                    rounds.append(future.result())
+        for k in range(0 if args.count else args.rounds):
             sides = [(a_rounds, src_a), (b_rounds, ROOT / "src"), (c_rounds, ROOT / "src")]
             for rounds, src in sides[k % 3:] + sides[:k % 3]:  # the order turns every round
                 rounds.append(run_side(src, configs, args.repeats))
@@ -185,7 +286,8 @@ def main(argv: list[str] | None = None) -> int:
     except GuardError as err:
         print(f"ab: error: {err}", file=sys.stderr)
         return 2
-    header = ("| configuration | work (steps, successes) | REV s | tree s | REV / tree [range over rounds] | "
+    key, unit = ("counts", "Ir") if args.count else ("secs", "s")
+    header = (f"| configuration | work (steps, successes) | REV {unit} | tree {unit} | REV / tree [range over rounds] | "
               "tree / tree [range] | verdict |")
     rows = [header, "|---|---|---|---|---|---|---|"]
     worst_noise = 0.0
@@ -194,31 +296,39 @@ def main(argv: list[str] | None = None) -> int:
         a = [r.get(n, {}) for r in a_rounds]
         b = [r.get(n, {}) for r in b_rounds]
         c = [r.get(n, {}) for r in c_rounds]
-        if any("secs" not in x for x in a + b + c):
+        if any(key not in x for x in a + b + c):
             why = next((x.get("error") for x in a + b + c if "error" in x), "not run")
             notes.append(f"{n}: left out ({why})")
             continue
         ran += 1
         if len({x["digest"] for x in a + b + c}) != 1:
             differ.append(n)
-        ta = statistics.median(s for x in a for s in x["secs"])
-        tb = statistics.median(s for x in b + c for s in x["secs"])
-        per = [statistics.median(x["secs"]) / statistics.median(y["secs"]) for x, y in zip(a, b)]
-        self_ratio = [statistics.median(x["secs"]) / statistics.median(y["secs"]) for x, y in zip(c, b)]
+        ta = statistics.median(s for x in a for s in x[key])
+        tb = statistics.median(s for x in b + c for s in x[key])
+        per = [statistics.median(x[key]) / statistics.median(y[key]) for x, y in zip(a, b)]
+        self_ratio = [statistics.median(x[key]) / statistics.median(y[key]) for x, y in zip(c, b)]
+        if args.count:  # a process's own repeats are the same code again too
+            self_ratio += [v / statistics.median(x[key]) for x in b + c for v in x[key]]
         worst_noise = max(worst_noise, *(abs(r - 1.0) for r in self_ratio))
-        rows.append(f"| {n} | {b[0]['steps']:,}, {b[0]['successes']:,} | {ta:.3f} | {tb:.3f} | "
-                    f"{statistics.median(per):.2f} [{min(per):.2f}, {max(per):.2f}] | "
-                    f"{statistics.median(self_ratio):.2f} [{min(self_ratio):.2f}, {max(self_ratio):.2f}] | "
-                    f"{verdict(per, self_ratio)} |")
+        fmt, digits = (",.0f", 4) if args.count else (".3f", 2)
+        rows.append(f"| {n} | {b[0]['steps']:,}, {b[0]['successes']:,} | {ta:{fmt}} | {tb:{fmt}} | "
+                    f"{statistics.median(per):.{digits}f} [{min(per):.{digits}f}, {max(per):.{digits}f}] | "
+                    f"{statistics.median(self_ratio):.{digits}f} [{min(self_ratio):.{digits}f}, "
+                    f"{max(self_ratio):.{digits}f}] | "
+                    f"{verdict(per, self_ratio, COUNT_FLOOR if args.count else NOISE_FLOOR)} |")
     if not ran:
         print(f"ab: error: revision {rev}: can run none of the configurations ({'; '.join(notes)})", file=sys.stderr)
         return 2
-    print(f"REV {rev[:12]} against the working tree, {args.rounds} rounds x {args.repeats} repeats, one thread\n")
+    if args.count:
+        print(f"REV {rev[:12]} against the working tree: instructions per batch (callgrind), {args.repeats} "
+              "repeat(s) a side, one thread\n")
+    else:
+        print(f"REV {rev[:12]} against the working tree, {args.rounds} rounds x {args.repeats} repeats, one thread\n")
     print("\n".join(rows))
     for line in notes:
         print(f"\n{line}")
     load = max(loads) if loads else 0.0
-    if load > BUSY_LOAD or worst_noise > 0.05:
+    if not args.count and (load > BUSY_LOAD or worst_noise > 0.05):
         print(f"\nthe machine was busy: a load average of up to {load:.2f} beyond the guard's own process, and the tree "
               f"against itself differed by up to {100 * worst_noise:.0f} %; a verdict needs every round beyond that "
               "noise, so run again on a quiet machine, or with more --rounds", file=sys.stderr)

@@ -26,3 +26,20 @@ def test_the_busy_reading_is_the_load_beyond_the_guard(monkeypatch):
     assert ab.busy() == 1.5
     monkeypatch.setattr(ab.os, "getloadavg", lambda: (0.3, 0.0, 0.0))
     assert ab.busy() == 0.0
+
+
+def test_the_count_mode_reads_each_batch_from_its_own_dump(tmp_path):
+    # callgrind's dumps as --callgrind-out-file=DIR/cg.%p writes them: one per count_stop, one at the end
+    (tmp_path / "cg.41").write_text("version: 1\ndesc: Trigger: Program termination\nevents: Ir\ntotals: 0\n")
+    (tmp_path / "cg.41.1").write_text("version: 1\ncmd: python\ndesc: Trigger: Client Request: one-trailer-v6-6#0\n"
+                                      "events: Ir\nfn=(1) ???\n0 12\nsummary: 1935591667\ntotals: 1935591667\n")
+    (tmp_path / "cg.41.2").write_text("desc: Trigger: Client Request: two-trailers-v4-8#1\ntotals: 77\n")
+    assert ab.read_dumps(tmp_path) == {"one-trailer-v6-6#0": 1935591667, "two-trailers-v4-8#1": 77}
+
+
+def test_the_count_mode_has_a_floor_of_its_own():
+    same = [1.0, 1.00002]
+    assert ab.verdict([1.003, 1.004], same, ab.COUNT_FLOOR) == "faster"  # beyond 0.1 %
+    assert ab.verdict([0.996], same, ab.COUNT_FLOOR) == "slower"
+    assert ab.verdict([1.0004], same, ab.COUNT_FLOOR) == "no difference (within ±0.1 %)"
+    assert ab.verdict([1.003], same) == "no difference (within ±1 %)"  # the timing floor
