@@ -184,11 +184,12 @@ def begin_random(tp: CartPoleParams, lengths: np.ndarray, start_lo: np.ndarray, 
     begin(tp, lengths, values, state, true_inputs, inputs, mem, rng_sense)
 
 
-@njit(cache=True, forceinline=False)
+@njit(cache=True, forceinline=True)
 def _advance(tp: CartPoleParams, state: np.ndarray, true_inputs: np.ndarray, inputs: np.ndarray, mem: np.ndarray,
              action: int, t: int) -> int:
-    # Stages 1-4: push, the Euler step, exact sensing, the outcome; then the run cap. Not inlined (as
-    # before the plants were plug-ins): a call per step.
+    # Stages 1-4: push, the Euler step, exact sensing, the outcome; then the run cap. Inlined (forceinline):
+    # as a call it cost 26 % more instructions per cart-pole batch (the call, and the reference counts of its
+    # four arrays; benchmarks/ab.py --count), about 10 % of the batch's time.
     push = tp.force if action == RIGHT else -tp.force
     if tp.gymnasium_form:
         cart_pole_step_gymnasium(state, push, tp.mass_cart, tp.mass_pole, tp.half_length, tp.gravity, tp.tau)
