@@ -185,7 +185,7 @@ def _insert_top(labels: np.ndarray, dists: np.ndarray, count: int, u: int, dist)
     return count + 1 if count < m else m
 
 
-@njit(cache=True, forceinline=False)
+@njit(cache=True, forceinline=True)
 def nearest_unit_certified(in_w: np.ndarray, x: np.ndarray, guess: int, order: np.ndarray, keys: np.ndarray,
                            cert: np.ndarray) -> int:
     """:func:`nearest_unit` for a stream of inputs while the weights stay fixed (one trial).
