@@ -149,6 +149,23 @@ def test_eq_4_10_neighbourhood_size_m_is_edge_clipped_in_3d():
     assert w[26] == 0.0  # the far corner is not a neighbour
 
 
+
+@pytest.mark.parametrize("dtype", [np.float64, np.int16])
+def test_eq_4_10_on_the_grid_as_an_integer_is_the_sizes_arrays(dtype):
+    # the trial's end passes the grid's eta as an integer (somrl.partition.som.lattice_of), a task's boxes as
+    # their sizes: both forms of the one neighbourhood rule give the same weights to the last bit
+    rng = np.random.default_rng(3)
+    for d, eta, radius, T in [(1, 5, 2, 1), (2, 4, 1, 3), (3, 3, 1, 11), (3, 8, 2, 25), (2, 6, 7, 40)]:
+        n = eta**d
+        w0 = rng.integers(-30000, 30000, n).astype(dtype) if dtype is np.int16 else rng.normal(size=n)
+        got, want = w0.copy(), w0.copy()
+        cooperate(got, radius, T, True, eta, d, np.zeros(n, dtype), np.zeros(5 * d, dtype=np.int64),
+                  np.zeros(n, dtype=np.int64))
+        cooperate(want, radius, T, True, np.full(d, eta), d, np.zeros(n, dtype), np.zeros(5 * d, dtype=np.int64),
+                  np.zeros(n, dtype=np.int64))
+        assert got.tobytes() == want.tobytes()
+        assert not np.array_equal(got, w0)  # the rule moved something
+
 # ---------------------------------------------------------------- eq 4.5 and the lattice
 def test_neighbourhood_matches_brute_force():
     rng = np.random.default_rng(0)

@@ -15,9 +15,10 @@ the coordinates directly, never by scanning every unit.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.extending import overload
 
-__all__ = ["neighbourhood", "neighbourhood_sized", "radius_of_width"]
+__all__ = ["neighbourhood", "neighbourhood_sized", "lattice_neighbourhood", "lattice_size", "radius_of_width"]
 
 
 @njit(cache=True, forceinline=True)
@@ -28,42 +29,45 @@ def radius_of_width(width: float) -> int:
     return int(np.floor(width / 2.0 + 1e-12))
 
 
-@njit(cache=True, forceinline=False)
-def neighbourhood(u: int, radius: int, eta: int, d: int, ibuf: np.ndarray, out: np.ndarray) -> int:
-    """Flat indices of N_u (eq 4.5) with half-side ``radius``, edge-clipped, in label order, on
-    the lattice of ``eta`` units along each of ``d`` inputs.
-
-    Writes them to ``out`` and returns their number m. ``ibuf`` is int64 scratch of length >= 5d
-    (:func:`neighbourhood_sized` on the sizes ``eta``, written to its last d entries).
-    """
-    sizes = ibuf[4 * d : 5 * d]
-    for i in range(d):
-        sizes[i] = eta
-    return neighbourhood_sized(u, radius, sizes, d, ibuf, out)
+def lattice_size(sizes, i):
+    """The units along input ``i`` of a lattice given as ``sizes``: an integer eta (the grid: eta along every
+    input, held in a register) or an array of one size per input (read from memory); compiled only."""
+    raise NotImplementedError("lattice_size is compiled only (numba)")
 
 
-@njit(cache=True, forceinline=False)
-def neighbourhood_sized(u: int, radius: int, sizes: np.ndarray, d: int, ibuf: np.ndarray, out: np.ndarray) -> int:
-    """:func:`neighbourhood` on a lattice of ``sizes[i]`` units along input i (a task's own boxes,
-    :data:`somrl.codes.THRESHOLDS`): flat labels row-major, input 0 most
-    significant. ``ibuf``: int64 scratch of length >= 4d (not overlapping ``sizes``)."""
+@overload(lattice_size, jit_options={"forceinline": True, "no_cpython_wrapper": True, "no_cfunc_wrapper": True})
+def _lattice_size(sizes, i):
+    if isinstance(sizes, types.Integer):
+        return lambda sizes, i: sizes
+    return lambda sizes, i: sizes[i]
+
+
+@njit(cache=True, forceinline=True)
+def lattice_neighbourhood(u: int, radius: int, sizes, d: int, ibuf: np.ndarray, out: np.ndarray) -> int:
+    """Flat indices of N_u (eq 4.5) with half-side ``radius``, edge-clipped, in label order, on the lattice
+    ``sizes`` (:func:`lattice_size`: eta along each of ``d`` inputs, or ``sizes[i]`` along input i): flat labels
+    row-major, input 0 most significant. Writes them to ``out`` and returns their number m. ``ibuf``: int64
+    scratch of length >= 4d. The one implementation of the rule, which :func:`neighbourhood`,
+    :func:`neighbourhood_sized`, eq 4.6's replay and eq 4.10's cooperation call; the grid's form (an integer) is
+    compiled apart and reads no size from memory (two trailers, version 6 at 8 units: 5.3 % fewer instructions a
+    batch than with the sizes array, ``benchmarks/ab.py --count``)."""
     coords = ibuf[0:d]
     lo = ibuf[d : 2 * d]
     hi = ibuf[2 * d : 3 * d]
     cur = ibuf[3 * d : 4 * d]
     rest = u
     for i in range(d - 1, -1, -1):
-        coords[i] = rest % sizes[i]
-        rest //= sizes[i]
+        coords[i] = rest % lattice_size(sizes, i)
+        rest //= lattice_size(sizes, i)
     for i in range(d):
         lo[i] = max(coords[i] - radius, 0)
-        hi[i] = min(coords[i] + radius, sizes[i] - 1)
+        hi[i] = min(coords[i] + radius, lattice_size(sizes, i) - 1)
         cur[i] = lo[i]
     m = 0
     while True:
         flat = 0
         for i in range(d):
-            flat = flat * sizes[i] + cur[i]
+            flat = flat * lattice_size(sizes, i) + cur[i]
         out[m] = flat
         m += 1
         # odometer: advance the last coordinate first
@@ -76,3 +80,21 @@ def neighbourhood_sized(u: int, radius: int, sizes: np.ndarray, d: int, ibuf: np
             i -= 1
         if i < 0:
             return m
+
+
+@njit(cache=True, forceinline=False)
+def neighbourhood(u: int, radius: int, eta: int, d: int, ibuf: np.ndarray, out: np.ndarray) -> int:
+    """Flat indices of N_u (eq 4.5) with half-side ``radius``, edge-clipped, in label order, on the
+    lattice of ``eta`` units along each of ``d`` inputs (:func:`lattice_neighbourhood`).
+
+    Writes them to ``out`` and returns their number m. ``ibuf`` is int64 scratch of length >= 4d.
+    """
+    return lattice_neighbourhood(u, radius, eta, d, ibuf, out)
+
+
+@njit(cache=True, forceinline=False)
+def neighbourhood_sized(u: int, radius: int, sizes: np.ndarray, d: int, ibuf: np.ndarray, out: np.ndarray) -> int:
+    """:func:`neighbourhood` on a lattice of ``sizes[i]`` units along input i (a task's own boxes,
+    :data:`somrl.codes.THRESHOLDS`): flat labels row-major, input 0 most
+    significant. ``ibuf``: int64 scratch of length >= 4d."""
+    return lattice_neighbourhood(u, radius, sizes, d, ibuf, out)

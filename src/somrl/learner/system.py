@@ -23,6 +23,7 @@ from somrl.partition.search import cert_length
 from somrl.partition.som import (
     classify,
     init_input_weights,
+    lattice_of,
     learn_partition,
     learns_partition,
     reindex_partition,
@@ -220,7 +221,8 @@ def end_trial(p: KernelParams, s: SystemArrays, success: bool, measure: float) -
     if p.cooperative and T <= p.coop_trials:
         radius = radius_of_width(float(p.coop_width))
         if radius > 0:
-            cooperate(s.out_w, radius, T, p.staircase, p.sizes, p.d, s.tmp, s.ibuf, s.units_buf)
+            cooperate(s.out_w, radius, T, p.staircase, lattice_of(p.partition, p.eta, p.sizes), p.d, s.tmp, s.ibuf,
+                      s.units_buf)
     c[N_FIRED] = 0
     c[STEP] = 0
     c[N_LOG] = 0

@@ -38,7 +38,7 @@ from somrl.codes import (
     Thresholds,
     kind_of,
 )
-from somrl.lattice import neighbourhood, radius_of_width
+from somrl.lattice import lattice_neighbourhood, radius_of_width
 from somrl.partition.boxes import _centre, fixed_centres, fixed_region, threshold_region
 from somrl.partition.search import (
     _add_motion,
@@ -51,7 +51,7 @@ from somrl.partition.search import (
 
 __all__ = ["init_input_weights", "THRESHOLDS", "classify", "classify_many", "som_width", "som_step",
            "learn_partition", "SOM_JOINT", "SOM_ALPHA_FIRST", "SOM_GAMMA_FIRST", "Fixed", "Direct", "Indexed",
-           "Thresholds", "KINDS", "kind_of", "learns_partition", "is_direct", "learn_partition_now", "reindex_partition",
+           "Thresholds", "KINDS", "kind_of", "learns_partition", "lattice_of", "is_direct", "learn_partition_now", "reindex_partition",
            "classify_point"]
 
 
@@ -73,6 +73,20 @@ def learns_partition(kind) -> bool:
 def _learns_partition(kind):
     value = _kind(kind) in (Direct, Indexed)
     return lambda kind: value
+
+
+def lattice_of(kind, eta: int, sizes: np.ndarray):
+    """The output lattice as :func:`somrl.lattice.lattice_neighbourhood` takes it: ``sizes`` (units along each
+    input) for a task's own boxes (``Thresholds``), the integer ``eta`` for every other kind, whose lattice is
+    eta along every input (its neighbourhoods then read no size from memory); compiled only."""
+    raise NotImplementedError("compiled only (numba)")
+
+
+@overload(lattice_of, jit_options={"forceinline": True, "no_cpython_wrapper": True, "no_cfunc_wrapper": True})
+def _lattice_of(kind, eta, sizes):
+    if _kind(kind) is Thresholds:
+        return lambda kind, eta, sizes: sizes
+    return lambda kind, eta, sizes: eta
 
 
 def is_direct(kind) -> bool:
@@ -283,7 +297,7 @@ def _learn_direct(eta, in_w, log, n_log, T, t_final, radius, form, ibuf, units_b
     for k in range(n_log):
         x = log[k]
         s = nearest_unit_certified(in_w, x, s, order, keys, cert)
-        m = neighbourhood(s, radius, eta, d, ibuf, units_buf)
+        m = lattice_neighbourhood(s, radius, eta, d, ibuf, units_buf)
         for j in range(m):
             u = units_buf[j]
             old = in_w[u, 0]

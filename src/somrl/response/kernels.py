@@ -12,7 +12,7 @@ from numba import njit
 
 from somrl.arithmetic import halve, narrow_word, scale_frac, schedule_divisor, tdiv
 from somrl.codes import SIGN_NEGATIVE, SIGN_POSITIVE
-from somrl.lattice import neighbourhood_sized
+from somrl.lattice import lattice_neighbourhood
 
 __all__ = ["decay", "fired_trace", "learn_responses", "cooperate"]
 
@@ -100,15 +100,16 @@ def cooperate(out_w: np.ndarray, radius: int, T: int, staircase: bool, sizes: np
 
     (integer divisions for integer systems, each truncating toward zero; the result lies between
     w_i and the neighbourhood mean, so it never leaves the word). N_i is the edge-clipped
-    neighbourhood of half-side ``radius`` (it includes i), m its size, on the lattice of
-    ``sizes[i]`` units along input i (eta each on the grid); all units are updated from the weights
-    before this call (synchronous update). ``ibuf``: int64 scratch of length >= 4d.
+    neighbourhood of half-side ``radius`` (it includes i), m its size, on the lattice ``sizes``: ``sizes[i]``
+    units along input i, or an integer eta along every input (the grid; :func:`somrl.lattice.lattice_size`);
+    all units are updated from the weights before this call (synchronous update). ``ibuf``: int64 scratch of
+    length >= 4d.
     """
     n_units = out_w.shape[0]
     for i in range(n_units):
         tmp[i] = out_w[i]
     for i in range(n_units):
-        m = neighbourhood_sized(i, radius, sizes, d, ibuf, units_buf)
+        m = lattice_neighbourhood(i, radius, sizes, d, ibuf, units_buf)
         acc = tmp[units_buf[0]]
         for j in range(1, m):
             acc += tmp[units_buf[j]]
