@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from somrl.cli import main
-from somrl.lattice import neighbourhood_sized
+from somrl.lattice import neighbourhood
 from somrl.learner import Agent, LearnerConfig, run_agent
 from somrl.learner.presets import configure
 from somrl.response.kernels import cooperate
@@ -86,7 +86,7 @@ def test_neighbourhoods_on_the_tasks_lattice_are_eq_4_5(radius):
     sizes = np.array(SIZES, dtype=np.int64)
     out = np.zeros(162, dtype=np.int64)
     for u in range(162):
-        m = neighbourhood_sized(u, radius, sizes, 4, np.zeros(16, dtype=np.int64), out)
+        m = neighbourhood(u, radius, sizes, 4, np.zeros(16, dtype=np.int64), out)
         assert out[:m].tolist() == _plain_neighbours(u, radius), u
 
 

@@ -18,7 +18,7 @@ import numpy as np
 from numba import njit, types
 from numba.extending import overload
 
-__all__ = ["neighbourhood", "neighbourhood_sized", "lattice_neighbourhood", "lattice_size", "radius_of_width"]
+__all__ = ["neighbourhood", "lattice_size", "radius_of_width"]
 
 
 @njit(cache=True, forceinline=True)
@@ -43,14 +43,16 @@ def _lattice_size(sizes, i):
 
 
 @njit(cache=True, forceinline=True)
-def lattice_neighbourhood(u: int, radius: int, sizes, d: int, ibuf: np.ndarray, out: np.ndarray) -> int:
+def neighbourhood(u: int, radius: int, sizes, d: int, ibuf: np.ndarray, out: np.ndarray) -> int:
     """Flat indices of N_u (eq 4.5) with half-side ``radius``, edge-clipped, in label order, on the lattice
-    ``sizes`` (:func:`lattice_size`: eta along each of ``d`` inputs, or ``sizes[i]`` along input i): flat labels
-    row-major, input 0 most significant. Writes them to ``out`` and returns their number m. ``ibuf``: int64
-    scratch of length >= 4d. The one implementation of the rule, which :func:`neighbourhood`,
-    :func:`neighbourhood_sized`, eq 4.6's replay and eq 4.10's cooperation call; the grid's form (an integer) is
-    compiled apart and reads no size from memory (two trailers, version 6 at 8 units: 5.3 % fewer instructions a
-    batch than with the sizes array, ``benchmarks/ab.py --count``)."""
+    ``sizes`` of ``d`` inputs: an integer eta (the grid, eta units along each input) or an array of the units
+    along each input (a task's own boxes, :data:`somrl.codes.THRESHOLDS`; :func:`lattice_size`). Flat labels
+    are row-major, input 0 most significant. Writes them to ``out`` and returns their number m. ``ibuf``:
+    int64 scratch of length >= 4d.
+
+    The one implementation of the rule: eq 4.6's replay and eq 4.10's cooperation inline it, and Python calls
+    it as it is. The grid's form is compiled apart and reads no size from memory (two trailers, version 6 at 8
+    units: 5.3 % fewer instructions a batch than with a sizes array, ``benchmarks/ab.py --count``)."""
     coords = ibuf[0:d]
     lo = ibuf[d : 2 * d]
     hi = ibuf[2 * d : 3 * d]
@@ -80,21 +82,3 @@ def lattice_neighbourhood(u: int, radius: int, sizes, d: int, ibuf: np.ndarray, 
             i -= 1
         if i < 0:
             return m
-
-
-@njit(cache=True, forceinline=False)
-def neighbourhood(u: int, radius: int, eta: int, d: int, ibuf: np.ndarray, out: np.ndarray) -> int:
-    """Flat indices of N_u (eq 4.5) with half-side ``radius``, edge-clipped, in label order, on the
-    lattice of ``eta`` units along each of ``d`` inputs (:func:`lattice_neighbourhood`).
-
-    Writes them to ``out`` and returns their number m. ``ibuf`` is int64 scratch of length >= 4d.
-    """
-    return lattice_neighbourhood(u, radius, eta, d, ibuf, out)
-
-
-@njit(cache=True, forceinline=False)
-def neighbourhood_sized(u: int, radius: int, sizes: np.ndarray, d: int, ibuf: np.ndarray, out: np.ndarray) -> int:
-    """:func:`neighbourhood` on a lattice of ``sizes[i]`` units along input i (a task's own boxes,
-    :data:`somrl.codes.THRESHOLDS`): flat labels row-major, input 0 most
-    significant. ``ibuf``: int64 scratch of length >= 4d."""
-    return lattice_neighbourhood(u, radius, sizes, d, ibuf, out)

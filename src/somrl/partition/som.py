@@ -38,7 +38,7 @@ from somrl.codes import (
     Thresholds,
     kind_of,
 )
-from somrl.lattice import lattice_neighbourhood, radius_of_width
+from somrl.lattice import neighbourhood, radius_of_width
 from somrl.partition.boxes import _centre, fixed_centres, fixed_region, threshold_region
 from somrl.partition.search import (
     _add_motion,
@@ -76,7 +76,7 @@ def _learns_partition(kind):
 
 
 def lattice_of(kind, eta: int, sizes: np.ndarray):
-    """The output lattice as :func:`somrl.lattice.lattice_neighbourhood` takes it: ``sizes`` (units along each
+    """The output lattice as :func:`somrl.lattice.neighbourhood` takes it: ``sizes`` (units along each
     input) for a task's own boxes (``Thresholds``), the integer ``eta`` for every other kind, whose lattice is
     eta along every input (its neighbourhoods then read no size from memory); compiled only."""
     raise NotImplementedError("compiled only (numba)")
@@ -297,7 +297,7 @@ def _learn_direct(eta, in_w, log, n_log, T, t_final, radius, form, ibuf, units_b
     for k in range(n_log):
         x = log[k]
         s = nearest_unit_certified(in_w, x, s, order, keys, cert)
-        m = lattice_neighbourhood(s, radius, eta, d, ibuf, units_buf)
+        m = neighbourhood(s, radius, eta, d, ibuf, units_buf)
         for j in range(m):
             u = units_buf[j]
             old = in_w[u, 0]

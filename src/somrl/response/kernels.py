@@ -12,7 +12,7 @@ from numba import njit
 
 from somrl.arithmetic import halve, narrow_word, scale_frac, schedule_divisor, tdiv
 from somrl.codes import SIGN_NEGATIVE, SIGN_POSITIVE
-from somrl.lattice import lattice_neighbourhood
+from somrl.lattice import neighbourhood
 
 __all__ = ["decay", "fired_trace", "learn_responses", "cooperate"]
 
@@ -109,7 +109,7 @@ def cooperate(out_w: np.ndarray, radius: int, T: int, staircase: bool, sizes: np
     for i in range(n_units):
         tmp[i] = out_w[i]
     for i in range(n_units):
-        m = lattice_neighbourhood(i, radius, sizes, d, ibuf, units_buf)
+        m = neighbourhood(i, radius, sizes, d, ibuf, units_buf)
         acc = tmp[units_buf[0]]
         for j in range(1, m):
             acc += tmp[units_buf[j]]

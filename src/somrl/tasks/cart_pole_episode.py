@@ -185,11 +185,12 @@ def begin_random(tp: CartPoleParams, lengths: np.ndarray, start_lo: np.ndarray, 
 
 
 @njit(cache=True, forceinline=True)
-def _advance(tp: CartPoleParams, state: np.ndarray, true_inputs: np.ndarray, inputs: np.ndarray, mem: np.ndarray,
-             action: int, t: int) -> int:
-    # Stages 1-4: push, the Euler step, exact sensing, the outcome; then the run cap. Inlined (forceinline):
-    # as a call it cost 26 % more instructions per cart-pole batch (the call, and the reference counts of its
-    # four arrays; benchmarks/ab.py --count), about 10 % of the batch's time.
+def advance(tp: CartPoleParams, lengths: np.ndarray, state: np.ndarray, true_inputs: np.ndarray, inputs: np.ndarray,
+            mem: np.ndarray, action: int, t: int, rng_sense) -> int:
+    """One step, stages 1-4 (the push, the Euler step, exact sensing, the outcome), then the run cap:
+    ``SUCCESS``, ``FAILURE``, ``RUNNING`` or ``CUT``."""
+    # Inlined into the trial loops, as every plant's step is: as a call it cost 26 % more instructions per
+    # cart-pole batch (the call, and the reference counts of its four arrays; benchmarks/ab.py --count).
     push = tp.force if action == RIGHT else -tp.force
     if tp.gymnasium_form:
         cart_pole_step_gymnasium(state, push, tp.mass_cart, tp.mass_pole, tp.half_length, tp.gravity, tp.tau)
@@ -204,13 +205,6 @@ def _advance(tp: CartPoleParams, state: np.ndarray, true_inputs: np.ndarray, inp
     if status == RUNNING and tp.run_cap > 0 and mem[0] + t >= tp.run_cap:
         status = CUT
     return status
-
-
-@njit(cache=True, forceinline=True)
-def advance(tp: CartPoleParams, lengths: np.ndarray, state: np.ndarray, true_inputs: np.ndarray, inputs: np.ndarray,
-            mem: np.ndarray, action: int, t: int, rng_sense) -> int:
-    """One step (see :func:`_advance`): ``SUCCESS``, ``FAILURE``, ``RUNNING`` or ``CUT``."""
-    return _advance(tp, state, true_inputs, inputs, mem, action, t)
 
 
 @njit(cache=True, forceinline=True)
