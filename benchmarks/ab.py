@@ -9,7 +9,8 @@ Run it before every change to a compiled path lands (docs/contributing.md, "The 
 tree (``git archive``) is unpacked into a cache directory of its own, ``.ab-cache/<commit>/`` at the
 top of the repository (so that its numba cache survives from one guard to the next), and imported
 from there with this environment's dependencies: both sides run the same numpy and numba, and the
-ratio is the code's. Each side is a fresh process per round (``benchmarks/ab_worker.py``) that
+ratio is the code's. The working tree's side compiles into a numba cache named by a hash of its source
+(:func:`tree_cache`), so that it never runs code compiled before an edit. Each side is a fresh process per round (``benchmarks/ab_worker.py``) that
 compiles and warms up each configuration, then times its batch ``--repeats`` times on one thread.
 Each round runs three processes: REV, the tree, and the tree again, in an order that turns by one place
 every round, so that no side always runs first.
@@ -50,6 +51,7 @@ needs valgrind and its headers (Debian's ``valgrind``) and a C compiler; a side 
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import os
 import platform
@@ -169,9 +171,9 @@ def run_side(src: Path, configs: dict, repeats: int, describe: bool = False, cou
     cmd = [sys.executable, str(WORKER), "--src", str(src), "--configs", payload, "--repeats", str(repeats),
            *(["--describe"] if describe else [])]
     with tempfile.TemporaryDirectory() as dumps:
-        env = None
+        env = os.environ | tree_cache(src)
         if count is not None:
-            env = os.environ | {"PYTHONHASHSEED": "0"} | (COUNT_CPU if platform.machine() in ("x86_64", "AMD64") else {})
+            env |= {"PYTHONHASHSEED": "0"} | (COUNT_CPU if platform.machine() in ("x86_64", "AMD64") else {})
             # compile outside valgrind first (the worker's warm-up and one batch), into numba's cache
             subprocess.run([*cmd[:cmd.index("--repeats")], "--repeats", "1"], capture_output=True, text=True,
                            cwd=tempfile.gettempdir(), env=env)
@@ -191,6 +193,23 @@ def run_side(src: Path, configs: dict, repeats: int, describe: bool = False, cou
         tail = out.stderr.strip().splitlines()
         raise GuardError(f"worker on {src} failed: {tail[-1] if tail else out.returncode}")
     return rows
+
+
+def tree_cache(src: Path) -> dict:
+    """``NUMBA_CACHE_DIR`` for the working tree's side: a folder of ``.ab-cache`` named by a hash of the tree's
+    source. numba finds a cached function stale only when its own file changes, so after an edit to a function
+    it calls (a plant's step, say) the tree's ``__pycache__`` would still hand the guard the code compiled
+    before the edit. A revision's tree never changes and keeps its own cache (``{}``)."""
+    if src != ROOT / "src":
+        return {}
+    h = hashlib.sha256()
+    for f in sorted(src.rglob("*.py")):
+        h.update(str(f.relative_to(src)).encode() + b"\0" + f.read_bytes() + b"\0")
+    cache = ROOT / ".ab-cache" / f"tree-{h.hexdigest()[:16]}"
+    for old in (ROOT / ".ab-cache").glob("tree-*"):
+        if old != cache:
+            shutil.rmtree(old, ignore_errors=True)
+    return {"NUMBA_CACHE_DIR": str(cache)}
 
 
 def counting_prefix(dumps: Path) -> list[str]:
@@ -265,24 +284,23 @@ def main(argv: list[str] | None = None) -> int:
         configs = {n: c | {"fields": pinned[n]["fields"], "task_fields": pinned[n]["task_fields"]}
                    if "fields" in pinned.get(n, {}) else c for n, c in configs.items()}
         a_rounds, b_rounds, c_rounds = [], [], []
+        sides = [(a_rounds, src_a), (b_rounds, ROOT / "src"), (c_rounds, ROOT / "src")]
         loads = []
-        if args.count:
-            lib = marks_library()
-            args.rounds = 1
+        if args.count:  # one round, two sides at a time: a count does not depend on what else runs
             from concurrent.futures import ThreadPoolExecutor
 
-            with ThreadPoolExecutor(2) as pool:  # a count does not depend on what else runs
-                sides = [(a_rounds, src_a), (b_rounds, ROOT / "src"), (c_rounds, ROOT / "src")]
+            lib, args.rounds = marks_library(), 1
+            with ThreadPoolExecutor(2) as pool:
                 futures = [(rounds, pool.submit(run_side, src, configs, args.repeats, False, lib))
                            for rounds, src in sides]
                 for rounds, future in futures:
                     rounds.append(future.result())
-        for k in range(0 if args.count else args.rounds):
-            sides = [(a_rounds, src_a), (b_rounds, ROOT / "src"), (c_rounds, ROOT / "src")]
-            for rounds, src in sides[k % 3:] + sides[:k % 3]:  # the order turns every round
-                rounds.append(run_side(src, configs, args.repeats))
-                loads.append(busy())
-            print(f"round {k + 1} of {args.rounds} done", file=sys.stderr, flush=True)
+        else:
+            for k in range(args.rounds):
+                for rounds, src in sides[k % 3:] + sides[:k % 3]:  # the order turns every round
+                    rounds.append(run_side(src, configs, args.repeats))
+                    loads.append(busy())
+                print(f"round {k + 1} of {args.rounds} done", file=sys.stderr, flush=True)
     except GuardError as err:
         print(f"ab: error: {err}", file=sys.stderr)
         return 2

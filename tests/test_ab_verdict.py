@@ -43,3 +43,18 @@ def test_the_count_mode_has_a_floor_of_its_own():
     assert ab.verdict([0.996], same, ab.COUNT_FLOOR) == "slower"
     assert ab.verdict([1.0004], same, ab.COUNT_FLOOR) == "no difference (within ±0.1 %)"
     assert ab.verdict([1.003], same) == "no difference (within ±1 %)"  # the timing floor
+
+
+def test_the_trees_numba_cache_is_named_by_its_source(tmp_path, monkeypatch):
+    # numba would hand back a caller compiled before an edit to its callee's file: the tree's side gets a cache
+    # of its own for each state of its source, and the cache of an older state goes
+    monkeypatch.setattr(ab, "ROOT", tmp_path)
+    (tmp_path / "src" / "somrl").mkdir(parents=True)
+    (tmp_path / "src" / "somrl" / "a.py").write_text("x = 1\n")
+    first = ab.tree_cache(tmp_path / "src")["NUMBA_CACHE_DIR"]
+    assert ab.tree_cache(tmp_path / "src")["NUMBA_CACHE_DIR"] == first
+    Path(first).mkdir(parents=True)
+    (tmp_path / "src" / "somrl" / "a.py").write_text("x = 2\n")
+    second = ab.tree_cache(tmp_path / "src")["NUMBA_CACHE_DIR"]
+    assert second != first and not Path(first).exists()
+    assert ab.tree_cache(tmp_path / ".ab-cache" / "0123" / "src") == {}  # a revision keeps its own
